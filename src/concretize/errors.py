@@ -1,0 +1,46 @@
+"""Errors that reach the user as one clear line, never as a traceback."""
+
+from __future__ import annotations
+
+
+class ConcretizeError(Exception):
+    """Base class of every error the command line reports and exits on."""
+
+    exit_code = 2
+
+    def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.file = file
+        self.line = line
+
+    def __str__(self) -> str:
+        where = ""
+        if self.file:
+            where = f"{self.file}:{self.line}: " if self.line else f"{self.file}: "
+        return f"{where}{self.message}"
+
+    def located(self, file: str) -> ConcretizeError:
+        """Return this error with `file` filled in when it had none."""
+        if self.file is None:
+            self.file = file
+        return self
+
+
+class InputError(ConcretizeError):
+    """Malformed or inconsistent input: a PDDL file, a plan, a trace, a setting."""
+
+
+class UnsupportedFeatureError(InputError):
+    """A PDDL feature outside typed STRIPS with the SPEC's extensions."""
+
+
+class PlannerError(ConcretizeError):
+    """A planner backend failed for a reason other than the task itself."""
+
+    exit_code = 4
+
+
+def line_of(text: str, offset: int) -> int:
+    """1-based line number of character `offset` in `text`."""
+    return text.count("\n", 0, max(offset, 0)) + 1
