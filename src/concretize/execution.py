@@ -89,3 +89,17 @@ def unjustified_step(task: Task, plan: list[GroundAction], init: int | None = No
 
 def plan_cost(plan: list[GroundAction]) -> int:
     return sum(a.cost for a in plan)
+
+
+def unmet_preconditions(task: Task, operator: str, args: tuple[str, ...], state: int) -> list[str]:
+    """The precondition literals of `(operator args)` that fail in `state`, as PDDL text."""
+    op = task.domain.operator(operator)
+    binding = dict(zip(op.parameter_names, args, strict=True))
+    true = set(task.atoms_of(state)) | task.static_true
+    unmet = [str(a.substitute(binding)) for a in op.pre if a.substitute(binding) not in true]
+    unmet += [f"(not {a.substitute(binding)})" for a in op.pre_neg if a.substitute(binding) in true]
+    for left, right, equal in op.equalities:
+        lv, rv = binding.get(left, left), binding.get(right, right)
+        if (lv == rv) != equal:
+            unmet.append(f"(= {lv} {rv})" if equal else f"(not (= {lv} {rv}))")
+    return unmet

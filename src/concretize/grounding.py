@@ -110,7 +110,10 @@ def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] |
         return op.cost
     atom = op.cost.substitute(binding)
     if atom not in costs:
-        raise InputError(f"the cost {atom} of action ({op.name} {' '.join(binding.values())}) is not defined in the problem's initial state")
+        raise InputError(
+            f"the cost {atom} of action ({op.name} {' '.join(binding.values())}) "
+            "is not defined in the problem's initial state"
+        )
     return costs[atom]
 
 
@@ -149,8 +152,14 @@ def _instantiate(task: Task, op: Operator, args: tuple[str, ...]) -> GroundActio
 class _OperatorJoin:
     """Enumerates the parameter bindings of one operator that the reached facts support."""
 
-    def __init__(self, op: Operator, domain: Domain, objects_by_type: dict[str, tuple[str, ...]],
-                 static: frozenset[str], object_types: dict[str, tuple[str, ...]]) -> None:
+    def __init__(
+        self,
+        op: Operator,
+        domain: Domain,
+        objects_by_type: dict[str, tuple[str, ...]],
+        static: frozenset[str],
+        object_types: dict[str, tuple[str, ...]],
+    ) -> None:
         self.op = op
         self.params = op.parameter_names
         pidx = {p: i for i, p in enumerate(self.params)}
@@ -167,9 +176,11 @@ class _OperatorJoin:
         order: list[Atom] = []
         bound: set[str] = set()
         while remaining:
+
             def score(a: Atom) -> tuple[int, int, int]:
                 shared = sum(1 for x in a.args if x in bound or not x.startswith("?"))
                 return (a.predicate not in static, -shared, len(a.args))
+
             remaining.sort(key=score)
             nxt = remaining.pop(0)
             order.append(nxt)
@@ -231,10 +242,7 @@ class _OperatorJoin:
         for a, b, eq in self.equalities:
             if (term(a) == term(b)) != eq:
                 return False
-        for pred, args in self.static_neg:
-            if tuple(term(x) for x in args) in static_true.get(pred, ()):
-                return False
-        return True
+        return all(tuple(term(x) for x in args) not in static_true.get(pred, ()) for pred, args in self.static_neg)
 
 
 def ground(domain: Domain, problem: Problem) -> Task:
@@ -299,7 +307,8 @@ def ground(domain: Domain, problem: Problem) -> Task:
     goal_static_false = [a for a in problem.goal if a.predicate in static and a not in static_true]
     goal_static_neg = [a for a in problem.goal_neg if a.predicate in static and a in static_true]
     task.goal = task.mask(
-        [a for a in problem.goal if a.predicate not in static] + ([FALSE_FACT] if goal_static_false or goal_static_neg else [])
+        [a for a in problem.goal if a.predicate not in static]
+        + ([FALSE_FACT] if goal_static_false or goal_static_neg else [])
     )
     task.goal_neg = task.mask(a for a in problem.goal_neg if a.predicate not in static)
     return task

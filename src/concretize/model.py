@@ -144,13 +144,12 @@ class Operator:
         return replace(self, delete=(*self.delete, atom))
 
     def without_predicates(self, names: frozenset[str]) -> Operator:
-        keep = tuple
         return replace(
             self,
-            pre=keep(a for a in self.pre if a.predicate not in names),
-            pre_neg=keep(a for a in self.pre_neg if a.predicate not in names),
-            add=keep(a for a in self.add if a.predicate not in names),
-            delete=keep(a for a in self.delete if a.predicate not in names),
+            pre=tuple(a for a in self.pre if a.predicate not in names),
+            pre_neg=tuple(a for a in self.pre_neg if a.predicate not in names),
+            add=tuple(a for a in self.add if a.predicate not in names),
+            delete=tuple(a for a in self.delete if a.predicate not in names),
         )
 
     @property

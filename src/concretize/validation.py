@@ -30,9 +30,7 @@ class _Locator:
 
 
 def _atom_pattern(atom: Atom) -> str:
-    return r"\(\s*" + re.escape(atom.predicate) + r"(?=[\s()])" + "".join(
-        r"\s+" + re.escape(a) for a in atom.args
-    )
+    return r"\(\s*" + re.escape(atom.predicate) + r"(?=[\s()])" + "".join(r"\s+" + re.escape(a) for a in atom.args)
 
 
 def _check_types(domain: Domain, names: tuple[str, ...], what: str, loc: _Locator, pattern: str) -> None:
@@ -123,8 +121,7 @@ def _check_operator(domain: Domain, op: Operator, loc: _Locator) -> None:
                     )
     if op.pre_neg and ":negative-preconditions" not in domain.requirements and ":adl" not in domain.requirements:
         raise loc.error(
-            f"negative precondition (not {op.pre_neg[0]}) in {where} needs the requirement "
-            ":negative-preconditions",
+            f"negative precondition (not {op.pre_neg[0]}) in {where} needs the requirement :negative-preconditions",
             r"\(\s*not\s+" + _atom_pattern(op.pre_neg[0]),
             start,
         )
@@ -133,13 +130,14 @@ def _check_operator(domain: Domain, op: Operator, loc: _Locator) -> None:
             term_types(term, "an equality", r"\(\s*=")
         if ":equality" not in domain.requirements and ":adl" not in domain.requirements:
             raise loc.error(f"equality (= {left} {right}) in {where} needs the requirement :equality", r"\(\s*=", start)
-    if isinstance(op.cost, Atom) or op.cost != 1:
-        if not domain.has_action_costs:
-            raise loc.error(f"action cost in {where} needs the requirement :action-costs", r"\(\s*increase", start)
+    if (isinstance(op.cost, Atom) or op.cost != 1) and not domain.has_action_costs:
+        raise loc.error(f"action cost in {where} needs the requirement :action-costs", r"\(\s*increase", start)
     if isinstance(op.cost, Atom):
         funcs = {f.name: f for f in domain.functions}
         if op.cost.predicate not in funcs:
-            raise loc.error(f"undeclared function '{op.cost.predicate}' in the cost of {where}", r"\(\s*increase", start)
+            raise loc.error(
+                f"undeclared function '{op.cost.predicate}' in the cost of {where}", r"\(\s*increase", start
+            )
         if funcs[op.cost.predicate].arity != len(op.cost.args):
             raise loc.error(
                 f"function '{op.cost.predicate}' takes {funcs[op.cost.predicate].arity} argument(s), "
@@ -163,12 +161,12 @@ def check_problem(problem: Problem, domain: Domain, text: str, file: str) -> Non
             f"the problem is for domain '{problem.domain_name}', but the domain is '{domain.name}'",
             r"\(\s*:domain",
         )
-    objects: dict[str, tuple[str, ...]] = {c.name: c.types for c in domain.constants}
+    constants = {c.name: c.types for c in domain.constants}
+    objects: dict[str, tuple[str, ...]] = dict(constants)
     for obj in problem.objects:
         _check_types(domain, obj.types, f"object '{obj.name}'", loc, r"\(\s*:objects")
-        if obj.name in objects and obj.name in {c.name for c in domain.constants}:
-            if objects[obj.name] != obj.types:
-                raise loc.error(f"object '{obj.name}' redeclares a domain constant with another type", r"\(\s*:objects")
+        if obj.name in constants and constants[obj.name] != obj.types:
+            raise loc.error(f"object '{obj.name}' redeclares a domain constant with another type", r"\(\s*:objects")
         objects[obj.name] = obj.types
     init_start = max(loc.offset(r"\(\s*:init\b"), 0)
     goal_start = max(loc.offset(r"\(\s*:goal\b"), 0)

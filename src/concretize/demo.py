@@ -1,0 +1,64 @@
+"""`concretize demo`: the paper's packing story on the embedded example."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from concretize.data import data_path
+from concretize.evaluation import evaluate_plan
+from concretize.pddl_io import parse_domain, parse_problem
+from concretize.planning import Instance, Planner, make_planner
+from concretize.plans import Plan
+from concretize.projection import project_domain, project_problem
+
+REMOVED = frozenset({"not_fragile"})
+
+
+def _plan_lines(plan: Plan) -> list[str]:
+    return [f"  {i:2d}. {line}" for i, line in enumerate(plan.lines(), start=1)]
+
+
+def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") -> int:
+    """Print the default-plan failure on the packing domain; returns the exit code."""
+    planner: Planner = make_planner(planner_name)
+    complete = parse_domain(data_path("packing", "domain.pddl"))
+    problem = parse_problem(data_path("packing", "demo.pddl"), complete)
+    incomplete = project_domain(complete, REMOVED)
+    projected = project_problem(problem, REMOVED)
+
+    out("Packing domain (paper, Fig. 1). The robot's model M~ lacks the predicate")
+    out("not_fragile: it does not know that fragile items must not be stacked on.")
+    out(
+        f"Problem: pack {', '.join(o.name for o in problem.objects if o.types == ('item',))};"
+        " fragile: "
+        + ", ".join(
+            o.name
+            for o in problem.objects
+            if o.types == ("item",)
+            and not any(a.predicate == "not_fragile" and a.args == (o.name,) for a in problem.init)
+        )
+    )
+    out("")
+    default = planner.solve(Instance(incomplete, projected))
+    if default is None:
+        out("The incomplete model has no plan for the demo problem.")
+        return 1
+    out(f"Default plan: optimal in M~ (cost {default.cost}):")
+    for line in _plan_lines(default.plan):
+        out(line)
+    judged = evaluate_plan(complete, problem, default.plan, planner)
+    out("")
+    out("Executed in the true model M*:")
+    out(f"  generous execution: {'goal reached' if judged.success_ge else 'goal NOT reached'}")
+    if judged.success_strict:
+        out("  strict execution: every step applicable")
+    else:
+        out(f"  strict execution: step {judged.failed_step} {judged.failed_action} is not applicable,")
+        out(f"  unmet precondition: {' '.join(judged.unmet)}")
+    truth = planner.solve(Instance(complete, problem))
+    if truth is not None:
+        out("")
+        out(f"What the teacher would do (optimal in M*, cost {truth.cost}):")
+        for line in _plan_lines(truth.plan):
+            out(line)
+    return 0

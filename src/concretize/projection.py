@@ -1,0 +1,40 @@
+"""Incompleteness by projection: M~ = M* without some predicates (paper III.D, SPEC 1)."""
+
+from __future__ import annotations
+
+from concretize.errors import InputError
+from concretize.model import Domain, Problem
+
+
+def parse_predicate_list(text: str) -> frozenset[str]:
+    """`p,q` from the command line as a set of lower-case predicate names."""
+    names = frozenset(n.strip().lower() for n in text.split(",") if n.strip())
+    if not names:
+        raise InputError("--predicates/--remove needs at least one predicate name")
+    return names
+
+
+def check_removable(domain: Domain, names: frozenset[str], problems: list[tuple[str, Problem]] = ()) -> None:
+    """Raise if a name is not a predicate of `domain` or occurs in a goal."""
+    unknown = sorted(n for n in names if not domain.has_predicate(n))
+    if unknown:
+        known = ", ".join(p.name for p in domain.predicates)
+        raise InputError(f"unknown predicate(s) {', '.join(unknown)} (the domain has: {known})")
+    for file, problem in problems:
+        for atom in (*problem.goal, *problem.goal_neg):
+            if atom.predicate in names:
+                raise InputError(
+                    f"predicate '{atom.predicate}' occurs in the goal ({atom}); "
+                    "unknown features never appear in goals (SPEC 1)",
+                    file=file,
+                )
+
+
+def project_domain(domain: Domain, names: frozenset[str]) -> Domain:
+    """M~: the predicates removed from the declarations and from every list."""
+    return domain.without_predicates(names)
+
+
+def project_problem(problem: Problem, names: frozenset[str]) -> Problem:
+    """The projected problem: the removed predicates dropped from the initial state."""
+    return problem.without_predicates(names)

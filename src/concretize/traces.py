@@ -1,0 +1,117 @@
+"""Teacher traces: projected problems with the teacher's optimal plans (SPEC 2).
+
+A trace directory holds `domain.pddl` (the incomplete model M~) and, per trace
+NAME, the projected problem `NAME.pddl` and the teacher's plan `NAME.plan` in
+IPC format, optimal in the complete model M* for the unprojected problem.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from concretize.errors import InputError
+from concretize.execution import execute, plan_cost
+from concretize.grounding import Task, ground
+from concretize.model import Domain, Problem
+from concretize.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
+from concretize.planning import Instance, Planner
+from concretize.plans import Plan, format_step, plan_to_text, read_plan
+from concretize.projection import check_removable, project_domain, project_problem
+
+
+@dataclass
+class Trace:
+    """One demonstration: a projected problem, the teacher's plan, its ground task in M~."""
+
+    name: str
+    problem: Problem
+    plan: Plan
+    task: Task
+    cost: int
+
+    @property
+    def ground_plan(self):
+        return [self.task.action(op, args) for op, args in self.plan.steps]
+
+
+def _natural_key(name: str):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def make_trace(name: str, domain: Domain, problem: Problem, plan: Plan, file: str | None = None) -> Trace:
+    """A trace checked against `domain` (M~): the plan must reach the goal under GE."""
+    task = ground(domain, problem)
+    steps = [task.action(op, args) for op, args in plan.steps]
+    run = execute(task, steps)
+    if not run.reaches_goal:
+        where = (
+            f" (step {run.first_skipped + 1}, {format_step(plan.steps[run.first_skipped])}, is not applicable)"
+            if run.skipped
+            else ""
+        )
+        raise InputError(
+            f"trace '{name}': the plan does not reach the goal in the incomplete model{where}; "
+            "a teacher's plan optimal in M* always does",
+            file=file,
+        )
+    return Trace(name, problem, plan, task, plan_cost(steps))
+
+
+def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple[Domain, list[Trace]]:
+    """Read and check a trace directory; `domain` overrides its `domain.pddl`."""
+    d = Path(directory)
+    if not d.is_dir():
+        raise InputError("not a trace directory", file=str(d))
+    if domain is None:
+        if not (d / "domain.pddl").exists():
+            raise InputError("the trace directory has no domain.pddl (the incomplete model)", file=str(d))
+        domain = parse_domain(d / "domain.pddl")
+    problems = {p.stem: p for p in d.glob("*.pddl") if p.name != "domain.pddl"}
+    plans = {p.stem: p for p in d.glob("*.plan")}
+    if not problems and not plans:
+        raise InputError("the trace directory holds no traces (NAME.pddl with NAME.plan)", file=str(d))
+    for name in sorted(set(plans) - set(problems)):
+        raise InputError(f"plan without a problem: expected {name}.pddl beside it", file=str(plans[name]))
+    for name in sorted(set(problems) - set(plans)):
+        raise InputError(f"problem without a plan: expected {name}.plan beside it", file=str(problems[name]))
+    traces = []
+    for name in sorted(problems, key=_natural_key):
+        problem = parse_problem(problems[name], domain)
+        plan = read_plan(plans[name], domain, problem)
+        traces.append(make_trace(name, domain, problem, plan, file=str(plans[name])))
+    return domain, traces
+
+
+def write_trace_dir(directory: str | Path, domain: Domain, traces: list[Trace]) -> list[Path]:
+    """Write `domain.pddl` and NAME.pddl / NAME.plan per trace; returns the paths written."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    written = [d / "domain.pddl"]
+    written[0].write_text(domain_to_pddl(domain))
+    unit = not (domain.has_action_costs and any(t.problem.metric for t in traces))
+    for t in traces:
+        (d / f"{t.name}.pddl").write_text(problem_to_pddl(t.problem, domain))
+        (d / f"{t.name}.plan").write_text(plan_to_text(t.plan, t.cost, unit))
+        written += [d / f"{t.name}.pddl", d / f"{t.name}.plan"]
+    return written
+
+
+def teacher_traces(
+    complete: Domain,
+    removed: frozenset[str],
+    problems: list[tuple[str, Problem]],
+    planner: Planner,
+) -> tuple[Domain, list[Trace]]:
+    """Optimal plans in M* for `problems` (name, problem), projected onto M~."""
+    check_removable(complete, removed, [(n, p) for n, p in problems])
+    incomplete = project_domain(complete, removed)
+    traces = []
+    for name, problem in problems:
+        result = planner.solve(Instance(complete, problem))
+        if result is None:
+            raise InputError(f"problem '{name}' has no plan in the complete model", file=name)
+        projected = project_problem(problem, removed)
+        traces.append(make_trace(name, incomplete, projected, result.plan))
+    return incomplete, traces
