@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,8 +14,12 @@ from concretize.errors import ConcretizeError, InputError
 EXIT_OK = 0
 EXIT_INTERRUPTED = 130
 
+# Modules that add subcommands: each defines `register(subparsers)`, which adds its
+# parsers with `set_defaults(func=...)`; imports inside the handlers keep start-up fast.
+COMMAND_MODULES: list[str] = []
 
-def _planner_option(parser: argparse.ArgumentParser) -> None:
+
+def planner_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--planner",
         choices=["builtin", "fd"],
@@ -140,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run the paper's packing example (Fig. 1): the plan that is optimal "
         "in the incomplete model, and what happens when it runs in the true model.",
     )
-    _planner_option(p)
+    planner_option(p)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(
@@ -164,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--remove", required=True, metavar="P,Q", help="comma-separated predicates to remove")
     p.add_argument("problems", metavar="PROBLEM", nargs="+", help="problems of the complete domain")
     p.add_argument("--out", required=True, metavar="DIR", help="trace directory to write")
-    _planner_option(p)
+    planner_option(p)
     p.set_defaults(func=cmd_traces)
 
     p = sub.add_parser(
@@ -176,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("problem", metavar="PROBLEM")
     p.add_argument("--bound", type=int, default=None, metavar="B", help="only plans cheaper than B")
     p.add_argument("--out", metavar="PLAN", help="write the plan here instead of to stdout")
-    _planner_option(p)
+    planner_option(p)
     p.set_defaults(func=cmd_solve)
 
     p = sub.add_parser(
@@ -188,6 +193,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("problem", metavar="PROBLEM", nargs="?")
     p.add_argument("--plan", metavar="PLAN")
     p.set_defaults(func=cmd_check)
+
+    for module in COMMAND_MODULES:
+        importlib.import_module(module).register(sub)
     return parser
 
 
