@@ -193,7 +193,7 @@ class _OperatorJoin:
         ]
         self.equalities = [(pidx.get(a, a), pidx.get(b, b), eq) for a, b, eq in op.equalities]
 
-    def bindings(self, reached: dict[str, set[tuple[str, ...]]], static_true: dict[str, set[tuple[str, ...]]]):
+    def bindings(self, reached: dict[str, dict[tuple[str, ...], None]], static_true: dict[str, set[tuple[str, ...]]]):
         n = len(self.params)
         values: list[str | None] = [None] * n
         order = self.order
@@ -256,15 +256,18 @@ def ground(domain: Domain, problem: Problem) -> Task:
     for a in static_true:
         static_by_pred.setdefault(a.predicate, set()).add(a.args)
 
-    reached: dict[str, set[tuple[str, ...]]] = {}
-    for a in problem.init:
-        reached.setdefault(a.predicate, set()).add(a.args)
+    # Dicts, not sets, keep the facts in a run-independent order (string hashes
+    # vary between processes), so the ground actions, and with them every
+    # tie-break of the planners, are the same in every run.
+    reached: dict[str, dict[tuple[str, ...], None]] = {}
+    for a in sorted(problem.init):
+        reached.setdefault(a.predicate, {})[a.args] = None
 
     joins = [_OperatorJoin(op, domain, objects_by_type, static, object_types) for op in domain.operators]
     found: dict[tuple[str, tuple[str, ...]], None] = {}
     dirty = set(reached) | {"__always__"}
     while dirty:
-        new_preds: set[str] = set()
+        new_preds: set[str] = set()  # only tested for membership
         for join in joins:
             if "__always__" not in dirty and not (join.predicates & dirty):
                 continue
@@ -277,9 +280,9 @@ def ground(domain: Domain, problem: Problem) -> Task:
                 binding = dict(zip(join.params, values, strict=True))
                 for a in op.add:
                     g = a.substitute(binding)
-                    bucket = reached.setdefault(g.predicate, set())
+                    bucket = reached.setdefault(g.predicate, {})
                     if g.args not in bucket:
-                        bucket.add(g.args)
+                        bucket[g.args] = None
                         new_preds.add(g.predicate)
         dirty = new_preds
 
