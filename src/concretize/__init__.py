@@ -3,6 +3,20 @@
 Recovers predicates missing from a typed STRIPS domain from optimal teacher
 traces (Sharma, Medikeri and Zhang), then plans for the highest probability of
 success over the candidate models.
+
+    import concretize
+    result = concretize.learn("traces/domain.pddl", "traces/", method="ss")
 """
 
 __version__ = "0.1.0"
+
+__all__ = ["learn"]
+
+
+def __getattr__(name: str):
+    # The API is imported on first use, so that `concretize --help` starts fast.
+    if name == "learn":
+        from concretize.api import learn
+
+        return learn
+    raise AttributeError(name)

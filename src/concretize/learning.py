@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from concretize.errors import InputError
-from concretize.model import Domain
+from concretize.model import Atom, Domain
 from concretize.modelspace import CandidateModel, ModelKey, ModelSpace
 from concretize.modeltest import ModelTester, TraceOutcome
 from concretize.planning import make_planner
@@ -66,7 +66,7 @@ class Candidate:
 
     model: CandidateModel
     weight: float
-    init_facts: dict[str, list[list[str]]]  # trace name -> minimal passing completions
+    init_facts: dict[str, list[tuple[Atom, ...]]]  # trace name -> its minimal passing completions
     failed_traces: list[str] = field(default_factory=list)
 
     @property
@@ -293,7 +293,7 @@ def _weigh(search: _Search, keys: list[ModelKey]) -> list[Candidate]:
     for key in keys:
         model = search.model(key)
         edits = tester.patch_edits(model)
-        init_facts: dict[str, list[list[str]]] = {}
+        init_facts: dict[str, list[tuple[Atom, ...]]] = {}
         failed: list[str] = []
         count = 0
         cached = search.cache.get((key, everything))
@@ -304,7 +304,7 @@ def _weigh(search: _Search, keys: list[ModelKey]) -> list[Candidate]:
                 outcome = tester.test_trace(model, edits, ctx)
             name = ctx.trace.name
             if outcome.passed:
-                init_facts[name] = [[str(a) for a in ctx.task.atoms_of(mu)] for mu in outcome.passing]
+                init_facts[name] = [tuple(ctx.task.atoms_of(mu)) for mu in outcome.passing]
                 count += len(outcome.passing)
             else:
                 failed.append(name)

@@ -95,16 +95,13 @@ class ModelSpace:
     def term_types(self) -> list[dict[int, tuple[str, ...]]]:
         """Per operator: binding term -> its declared types."""
         const_types = {-1 - j: c.types for j, c in enumerate(self.domain.constants)}
-        return [
-            {**{i: p.types for i, p in enumerate(op.parameters)}, **const_types} for op in self.domain.operators
-        ]
+        return [{**{i: p.types for i, p in enumerate(op.parameters)}, **const_types} for op in self.domain.operators]
 
     @cached_property
     def terms(self) -> list[tuple[int, ...]]:
         """Per operator: every term an argument may be bound to."""
         return [
-            (*range(len(op.parameters)), *(-1 - j for j in range(len(self.constants))))
-            for op in self.domain.operators
+            (*range(len(op.parameters)), *(-1 - j for j in range(len(self.constants)))) for op in self.domain.operators
         ]
 
     def bindings(self, op: int, arity: int) -> list[Binding]:

@@ -18,12 +18,14 @@ when none of them still works.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import cached_property
 from itertools import combinations
 
 from concretize.grounding import GroundAction
 from concretize.model import Atom
-from concretize.modelspace import ADD, DEL, PRE, CandidateModel, ModelSpace
+from concretize.modelspace import ADD, PRE, CandidateModel, ModelSpace
+from concretize.optimality import DistanceOracle
 from concretize.planner import SearchProblem
 from concretize.planning import BuiltinPlanner, Instance, Planner
 from concretize.traces import Trace
@@ -67,11 +69,13 @@ class TraceContext:
         self.index = index
         self.trace = trace
         self.space = space
-        self.task = trace.task
+        # A private copy: the new-predicate atoms of this search get their fact indices
+        # here, and must not leak into the trace's task (another search may reuse it).
+        t = trace.task
+        self.task = replace(t, facts=list(t.facts), fact_index=dict(t.fact_index), _extra=dict(t._extra))
         op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
         self.op_index = op_index
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
-        self.step_actions: list[GroundAction] = trace.ground_plan
         self.cost = trace.cost
         self.base = SearchProblem.from_task(self.task)
         self.actions_by_op: dict[int, list[int]] = {}
@@ -82,6 +86,7 @@ class TraceContext:
         self._op_bits: dict[tuple[str, int, tuple[int, ...]], list[int]] = {}
         self._actions: dict[StepRef, GroundAction] = {}
         self.new_facts: dict[str, int] = {}  # predicate name -> mask of its atoms seen so far
+        self.new_bits = 0  # every new-predicate atom seen so far
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -94,7 +99,13 @@ class TraceContext:
             bit = 1 << self.task.fact_id(Atom(name, args))
             self._atom_bits[key] = bit
             self.new_facts[name] = self.new_facts.get(name, 0) | bit
+            self.new_bits |= bit
         return bit
+
+    @cached_property
+    def oracle(self) -> DistanceOracle:
+        """Exact M~ distances below the trace's cost (built on the first C3 search)."""
+        return DistanceOracle(self.base, self.cost)
 
     def known_bit(self, name: str, args: tuple[str, ...]) -> int:
         """The bit of a new-predicate atom, or 0 if no model has produced it (then it is false)."""
@@ -106,7 +117,9 @@ class TraceContext:
         bits = self._op_bits.get(key)
         if bits is None:
             acts = self.task.actions
-            bits = [self.atom_bit(name, self.ground_args(binding, acts[i].args)) for i in self.actions_by_op.get(op, ())]
+            bits = [
+                self.atom_bit(name, self.ground_args(binding, acts[i].args)) for i in self.actions_by_op.get(op, ())
+            ]
             self._op_bits[key] = bits
         return bits
 
@@ -336,16 +349,28 @@ class ModelTester:
                         ctx.remember_cheaper(plan)
                     return applied
         self.c3_calls += 1
-        if isinstance(self.planner, BuiltinPlanner):
-            instance = Instance(lambda: None, lambda: None, task=ctx.task, search=patch.search_problem(mu))
+        if isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
+            search = patch.search_problem(mu)
+            found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
+            if found is None:
+                return None
+            acts = ctx.task.actions
+            plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
-            instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task)
-        result = self.planner.solve(instance, bound=ctx.cost)
-        if result is None:
-            return None
-        plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
+            if isinstance(self.planner, BuiltinPlanner):
+                instance = Instance(_unused, _unused, task=ctx.task, search=patch.search_problem(mu))
+            else:
+                instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task)
+            result = self.planner.solve(instance, bound=ctx.cost)
+            if result is None:
+                return None
+            plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
         ctx.remember_cheaper(plan)
         return plan
+
+
+def _unused():
+    raise AssertionError("the builtin planner reads the ground task only")
 
 
 def _problem_with(ctx: TraceContext, mu: int):

@@ -131,8 +131,16 @@ class SuccessorGenerator:
             return None
         return model.names.index(atom.predicate), atom.args
 
-    def _add_producing(self, model: CandidateModel, ctx: TraceContext, pred: int, args: tuple[str, ...],
-                       step: tuple[int, tuple[str, ...]], part: int, out: set[ModelKey]) -> None:
+    def _add_producing(
+        self,
+        model: CandidateModel,
+        ctx: TraceContext,
+        pred: int,
+        args: tuple[str, ...],
+        step: tuple[int, tuple[str, ...]],
+        part: int,
+        out: set[ModelKey],
+    ) -> None:
         """Successors that put an edit on `step`'s operator producing exactly the atom pred(args)."""
         arity = model.key[pred][0]
         for widen in self._widen[arity]:
@@ -142,8 +150,9 @@ class SuccessorGenerator:
                 if m is not None:
                     out.add(m)
 
-    def _repair_skip(self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure,
-                     out: set[ModelKey]) -> None:
+    def _repair_skip(
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[ModelKey]
+    ) -> None:
         if f.missing < 0:
             return
         found = self._pred_of(model, ctx, f.missing)
@@ -160,8 +169,9 @@ class SuccessorGenerator:
         for j in range(first, f.step):
             self._add_producing(model, ctx, pred, args, ctx.steps[j], ADD, out)
 
-    def _repair_cheaper(self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure,
-                        out: set[ModelKey]) -> None:
+    def _repair_cheaper(
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[ModelKey]
+    ) -> None:
         plan = f.plan
         m = len(plan)
         if f.divergence >= m:
@@ -200,8 +210,9 @@ class SuccessorGenerator:
                     self._add_producing(model, ctx, found[0], found[1], plan[j], DEL, out)
 
     @staticmethod
-    def _holds(ctx: TraceContext, name: str, widen: tuple[int, ...], arity: int, args: tuple[str, ...],
-               state: int) -> bool:
+    def _holds(
+        ctx: TraceContext, name: str, widen: tuple[int, ...], arity: int, args: tuple[str, ...], state: int
+    ) -> bool:
         """Whether the widened atom `name(args)` is true: it must repeat a true atom of the model."""
         original: list[str | None] = [None] * arity
         for c, src in enumerate(widen):

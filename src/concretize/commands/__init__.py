@@ -1,0 +1,1 @@
+"""Subcommands of `concretize`; each module defines `register(subparsers)`."""

@@ -1,0 +1,2 @@
+(define (problem coffee-1) (:domain coffee) (:objects c1 - cup)
+  (:init) (:goal (and (full c1))))

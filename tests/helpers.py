@@ -1,0 +1,51 @@
+"""Helpers shared by the learning tests: traces from complete models, independent checks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from concretize.execution import reaches_goal, unjustified_step
+from concretize.grounding import ground
+from concretize.modelspace import CandidateModel
+from concretize.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
+from concretize.planning import BuiltinPlanner, Instance
+from concretize.traces import Trace, teacher_traces
+
+DOMAINS = Path(__file__).resolve().parent / "domains"
+
+
+def traces_for(domain_file: str | Path, removed: set[str], problem_files: list[str | Path]):
+    """(M~, traces): teacher traces of the problems in the complete domain, projected."""
+    domain_file = Path(domain_file)
+    if not domain_file.is_absolute() and not domain_file.exists():
+        domain_file = DOMAINS / domain_file
+    complete = parse_domain(domain_file)
+    problems = []
+    for p in problem_files:
+        path = Path(p)
+        if not path.is_absolute() and not path.exists():
+            path = DOMAINS / path
+        problems.append((path.stem, parse_problem(path, complete)))
+    return teacher_traces(complete, frozenset(removed), problems, BuiltinPlanner())
+
+
+def check_candidate(model: CandidateModel, init_facts: dict, traces: list[Trace], planners) -> None:
+    """Independently of the search's patches: the model, written as PDDL and read back,
+    runs every trace to the goal (C1), needs every step (C2), and no planner finds a
+    cheaper plan (C3), under each completion the search reported."""
+    domain = parse_domain_text(domain_to_pddl(model.domain))
+    for t in traces:
+        assert init_facts.get(t.name), f"no passing completion recorded for trace {t.name}"
+        for mu in init_facts[t.name]:
+            problem = t.problem.with_init(t.problem.init | frozenset(mu))
+            task = ground(domain, problem)
+            plan = [task.action(op, args) for op, args in t.plan.steps]
+            assert reaches_goal(task, plan), f"C1 fails on {t.name} with {mu}"
+            assert unjustified_step(task, plan) is None, f"C2 fails on {t.name} with {mu}"
+            for planner in planners:
+                cheaper = planner.solve(Instance(domain, problem), bound=t.cost)
+                assert cheaper is None, f"C3 fails on {t.name} with {mu} ({planner.name}: {cheaper})"
+
+
+def keys(result) -> set:
+    return {c.model.key for c in result.candidates}

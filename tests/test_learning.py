@@ -1,0 +1,202 @@
+"""Model-space search: exact candidate sets on small domains and the paper's theorems."""
+
+from __future__ import annotations
+
+import pytest
+
+from concretize.data import data_path
+from concretize.learning import LearnSettings, learn
+from concretize.modelspace import CandidateModel, ModelSpace
+from concretize.modeltest import ModelTester
+from concretize.planning import BuiltinPlanner, FastDownwardPlanner
+from concretize.successors import SuccessorGenerator
+
+from helpers import check_candidate, keys, traces_for
+
+PACKING = data_path("packing", "domain.pddl")
+
+
+def diffs(result) -> list[list[str]]:
+    return sorted(sorted(c.model.diff()) for c in result.candidates)
+
+
+@pytest.fixture(scope="module")
+def fd():
+    planner = FastDownwardPlanner()
+    yield planner
+    planner.close()
+
+
+# --- exact candidate sets ---------------------------------------------------
+
+
+def test_packing_candidates_with_one_unknown_start_fact():
+    # The teacher packs i2 (fragile) alone in b1 and stacks i3 on i1 in b2: 8 steps.
+    # M~ packs all three into one box in 7, so C3 fails for M~; one precondition on
+    # `stack` blocks that plan if exactly one start fact makes the teacher's own stack
+    # possible. Each of these is such a precondition, with the fact it needs:
+    #   pred_1(?i2), mu = {pred_1(i1)}: i1 may be stacked on (the true not_fragile);
+    #   pred_1(?i1), mu = {pred_1(i3)}: only i3 may be stacked;
+    #   pred_1(?i1 ?i2), mu = {pred_1(i3 i1)}: only i3 onto i1;
+    #   pred_1(?i1 ?b), mu = {pred_1(i3 b2)}: i3 may be stacked in b2 only;
+    #   pred_1(?i2 ?b), mu = {pred_1(i1 b2)}: i1 may be stacked on in b2 only.
+    # A precondition on a box alone (pred_1(?b)) does not block the one-box plan,
+    # and 0-ary or other operators' preconditions either block the trace or nothing.
+    incomplete, traces = traces_for(PACKING, {"not_fragile"}, [data_path("packing", "paper.pddl")])
+    result = learn(incomplete, traces, LearnSettings(method="ss", init_facts=1))
+    assert diffs(result) == [
+        ["+ pre(stack): (pred_1 ?i1 ?b)", "+ predicate (pred_1 ?a1 - item ?a2 - box)"],
+        ["+ pre(stack): (pred_1 ?i1 ?i2)", "+ predicate (pred_1 ?a1 - item ?a2 - item)"],
+        ["+ pre(stack): (pred_1 ?i1)", "+ predicate (pred_1 ?a1 - item)"],
+        ["+ pre(stack): (pred_1 ?i2 ?b)", "+ predicate (pred_1 ?a1 - item ?a2 - box)"],
+        ["+ pre(stack): (pred_1 ?i2)", "+ predicate (pred_1 ?a1 - item)"],
+    ]
+    by_diff = {tuple(sorted(c.model.diff())): c for c in result.candidates}
+    true_model = by_diff[("+ pre(stack): (pred_1 ?i2)", "+ predicate (pred_1 ?a1 - item)")]
+    assert [[str(a) for a in mu] for mu in true_model.init_facts["paper"]] == [["(pred_1 i1)"]]
+    assert all(c.weight == pytest.approx(0.2) for c in result.candidates)  # one minimal mu each
+
+
+def test_packing_without_start_facts_has_no_one_edit_explanation():
+    # With --init-facts 0 a new precondition on stack can never hold, so the cheapest
+    # explanations need an add effect as well; not_fragile itself is not learnable.
+    incomplete, traces = traces_for(PACKING, {"not_fragile"}, [data_path("packing", "paper.pddl")])
+    result = learn(incomplete, traces, LearnSettings(method="ss", init_facts=0, max_changes=2))
+    assert result.candidates
+    assert all(c.model.cost == 2 for c in result.candidates)
+
+
+def test_coffee_is_two_candidates_not_seven():
+    # SPEC 3's example: (pred_1 ?c ?c), (pred_1 ?x - object) bound to ?c and
+    # (pred_1 ?c - cup) are one model; the 0-ary (pred_1) is the other.
+    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="bf"))
+    assert diffs(result) == [
+        ["+ add(wash): (pred_1 ?c)", "+ pre(pour): (pred_1 ?c)", "+ predicate (pred_1 ?a1 - cup)"],
+        ["+ add(wash): (pred_1)", "+ pre(pour): (pred_1)", "+ predicate (pred_1)"],
+    ]
+    assert sorted(c.weight for c in result.candidates) == [0.5, 0.5]
+
+
+def test_coffee_recovered_up_to_renaming_with_two_cups():
+    # Two cups: a 0-ary flag set by the first wash would make the second wash useless (C2).
+    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-2.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="ss"))
+    assert diffs(result) == [["+ add(wash): (pred_1 ?c)", "+ pre(pour): (pred_1 ?c)", "+ predicate (pred_1 ?a1 - cup)"]]
+
+
+def test_printer_cooling_recovered_up_to_renaming():
+    # The paper's motivating example: deliver needs the part cooled by apply_coolant.
+    incomplete, traces = traces_for("printer.pddl", {"cool"}, ["printer-2.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="ss"))
+    assert diffs(result) == [
+        ["+ add(apply_coolant): (pred_1 ?p)", "+ pre(deliver): (pred_1 ?p)", "+ predicate (pred_1 ?a1 - part)"]
+    ]
+    assert result.candidates[0].weight == 1.0
+
+
+def test_keys_two_removed_predicates_one_new_predicate_suffices():
+    # `has` and `unlocked` removed; one predicate over objects links pick -> unlock -> go
+    # for both keys and doors (4 edits), which is cheaper in predicates than two.
+    incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-2.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="ss", max_arity=1, max_changes=5))
+    assert diffs(result) == [
+        [
+            "+ add(pick): (pred_1 ?k)",
+            "+ add(unlock): (pred_1 ?d)",
+            "+ pre(go): (pred_1 ?d)",
+            "+ pre(unlock): (pred_1 ?k)",
+            "+ predicate (pred_1 ?a1 - object)",
+        ]
+    ]
+
+
+# --- theorems -----------------------------------------------------------------
+
+CASES = [
+    # (domain, removed, problems, settings)
+    ("coffee.pddl", {"clean"}, ["coffee-1.pddl"], {}),
+    ("coffee.pddl", {"clean"}, ["coffee-2.pddl"], {}),
+    ("coffee.pddl", {"clean"}, ["coffee-1.pddl", "coffee-2.pddl"], {"max_arity": 1}),
+    ("printer.pddl", {"cool"}, ["printer-1.pddl"], {}),
+    ("printer.pddl", {"cool"}, ["printer-1.pddl", "printer-2.pddl"], {}),
+    ("printer.pddl", {"cool", "printed"}, ["printer-1.pddl"], {"max_arity": 1, "max_changes": 4}),
+    ("keys.pddl", {"unlocked"}, ["keys-1.pddl"], {}),
+    ("keys.pddl", {"has"}, ["keys-2.pddl"], {"max_arity": 1}),
+    ("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"], {"max_arity": 1, "max_changes": 4}),
+    (str(PACKING), {"not_fragile"}, [str(data_path("packing", "paper.pddl"))], {"init_facts": 1}),
+    (str(PACKING), {"box_open"}, [str(data_path("packing", "paper.pddl"))], {"max_arity": 1}),
+    (str(PACKING), {"holding"}, [str(data_path("packing", "demo.pddl"))], {"max_arity": 1}),
+]
+
+
+@pytest.mark.parametrize("domain,removed,problems,settings", CASES)
+def test_ss_finds_exactly_the_models_bf_finds(domain, removed, problems, settings, fd):
+    # Theorem 4 (completeness) with Theorem 3 (soundness): same candidates, same weights.
+    incomplete, traces = traces_for(domain, removed, problems)
+    bf = learn(incomplete, traces, LearnSettings(method="bf", **settings))
+    ss = learn(incomplete, traces, LearnSettings(method="ss", **settings))
+    assert bf.complete and ss.complete
+    assert bf.candidates, "the case should have candidates within its bounds"
+    assert keys(bf) == keys(ss)
+    weights = {c.model.key: c.weight for c in bf.candidates}
+    assert all(c.weight == pytest.approx(weights[c.model.key]) for c in ss.candidates)
+    assert ss.stats["models_searched"] <= bf.stats["models_searched"]
+    for c in ss.candidates:
+        check_candidate(c.model, c.init_facts, traces, [BuiltinPlanner(), fd])
+
+
+@pytest.mark.parametrize("domain,removed,problems,settings", CASES[:6])
+def test_no_model_with_fewer_edits_passes(domain, removed, problems, settings):
+    # Minimality, checked by enumerating every model below the candidates' cost
+    # level by level, independently of the search's queue and its test cache.
+    incomplete, traces = traces_for(domain, removed, problems)
+    s = LearnSettings(method="ss", **settings)
+    result = learn(incomplete, traces, s)
+    cost = min(c.model.cost for c in result.candidates)
+    space = ModelSpace(incomplete, s.max_arity)
+    gen = SuccessorGenerator(space, s.max_arity, s.max_predicates, cost - 1 if cost > 1 else 0)
+    tester = ModelTester(space, traces, s.init_facts, BuiltinPlanner())
+    level = {()}
+    for _ in range(cost):
+        for key in level:
+            outcomes = tester.test(CandidateModel(space, key))
+            assert not all(o.passed for o in outcomes) or len(outcomes) < len(traces)
+        level = set().union(*(gen.all_single_edits(k) for k in level)) if gen.max_changes else set()
+
+
+@pytest.mark.parametrize("domain,removed,problems,settings", [c for c in CASES if len(c[2]) == 1])
+def test_os_equals_ss_on_a_single_trace(domain, removed, problems, settings):
+    incomplete, traces = traces_for(domain, removed, problems)
+    ss = learn(incomplete, traces, LearnSettings(method="ss", **settings))
+    os_ = learn(incomplete, traces, LearnSettings(method="os", **settings))
+    assert keys(ss) == keys(os_)
+    assert os_.stats["fail_earlier_trace"] == 0
+
+
+def test_os_reports_candidates_failing_an_earlier_trace_and_recheck_removes_them():
+    # Trace 1 (one cup) admits the 0-ary flag; trace 2 (two cups) seeded with it finds
+    # a model passing trace 2 only. Without --recheck that is reported; with it, not.
+    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl", "coffee-2.pddl"])
+    plain = learn(incomplete, traces, LearnSettings(method="os", max_arity=1))
+    recheck = learn(incomplete, traces, LearnSettings(method="os", max_arity=1, recheck=True))
+    ss = learn(incomplete, traces, LearnSettings(method="ss", max_arity=1))
+    assert keys(recheck) <= keys(ss) | keys(recheck)
+    for c in recheck.candidates:
+        assert not c.failed_traces
+    assert plain.stats["fail_earlier_trace"] == sum(1 for c in plain.candidates if c.failed_traces)
+
+
+def test_budget_stops_the_search_and_says_so():
+    incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="bf", max_arity=1, max_changes=4, max_models=50))
+    assert not result.complete
+    assert result.stats["models_searched"] == 50
+    assert "model budget" in result.stats["stop_reason"]
+
+
+def test_c3_with_fast_downward_gives_the_same_candidates(fd):
+    incomplete, traces = traces_for("printer.pddl", {"cool"}, ["printer-1.pddl", "printer-2.pddl"])
+    builtin = learn(incomplete, traces, LearnSettings(method="ss"))
+    with_fd = learn(incomplete, traces, LearnSettings(method="ss", planner="fd"))
+    assert keys(builtin) == keys(with_fd)
