@@ -12,6 +12,7 @@ from concretize.plans import Plan
 from concretize.projection import project_domain, project_problem
 
 REMOVED = frozenset({"not_fragile"})
+TEACHING = ("paper", "train2")
 
 
 def _plan_lines(plan: Plan) -> list[str]:
@@ -61,4 +62,36 @@ def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") 
         out(f"What the teacher would do (optimal in M*, cost {truth.cost}):")
         for line in _plan_lines(truth.plan):
             out(line)
+    out("")
+    learn_from_traces(complete, planner, out)
     return 0
+
+
+def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
+    """Learn candidate models from the embedded teaching problems; returns the result."""
+    from concretize.learning import LearnSettings, learn
+    from concretize.traces import teacher_traces
+
+    problems = [(name, parse_problem(data_path("packing", f"{name}.pddl"), complete)) for name in TEACHING]
+    incomplete, traces = teacher_traces(complete, REMOVED, problems, planner)
+    out(f"Learning from {len(traces)} teacher traces (optimal in M*), with one unknown start fact per trace:")
+    for t in traces:
+        out(f"  {t.name}: {' '.join(t.plan.lines())}")
+    result = learn(incomplete, traces, LearnSettings(method="ss", init_facts=1, planner=planner.name))
+    s = result.stats
+    out(
+        f"Sample-based search: {s['models_searched']} models searched, {s['c3_calls']} optimality searches, "
+        f"{s['seconds']:.2f} s; {len(result.candidates)} candidate models:"
+    )
+    for i, c in enumerate(result.candidates, start=1):
+        edits = "; ".join(line[2:] for line in c.model.diff() if not line.startswith("+ predicate"))
+        mark = "   <- the true not_fragile, up to renaming" if _is_not_fragile(c) else ""
+        out(f"  {i}. weight {c.weight:.2f}  {c.model.predicate_defs[0]}  {edits}{mark}")
+    return result
+
+
+def _is_not_fragile(candidate) -> bool:
+    """Whether a candidate is `(not_fragile ?i2)` in stack's precondition, renamed."""
+    return candidate.model.diff()[1:] == [f"+ pre(stack): ({candidate.model.names[0]} ?i2)"] and [
+        a.types for a in candidate.model.predicate_defs[0].parameters
+    ] == [("item",)]
