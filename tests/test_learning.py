@@ -127,6 +127,11 @@ CASES = [
     (str(PACKING), {"not_fragile"}, [str(data_path("packing", "paper.pddl"))], {"init_facts": 1}),
     (str(PACKING), {"box_open"}, [str(data_path("packing", "paper.pddl"))], {"max_arity": 1}),
     (str(PACKING), {"holding"}, [str(data_path("packing", "demo.pddl"))], {"max_arity": 1}),
+    # unknown start facts: a key already held, a part already cool
+    ("keys.pddl", {"has"}, ["keys-3.pddl"], {"init_facts": 1, "max_arity": 1}),
+    ("keys.pddl", {"has"}, ["keys-2.pddl", "keys-3.pddl"], {"init_facts": 1, "max_arity": 1}),
+    ("printer.pddl", {"cool"}, ["printer-2.pddl", "printer-3.pddl"], {"init_facts": 2}),
+    ("keys.pddl", {"has", "unlocked"}, ["keys-3.pddl"], {"init_facts": 1, "max_arity": 1, "max_changes": 4}),
 ]
 
 

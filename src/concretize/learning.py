@@ -261,6 +261,7 @@ def learn(
         "phases": {
             "grounding": round(search.grounding_seconds, 4),
             "model_tests": round(search.test_seconds, 4),
+            "c3_oracle": round(sum(c.oracle_seconds for c in search.tester.contexts), 4),
             "successors": round(search.successor_seconds, 4),
             "weights": round(weigh_seconds, 4),
         },

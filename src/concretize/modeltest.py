@@ -18,6 +18,7 @@ when none of them still works.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from itertools import combinations
@@ -87,6 +88,7 @@ class TraceContext:
         self._actions: dict[StepRef, GroundAction] = {}
         self.new_facts: dict[str, int] = {}  # predicate name -> mask of its atoms seen so far
         self.new_bits = 0  # every new-predicate atom seen so far
+        self.oracle_seconds = 0.0
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -105,7 +107,10 @@ class TraceContext:
     @cached_property
     def oracle(self) -> DistanceOracle:
         """Exact M~ distances below the trace's cost (built on the first C3 search)."""
-        return DistanceOracle(self.base, self.cost)
+        start = time.perf_counter()
+        oracle = DistanceOracle(self.base, self.cost)
+        self.oracle_seconds = time.perf_counter() - start
+        return oracle
 
     def known_bit(self, name: str, args: tuple[str, ...]) -> int:
         """The bit of a new-predicate atom, or 0 if no model has produced it (then it is false)."""

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import heapq
 
-from concretize.heuristics import LMCut
+from concretize.heuristics import LMCut, hmax
 from concretize.planner import SearchProblem
 
 
@@ -37,6 +37,7 @@ class DistanceOracle:
     @staticmethod
     def _explore(p: SearchProblem, bound: int, max_states: int) -> dict[int, int] | None:
         lmcut = LMCut(p)
+        cheap = hmax(p)  # h_max <= LM-cut: a cheap first filter
         estimate: dict[int, int | None] = {}
         acts = [
             (pre, neg, add, dele, cost)
@@ -61,7 +62,10 @@ class DistanceOracle:
                     continue
                 h = estimate.get(t, -1)
                 if h == -1:
-                    h = estimate[t] = lmcut(t)
+                    h = cheap(t)
+                    if h is not None and gt + h < bound:
+                        h = lmcut(t)
+                    estimate[t] = h
                 if h is None or gt + h >= bound:
                     continue
                 preds.setdefault(t, []).append((s, cost))
