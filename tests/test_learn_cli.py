@@ -1,0 +1,103 @@
+"""`concretize learn` end to end: outputs, budgets, exit codes, the Python API."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import concretize
+from concretize.candidates import read_candidates
+from concretize.cli import main
+from concretize.data import data_path
+
+PACKING = str(data_path("packing", "domain.pddl"))
+PROBLEMS = [str(data_path("packing", "paper.pddl")), str(data_path("packing", "train2.pddl"))]
+
+
+@pytest.fixture(scope="module")
+def trace_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("traces")
+    assert main(["traces", "--domain", PACKING, "--remove", "not_fragile", *PROBLEMS, "--out", str(out)]) == 0
+    return out
+
+
+def test_learn_writes_the_candidate_directory(trace_dir, tmp_path, capsys):
+    out = tmp_path / "cand"
+    assert main(["learn", "--traces", str(trace_dir), "--init-facts", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "+ pre(stack): (pred_1 ?i2)" in printed
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert len(manifest["candidates"]) == 5
+    first = manifest["candidates"][0]
+    assert {"domain", "weight", "edits", "init_facts", "diff"} <= set(first)
+    assert set(first["init_facts"]) == {"paper", "train2"}
+    stats = manifest["stats"]
+    for key in ("method", "models_generated", "models_searched", "c3_calls", "seconds", "phases", "budgets"):
+        assert key in stats
+    assert stats["complete"] is True
+    cs = read_candidates(out)  # the directory reads back, every domain re-parsed and validated
+    assert len(cs.candidates) == 5
+    assert sum(c.weight for c in cs.candidates) == pytest.approx(1.0)
+    assert all(c.domain.has_predicate("pred_1") for c in cs.candidates)
+
+
+def test_a_budget_gives_a_partial_result_and_exit_code_3(trace_dir, tmp_path):
+    out = tmp_path / "cand"
+    code = main(
+        [
+            "learn",
+            "--traces",
+            str(trace_dir),
+            "--method",
+            "bf",
+            "--init-facts",
+            "1",
+            "--max-models",
+            "3",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 3
+    stats = json.loads((out / "manifest.json").read_text())["stats"]
+    assert stats["complete"] is False and "budget" in stats["stop_reason"]
+    assert stats["models_searched"] == 3
+
+
+def test_no_candidate_within_the_bounds_exits_1(trace_dir, tmp_path):
+    # Without unknown start facts the packing traces need two edits; one is not enough.
+    code = main(["learn", "--traces", str(trace_dir), "--max-changes", "1", "--out", str(tmp_path / "c")])
+    assert code == 1
+
+
+@pytest.mark.parametrize(
+    "option,value,message",
+    [
+        ("--max-arity", "-1", "--max-arity must be at least 0"),
+        ("--max-predicates", "0", "--max-predicates must be at least 1"),
+        ("--max-changes", "0", "--max-changes must be at least 1"),
+        ("--init-facts", "-2", "--init-facts must be at least 0"),
+        ("--time-limit", "0", "--time-limit must be positive"),
+        ("--max-models", "0", "--max-models must be at least 1"),
+    ],
+)
+def test_settings_out_of_range_are_clear_errors(trace_dir, tmp_path, capsys, option, value, message):
+    code = main(["learn", "--traces", str(trace_dir), option, value, "--out", str(tmp_path / "c")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert message in err and "Traceback" not in err
+
+
+def test_empty_trace_directory_is_a_clear_error(tmp_path, capsys):
+    (tmp_path / "empty").mkdir()
+    assert main(["learn", "--traces", str(tmp_path / "empty"), "--out", str(tmp_path / "c")]) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_python_api_mirrors_the_cli(trace_dir, tmp_path):
+    result = concretize.learn(None, trace_dir, method="os", init_facts=1, out=tmp_path / "c")
+    assert result.complete
+    assert len(result.candidates) == 5
+    assert (tmp_path / "c" / "manifest.json").exists()
+    assert result.stats["fail_earlier_trace"] == 0
