@@ -9,9 +9,10 @@ objects and validated by `concretize.validation`. Writing goes back through
 from __future__ import annotations
 
 import re
+from contextlib import contextmanager
 from pathlib import Path
 
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.exceptions import UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from concretize import validation
 from concretize.errors import InputError, UnsupportedFeatureError, line_of
@@ -27,19 +28,6 @@ from concretize.model import (
 )
 
 _PARSERS: dict[str, object] = {}
-
-_UNSUPPORTED_REQUIREMENTS = {
-    ":durative-actions": "durative actions",
-    ":derived-predicates": "derived predicates",
-    ":numeric-fluents": "numeric fluents",
-    ":fluents": "numeric fluents",
-    ":object-fluents": "object fluents",
-    ":non-deterministic": "non-deterministic effects",
-    ":probabilistic-effects": "probabilistic effects",
-    ":timed-initial-literals": "timed initial literals",
-    ":preferences": "preferences",
-    ":constraints": "constraints",
-}
 
 
 def _parser(kind: str):
@@ -79,30 +67,48 @@ def _strip_comments(text: str) -> str:
     return re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text.lower())
 
 
-def _syntax_error(exc: Exception, text: str, file: str) -> InputError:
+def _section_before(text: str, pos: int) -> str:
+    """` in (:action NAME ...)`: the last section opened before offset `pos`, for messages."""
+    found = None
+    for m in re.finditer(r"\(\s*(:[^\s()]+)(?:\s+([^\s():]+))?", text[:pos]):
+        found = m
+    if found is None:
+        return ""
+    name = f" {found.group(2)}" if found.group(1) in (":action", ":derived") and found.group(2) else ""
+    return f" in ({found.group(1)}{name} ...)"
+
+
+def _syntax_error(exc: Exception, text: str, file: str, kind: str) -> InputError:
+    """A clear message for what the `pddl` grammar or its checks rejected."""
+    if isinstance(exc, UnexpectedInput) and not isinstance(exc, UnexpectedEOF):
+        pos = exc.pos_in_stream if isinstance(exc.pos_in_stream, int) else len(text)
+        token = re.match(r"[()]|[^\s()]+", text[pos:])
+        at_end = token is None or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
+        found = "the end of the file" if at_end else f"'{token.group()}'"
+        line = exc.line if isinstance(exc.line, int) and exc.line > 0 else None
+        return InputError(f"syntax error{_section_before(text, pos)}: unexpected {found}", file=file, line=line)
     if isinstance(exc, UnexpectedEOF):
-        return InputError("unexpected end of file (unbalanced parentheses?)", file=file)
-    if isinstance(exc, UnexpectedInput):
-        line = getattr(exc, "line", None)
-        line = line if isinstance(line, int) and line > 0 else None
-        if isinstance(exc, UnexpectedCharacters):
-            snippet = text[exc.pos_in_stream : exc.pos_in_stream + 20].split("\n")[0]
-            return InputError(f"syntax error near '{snippet}'", file=file, line=line)
-        if isinstance(exc, UnexpectedToken):
-            token = str(exc.token) or "end of file"
-            return InputError(f"syntax error: unexpected '{token}'", file=file, line=line)
-        return InputError("syntax error", file=file, line=line)
+        return InputError(f"syntax error: the {kind} ends too early", file=file)
     message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    return InputError(f"invalid PDDL: {message}", file=file)
+    return InputError(f"the {kind} is not valid PDDL for the `pddl` parser: {message}", file=file)
 
 
 def _parse(kind: str, text: str, file: str):
     try:
         return _parser(kind)(text)
     except RecursionError:
-        raise InputError("nesting too deep to parse", file=file) from None
+        raise  # for `_nesting_guard`
     except Exception as exc:
-        raise _syntax_error(exc, text, file) from None
+        raise _syntax_error(exc, text, file, kind) from None
+
+
+@contextmanager
+def _nesting_guard(file: str):
+    """Report formulas nested too deeply for Python's recursion limit as bad input."""
+    try:
+        yield
+    except RecursionError:
+        raise InputError("formulas nested too deeply to read", file=file) from None
 
 
 def _needs_cost_functions_patch(text: str, exc: InputError) -> bool:
@@ -131,21 +137,19 @@ def _section_offsets(text: str, keyword: str) -> dict[str, int]:
 
 
 class _FormulaConverter:
-    """Turns `pddl` formulas into our lists, rejecting what typed STRIPS lacks."""
+    """Turns the `pddl` formulas of one action into our lists.
+
+    `validation.check_domain_source` has rejected everything outside typed STRIPS
+    before parsing, so anything else met here is reported as unexpected.
+    """
 
     def __init__(self, text: str, file: str, offset: int, where: str) -> None:
         self.text, self.file, self.offset, self.where = text, file, offset, where
 
-    def fail(self, feature: str, token: str | None = None) -> UnsupportedFeatureError:
-        pos = self.offset
-        if token:
-            found = self.text.find(token, self.offset)
-            pos = found if found >= 0 else pos
+    def fail(self, what: str, token: str | None = None) -> UnsupportedFeatureError:
+        found = self.text.find(token, self.offset) if token else -1
         return UnsupportedFeatureError(
-            f"{feature} in {self.where} is not supported (typed STRIPS with negative "
-            "preconditions, equality and action costs only)",
-            file=self.file,
-            line=line_of(self.text, pos),
+            f"{what} in {self.where} is not supported", file=self.file, line=line_of(self.text, max(found, self.offset))
         )
 
     @staticmethod
@@ -153,11 +157,11 @@ class _FormulaConverter:
         return Atom(str(p.name), tuple(_term_name(t) for t in p.terms))
 
     def condition(self, formula, pos: list, neg: list, eq: list) -> None:
-        from pddl.logic.base import And, ExistsCondition, ForallCondition, Imply, Not, OneOf, Or
+        from pddl.logic.base import And, Not, Or
         from pddl.logic.predicates import EqualTo, Predicate
 
-        if formula is None:
-            return
+        if formula is None or (isinstance(formula, Or) and not formula.operands):
+            return  # no precondition, or `()`
         if isinstance(formula, And):
             for sub in formula.operands:
                 self.condition(sub, pos, neg, eq)
@@ -170,29 +174,16 @@ class _FormulaConverter:
         elif isinstance(formula, Not) and isinstance(formula.argument, EqualTo):
             arg = formula.argument
             eq.append((_term_name(arg.left), _term_name(arg.right), False))
-        elif isinstance(formula, Or):
-            raise self.fail("a disjunction (or ...)", "(or")
-        elif isinstance(formula, Imply):
-            raise self.fail("an implication (imply ...)", "(imply")
-        elif isinstance(formula, ExistsCondition):
-            raise self.fail("an existential quantifier (exists ...)", "(exists")
-        elif isinstance(formula, ForallCondition):
-            raise self.fail("a universal quantifier (forall ...)", "(forall")
-        elif isinstance(formula, OneOf):
-            raise self.fail("a oneof condition", "(oneof")
-        elif isinstance(formula, Not):
-            raise self.fail("a negation of a compound formula", "(not")
         else:
             raise self.fail(f"the condition {formula}")
 
     def effect(self, formula, add: list, delete: list, costs: list) -> None:
-        from pddl.logic.base import And, Not
-        from pddl.logic.effects import Forall, When
+        from pddl.logic.base import And, Not, Or
         from pddl.logic.functions import Increase, NumericFunction, NumericValue
         from pddl.logic.predicates import Predicate
 
-        if formula is None:
-            return
+        if formula is None or (isinstance(formula, Or) and not formula.operands):
+            return  # no effect, or `()`
         if isinstance(formula, And):
             for sub in formula.operands:
                 self.effect(sub, add, delete, costs)
@@ -200,46 +191,16 @@ class _FormulaConverter:
             add.append(self.atom(formula))
         elif isinstance(formula, Not) and isinstance(formula.argument, Predicate):
             delete.append(self.atom(formula.argument))
-        elif isinstance(formula, When):
-            raise self.fail("a conditional effect (when ...)", "(when")
-        elif isinstance(formula, Forall):
-            raise self.fail("a universal effect (forall ...)", "(forall")
-        elif isinstance(formula, Increase):
-            target, amount = formula.operands
-            if not (isinstance(target, NumericFunction) and str(target.name) == "total-cost"):
-                raise self.fail("a numeric effect other than (increase (total-cost) ...)", "(increase")
-            if isinstance(amount, NumericValue):
-                value = float(amount.value)
-                if value < 0 or value != int(value):
-                    raise self.fail(
-                        f"the action cost {amount.value} (costs must be non-negative integers)",
-                        "(increase",
-                    )
-                costs.append(int(value))
-            elif isinstance(amount, NumericFunction):
-                costs.append(self.atom(amount))
-            else:
-                raise self.fail("a computed action cost (only numbers or static functions)", "(increase")
+        elif isinstance(formula, Increase) and isinstance(formula.operands[1], NumericValue):
+            costs.append(int(float(formula.operands[1].value)))
+        elif isinstance(formula, Increase) and isinstance(formula.operands[1], NumericFunction):
+            costs.append(self.atom(formula.operands[1]))
         else:
             raise self.fail(f"the effect {formula}")
 
 
 def _convert_domain(parsed, text: str, file: str) -> Domain:
     requirements = frozenset(":" + str(r.value).lstrip(":") for r in parsed.requirements)
-    req_offset = max(text.find("(:requirements"), 0)
-    for req, feature in _UNSUPPORTED_REQUIREMENTS.items():
-        if req in requirements and not (req == ":numeric-fluents" and ":action-costs" in requirements):
-            raise UnsupportedFeatureError(
-                f"requirement {req} ({feature}) is not supported",
-                file=file,
-                line=line_of(text, req_offset),
-            )
-    if parsed.derived_predicates:
-        raise UnsupportedFeatureError(
-            "derived predicates (:derived ...) are not supported",
-            file=file,
-            line=line_of(text, max(text.find("(:derived"), 0)),
-        )
     requirements = requirements - {":numeric-fluents"} if ":action-costs" in requirements else requirements
 
     parents = []
@@ -314,14 +275,16 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
     text = _strip_comments(raw)
     if not text.strip():
         raise InputError("empty file, expected a PDDL domain", file=file)
-    try:
-        parsed = _parse("domain", text, file)
-    except InputError as exc:
-        if not _needs_cost_functions_patch(text, exc):
-            raise
-        patched = text.replace(":action-costs", ":action-costs :numeric-fluents", 1)
-        parsed = _parse("domain", patched, file)
-    domain = _convert_domain(parsed, text, file)
+    with _nesting_guard(file):
+        grammar_text = validation.check_domain_source(text, file)
+        try:
+            parsed = _parse("domain", grammar_text, file)
+        except InputError as exc:
+            if not _needs_cost_functions_patch(grammar_text, exc):
+                raise
+            patched = grammar_text.replace(":action-costs", ":action-costs :numeric-fluents", 1)
+            parsed = _parse("domain", patched, file)
+        domain = _convert_domain(parsed, text, file)
     validation.check_domain(domain, text, file)
     return domain
 
@@ -332,7 +295,7 @@ def parse_domain(path: str | Path) -> Domain:
     return parse_domain_text(raw, file)
 
 
-def _convert_problem(parsed, domain: Domain, text: str, file: str) -> Problem:
+def _convert_problem(parsed, text: str, file: str) -> Problem:
     from pddl.logic.base import And, Not
     from pddl.logic.functions import EqualTo as NumEqualTo
     from pddl.logic.functions import NumericFunction, NumericValue
@@ -374,16 +337,6 @@ def _convert_problem(parsed, domain: Domain, text: str, file: str) -> Problem:
 
     if parsed.goal is not None:
         walk(parsed.goal)
-    metric = False
-    if parsed.metric is not None:
-        expr = parsed.metric.expression
-        if not (
-            parsed.metric.optimization == "minimize"
-            and isinstance(expr, NumericFunction)
-            and str(expr.name) == "total-cost"
-        ):
-            raise fail("a metric other than (minimize (total-cost))", "(:metric")
-        metric = True
     objects = tuple(sorted((TypedName(str(o.name), _type_tags(o)) for o in parsed.objects), key=lambda o: o.name))
     return Problem(
         name=str(parsed.name),
@@ -393,7 +346,7 @@ def _convert_problem(parsed, domain: Domain, text: str, file: str) -> Problem:
         goal=tuple(dict.fromkeys(goal_pos)),
         goal_neg=tuple(dict.fromkeys(goal_neg)),
         numeric_init=tuple(sorted(numeric.items())),
-        metric=metric,
+        metric=parsed.metric is not None,  # (:metric minimize (total-cost)), the only one allowed
     )
 
 
@@ -406,16 +359,9 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
         raise InputError("the problem has no (:init ...) section", file=file)
     if not re.search(r"\(\s*:goal\b", text):
         raise InputError("the problem has no (:goal ...) section", file=file)
-    try:
-        parsed = _parse("problem", text, file)
-    except InputError as exc:
-        if "requirement" in exc.message and "(:requirements" in text:
-            raise
-        if not (":action-costs" in domain.requirements or "total-cost" in text):
-            raise
-        patched = re.sub(r"\(\s*:requirements[^)]*\)", "", text, count=1)
-        parsed = _parse("problem", patched, file)
-    problem = _convert_problem(parsed, domain, text, file)
+    with _nesting_guard(file):
+        validation.check_problem_source(text, domain, file)
+        problem = _convert_problem(_parse("problem", text, file), text, file)
     validation.check_problem(problem, domain, text, file)
     return problem
 
@@ -492,8 +438,8 @@ def domain_to_pddl(domain: Domain) -> str:
             Action(
                 op.name,
                 [var(p) for p in op.parameters],
-                precondition=And(*pre) if pre else None,
-                effect=And(*eff) if eff else None,
+                precondition=And(*pre),
+                effect=And(*eff),
             )
         )
     requirements = set(domain.requirements)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from concretize.errors import InputError
@@ -16,9 +16,10 @@ _STEP = re.compile(r"^\s*(?:\d+(?:\.\d+)?\s*:\s*)?\(\s*([^\s()]+)((?:\s+[^\s()]+
 
 @dataclass(frozen=True)
 class Plan:
-    """A sequence of ground steps `(operator, args)`."""
+    """A sequence of ground steps `(operator, args)`; `line_numbers` are their lines in the file read."""
 
     steps: tuple[Step, ...]
+    line_numbers: tuple[int, ...] = field(default=(), compare=False)
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -40,20 +41,23 @@ def parse_plan_text(text: str, domain: Domain, problem: Problem, file: str = "<p
     objects = {c.name: c.types for c in domain.constants}
     objects.update({o.name: o.types for o in problem.objects})
     steps: list[Step] = []
+    lines: list[int] = []
     for lineno, raw in enumerate(text.splitlines(), start=1):
         line = raw.split(";", 1)[0].strip().lower()
         if not line:
             continue
         m = _STEP.match(line)
         if not m:
-            raise InputError(f"cannot read '{raw.strip()}' as a plan step '(action arg ...)'", file=file, line=lineno)
+            raise InputError(f"cannot read '{line}' as a plan step: {_why_unreadable(line)}", file=file, line=lineno)
         name, args = m.group(1), tuple(m.group(2).split())
         if not domain.has_operator(name):
-            raise InputError(f"unknown action '{name}'", file=file, line=lineno)
+            known = ", ".join(op.name for op in domain.operators)
+            raise InputError(f"unknown action '{name}' (the domain has: {known})", file=file, line=lineno)
         op = domain.operator(name)
         if len(args) != len(op.parameters):
             raise InputError(
-                f"action '{name}' takes {len(op.parameters)} argument(s), the step gives {len(args)}",
+                f"action '{name}' takes {len(op.parameters)} argument(s) ({' '.join(op.parameter_names)}), "
+                f"the step gives {len(args)}",
                 file=file,
                 line=lineno,
             )
@@ -68,7 +72,16 @@ def parse_plan_text(text: str, domain: Domain, problem: Problem, file: str = "<p
                     line=lineno,
                 )
         steps.append((name, args))
-    return Plan(tuple(steps))
+        lines.append(lineno)
+    return Plan(tuple(steps), tuple(lines))
+
+
+def _why_unreadable(line: str) -> str:
+    if line.count("(") != line.count(")"):
+        return "unbalanced parentheses (one step per line, written (action arg ...))"
+    if "(" not in line:
+        return "a step must be written in parentheses, (action arg ...)"
+    return "expected one step per line, written (action arg ...)"
 
 
 def read_plan(path: str | Path, domain: Domain, problem: Problem) -> Plan:

@@ -19,12 +19,15 @@ def check_removable(domain: Domain, names: frozenset[str], problems: list[tuple[
     unknown = sorted(n for n in names if not domain.has_predicate(n))
     if unknown:
         known = ", ".join(p.name for p in domain.predicates)
-        raise InputError(f"unknown predicate(s) {', '.join(unknown)} (the domain has: {known})")
+        raise InputError(
+            f"cannot remove {', '.join(repr(n) for n in unknown)}: not a predicate of domain '{domain.name}' "
+            f"(its predicates: {known})"
+        )
     for file, problem in problems:
         for atom in (*problem.goal, *problem.goal_neg):
             if atom.predicate in names:
                 raise InputError(
-                    f"predicate '{atom.predicate}' occurs in the goal ({atom}); "
+                    f"cannot remove '{atom.predicate}': it occurs in the goal of problem '{problem.name}' ({atom}); "
                     "unknown features never appear in goals (SPEC 1)",
                     file=file,
                 )

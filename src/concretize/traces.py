@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from concretize.errors import InputError
-from concretize.execution import execute, plan_cost
+from concretize.execution import Execution, execute, plan_cost, unmet_preconditions
 from concretize.grounding import Task, ground
 from concretize.model import Domain, Problem
 from concretize.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
@@ -46,24 +46,43 @@ def make_trace(name: str, domain: Domain, problem: Problem, plan: Plan, file: st
     steps = [task.action(op, args) for op, args in plan.steps]
     run = execute(task, steps)
     if not run.reaches_goal:
-        where = (
-            f" (step {run.first_skipped + 1}, {format_step(plan.steps[run.first_skipped])}, is not applicable)"
-            if run.skipped
-            else ""
-        )
-        raise InputError(
-            f"trace '{name}': the plan does not reach the goal in the incomplete model{where}; "
-            "a teacher's plan optimal in M* always does",
-            file=file,
-        )
+        raise _goal_not_reached(name, task, plan, run, file)
     return Trace(name, problem, plan, task, plan_cost(steps))
+
+
+def _goal_not_reached(name: str, task: Task, plan: Plan, run: Execution, file: str | None) -> InputError:
+    """Which goal literals fail at the end and, if a step was skipped, which step and why."""
+    true = set(task.atoms_of(run.final)) | task.static_true
+    unmet = [str(a) for a in task.problem.goal if a not in true]
+    unmet += [f"(not {a})" for a in task.problem.goal_neg if a in true]
+    message = (
+        f"trace '{name}': the plan does not reach the goal in the incomplete model under generous execution "
+        f"(false after the last step: {' '.join(unmet)})"
+    )
+    line = None
+    if run.skipped:
+        i = run.first_skipped
+        op, args = plan.steps[i]
+        why = " ".join(unmet_preconditions(task, op, args, run.states[i]))
+        message += f"; step {i + 1}, {format_step(plan.steps[i])}, is not applicable (unmet: {why})"
+        line = plan.line_numbers[i] if i < len(plan.line_numbers) else None
+    message += "; a teacher's plan, optimal in M*, always reaches the goal in M~ (SPEC 2)"
+    return InputError(message, file=file, line=line)
 
 
 def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple[Domain, list[Trace]]:
     """Read and check a trace directory; `domain` overrides its `domain.pddl`."""
     d = Path(directory)
+    if not d.exists():
+        raise InputError("no such trace directory", file=str(d))
     if not d.is_dir():
-        raise InputError("not a trace directory", file=str(d))
+        raise InputError("not a directory; expected a trace directory (domain.pddl, NAME.pddl, NAME.plan)", file=str(d))
+    try:
+        entries = [p for p in d.iterdir() if not p.name.startswith(".")]
+    except OSError as exc:
+        raise InputError(f"cannot read the trace directory: {exc.strerror}", file=str(d)) from None
+    if not entries:
+        raise InputError("the trace directory is empty (expected domain.pddl, NAME.pddl, NAME.plan)", file=str(d))
     if domain is None:
         if not (d / "domain.pddl").exists():
             raise InputError("the trace directory has no domain.pddl (the incomplete model)", file=str(d))

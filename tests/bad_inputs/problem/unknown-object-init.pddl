@@ -1,0 +1,9 @@
+; 'b2' is not an object
+(define (problem deliver-one)
+  (:domain delivery)
+  (:objects kitchen - room
+            b1 - box
+            r2d2 - robot)
+  (:init (at r2d2 hall) (in b2 hall) (free r2d2)
+         (door hall kitchen) (door kitchen hall))
+  (:goal (and (in b1 kitchen))))

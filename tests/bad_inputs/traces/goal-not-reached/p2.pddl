@@ -1,0 +1,6 @@
+(define (problem deliver-one)
+    (:domain delivery)
+    (:objects b1 - box r2d2 - robot kitchen - room)
+    (:init (at r2d2 hall) (door hall kitchen) (door kitchen hall) (in b1 hall))
+    (:goal (in b1 kitchen))
+)

@@ -1,0 +1,154 @@
+"""PDDL in and out: round trips on the shared IPC benchmarks, the IPC domains that must be
+rejected, case-insensitivity, and forms of valid PDDL that the `pddl` grammar alone mishandles."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from concretize.errors import InputError
+from concretize.execution import reaches_goal
+from concretize.grounding import ground
+from concretize.pddl_io import (
+    domain_to_pddl,
+    parse_domain,
+    parse_domain_text,
+    parse_problem,
+    parse_problem_text,
+    problem_to_pddl,
+)
+from concretize.plans import parse_plan_text
+
+from conftest import IPC, ipc
+
+ABSENT = f"the shared IPC benchmarks are not at {IPC} (../shared is absent)"
+needs_ipc = pytest.mark.skipif(not IPC.is_dir(), reason=ABSENT)
+
+# IPC domains that are not typed STRIPS as written: (line, message) of the error they must give.
+REJECTED = {
+    "miconic": (2, "uses types in (:types ...) at line 3, but its (:requirements ...) do not declare :typing"),
+    "storage": (9, "type 'area' is declared twice in (:types ...) (first at line 6 as a subtype of object, here of"),
+}
+
+
+def _ipc_domains(rejected: bool) -> list:
+    if not IPC.is_dir():
+        return [pytest.param("absent", marks=pytest.mark.skip(reason=ABSENT))]
+    names = sorted(d.name for d in IPC.iterdir() if (d / "domain.pddl").is_file())
+    return [n for n in names if (n in REJECTED) == rejected]
+
+
+@pytest.mark.parametrize("name", _ipc_domains(rejected=False))
+def test_ipc_round_trip(name):
+    """Written with `domain_to_pddl`/`problem_to_pddl` and read again, every model is the same."""
+    domain = parse_domain(ipc(name))
+    text = domain_to_pddl(domain)
+    again = parse_domain_text(text, f"{name} (written)")
+    assert again == domain
+    assert domain_to_pddl(again) == text
+    problems = sorted(p for p in (IPC / name).glob("*.pddl") if p.name != "domain.pddl")
+    assert problems, f"{name} has no problems"
+    for path in problems:
+        problem = parse_problem(path, domain)
+        written = problem_to_pddl(problem, domain)
+        assert parse_problem_text(written, again, f"{path.name} (written)") == problem, path.name
+
+
+@pytest.mark.parametrize("name", _ipc_domains(rejected=True))
+def test_ipc_domains_outside_typed_strips_are_rejected_clearly(name):
+    line, message = REJECTED[name]
+    with pytest.raises(InputError) as info:
+        parse_domain(ipc(name))
+    assert info.value.line == line
+    assert info.value.file == str(ipc(name))
+    assert message in info.value.message
+
+
+@needs_ipc
+def test_every_ipc_domain_is_either_read_or_expected_to_be_rejected():
+    for name in sorted(d.name for d in IPC.iterdir() if d.is_dir()):
+        if name in REJECTED:
+            with pytest.raises(InputError):
+                parse_domain(ipc(name))
+        else:
+            parse_domain(ipc(name))
+
+
+@needs_ipc
+def test_upper_case_blocksworld_reads_as_lower_case():
+    domain = parse_domain(ipc("blocksworld"))
+    assert domain.name == "blocks"
+    raw = ipc("blocksworld", "p01.pddl").read_text()
+    assert "(:INIT (CLEAR B)" in raw  # the file really is upper case
+    problem = parse_problem(ipc("blocksworld", "p01.pddl"), domain)
+    assert problem.domain_name == "blocks"
+    assert sorted(o.name for o in problem.objects) == ["a", "b", "c", "d"]
+    assert problem == parse_problem_text(raw.lower(), domain)
+    assert problem == parse_problem_text(raw.upper(), parse_domain_text(ipc("blocksworld").read_text().upper()))
+
+
+@needs_ipc
+def test_upper_case_plan_steps_match_lower_case_objects():
+    index = json.loads((IPC / "index.json").read_text())
+    steps = index["blocksworld"]["problems"][0]["reference_optimal_plan"]
+    domain = parse_domain(ipc("blocksworld"))
+    problem = parse_problem(ipc("blocksworld", "p01.pddl"), domain)
+    plan = parse_plan_text("\n".join(s.upper() for s in steps) + "\n; COST = 10\n", domain, problem)
+    assert plan == parse_plan_text("\n".join(steps), domain, problem)
+    assert plan.steps[0] == ("unstack", ("b", "c"))
+    task = ground(domain, problem)
+    assert reaches_goal(task, [task.action(op, args) for op, args in plan.steps])
+
+
+DOMAIN = """
+(define (domain lamps)
+  (:requirements :strips :typing)
+  (:types lamp)
+  (:predicates (on ?l - lamp) (wired ?l - lamp))
+  (:action wire :parameters (?l - lamp) :effect (wired ?l))
+  (:action switch :parameters (?l - lamp) :precondition (wired ?l))
+  (:action reset :parameters (?l - lamp) :precondition () :effect ()))
+"""
+
+
+def test_actions_without_precondition_or_effect_are_valid():
+    """PDDL makes :precondition and :effect optional, and `()` is the empty formula."""
+    domain = parse_domain_text(DOMAIN)
+    wire, switch, reset = (domain.operator(n) for n in ("wire", "switch", "reset"))
+    assert wire.pre == () and [str(a) for a in wire.add] == ["(wired ?l)"]
+    assert [str(a) for a in switch.pre] == ["(wired ?l)"] and switch.add == () and switch.delete == ()
+    assert reset.pre == () and reset.add == () and reset.delete == ()
+    assert parse_domain_text(domain_to_pddl(domain)) == domain
+
+
+def test_lines_of_errors_after_an_action_without_precondition_are_right():
+    """The empty precondition put in for the `pddl` grammar does not move later lines."""
+    extra = "(:action reset2 :parameters (?l - lamp)\n  :effect (lit ?l))\n  (:action reset"
+    with pytest.raises(InputError) as info:
+        parse_domain_text(DOMAIN.replace("(:action reset", extra), "lamps.pddl")
+    assert info.value.line == 9
+    assert "undeclared predicate 'lit' in the effect of action 'reset2'" in info.value.message
+
+
+def test_comments_do_not_shift_lines_or_hide_errors():
+    text = "; header (\n" + DOMAIN.replace("(:types lamp)", "(:types lamp) ; a comment with ) and (\n (:types bulb)")
+    with pytest.raises(InputError) as info:
+        parse_domain_text(text, "lamps.pddl")
+    assert info.value.line == 6
+    assert "a second (:types ...) section" in info.value.message
+
+
+def test_syntax_errors_from_the_grammar_carry_the_line():
+    text = DOMAIN.replace("(:predicates (on ?l - lamp)", "(:predicates (on ?l - lamp ?)")
+    with pytest.raises(InputError) as info:
+        parse_domain_text(text, "lamps.pddl")
+    assert info.value.line == 5
+    assert info.value.message.startswith("syntax error in (:predicates ...)")
+
+
+def test_deep_nesting_is_bad_input_not_a_crash():
+    formula = "(and " * 3000 + "(on ?l)" + ")" * 3000
+    text = DOMAIN.replace(":precondition (wired ?l)", f":precondition {formula}")
+    with pytest.raises(InputError, match="nested too deeply"):
+        parse_domain_text(text, "lamps.pddl")
