@@ -355,10 +355,6 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
     text = _strip_comments(raw)
     if not text.strip():
         raise InputError("empty file, expected a PDDL problem", file=file)
-    if not re.search(r"\(\s*:init\b", text):
-        raise InputError("the problem has no (:init ...) section", file=file)
-    if not re.search(r"\(\s*:goal\b", text):
-        raise InputError("the problem has no (:goal ...) section", file=file)
     with _nesting_guard(file):
         validation.check_problem_source(text, domain, file)
         problem = _convert_problem(_parse("problem", text, file), text, file)

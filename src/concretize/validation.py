@@ -14,7 +14,7 @@ import re
 from dataclasses import dataclass
 
 from concretize.errors import InputError, UnsupportedFeatureError, line_of
-from concretize.model import OBJECT, Atom, Domain, Operator, Problem, TypedName
+from concretize.model import OBJECT, Atom, Domain, Operator, Problem
 
 
 class _Locator:
@@ -198,18 +198,6 @@ def _check_ground_atom(
                 pattern,
                 start,
             )
-
-
-def object_types(domain: Domain, problem: Problem) -> dict[str, tuple[str, ...]]:
-    """Every object and constant of the problem with its declared types."""
-    result = {c.name: c.types for c in domain.constants}
-    result.update({o.name: o.types for o in problem.objects})
-    return result
-
-
-def check_object_fits(domain: Domain, types: tuple[str, ...], param: TypedName) -> bool:
-    """Whether an object of `types` may be bound to the typed parameter `param`."""
-    return domain.types.fits(types, param.types) or param.types == (OBJECT,)
 
 
 # --- checks on the source text, before the `pddl` parser sees it -------------
@@ -803,6 +791,10 @@ class _ProblemSource(_Formulas):
     def check(self) -> None:
         src = self.src
         src.check_sections(_PROBLEM_ORDER, ())
+        heads = {section.head for section in src.sections()}
+        for required in (":init", ":goal"):
+            if required not in heads:
+                raise InputError(f"the problem has no ({required} ...) section", file=src.file)
         for section in src.sections():
             head = section.head
             if head == ":domain" and len(section.items) == 2 and isinstance(section.items[1], _Sym):
