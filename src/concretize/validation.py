@@ -676,13 +676,13 @@ class _DomainSource(_Formulas):
                 args = self.typed(item.items[1:], f"function '{item.head}'")
                 src.unique(args, "argument", f"function '{item.head}'")
             elif item.head == "total-cost":
-                raise self.src.error("the function (total-cost) needs the requirement :action-costs", item.pos)
+                raise src.error("the function (total-cost) needs the requirement :action-costs", item.pos)
             else:
                 raise UnsupportedFeatureError(
                     f"the function {_describe(item.items)} is not supported: functions are allowed only as action "
                     "costs, with the requirement :action-costs",
-                    file=self.src.file,
-                    line=self.src.line(item.pos),
+                    file=src.file,
+                    line=src.line(item.pos),
                 )
 
     def check_action(self, section: _List) -> str:
