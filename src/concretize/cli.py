@@ -16,7 +16,7 @@ EXIT_INTERRUPTED = 130
 
 # Modules that add subcommands: each defines `register(subparsers)`, which adds its
 # parsers with `set_defaults(func=...)`; imports inside the handlers keep start-up fast.
-COMMAND_MODULES: list[str] = ["concretize.commands.learn"]
+COMMAND_MODULES: list[str] = ["concretize.commands.learn", "concretize.commands.show"]
 
 
 def planner_option(parser: argparse.ArgumentParser) -> None:
@@ -29,6 +29,10 @@ def planner_option(parser: argparse.ArgumentParser) -> None:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    if args.visual:
+        from concretize.visual import run_visual_demo
+
+        return run_visual_demo(args.out, planner_name=args.planner)
     from concretize.demo import run_demo
 
     return run_demo(planner_name=args.planner)
@@ -146,6 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
         "in the incomplete model, and what happens when it runs in the true model.",
     )
     planner_option(p)
+    p.add_argument("--visual", action="store_true", help="draw the robot packing scenario (Fig. 3) instead")
+    p.add_argument("--out", default=".", metavar="DIR", help="with --visual: directory for the pictures (default: .)")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(

@@ -1,0 +1,424 @@
+"""Pictures of packing plans: one frame per state, as a PNG strip and an animated GIF.
+
+A plan is executed with generous execution in the given domain; frame 0 is the
+start and frame k the state after step k, captioned with the step. A step that is
+not applicable (in the complete domain: a violated constraint) is drawn red with
+its unmet preconditions. The scene is read from the packing predicates: objects of
+type item, box and (if any) container; `holding`, `held_from_top`, `on_top`,
+`box_open`, `in_container`, `top_free`, `clear`, and `not_fragile`, which marks
+the fragile items (yellow; sturdy ones are blue, grey when the model has no
+fragility). Rendering uses matplotlib's Agg backend; frames are composed with Pillow.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from PIL import Image
+
+from concretize.errors import InputError
+from concretize.execution import execute, unmet_preconditions
+from concretize.grounding import ground
+from concretize.model import Atom, Domain, Problem
+from concretize.plans import Plan, format_step
+
+FRAME_W, FRAME_H, DPI = 260, 240, 100
+BAND_H = 34  # height of a title band, in pixels
+FRAMES_PER_ROW = 8
+GIF_MS, GIF_LAST_MS = 900, 2400
+
+STURDY, FRAGILE, UNKNOWN = "#4c78a8", "#f2c744", "#9e9e9e"
+RED, GREEN, BOX, CONTAINER = "#c62828", "#2e7d32", "#8d6e63", "#78909c"
+
+
+@dataclass
+class Frame:
+    """One state of the plan as the picture needs it."""
+
+    caption: str
+    items: list[str]
+    fragile: dict[str, bool | None]  # None: the model does not know fragility
+    boxes: list[str]
+    stacks: dict[str, list[str]]  # box -> items bottom to top
+    open_boxes: set[str]
+    containers: dict[str, str]  # item -> its container
+    exposed: set[str]  # items whose top is free
+    cluttered: set[str]
+    held: str | None
+    from_top: bool | None  # None: the model has one kind of grasp
+    focus: str | None  # the object the last step touched (the empty gripper hovers there)
+    unmet: list[str] = field(default_factory=list)  # non-empty: the step was not applicable
+    goal: bool | None = None  # set on the last frame
+
+
+@dataclass
+class Storyboard:
+    """The frames of one plan and what the plan achieved."""
+
+    title: str
+    frames: list[Frame]
+    reaches_goal: bool
+    violations: int
+
+
+def storyboard(domain: Domain, problem: Problem, plan: Plan, title: str | None = None) -> Storyboard:
+    """Execute `plan` under GE in `domain` and describe every state."""
+    types = domain.types.names
+    if "item" not in types or "box" not in types:
+        raise InputError(f"`show` draws packing domains: domain '{domain.name}' needs the types item and box")
+    task = ground(domain, problem)
+    steps = [task.action(op, args) for op, args in plan.steps]
+    run = execute(task, steps)
+    items = [o.name for o in problem.objects if "item" in o.types]
+    boxes = [o.name for o in problem.objects if "box" in o.types]
+    knows_fragility = domain.has_predicate("not_fragile")
+    static = set(problem.init)
+    fragile = {i: (Atom("not_fragile", (i,)) not in static) if knows_fragility else None for i in items}
+    containers = {a.args[0]: a.args[1] for a in problem.init if a.predicate == "in_container"}
+    clear_known = domain.has_predicate("clear")
+    grasp_kinds = domain.has_predicate("held_from_top")
+    stacks: dict[str, list[str]] = {b: [] for b in boxes}
+    frames = []
+    skipped = set(run.skipped)
+    for k, state in enumerate(run.states):
+        true = set(task.atoms_of(state)) | task.static_true
+        _update_stacks(stacks, true)
+        held = next((i for i in items if Atom("holding", (i,)) in true), None)
+        if k == 0:
+            caption, focus, unmet = "start", None, []
+        else:
+            op, args = plan.steps[k - 1]
+            caption = f"{k}. {format_step(plan.steps[k - 1])}"
+            focus = next((a for a in args if a in boxes), next((a for a in args if a in items), None))
+            unmet = unmet_preconditions(task, op, args, run.states[k - 1]) if k - 1 in skipped else []
+        frames.append(
+            Frame(
+                caption=caption,
+                items=items,
+                fragile=fragile,
+                boxes=boxes,
+                stacks={b: list(s) for b, s in stacks.items()},
+                open_boxes={b for b in boxes if Atom("box_open", (b,)) in true},
+                containers=containers,
+                exposed={i for i in items if Atom("top_free", (i,)) in true},
+                cluttered={i for i in items if clear_known and Atom("clear", (i,)) not in true},
+                held=held,
+                from_top=Atom("held_from_top", (held,)) in true if grasp_kinds and held else None,
+                focus=focus,
+                unmet=unmet,
+            )
+        )
+    frames[-1].goal = run.reaches_goal
+    title = title or f"{problem.name} in {domain.name}"
+    return Storyboard(title, frames, run.reaches_goal, len(run.skipped))
+
+
+def _update_stacks(stacks: dict[str, list[str]], true: set[Atom]) -> None:
+    """Keep each box's items in the order they arrived: a new top goes on the stack."""
+    for box, stack in stacks.items():
+        tops = [a.args[0] for a in true if a.predicate == "on_top" and a.args[1] == box]
+        for item in tops:
+            if item not in stack:
+                stack.append(item)
+    held = {a.args[0] for a in true if a.predicate == "holding"}
+    for stack in stacks.values():
+        stack[:] = [i for i in stack if i not in held]
+
+
+def _figure(width_px: int, height_px: int):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width_px / DPI, height_px / DPI), dpi=DPI)
+
+
+def _to_image(fig) -> Image.Image:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
+
+
+def draw_frame(frame: Frame) -> Image.Image:
+    """One frame as a FRAME_W x FRAME_H image."""
+    from matplotlib.patches import Polygon, Rectangle
+
+    fig = _figure(FRAME_W, FRAME_H)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, 10)
+    ax.set_ylim(0, 10)
+    ax.axis("off")
+    bad = bool(frame.unmet)
+    ax.add_patch(
+        Rectangle(
+            (0.08, 0.08),
+            9.84,
+            9.84,
+            facecolor="#fdecea" if bad else "white",
+            edgecolor=RED if bad else "#bbbbbb",
+            linewidth=3 if bad else 1,
+        )
+    )
+    ax.text(
+        5, 9.35, frame.caption, ha="center", va="center", fontsize=7.5, color=RED if bad else "black", fontweight="bold"
+    )
+    floor = 2.0
+    ax.plot([0.3, 9.7], [floor, floor], color="#555555", linewidth=1.2)
+
+    n = len(frame.items)
+    spacing = 5.4 / max(n, 1)
+    w = min(1.3, 0.55 * spacing)
+    h = min(1.1, 0.9 * w)
+    spot = {item: 0.3 + spacing * (k + 0.5) for k, item in enumerate(frame.items)}
+    packed = {i for s in frame.stacks.values() for i in s}
+
+    def item_patch(item: str, x: float, y: float, width: float, height: float) -> None:
+        fragile = frame.fragile[item]
+        color = UNKNOWN if fragile is None else FRAGILE if fragile else STURDY
+        ax.add_patch(Rectangle((x - width / 2, y), width, height, facecolor=color, edgecolor="#333333", linewidth=0.8))
+        ax.text(x, y + height / 2, item, ha="center", va="center", fontsize=5.5, color="black" if fragile else "white")
+        if fragile:
+            ax.text(
+                x + width / 2 - 0.12,
+                y + height - 0.12,
+                "!",
+                ha="center",
+                va="top",
+                fontsize=7,
+                color=RED,
+                fontweight="bold",
+            )
+
+    for item in frame.items:  # the table: containers, clutter, items not yet picked
+        x = spot[item]
+        if item in frame.cluttered:
+            for side in (-1, 1):
+                ax.add_patch(
+                    Rectangle(
+                        (x + side * (w / 2 + 0.12) - 0.08, floor),
+                        0.16,
+                        h * 1.15,
+                        facecolor="#bdbdbd",
+                        edgecolor="#757575",
+                        linewidth=0.5,
+                    )
+                )
+        if item in frame.containers:
+            cw, ch = w + 0.3, h + 0.35
+            ax.add_patch(Rectangle((x - cw / 2, floor), cw, ch, facecolor="none", edgecolor=CONTAINER, linewidth=1.6))
+            top = floor + ch
+            if item in frame.exposed:
+                ax.plot([x - cw / 2, x - cw / 2 - 0.35], [top, top + 0.55], color=CONTAINER, linewidth=2)
+            else:
+                ax.plot([x - cw / 2, x + cw / 2], [top, top], color=CONTAINER, linewidth=3)
+                ax.add_patch(Rectangle((x - 0.15, top), 0.3, 0.18, facecolor=RED, edgecolor="none"))
+            ax.text(x, floor - 0.35, frame.containers[item], ha="center", va="center", fontsize=5, color=CONTAINER)
+        if item != frame.held and item not in packed:
+            item_patch(item, x, floor + 0.02, w, h)
+
+    m = len(frame.boxes)
+    bspacing = 3.6 / max(m, 1)
+    bw, bh, flap = min(1.7, 0.7 * bspacing), 3.0, min(0.35, 0.12 * bspacing)
+    box_x = {b: 6.1 + bspacing * (k + 0.5) for k, b in enumerate(frame.boxes)}
+    for b in frame.boxes:
+        x = box_x[b]
+        left, right, top = x - bw / 2, x + bw / 2, floor + bh
+        ax.plot([left, left, right, right], [top, floor, floor, top], color=BOX, linewidth=2)
+        if b in frame.open_boxes:
+            ax.plot([left, left - flap], [top, top + 0.5], color=BOX, linewidth=2)
+            ax.plot([right, right + flap], [top, top + 0.5], color=BOX, linewidth=2)
+        else:
+            ax.plot([left, x, right], [top, top + 0.25, top], color=BOX, linewidth=2)
+        ax.text(x, floor - 0.35, b, ha="center", va="center", fontsize=5.5, color=BOX)
+        stack = frame.stacks[b]
+        level = min(h, (bh - 0.1) / max(len(stack), 1))
+        for k, item in enumerate(stack):
+            item_patch(item, x, floor + 0.03 + k * level, min(w, bw - 0.2), level * 0.96)
+
+    arm_top = 8.7
+    if frame.held is not None:  # lifted, between the table and the boxes
+        x, y = 5.2, 5.2
+        item_patch(frame.held, x, y, w, h)
+        if frame.from_top:
+            ax.plot([x, x], [arm_top, y + h + 0.25], color="#424242", linewidth=2)
+            ax.add_patch(
+                Polygon(
+                    [(x - 0.3, y + h + 0.25), (x + 0.3, y + h + 0.25), (x + 0.15, y + h), (x - 0.15, y + h)],
+                    closed=True,
+                    facecolor="#616161",
+                )
+            )
+        else:
+            reach = w / 2 + 0.12
+            ax.plot([x, x], [arm_top, y + h + 0.35], color="#424242", linewidth=2)
+            ax.plot([x - reach, x + reach], [y + h + 0.35, y + h + 0.35], color="#424242", linewidth=2)
+            for side in (-1, 1):
+                ax.plot([x + side * reach] * 2, [y + h + 0.35, y + h * 0.35], color="#424242", linewidth=2.2)
+        if frame.from_top is not None:
+            ax.text(
+                x,
+                y - 0.35,
+                "vertical grasp" if frame.from_top else "horizontal grasp",
+                ha="center",
+                va="center",
+                fontsize=5,
+                color="#424242",
+            )
+    else:
+        x = box_x.get(frame.focus, spot.get(frame.focus, 5.85)) if frame.focus else 5.85
+        y = 6.6
+        ax.plot([x, x], [arm_top, y], color="#424242", linewidth=2)
+        ax.plot([x - 0.3, x, x + 0.3], [y - 0.45, y, y - 0.45], color="#424242", linewidth=2)
+
+    if frame.unmet:
+        fragile = [a[len("(not_fragile ") : -1] for a in frame.unmet if a.startswith("(not_fragile ")]
+        unmet = " ".join(frame.unmet)
+        if fragile:
+            lines = [
+                f"✗ {', '.join(fragile)} {'is' if len(fragile) == 1 else 'are'} fragile",
+                *textwrap.wrap(f"unmet: {unmet}", 44),
+            ]
+        else:
+            lines = textwrap.wrap(f"✗ not applicable: {unmet}", 44)
+        lines = lines[:3]
+        ax.text(5, 1.42, "\n".join(lines), ha="center", va="top", fontsize=5.5, color=RED, linespacing=1.1)
+    elif frame.goal is not None:
+        ax.text(
+            5,
+            1.05,
+            "✓ goal reached" if frame.goal else "✗ goal not reached",
+            ha="center",
+            va="center",
+            fontsize=7,
+            color=GREEN if frame.goal else RED,
+            fontweight="bold",
+        )
+    return _to_image(fig)
+
+
+def text_band(text: str, width: int, color: str = "black", size: float = 9) -> Image.Image:
+    """A white band of height BAND_H with one line of text."""
+    fig = _figure(width, BAND_H)
+    fig.text(8 / width, 0.5, text, ha="left", va="center", fontsize=size, color=color)
+    return _to_image(fig)
+
+
+def _grid(images: list[Image.Image], columns: int) -> Image.Image:
+    rows = (len(images) + columns - 1) // columns
+    sheet = Image.new("RGB", (columns * FRAME_W, rows * FRAME_H), "white")
+    for k, im in enumerate(images):
+        sheet.paste(im, ((k % columns) * FRAME_W, (k // columns) * FRAME_H))
+    return sheet
+
+
+def _stack_vertically(parts: list[Image.Image]) -> Image.Image:
+    width = max(p.width for p in parts)
+    sheet = Image.new("RGB", (width, sum(p.height for p in parts)), "white")
+    y = 0
+    for p in parts:
+        sheet.paste(p, (0, y))
+        y += p.height
+    return sheet
+
+
+def _summary(board: Storyboard) -> tuple[str, str]:
+    steps = f"{board.violations} step(s) not applicable (red)" if board.violations else "every step applicable"
+    verdict = f"{steps}; goal {'reached' if board.reaches_goal else 'NOT reached'}"
+    return f"{board.title}: {verdict}", GREEN if board.reaches_goal and not board.violations else RED
+
+
+LEGEND = "yellow ! = fragile, blue = sturdy (grey: fragility unknown to the model); red frame = step not applicable"
+
+
+def _outputs(out: str | Path) -> tuple[Path, Path]:
+    """`x.png` (or `x`, `x.gif`) -> (x.png, x.gif)."""
+    p = Path(out)
+    stem = p.with_suffix("") if p.suffix.lower() in (".png", ".gif") else p
+    return stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".gif")
+
+
+def _save_gif(path: Path, images: list[Image.Image]) -> None:
+    frames = [im.convert("P", palette=Image.Palette.ADAPTIVE, colors=64) for im in images]
+    durations = [GIF_MS] * (len(frames) - 1) + [GIF_LAST_MS]
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=durations, loop=0, disposal=1)
+
+
+def _save_png(path: Path, image: Image.Image) -> None:
+    image.convert("P", palette=Image.Palette.ADAPTIVE, colors=64).save(path, optimize=True)
+
+
+def render_plan(board: Storyboard, out: str | Path) -> list[Path]:
+    """Write the strip (PNG) and the animation (GIF) of one plan; returns their paths."""
+    png, gif = _outputs(out)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    images = [draw_frame(f) for f in board.frames]
+    rows = -(-len(images) // FRAMES_PER_ROW)
+    columns = -(-len(images) // rows)
+    text, color = _summary(board)
+    width = columns * FRAME_W
+    _save_png(
+        png,
+        _stack_vertically(
+            [text_band(text, width, color), text_band(LEGEND, width, "#555555", 7), _grid(images, columns)]
+        ),
+    )
+    _save_gif(gif, images)
+    return [png, gif]
+
+
+def render_comparison(boards: list[Storyboard], out: str | Path, title: str) -> list[Path]:
+    """Several plans one above the other (PNG), and an animation of them side by side in time (GIF)."""
+    png, gif = _outputs(out)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    rows = [[draw_frame(f) for f in b.frames] for b in boards]
+    width = max(len(r) for r in rows) * FRAME_W
+    parts = [text_band(title, width, size=10), text_band(LEGEND, width, "#555555", 7)]
+    for board, images in zip(boards, rows, strict=True):
+        text, color = _summary(board)
+        parts += [text_band(text, width, color), _grid(images, len(images))]
+    _save_png(png, _stack_vertically(parts))
+    steps = max(len(r) for r in rows)
+    timeline = []
+    for t in range(steps):
+        cells = [r[min(t, len(r) - 1)] for r in rows]
+        timeline.append(_stack_vertically(cells))
+    _save_gif(gif, timeline)
+    return [png, gif]
+
+
+def run_visual_demo(
+    out_dir: str | Path = ".", planner_name: str = "builtin", out: Callable[[str], None] = print
+) -> int:
+    """`concretize demo --visual`: the robot packing scenario, default plan above robust plan."""
+    from concretize.robot_packing import fragile_items, run_scenario
+
+    out("Robot packing (paper IV.B, Fig. 3): learning the missing fragility predicate, then planning.")
+    s = run_scenario(planner_name=planner_name)
+    out(
+        f"Problem '{s.problem.name}': fragile {', '.join(fragile_items(s.problem))}; "
+        f"{len(s.traces)} teacher traces, {len(s.learned.candidates)} candidate model(s)"
+    )
+    judged = [("Default plan (optimal in M~)", s.default)]
+    if s.robust is None:
+        out("The robust planner is not available in this build: only the default plan is drawn.")
+    else:
+        judged.append((f"Robust plan (P = {s.robust.probability:.2f} over the candidate worlds)", s.robust))
+    boards = []
+    for label, j in judged:
+        ev = j.in_true_model
+        out(f"{label}, cost {j.cost}: {' '.join(j.plan.lines())}")
+        out(
+            f"  in M*: {'goal reached' if ev.success_ge else 'goal NOT reached'}"
+            + (f"; step {ev.failed_step} {ev.failed_action} violates {' '.join(ev.unmet)}" if ev.unmet else "")
+        )
+        boards.append(storyboard(s.complete, s.problem, j.plan, f"{label}, cost {j.cost}, executed in M*"))
+    paths = render_comparison(boards, Path(out_dir) / "robot_packing", "The robot packing scenario, executed in M*")
+    for p in paths:
+        out(f"wrote {p}")
+    return 0
