@@ -129,10 +129,7 @@ def _update_stacks(stacks: dict[str, list[str]], true: set[Atom]) -> None:
 
 
 def _figure(width_px: int, height_px: int):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # drawn by FigureCanvasAgg: no pyplot, no GUI
 
     return Figure(figsize=(width_px / DPI, height_px / DPI), dpi=DPI)
 
@@ -145,9 +142,42 @@ def _to_image(fig) -> Image.Image:
     return Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
 
 
+FLOOR = 2.0  # frame coordinates: 10 x 10, the table and the boxes stand on y = FLOOR
+ARM_TOP = 8.7
+ARM = "#424242"
+
+
+@dataclass
+class _Layout:
+    """Where things go in a frame: item size, table spots, box positions and size."""
+
+    w: float
+    h: float
+    spot: dict[str, float]
+    box_x: dict[str, float]
+    bw: float
+    bh: float
+    flap: float
+
+
+def _layout(frame: Frame) -> _Layout:
+    spacing = 5.4 / max(len(frame.items), 1)
+    w = min(1.3, 0.55 * spacing)
+    bspacing = 3.6 / max(len(frame.boxes), 1)
+    return _Layout(
+        w=w,
+        h=min(1.1, 0.9 * w),
+        spot={item: 0.3 + spacing * (k + 0.5) for k, item in enumerate(frame.items)},
+        box_x={b: 6.1 + bspacing * (k + 0.5) for k, b in enumerate(frame.boxes)},
+        bw=min(1.7, 0.7 * bspacing),
+        bh=3.0,
+        flap=min(0.35, 0.12 * bspacing),
+    )
+
+
 def draw_frame(frame: Frame) -> Image.Image:
     """One frame as a FRAME_W x FRAME_H image."""
-    from matplotlib.patches import Polygon, Rectangle
+    from matplotlib.patches import Rectangle
 
     fig = _figure(FRAME_W, FRAME_H)
     ax = fig.add_axes((0, 0, 1, 1))
@@ -155,127 +185,103 @@ def draw_frame(frame: Frame) -> Image.Image:
     ax.set_ylim(0, 10)
     ax.axis("off")
     bad = bool(frame.unmet)
-    ax.add_patch(
-        Rectangle(
-            (0.08, 0.08),
-            9.84,
-            9.84,
-            facecolor="#fdecea" if bad else "white",
-            edgecolor=RED if bad else "#bbbbbb",
-            linewidth=3 if bad else 1,
-        )
-    )
-    ax.text(
-        5, 9.35, frame.caption, ha="center", va="center", fontsize=7.5, color=RED if bad else "black", fontweight="bold"
-    )
-    floor = 2.0
-    ax.plot([0.3, 9.7], [floor, floor], color="#555555", linewidth=1.2)
+    background = "#fdecea" if bad else "white"
+    border = dict(edgecolor=RED, linewidth=3) if bad else dict(edgecolor="#bbbbbb", linewidth=1)
+    ax.add_patch(Rectangle((0.08, 0.08), 9.84, 9.84, facecolor=background, **border))
+    color = RED if bad else "black"
+    ax.text(5, 9.35, frame.caption, ha="center", va="center", fontsize=7.5, color=color, fontweight="bold")
+    ax.plot([0.3, 9.7], [FLOOR, FLOOR], color="#555555", linewidth=1.2)
+    layout = _layout(frame)
+    _draw_table(ax, frame, layout)
+    _draw_boxes(ax, frame, layout)
+    _draw_gripper(ax, frame, layout)
+    _draw_verdict(ax, frame)
+    return _to_image(fig)
 
-    n = len(frame.items)
-    spacing = 5.4 / max(n, 1)
-    w = min(1.3, 0.55 * spacing)
-    h = min(1.1, 0.9 * w)
-    spot = {item: 0.3 + spacing * (k + 0.5) for k, item in enumerate(frame.items)}
+
+def _draw_item(ax, frame: Frame, item: str, x: float, y: float, width: float, height: float) -> None:
+    from matplotlib.patches import Rectangle
+
+    fragile = frame.fragile[item]
+    color = UNKNOWN if fragile is None else FRAGILE if fragile else STURDY
+    ax.add_patch(Rectangle((x - width / 2, y), width, height, facecolor=color, edgecolor="#333333", linewidth=0.8))
+    ax.text(x, y + height / 2, item, ha="center", va="center", fontsize=5.5, color="black" if fragile else "white")
+    if fragile:
+        corner = (x + width / 2 - 0.12, y + height - 0.12)
+        ax.text(*corner, "!", ha="center", va="top", fontsize=7, color=RED, fontweight="bold")
+
+
+def _draw_table(ax, frame: Frame, lay: _Layout) -> None:
+    """Containers (lid and button while closed), clutter, and the items not picked yet."""
+    from matplotlib.patches import Rectangle
+
     packed = {i for s in frame.stacks.values() for i in s}
-
-    def item_patch(item: str, x: float, y: float, width: float, height: float) -> None:
-        fragile = frame.fragile[item]
-        color = UNKNOWN if fragile is None else FRAGILE if fragile else STURDY
-        ax.add_patch(Rectangle((x - width / 2, y), width, height, facecolor=color, edgecolor="#333333", linewidth=0.8))
-        ax.text(x, y + height / 2, item, ha="center", va="center", fontsize=5.5, color="black" if fragile else "white")
-        if fragile:
-            ax.text(
-                x + width / 2 - 0.12,
-                y + height - 0.12,
-                "!",
-                ha="center",
-                va="top",
-                fontsize=7,
-                color=RED,
-                fontweight="bold",
-            )
-
-    for item in frame.items:  # the table: containers, clutter, items not yet picked
-        x = spot[item]
+    for item in frame.items:
+        x = lay.spot[item]
         if item in frame.cluttered:
             for side in (-1, 1):
-                ax.add_patch(
-                    Rectangle(
-                        (x + side * (w / 2 + 0.12) - 0.08, floor),
-                        0.16,
-                        h * 1.15,
-                        facecolor="#bdbdbd",
-                        edgecolor="#757575",
-                        linewidth=0.5,
-                    )
-                )
+                left = x + side * (lay.w / 2 + 0.12) - 0.08
+                ax.add_patch(Rectangle((left, FLOOR), 0.16, lay.h * 1.15, facecolor="#bdbdbd", edgecolor="#757575"))
         if item in frame.containers:
-            cw, ch = w + 0.3, h + 0.35
-            ax.add_patch(Rectangle((x - cw / 2, floor), cw, ch, facecolor="none", edgecolor=CONTAINER, linewidth=1.6))
-            top = floor + ch
-            if item in frame.exposed:
+            cw, ch = lay.w + 0.3, lay.h + 0.35
+            ax.add_patch(Rectangle((x - cw / 2, FLOOR), cw, ch, facecolor="none", edgecolor=CONTAINER, linewidth=1.6))
+            top = FLOOR + ch
+            if item in frame.exposed:  # the lid swung open
                 ax.plot([x - cw / 2, x - cw / 2 - 0.35], [top, top + 0.55], color=CONTAINER, linewidth=2)
             else:
                 ax.plot([x - cw / 2, x + cw / 2], [top, top], color=CONTAINER, linewidth=3)
                 ax.add_patch(Rectangle((x - 0.15, top), 0.3, 0.18, facecolor=RED, edgecolor="none"))
-            ax.text(x, floor - 0.35, frame.containers[item], ha="center", va="center", fontsize=5, color=CONTAINER)
+            ax.text(x, FLOOR - 0.35, frame.containers[item], ha="center", va="center", fontsize=5, color=CONTAINER)
         if item != frame.held and item not in packed:
-            item_patch(item, x, floor + 0.02, w, h)
+            _draw_item(ax, frame, item, x, FLOOR + 0.02, lay.w, lay.h)
 
-    m = len(frame.boxes)
-    bspacing = 3.6 / max(m, 1)
-    bw, bh, flap = min(1.7, 0.7 * bspacing), 3.0, min(0.35, 0.12 * bspacing)
-    box_x = {b: 6.1 + bspacing * (k + 0.5) for k, b in enumerate(frame.boxes)}
+
+def _draw_boxes(ax, frame: Frame, lay: _Layout) -> None:
+    """Each box, open (flaps out) or closed, with its items bottom to top."""
     for b in frame.boxes:
-        x = box_x[b]
-        left, right, top = x - bw / 2, x + bw / 2, floor + bh
-        ax.plot([left, left, right, right], [top, floor, floor, top], color=BOX, linewidth=2)
+        x = lay.box_x[b]
+        left, right, top = x - lay.bw / 2, x + lay.bw / 2, FLOOR + lay.bh
+        ax.plot([left, left, right, right], [top, FLOOR, FLOOR, top], color=BOX, linewidth=2)
         if b in frame.open_boxes:
-            ax.plot([left, left - flap], [top, top + 0.5], color=BOX, linewidth=2)
-            ax.plot([right, right + flap], [top, top + 0.5], color=BOX, linewidth=2)
+            ax.plot([left, left - lay.flap], [top, top + 0.5], color=BOX, linewidth=2)
+            ax.plot([right, right + lay.flap], [top, top + 0.5], color=BOX, linewidth=2)
         else:
             ax.plot([left, x, right], [top, top + 0.25, top], color=BOX, linewidth=2)
-        ax.text(x, floor - 0.35, b, ha="center", va="center", fontsize=5.5, color=BOX)
+        ax.text(x, FLOOR - 0.35, b, ha="center", va="center", fontsize=5.5, color=BOX)
         stack = frame.stacks[b]
-        level = min(h, (bh - 0.1) / max(len(stack), 1))
+        level = min(lay.h, (lay.bh - 0.1) / max(len(stack), 1))
         for k, item in enumerate(stack):
-            item_patch(item, x, floor + 0.03 + k * level, min(w, bw - 0.2), level * 0.96)
+            _draw_item(ax, frame, item, x, FLOOR + 0.03 + k * level, min(lay.w, lay.bw - 0.2), level * 0.96)
 
-    arm_top = 8.7
-    if frame.held is not None:  # lifted, between the table and the boxes
-        x, y = 5.2, 5.2
-        item_patch(frame.held, x, y, w, h)
-        if frame.from_top:
-            ax.plot([x, x], [arm_top, y + h + 0.25], color="#424242", linewidth=2)
-            ax.add_patch(
-                Polygon(
-                    [(x - 0.3, y + h + 0.25), (x + 0.3, y + h + 0.25), (x + 0.15, y + h), (x - 0.15, y + h)],
-                    closed=True,
-                    facecolor="#616161",
-                )
-            )
-        else:
-            reach = w / 2 + 0.12
-            ax.plot([x, x], [arm_top, y + h + 0.35], color="#424242", linewidth=2)
-            ax.plot([x - reach, x + reach], [y + h + 0.35, y + h + 0.35], color="#424242", linewidth=2)
-            for side in (-1, 1):
-                ax.plot([x + side * reach] * 2, [y + h + 0.35, y + h * 0.35], color="#424242", linewidth=2.2)
-        if frame.from_top is not None:
-            ax.text(
-                x,
-                y - 0.35,
-                "vertical grasp" if frame.from_top else "horizontal grasp",
-                ha="center",
-                va="center",
-                fontsize=5,
-                color="#424242",
-            )
+
+def _draw_gripper(ax, frame: Frame, lay: _Layout) -> None:
+    """The held item lifted between table and boxes, gripped from the side or the top; else an open claw."""
+    from matplotlib.patches import Polygon
+
+    if frame.held is None:  # hover where the last step happened
+        x = lay.box_x.get(frame.focus, lay.spot.get(frame.focus, 5.85)) if frame.focus else 5.85
+        ax.plot([x, x], [ARM_TOP, 6.6], color=ARM, linewidth=2)
+        ax.plot([x - 0.3, x, x + 0.3], [6.15, 6.6, 6.15], color=ARM, linewidth=2)
+        return
+    x, y, w, h = 5.2, 5.2, lay.w, lay.h
+    _draw_item(ax, frame, frame.held, x, y, w, h)
+    if frame.from_top:
+        ax.plot([x, x], [ARM_TOP, y + h + 0.25], color=ARM, linewidth=2)
+        claw = [(x - 0.3, y + h + 0.25), (x + 0.3, y + h + 0.25), (x + 0.15, y + h), (x - 0.15, y + h)]
+        ax.add_patch(Polygon(claw, closed=True, facecolor="#616161"))
     else:
-        x = box_x.get(frame.focus, spot.get(frame.focus, 5.85)) if frame.focus else 5.85
-        y = 6.6
-        ax.plot([x, x], [arm_top, y], color="#424242", linewidth=2)
-        ax.plot([x - 0.3, x, x + 0.3], [y - 0.45, y, y - 0.45], color="#424242", linewidth=2)
+        reach, bar = w / 2 + 0.12, y + h + 0.35
+        ax.plot([x, x], [ARM_TOP, bar], color=ARM, linewidth=2)
+        ax.plot([x - reach, x + reach], [bar, bar], color=ARM, linewidth=2)
+        for side in (-1, 1):
+            ax.plot([x + side * reach] * 2, [bar, y + h * 0.35], color=ARM, linewidth=2.2)
+    if frame.from_top is not None:
+        grasp = "vertical grasp" if frame.from_top else "horizontal grasp"
+        ax.text(x, y - 0.35, grasp, ha="center", va="center", fontsize=5, color=ARM)
 
+
+def _draw_verdict(ax, frame: Frame) -> None:
+    """Under the floor: why a step was not applicable, or on the last frame whether the goal holds."""
     if frame.unmet:
         fragile = [a[len("(not_fragile ") : -1] for a in frame.unmet if a.startswith("(not_fragile ")]
         unmet = " ".join(frame.unmet)
@@ -286,23 +292,13 @@ def draw_frame(frame: Frame) -> Image.Image:
             ]
         else:
             lines = textwrap.wrap(f"✗ not applicable: {unmet}", 44)
-        lines = lines[:3]
-        ax.text(5, 1.42, "\n".join(lines), ha="center", va="top", fontsize=5.5, color=RED, linespacing=1.1)
+        ax.text(5, 1.42, "\n".join(lines[:3]), ha="center", va="top", fontsize=5.5, color=RED, linespacing=1.1)
     elif frame.goal is not None:
-        ax.text(
-            5,
-            1.05,
-            "✓ goal reached" if frame.goal else "✗ goal not reached",
-            ha="center",
-            va="center",
-            fontsize=7,
-            color=GREEN if frame.goal else RED,
-            fontweight="bold",
-        )
-    return _to_image(fig)
+        verdict, color = ("✓ goal reached", GREEN) if frame.goal else ("✗ goal not reached", RED)
+        ax.text(5, 1.05, verdict, ha="center", va="center", fontsize=7, color=color, fontweight="bold")
 
 
-def text_band(text: str, width: int, color: str = "black", size: float = 9) -> Image.Image:
+def _text_band(text: str, width: int, color: str = "black", size: float = 9) -> Image.Image:
     """A white band of height BAND_H with one line of text."""
     fig = _figure(width, BAND_H)
     fig.text(8 / width, 0.5, text, ha="left", va="center", fontsize=size, color=color)
@@ -365,7 +361,7 @@ def render_plan(board: Storyboard, out: str | Path) -> list[Path]:
     _save_png(
         png,
         _stack_vertically(
-            [text_band(text, width, color), text_band(LEGEND, width, "#555555", 7), _grid(images, columns)]
+            [_text_band(text, width, color), _text_band(LEGEND, width, "#555555", 7), _grid(images, columns)]
         ),
     )
     _save_gif(gif, images)
@@ -378,10 +374,10 @@ def render_comparison(boards: list[Storyboard], out: str | Path, title: str) -> 
     png.parent.mkdir(parents=True, exist_ok=True)
     rows = [[draw_frame(f) for f in b.frames] for b in boards]
     width = max(len(r) for r in rows) * FRAME_W
-    parts = [text_band(title, width, size=10), text_band(LEGEND, width, "#555555", 7)]
+    parts = [_text_band(title, width, size=10), _text_band(LEGEND, width, "#555555", 7)]
     for board, images in zip(boards, rows, strict=True):
         text, color = _summary(board)
-        parts += [text_band(text, width, color), _grid(images, len(images))]
+        parts += [_text_band(text, width, color), _grid(images, len(images))]
     _save_png(png, _stack_vertically(parts))
     steps = max(len(r) for r in rows)
     timeline = []
