@@ -101,3 +101,11 @@ def test_python_api_mirrors_the_cli(trace_dir, tmp_path):
     assert len(result.candidates) == 5
     assert (tmp_path / "c" / "manifest.json").exists()
     assert result.stats["fail_earlier_trace"] == 0
+
+
+def test_memory_limit_is_a_budget(trace_dir, tmp_path):
+    # Any Python process is above 1 MiB: the first check stops the search, partially.
+    code = main(["learn", "--traces", str(trace_dir), "--memory-limit", "1", "--out", str(tmp_path / "c")])
+    assert code == 3
+    stats = json.loads((tmp_path / "c" / "manifest.json").read_text())["stats"]
+    assert "memory limit" in stats["stop_reason"]

@@ -11,6 +11,7 @@ OS runs SS one trace at a time, seeding each iteration with the previous candida
 from __future__ import annotations
 
 import heapq
+import resource
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -37,6 +38,7 @@ class LearnSettings:
     init_facts: int = 0
     time_limit: float | None = None
     max_models: int | None = None
+    memory_limit: int | None = None  # MiB of peak resident memory
     planner: str = "builtin"
     recheck: bool = False
 
@@ -58,6 +60,8 @@ class LearnSettings:
             raise InputError(f"--time-limit must be positive, got {self.time_limit:g}")
         if self.max_models is not None and self.max_models < 1:
             raise InputError(f"--max-models must be at least 1, got {self.max_models}")
+        if self.memory_limit is not None and self.memory_limit < 1:
+            raise InputError(f"--memory-limit must be at least 1 MiB, got {self.memory_limit}")
 
 
 @dataclass
@@ -86,6 +90,11 @@ class LearnResult:
     @property
     def complete(self) -> bool:
         return bool(self.stats.get("complete"))
+
+
+def peak_memory_mib() -> float:
+    """Peak resident memory of this process in MiB."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 class BudgetExceeded(Exception):
@@ -129,6 +138,9 @@ class _Search:
             raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
         if self.settings.max_models is not None and len(self.searched) >= self.settings.max_models:
             raise BudgetExceeded(f"model budget of {self.settings.max_models} reached")
+        limit = self.settings.memory_limit
+        if limit is not None and len(self.searched) % 256 == 0 and peak_memory_mib() > limit:
+            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
 
     def _report(self, extra: dict | None = None, force: bool = False) -> None:
         if self.progress is None:
@@ -268,6 +280,7 @@ def learn(
         "budgets": {
             "time_limit": settings.time_limit,
             "max_models": settings.max_models,
+            "memory_limit_mib": settings.memory_limit,
             "max_changes": settings.max_changes,
             "max_predicates": settings.max_predicates,
             "max_arity": settings.max_arity,
@@ -276,6 +289,7 @@ def learn(
         "complete": complete,
         "stop_reason": stop_reason,
         "interrupted": interrupted,
+        "peak_memory_mib": round(peak_memory_mib(), 1),
         "planner": settings.planner,
         "traces": len(traces),
     }

@@ -37,6 +37,13 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--max-models", type=int, default=None, metavar="N", help="stop after N models searched (partial result)"
     )
+    p.add_argument(
+        "--memory-limit",
+        type=int,
+        default=None,
+        metavar="MIB",
+        help="stop when the peak resident memory exceeds MIB mebibytes (partial result)",
+    )
     p.add_argument("--recheck", action="store_true", help="OS: test every trace seen so far, not only the current one")
     p.add_argument(
         "--planner",
@@ -57,6 +64,7 @@ def settings_from(args: argparse.Namespace):
         init_facts=args.init_facts,
         time_limit=args.time_limit,
         max_models=args.max_models,
+        memory_limit=args.memory_limit,
         planner=args.planner,
         recheck=args.recheck,
     )
