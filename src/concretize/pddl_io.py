@@ -1,18 +1,22 @@
 """PDDL in and out through the `pddl` package, plus the checks it does not make.
 
 Reading: the text is lower-cased (PDDL is case-insensitive; the `pddl` grammar
-is not), parsed by one reused parser instance, converted into `concretize.model`
-objects and validated by `concretize.validation`. Writing goes back through
-`pddl` objects and its formatter, so a written model re-reads as the same model.
+is not) and parsed with the `pddl` package's grammar into a parse tree that keeps
+lines, on which `concretize.validation` checks what the package leaves out; the
+package's own transformer then builds its objects, which are converted into
+`concretize.model` objects and validated again. Writing goes back through `pddl`
+objects and its formatter, so a written model re-reads as the same model.
 """
 
 from __future__ import annotations
 
 import re
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 
-from lark.exceptions import UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedInput, VisitError
 
 from concretize import validation
 from concretize.errors import InputError, UnsupportedFeatureError, line_of
@@ -27,27 +31,29 @@ from concretize.model import (
     TypeHierarchy,
 )
 
-_PARSERS: dict[str, object] = {}
+
+@cache
+def _grammar() -> Lark:
+    """The `pddl` package's grammar as one parser, built once: positions kept, no transformer."""
+    from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
+
+    return Lark(
+        GRAMMAR_FILE.read_text(),
+        parser="lalr",
+        import_paths=[PARSERS_DIRECTORY],
+        start=["domain", "problem"],
+        propagate_positions=True,
+    )
 
 
-def _parser(kind: str):
-    """The one parser instance of each kind, with its transformer state reset."""
-    parser = _PARSERS.get(kind)
-    if parser is None:
-        if kind == "domain":
-            from pddl.parser.domain import DomainParser
-
-            parser = DomainParser()
-        else:
-            from pddl.parser.problem import ProblemParser
-
-            parser = ProblemParser()
-        _PARSERS[kind] = parser
-    # The transformer keeps state between calls and is left dirty by a failed
-    # parse; a fresh transformer's attributes make it clean again.
-    transformer = parser._transformer  # type: ignore[attr-defined]
-    transformer.__dict__.update(type(transformer)().__dict__)
-    return parser
+@cache
+def _terminals() -> dict[str, str]:
+    """How to name each terminal of the grammar in a message: `')'`, `a name`."""
+    names = {"NAME": "a name", "NUMBER": "a number"}
+    for t in _grammar().terminals:
+        if t.pattern.type == "str":
+            names.setdefault(t.name, f"'{t.pattern.value}'")
+    return names
 
 
 def _read(source: str | Path) -> tuple[str, str]:
@@ -67,39 +73,55 @@ def _strip_comments(text: str) -> str:
     return re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text.lower())
 
 
-def _section_before(text: str, pos: int) -> str:
-    """` in (:action NAME ...)`: the last section opened before offset `pos`, for messages."""
-    found = None
-    for m in re.finditer(r"\(\s*(:[^\s()]+)(?:\s+([^\s():]+))?", text[:pos]):
-        found = m
-    if found is None:
-        return ""
-    name = f" {found.group(2)}" if found.group(1) in (":action", ":derived") and found.group(2) else ""
-    return f" in ({found.group(1)}{name} ...)"
-
-
-def _syntax_error(exc: Exception, text: str, file: str, kind: str) -> InputError:
-    """A clear message for what the `pddl` grammar or its checks rejected."""
-    if isinstance(exc, UnexpectedInput) and not isinstance(exc, UnexpectedEOF):
-        pos = exc.pos_in_stream if isinstance(exc.pos_in_stream, int) else len(text)
-        token = re.match(r"[()]|[^\s()]+", text[pos:])
-        at_end = token is None or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
-        found = "the end of the file" if at_end else f"'{token.group()}'"
-        line = exc.line if isinstance(exc.line, int) and exc.line > 0 else None
-        return InputError(f"syntax error{_section_before(text, pos)}: unexpected {found}", file=file, line=line)
-    if isinstance(exc, UnexpectedEOF):
-        return InputError(f"syntax error: the {kind} ends too early", file=file)
-    message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    return InputError(f"the {kind} is not valid PDDL for the `pddl` parser: {message}", file=file)
-
-
-def _parse(kind: str, text: str, file: str):
+def _tree(kind: str, text: str, file: str) -> Tree:
+    """The parse tree of a domain or problem; what the grammar refuses is explained by `validation`."""
     try:
-        return _parser(kind)(text)
-    except RecursionError:
-        raise  # for `_nesting_guard`
-    except Exception as exc:
-        raise _syntax_error(exc, text, file, kind) from None
+        return _grammar().parse(text, start=kind)
+    except UnexpectedInput as exc:
+        raise validation.syntax_error(exc, text, file, kind, _terminals()) from None
+
+
+def _for_the_transformer(tree: Tree) -> Tree:
+    """Rewrite, in place, the valid forms the `pddl` transformer mishandles; returns `tree`.
+
+    A final `- object` of a typed list is dropped (the package refuses it on terms; an
+    untyped name means the same), an action without :precondition or :effect gets an
+    empty one (the package cannot check an action without), and :action-costs brings
+    :numeric-fluents, which the package wants for cost functions (`_convert_domain`
+    drops it again).
+    """
+    for sub in tree.iter_subtrees():
+        kids = sub.children
+        if sub.data in ("typed_list_name", "typed_list_variable") and len(kids) > 1 and _is_object(kids[-1]):
+            del kids[-2:]
+        elif sub.data == "action_body_def":
+            empty = [Token("LPAR", "("), Token("RPAR", ")")]
+            pre, eff = kids[1] or Tree("emptyor_pregd", empty), kids[3] or Tree("emptyor_effect", empty)
+            kids[:] = [Token("PRECONDITION", ":precondition"), pre, Token("EFFECT", ":effect"), eff]
+        elif sub.data == "requirements" and ":action-costs" in kids and ":numeric-fluents" not in kids:
+            kids.insert(-1, Token("NUMERIC_FLUENTS", ":numeric-fluents"))
+    return tree
+
+
+def _is_object(item: Tree | Token) -> bool:
+    """Whether `item`, the last of a typed list, is the type `object`."""
+    token = item.children[0] if isinstance(item, Tree) else item
+    return isinstance(token, Token) and token.type == "OBJECT"
+
+
+def _transform(kind: str, tree: Tree, file: str):
+    """The `pddl` objects of a checked tree, by the package's own transformer."""
+    from pddl.parser.domain import DomainTransformer
+    from pddl.parser.problem import ProblemTransformer
+
+    transformer = DomainTransformer() if kind == "domain" else ProblemTransformer()
+    try:
+        return transformer.transform(_for_the_transformer(tree))
+    except VisitError as exc:
+        if isinstance(exc.orig_exc, RecursionError):
+            raise exc.orig_exc from None
+        message = str(exc.orig_exc).strip().partition("\n")[0] or type(exc.orig_exc).__name__
+        raise InputError(f"the {kind} is not valid PDDL for the `pddl` parser: {message}", file=file) from None
 
 
 @contextmanager
@@ -109,10 +131,6 @@ def _nesting_guard(file: str):
         yield
     except RecursionError:
         raise InputError("formulas nested too deeply to read", file=file) from None
-
-
-def _needs_cost_functions_patch(text: str, exc: InputError) -> bool:
-    return ":action-costs" in text and "numeric-fluents" in exc.message
 
 
 def _term_name(term) -> str:
@@ -139,7 +157,7 @@ def _section_offsets(text: str, keyword: str) -> dict[str, int]:
 class _FormulaConverter:
     """Turns the `pddl` formulas of one action into our lists.
 
-    `validation.check_domain_source` has rejected everything outside typed STRIPS
+    `validation.check_domain_tree` has rejected everything outside typed STRIPS
     before parsing, so anything else met here is reported as unexpected.
     """
 
@@ -276,15 +294,9 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
     if not text.strip():
         raise InputError("empty file, expected a PDDL domain", file=file)
     with _nesting_guard(file):
-        grammar_text = validation.check_domain_source(text, file)
-        try:
-            parsed = _parse("domain", grammar_text, file)
-        except InputError as exc:
-            if not _needs_cost_functions_patch(grammar_text, exc):
-                raise
-            patched = grammar_text.replace(":action-costs", ":action-costs :numeric-fluents", 1)
-            parsed = _parse("domain", patched, file)
-        domain = _convert_domain(parsed, text, file)
+        tree = _tree("domain", text, file)
+        validation.check_domain_tree(tree, text, file)
+        domain = _convert_domain(_transform("domain", tree, file), text, file)
     validation.check_domain(domain, text, file)
     return domain
 
@@ -356,8 +368,9 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
     if not text.strip():
         raise InputError("empty file, expected a PDDL problem", file=file)
     with _nesting_guard(file):
-        validation.check_problem_source(text, domain, file)
-        problem = _convert_problem(_parse("problem", text, file), text, file)
+        tree = _tree("problem", text, file)
+        validation.check_problem_tree(tree, text, domain, file)
+        problem = _convert_problem(_transform("problem", tree, file), text, file)
     validation.check_problem(problem, domain, text, file)
     return problem
 

@@ -1,8 +1,10 @@
 """The checks the `pddl` package leaves out or reports unclearly, in two stages.
 
-Before parsing, `check_domain_source` / `check_problem_source` read the source as
-s-expressions: balanced parentheses, sections and their order, requirements, declared
-types, constants and names, and everything outside typed STRIPS (SPEC 1). After
+On the parse tree of the `pddl` grammar (which keeps lines), before the package's
+transformer runs, `check_domain_tree` / `check_problem_tree` check requirements,
+declared types, constants and names, and reject everything outside typed STRIPS
+(SPEC 1); `syntax_error` explains what the grammar refused (unbalanced parentheses,
+sections out of order, unknown requirements) from the parser's state. After
 conversion, `check_domain` / `check_problem` check the model: predicates, arities,
 variables, objects and their types. Every failure is an `InputError` naming the file,
 the line and the problem.
@@ -11,7 +13,9 @@ the line and the problem.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+
+from lark import Token, Tree
+from lark.exceptions import UnexpectedInput, UnexpectedToken
 
 from concretize.errors import InputError, UnsupportedFeatureError, line_of
 from concretize.model import OBJECT, Atom, Domain, Operator, Problem
@@ -200,35 +204,15 @@ def _check_ground_atom(
             )
 
 
-# --- checks on the source text, before the `pddl` parser sees it -------------
+# --- checks on the `pddl` grammar's parse tree, before its transformer runs ---
 #
 # The `pddl` package rejects some inputs with messages that name neither the line
 # nor the construct (missing requirements, undeclared types or constants, duplicate
 # names, misplaced sections), silently merges others (an action defined twice) and
-# accepts more than typed STRIPS. These checks read the text as s-expressions with
-# offsets, so that each of those errors names its construct and its exact line.
+# accepts more than typed STRIPS. `syntax_error` explains what its grammar refused,
+# from the parser's state where it stopped; `check_domain_tree` / `check_problem_tree`
+# check what the grammar accepted, on its parse tree, which carries the lines.
 
-# As in the `pddl` grammar, a leading '-' is a token of its own (`?x -type` is `?x - type`)
-# and `?` starts a new one (`?x?y` is `?x ?y`).
-_TOKEN = re.compile(r"[()]|-(?=[^\s()])|\??[^\s()?]+|\?")
-
-_DOMAIN_ORDER = (":requirements", ":types", ":constants", ":predicates", ":functions")
-_DOMAIN_STRUCTURES = (":action", ":derived", ":durative-action")
-_PROBLEM_ORDER = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
-_TOP_LEVEL = frozenset((*_DOMAIN_ORDER, *_DOMAIN_STRUCTURES, *_PROBLEM_ORDER, ":constraints"))
-
-_SUPPORTED_REQUIREMENTS = frozenset({":strips", ":typing", ":negative-preconditions", ":equality", ":action-costs"})
-# Declaring these is harmless as long as nothing they allow is used.
-_TOLERATED_REQUIREMENTS = frozenset(
-    {
-        ":adl",
-        ":conditional-effects",
-        ":disjunctive-preconditions",
-        ":existential-preconditions",
-        ":universal-preconditions",
-        ":quantified-preconditions",
-    }
-)
 _UNSUPPORTED_REQUIREMENTS = {
     ":durative-actions": "durative actions",
     ":duration-inequalities": "durative actions",
@@ -249,633 +233,474 @@ _CONDITION_FEATURES = {
     "imply": "an implication (imply ...)",
     "exists": "an existential quantifier (exists ...)",
     "forall": "a universal quantifier (forall ...)",
-    "<": "a numeric comparison (< ...)",
-    ">": "a numeric comparison (> ...)",
-    "<=": "a numeric comparison (<= ...)",
-    ">=": "a numeric comparison (>= ...)",
-    "preference": "a preference (preference ...)",
 }
 _EFFECT_FEATURES = {
     "when": "a conditional effect (when ...)",
     "forall": "a universal effect (forall ...)",
     "oneof": "a non-deterministic effect (oneof ...)",
-    "probabilistic": "a probabilistic effect (probabilistic ...)",
-    "decrease": "a numeric effect (decrease ...)",
-    "assign": "a numeric effect (assign ...)",
-    "scale-up": "a numeric effect (scale-up ...)",
-    "scale-down": "a numeric effect (scale-down ...)",
 }
-
-# The words the `pddl` package refuses as names (types may still be `object`).
-_KEYWORD_LIST = """
-    :action :constants :derived :domain :effect :goal :init :metric :objects :parameters :precondition
-    :predicates :requirements :types and assign decrease define domain either exists forall imply increase
-    maximize minimize not object oneof or problem scale-down scale-up total-cost when
-"""
-_KEYWORDS = frozenset(_KEYWORD_LIST.split())
-
-
-@dataclass(frozen=True, slots=True)
-class _Sym:
-    """A symbol of the source with its offset."""
-
-    text: str
-    pos: int
-
-    def __str__(self) -> str:
-        return self.text
+# The sections of each kind of file, in the grammar's order.
+_ORDER = {
+    "domain": (":requirements", ":types", ":constants", ":predicates", ":functions", ":action"),
+    "problem": (":domain", ":requirements", ":objects", ":init", ":goal", ":metric"),
+}
+_REQUIRED = (":domain", ":init", ":goal")
+_UNSUPPORTED_SECTIONS = {
+    ":derived": "derived predicates (:derived ...)",
+    ":durative-action": "durative actions (:durative-action ...)",
+    ":constraints": "constraints (:constraints ...)",
+}
+_SECTION_WORDS = frozenset((*_ORDER["domain"], *_ORDER["problem"], *_UNSUPPORTED_SECTIONS))
+_FUNCTION_RULES = frozenset({"atomic_function_skeleton", "f_head", "basic_function_term"})  # total-cost is a name
+_WORD = re.compile(r"[()]|[^\s()]+")
 
 
-@dataclass(frozen=True, slots=True)
-class _List:
-    """A parenthesised list of the source, with the offsets of its two parentheses."""
-
-    items: tuple[_Sym | _List, ...]
-    pos: int
-    end: int
-
-    @property
-    def head(self) -> str | None:
-        first = self.items[0] if self.items else None
-        return first.text if isinstance(first, _Sym) else None
-
-    def __str__(self) -> str:
-        return "(" + " ".join(map(str, self.items)) + ")"
+def _is(item: object, *types: str) -> bool:
+    return isinstance(item, Token) and item.type in types
 
 
-def _describe(items) -> str:
-    """`(:action move ...)`: the first symbols of a list, for messages."""
-    words = [i.text for i in items[:2] if isinstance(i, _Sym)]
-    return f"({' '.join(words)} ...)" if words else "(...)"
+def _line(node: Tree | Token) -> int | None:
+    return node.line if isinstance(node, Token) else getattr(node.meta, "line", None)
 
 
-class _Source:
-    """The lower-cased, comment-free text of one file, read as one `(define ...)`."""
+def _is_keyword(token: Token) -> bool:
+    from pddl.parser.symbols import ALL_SYMBOLS
 
-    def __init__(self, text: str, file: str, kind: str) -> None:
-        self.text, self.file, self.kind = text, file, kind
-        self.root = self._read()
-        self.blanks: list[tuple[int, int]] = []  # (start, end) of text the `pddl` parser must not see
-
-    def line(self, pos: int) -> int:
-        return line_of(self.text, pos)
-
-    def error(self, message: str, pos: int) -> InputError:
-        return InputError(message, file=self.file, line=self.line(pos))
-
-    def unsupported(self, what: str, where: str, pos: int, why: str = _STRIPS_ONLY) -> UnsupportedFeatureError:
-        return UnsupportedFeatureError(f"{what} in {where} is not supported {why}", file=self.file, line=self.line(pos))
-
-    def _read(self) -> _List:
-        stack: list[tuple[int, list]] = []
-        root: _List | None = None
-        for m in _TOKEN.finditer(self.text):
-            token, pos = m.group(), m.start()
-            if root is not None:
-                raise self.error(
-                    f"the {self.kind} definition is closed on this line, but '{token}' follows at line "
-                    f"{self.line(pos)} (one ')' too many?)",
-                    root.end,
-                )
-            if token == "(":
-                stack.append((pos, []))
-            elif token == ")":
-                if not stack:
-                    raise self.error("')' without a matching '('", pos)
-                start, items = stack.pop()
-                node = _List(tuple(items), start, pos)
-                if stack:
-                    stack[-1][1].append(node)
-                else:
-                    root = node
-            elif not stack:
-                raise self.error(f"'{token}' outside the (define ...) form", pos)
-            else:
-                items = stack[-1][1]
-                if not items and token in _TOP_LEVEL and len(stack) > 2:
-                    outer_pos, outer_items = stack[-2]
-                    where = f"({token} ...) at line {self.line(pos)}"
-                    raise self.error(f"{_describe(outer_items)} opened here is not closed before {where}", outer_pos)
-                items.append(_Sym(token, pos))
-        if stack:
-            pos, items = stack[-1]
-            raise self.error(f"{_describe(items)} opened here is never closed (the file ends first)", pos)
-        if root is None:
-            raise InputError(f"no PDDL {self.kind} in the file (expected (define ...))", file=self.file)
-        header = root.items[1] if len(root.items) > 1 else None
-        if root.head != "define" or not isinstance(header, _List):
-            raise self.error(f"expected (define ({self.kind} NAME) ...), found {_describe(root.items)}", root.pos)
-        if header.head != self.kind or len(header.items) != 2:
-            other = {"domain": "problem", "problem": "domain"}[self.kind]
-            if header.head == other:
-                raise self.error(f"this file is a PDDL {other}, not a {self.kind}", header.pos)
-            raise self.error(f"expected ({self.kind} NAME) after (define, found {header}", header.pos)
-        if isinstance(header.items[1], _Sym):
-            self.check_name(header.items[1], f"({self.kind} ...)")
-        return root
-
-    def sections(self) -> list[_List]:
-        """The lists inside `(define ...)` after its header."""
-        return [s for s in self.root.items[2:] if isinstance(s, _List)]
-
-    def check_sections(self, order: tuple[str, ...], others: tuple[str, ...]) -> None:
-        """Known sections only, in the order PDDL (and the `pddl` grammar) fixes."""
-        for item in self.root.items[2:]:
-            if isinstance(item, _Sym):
-                raise self.error(
-                    f"'{item.text}' directly inside (define ...); expected a section like (:init ...)", item.pos
-                )
-        last = -1
-        for section in self.sections():
-            head = section.head
-            if head == ":constraints":
-                raise UnsupportedFeatureError(
-                    f"constraints (:constraints ...) are not supported {_STRIPS_ONLY}",
-                    file=self.file,
-                    line=self.line(section.pos),
-                )
-            if head not in order and head not in others:
-                raise self.error(f"unknown section {_describe(section.items)} in a PDDL {self.kind}", section.pos)
-            rank = order.index(head) if head in order else len(order)
-            if rank == last and head in order:
-                raise self.error(f"a second ({head} ...) section; a PDDL {self.kind} has at most one", section.pos)
-            if rank < last:
-                raise self.error(
-                    f"({head} ...) is out of place: the sections of a {self.kind} come in the order "
-                    + ", ".join(order)
-                    + (f", then {', '.join(others)}" if others else ""),
-                    section.pos,
-                )
-            last = max(last, rank)
-
-    def typed_list(
-        self, items, what: str, allowed: frozenset[str] = frozenset(), untype_object: bool = False
-    ) -> list[tuple[_Sym, list[_Sym]]]:
-        """`a b - t c - (either u v)` as (name, types) pairs; an untyped name has no types.
-
-        No name may be a PDDL keyword, except those in `allowed`. With `untype_object`, a
-        final `- object` is noted in `blanks` (to be dropped: the `pddl` package refuses
-        it on terms, and untyped names mean the same); one before other names is an error.
-        """
-        result: list[tuple[_Sym, list[_Sym]]] = []
-        pending: list[_Sym] = []
-        i = 0
-        while i < len(items):
-            item = items[i]
-            if isinstance(item, _List):
-                raise self.error(f"unexpected {item} in {what}", item.pos)
-            if item.text != "-":
-                self.check_name(item, what, allowed)
-                pending.append(item)
-                i += 1
-                continue
-            if not pending or i + 1 >= len(items):
-                raise self.error(f"'-' in {what} must stand between names and their type", item.pos)
-            type_item = items[i + 1]
-            if isinstance(type_item, _Sym):
-                types = [type_item]
-                if untype_object and type_item.text == OBJECT:
-                    if i + 2 < len(items):
-                        raise self.error(
-                            f"the `pddl` parser cannot read '- object' before other names in {what}: drop it "
-                            "and list these names last (an untyped name is of type object)",
-                            item.pos,
-                        )
-                    self.blanks.append((item.pos, type_item.pos + len(OBJECT)))
-            elif type_item.head == "either" and len(type_item.items) > 1:
-                types = [t for t in type_item.items[1:] if isinstance(t, _Sym)]
-            else:
-                raise self.error(f"expected a type or (either TYPE ...) after '-' in {what}", type_item.pos)
-            for t in types:
-                self.check_name(t, what, frozenset({OBJECT}))
-            result += [(name, types) for name in pending]
-            pending = []
-            i += 2
-        return result + [(name, []) for name in pending]
-
-    def check_name(self, sym: _Sym, what: str, allowed: frozenset[str] = frozenset()) -> None:
-        """A name must not be a PDDL keyword."""
-        if sym.text.lstrip("?") in _KEYWORDS - allowed:
-            raise self.error(f"'{sym.text}' is a PDDL keyword and cannot be a name in {what}", sym.pos)
-
-    def unique(self, entries: list[tuple[_Sym, list[_Sym]]], what: str, where: str) -> set[str]:
-        """The names of `entries`, each of which must occur once."""
-        seen: dict[str, _Sym] = {}
-        for name, _ in entries:
-            if name.text in seen:
-                first = self.line(seen[name.text].pos)
-                raise self.error(f"{what} '{name.text}' is declared twice in {where} (first at line {first})", name.pos)
-            seen[name.text] = name
-        return set(seen)
+    return str(token) in ALL_SYMBOLS
 
 
-def _requirements(src: _Source) -> set[str]:
-    """The requirements of `src`, with every unknown or unsupported one rejected."""
-    names: set[str] = set()
-    for section in src.sections():
-        if section.head != ":requirements":
-            continue
-        for item in section.items[1:]:
-            if not isinstance(item, _Sym) or not item.text.startswith(":"):
-                raise src.error(f"expected a requirement like :strips, found {item}", item.pos)
-            names.add(item.text)
-        for item in section.items[1:]:
-            req = item.text
-            if req == ":numeric-fluents" and ":action-costs" in names:
-                continue  # some IPC domains declare it for their action-cost functions
-            if req in _UNSUPPORTED_REQUIREMENTS:
-                raise UnsupportedFeatureError(
-                    f"requirement {req} ({_UNSUPPORTED_REQUIREMENTS[req]}) is not supported {_STRIPS_ONLY}",
-                    file=src.file,
-                    line=src.line(item.pos),
-                )
-            if req not in _SUPPORTED_REQUIREMENTS | _TOLERATED_REQUIREMENTS:
-                raise src.error(f"unknown requirement {req}", item.pos)
-    return names
+def _open_parens(stack: list) -> list[int]:
+    """The indices of the '(' on the parser's value stack that are not closed yet."""
+    opened: list[int] = []
+    for i, item in enumerate(stack):
+        if _is(item, "LPAR"):
+            opened.append(i)
+        elif _is(item, "RPAR") and opened:
+            opened.pop()
+    return opened
 
 
-class _Formulas:
-    """The checks shared by preconditions and goals: STRIPS literals and their requirements."""
-
-    equality_allowed = True
-
-    def __init__(self, src: _Source, requirements: set[str]) -> None:
-        self.src, self.requirements = src, requirements
-
-    def terms(self, node: _List, where: str) -> None:
-        """The arguments of an atom: names, none of them a keyword (nor the predicate's)."""
-        for term in node.items[1:]:
-            if isinstance(term, _List):
-                raise self.src.error(f"unexpected {term} as an argument of ({node.head} ...) in {where}", term.pos)
-        for item in node.items:
-            self.src.check_name(item, where)
-
-    def condition(self, node: _Sym | _List, where: str) -> None:
-        src = self.src
-        if isinstance(node, _Sym):
-            raise src.error(f"expected a formula in {where}, found '{node.text}'", node.pos)
-        head = node.head
-        if not node.items:
-            return  # `()`: the empty condition
-        if head == "and":
-            for sub in node.items[1:]:
-                self.condition(sub, where)
-        elif head == "not":
-            arg = node.items[1] if len(node.items) == 2 else None
-            if not isinstance(arg, _List):
-                raise src.error(f"(not ...) in {where} must wrap exactly one formula", node.pos)
-            if arg.head in _CONDITION_FEATURES or arg.head in ("and", "not"):
-                raise src.unsupported(f"a negation of a compound formula (not ({arg.head} ...))", where, node.pos)
-            if arg.head != "=" and not self.requirements & {":negative-preconditions", ":adl"}:
-                raise src.error(
-                    f"the negative literal {node} in {where} needs the requirement :negative-preconditions", node.pos
-                )
-            self.condition(arg, where)
-        elif head == "=":
-            if any(isinstance(t, _List) for t in node.items[1:]):
-                raise src.unsupported("a numeric comparison (= ...)", where, node.pos)
-            if not self.equality_allowed:
-                raise src.unsupported(f"the equality {node}", where, node.pos)
-            if not self.requirements & {":equality", ":adl"}:
-                raise src.error(f"the equality {node} in {where} needs the requirement :equality", node.pos)
-            self.terms(node, where)
-        elif head in _CONDITION_FEATURES:
-            raise src.unsupported(_CONDITION_FEATURES[head], where, node.pos)
-        elif head is None:
-            raise src.error(f"expected a predicate name in {where}, found {node}", node.pos)
-        else:
-            self.terms(node, where)
+def _section_word(item: object) -> str | None:
+    """`:init` for a section on the value stack, whole (a tree) or still open (its keyword)."""
+    if isinstance(item, Tree) and len(item.children) > 1 and _is(item.children[0], "LPAR"):
+        item = item.children[1]
+    return str(item) if isinstance(item, Token) and item in _SECTION_WORDS else None
 
 
-class _DomainSource(_Formulas):
-    """The checks of a domain's source: requirements, declarations, action bodies."""
+def _describe(stack: list, i: int) -> str:
+    """`(:action move ...)`, `(:objects ...)`, `(and ...)`: the list opened at `stack[i]`."""
+    head = stack[i + 1] if i + 1 < len(stack) else None
+    if not isinstance(head, Token) or _is(head, "LPAR", "RPAR"):
+        return "(...)"
+    name = stack[i + 2] if i + 2 < len(stack) and head == ":action" else None
+    return f"({head} {name} ...)" if _is(name, "NAME") else f"({head} ...)"
 
-    def __init__(self, src: _Source) -> None:
-        super().__init__(src, _requirements(src))
-        self.types: set[str] = {OBJECT}
-        self.constants: set[str] = set()
-        self.insertions: list[tuple[int, str]] = []
 
-    def check(self) -> None:
-        src = self.src
-        src.check_sections(_DOMAIN_ORDER, _DOMAIN_STRUCTURES)
-        predicates: dict[str, _List] = {}
-        actions: dict[str, _List] = {}
-        for section in src.sections():
-            head = section.head
-            if head == ":types":
-                self.check_types(section)
-            elif head == ":constants":
-                entries = self.typed(section.items[1:], "(:constants ...)")
-                self.constants = src.unique(entries, "constant", "(:constants ...)")
-            elif head == ":predicates":
-                for pred in section.items[1:]:
-                    if not (isinstance(pred, _List) and pred.head):
-                        raise src.error(
-                            f"expected a predicate like (name ?x - type) in (:predicates ...), found {pred}", pred.pos
-                        )
-                    if pred.head in predicates:
-                        first = src.line(predicates[pred.head].pos)
-                        raise src.error(f"predicate '{pred.head}' is declared twice (first at line {first})", pred.pos)
-                    src.check_name(pred.items[0], "(:predicates ...)")
-                    predicates[pred.head] = pred
-                    args = self.typed(pred.items[1:], f"predicate '{pred.head}'")
-                    src.unique(args, "argument", f"predicate '{pred.head}'")
-            elif head == ":functions":
-                self.check_functions(section)
-            elif head == ":action":
-                name = self.check_action(section)
-                if name in actions:
-                    first = src.line(actions[name].pos)
-                    raise src.error(f"action '{name}' is defined twice (first at line {first})", section.pos)
-                actions[name] = section
-            elif head == ":derived":
-                raise UnsupportedFeatureError(
-                    f"derived predicates (:derived ...) are not supported {_STRIPS_ONLY}",
-                    file=src.file,
-                    line=src.line(section.pos),
-                )
-            elif head == ":durative-action":
-                raise UnsupportedFeatureError(
-                    f"durative actions (:durative-action ...) are not supported {_STRIPS_ONLY}",
-                    file=src.file,
-                    line=src.line(section.pos),
-                )
+def _expected(exc: UnexpectedInput, terminals: dict[str, str]) -> str:
+    """`, expected ')' or a name`: what the grammar would have read instead, when that is short."""
+    names = getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ()
+    shown = sorted(terminals[n] for n in names if n in terminals)
+    if not shown or len(shown) != len(names) or len(shown) > 3:
+        return ""
+    return ", expected " + " or ".join(shown)
 
-    def has_typing(self) -> bool:
-        return bool(self.requirements & {":typing", ":adl"})
 
-    def typing_error(self, what: str, pos: int) -> InputError:
-        req = next((s for s in self.src.sections() if s.head == ":requirements"), None)
-        if req is None:
-            return self.src.error(
-                f"the domain uses types in {what} but has no (:requirements ...) declaring :typing", pos
-            )
-        return self.src.error(
-            f"the domain uses types in {what} at line {self.src.line(pos)}, but its (:requirements ...) do not "
-            "declare :typing",
-            req.pos,
+def syntax_error(exc: UnexpectedInput, text: str, file: str, kind: str, terminals: dict[str, str]) -> InputError:
+    """What the `pddl` grammar refused, explained from the parser's state where it stopped.
+
+    `terminals` describes the grammar's terminals by name, to say what was expected.
+    """
+    parser = getattr(exc, "interactive_parser", None)
+    stack = list(parser.parser_state.value_stack) if parser else []
+    opened = _open_parens(stack)
+    at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
+    words = [] if at_end else _WORD.findall(text, exc.pos_in_stream or 0)[:2]
+    word = words[0] if words else ""
+    line = exc.line if isinstance(exc.line, int) and exc.line > 0 else None
+
+    def error(message: str, at: int | None = line) -> InputError:
+        return InputError(message, file=file, line=at)
+
+    if not words:
+        if not opened:
+            return error(f"no PDDL {kind} in the file (expected (define ({kind} NAME) ...))", None)
+        what = _describe(stack, opened[-1])
+        return error(f"{what} opened here is never closed (the file ends first)", stack[opened[-1]].line)
+    if stack and not opened:
+        closing = next(item for item in reversed(stack) if _is(item, "RPAR"))
+        return error(
+            f"the {kind} definition is closed on this line, but '{word}' follows at line {line} (one ')' too many?)",
+            closing.line,
         )
+    # The head of a list just opened: after the '(' refused, or after the last '(' read.
+    head, paren = None, line
+    if word == "(" and len(words) > 1:
+        head = words[1]
+    elif stack and _is(stack[-1], "LPAR"):
+        head, paren, opened = word, stack[-1].line, opened[:-1]
+    if head in ("domain", "problem") and head != kind and len(opened) == 1:
+        return error(f"this file is a PDDL {head}, not a {kind}", paren)
+    if head in _SECTION_WORDS and len(opened) > 1:
+        where = f"({head} ...) at line {line}"
+        return error(f"{_describe(stack, opened[-1])} opened here is not closed before {where}", stack[opened[-1]].line)
+    order = _ORDER[kind]
+    seen = [_section_word(item) for item in stack]
+    if head and head.startswith(":") and len(opened) == 1:
+        if head in _UNSUPPORTED_SECTIONS:
+            what = _UNSUPPORTED_SECTIONS[head]
+            return UnsupportedFeatureError(f"{what} are not supported {_STRIPS_ONLY}", file=file, line=paren)
+        if head not in order:
+            return error(f"unknown section ({head} ...) in a PDDL {kind}", paren)
+        if head in seen:
+            return error(f"a second ({head} ...) section; a PDDL {kind} has at most one", paren)
+        missing = [s for s in order[: order.index(head)] if s in _REQUIRED and s not in seen]
+        if missing:  # not yet: perhaps later
+            later = re.compile(r"\(\s*" + re.escape(missing[0]) + r"[\s()]").search(text, exc.pos_in_stream)
+            if later is None:
+                return error(f"the {kind} has no ({missing[0]} ...) section", None)
+            head, paren = missing[0], line_of(text, later.start())
+        return error(
+            f"({head} ...) is out of place: the sections of a {kind} come in the order {', '.join(order)}", paren
+        )
+    missing = [s for s in order if s in _REQUIRED and s not in seen]
+    if word == ")" and len(opened) == 1 and missing:
+        return error(f"the {kind} has no ({missing[0]} ...) section", None)
+    section = _describe(stack, opened[1]) if len(opened) > 1 else None
+    if section == "(:requirements ...)" and word.startswith(":"):
+        if word in _UNSUPPORTED_REQUIREMENTS:
+            what = f"requirement {word} ({_UNSUPPORTED_REQUIREMENTS[word]})"
+            return UnsupportedFeatureError(f"{what} is not supported {_STRIPS_ONLY}", file=file, line=line)
+        return error(f"unknown requirement {word}")
+    expected = getattr(exc, "expected", None) or set()
+    if word in (":parameters", ":precondition", ":effect") and section and section.startswith("(:action"):
+        if "PARAMETERS" in expected:
+            return error(f"{section} needs :parameters before {word} (write :parameters () for none)")
+        return error(f"{word} is out of place in {section}: the order is :parameters, :precondition, :effect")
+    if section == "(:goal ...)" and len(opened) == 2:
+        return error("(:goal ...) must hold exactly one formula, e.g. (and ...)")
+    inner = stack[opened[-1] + 1] if len(opened) > 1 else None
+    if word.startswith("-") and (_is(inner, "INCREASE") or (_is(inner, "EQUAL_OP") and kind == "problem")):
+        amount = word if word != "-" or len(words) < 2 else "-" + words[1]
+        if _is(inner, "EQUAL_OP"):
+            return error(f"the value {amount} in (:init ...) is negative (it must be a non-negative number)")
+        where = f"the effect of action '{stack[opened[1] + 2]}'"
+        return error(f"the action cost {amount} in {where} is negative (costs must be non-negative)")
+    where = f" in {section}" if section else ""
+    if len(stack) > 1 and _is(stack[-2], "LPAR") and _is(stack[-1], "NAME") and _is_keyword(stack[-1]):
+        nested = stack[-1] == "and" and any(_is(item, "EFFECT") for item in stack)
+        note = ": an effect is one (and ...) of literals" if nested else ""
+        return error(f"syntax error{where}: ({stack[-1]} ...) cannot stand here{note}", stack[-1].line)
+    return error(f"syntax error{where}: unexpected '{word}'{_expected(exc, terminals)}")
 
-    def typed(self, items, what: str) -> list[tuple[_Sym, list[_Sym]]]:
-        """A typed list whose types are all declared."""
-        entries = self.src.typed_list(items, what, untype_object=True)
+
+def _typed(items: list) -> list[tuple[Token, list[Token]]]:
+    """The (name, types) pairs of a typed list of the tree; an untyped name has no types."""
+    result: list[tuple[Token, list[Token]]] = []
+    pending: list[Token] = []
+    rest = iter(items)
+    for item in rest:
+        if not _is(item, "TYPE_SEP"):
+            pending.append(item)
+            continue
+        type_def = next(rest)
+        children = type_def.children if isinstance(type_def, Tree) else [type_def]
+        result += [(name, [t for t in children if _is(t, "NAME", "OBJECT")]) for name in pending]
+        pending = []
+    return result + [(name, []) for name in pending]
+
+
+class _TreeChecks:
+    """The checks shared by domains and problems, on one file's parse tree."""
+
+    def __init__(self, tree: Tree, text: str, file: str, kind: str, inherited: frozenset[str] = frozenset()) -> None:
+        self.text, self.file, self.kind = text, file, kind
+        self.sections = [c for c in tree.children if isinstance(c, Tree)]
+        self.requirements = self.check_requirements() | inherited
+        self.check_names()
+        self.types: frozenset[str] = frozenset({OBJECT})
+        self.constants: frozenset[str] | None = None  # None: in a problem, where names are objects
+
+    def section(self, rule: str) -> Tree | None:
+        return next((s for s in self.sections if s.data == rule), None)
+
+    def error(self, message: str, node: Tree | Token) -> InputError:
+        return InputError(message, file=self.file, line=_line(node))
+
+    def unsupported(self, what: str, where: str, node: Tree, why: str = _STRIPS_ONLY) -> UnsupportedFeatureError:
+        return UnsupportedFeatureError(f"{what} in {where} is not supported {why}", file=self.file, line=_line(node))
+
+    def show(self, node: Tree) -> str:
+        """The source of `node` on one line, e.g. `(not (free ?r))`."""
+        source = " ".join(self.text[node.meta.start_pos : node.meta.end_pos].split())
+        return re.sub(r"\(\s+", "(", re.sub(r"\s+\)", ")", source))
+
+    def check_requirements(self) -> set[str]:
+        """The requirements of the file; those the grammar knows and we do not support are rejected."""
+        section = self.section("requirements")
+        tokens = section.children[2:-1] if section else []
+        names = {str(t) for t in tokens}
+        for token in tokens:
+            if token in _UNSUPPORTED_REQUIREMENTS and not (token == ":numeric-fluents" and ":action-costs" in names):
+                what = f"requirement {token} ({_UNSUPPORTED_REQUIREMENTS[token]})"
+                raise UnsupportedFeatureError(
+                    f"{what} is not supported {_STRIPS_ONLY}", file=self.file, line=token.line
+                )
+        return names
+
+    def check_names(self) -> None:
+        """No name is a PDDL keyword (the `pddl` package refuses them), but for types named object and total-cost."""
+        bad = [
+            (token, section)
+            for section in self.sections
+            for sub in section.iter_subtrees()
+            for token in sub.children
+            if _is(token, "NAME")
+            and _is_keyword(token)
+            and not (token == "total-cost" and sub.data in _FUNCTION_RULES)
+            and not (token == OBJECT and section.data == "types")
+        ]
+        if bad:
+            token, section = min(bad, key=lambda b: b[0].start_pos)
+            name = "?" * (self.text[token.start_pos - 1] == "?") + token
+            raise self.error(f"'{name}' is a PDDL keyword and cannot be a name in ({section.children[1]} ...)", token)
+
+    def typing_error(self, what: str, node: Tree | Token) -> InputError:
+        """Located at the (:requirements ...) that should declare :typing, if there is one."""
+        section, uses = self.section("requirements"), f"the {self.kind} uses types in {what}"
+        if section is None:
+            return self.error(f"{uses} but has no (:requirements ...) declaring :typing", node)
+        return self.error(f"{uses} at line {_line(node)}, but its (:requirements ...) do not declare :typing", section)
+
+    def typed(self, node: Tree, noun: str, what: str) -> list[tuple[Token, list[Token]]]:
+        """The entries of the typed list `node`: of declared types, each name once."""
+        entries = _typed(node.children)
+        variables = node.data == "typed_list_variable"
+        last = node.children[-1] if node.children else None
+        seen: dict[str, Token] = {}
         for name, types in entries:
+            shown = f"?{name}" if variables else str(name)
+            label = shown if variables else f"{noun} '{name}'"
             for t in types:
-                if not self.has_typing():
-                    raise self.typing_error(what, t.pos)
-                if t.text not in self.types:
-                    raise self.src.error(f"undeclared type '{t.text}' of {name.text} in {what}", t.pos)
+                if not self.requirements & {":typing", ":adl"}:
+                    raise self.typing_error(what, t)
+                if t not in self.types:
+                    raise self.error(f"undeclared type '{t}' of {label} in {what}", t)
+                final = t is last or (isinstance(last, Tree) and any(t is c for c in last.children))
+                if t == OBJECT and not final and self.kind == "domain":
+                    raise self.error(
+                        f"the `pddl` parser cannot read '- object' before other names in {what}: drop it "
+                        "and list these names last (an untyped name is of type object)",
+                        t,
+                    )
+            if name in seen:
+                first = seen[name].line
+                raise self.error(f"{noun} '{shown}' is declared twice in {what} (first at line {first})", name)
+            seen[name] = name
         return entries
 
-    def check_types(self, section: _List) -> None:
-        src = self.src
-        entries = src.typed_list(section.items[1:], "(:types ...)", frozenset({OBJECT}))
-        if entries and not self.has_typing():
-            raise self.typing_error("(:types ...)", section.pos)
-        parents: dict[str, tuple[_Sym, str]] = {}
-        for name, types in entries:
-            if len(types) > 1:
-                raise src.error(f"type '{name.text}' cannot have an (either ...) parent", name.pos)
-            parent = types[0].text if types else OBJECT
-            if name.text == OBJECT and parent != OBJECT:
-                raise src.error("the type 'object' cannot have a parent type", name.pos)
-            if name.text in parents:
-                first, first_parent = parents[name.text]
-                note = f" as a subtype of {first_parent}, here of {parent}" if first_parent != parent else ""
-                raise src.error(
-                    f"type '{name.text}' is declared twice in (:types ...) (first at line {src.line(first.pos)}{note})",
-                    name.pos,
+    def condition(self, node: Tree, where: str) -> None:
+        """A precondition or goal: literals and equalities in (and ...)."""
+        kids = node.children
+        if node.data == "atomic_formula_term":
+            return self.atom(node, where)
+        if len(kids) == 1:
+            return self.condition(kids[0], where)  # gd -> its formula
+        if len(kids) == 2:
+            return None  # `()`
+        head = str(kids[1])
+        if head == "and":
+            for sub in kids[2:-1]:
+                self.condition(sub, where)
+        elif head == "not":
+            inner = kids[2].children[0]
+            if not (isinstance(inner, Tree) and inner.data == "atomic_formula_term"):
+                raise self.unsupported(
+                    f"a negation of a compound formula (not ({kids[2].children[1]} ...))", where, node
                 )
-            parents[name.text] = (name, parent)
-        for name, (sym, _) in parents.items():
+            if inner.children[1] != "=" and not self.requirements & {":negative-preconditions", ":adl"}:
+                raise self.error(
+                    f"the negative literal {self.show(node)} in {where} needs the requirement :negative-preconditions",
+                    node,
+                )
+            self.atom(inner, where)
+        elif head in _CONDITION_FEATURES:
+            raise self.unsupported(_CONDITION_FEATURES[head], where, node)
+        else:
+            raise self.unsupported(f"a numeric comparison ({head} ...)", where, node)
+        return None
+
+    def atom(self, node: Tree, where: str) -> None:
+        """`(p a ?x)` or `(= a ?x)` in a precondition or goal: constants declared, equality allowed."""
+        if node.children[1] == "=":
+            if self.constants is None:
+                raise self.unsupported(f"the equality {self.show(node)}", where, node)
+            if not self.requirements & {":equality", ":adl"}:
+                raise self.error(f"the equality {self.show(node)} in {where} needs the requirement :equality", node)
+        self.terms(node.children[2:-1], where)
+
+    def terms(self, terms: list, where: str) -> None:
+        for term in terms:
+            if isinstance(term, Tree) and self.constants is not None and term.children[0] not in self.constants:
+                raise self.error(
+                    f"unknown constant '{term.children[0]}' in {where} (not a parameter or a domain constant)", term
+                )
+
+
+class _DomainChecks(_TreeChecks):
+    """The checks of a domain's tree: declarations, then each action."""
+
+    def check(self) -> None:
+        self.check_types()
+        constants = self.section("constants")
+        entries = self.typed(constants.children[2], "constant", "(:constants ...)") if constants else []
+        self.constants = frozenset(str(name) for name, _ in entries)
+        self.check_declarations("predicates", "predicate")
+        self.check_declarations("functions", "function")
+        actions: dict[str, Tree] = {}
+        for section in self.sections:
+            if section.data == "derived_predicates":
+                raise UnsupportedFeatureError(
+                    f"derived predicates (:derived ...) are not supported {_STRIPS_ONLY}",
+                    file=self.file,
+                    line=_line(section),
+                )
+            if section.data != "action_def":
+                continue
+            name = str(section.children[2])
+            self.check_action(section, f"action '{name}'")
+            if name in actions:
+                raise self.error(f"action '{name}' is defined twice (first at line {_line(actions[name])})", section)
+            actions[name] = section
+
+    def check_types(self) -> None:
+        section = self.section("types")
+        if section is None:
+            return
+        entries = _typed(section.children[2].children)
+        if entries and not self.requirements & {":typing", ":adl"}:
+            raise self.typing_error("(:types ...)", section)
+        parents: dict[str, tuple[Token, str]] = {}
+        for name, types in entries:
+            parent = str(types[0]) if types else OBJECT
+            if name == OBJECT and parent != OBJECT:
+                raise self.error("the type 'object' cannot have a parent type", name)
+            if name in parents:
+                first, first_parent = parents[name]
+                note = f" as a subtype of {first_parent}, here of {parent}" if first_parent != parent else ""
+                raise self.error(
+                    f"type '{name}' is declared twice in (:types ...) (first at line {first.line}{note})", name
+                )
+            parents[str(name)] = (name, parent)
+        for name, (token, _) in parents.items():
             chain, current = [name], parents[name][1]
             while current in parents and current not in chain:
                 chain.append(current)
                 current = parents[current][1]
             if current == name:
-                raise src.error(f"cyclic type hierarchy: {' -> '.join([*chain, name])}", sym.pos)
-        self.types |= set(parents) | {p for _, p in parents.values()}
+                raise self.error(f"cyclic type hierarchy: {' -> '.join([*chain, name])}", token)
+        self.types = frozenset({OBJECT, *parents, *(p for _, p in parents.values())})
 
-    def check_functions(self, section: _List) -> None:
-        src = self.src
-        functions: dict[str, _List] = {}
-        for item in section.items[1:]:
-            if not isinstance(item, _List):
-                continue  # `- number`
-            if not item.head:
-                raise src.error(
-                    f"expected a function like (name ?x - type) in (:functions ...), found {item}", item.pos
-                )
-            if item.head in functions:
-                first = src.line(functions[item.head].pos)
-                raise src.error(f"function '{item.head}' is declared twice (first at line {first})", item.pos)
-            functions[item.head] = item
-            if ":action-costs" in self.requirements:
-                src.check_name(item.items[0], "(:functions ...)", frozenset({"total-cost"}))
-                args = self.typed(item.items[1:], f"function '{item.head}'")
-                src.unique(args, "argument", f"function '{item.head}'")
-            elif item.head == "total-cost":
-                raise src.error("the function (total-cost) needs the requirement :action-costs", item.pos)
-            else:
+    def check_declarations(self, rule: str, noun: str) -> None:
+        """(:predicates ...) or (:functions ...): each name once, its arguments typed; functions as costs only."""
+        section = self.section(rule)
+        if section is None:
+            return
+        items = section.children[2:-1] if rule == "predicates" else section.children[2].children
+        seen: dict[str, Tree] = {}
+        for item in (i for i in items if isinstance(i, Tree)):
+            name = str(item.children[1])
+            if name in seen:
+                raise self.error(f"{noun} '{name}' is declared twice (first at line {_line(seen[name])})", item)
+            seen[name] = item
+            if noun == "function" and ":action-costs" not in self.requirements:
+                if name == "total-cost":
+                    raise self.error("the function (total-cost) needs the requirement :action-costs", item)
                 raise UnsupportedFeatureError(
-                    f"the function {_describe(item.items)} is not supported: functions are allowed only as action "
-                    "costs, with the requirement :action-costs",
-                    file=src.file,
-                    line=src.line(item.pos),
+                    f"the function {self.show(item)} is not supported: functions are allowed only as action costs, "
+                    "with the requirement :action-costs",
+                    file=self.file,
+                    line=_line(item),
                 )
+            self.typed(item.children[2], "argument", f"{noun} '{name}'")
 
-    def check_action(self, section: _List) -> str:
-        """Check one `(:action ...)`; returns its name."""
-        src = self.src
-        name_sym = section.items[1] if len(section.items) > 1 else None
-        if not isinstance(name_sym, _Sym) or name_sym.text.startswith(":"):
-            raise src.error("(:action ...) needs a name before its :parameters", section.pos)
-        src.check_name(name_sym, "(:action ...)")
-        where = f"action '{name_sym.text}'"
-        body = section.items[2:]
-        order = (":parameters", ":precondition", ":effect")
-        parts: dict[str, _List] = {}
-        for i in range(0, len(body), 2):
-            key, value = body[i], body[i + 1] if i + 1 < len(body) else None
-            if not (isinstance(key, _Sym) and key.text in order):
-                raise src.error(f"expected :parameters, :precondition or :effect in {where}, found {key}", key.pos)
-            if any(order.index(k) >= order.index(key.text) for k in parts):
-                raise src.error(f"{key.text} of {where} is out of place: the order is {', '.join(order)}", key.pos)
-            if not isinstance(value, _List):
-                raise src.error(f"{key.text} of {where} must be followed by a list in parentheses", key.pos)
-            parts[key.text] = value
-        if ":parameters" not in parts:
-            raise src.error(f"{where} has no :parameters (write :parameters () for none)", section.pos)
-        params = self.typed(parts[":parameters"].items, f"the parameters of {where}")
-        src.unique(params, "parameter", f"the parameters of {where}")
-        if ":precondition" in parts:
-            self.condition(parts[":precondition"], f"the precondition of {where}")
-        else:
-            self.insertions.append((parts[":parameters"].end + 1, " :precondition (and)"))
-        if ":effect" in parts:
-            self.effect(parts[":effect"], f"the effect of {where}")
-        else:
-            self.insertions.append((section.end, " :effect (and)"))
-        return name_sym.text
+    def check_action(self, action: Tree, where: str) -> None:
+        self.typed(action.children[4].children[1], "parameter", f"the parameters of {where}")
+        _, precondition, _, effect = action.children[5].children
+        if precondition is not None:
+            self.condition(precondition, f"the precondition of {where}")
+        if effect is not None:
+            self.effect(effect, f"the effect of {where}")
 
-    def terms(self, node: _List, where: str) -> None:
-        super().terms(node, where)
-        for term in node.items[1:]:
-            if not term.text.startswith("?") and term.text not in self.constants:
-                raise self.src.error(
-                    f"unknown constant '{term.text}' in {where} (not a parameter or a domain constant)", term.pos
-                )
-
-    def effect(self, node: _Sym | _List, where: str, nested: bool = False) -> None:
-        src = self.src
-        if isinstance(node, _Sym):
-            raise src.error(f"expected an effect in {where}, found '{node.text}'", node.pos)
-        head = node.head
-        if not node.items:
-            return  # `()`: no effect
+    def effect(self, node: Tree, where: str) -> None:
+        """An effect: literals in (and ...), and the action cost."""
+        kids = node.children
+        if node.data == "num_effect":
+            return self.cost(node, where)
+        if node.data == "atomic_formula_term":
+            if kids[1] == "=":
+                raise self.error(f"expected an atom in {where}, found {self.show(node)}", node)
+            return self.terms(kids[2:-1], where)
+        if len(kids) == 1:
+            return self.effect(kids[0], where)
+        if len(kids) == 2:
+            return None  # `()`
+        head = str(kids[1])
         if head == "and":
-            if nested:  # the `pddl` grammar has no (and ...) inside (and ...) in effects: flatten it
-                src.blanks += [(node.pos, node.items[0].pos + len("and")), (node.end, node.end + 1)]
-            for sub in node.items[1:]:
-                self.effect(sub, where, nested=True)
+            for sub in kids[2:-1]:
+                self.effect(sub, where)
         elif head == "not":
-            arg = node.items[1] if len(node.items) == 2 else None
-            if not isinstance(arg, _List) or arg.head in (None, "and", "not", "=", *_EFFECT_FEATURES):
-                raise src.error(f"(not ...) in {where} must wrap exactly one atom", node.pos)
-            self.terms(arg, where)
-        elif head == "increase":
-            self.cost(node, where)
-        elif head in _EFFECT_FEATURES:
-            raise src.unsupported(_EFFECT_FEATURES[head], where, node.pos)
-        elif head is None or head == "=":
-            raise src.error(f"expected an atom in {where}, found {node}", node.pos)
+            self.effect(kids[2], where)
         else:
-            self.terms(node, where)
+            raise self.unsupported(_EFFECT_FEATURES[head], where, node)
+        return None
 
-    def cost(self, node: _List, where: str) -> None:
-        src = self.src
-        if len(node.items) == 4 and isinstance(node.items[2], _Sym) and node.items[2].text == "-":
-            minus, amount = node.items[2], node.items[3]
-            raise src.error(f"the action cost -{amount} in {where} is negative (costs must be non-negative)", minus.pos)
-        if len(node.items) != 3:
-            raise src.error(f"(increase ...) in {where} takes a function and an amount", node.pos)
-        target, amount = node.items[1], node.items[2]
-        if not (isinstance(target, _List) and target.head == "total-cost" and len(target.items) == 1):
-            raise src.unsupported(
-                f"the numeric effect {node}",
+    def cost(self, node: Tree, where: str) -> None:
+        """`(increase (total-cost) N)`, N a non-negative integer or a cost function."""
+        op, target, amount = node.children[1:4]
+        if op != "increase" or self.show(target) != "(total-cost)":
+            raise self.unsupported(
+                f"the numeric effect {self.show(node)}",
                 where,
-                node.pos,
+                node,
                 "(numeric fluents are not; the only numeric effect allowed is (increase (total-cost) N))",
             )
-        if isinstance(amount, _List):
-            if amount.head is None or amount.head in ("+", "-", "*", "/"):
-                raise src.unsupported(f"the computed action cost {amount}", where, amount.pos)
-            self.terms(amount, where)
-        elif not re.fullmatch(r"\d+(\.0*)?", amount.text):
-            raise src.error(
-                f"the action cost '{amount.text}' in {where} is not a non-negative integer or a cost function",
-                amount.pos,
+        value = amount.children[0]
+        if not isinstance(value, Tree):  # (+ ...), (- ...)
+            raise self.unsupported(f"the computed action cost {self.show(amount)}", where, amount)
+        if value.data == "f_head" and len(value.children) > 1:
+            self.terms(value.children[2:-1], where)
+        elif not re.fullmatch(r"\d+(\.0*)?", self.show(amount)):
+            raise self.error(
+                f"the action cost '{self.show(amount)}' in {where} is not a non-negative integer or a cost function",
+                amount,
             )
 
 
-class _ProblemSource(_Formulas):
-    """The checks of a problem's source against its domain."""
+def check_domain_tree(tree: Tree, text: str, file: str) -> None:
+    """Check a domain's parse tree (the `pddl` grammar's, with positions) before the `pddl` transformer runs."""
+    _DomainChecks(tree, text, file, "domain").check()
 
-    equality_allowed = False
 
-    def __init__(self, src: _Source, domain: Domain) -> None:
-        super().__init__(src, _requirements(src) | set(domain.requirements))
-        self.domain = domain
-
-    def check(self) -> None:
-        src = self.src
-        src.check_sections(_PROBLEM_ORDER, ())
-        heads = {section.head for section in src.sections()}
-        for required in (":init", ":goal"):
-            if required not in heads:
-                raise InputError(f"the problem has no ({required} ...) section", file=src.file)
-        for section in src.sections():
-            head = section.head
-            if head == ":domain" and len(section.items) == 2 and isinstance(section.items[1], _Sym):
-                src.check_name(section.items[1], "(:domain ...)")
-            elif head == ":objects":
-                entries = src.typed_list(section.items[1:], "(:objects ...)")
-                for name, types in entries:
-                    for t in types:
-                        if t.text not in self.domain.types.names:
-                            raise src.error(f"undeclared type '{t.text}' of object '{name.text}'", t.pos)
-                src.unique(entries, "object", "(:objects ...)")
-            elif head == ":init":
-                for fact in section.items[1:]:
-                    self.check_fact(fact)
-            elif head == ":metric" and str(section) != "(:metric minimize (total-cost))":
-                raise UnsupportedFeatureError(
-                    f"the metric {section} is not supported: the only metric is (:metric minimize (total-cost))",
-                    file=src.file,
-                    line=src.line(section.pos),
-                )
-            elif head == ":goal":
-                if len(section.items) != 2:
-                    raise src.error("(:goal ...) must hold exactly one formula, e.g. (and ...)", section.pos)
-                self.condition(section.items[1], "the goal")
-
-    def check_fact(self, fact: _Sym | _List) -> None:
-        src = self.src
-        if isinstance(fact, _Sym) or fact.head is None:
-            raise src.error(f"expected a fact like (pred obj ...) in (:init ...), found {fact}", fact.pos)
-        if fact.head == "not":
-            raise src.error(
-                f"the negative literal {fact} in (:init ...): the initial state lists only the facts that hold",
-                fact.pos,
+def check_problem_tree(tree: Tree, text: str, domain: Domain, file: str) -> None:
+    """Check a problem's parse tree against `domain` before the `pddl` transformer runs."""
+    checks = _TreeChecks(tree, text, file, "problem", domain.requirements)
+    checks.types = domain.types.names
+    objects = checks.section("objects")
+    if objects is not None:
+        checks.typed(objects.children[2], "object", "(:objects ...)")
+    for fact in checks.section("init").children[2:-1]:
+        literal = fact.children[0]
+        if isinstance(literal, Tree) and len(literal.children) > 1:
+            raise checks.error(
+                f"the negative literal {checks.show(literal)} in (:init ...): the initial state lists only the facts "
+                "that hold",
+                literal,
             )
-        if fact.head == "=":
-            self.check_value(fact)
-            return
-        if any(isinstance(t, _List) for t in fact.items[1:]):
-            raise UnsupportedFeatureError(
-                f"the initial fact {fact} (timed initial literals or nested terms) is not supported {_STRIPS_ONLY}",
-                file=src.file,
-                line=src.line(fact.pos),
-            )
-        self.terms(fact, "(:init ...)")
-
-    def check_value(self, fact: _List) -> None:
-        """`(= (function obj ...) N)`: a cost function's value (checked against the domain later)."""
-        src = self.src
-        items = fact.items[1:]
-        function = items[0] if items else None
-        if not (isinstance(function, _List) and function.head):
-            raise src.error(f"expected (= (function obj ...) NUMBER) in (:init ...), found {fact}", fact.pos)
-        for i, item in enumerate(function.items):
-            if isinstance(item, _List):
-                raise src.error(f"unexpected {item} in {function} in (:init ...)", item.pos)
-            src.check_name(item, "(:init ...)", frozenset({"total-cost"}) if i == 0 else frozenset())
-        if len(items) == 3 and isinstance(items[1], _Sym) and items[1].text == "-":
-            raise src.error(f"the value -{items[2]} of {function} in (:init ...) is negative", items[1].pos)
-        if len(items) != 2 or isinstance(items[1], _List):
-            raise src.error(f"expected (= (function obj ...) NUMBER) in (:init ...), found {fact}", fact.pos)
-
-
-def check_domain_source(text: str, file: str) -> str:
-    """Check a domain's lower-cased, comment-free source before parsing; returns the text for the parser.
-
-    The returned text means the same to the `pddl` package, which mishandles some valid
-    forms: it drops each final `- object` on terms (refused by the package; an untyped name
-    means the same), flattens an effect's nested `(and ...)` and gives every action without
-    `:precondition` or `:effect` an empty one (the grammar requires both). Every line stays
-    where it was.
-    """
-    src = _Source(text, file, "domain")
-    checks = _DomainSource(src)
-    checks.check()
-    for start, end in src.blanks:
-        text = text[:start] + " " * (end - start) + text[end:]
-    for pos, insert in sorted(checks.insertions, reverse=True):
-        text = text[:pos] + insert + text[pos:]
-    return text
-
-
-def check_problem_source(text: str, domain: Domain, file: str) -> None:
-    """Check a problem's lower-cased, comment-free source against `domain` before parsing."""
-    _ProblemSource(_Source(text, file, "problem"), domain).check()
+    checks.condition(checks.section("goal").children[2], "the goal")
+    metric = checks.section("metric_spec")
+    if metric is not None and checks.show(metric) != "(:metric minimize (total-cost))":
+        raise UnsupportedFeatureError(
+            f"the metric {checks.show(metric)} is not supported: the only metric is (:metric minimize (total-cost))",
+            file=file,
+            line=_line(metric),
+        )
