@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from concretize.candidates import CandidateSet, from_result, write_candidates
+from concretize.candidates import CandidateSet, from_result, read_candidates, write_candidates
+from concretize.errors import InputError
 from concretize.learning import LearnResult, LearnSettings, Progress
 from concretize.learning import learn as _learn
-from concretize.model import Domain
-from concretize.pddl_io import parse_domain
+from concretize.model import Domain, Problem
+from concretize.pddl_io import parse_domain, parse_problem
 from concretize.traces import Trace, load_trace_dir
+from concretize.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, require_candidates
+
+if TYPE_CHECKING:
+    from concretize.robust import RobustResult
 
 
 def learn(
@@ -60,3 +66,52 @@ def learn(
 def candidate_set(result: LearnResult, traces: list[Trace]) -> CandidateSet:
     """The candidate set of a learning result, as `concretize plan` reads it."""
     return from_result(result, [t.name for t in traces])
+
+
+def robust_plan(
+    candidates: CandidateSet | str | Path,
+    problem: Problem | str | Path,
+    *,
+    init_completions: str = "learned",
+    time_limit: float | None = None,
+    max_expansions: int | None = None,
+    max_worlds: int = DEFAULT_MAX_WORLDS,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int = 0,
+    planner: str = "builtin",
+    out: str | Path | None = None,
+) -> RobustResult:
+    """The plan most likely to reach the goal over the candidate worlds, cheapest among those.
+
+    `candidates` is a `CandidateSet` or a candidate directory written by `learn`;
+    `problem` the projected problem (a `Problem` or a PDDL path, read against M~).
+    The result carries the probability re-checked in every world, the proven upper
+    bound (equal to it unless `time_limit` / `max_expansions` stopped the search)
+    and the default plan (optimal in M~) for comparison. With `out`, the plan is
+    written there in IPC format and the JSON report beside it as `out.json`.
+    """
+    from concretize.planning import make_planner
+    from concretize.robust import default_plan
+    from concretize.robust import robust_plan as _robust_plan
+    from concretize.worlds import build_worlds
+
+    cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
+    if not isinstance(problem, Problem):
+        problem = read_projected_problem(problem, cs)
+    ws = build_worlds(cs, problem, init_completions, max_worlds, samples, seed)
+    result = _robust_plan(ws, time_limit, max_expansions)
+    result.default = default_plan(ws, make_planner(planner))
+    if out is not None:
+        result.write(out)
+    return result
+
+
+def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:
+    """Read a problem against the candidate set's incomplete model M~, with a hint if it is not projected."""
+    require_candidates(cs)
+    try:
+        return parse_problem(path, cs.incomplete)
+    except InputError as exc:
+        if "undeclared predicate" in exc.message:
+            exc.message += " (plan takes the problem projected onto the incomplete model M~)"
+        raise

@@ -63,7 +63,9 @@ def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") 
         for line in _plan_lines(truth.plan):
             out(line)
     out("")
-    learn_from_traces(complete, planner, out)
+    result = learn_from_traces(complete, planner, out)
+    out("")
+    compare_plans(complete, problem, result, default.plan, out)
     return 0
 
 
@@ -88,6 +90,33 @@ def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
         mark = "   <- the true not_fragile, up to renaming" if _is_not_fragile(c) else ""
         out(f"  {i}. weight {c.weight:.2f}  {c.model.predicate_defs[0]}  {edits}{mark}")
     return result
+
+
+def compare_plans(complete, problem, result, default: Plan, out: Callable[[str], None]) -> None:
+    """The robust plan over the learned candidates beside the default plan: probability, cost, outcome in M*."""
+    from concretize.candidates import from_result
+    from concretize.robust import evaluate_steps, robust_plan
+    from concretize.worlds import build_worlds
+
+    ws = build_worlds(from_result(result, list(TEACHING)), project_problem(problem, REMOVED))
+    robust = robust_plan(ws)
+    p_default, _ = evaluate_steps(ws, list(default.steps))
+    out(f"Robust planning (paper III.G): {len(ws.worlds)} worlds, each candidate with each completion mu of the")
+    out(f"demo's start state (|mu| <= {ws.families[0].max_size} new facts), equally likely:")
+    judged = [evaluate_plan(complete, problem, p) for p in (default, robust.plan)]
+    rows = [("", "default plan (optimal in M~)", "robust plan")]
+    for i in range(max(len(default), len(robust.plan))):
+        rows.append((f"{i + 1:2d}.", *(p.lines()[i] if i < len(p) else "" for p in (default, robust.plan))))
+    rows += [
+        ("cost", str(judged[0].cost), str(robust.cost)),
+        ("P(success), worlds", f"{float(p_default):.2f}", f"{robust.probability:.2f}"),
+        ("in M* (GE)", *("goal reached" if j.success_ge else "goal NOT reached" for j in judged)),
+    ]
+    width = max(len(r[1]) for r in rows) + 3
+    for label, a, b in rows:
+        out(f"  {label:<20}{a:<{width}}{b}".rstrip())
+    out("Under generous execution a stack that a world forbids is skipped and a later place catches the")
+    out("item: the robust plan hedges across the worlds, at a higher cost.")
 
 
 def _is_not_fragile(candidate) -> bool:
