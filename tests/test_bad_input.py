@@ -19,13 +19,11 @@ from concretize import cli
 from concretize.errors import InputError
 from concretize.pddl_io import parse_domain, parse_problem
 from concretize.plans import read_plan
-from concretize.projection import check_removable, parse_predicate_list
 from concretize.traces import load_trace_dir
 
 BAD = Path(__file__).resolve().parent / "bad_inputs"
 TABLE = json.loads((BAD / "expected.json").read_text())
 CASES = TABLE["cases"]
-TRACE_COMMAND = "trace_command"  # bad_inputs/trace_command.py: adds `load-traces DIR`
 
 
 def _argv(case: dict, out: Path) -> list[str]:
@@ -41,22 +39,18 @@ def _run_api(argv: list[str]) -> None:
             problem = parse_problem(args.problem, domain)
             if args.plan:
                 read_plan(args.plan, domain, problem)
-    elif args.command == "remove":
-        names = parse_predicate_list(args.predicates)
-        domain = parse_domain(args.domain)
-        check_removable(domain, names, [(p, parse_problem(p, domain)) for p in args.problems])
-    elif args.command == "load-traces":
-        load_trace_dir(args.directory)
+    elif args.command in ("remove", "traces"):
+        args.func(args)  # the command checks its inputs itself, before it writes anything
+    elif args.command == "learn":
+        load_trace_dir(args.traces, parse_domain(args.domain) if args.domain else None)
     else:
         raise AssertionError(f"no API runner for {args.command}")
 
 
 @pytest.fixture
 def in_corpus(monkeypatch):
-    """Run inside bad_inputs/ (the table's paths are relative to it), with `load-traces` registered."""
+    """Run inside bad_inputs/ (the table's paths are relative to it)."""
     monkeypatch.chdir(BAD)
-    monkeypatch.syspath_prepend(str(BAD))
-    monkeypatch.setattr(cli, "COMMAND_MODULES", [*cli.COMMAND_MODULES, TRACE_COMMAND])
 
 
 def _expected_prefix(case: dict) -> str:
@@ -79,17 +73,20 @@ def test_the_table_is_well_formed():
 def test_every_corpus_file_is_used():
     """Each malformed file and trace directory is the subject of some case."""
     used = {a for c in CASES for a in c["argv"]}
-    inputs = [p for sub in ("domain", "problem", "plan") for p in (BAD / sub).iterdir()]
+    inputs = [p for sub in ("domain", "problem", "plan", "remove") for p in (BAD / sub).iterdir()]
     inputs += [d for d in (BAD / "traces").iterdir() if d.name != "ok"]
     unused = sorted(str(p.relative_to(BAD)) for p in inputs if str(p.relative_to(BAD)) not in used)
     assert unused == []
 
 
-def test_the_valid_bases_pass(in_corpus, capsys):
+def test_the_valid_bases_pass(in_corpus, tmp_path):
     """The corpus files are small edits of valid inputs, which themselves pass."""
     assert cli.main(["check", "ok/domain.pddl", "ok/problem.pddl", "--plan", "ok/plan.plan"]) == 0
-    assert cli.main(["load-traces", "traces/ok"]) == 0
-    assert "1 trace(s)" in capsys.readouterr().out
+    assert len(load_trace_dir("traces/ok")[1]) == 1
+    assert cli.main(["learn", "--traces", "traces/ok", "--out", str(tmp_path / "learned")]) == 0
+    out = tmp_path / "removed"
+    assert cli.main(["remove", "--predicates", "free", "ok/domain.pddl", "ok/problem.pddl", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["domain.pddl", "problem.pddl"]
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c["id"] for c in CASES])
@@ -128,18 +125,9 @@ def _one_per_kind() -> list[dict]:
 
 @pytest.mark.parametrize("case", _one_per_kind(), ids=lambda c: c["id"])
 def test_the_installed_entry_point_in_a_subprocess(case, tmp_path):
-    """The real process: `python -m concretize.cli` (with `load-traces` registered the same way)."""
-    if case["argv"][0] == "load-traces":
-        boot = (
-            "import sys; sys.path.insert(0, '.'); from concretize import cli; "
-            f"cli.COMMAND_MODULES.append({TRACE_COMMAND!r}); sys.exit(cli.main(sys.argv[1:]))"
-        )
-        command = [sys.executable, "-c", boot]
-    else:
-        command = [sys.executable, "-m", "concretize.cli"]
-    run = subprocess.run(
-        [*command, *_argv(case, tmp_path / "out")], cwd=BAD, capture_output=True, text=True, timeout=120
-    )
+    """The real process: `python -m concretize.cli`."""
+    command = [sys.executable, "-m", "concretize.cli", *_argv(case, tmp_path / "out")]
+    run = subprocess.run(command, cwd=BAD, capture_output=True, text=True, timeout=120)
     assert run.returncode == TABLE["exit_code"], run.stderr
     assert run.stderr.startswith(_expected_prefix(case)), run.stderr
     assert case["message"] in run.stderr

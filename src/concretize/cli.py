@@ -43,9 +43,15 @@ def cmd_remove(args: argparse.Namespace) -> int:
     from concretize.projection import check_removable, parse_predicate_list, project_domain, project_problem
 
     names = parse_predicate_list(args.predicates)
+    for file in args.problems:
+        if Path(file).name == "domain.pddl":
+            raise InputError(
+                "a problem file may not be called domain.pddl (the name of the projected domain)", file=file
+            )
     domain = parse_domain(args.domain)
     problems = [(str(p), parse_problem(p, domain)) for p in args.problems]
-    check_removable(domain, names, problems)
+    check_removable(domain, names, problems, domain_file=args.domain)
+    # Every input is checked: only now is anything written.
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     incomplete = project_domain(domain, names)
@@ -53,8 +59,6 @@ def cmd_remove(args: argparse.Namespace) -> int:
     print(f"wrote {out / 'domain.pddl'} (without {', '.join(sorted(names))})")
     for file, problem in problems:
         target = out / Path(file).name
-        if target.name == "domain.pddl":
-            raise InputError("a problem file may not be called domain.pddl", file=file)
         target.write_text(problem_to_pddl(project_problem(problem, names), incomplete))
         print(f"wrote {target}")
     return EXIT_OK
@@ -63,7 +67,7 @@ def cmd_remove(args: argparse.Namespace) -> int:
 def cmd_traces(args: argparse.Namespace) -> int:
     from concretize.pddl_io import parse_domain, parse_problem
     from concretize.planning import make_planner
-    from concretize.projection import parse_predicate_list
+    from concretize.projection import check_removable, parse_predicate_list
     from concretize.traces import teacher_traces, write_trace_dir
 
     names = parse_predicate_list(args.remove)
@@ -72,9 +76,12 @@ def cmd_traces(args: argparse.Namespace) -> int:
     if len(set(stems)) != len(stems):
         raise InputError("two problem files have the same name; trace names must be unique")
     if "domain" in stems:
-        raise InputError("a problem file may not be called domain.pddl")
-    problems = [(Path(p).stem, parse_problem(p, domain)) for p in args.problems]
-    incomplete, traces = teacher_traces(domain, names, problems, make_planner(args.planner))
+        file = args.problems[stems.index("domain")]
+        raise InputError("a problem file may not be called domain.pddl (the name of the projected domain)", file=file)
+    problems = [(p, parse_problem(p, domain)) for p in args.problems]
+    check_removable(domain, names, problems, domain_file=args.domain)
+    named = [(Path(p).stem, problem) for p, problem in problems]
+    incomplete, traces = teacher_traces(domain, names, named, make_planner(args.planner))
     write_trace_dir(args.out, incomplete, traces)
     for t in traces:
         print(f"{t.name}: {len(t.plan)} steps, cost {t.cost}")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from concretize.errors import InputError
 from concretize.model import Domain, Problem
 
@@ -14,14 +16,23 @@ def parse_predicate_list(text: str) -> frozenset[str]:
     return names
 
 
-def check_removable(domain: Domain, names: frozenset[str], problems: list[tuple[str, Problem]] = ()) -> None:
-    """Raise if a name is not a predicate of `domain` or occurs in a goal."""
+def check_removable(
+    domain: Domain,
+    names: frozenset[str],
+    problems: Sequence[tuple[str, Problem]] = (),
+    domain_file: str | None = None,
+) -> None:
+    """Raise if a name is not a predicate of `domain` (read from `domain_file`) or occurs in a goal.
+
+    `problems` are (file, problem) pairs; each error names the file it is about.
+    """
     unknown = sorted(n for n in names if not domain.has_predicate(n))
     if unknown:
         known = ", ".join(p.name for p in domain.predicates)
         raise InputError(
             f"cannot remove {', '.join(repr(n) for n in unknown)}: not a predicate of domain '{domain.name}' "
-            f"(its predicates: {known})"
+            f"(its predicates: {known})",
+            file=domain_file,
         )
     for file, problem in problems:
         for atom in (*problem.goal, *problem.goal_neg):
