@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import heapq
 import random
 from fractions import Fraction
@@ -275,8 +276,9 @@ def test_learned_completions_are_the_subsets_up_to_the_bound():
     assert sum(w.probability for w in build_worlds(cs, problem, "powerset").worlds) == 1
 
 
-@pytest.fixture(scope="module")
-def packing_candidates():
+@functools.cache
+def learned_packing() -> tuple[Domain, CandidateSet]:
+    """M* of the packing domain and the candidates learned from the demo's two traces (--init-facts 1)."""
     from concretize.learning import LearnSettings, learn
     from concretize.planning import BuiltinPlanner
     from concretize.traces import teacher_traces
@@ -286,6 +288,11 @@ def packing_candidates():
     incomplete, traces = teacher_traces(complete, REMOVED, problems, BuiltinPlanner())
     result = learn(incomplete, traces, LearnSettings(init_facts=1))
     return complete, from_result(result, [t.name for t in traces])
+
+
+@pytest.fixture
+def packing_candidates():
+    return learned_packing()
 
 
 PACKING_3_BOXES = """
