@@ -7,7 +7,11 @@ is best-first branch and bound over joint states; every joint state generated is
 plan, and the best one so far is the incumbent. A node's optimistic value is
 
     U = mass of the worlds whose goal is still relaxed-reachable (h_max finite),
-    f = g + max over those worlds of h_max.
+    f = g + max over those worlds of an admissible cost heuristic.
+
+The heuristic is h_max when a node is generated; when it is popped, LM-cut for the
+SHARPEN live worlds that h_max rates farthest (a max over any subset of the worlds
+is still a lower bound), and the node is requeued if f rose.
 
 U bounds the success probability of every extension: a world whose goal is not
 reachable in the delete relaxation is a dead end (generous execution only ever
@@ -325,7 +329,9 @@ def search(
         state, idx = parent[state]
         plan.append(idx)
     plan.reverse()
-    return SearchOutcome(plan, best_p, best_c, bound, stop is None, stop, expanded, generated, time.perf_counter() - t0)
+    # The path can be cheaper than recorded when an ancestor was reached more cheaply later.
+    cost = sum(joint.actions[i][2] for i in plan)
+    return SearchOutcome(plan, best_p, cost, bound, stop is None, stop, expanded, generated, time.perf_counter() - t0)
 
 
 def evaluate_steps(ws: WorldSet, steps: list[Step]) -> tuple[Fraction, list[WorldRun]]:
@@ -341,6 +347,8 @@ def robust_plan(
     heuristic: str = "lmcut",
 ) -> RobustResult:
     """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
+    if time_limit is not None and time_limit <= 0:
+        raise InputError(f"--time-limit must be positive, got {time_limit:g}")
     out = search(ws, time_limit, max_expansions, heuristic)
     if out.complete and out.probability == 0:
         raise InputError(

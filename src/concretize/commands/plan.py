@@ -69,6 +69,8 @@ def _plan_on(cs, args: argparse.Namespace) -> int:
     result = robust_plan(ws, time_limit=args.plan_time_limit)
     result.default = default_plan(ws, make_planner(args.planner))
     report = result.write(args.out, args.report)
+    if not cs.complete:
+        print("note: the learning was stopped by a budget; the candidates are not proven minimal")
     for line in summary_lines(result):
         print(line)
     print(f"wrote {args.out} and {report}")
