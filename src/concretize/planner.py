@@ -12,8 +12,8 @@ Without a bound it returns an optimal plan. Ties are broken deterministically.
 
 from __future__ import annotations
 
-import heapq
 from dataclasses import dataclass, field
+from heapq import heappop, heappush
 
 from concretize import heuristics
 from concretize.grounding import Task
@@ -79,40 +79,50 @@ class SearchResult:
 
 
 def relevant_actions(p: SearchProblem) -> list[int] | None:
-    """Indices of actions both relaxed-reachable and goal-relevant; None if the goal is unreachable."""
+    """Indices of actions both relaxed-reachable and goal-relevant; None if the goal is unreachable.
+
+    An action is relevant if it adds a needed fact that its own precondition does not
+    already require, or deletes a fact that must be false (a negative goal or a negative
+    precondition of a relevant action). Dropping all other actions from a plan keeps it
+    valid and no more costly, so no optimal plan is lost.
+    """
+    pre, add = p.pre, p.add
     reached = p.init
-    pending = list(range(len(p.pre)))
+    pending = range(len(pre))
     reachable: list[int] = []
-    progress = True
-    while progress:
-        progress = False
+    grew = True
+    while grew:
+        grew = False
         rest = []
         for i in pending:
-            if p.pre[i] & reached == p.pre[i]:
+            if pre[i] & reached == pre[i]:
                 reachable.append(i)
-                if p.add[i] & ~reached:
-                    reached |= p.add[i]
-                    progress = True
+                if add[i] & ~reached:
+                    reached |= add[i]
+                    grew = True
             else:
                 rest.append(i)
         pending = rest
     if p.goal & reached != p.goal:
         return None
-    need = p.goal
-    need_false = p.goal_neg
-    relevant: set[int] = set()
-    changed = True
-    while changed:
-        changed = False
+    neg, delete = p.neg, p.delete
+    need, need_false = p.goal, p.goal_neg
+    relevant: list[int] = []
+    grew = True
+    while grew:
+        grew = False
+        rest = []
         for i in reachable:
-            if i in relevant:
-                continue
-            if p.add[i] & need or p.delete[i] & need_false:
-                relevant.add(i)
-                need |= p.pre[i]
-                need_false |= p.neg[i]
-                changed = True
-    return sorted(relevant)
+            if add[i] & ~pre[i] & need or delete[i] & need_false:
+                relevant.append(i)
+                need |= pre[i]
+                need_false |= neg[i]
+                grew = True
+            else:
+                rest.append(i)
+        reachable = rest
+    relevant.sort()
+    return relevant
 
 
 def astar(
@@ -121,34 +131,43 @@ def astar(
     heuristic: str = "lmcut",
     max_expansions: int | None = None,
 ) -> SearchResult:
-    """A* search; with `bound`, any plan of cost < bound is returned, else None (proved)."""
+    """A* search; with `bound`, any plan of cost < bound is returned, else None (proved).
+
+    In bounded mode a state is pruned when g + h >= bound, and the heuristic is told
+    the slack `bound - g` so that it may stop as soon as it proves the state useless.
+    Such a cut-short estimate is kept apart and recomputed if the state is reached
+    again more cheaply.
+    """
+    n_actions = len(problem.pre)
     keep = relevant_actions(problem)
     if keep is None:
         return SearchResult(None, None)
-    sp = problem.restricted(keep)
-    h = heuristics.make(heuristic, sp)
+    pruned = n_actions - len(keep)
+    sp = problem.restricted(keep) if pruned else problem
     init = sp.init
     goal, goal_neg = sp.goal, sp.goal_neg
-    h0 = h(init)
-    if h0 is None or (bound is not None and h0 >= bound):
-        return SearchResult(None, None, pruned_actions=len(problem.pre) - len(keep))
     if init & goal == goal and not init & goal_neg:
-        return SearchResult([], 0, pruned_actions=len(problem.pre) - len(keep))
+        return SearchResult([], 0, pruned_actions=pruned) if bound is None or bound > 0 else SearchResult(None, None)
+    h = heuristics.make(heuristic, sp)
+    limit = bound
+    h0 = h(init) if limit is None else h(init, limit)
+    if h0 is None or (limit is not None and h0 >= limit):
+        return SearchResult(None, None, pruned_actions=pruned)
     acts = list(zip(sp.pre, sp.neg, sp.add, sp.delete, sp.cost, range(len(sp.pre)), strict=True))
     best_g: dict[int, int] = {init: 0}
     parent: dict[int, tuple[int, int]] = {}
-    h_cache: dict[int, int | None] = {init: h0}
+    exact: dict[int, int | None] = {init: h0}  # heuristic values
+    partial: dict[int, int] = {}  # lower bounds that reached the slack they were computed for
     counter = 0
     open_list: list[tuple[int, int, int, int]] = [(h0, h0, 0, init)]
     expanded = generated = 0
-    limit = bound
     while open_list:
-        f, hv, _, state = heapq.heappop(open_list)
+        f, hv, _, state = heappop(open_list)
         g = best_g[state]
         if f - hv != g:  # stale entry
             continue
         if state & goal == goal and not state & goal_neg:
-            return _result(state, g, parent, keep, expanded, generated, len(problem.pre))
+            return _result(state, g, parent, keep, expanded, generated, pruned)
         expanded += 1
         if max_expansions is not None and expanded > max_expansions:
             raise SearchLimit(expanded)
@@ -157,28 +176,42 @@ def astar(
                 continue
             succ = (state & ~dele) | add
             ng = g + cost
-            if limit is not None and ng >= limit:
-                continue
             old = best_g.get(succ)
             if old is not None and old <= ng:
                 continue
-            sh = h_cache.get(succ, -1)
-            if sh == -1:
-                sh = h(succ)
-                h_cache[succ] = sh
-            if sh is None:
-                continue
-            if limit is not None and ng + sh >= limit:
-                continue
+            if limit is None:
+                sh = exact.get(succ, -1)
+                if sh == -1:
+                    sh = exact[succ] = h(succ)
+                if sh is None:
+                    continue
+            else:
+                slack = limit - ng
+                if slack <= 0:
+                    continue
+                if succ & goal == goal and not succ & goal_neg:
+                    # Bounded mode: any plan cheaper than the bound answers the question.
+                    best_g[succ] = ng
+                    parent[succ] = (state, idx)
+                    return _result(succ, ng, parent, keep, expanded, generated + 1, pruned)
+                sh = exact.get(succ, -1)
+                if sh == -1:
+                    low = partial.get(succ)
+                    if low is not None and low >= slack:
+                        continue
+                    sh = h(succ, slack)
+                    if sh is not None and sh >= slack:
+                        partial[succ] = sh
+                        continue
+                    exact[succ] = sh
+                if sh is None or sh >= slack:
+                    continue
             best_g[succ] = ng
             parent[succ] = (state, idx)
             generated += 1
-            if bound is not None and succ & goal == goal and not succ & goal_neg:
-                # Bounded mode: any plan cheaper than the bound answers the question.
-                return _result(succ, ng, parent, keep, expanded, generated, len(problem.pre))
             counter += 1
-            heapq.heappush(open_list, (ng + sh, sh, counter, succ))
-    return SearchResult(None, None, expanded, generated, len(problem.pre) - len(keep))
+            heappush(open_list, (ng + sh, sh, counter, succ))
+    return SearchResult(None, None, expanded, generated, pruned)
 
 
 class SearchLimit(Exception):
