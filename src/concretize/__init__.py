@@ -10,13 +10,13 @@ success over the candidate models.
 
 __version__ = "0.1.0"
 
-__all__ = ["learn"]
+__all__ = ["learn", "robust_plan"]
 
 
 def __getattr__(name: str):
     # The API is imported on first use, so that `concretize --help` starts fast.
-    if name == "learn":
-        from concretize.api import learn
+    if name in __all__:
+        from concretize import api
 
-        return learn
+        return getattr(api, name)
     raise AttributeError(name)

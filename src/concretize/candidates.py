@@ -4,7 +4,8 @@
     DIR/candidate_NN.pddl   each candidate model (M~ plus new predicates and edits)
     DIR/manifest.json       weights, edits, completions, diffs and search statistics
 
-`manifest.json` holds `candidates` (each: `domain`, `weight`, `cost`,
+`manifest.json` holds `candidates` (each: `domain`, `weight`, `support` (the number
+of (trace, mu) pairs it passes under, the weight before normalising), `cost`,
 `new_predicates`, `edits`, `init_facts` (per trace, the minimal completions mu
 under which it passes), `diff`, `failed_traces`), `stats` (see learning.py),
 `settings` and `traces`.
@@ -40,6 +41,7 @@ class StoredCandidate:
     diff: list[str] = field(default_factory=list)
     failed_traces: list[str] = field(default_factory=list)
     file: str = ""
+    support: int = 0  # (trace, mu) pairs passed: the exact weight before normalising (0: unknown)
 
 
 @dataclass
@@ -64,7 +66,8 @@ class CandidateSet:
 def from_result(result: LearnResult, trace_names: list[str]) -> CandidateSet:
     """The candidate set of a learning run."""
     stored = []
-    for c in result.candidates:
+    width = max(2, len(str(len(result.candidates))))
+    for i, c in enumerate(result.candidates, start=1):
         stored.append(
             StoredCandidate(
                 domain=c.model.domain,
@@ -78,6 +81,8 @@ def from_result(result: LearnResult, trace_names: list[str]) -> CandidateSet:
                 init_facts=c.init_facts,
                 diff=c.model.diff(),
                 failed_traces=list(c.failed_traces),
+                file=f"candidate_{i:0{width}d}.pddl",
+                support=c.support,
             )
         )
     settings = {k: v for k, v in vars(result.settings).items()}
@@ -94,12 +99,13 @@ def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
     width = max(2, len(str(len(cs.candidates))))
     entries = []
     for i, c in enumerate(cs.candidates, start=1):
-        c.file = f"candidate_{i:0{width}d}.pddl"
+        c.file = c.file or f"candidate_{i:0{width}d}.pddl"
         (d / c.file).write_text(domain_to_pddl(c.domain))
         entries.append(
             {
                 "domain": c.file,
                 "weight": c.weight,
+                "support": c.support,
                 "cost": c.cost,
                 "new_predicates": [
                     {"name": p.name, "types": [a.types[0] for a in p.parameters]} for p in c.new_predicates
@@ -181,6 +187,7 @@ def read_candidates(directory: str | Path) -> CandidateSet:
                 diff=list(entry.get("diff", [])),
                 failed_traces=list(entry.get("failed_traces", [])),
                 file=file,
+                support=int(entry.get("support", 0)),
             )
         )
     total = sum(c.weight for c in candidates)

@@ -72,6 +72,7 @@ class Candidate:
     weight: float
     init_facts: dict[str, list[tuple[Atom, ...]]]  # trace name -> its minimal passing completions
     failed_traces: list[str] = field(default_factory=list)
+    support: int = 0  # the (trace, mu) pairs it passes under: its weight before normalising
 
     @property
     def domain(self) -> Domain:
@@ -326,6 +327,6 @@ def _weigh(search: _Search, keys: list[ModelKey]) -> list[Candidate]:
         raw.append((model, count, init_facts, failed))
     total = sum(c for _, c, _, _ in raw)
     return [
-        Candidate(model, (count / total) if total else 1.0 / max(len(raw), 1), init_facts, failed)
+        Candidate(model, (count / total) if total else 1.0 / max(len(raw), 1), init_facts, failed, count)
         for model, count, init_facts, failed in raw
     ]

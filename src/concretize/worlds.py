@@ -218,7 +218,8 @@ def _world_model(task: Task, incomplete: Domain, c: StoredCandidate, index: int)
         low = relevant & -relevant
         bits.append(low)
         relevant ^= low
-    weight = Fraction(c.weight).limit_denominator(10**9) or Fraction(c.weight)
+    # The support count is the exact weight before normalising; older manifests only have floats.
+    weight = Fraction(c.support) if c.support > 0 else Fraction(c.weight).limit_denominator(10**9) or Fraction(c.weight)
     return WorldModel(index, name, c.domain, weight, pre, add, dele, bits)
 
 
