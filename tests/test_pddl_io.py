@@ -123,7 +123,7 @@ def test_actions_without_precondition_or_effect_are_valid():
 
 
 def test_lines_of_errors_after_an_action_without_precondition_are_right():
-    """The empty precondition put in for the `pddl` grammar does not move later lines."""
+    """The empty precondition put in for the `pddl` transformer does not move later lines."""
     extra = "(:action reset2 :parameters (?l - lamp)\n  :effect (lit ?l))\n  (:action reset"
     with pytest.raises(InputError) as info:
         parse_domain_text(DOMAIN.replace("(:action reset", extra), "lamps.pddl")

@@ -287,13 +287,22 @@ def _section_word(item: object) -> str | None:
     return str(item) if isinstance(item, Token) and item in _SECTION_WORDS else None
 
 
+def _at(stack: list, i: int) -> object:
+    """`stack[i]`, or None past its end."""
+    return stack[i] if i < len(stack) else None
+
+
 def _describe(stack: list, i: int) -> str:
     """`(:action move ...)`, `(:objects ...)`, `(and ...)`: the list opened at `stack[i]`."""
-    head = stack[i + 1] if i + 1 < len(stack) else None
+    head = _at(stack, i + 1)
     if not isinstance(head, Token) or _is(head, "LPAR", "RPAR"):
         return "(...)"
-    name = stack[i + 2] if i + 2 < len(stack) and head == ":action" else None
+    name = _at(stack, i + 2) if head == ":action" else None
     return f"({head} {name} ...)" if _is(name, "NAME") else f"({head} ...)"
+
+
+def _nested_and(where: str) -> str:
+    return f"(and ...) inside (and ...) in {where}: the `pddl` grammar wants the literals of an effect in one (and ...)"
 
 
 def _expected(exc: UnexpectedInput, terminals: dict[str, str]) -> str:
@@ -310,87 +319,112 @@ def syntax_error(exc: UnexpectedInput, text: str, file: str, kind: str, terminal
 
     `terminals` describes the grammar's terminals by name, to say what was expected.
     """
-    parser = getattr(exc, "interactive_parser", None)
-    stack = list(parser.parser_state.value_stack) if parser else []
-    opened = _open_parens(stack)
-    at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
-    words = [] if at_end else _WORD.findall(text, exc.pos_in_stream or 0)[:2]
-    word = words[0] if words else ""
-    line = exc.line if isinstance(exc.line, int) and exc.line > 0 else None
+    stop = _Stop(exc, text, file, kind)
+    return stop.unbalanced() or stop.misplaced_section() or stop.in_section(terminals)
 
-    def error(message: str, at: int | None = line) -> InputError:
-        return InputError(message, file=file, line=at)
 
-    if not words:
-        if not opened:
-            return error(f"no PDDL {kind} in the file (expected (define ({kind} NAME) ...))", None)
-        what = _describe(stack, opened[-1])
-        return error(f"{what} opened here is never closed (the file ends first)", stack[opened[-1]].line)
-    if stack and not opened:
-        closing = next(item for item in reversed(stack) if _is(item, "RPAR"))
-        return error(
-            f"the {kind} definition is closed on this line, but '{word}' follows at line {line} (one ')' too many?)",
-            closing.line,
-        )
-    # The head of a list just opened: after the '(' refused, or after the last '(' read.
-    head, paren = None, line
-    if word == "(" and len(words) > 1:
-        head = words[1]
-    elif stack and _is(stack[-1], "LPAR"):
-        head, paren, opened = word, stack[-1].line, opened[:-1]
-    if head in ("domain", "problem") and head != kind and len(opened) == 1:
-        return error(f"this file is a PDDL {head}, not a {kind}", paren)
-    if head in _SECTION_WORDS and len(opened) > 1:
-        where = f"({head} ...) at line {line}"
-        return error(f"{_describe(stack, opened[-1])} opened here is not closed before {where}", stack[opened[-1]].line)
-    order = _ORDER[kind]
-    seen = [_section_word(item) for item in stack]
-    if head and head.startswith(":") and len(opened) == 1:
+class _Stop:
+    """Where the grammar stopped: the parser's value stack, and the words of the text from there."""
+
+    def __init__(self, exc: UnexpectedInput, text: str, file: str, kind: str) -> None:
+        parser = getattr(exc, "interactive_parser", None)
+        self.exc, self.text, self.file, self.kind = exc, text, file, kind
+        self.stack = list(parser.parser_state.value_stack) if parser else []
+        self.opened = _open_parens(self.stack)
+        at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
+        self.words = [] if at_end else _WORD.findall(text, exc.pos_in_stream or 0)[:2]
+        self.word = self.words[0] if self.words else ""
+        self.line = exc.line if isinstance(exc.line, int) and exc.line > 0 else None
+        # The head of a list just opened (after the '(' refused, or after the last '(' read), and its line.
+        self.head, self.paren, self.around = None, self.line, self.opened
+        if self.word == "(" and len(self.words) > 1:
+            self.head = self.words[1]
+        elif self.stack and _is(self.stack[-1], "LPAR"):
+            self.head, self.paren, self.around = self.word, self.stack[-1].line, self.opened[:-1]
+
+    def error(self, message: str, line: int | None) -> InputError:
+        return InputError(message, file=self.file, line=line)
+
+    def unsupported(self, what: str, line: int | None) -> UnsupportedFeatureError:
+        return UnsupportedFeatureError(f"{what} not supported {_STRIPS_ONLY}", file=self.file, line=line)
+
+    def unbalanced(self) -> InputError | None:
+        """The file ends inside a list, a list is not closed before the next section, or `)` closes too much."""
+        stack, opened = self.stack, self.opened
+        if not self.words:
+            if not opened:
+                return self.error(f"no PDDL {self.kind} in the file (expected (define ({self.kind} NAME) ...))", None)
+            what = _describe(stack, opened[-1])
+            return self.error(f"{what} opened here is never closed (the file ends first)", stack[opened[-1]].line)
+        if stack and not opened:
+            closing = next(item for item in reversed(stack) if _is(item, "RPAR"))
+            follows = f"but '{self.word}' follows at line {self.line} (one ')' too many?)"
+            return self.error(f"the {self.kind} definition is closed on this line, {follows}", closing.line)
+        if self.head in _SECTION_WORDS and len(self.around) > 1:
+            innermost = self.around[-1]
+            what = f"{_describe(stack, innermost)} opened here is not closed before ({self.head} ...)"
+            return self.error(f"{what} at line {self.line}", stack[innermost].line)
+        return None
+
+    def misplaced_section(self) -> InputError | None:
+        """A section that is unknown, unsupported, repeated, out of order or missing; a domain read as a problem."""
+        kind, head, paren = self.kind, self.head, self.paren
+        if head in ("domain", "problem") and head != kind and len(self.around) == 1:
+            return self.error(f"this file is a PDDL {head}, not a {kind}", paren)
+        order, seen = _ORDER[kind], [_section_word(item) for item in self.stack]
+        if self.word == ")" and len(self.opened) == 1:
+            missing = [s for s in order if s in _REQUIRED and s not in seen]
+            return self.error(f"the {kind} has no ({missing[0]} ...) section", None) if missing else None
+        if not (head and head.startswith(":") and len(self.around) == 1):
+            return None
         if head in _UNSUPPORTED_SECTIONS:
-            what = _UNSUPPORTED_SECTIONS[head]
-            return UnsupportedFeatureError(f"{what} are not supported {_STRIPS_ONLY}", file=file, line=paren)
+            return self.unsupported(f"{_UNSUPPORTED_SECTIONS[head]} are", paren)
         if head not in order:
-            return error(f"unknown section ({head} ...) in a PDDL {kind}", paren)
+            return self.error(f"unknown section ({head} ...) in a PDDL {kind}", paren)
         if head in seen:
-            return error(f"a second ({head} ...) section; a PDDL {kind} has at most one", paren)
+            return self.error(f"a second ({head} ...) section; a PDDL {kind} has at most one", paren)
         missing = [s for s in order[: order.index(head)] if s in _REQUIRED and s not in seen]
-        if missing:  # not yet: perhaps later
-            later = re.compile(r"\(\s*" + re.escape(missing[0]) + r"[\s()]").search(text, exc.pos_in_stream)
+        if missing:  # perhaps it comes later
+            later = re.compile(r"\(\s*" + re.escape(missing[0]) + r"[\s()]").search(self.text, self.exc.pos_in_stream)
             if later is None:
-                return error(f"the {kind} has no ({missing[0]} ...) section", None)
-            head, paren = missing[0], line_of(text, later.start())
-        return error(
+                return self.error(f"the {kind} has no ({missing[0]} ...) section", None)
+            head, paren = missing[0], line_of(self.text, later.start())
+        return self.error(
             f"({head} ...) is out of place: the sections of a {kind} come in the order {', '.join(order)}", paren
         )
-    missing = [s for s in order if s in _REQUIRED and s not in seen]
-    if word == ")" and len(opened) == 1 and missing:
-        return error(f"the {kind} has no ({missing[0]} ...) section", None)
-    section = _describe(stack, opened[1]) if len(opened) > 1 else None
-    if section == "(:requirements ...)" and word.startswith(":"):
-        if word in _UNSUPPORTED_REQUIREMENTS:
-            what = f"requirement {word} ({_UNSUPPORTED_REQUIREMENTS[word]})"
-            return UnsupportedFeatureError(f"{what} is not supported {_STRIPS_ONLY}", file=file, line=line)
-        return error(f"unknown requirement {word}")
-    expected = getattr(exc, "expected", None) or set()
-    if word in (":parameters", ":precondition", ":effect") and section and section.startswith("(:action"):
-        if "PARAMETERS" in expected:
-            return error(f"{section} needs :parameters before {word} (write :parameters () for none)")
-        return error(f"{word} is out of place in {section}: the order is :parameters, :precondition, :effect")
-    if section == "(:goal ...)" and len(opened) == 2:
-        return error("(:goal ...) must hold exactly one formula, e.g. (and ...)")
-    inner = stack[opened[-1] + 1] if len(opened) > 1 else None
-    if word.startswith("-") and (_is(inner, "INCREASE") or (_is(inner, "EQUAL_OP") and kind == "problem")):
-        amount = word if word != "-" or len(words) < 2 else "-" + words[1]
-        if _is(inner, "EQUAL_OP"):
-            return error(f"the value {amount} in (:init ...) is negative (it must be a non-negative number)")
-        where = f"the effect of action '{stack[opened[1] + 2]}'"
-        return error(f"the action cost {amount} in {where} is negative (costs must be non-negative)")
-    where = f" in {section}" if section else ""
-    if len(stack) > 1 and _is(stack[-2], "LPAR") and _is(stack[-1], "NAME") and _is_keyword(stack[-1]):
-        nested = stack[-1] == "and" and any(_is(item, "EFFECT") for item in stack)
-        note = ": an effect is one (and ...) of literals" if nested else ""
-        return error(f"syntax error{where}: ({stack[-1]} ...) cannot stand here{note}", stack[-1].line)
-    return error(f"syntax error{where}: unexpected '{word}'{_expected(exc, terminals)}")
+
+    def in_section(self, terminals: dict[str, str]) -> InputError:
+        """What went wrong inside a section: requirements, action keys, goal, costs, keywords, or the grammar's view."""
+        stack, opened, word, line = self.stack, self.opened, self.word, self.line
+        section = _describe(stack, opened[1]) if len(opened) > 1 else None
+        if section == "(:requirements ...)" and word.startswith(":"):
+            if word in _UNSUPPORTED_REQUIREMENTS:
+                return self.unsupported(f"requirement {word} ({_UNSUPPORTED_REQUIREMENTS[word]}) is", line)
+            return self.error(f"unknown requirement {word}", line)
+        if word in (":parameters", ":precondition", ":effect") and section and section.startswith("(:action"):
+            if "PARAMETERS" in (getattr(self.exc, "expected", None) or ()):
+                return self.error(f"{section} needs :parameters before {word} (write :parameters () for none)", line)
+            return self.error(
+                f"{word} is out of place in {section}: the order is :parameters, :precondition, :effect", line
+            )
+        if section == "(:goal ...)" and len(opened) == 2:
+            return self.error("(:goal ...) must hold exactly one formula, e.g. (and ...)", line)
+        inner = _at(stack, opened[-1] + 1) if len(opened) > 1 else None
+        if word.startswith("-") and (_is(inner, "INCREASE") or (_is(inner, "EQUAL_OP") and self.kind == "problem")):
+            amount = word if word != "-" or len(self.words) < 2 else "-" + self.words[1]
+            if _is(inner, "EQUAL_OP"):
+                return self.error(
+                    f"the value {amount} in (:init ...) is negative (it must be a non-negative number)", line
+                )
+            where = f"the effect of action '{_at(stack, opened[1] + 2)}'"
+            return self.error(f"the action cost {amount} in {where} is negative (costs must be non-negative)", line)
+        where = f" in {section}" if section else ""
+        last = stack[-1] if stack else None
+        if len(stack) > 1 and _is(stack[-2], "LPAR") and _is(last, "NAME") and _is_keyword(last):
+            if last == "and" and any(_is(item, "EFFECT") for item in stack):
+                return self.error(_nested_and(f"the effect of action '{_at(stack, opened[1] + 2)}'"), last.line)
+            return self.error(f"syntax error{where}: ({last} ...) cannot stand here", last.line)
+        return self.error(f"syntax error{where}: unexpected '{word}'{_expected(self.exc, terminals)}", line)
 
 
 def _typed(items: list) -> list[tuple[Token, list[Token]]]:
@@ -457,6 +491,7 @@ class _TreeChecks:
             if _is(token, "NAME")
             and _is_keyword(token)
             and not (token == "total-cost" and sub.data in _FUNCTION_RULES)
+            and not (sub.data == "atomic_formula_term" and token is sub.children[1])  # see `atom`
             and not (token == OBJECT and section.data == "types")
         ]
         if bad:
@@ -529,9 +564,15 @@ class _TreeChecks:
             raise self.unsupported(f"a numeric comparison ({head} ...)", where, node)
         return None
 
-    def atom(self, node: Tree, where: str) -> None:
-        """`(p a ?x)` or `(= a ?x)` in a precondition or goal: constants declared, equality allowed."""
-        if node.children[1] == "=":
+    def atom(self, node: Tree, where: str, effect: bool = False) -> None:
+        """`(p a ?x)`, or `(= a ?x)` in a precondition: constants declared, equality allowed."""
+        head = node.children[1]
+        if _is(head, "NAME") and _is_keyword(head):  # where the grammar does not expect the keyword
+            message = _nested_and(where) if effect and head == "and" else f"({head} ...) cannot stand in {where}"
+            raise self.error(message, node)
+        if head == "=":
+            if effect:
+                raise self.error(f"expected an atom in {where}, found {self.show(node)}", node)
             if self.constants is None:
                 raise self.unsupported(f"the equality {self.show(node)}", where, node)
             if not self.requirements & {":equality", ":adl"}:
@@ -637,9 +678,7 @@ class _DomainChecks(_TreeChecks):
         if node.data == "num_effect":
             return self.cost(node, where)
         if node.data == "atomic_formula_term":
-            if kids[1] == "=":
-                raise self.error(f"expected an atom in {where}, found {self.show(node)}", node)
-            return self.terms(kids[2:-1], where)
+            return self.atom(node, where, effect=True)
         if len(kids) == 1:
             return self.effect(kids[0], where)
         if len(kids) == 2:
