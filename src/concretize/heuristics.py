@@ -221,14 +221,8 @@ class LMCut:
 
     def __init__(self, problem: SearchProblem) -> None:
         self.graph = _RelaxedGraph(problem)
-        # With unit costs a bitset h_max is a cheaper first test against the cap.
-        self.quick = _hmax_unit(problem) if all(c == 1 for c in problem.cost) else None
 
     def __call__(self, state: int, cap: int | None = None) -> int | None:
-        if cap is not None and self.quick is not None:
-            v = self.quick(state, cap)
-            if v is None or v >= cap:
-                return v
         g = self.graph
         start = g.start(state)
         cost = g.cost[:]

@@ -125,6 +125,35 @@ def relevant_actions(p: SearchProblem) -> list[int] | None:
     return relevant
 
 
+class _Estimates:
+    """Cached values of one heuristic: exact ones, and lower bounds cut short at a slack."""
+
+    def __init__(self, h: heuristics.Heuristic) -> None:
+        self.h = h
+        self.exact: dict[int, int | None] = {}
+        self.partial: dict[int, int] = {}
+
+    def within(self, state: int, slack: int | None) -> int | None:
+        """The estimate of `state` if it is below `slack` (None: no slack); None otherwise or at a dead end."""
+        v = self.exact.get(state, -1)
+        if v == -1:
+            if slack is None:
+                v = self.exact[state] = self.h(state)
+                return v
+            low = self.partial.get(state)
+            if low is not None and low >= slack:
+                return None
+            v = self.h(state, slack)
+            if v is not None and v >= slack:
+                self.partial[state] = v
+                return None
+            self.exact[state] = v
+            return v
+        if v is None or (slack is not None and v >= slack):
+            return None
+        return v
+
+
 def astar(
     problem: SearchProblem,
     bound: int | None = None,
@@ -133,10 +162,13 @@ def astar(
 ) -> SearchResult:
     """A* search; with `bound`, any plan of cost < bound is returned, else None (proved).
 
-    In bounded mode a state is pruned when g + h >= bound, and the heuristic is told
-    the slack `bound - g` so that it may stop as soon as it proves the state useless.
-    Such a cut-short estimate is kept apart and recomputed if the state is reached
-    again more cheaply.
+    `heuristic` is `blind`, `hmax` or `lmcut`. In bounded mode a state is
+    pruned when g + h >= bound, and the heuristic is told the slack `bound - g` so
+    that it may stop as soon as it proves the state useless. LM-cut is evaluated
+    lazily: a generated state is queued with its h_max (or its parent's estimate minus
+    the action cost, if larger) and gets its LM-cut value when it is first dequeued,
+    going back into the queue if that raised its f; so LM-cut runs only on states that
+    reach the front of the queue. Every value is admissible, so plans stay optimal.
     """
     n_actions = len(problem.pre)
     keep = relevant_actions(problem)
@@ -148,26 +180,34 @@ def astar(
     goal, goal_neg = sp.goal, sp.goal_neg
     if init & goal == goal and not init & goal_neg:
         return SearchResult([], 0, pruned_actions=pruned) if bound is None or bound > 0 else SearchResult(None, None)
-    h = heuristics.make(heuristic, sp)
     limit = bound
-    h0 = h(init) if limit is None else h(init, limit)
-    if h0 is None or (limit is not None and h0 >= limit):
+    strong = _Estimates(heuristics.make(heuristic, sp))
+    cheap = _Estimates(heuristics.hmax(sp)) if heuristic == "lmcut" else None
+    h0 = strong.within(init, limit)
+    if h0 is None:
         return SearchResult(None, None, pruned_actions=pruned)
     acts = list(zip(sp.pre, sp.neg, sp.add, sp.delete, sp.cost, range(len(sp.pre)), strict=True))
     best_g: dict[int, int] = {init: 0}
     parent: dict[int, tuple[int, int]] = {}
-    exact: dict[int, int | None] = {init: h0}  # heuristic values
-    partial: dict[int, int] = {}  # lower bounds that reached the slack they were computed for
     counter = 0
-    open_list: list[tuple[int, int, int, int]] = [(h0, h0, 0, init)]
+    # (f, h, tie-breaker, state, whether h is the strong heuristic's value); ties go to the newest entry
+    open_list: list[tuple[int, int, int, int, bool]] = [(h0, h0, 0, init, True)]
     expanded = generated = 0
     while open_list:
-        f, hv, _, state = heappop(open_list)
+        f, hv, _, state, final = heappop(open_list)
         g = best_g[state]
         if f - hv != g:  # stale entry
             continue
         if state & goal == goal and not state & goal_neg:
             return _result(state, g, parent, keep, expanded, generated, pruned)
+        if not final:
+            hs = strong.within(state, None if limit is None else limit - g)
+            if hs is None:
+                continue
+            if hs > hv:
+                counter -= 1
+                heappush(open_list, (g + hs, hs, counter, state, True))
+                continue
         expanded += 1
         if max_expansions is not None and expanded > max_expansions:
             raise SearchLimit(expanded)
@@ -180,11 +220,7 @@ def astar(
             if old is not None and old <= ng:
                 continue
             if limit is None:
-                sh = exact.get(succ, -1)
-                if sh == -1:
-                    sh = exact[succ] = h(succ)
-                if sh is None:
-                    continue
+                slack = None
             else:
                 slack = limit - ng
                 if slack <= 0:
@@ -194,23 +230,23 @@ def astar(
                     best_g[succ] = ng
                     parent[succ] = (state, idx)
                     return _result(succ, ng, parent, keep, expanded, generated + 1, pruned)
-                sh = exact.get(succ, -1)
-                if sh == -1:
-                    low = partial.get(succ)
-                    if low is not None and low >= slack:
+            if cheap is None or succ in strong.exact:
+                sh = strong.within(succ, slack)
+                done = True
+            else:
+                sh = cheap.within(succ, slack)
+                done = False
+                if sh is not None and hv - cost > sh:
+                    sh = hv - cost
+                    if slack is not None and sh >= slack:
                         continue
-                    sh = h(succ, slack)
-                    if sh is not None and sh >= slack:
-                        partial[succ] = sh
-                        continue
-                    exact[succ] = sh
-                if sh is None or sh >= slack:
-                    continue
+            if sh is None:
+                continue
             best_g[succ] = ng
             parent[succ] = (state, idx)
             generated += 1
-            counter += 1
-            heappush(open_list, (ng + sh, sh, counter, succ))
+            counter -= 1
+            heappush(open_list, (ng + sh, sh, counter, succ, done))
     return SearchResult(None, None, expanded, generated, pruned)
 
 
@@ -222,11 +258,11 @@ class SearchLimit(Exception):
         self.expanded = expanded
 
 
-def _result(state, g, parent, keep, expanded, generated, n_actions) -> SearchResult:
+def _result(state, g, parent, keep, expanded, generated, pruned) -> SearchResult:
     plan = []
     while state in parent:
         prev, idx = parent[state]
         plan.append(keep[idx])
         state = prev
     plan.reverse()
-    return SearchResult(plan, g, expanded, generated, n_actions - len(keep))
+    return SearchResult(plan, g, expanded, generated, pruned)

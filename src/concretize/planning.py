@@ -66,11 +66,16 @@ class Instance:
 
 
 class BuiltinPlanner:
-    """A* in this process; LM-cut for optimal plans, a cheaper heuristic when bounded."""
+    """A* in this process, with (lazily evaluated) LM-cut by default for optimal and bounded calls.
+
+    LM-cut is the bounded default by measurement (benchmarks/planner.py): it proves
+    most "no cheaper plan" questions at the initial state, and on tiny tasks costs
+    about what h_max does.
+    """
 
     name = "builtin"
 
-    def __init__(self, heuristic: str = "lmcut", bounded_heuristic: str = "hmax") -> None:
+    def __init__(self, heuristic: str = "lmcut", bounded_heuristic: str = "lmcut") -> None:
         self.heuristic = heuristic
         self.bounded_heuristic = bounded_heuristic
         self.calls = 0
