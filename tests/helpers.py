@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from concretize.data import data_path, demonstrations
 from concretize.execution import reaches_goal, unjustified_step
 from concretize.grounding import ground
 from concretize.modelspace import CandidateModel
 from concretize.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
 from concretize.planning import BuiltinPlanner, Instance
-from concretize.traces import Trace, teacher_traces
+from concretize.traces import Trace, demonstrated_traces, teacher_traces
 
 DOMAINS = Path(__file__).resolve().parent / "domains"
 
@@ -27,6 +28,14 @@ def traces_for(domain_file: str | Path, removed: set[str], problem_files: list[s
             path = DOMAINS / path
         problems.append((path.stem, parse_problem(path, complete)))
     return teacher_traces(complete, frozenset(removed), problems, BuiltinPlanner())
+
+
+def packing_traces(removed: set[str], names: tuple[str, ...] = ("paper",)):
+    """(M~, traces) from the packing domain's embedded demonstrations (the paper's tau first)."""
+    complete = parse_domain(data_path("packing", "domain.pddl"))
+    return demonstrated_traces(
+        complete, frozenset(removed), demonstrations("packing", names, complete), BuiltinPlanner()
+    )
 
 
 def check_candidate(model: CandidateModel, init_facts: dict, traces: list[Trace], planners) -> None:

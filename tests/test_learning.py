@@ -11,7 +11,7 @@ from concretize.modeltest import ModelTester
 from concretize.planning import BuiltinPlanner, FastDownwardPlanner
 from concretize.successors import SuccessorGenerator
 
-from helpers import check_candidate, keys, traces_for
+from helpers import check_candidate, keys, packing_traces, traces_for
 
 PACKING = data_path("packing", "domain.pddl")
 
@@ -31,18 +31,18 @@ def fd():
 
 
 def test_packing_candidates_with_one_unknown_start_fact():
-    # The teacher packs i2 (fragile) alone in b1 and stacks i3 on i1 in b2: 8 steps.
-    # M~ packs all three into one box in 7, so C3 fails for M~; one precondition on
-    # `stack` blocks that plan if exactly one start fact makes the teacher's own stack
-    # possible. Each of these is such a precondition, with the fact it needs:
+    # The paper's trace tau: i2 is stacked on the sturdy i1 in b1, the fragile i3 gets b2
+    # (8 steps). M~ packs all three into one box in 7, so C3 fails for M~; one precondition
+    # on `stack` blocks that plan if exactly one start fact makes tau's own stack possible.
+    # Each of these is such a precondition, with the fact it needs:
     #   pred_1(?i2), mu = {pred_1(i1)}: i1 may be stacked on (the true not_fragile);
-    #   pred_1(?i1), mu = {pred_1(i3)}: only i3 may be stacked;
-    #   pred_1(?i1 ?i2), mu = {pred_1(i3 i1)}: only i3 onto i1;
-    #   pred_1(?i1 ?b), mu = {pred_1(i3 b2)}: i3 may be stacked in b2 only;
-    #   pred_1(?i2 ?b), mu = {pred_1(i1 b2)}: i1 may be stacked on in b2 only.
+    #   pred_1(?i1), mu = {pred_1(i2)}: only i2 may be stacked;
+    #   pred_1(?i1 ?i2), mu = {pred_1(i2 i1)}: only i2 onto i1;
+    #   pred_1(?i1 ?b), mu = {pred_1(i2 b1)}: i2 may be stacked in b1 only;
+    #   pred_1(?i2 ?b), mu = {pred_1(i1 b1)}: i1 may be stacked on in b1 only.
     # A precondition on a box alone (pred_1(?b)) does not block the one-box plan,
     # and 0-ary or other operators' preconditions either block the trace or nothing.
-    incomplete, traces = traces_for(PACKING, {"not_fragile"}, [data_path("packing", "paper.pddl")])
+    incomplete, traces = packing_traces({"not_fragile"})
     result = learn(incomplete, traces, LearnSettings(method="ss", init_facts=1))
     assert diffs(result) == [
         ["+ pre(stack): (pred_1 ?i1 ?b)", "+ predicate (pred_1 ?a1 - item ?a2 - box)"],
@@ -60,7 +60,7 @@ def test_packing_candidates_with_one_unknown_start_fact():
 def test_packing_without_start_facts_has_no_one_edit_explanation():
     # With --init-facts 0 a new precondition on stack can never hold, so the cheapest
     # explanations need an add effect as well; not_fragile itself is not learnable.
-    incomplete, traces = traces_for(PACKING, {"not_fragile"}, [data_path("packing", "paper.pddl")])
+    incomplete, traces = packing_traces({"not_fragile"})
     result = learn(incomplete, traces, LearnSettings(method="ss", init_facts=0, max_changes=2))
     assert result.candidates
     assert all(c.model.cost == 2 for c in result.candidates)

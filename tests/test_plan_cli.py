@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -101,7 +102,8 @@ def test_evaluate_judges_plans_in_the_true_model(setup, capsys):
     assert main(["evaluate", "--true-domain", DOMAIN, "--problem", DEMO, "--plan", str(default)]) == 1
     out = capsys.readouterr().out
     assert "generous execution: goal NOT reached" in out
-    assert "step 7 (stack vase glass box1) fails, unmet (not_fragile glass)" in out
+    # Which fragile item the default plan stacks on is a planner tie; that it does is not.
+    assert re.search(r"step \d+ \(stack \w+ (vase|glass) box\d\) fails, unmet \(not_fragile (vase|glass)\)", out)
     assert "optimal cost 8: cost increase -1" in out
 
 

@@ -52,16 +52,17 @@ def test_fewer_traces_do_not_pin_down_the_constraint(scenario):
 def test_default_plan_drops_the_fragile_cup_and_fails_in_the_true_model(scenario):
     assert fragile_items(scenario.problem) == ["cup"]
     d = scenario.default
-    assert d.plan.lines()[1:3] == ["(horizontal_grasp cup)", "(drop cup box1)"]
-    assert d.plan.steps[-1] == ("drop_on", ("tin", "cup", "box1"))  # stacks on the fragile cup
+    # M~ cannot tell the cup from the tin: both optimal orders grasp the cup horizontally
+    # and drop it (into the box, or onto the tin); which one the planner picks is a tie.
+    assert "(horizontal_grasp cup)" in d.plan.lines()
+    assert any(op in ("drop", "drop_on") and args[0] == "cup" for op, args in d.plan.steps)
     assert not d.in_true_model.success_ge
-    assert d.in_true_model.failed_step == 3
     assert d.in_true_model.unmet == ("(not_fragile cup)",)
+    failed = d.plan.steps[d.in_true_model.failed_step - 1]
+    assert failed[0] in ("drop", "drop_on") and "cup" in failed[1]
 
 
 def test_robust_plan_violates_no_constraint(scenario):
-    if scenario.robust is None:
-        pytest.skip("the robust planner (concretize.api.robust_plan) is not available yet")
     r = scenario.robust
     assert r.plan.lines() == [
         "(open_box box1)",

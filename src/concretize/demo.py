@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from concretize.data import data_path
+from concretize.data import data_path, demonstrations
 from concretize.evaluation import evaluate_plan
 from concretize.pddl_io import parse_domain, parse_problem
 from concretize.planning import Instance, Planner, make_planner
@@ -72,10 +72,10 @@ def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") 
 def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
     """Learn candidate models from the embedded teaching problems; returns the result."""
     from concretize.learning import LearnSettings, learn
-    from concretize.traces import teacher_traces
+    from concretize.traces import demonstrated_traces
 
-    problems = [(name, parse_problem(data_path("packing", f"{name}.pddl"), complete)) for name in TEACHING]
-    incomplete, traces = teacher_traces(complete, REMOVED, problems, planner)
+    demos = demonstrations("packing", TEACHING, complete)
+    incomplete, traces = demonstrated_traces(complete, REMOVED, demos, planner)
     out(f"Learning from {len(traces)} teacher traces (optimal in M*), with one unknown start fact per trace:")
     for t in traces:
         out(f"  {t.name}: {' '.join(t.plan.lines())}")

@@ -12,7 +12,7 @@ import random
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from concretize.data import data_path
+from concretize.data import data_path, demonstrations
 from concretize.errors import InputError
 from concretize.evaluation import PlanEvaluation, evaluate_plan
 from concretize.model import Domain, Problem
@@ -157,7 +157,7 @@ class Scenario:
     traces: list[Trace]
     learned: LearnResult
     default: Judged
-    robust: Judged | None  # None while the robust planner is not available
+    robust: Judged
 
     @property
     def true_constraint_learned(self) -> bool:
@@ -166,20 +166,19 @@ class Scenario:
 
 def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") -> Scenario:
     """Learn from the embedded teaching problems, then plan for `problem` (default: the standard scenario)."""
-    from concretize.api import candidate_set, learn
-    from concretize.traces import teacher_traces
+    from concretize.api import candidate_set, learn, robust_plan
+    from concretize.traces import demonstrated_traces
 
     planner = make_planner(planner_name)
     complete = complete_domain()
     problem = problem or embedded_problem("scenario", complete)
-    teaching = [(name, embedded_problem(name, complete)) for name in TEACHING]
-    incomplete, traces = teacher_traces(complete, REMOVED, teaching, planner)
+    incomplete, traces = demonstrated_traces(complete, REMOVED, demonstrations(DATA, TEACHING, complete), planner)
     learned = learn(incomplete, traces, planner=planner_name, **LEARN_SETTINGS)
     projected = project_problem(problem, REMOVED)
     default = planner.solve(Instance(incomplete, projected))
     if default is None:
         raise InputError(f"problem '{problem.name}' has no plan even in the incomplete model")
-    robust = _robust_plan(candidate_set(learned, traces), projected)
+    robust = robust_plan(candidate_set(learned, traces), projected)
     return Scenario(
         complete=complete,
         incomplete=incomplete,
@@ -187,17 +186,8 @@ def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") 
         traces=traces,
         learned=learned,
         default=_judge(default.plan, default.cost, complete, problem, planner),
-        robust=None if robust is None else _judge(robust.plan, robust.cost, complete, problem, planner, robust),
+        robust=_judge(robust.plan, robust.cost, complete, problem, planner, robust),
     )
-
-
-def _robust_plan(candidates, projected: Problem):
-    """The robust planner's result, or None while `concretize.api.robust_plan` does not exist."""
-    try:
-        from concretize.api import robust_plan
-    except ImportError:
-        return None
-    return robust_plan(candidates, projected)
 
 
 def _judge(plan: Plan, cost: int, complete: Domain, problem: Problem, planner: Planner, robust=None) -> Judged:

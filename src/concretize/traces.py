@@ -134,3 +134,34 @@ def teacher_traces(
         projected = project_problem(problem, removed)
         traces.append(make_trace(name, incomplete, projected, result.plan))
     return incomplete, traces
+
+
+def demonstrated_traces(
+    complete: Domain,
+    removed: frozenset[str],
+    demonstrations: list[tuple[str, Problem, Plan]],
+    planner: Planner,
+) -> tuple[Domain, list[Trace]]:
+    """Traces from given teacher plans (name, problem, plan), projected onto M~.
+
+    Each plan must be strictly executable and optimal in M* (the paper's assumption 1);
+    fixed demonstrations keep a run independent of how a planner breaks ties.
+    """
+    check_removable(complete, removed, [(n, p) for n, p, _ in demonstrations])
+    incomplete = project_domain(complete, removed)
+    traces = []
+    for name, problem, plan in demonstrations:
+        task = ground(complete, problem)
+        steps = [task.action(op, args) for op, args in plan.steps]
+        run = execute(task, steps)
+        if not run.strictly_valid:
+            raise InputError(f"the demonstration '{name}' is not a valid plan in the complete model", file=name)
+        best = planner.solve(Instance(complete, problem, task=task))
+        if best is None or best.cost < plan_cost(steps):
+            raise InputError(
+                f"the demonstration '{name}' costs {plan_cost(steps)}, but the optimum in the complete model is "
+                f"{best.cost if best else 'unsolvable'}: a teacher's plan must be optimal",
+                file=name,
+            )
+        traces.append(make_trace(name, incomplete, project_problem(problem, removed), plan))
+    return incomplete, traces

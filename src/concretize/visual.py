@@ -400,11 +400,10 @@ def run_visual_demo(
         f"Problem '{s.problem.name}': fragile {', '.join(fragile_items(s.problem))}; "
         f"{len(s.traces)} teacher traces, {len(s.learned.candidates)} candidate model(s)"
     )
-    judged = [("Default plan (optimal in M~)", s.default)]
-    if s.robust is None:
-        out("The robust planner is not available in this build: only the default plan is drawn.")
-    else:
-        judged.append((f"Robust plan (P = {s.robust.probability:.2f} over the candidate worlds)", s.robust))
+    judged = [
+        ("Default plan (optimal in M~)", s.default),
+        (f"Robust plan (P = {s.robust.probability:.2f} over the candidate worlds)", s.robust),
+    ]
     boards = []
     for label, j in judged:
         ev = j.in_true_model
