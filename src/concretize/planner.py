@@ -125,6 +125,9 @@ def relevant_actions(p: SearchProblem) -> list[int] | None:
     return relevant
 
 
+BOUNDED_WEIGHT = 3  # queue order g + 3h in bounded mode (chosen with benchmarks/planner.py)
+
+
 class _Estimates:
     """Cached values of one heuristic: exact ones, and lower bounds cut short at a slack."""
 
@@ -169,6 +172,11 @@ def astar(
     the action cost, if larger) and gets its LM-cut value when it is first dequeued,
     going back into the queue if that raised its f; so LM-cut runs only on states that
     reach the front of the queue. Every value is admissible, so plans stay optimal.
+
+    Bounded mode only has to find some plan cheaper than the bound, so its queue is
+    ordered by g + BOUNDED_WEIGHT * h, which dives towards a goal instead of first
+    settling every f below the optimum; pruning still uses g + h, so the answer is
+    exact. A state reached again more cheaply is re-expanded.
     """
     n_actions = len(problem.pre)
     keep = relevant_actions(problem)
@@ -190,13 +198,14 @@ def astar(
     best_g: dict[int, int] = {init: 0}
     parent: dict[int, tuple[int, int]] = {}
     counter = 0
-    # (f, h, tie-breaker, state, whether h is the strong heuristic's value); ties go to the newest entry
-    open_list: list[tuple[int, int, int, int, bool]] = [(h0, h0, 0, init, True)]
+    w = 1 if limit is None else BOUNDED_WEIGHT
+    # (g + w * h, h, tie-breaker, state, whether h is the strong heuristic's value); ties go to the newest entry
+    open_list: list[tuple[int, int, int, int, bool]] = [(w * h0, h0, 0, init, True)]
     expanded = generated = 0
     while open_list:
-        f, hv, _, state, final = heappop(open_list)
+        key, hv, _, state, final = heappop(open_list)
         g = best_g[state]
-        if f - hv != g:  # stale entry
+        if key - w * hv != g:  # stale entry
             continue
         if state & goal == goal and not state & goal_neg:
             return _result(state, g, parent, keep, expanded, generated, pruned)
@@ -206,7 +215,7 @@ def astar(
                 continue
             if hs > hv:
                 counter -= 1
-                heappush(open_list, (g + hs, hs, counter, state, True))
+                heappush(open_list, (g + w * hs, hs, counter, state, True))
                 continue
         expanded += 1
         if max_expansions is not None and expanded > max_expansions:
@@ -246,7 +255,7 @@ def astar(
             parent[succ] = (state, idx)
             generated += 1
             counter -= 1
-            heappush(open_list, (ng + sh, sh, counter, succ, done))
+            heappush(open_list, (ng + w * sh, sh, counter, succ, done))
     return SearchResult(None, None, expanded, generated, pruned)
 
 
