@@ -63,7 +63,7 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
             s = result.stats
             searched = s["models_searched"]
             per_model[planner] = 1000 * seconds / max(searched, 1)
-            ratio = f"{per_model['fd'] / per_model['builtin']:.0f}x" if planner == "fd" else ""
+            ratio = f"{per_model['fd'] / per_model['builtin']:.1f}x" if planner == "fd" else ""
             rows.append(
                 (
                     name,
