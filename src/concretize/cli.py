@@ -16,7 +16,12 @@ EXIT_INTERRUPTED = 130
 
 # Modules that add subcommands: each defines `register(subparsers)`, which adds its
 # parsers with `set_defaults(func=...)`; imports inside the handlers keep start-up fast.
-COMMAND_MODULES: list[str] = ["concretize.commands.learn", "concretize.commands.plan", "concretize.commands.show"]
+COMMAND_MODULES: list[str] = [
+    "concretize.commands.learn",
+    "concretize.commands.plan",
+    "concretize.commands.show",
+    "concretize.commands.bench",
+]
 
 
 def planner_option(parser: argparse.ArgumentParser) -> None:
