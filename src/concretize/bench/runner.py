@@ -27,6 +27,7 @@ from pathlib import Path
 
 from concretize import __version__
 from concretize.bench.suites import Suite
+from concretize.configs import Configuration
 from concretize.errors import InputError
 
 Key = tuple[str, str]  # (configuration, method)
@@ -75,8 +76,8 @@ def append_record(path: str | Path, record: dict) -> None:
         os.fsync(f.fileno())
 
 
-def run_pair(config_name: str, method: str, suite: Suite) -> dict:
-    """Everything Table 1 and Fig. 2 need about one configuration and one method."""
+def run_pair(config: Configuration | str, method: str, suite: Suite) -> dict:
+    """Everything Table 1 and Fig. 2 need about one configuration (or its name) and one method."""
     from concretize.api import candidate_set
     from concretize.configs import configuration, instances, true_model_key
     from concretize.learning import learn
@@ -85,7 +86,8 @@ def run_pair(config_name: str, method: str, suite: Suite) -> dict:
     from concretize.traces import teacher_traces
 
     started = time.time()
-    config = configuration(config_name)
+    if isinstance(config, str):
+        config = configuration(config)
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     removed = frozenset(config.removed)

@@ -1,0 +1,136 @@
+"""The benchmark harness: one configuration end to end, resuming after kill -9, the report."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from concretize.bench.report import write_report
+from concretize.bench.runner import append_record, read_results, run_pair
+from concretize.bench.suites import Suite
+from concretize.configs import Configuration
+from concretize.modelspace import ModelSpace
+from concretize.successors import SuccessorGenerator
+
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+TINY = Configuration("tiny-box", "packing", ("box_open",), seed=1, traces=2, tests=2, max_arity=2,
+                     max_changes=3, trace_kinds=("fragile",))  # fmt: skip
+SUITE = Suite("test", ("tiny-box",), time_limit=60, plan_time_limit=20, fig2=True)
+
+
+@pytest.fixture(scope="module")
+def records():
+    return {m: run_pair(TINY, m, SUITE) for m in ("bf", "ss", "os")}
+
+
+def test_a_configuration_end_to_end(records):
+    bf, ss, os_ = records["bf"], records["ss"], records["os"]
+    for r in (bf, ss, os_):
+        assert r["status"] == "ok"
+        assert r["traces"] == 2 and r["tests"] == 2
+        assert r["default_success"] == 0  # test problems are chosen so that the default plan fails
+    # One candidate: open_box adds a fact that place needs. It is not M* itself (M* also
+    # gives stack that precondition, which no trace shows), so the true model is not found.
+    assert bf["candidates"] == ss["candidates"] == os_["candidates"] == 1
+    assert not ss["true_model_found"]
+    # BF tests every model of cost <= 2 (the candidate's cost): count them independently.
+    space = ModelSpace(TINY.incomplete, TINY.max_arity)
+    gen = SuccessorGenerator(space, TINY.max_arity, 1, 2)
+    level, total = {()}, 1
+    for _ in range(2):
+        level = set().union(*(gen.all_single_edits(k) for k in level))
+        total += len(level)
+    assert bf["models_searched"] == total
+    assert ss["models_searched"] < bf["models_searched"]
+    # Robust plans from SS and OS succeed in M* on both test problems, at the optimal cost.
+    for r in (ss, os_):
+        assert r["plan_success"] == 2
+        assert r["avg_cost_increase"] == 0
+        assert [t["robust_success"] for t in r["per_test"]] == [True, True]
+    assert ss["candidates_by_traces"] == [1, 1]
+    assert os_["candidates_by_traces"] == [1, 1]
+    assert "plan_success" not in bf  # BF records carry only the default plans
+
+
+def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
+    results = tmp_path / "results.jsonl"
+    cmd = [sys.executable, "-m", "concretize.cli", "bench", "--suite", "quick", "--only", "packing-box",
+           "miner-gold", "--workers", "1", "--results", str(results)]  # fmt: skip
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(read_results(results)) < 1:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    first = read_results(results)
+    assert 1 <= len(first) < 6, "the kill should land while pairs are still left"
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    final = read_results(results)
+    keys = [(r["config"], r["method"]) for r in final]
+    assert len(keys) == len(set(keys)) == 6  # 2 configurations x 3 methods, none twice
+    assert final[: len(first)] == first  # what was written before the kill stays as it was
+
+
+def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):
+    results = tmp_path / "r.jsonl"
+    append_record(results, {"config": "a", "method": "ss", "status": "ok"})
+    with results.open("a") as f:
+        f.write('{"config": "b", "method": "ss", "sta')  # the write a kill interrupted
+    assert [r["config"] for r in read_results(results)] == ["a"]
+
+
+def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
+    paths = write_report(FIXTURES / "bench_results.jsonl", tmp_path)
+    assert [p.name for p in paths] == ["table1.md", "table1.csv", "fig2.png", "fig2.svg"]
+    md = (tmp_path / "table1.md").read_text()
+    # Our row: BF timed out (dashes), SS and OS finished; the paper's rows follow it.
+    assert "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |" in md
+    assert "| *Rovers (paper)* | 3 | 1500 | 400 | 400 | 2 | 2 | 2 | 205.78 | 23.32 | 37.80 |" in md
+    assert "**Two predicates missing at a time**" in md
+    assert "SS robust plans succeed in M* on 8 of 8 held-out problems where the default plan fails" in md
+    csv_text = (tmp_path / "table1.csv").read_text()
+    assert csv_text.splitlines()[0].startswith("source,config,removed,Doms,#T")
+    assert (tmp_path / "fig2.png").stat().st_size > 1000
+    assert "<svg" in (tmp_path / "fig2.svg").read_text()[:500]
+
+
+def test_report_of_an_empty_file_is_a_clear_error(tmp_path, capsys):
+    from concretize.cli import main
+
+    (tmp_path / "empty.jsonl").write_text("")
+    assert main(["report", str(tmp_path / "empty.jsonl"), "--out", str(tmp_path / "out")]) == 2
+    assert "no records" in capsys.readouterr().err
+
+
+def _fixture_records() -> list[dict]:
+    """The records of tests/fixtures/bench_results.jsonl (kept readable in this function)."""
+    tests = [{"test": f"t{i}", "default_success": False, "robust_success": True} for i in range(8)]
+    base = {"config": "rovers-cal", "domain": "rovers", "removed": ["calibrated"], "n_removed": 1, "traces": 3,
+            "true_model_found": True, "version": "fixture"}  # fmt: skip
+    return [
+        {**base, "method": "bf", "status": "timeout", "models_searched": 90000, "candidates": 0, "learn_seconds": 600},
+        {**base, "method": "ss", "status": "ok", "models_searched": 412, "candidates": 2, "learn_seconds": 3.1,
+         "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.25, "per_test": tests,
+         "candidates_by_traces": [6, 3, 2]},
+        {**base, "method": "os", "status": "ok", "models_searched": 388, "candidates": 2, "learn_seconds": 2.5,
+         "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.375, "per_test": tests,
+         "candidates_by_traces": [6, 2, 2]},
+    ]  # fmt: skip
+
+
+def test_the_fixture_file_matches_its_description():
+    assert read_results(FIXTURES / "bench_results.jsonl") == _fixture_records()
+
+
+if __name__ == "__main__":  # regenerate the fixture: python tests/test_bench.py
+    FIXTURES.mkdir(exist_ok=True)
+    (FIXTURES / "bench_results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in _fixture_records()))
