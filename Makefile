@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench-quick bench-paper clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,16 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/pytest
+
+# The paper's evaluation: `quick` (under 3 minutes, run by CI) and `paper` (hours).
+bench-quick: $(STAMP)
+	rm -f results/quick.jsonl
+	$(BIN)/concretize bench --suite quick --workers 2 --results results/quick.jsonl
+	$(BIN)/concretize report results/quick.jsonl --out results/quick
+
+bench-paper: $(STAMP)
+	$(BIN)/concretize bench --suite paper --workers 2 --results results/paper.jsonl
+	$(BIN)/concretize report results/paper.jsonl --out docs/results
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

@@ -93,7 +93,8 @@ def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     assert [p.name for p in paths] == ["table1.md", "table1.csv", "fig2.png", "fig2.svg"]
     md = (tmp_path / "table1.md").read_text()
     # Our row: BF timed out (dashes), SS and OS finished; the paper's rows follow it.
-    assert "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |" in md
+    row = "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |"
+    assert row in md
     assert "| *Rovers (paper)* | 3 | 1500 | 400 | 400 | 2 | 2 | 2 | 205.78 | 23.32 | 37.80 |" in md
     assert "**Two predicates missing at a time**" in md
     assert "SS robust plans succeed in M* on 8 of 8 held-out problems where the default plan fails" in md
