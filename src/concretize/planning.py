@@ -68,9 +68,10 @@ class Instance:
 class BuiltinPlanner:
     """A* in this process, with (lazily evaluated) LM-cut by default for optimal and bounded calls.
 
-    LM-cut is the bounded default by measurement (benchmarks/planner.py): it proves
-    most "no cheaper plan" questions at the initial state, and on tiny tasks costs
-    about what h_max does.
+    LM-cut is the bounded default by measurement (benchmarks/planner.py): it often
+    proves "no cheaper plan" at the initial state, and while h_max is a little faster
+    per call on the tiniest tasks (tenths of a millisecond), LM-cut is many times
+    faster as soon as the search space grows (e.g. IPC tpp p05 at B = optimum).
     """
 
     name = "builtin"
