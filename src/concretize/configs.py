@@ -5,10 +5,11 @@ predicates, a seed, how many teacher traces and held-out test problems it has, a
 the learning settings. Its problems come from the domain's generator, filtered:
 
 * trace k must show the removed predicate `removed[k % len(removed)]` at work: a step
-  of the teacher's plan requires it, and without it the optimal cost is at least `trace_gaps[k]`
-  lower than in M* (a gap of 0 admits any problem, e.g. one where a tool is not used,
-  which rules out models that require it), so every removed predicate fails M~ in some
-  trace; `trace_kinds` picks the kinds of problem that show its whole role;
+  of the teacher's plan requires it, and without it the optimal cost is at least
+  `trace_gaps[k]` lower than in M* (a gap of 0 admits any problem, e.g. one where a tool
+  is not used, which rules out models that require it), so every removed predicate
+  fails M~ in some trace; `trace_kinds` picks the kinds of problem that show its whole
+  role (a gap of 2 for holds-bomb, say, makes the teacher fetch a second bomb);
 * a test problem must make the removed set matter: the optimal cost in M~ is below the
   one in M*, so every default plan (optimal in M~) fails in M* (a plan that reaches the
   goal under GE costs at least the optimum of M*);
@@ -126,22 +127,21 @@ class _Selector:
         self.planner = planner
         self.complete = config.complete
 
-    def cost(self, problem: Problem, removed: frozenset[str]) -> int | None:
-        domain = project_domain(self.complete, removed)
-        result = self.planner.solve(Instance(domain, project_problem(problem, removed)))
-        return None if result is None else result.cost
-
     def matters(self, problem: Problem, removed: frozenset[str], gap: int, used: bool) -> bool:
-        """Whether the optimal cost without `removed` is at least `gap` below the one in M*
-        (within MAX_COST) and, if `used`, the teacher's plan has a step that requires one."""
+        """Whether M* solves `problem` within MAX_COST, if `used` by a plan with a step that
+        requires a predicate of `removed`, and the optimum without them is `gap` cheaper."""
         teacher = self.planner.solve(Instance(self.complete, problem))
         if teacher is None or teacher.cost > MAX_COST[self.config.benchmark]:
             return False
         required = {a.predicate for op, _ in teacher.steps for a in self.complete.operator(op).pre}
         if used and not required & removed:
             return False
-        projected = self.cost(problem, removed) if gap > 0 else None
-        return gap == 0 or (projected is not None and projected <= teacher.cost - gap)
+        if gap == 0:
+            return True
+        projected = self.planner.solve(
+            Instance(project_domain(self.complete, removed), project_problem(problem, removed))
+        )
+        return projected is not None and projected.cost <= teacher.cost - gap
 
     def pick(self, stream: Iterator[tuple[str, Problem]], removed: frozenset[str], taken: set, **filters) -> Problem:
         for _ in range(MAX_DRAWS):
@@ -154,7 +154,8 @@ class _Selector:
 
 
 def instances(config: Configuration, planner: Planner | None = None) -> Instances:
-    """The configuration's trace and test problems (deterministic in its seed)."""
+    """The configuration's trace and test problems: deterministic in its seed (and in the
+    planner's choice among optimal plans, which the `used` filter looks at)."""
     sel = _Selector(config, planner or BuiltinPlanner())
     taken: set = set()
     stream = problem_stream(config.benchmark, config.seed, config.trace_kinds or None, prefix="t")
