@@ -62,9 +62,11 @@ class DistanceOracle:
                     continue
                 h = estimate.get(t, -1)
                 if h == -1:
-                    h = cheap(t)
+                    # Capped: once an estimate reaches bound - g the state is pruned; a capped
+                    # value is still a lower bound, so the cache stays admissible.
+                    h = cheap(t, bound - gt)
                     if h is not None and gt + h < bound:
-                        h = lmcut(t)
+                        h = lmcut(t, bound - gt)
                     estimate[t] = h
                 if h is None or gt + h >= bound:
                     continue
