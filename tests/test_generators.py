@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
+import subprocess
+import sys
 from collections import Counter
 from dataclasses import replace
 
@@ -41,6 +45,26 @@ def test_same_seed_same_problems(benchmark):
     assert [problem_to_pddl(p, domain) for p in first] == [problem_to_pddl(p, domain) for p in again]
     assert generate(benchmark, 4, 8) != first
     assert len({(p.objects, p.init, p.goal) for p in first}) > 1
+
+
+DIGEST = """
+import hashlib
+from concretize.generators import BENCHMARKS, complete_domain, generate
+from concretize.pddl_io import problem_to_pddl
+text = "".join(problem_to_pddl(p, complete_domain(b)) for b in BENCHMARKS for p in generate(b, 5, 12))
+print(hashlib.sha256(text.encode()).hexdigest())
+"""
+
+
+def test_same_seed_same_problems_in_every_process():
+    # Set iteration order changes with the string hash seed; the problems must not.
+    text = "".join(problem_to_pddl(p, complete_domain(b)) for b in BENCHMARKS for p in generate(b, 5, 12))
+    digests = {hashlib.sha256(text.encode()).hexdigest()}
+    for hash_seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        run = subprocess.run([sys.executable, "-c", DIGEST], env=env, capture_output=True, text=True, check=True)
+        digests.add(run.stdout.strip())
+    assert len(digests) == 1
 
 
 @pytest.mark.parametrize("benchmark", BENCHMARKS)
