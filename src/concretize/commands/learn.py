@@ -91,9 +91,8 @@ def summary_lines(result) -> list[str]:
     return [f"  {k:<{width}}  {v}" for k, v in rows]
 
 
-def cmd_learn(args: argparse.Namespace) -> int:
-    from concretize.api import candidate_set
-    from concretize.candidates import write_candidates
+def learn_from_args(args: argparse.Namespace):
+    """Read the trace directory (and --domain) and search, with the progress line: (result, traces)."""
     from concretize.commands.progress import ProgressLine
     from concretize.learning import learn
     from concretize.pddl_io import parse_domain
@@ -108,6 +107,14 @@ def cmd_learn(args: argparse.Namespace) -> int:
         result = learn(domain, traces, settings, progress)
     finally:
         progress.done()
+    return result, traces
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    from concretize.api import candidate_set
+    from concretize.candidates import write_candidates
+
+    result, traces = learn_from_args(args)
     manifest = write_candidates(args.out, candidate_set(result, traces))
     for i, c in enumerate(result.candidates, start=1):
         print(f"candidate {i} (weight {c.weight:.3f}, {c.model.cost} edits):")

@@ -120,21 +120,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from concretize.api import candidate_set
     from concretize.candidates import write_candidates
-    from concretize.commands.learn import settings_from
-    from concretize.commands.progress import ProgressLine
-    from concretize.learning import learn
-    from concretize.pddl_io import parse_domain
-    from concretize.traces import load_trace_dir
+    from concretize.commands.learn import learn_from_args
 
-    settings = settings_from(args)
-    settings.check()
-    domain = parse_domain(args.domain) if args.domain else None
-    domain, traces = load_trace_dir(args.traces, domain)
-    progress = ProgressLine()
-    try:
-        result = learn(domain, traces, settings, progress)
-    finally:
-        progress.done()
+    result, traces = learn_from_args(args)
     cs = candidate_set(result, traces)
     if args.candidates_out:
         write_candidates(args.candidates_out, cs)
