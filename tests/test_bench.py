@@ -64,12 +64,13 @@ def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
     cmd = [sys.executable, "-m", "concretize.cli", "bench", "--suite", "quick", "--only", "packing-box",
            "miner-gold", "--workers", "1", "--results", str(results)]  # fmt: skip
     env = {**os.environ, "PYTHONHASHSEED": "0"}
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and len(read_results(results)) < 1:
         time.sleep(0.1)
-    proc.send_signal(signal.SIGKILL)
+    proc.send_signal(signal.SIGKILL)  # the runner only: its workers must not outlive it
     proc.wait()
+    assert _living_in_session(proc.pid) == [], "a worker outlived the killed runner"
     first = read_results(results)
     assert 1 <= len(first) < 6, "the kill should land while pairs are still left"
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
@@ -78,6 +79,28 @@ def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
     keys = [(r["config"], r["method"]) for r in final]
     assert len(keys) == len(set(keys)) == 6  # 2 configurations x 3 methods, none twice
     assert final[: len(first)] == first  # what was written before the kill stays as it was
+
+
+def _living_in_session(sid: int, wait: float = 5.0) -> list[int]:
+    """Processes of session `sid` still alive (not zombies) after up to `wait` seconds; they are killed."""
+    deadline = time.time() + wait
+    while True:
+        listed = subprocess.run(["pgrep", "-s", str(sid)], capture_output=True, text=True).stdout
+        pids = [int(p) for p in listed.split()]
+        alive = [p for p in pids if _state(p) not in ("Z", "X", None)]
+        if not alive or time.time() > deadline:
+            break
+        time.sleep(0.1)
+    for pid in alive:
+        os.kill(pid, signal.SIGKILL)
+    return alive
+
+
+def _state(pid: int) -> str | None:
+    try:
+        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
+    except (OSError, IndexError):
+        return None
 
 
 def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):

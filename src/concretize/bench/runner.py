@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import signal
 import subprocess
 import time
 from collections.abc import Callable
@@ -205,6 +206,16 @@ def _task(config_name: str, method: str, suite: Suite) -> dict:
         }
 
 
+def _die_with_parent() -> None:
+    """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # elsewhere an orphaned worker finishes its pair and exits
+
+
 def run_suite(
     suite: Suite,
     results: str | Path,
@@ -229,7 +240,7 @@ def run_suite(
     report()
     if not todo:
         return written
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent) as pool:
         pending = {}
         queue = list(todo)
         try:
