@@ -206,6 +206,18 @@ def _task(config_name: str, method: str, suite: Suite) -> dict:
         }
 
 
+def unavailable(config_name: str) -> str | None:
+    """Why a configuration cannot run here (e.g. the shared IPC files are absent), or None."""
+    from concretize.configs import configuration
+    from concretize.errors import ConcretizeError
+
+    try:
+        configuration(config_name).complete  # noqa: B018 - reading the domain is the check
+    except ConcretizeError as exc:
+        return str(exc)
+    return None
+
+
 def _die_with_parent() -> None:
     """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included)."""
     try:
@@ -228,10 +240,11 @@ def run_suite(
     path = Path(results)
     path.parent.mkdir(parents=True, exist_ok=True)
     done = {(r["config"], r["method"]) for r in read_results(path) if r.get("status") != "error"}
-    todo = [(c, m) for c in suite.configurations for m in suite.methods if (c, m) not in done]
+    missing = {c: why for c in suite.configurations if (why := unavailable(c))}
+    todo = [(c, m) for c in suite.configurations for m in suite.methods if (c, m) not in done and c not in missing]
     start = time.time()
     written: list[dict] = []
-    state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo)}
+    state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
 
     def report(last: dict | None = None) -> None:
         if progress:

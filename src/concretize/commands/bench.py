@@ -51,6 +51,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if unknown:
             raise InputError(f"not in suite '{chosen.name}': {', '.join(unknown)}")
         chosen = replace(chosen, configurations=tuple(c for c in chosen.configurations if c in args.only))
+    from concretize.bench.runner import unavailable
+
+    for name in chosen.configurations:
+        why = unavailable(name)
+        if why:
+            print(f"skipping {name}: {why}", file=sys.stderr)
     progress = _SuiteProgress()
     try:
         written = run_suite(chosen, args.results, args.workers, progress)
