@@ -2,14 +2,17 @@
 
 A configuration names a benchmark domain (`generators.BENCHMARKS`), the removed
 predicates, a seed, how many teacher traces and held-out test problems it has, and
-the learning settings. Its problems come from the domain's generator, filtered:
+the learning settings. Its problems come from the domain's generator: the traces from
+one stream seeded with the seed whose kinds cycle through `trace_kinds`, trace k being
+the next problem of the stream that passes trace k's filter; the tests likewise from a
+second stream (`test_kinds`). The filters:
 
 * trace k must show the removed predicate `removed[k % len(removed)]` at work: a step
   of the teacher's plan requires it, and without it the optimal cost is at least
   `trace_gaps[k]` lower than in M* (a gap of 0 admits any problem, e.g. one where a tool
   is not used, which rules out models that require it), so every removed predicate
-  fails M~ in some trace; `trace_kinds` picks the kinds of problem that show its whole
-  role (a gap of 2 for holds-bomb, say, makes the teacher fetch a second bomb);
+  fails M~ in some trace (a gap of 2 for holds-bomb, say, makes the teacher fetch a
+  second bomb, which shows that detonating deletes it);
 * a test problem must make the removed set matter: the optimal cost in M~ is below the
   one in M*, so every default plan (optimal in M~) fails in M* (a plan that reaches the
   goal under GE costs at least the optimum of M*);
@@ -216,8 +219,8 @@ CONFIGS: tuple[Configuration, ...] = (
     _c("rovers-cal-img-soil", "calibrated have_image have_soil_analysis", 3, 6, 8, 3, 7,
        "image2 cameras soil cameras image2 mixed"),
     # Gold-miner with deposit: holds-laser, holds-bomb, holds-gold (all 0-ary). A "bomb" trace
-    # of gap 0 shows the laser unused; a gap of 2 for holds-bomb makes the teacher fetch a second
-    # bomb, which shows that detonating one deletes it.
+    # of gap 0 shows the laser unused. With all three removed, the first trace is a tool-free
+    # one, so that OS's first iteration has a single predicate to explain.
     _c("miner-laser", "holds-laser", 5, 4, 10, 1, 4, "laser bomb", trace_gaps=(1, 0), test_kinds="laser bomb"),
     _c("miner-bomb", "holds-bomb", 2, 2, 10, 1, 3, "bomb", trace_gaps=(2,)),
     _c("miner-gold", "holds-gold", 3, 2, 10, 1, 3, "deposit2 open"),
@@ -226,8 +229,8 @@ CONFIGS: tuple[Configuration, ...] = (
     _c("miner-laser-gold", "holds-laser holds-gold", 3, 4, 10, 1, 7, "laser deposit2 laser open"),
     _c("miner-bomb-gold", "holds-bomb holds-gold", 2, 4, 10, 1, 6, "bomb deposit2 bomb open", trace_gaps=(2, 1)),
     *(
-        _c(f"miner-all-{seed}", "holds-laser holds-bomb holds-gold", seed, 6, 10, 1, 10,
-           "laser bomb deposit2 laser bomb open", trace_gaps=(1, 2, 1))
+        _c(f"miner-all-{seed}", "holds-gold holds-bomb holds-laser", seed, 6, 10, 1, 10,
+           "free bomb laser deposit2 bomb laser", trace_gaps=(1, 2, 1))
         for seed in (1, 2, 3)
     ),
     # Packing: box_open, holding, and the paper's not_fragile (waived, one start fact per trace;

@@ -33,7 +33,7 @@ IPC_ENV = "CONCRETIZE_IPC_DIR"
 
 MODES = ("colour", "high_res", "low_res")
 ROVER_KINDS = ("soil", "rock", "image", "image2", "cameras", "mixed")
-GOLD_KINDS = ("bomb", "laser", "open", "deposit2")
+GOLD_KINDS = ("bomb", "laser", "open", "deposit2", "free")
 PACKING_KINDS = ("sturdy", "one-fragile", "one-sturdy", "fragile")
 
 
@@ -214,12 +214,13 @@ def _distance(a: tuple[int, int], b: tuple[int, int]) -> int:
 def gold_miner(rng: random.Random, name: str, kind: str) -> Problem:
     """Gold-miner (with deposit) on a 3x3 or 3x4 grid; rocks placed by `kind` (see GOLD_KINDS).
 
-    The gold lies under soft rock (as in IPC), so a bomb is needed for it; a clear path
-    leads from the robot to the laser, and the laser can clear every other cell, so the
-    problem is solvable. `laser`: hard rock walls the gold in and the laser is at least
+    Except in `free`, the gold lies under soft rock (as in IPC), so a bomb is needed for
+    it; a clear path leads from the robot to the laser, and the laser can clear every
+    other cell, so the problem is solvable. `laser`: hard rock walls the gold in and the laser is at least
     3 steps away; `bomb`: soft rock only, the bomb next to the robot and the laser far;
     `open`: no rock but on the gold; `deposit2`: as `open`, the gold to be left in two
-    cells (it is picked twice: IPC's gold, like its bombs, does not run out).
+    cells (it is picked twice: IPC's gold, like its bombs, does not run out); `free`: as
+    `deposit2` with no rock at all, so that neither bomb nor laser is needed.
     """
     rows, cols = rng.choice(((3, 3), (3, 4)))
     cells = [(r, c) for r in range(rows) for c in range(cols)]
@@ -232,15 +233,15 @@ def gold_miner(rng: random.Random, name: str, kind: str) -> Problem:
         bomb = rng.choice([x for x in others if _distance(x, start) <= 1])
     else:
         bomb = laser if rng.random() < 0.3 else rng.choice(others)
-    deposits = rng.sample(others, 2 if kind == "deposit2" else 1)
+    deposits = rng.sample(others, 2 if kind in ("deposit2", "free") else 1)
     clear = {start, laser, bomb, *_path(rng, others, start, laser)}
     init = {Atom("arm-empty"), Atom("robot-at", (_cell(start),)), Atom("gold-at", (_cell(gold),))}
     init |= {Atom("laser-at", (_cell(laser),)), Atom("bomb-at", (_cell(bomb),))}
     init |= {Atom("connected", (_cell(x), _cell(y))) for x in cells for y in cells if _distance(x, y) == 1}
     for x in cells:
-        if x == gold:
+        if x == gold and kind != "free":
             rock = "soft"
-        elif x in clear or kind in ("open", "deposit2"):
+        elif x in clear or kind in ("open", "deposit2", "free"):
             rock = None
         elif kind == "laser" and _distance(x, gold) == 1:
             rock = "hard"
