@@ -114,13 +114,12 @@ class _Search:
         self.settings = settings
         self.space = ModelSpace(domain, settings.max_arity)
         self.planner = make_planner(settings.planner)
-        t0 = time.perf_counter()
-        self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner)
-        self.traces = traces
-        self.grounding_seconds = time.perf_counter() - t0
-        self.progress = progress
         self.start = time.perf_counter()
         self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
+        self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_time)
+        self.traces = traces
+        self.grounding_seconds = time.perf_counter() - self.start
+        self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
         self.searched: set[ModelKey] = set()
         self.generated: set[ModelKey] = set()
@@ -134,9 +133,12 @@ class _Search:
     def model(self, key: ModelKey) -> CandidateModel:
         return CandidateModel(self.space, key)
 
-    def _check_budget(self) -> None:
+    def _check_time(self) -> None:
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
+
+    def _check_budget(self) -> None:
+        self._check_time()
         if self.settings.max_models is not None and len(self.searched) >= self.settings.max_models:
             raise BudgetExceeded(f"model budget of {self.settings.max_models} reached")
         limit = self.settings.memory_limit
@@ -188,38 +190,42 @@ class _Search:
                     heapq.heappush(queue, (self.model(k).cost, counter, k))
                     counter += 1
             self.generated.update(seen)
-            found_cost: int | None = None
             self.found = []
             while queue:
-                cost, _, key = heapq.heappop(queue)
-                if found_cost is not None and cost > found_cost:
-                    break
+                # One cost level at a time: every model of the level is tested before any is
+                # expanded, so the level that holds the candidates is never expanded.
+                cost = queue[0][0]
+                level = []
+                while queue and queue[0][0] == cost:
+                    level.append(heapq.heappop(queue)[2])
                 self.current_cost = cost
-                self.queue_size = len(queue)
-                self._report({**extra, "sigma": sigma})
-                outcomes = self.test(key, order)
-                if outcomes and all(o.passed for o in outcomes) and len(outcomes) == len(order):
-                    self.found.append(key)
-                    found_cost = cost
-                    continue
-                if found_cost is not None:
-                    continue
+                failing = []
+                for i, key in enumerate(level):
+                    self.queue_size = len(queue) + len(level) - i - 1
+                    self._report({**extra, "sigma": sigma})
+                    outcomes = self.test(key, order)
+                    if outcomes and len(outcomes) == len(order) and all(o.passed for o in outcomes):
+                        self.found.append(key)
+                    else:
+                        failing.append((key, outcomes))
+                if self.found:
+                    return list(self.found)
                 t = time.perf_counter()
-                model = self.model(key)
-                if brute_force:
-                    succ = gen.all_single_edits(key)
-                else:
-                    failures = outcomes[-1].failures if outcomes else []
-                    succ = gen.repairs(model, failures, self.tester)
-                for k in sorted(succ):
-                    if k not in seen:
-                        seen.add(k)
-                        heapq.heappush(queue, (cost + 1, counter, k))
-                        counter += 1
-                self.generated.update(succ)
+                for j, (key, outcomes) in enumerate(failing):
+                    if j % 64 == 0:
+                        self._check_budget()
+                    if brute_force:
+                        succ = gen.all_single_edits(key)
+                    else:
+                        failures = outcomes[-1].failures if outcomes else []
+                        succ = gen.repairs(self.model(key), failures, self.tester)
+                    for k in sorted(succ):
+                        if k not in seen:
+                            seen.add(k)
+                            heapq.heappush(queue, (cost + 1, counter, k))
+                            counter += 1
+                    self.generated.update(succ)
                 self.successor_seconds += time.perf_counter() - t
-            if self.found:
-                return list(self.found)
         return []
 
 
@@ -270,7 +276,7 @@ def learn(
         "c3_calls": search.tester.c3_calls,
         "c3_cache_hits": search.tester.c3_cache_hits,
         "tests": search.tester.tests,
-        "seconds": round(time.perf_counter() - search.start + search.grounding_seconds, 4),
+        "seconds": round(time.perf_counter() - search.start, 4),
         "phases": {
             "grounding": round(search.grounding_seconds, 4),
             "model_tests": round(search.test_seconds, 4),

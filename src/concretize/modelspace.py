@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from itertools import combinations_with_replacement, permutations, product
+from operator import itemgetter
 
 from concretize.model import LISTS, OBJECT, Atom, Domain, PredicateDef, TypedName
 
@@ -39,26 +40,32 @@ ModelKey = tuple[PredicateKey, ...]  # sorted predicates
 def canonical_predicate(arity: int, edits) -> PredicateKey:
     """The canonical (arity, edits) of a predicate: merged columns, best argument order."""
     edits = list(dict.fromkeys(edits))
-    columns = list(range(arity))
     # (d): drop a column equal to an earlier one in every edit, or constant across edits.
     kept: list[int] = []
-    for c in columns:
+    for c in range(arity):
         duplicate = any(all(e[2][c] == e[2][k] for e in edits) for k in kept)
-        constant = edits and edits[0][2][c] < 0 and all(e[2][c] == edits[0][2][c] for e in edits)
+        first = edits[0][2][c]
+        constant = first < 0 and all(e[2][c] == first for e in edits)
         if not duplicate and not constant:
             kept.append(c)
     if len(kept) < arity:
         edits = list(dict.fromkeys((op, part, tuple(b[c] for c in kept)) for op, part, b in edits))
         arity = len(kept)
     if arity <= 1:
-        return arity, tuple(sorted(edits))
+        edits.sort()
+        return arity, tuple(edits)
     # (b): the argument order giving the smallest sorted edit list.
+    if arity == 2:
+        straight = sorted(edits)
+        swapped = sorted([(op, part, (b[1], b[0])) for op, part, b in edits])
+        return 2, tuple(min(straight, swapped))
     best = None
     for perm in permutations(range(arity)):
-        cand = tuple(sorted((op, part, tuple(b[i] for i in perm)) for op, part, b in edits))
+        pick = itemgetter(*perm)
+        cand = sorted([(op, part, pick(b)) for op, part, b in edits])
         if best is None or cand < best:
             best = cand
-    return arity, best  # type: ignore[return-value]
+    return arity, tuple(best)  # type: ignore[arg-type]
 
 
 def canonical_model(predicates) -> ModelKey:

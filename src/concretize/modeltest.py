@@ -19,6 +19,7 @@ when none of them still works.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from itertools import combinations
@@ -66,7 +67,7 @@ class TraceOutcome:
 class TraceContext:
     """One trace grounded once in M~, with caches shared by every model tested on it."""
 
-    def __init__(self, index: int, trace: Trace, space: ModelSpace) -> None:
+    def __init__(self, index: int, trace: Trace, space: ModelSpace, check: Callable[[], None] | None = None) -> None:
         self.index = index
         self.trace = trace
         self.space = space
@@ -89,6 +90,7 @@ class TraceContext:
         self.new_facts: dict[str, int] = {}  # predicate name -> mask of its atoms seen so far
         self.new_bits = 0  # every new-predicate atom seen so far
         self.oracle_seconds = 0.0
+        self.check = check  # called during long one-off work (the oracle); may raise to stop
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -108,7 +110,7 @@ class TraceContext:
     def oracle(self) -> DistanceOracle:
         """Exact M~ distances below the trace's cost (built on the first C3 search)."""
         start = time.perf_counter()
-        oracle = DistanceOracle(self.base, self.cost)
+        oracle = DistanceOracle(self.base, self.cost, check=self.check)
         self.oracle_seconds = time.perf_counter() - start
         return oracle
 
@@ -229,9 +231,10 @@ class ModelTester:
         traces: list[Trace],
         init_facts: int = 0,
         planner: Planner | None = None,
+        check: Callable[[], None] | None = None,
     ) -> None:
         self.space = space
-        self.contexts = [TraceContext(i, t, space) for i, t in enumerate(traces)]
+        self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
         self.init_facts = init_facts
         self.planner = planner or BuiltinPlanner()
         self.c3_calls = 0

@@ -18,6 +18,7 @@ generic planner is used instead.
 from __future__ import annotations
 
 import heapq
+from collections.abc import Callable
 
 from concretize.heuristics import LMCut, hmax
 from concretize.planner import SearchProblem
@@ -26,16 +27,21 @@ from concretize.planner import SearchProblem
 class DistanceOracle:
     """Exact goal distances in M~ for the states cheaper than a bound."""
 
-    def __init__(self, base: SearchProblem, bound: int, max_states: int = 100_000) -> None:
+    def __init__(
+        self, base: SearchProblem, bound: int, max_states: int = 100_000, check: Callable[[], None] | None = None
+    ) -> None:
         self.bound = bound
-        self.distance: dict[int, int] | None = self._explore(base, bound, max_states)
+        self.distance: dict[int, int] | None = self._explore(base, bound, max_states, check)
 
     @property
     def usable(self) -> bool:
         return self.distance is not None
 
     @staticmethod
-    def _explore(p: SearchProblem, bound: int, max_states: int) -> dict[int, int] | None:
+    def _explore(
+        p: SearchProblem, bound: int, max_states: int, check: Callable[[], None] | None
+    ) -> dict[int, int] | None:
+        """Distances of the region; `check` is called now and then and may raise to stop (a budget)."""
         lmcut = LMCut(p)
         cheap = hmax(p)  # h_max <= LM-cut: a cheap first filter
         estimate: dict[int, int | None] = {}
@@ -47,10 +53,14 @@ class DistanceOracle:
         preds: dict[int, list[tuple[int, int]]] = {p.init: []}
         heap = [(0, p.init)]
         goals = []
+        popped = 0
         while heap:
             gs, s = heapq.heappop(heap)
             if gs > g[s]:
                 continue
+            popped += 1
+            if check is not None and popped % 256 == 0:
+                check()
             if s & p.goal == p.goal and not s & p.goal_neg:
                 goals.append(s)
             for pre, neg, add, dele, cost in acts:

@@ -74,7 +74,7 @@ def summary_lines(result) -> list[str]:
     """The end-of-run summary table."""
     s = result.stats
     n = s["models_searched"]
-    per = 1000 * s["phases"]["model_tests"] / n if n else 0.0
+    per = 1000 * s["seconds"] / n if n else 0.0
     rows = [
         ("method", s["method"]),
         ("traces", s["traces"]),
@@ -82,7 +82,7 @@ def summary_lines(result) -> list[str]:
         ("models generated", s["models_generated"]),
         ("C3 searches", f"{s['c3_calls']} (+{s['c3_cache_hits']} refuted by a cached cheaper plan)"),
         ("candidates", len(result.candidates)),
-        ("time", f"{s['seconds']:.2f} s ({per:.2f} ms per model tested)"),
+        ("time", f"{s['seconds']:.2f} s ({per:.2f} ms per model searched)"),
         ("complete", "yes" if s["complete"] else f"no: {s['stop_reason']} (candidates not proven minimal)"),
     ]
     if s["method"] == "os":
