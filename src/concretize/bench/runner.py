@@ -241,7 +241,9 @@ def run_suite(
     path.parent.mkdir(parents=True, exist_ok=True)
     done = {(r["config"], r["method"]) for r in read_results(path) if r.get("status") != "error"}
     missing = {c: why for c in suite.configurations if (why := unavailable(c))}
-    todo = [(c, m) for c in suite.configurations for m in suite.methods if (c, m) not in done and c not in missing]
+    # SS and OS of every configuration first, BF (the slowest, often a timeout) last.
+    order = sorted(suite.methods, key=lambda m: m == "bf")
+    todo = [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in missing]
     start = time.time()
     written: list[dict] = []
     state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
