@@ -12,7 +12,7 @@ Without a bound it returns an optimal plan. Ties are broken deterministically.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from heapq import heappop, heappush
 
 from concretize import heuristics
@@ -71,7 +71,6 @@ class SearchResult:
     expanded: int = 0
     generated: int = 0
     pruned_actions: int = 0
-    stats: dict[str, int] = field(default_factory=dict)
 
     @property
     def solved(self) -> bool:
