@@ -77,8 +77,12 @@ def append_record(path: str | Path, record: dict) -> None:
         os.fsync(f.fileno())
 
 
-def run_pair(config: Configuration | str, method: str, suite: Suite) -> dict:
-    """Everything Table 1 and Fig. 2 need about one configuration (or its name) and one method."""
+def run_pair(config: Configuration | str, method: str, suite: Suite, version: str | None = None) -> dict:
+    """Everything Table 1 and Fig. 2 need about one configuration (or its name) and one method.
+
+    `version` names the software that ran (default: asked of git now); the suite runner
+    reads it once at its start, before any worker could see a later checkout.
+    """
     from concretize.api import candidate_set
     from concretize.configs import configuration, instances, true_model_key
     from concretize.learning import learn
@@ -117,7 +121,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite) -> dict:
         "fail_earlier_trace": s.get("fail_earlier_trace"),
         "settings": {k: v for k, v in asdict(config.settings(method, time_limit=suite.time_limit)).items()},
         "suite": suite.name,
-        "version": software_version(),
+        "version": version or software_version(),
         "python": platform.python_version(),
     }
     if method == "os":
@@ -191,10 +195,10 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
     return out
 
 
-def _task(config_name: str, method: str, suite: Suite) -> dict:
+def _task(config_name: str, method: str, suite: Suite, version: str) -> dict:
     """A worker's job: the record, or an error record (never an exception across processes)."""
     try:
-        return run_pair(config_name, method, suite)
+        return run_pair(config_name, method, suite, version)
     except Exception as exc:  # recorded, so the run goes on and the report shows it
         return {
             "config": config_name,
@@ -202,7 +206,7 @@ def _task(config_name: str, method: str, suite: Suite) -> dict:
             "status": "error",
             "error": f"{type(exc).__name__}: {exc}",
             "suite": suite.name,
-            "version": software_version(),
+            "version": version,
         }
 
 
@@ -245,6 +249,7 @@ def run_suite(
     order = sorted(suite.methods, key=lambda m: m == "bf")
     todo = [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in missing]
     start = time.time()
+    version = software_version()
     written: list[dict] = []
     state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
 
@@ -262,7 +267,7 @@ def run_suite(
             while queue or pending:
                 while queue and len(pending) < workers:
                     c, m = queue.pop(0)
-                    pending[pool.submit(_task, c, m, suite)] = (c, m)
+                    pending[pool.submit(_task, c, m, suite, version)] = (c, m)
                 state.update(running=len(pending), left=len(queue))
                 report()
                 finished, _ = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
