@@ -28,8 +28,18 @@ from conftest import IPC, ipc
 
 pytestmark = pytest.mark.skipif(not (IPC / "index.json").exists(), reason="../shared/benchmarks/ipc is absent")
 
-DOMAINS = ("blocksworld", "childsnack", "elevators", "ferry", "gold-miner", "rovers", "spanner", "tpp", "transport",
-           "visitall")
+DOMAINS = (
+    "blocksworld",
+    "childsnack",
+    "elevators",
+    "ferry",
+    "gold-miner",
+    "rovers",
+    "spanner",
+    "tpp",
+    "transport",
+    "visitall",
+)
 ACTION_COSTS = {"elevators"}
 HEURISTICS = ("blind", "hmax", "lmcut")
 
@@ -150,8 +160,15 @@ def test_unsolvable_task_gives_none_from_both_planners(name, fd):
 def _task(pre, add, cost, goal, init=0, delete=None, neg=None) -> SearchProblem:
     n = len(pre)
     return SearchProblem(
-        max(m.bit_length() for m in (*pre, *add, goal, init)), init, goal, 0,
-        list(pre), list(neg or [0] * n), list(add), list(delete or [0] * n), list(cost),
+        max(m.bit_length() for m in (*pre, *add, goal, init)),
+        init,
+        goal,
+        0,
+        list(pre),
+        list(neg or [0] * n),
+        list(add),
+        list(delete or [0] * n),
+        list(cost),
     )
 
 
@@ -194,8 +211,14 @@ def _state_space(p: SearchProblem) -> tuple[list[int], dict[int, int]]:
     return list(preds), dist
 
 
-SMALL = [("blocksworld", "p01.pddl"), ("childsnack", "p04.pddl"), ("ferry", "p06.pddl"), ("tpp", "p04.pddl"),
-         ("visitall", "p04.pddl"), ("spanner", "p05.pddl")]
+SMALL = [
+    ("blocksworld", "p01.pddl"),
+    ("childsnack", "p04.pddl"),
+    ("ferry", "p06.pddl"),
+    ("tpp", "p04.pddl"),
+    ("visitall", "p04.pddl"),
+    ("spanner", "p05.pddl"),
+]
 
 
 @pytest.mark.parametrize("case", SMALL, ids=_ids)

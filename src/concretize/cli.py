@@ -48,11 +48,16 @@ def cmd_remove(args: argparse.Namespace) -> int:
     from concretize.projection import check_removable, parse_predicate_list, project_domain, project_problem
 
     names = parse_predicate_list(args.predicates)
+    seen: dict[str, str] = {}
     for file in args.problems:
-        if Path(file).name == "domain.pddl":
+        base = Path(file).name
+        if base == "domain.pddl":
             raise InputError(
                 "a problem file may not be called domain.pddl (the name of the projected domain)", file=file
             )
+        if base in seen:
+            raise InputError(f"{seen[base]} has the same file name; both would be written to {base}", file=file)
+        seen[base] = file
     domain = parse_domain(args.domain)
     problems = [(str(p), parse_problem(p, domain)) for p in args.problems]
     check_removable(domain, names, problems, domain_file=args.domain)
