@@ -59,6 +59,23 @@ def test_a_configuration_end_to_end(records):
     assert "plan_success" not in bf  # BF records carry only the default plans
 
 
+def test_an_online_search_that_dead_ends_is_recorded_with_its_figures(tmp_path):
+    """Gold-miner without holds-laser: OS keeps the one candidate of traces 1-2, which no edit
+    within max_changes = 4 repairs for trace 3, so OS ends with none (SS finds 2): a result, not an error."""
+    suite = Suite("test", ("miner-laser",), time_limit=60, plan_time_limit=10, max_tests=2, fig2=False)
+    r = run_pair("miner-laser", "os", suite)
+    assert r["status"] == "ok"
+    assert r["candidates"] == 0 and r["candidates_by_traces"] == [1, 1, 0]
+    assert r["models_searched"] > 0
+    assert r["tests"] == 2 and r["plan_success"] == 0 and r["avg_cost_increase"] is None
+    append_record(tmp_path / "r.jsonl", r)
+    write_report(tmp_path / "r.jsonl", tmp_path / "report")
+    md = (tmp_path / "report" / "table1.md").read_text()
+    assert "| Miner: holds-laser | 4 | - | - | " + str(r["models_searched"]) + " | - | - | 0 |" in md
+    assert "OS finished without any candidate model in miner-laser" in md
+    assert "OS robust plans succeed in M* on 0 of 2 held-out problems where the default plan fails" in md
+
+
 def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
     results = tmp_path / "results.jsonl"
     cmd = [sys.executable, "-m", "concretize.cli", "bench", "--suite", "quick", "--only", "packing-box",

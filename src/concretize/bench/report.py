@@ -161,6 +161,14 @@ def summary(records: list[dict]) -> list[str]:
                 f"- {m.upper()}: the true model (M*'s edits, up to renaming) is a candidate in "
                 f"{yes} of {len(found)} configurations."
             )
+    for m in ("ss", "os"):
+        empty = [r["config"] for r in ours if r[f"candidates_{m}"] == 0]
+        if empty:
+            out.append(
+                f"- {m.upper()} finished without any candidate model in {', '.join(empty)}: its robust plans count "
+                "as failures (OS keeps only the previous iteration's candidates, so an early wrong one can leave "
+                "nothing that passes a later trace within --max-changes, the weakness the paper names)."
+            )
     for r in ours:
         for m, err in r["errors"].items():
             out.append(f"- error in {r['config']} {m}: {err}")

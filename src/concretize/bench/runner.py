@@ -128,10 +128,13 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         record["candidates_by_traces"] = [it["candidates"] for it in s.get("iterations", [])]
     elif method == "ss" and suite.fig2 and result.complete:
         record["candidates_by_traces"] = _prefix_counts(incomplete, traces, config, suite, len(result.candidates))
-    if result.complete and method in ("ss", "os"):
-        record.update(_plans(config, problems.tests[: suite.max_tests], candidate_set(result, traces), suite, planner))
+    tests = problems.tests[: suite.max_tests]
+    if result.complete and method in ("ss", "os") and result.candidates:
+        record.update(_plans(config, tests, candidate_set(result, traces), suite, planner))
     elif result.complete:  # BF: the default plans only
-        record.update(_plans(config, problems.tests[: suite.max_tests], None, suite, planner))
+        record.update(_plans(config, tests, None, suite, planner))
+        if method != "bf":  # no candidate model (OS can dead-end): nothing to plan on, no test solved
+            record.update(plan_success=0, avg_cost_increase=None, partial_plans=0)
     record["seconds"] = round(time.time() - started, 3)
     return record
 
