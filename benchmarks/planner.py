@@ -39,8 +39,18 @@ from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance, P
 
 IPC = Path(__file__).resolve().parent.parent.parent / "shared" / "benchmarks" / "ipc"
 # The domains of tests/test_planner.py.
-TEST_DOMAINS = ("blocksworld", "childsnack", "elevators", "ferry", "gold-miner", "rovers", "spanner", "tpp",
-                "transport", "visitall")
+TEST_DOMAINS = (
+    "blocksworld",
+    "childsnack",
+    "elevators",
+    "ferry",
+    "gold-miner",
+    "rovers",
+    "spanner",
+    "tpp",
+    "transport",
+    "visitall",
+)
 TINY_STEPS = range(4, 11)
 TINY_ACTIONS = 100
 
@@ -66,8 +76,7 @@ def tiny_cases(index: dict) -> list[Case]:
     cases = []
     for dom, entry in sorted(index.items()):
         small = [
-            p for p in entry["problems"]
-            if p["optimal_length"] in TINY_STEPS and p["ground_actions"] <= TINY_ACTIONS
+            p for p in entry["problems"] if p["optimal_length"] in TINY_STEPS and p["ground_actions"] <= TINY_ACTIONS
         ]
         if not small:
             continue

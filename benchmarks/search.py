@@ -3,9 +3,10 @@
 For one configuration per benchmark domain with one predicate removed (see
 `concretize.configs`; by default Rovers without `calibrated`, Gold-miner without
 `holds-bomb`, packing without `box_open`), this makes the teacher traces once and runs
-BF, SS and OS with each planner, printing the models searched (went through the model
+BF, SS, OS and OS with `--recheck` with each planner, printing the models searched (went through the model
 test), the C3 calls (optimal searches), the candidates, the time, the time per model
-searched, and Fast Downward's time per model over the builtin planner's. A search
+searched, Fast Downward's time per model over the builtin planner's, and for OS how
+many final candidates fail an earlier trace (the weakness `--recheck` removes). A search
 stopped by its time limit shows its time as a dash (as in the paper's Table 1) and its
 model count with a `+`; its time per model is over the models it did search. The
 paper reports 20-140 ms per model searched with Fast Downward; the target for the
@@ -30,7 +31,7 @@ from concretize.planning import BuiltinPlanner
 from concretize.traces import teacher_traces
 
 DEFAULT = ("rovers-cal", "miner-bomb", "packing-box")
-METHODS = ("bf", "ss", "os")
+METHODS = (("BF", "bf", False), ("SS", "ss", False), ("OS", "os", False), ("OS+recheck", "os", True))
 PLANNERS = ("builtin", "fd")
 HEADER = (
     "configuration",
@@ -44,6 +45,7 @@ HEADER = (
     "time s",
     "ms/model",
     "FD/bi",
+    "fail earlier",
 )
 
 
@@ -53,10 +55,11 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
     problems = instances(config).traces
     incomplete, traces = teacher_traces(config.complete, frozenset(config.removed), problems, BuiltinPlanner())
     rows = []
-    for method in METHODS:
+    for label, method, recheck in METHODS:
         per_model: dict[str, float] = {}
         for planner in PLANNERS:
-            settings = config.settings(method, planner=planner, time_limit=bf_limit if method == "bf" else limit)
+            budget = bf_limit if method == "bf" else limit
+            settings = config.settings(method, planner=planner, time_limit=budget, recheck=recheck)
             start = time.perf_counter()
             result = learn(incomplete, traces, settings)
             seconds = time.perf_counter() - start
@@ -69,7 +72,7 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
                     name,
                     ",".join(config.removed),
                     str(len(traces)),
-                    method.upper(),
+                    label,
                     planner,
                     f"{searched}" if result.complete else f"{searched}+",
                     str(s["c3_calls"]),
@@ -77,6 +80,7 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
                     f"{seconds:.2f}" if result.complete else "-",
                     f"{per_model[planner]:.3f}",
                     ratio,
+                    str(s["fail_earlier_trace"]) if method == "os" and result.complete else "",
                 )
             )
             print("  " + "  ".join(rows[-1]), file=sys.stderr, flush=True)
@@ -86,7 +90,7 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
 def table(rows: list[tuple[str, ...]]) -> str:
     """A Markdown table with aligned columns."""
     widths = [max(len(r[i]) for r in (HEADER, *rows)) for i in range(len(HEADER))]
-    right = {2, 5, 6, 7, 8, 9, 10}
+    right = {2, 5, 6, 7, 8, 9, 10, 11}
 
     def line(cells: tuple[str, ...]) -> str:
         parts = [c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in enumerate(zip(cells, widths, strict=True))]
@@ -108,7 +112,8 @@ def main() -> None:
     print(table(rows))
     print(
         "\n`+` / `-`: stopped by the time limit. ms/model = wall time / models searched. "
-        "FD/bi = FD's ms/model over the builtin planner's.\n"
+        "FD/bi = FD's ms/model over the builtin planner's. "
+        "fail earlier: final OS candidates that fail an earlier trace.\n"
         "Paper (Table 1, Fast Downward): 20-140 ms per model searched; target with the builtin planner: < 1 ms."
     )
 
