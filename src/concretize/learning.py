@@ -211,21 +211,23 @@ class _Search:
                 if self.found:
                     return list(self.found)
                 t = time.perf_counter()
-                for j, (key, outcomes) in enumerate(failing):
-                    if j % 64 == 0:
-                        self._check_budget()
-                    if brute_force:
-                        succ = gen.all_single_edits(key)
-                    else:
-                        failures = outcomes[-1].failures if outcomes else []
-                        succ = gen.repairs(self.model(key), failures, self.tester)
-                    for k in sorted(succ):
-                        if k not in seen:
-                            seen.add(k)
-                            heapq.heappush(queue, (cost + 1, counter, k))
-                            counter += 1
-                    self.generated.update(succ)
-                self.successor_seconds += time.perf_counter() - t
+                try:  # a budget stop inside the expansion still counts its time
+                    for j, (key, outcomes) in enumerate(failing):
+                        if j % 64 == 0:
+                            self._check_budget()
+                        if brute_force:
+                            succ = gen.all_single_edits(key)
+                        else:
+                            failures = outcomes[-1].failures if outcomes else []
+                            succ = gen.repairs(self.model(key), failures, self.tester)
+                        for k in sorted(succ):
+                            if k not in seen:
+                                seen.add(k)
+                                heapq.heappush(queue, (cost + 1, counter, k))
+                                counter += 1
+                        self.generated.update(succ)
+                finally:
+                    self.successor_seconds += time.perf_counter() - t
         return []
 
 
