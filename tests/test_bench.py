@@ -120,6 +120,16 @@ def _state(pid: int) -> str | None:
         return None
 
 
+def test_bench_runs_only_the_methods_asked_for(tmp_path, capsys):
+    from concretize.cli import main
+
+    results = tmp_path / "r.jsonl"
+    argv = ["bench", "--suite", "quick", "--only", "packing-box", "--methods", "os", "--results", str(results)]
+    assert main(argv) == 0
+    assert [(r["config"], r["method"]) for r in read_results(results)] == [("packing-box", "os")]
+    assert "1 record(s) written" in capsys.readouterr().out
+
+
 def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):
     results = tmp_path / "r.jsonl"
     append_record(results, {"config": "a", "method": "ss", "status": "ok"})

@@ -46,6 +46,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if args.time_limit <= 0:
             raise InputError(f"--time-limit must be positive, got {args.time_limit:g}")
         chosen = replace(chosen, time_limit=args.time_limit)
+    if args.methods:
+        chosen = replace(chosen, methods=tuple(m for m in chosen.methods if m in args.methods))
     if args.only:
         unknown = sorted(set(args.only) - set(chosen.configurations))
         if unknown:
@@ -95,6 +97,9 @@ def register(sub) -> None:
         help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",
     )
     p.add_argument("--only", nargs="+", metavar="CONFIG", help="run only these configurations of the suite")
+    p.add_argument(
+        "--methods", nargs="+", choices=["bf", "ss", "os"], metavar="METHOD", help="run only these methods (bf ss os)"
+    )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)
 
