@@ -235,9 +235,10 @@ CONFIGS: tuple[Configuration, ...] = (
     ),
     # Packing: box_open, holding, and the paper's not_fragile (waived, one start fact per trace;
     # holding with not_fragile is left out: a single two-place predicate explains both and its
-    # plans fail). on_top appears only with three removed: which box an item is on top in is never visible
-    # in optimal traces (stacking into another open box costs the same), so a learned on_top
-    # lacks its box argument and plans built on it stack into the wrong box.
+    # plans fail). on_top appears only with three removed, with traces of every kind: then the one
+    # candidate is a single 8-edit predicate whose optimal costs equal M*'s on every problem tried
+    # (benchmarks/identifiability.py), so no optimal trace refutes it; its robust plans may stack an
+    # item onto itself or into another open box, which M* forbids.
     _c("packing-box", "box_open", 1, 2, 10, 2, 3, "fragile"),
     _c("packing-hold", "holding", 2, 2, 10, 2, 5, ""),
     _c("packing-fragile", "not_fragile", 4, 3, 10, 2, 1, "one-sturdy", init_facts=1, waiver=FRAGILE,
@@ -246,7 +247,7 @@ CONFIGS: tuple[Configuration, ...] = (
     _c("packing-box-fragile", "box_open not_fragile", 2, 4, 10, 2, 4, "one-sturdy", init_facts=1, waiver=FRAGILE,
        test_kinds="one-sturdy"),
     *(
-        _c(f"packing-all-{seed}", "box_open holding on_top", seed, 4, 10, 2, 12, "fragile one-sturdy",
+        _c(f"packing-all-{seed}", "box_open holding on_top", seed, 4, 10, 2, 12, "sturdy fragile one-sturdy",
            test_kinds="fragile one-sturdy")
         for seed in (1, 2)
     ),
