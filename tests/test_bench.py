@@ -147,7 +147,8 @@ def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     assert row in md
     assert "| *Rovers (paper)* | 3 | 1500 | 400 | 400 | 2 | 2 | 2 | 205.78 | 23.32 | 37.80 |" in md
     assert "**Two predicates missing at a time**" in md
-    assert "SS robust plans succeed in M* on 8 of 8 held-out problems where the default plan fails" in md
+    rescued = "SS robust plans succeed in M* on 8 of 8 held-out problems where the default plan fails"
+    assert rescued + " (100%; Rovers 8/8)." in md
     csv_text = (tmp_path / "table1.csv").read_text()
     assert csv_text.splitlines()[0].startswith("source,config,removed,Doms,#T")
     assert (tmp_path / "fig2.png").stat().st_size > 1000

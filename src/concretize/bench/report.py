@@ -149,9 +149,14 @@ def summary(records: list[dict]) -> list[str]:
         got = [r[f"rescued_{m}"] for r in ours if r[f"rescued_{m}"]]
         won, total = sum(a for a, _ in got), sum(b for _, b in got)
         if total:
+            by_domain = []
+            for d in sorted({r["domain"] for r in ours}, key=lambda d: list(DOMAIN_NAMES).index(d)):
+                here = [r[f"rescued_{m}"] for r in ours if r["domain"] == d and r[f"rescued_{m}"]]
+                if here:
+                    by_domain.append(f"{DOMAIN_NAMES[d]} {sum(a for a, _ in here)}/{sum(b for _, b in here)}")
             out.append(
                 f"- {m.upper()} robust plans succeed in M* on {won} of {total} held-out problems where the "
-                f"default plan fails ({100 * won / total:.0f}%)."
+                f"default plan fails ({100 * won / total:.0f}%; {', '.join(by_domain)})."
             )
     for m in ("bf", "ss", "os"):
         found = [r for r in ours if r[f"true_{m}"] is not None]
