@@ -186,9 +186,10 @@ def figure2(records: list[dict], out: Path) -> list[Path]:
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
     rows = [r for r in _ours(records) if r["curve"]]
-    fig = Figure(figsize=(9, 4.5))
+    fig = Figure(figsize=(12, 5.5))
     domains = [d for d in DOMAIN_NAMES if any(r["domain"] == d for r in rows)] or ["rovers"]
     axes = fig.subplots(1, len(domains), squeeze=False)[0]
     for ax, d in zip(axes, domains, strict=True):
@@ -198,10 +199,17 @@ def figure2(records: list[dict], out: Path) -> list[Path]:
             ax.plot(xs, ys, marker="o", label=r["config"])
         ax.set_title(DOMAIN_NAMES[d])
         ax.set_xlabel("number of traces")
-        ax.set_yscale("symlog", linthresh=10)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        top = max((max(v for v in r["curve"] if v is not None) for r in rows if r["domain"] == d), default=0)
+        if top > 20:  # counts from 0 to hundreds: linear up to 10, logarithmic above
+            ax.set_yscale("symlog", linthresh=10)
+            ax.yaxis.set_major_formatter(ScalarFormatter())
+        else:
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_ylim(bottom=-0.3, top=top + 1)
         ax.grid(True, alpha=0.3)
         if ax.lines:
-            ax.legend(fontsize=6)
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Candidate models vs number of traces (Fig. 2)")
     fig.tight_layout()
