@@ -37,7 +37,7 @@ from concretize.data import data_path
 from concretize.pddl_io import parse_domain, parse_problem
 from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
 
-IPC = Path(__file__).resolve().parent.parent.parent / "shared" / "benchmarks" / "ipc"
+IPC = Path(__file__).resolve().parent.parent / "tests" / "data" / "ipc"  # the IPC test corpus
 # The domains of tests/test_planner.py.
 TEST_DOMAINS = (
     "blocksworld",
@@ -158,9 +158,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--fd-runs", type=int, default=3, help="FD calls per measurement (default 3)")
     parser.add_argument("--min-seconds", type=float, default=0.3, help="builtin: repeat for at least this long")
     args = parser.parse_args(argv)
-    if not (IPC / "index.json").exists():
-        print(f"the IPC benchmarks are missing: {IPC}", file=sys.stderr)
-        return 1
     index = json.loads((IPC / "index.json").read_text())
     builtin = BuiltinPlanner(bounded_heuristic=args.bounded_heuristic)
     fd = FastDownwardPlanner()

@@ -36,7 +36,7 @@ from concretize.robust import default_plan, robust_plan
 from concretize.traces import teacher_traces
 from concretize.worlds import WorldSet, build_worlds
 
-IPC = Path(__file__).resolve().parent.parent.parent / "shared" / "benchmarks" / "ipc"
+IPC = Path(__file__).resolve().parent.parent / "tests" / "data" / "ipc"  # the IPC test corpus
 PACKING_4X3 = """
 (define (problem packing-4x3) (:domain packing)
   (:objects vase glass book cup - item box1 box2 box3 - box)

@@ -1,4 +1,4 @@
-"""PDDL in and out: round trips on the shared IPC benchmarks, the IPC domains that must be
+"""PDDL in and out: round trips on the IPC test corpus, the IPC domains that must be
 rejected, case-insensitivity, and forms of valid PDDL that the `pddl` grammar alone mishandles."""
 
 from __future__ import annotations
@@ -22,9 +22,6 @@ from concretize.plans import parse_plan_text
 
 from conftest import IPC, ipc
 
-ABSENT = f"the shared IPC benchmarks are not at {IPC} (../shared is absent)"
-needs_ipc = pytest.mark.skipif(not IPC.is_dir(), reason=ABSENT)
-
 # IPC domains that are not typed STRIPS as written: (line, message) of the error they must give.
 REJECTED = {
     "miconic": (2, "uses types in (:types ...) at line 3, but its (:requirements ...) do not declare :typing"),
@@ -33,8 +30,6 @@ REJECTED = {
 
 
 def _ipc_domains(rejected: bool) -> list:
-    if not IPC.is_dir():
-        return [pytest.param("absent", marks=pytest.mark.skip(reason=ABSENT))]
     names = sorted(d.name for d in IPC.iterdir() if (d / "domain.pddl").is_file())
     return [n for n in names if (n in REJECTED) == rejected]
 
@@ -65,7 +60,6 @@ def test_ipc_domains_outside_typed_strips_are_rejected_clearly(name):
     assert message in info.value.message
 
 
-@needs_ipc
 def test_every_ipc_domain_is_either_read_or_expected_to_be_rejected():
     for name in sorted(d.name for d in IPC.iterdir() if d.is_dir()):
         if name in REJECTED:
@@ -75,7 +69,6 @@ def test_every_ipc_domain_is_either_read_or_expected_to_be_rejected():
             parse_domain(ipc(name))
 
 
-@needs_ipc
 def test_upper_case_blocksworld_reads_as_lower_case():
     domain = parse_domain(ipc("blocksworld"))
     assert domain.name == "blocks"
@@ -88,7 +81,6 @@ def test_upper_case_blocksworld_reads_as_lower_case():
     assert problem == parse_problem_text(raw.upper(), parse_domain_text(ipc("blocksworld").read_text().upper()))
 
 
-@needs_ipc
 def test_upper_case_plan_steps_match_lower_case_objects():
     index = json.loads((IPC / "index.json").read_text())
     steps = index["blocksworld"]["problems"][0]["reference_optimal_plan"]

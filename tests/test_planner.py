@@ -26,8 +26,6 @@ from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance, P
 
 from conftest import IPC, ipc
 
-pytestmark = pytest.mark.skipif(not (IPC / "index.json").exists(), reason="../shared/benchmarks/ipc is absent")
-
 DOMAINS = (
     "blocksworld",
     "childsnack",
@@ -44,12 +42,7 @@ ACTION_COSTS = {"elevators"}
 HEURISTICS = ("blind", "hmax", "lmcut")
 
 
-def _index() -> dict:
-    path = IPC / "index.json"
-    return json.loads(path.read_text()) if path.exists() else {}
-
-
-INDEX = _index()
+INDEX = json.loads((IPC / "index.json").read_text())
 CASES = [(d, p["file"]) for d in DOMAINS if d in INDEX for p in INDEX[d]["problems"]]
 
 

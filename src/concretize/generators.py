@@ -1,7 +1,8 @@
 """Seeded, deterministic problem generators for the benchmark domains (paper IV).
 
-Rovers and Gold-miner are the IPC domains, read in place from the shared benchmark
-directory (`ipc_dir()`); packing is the paper's domain embedded in the package.
+Rovers and Gold-miner are the IPC domains shipped in the package (`concretize/data/ipc`,
+provenance in its SOURCES.md; `$CONCRETIZE_IPC_DIR` points elsewhere); packing is the
+paper's domain, also embedded.
 Gold-miner is used in the paper's "slightly modified version": the IPC domain plus
 an action `deposit-gold` that drops the held gold in a cell, and the goal is the
 gold deposited in a given cell. In the IPC original `holds-gold` is the goal and is
@@ -38,10 +39,10 @@ PACKING_KINDS = ("sturdy", "one-fragile", "one-sturdy", "fragile")
 
 
 def ipc_dir() -> Path:
-    """The shared IPC benchmark directory (`$CONCRETIZE_IPC_DIR`, else `../shared/benchmarks/ipc`)."""
+    """The directory of the IPC domains: `$CONCRETIZE_IPC_DIR` if set, else the package's own copies."""
     if os.environ.get(IPC_ENV):
         return Path(os.environ[IPC_ENV])
-    return Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "ipc"
+    return data_path("ipc")
 
 
 def _gold_miner_deposit(ipc: Domain) -> Domain:

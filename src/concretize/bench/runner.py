@@ -214,7 +214,7 @@ def _task(config_name: str, method: str, suite: Suite, version: str) -> dict:
 
 
 def unavailable(config_name: str) -> str | None:
-    """Why a configuration cannot run here (e.g. the shared IPC files are absent), or None."""
+    """Why a configuration cannot run here (e.g. `$CONCRETIZE_IPC_DIR` lacks its domain), or None."""
     from concretize.configs import configuration
     from concretize.errors import ConcretizeError
 
