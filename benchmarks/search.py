@@ -1,96 +1,148 @@
-"""Model-space search speed: BF, SS and OS with the builtin planner and with Fast Downward.
+"""Model-space search on the hard rows of Table 1: BF, SS and the online searches, before and after.
 
-For one configuration per benchmark domain with one predicate removed (see
-`concretize.configs`; by default Rovers without `calibrated`, Gold-miner without
-`holds-bomb`, packing without `box_open`), this makes the teacher traces once and runs
-BF, SS, OS and OS with `--recheck` with each planner, printing the models searched (went through the model
-test), the C3 calls (optimal searches), the candidates, the time, the time per model
-searched, Fast Downward's time per model over the builtin planner's, and for OS how
-many final candidates fail an earlier trace (the weakness `--recheck` removes). A search
-stopped by its time limit shows its time as a dash (as in the paper's Table 1) and its
-model count with a `+`; its time per model is over the models it did search. The
-paper reports 20-140 ms per model searched with Fast Downward; the target for the
-builtin planner is under 1 ms.
+Each (configuration, method) runs in a fresh process, so that its peak resident memory
+is its own, and prints the models searched (went through the model test), the C3
+calls (optimal searches), the candidates, the time, the time per model searched, the
+peak memory and the phase times (model tests, of which the C3 distance oracle, and
+successor generation). A search stopped by its time limit shows its time as a dash
+(as in the paper's Table 1) and its model count with a `+`.
+
+With `--reference SRC` every run is repeated, in the same session, with the package
+found in the directory SRC (e.g. an export of an earlier commit: `git archive COMMIT
+src | tar -x -C /tmp/ref`), and the table gains the reference's figures and the
+ratios. Timings on a shared machine are noisy: compare within one run.
+
+Methods: `bf`, `ss`, `os` (online search, with the restart on a dead end),
+`os-paper` (the paper's online search: no restart), `os-recheck` (`--recheck`).
+The reference's plain `os` is the paper's (it had no restart), so `os-paper` is not
+repeated there.
 
 Run from the repository root, in the project's virtualenv:
 
-    python benchmarks/search.py --bf-limit 60
-
-or name configurations: `python benchmarks/search.py rovers-cal miner-gold`.
+    python benchmarks/search.py                          # the hard configurations
+    python benchmarks/search.py rovers-cal:bf miner-laser:os,os-paper --limit 120
+    python benchmarks/search.py --reference /tmp/ref/src --json results/search.jsonl
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
 import sys
-import time
+from pathlib import Path
 
-from concretize.configs import configuration, instances
-from concretize.learning import learn
-from concretize.planning import BuiltinPlanner
-from concretize.traces import teacher_traces
-
-DEFAULT = ("rovers-cal", "miner-bomb", "packing-box")
-METHODS = (("BF", "bf", False), ("SS", "ss", False), ("OS", "os", False), ("OS+recheck", "os", True))
-PLANNERS = ("builtin", "fd")
+# (configuration, methods): the rows of Table 1 that time out or end empty in the full
+# paper run of docs/results/ (issue 12), with a few that finish, for scale.
+HARD = (
+    ("rovers-cal", ("bf", "ss", "os")),
+    ("rovers-img", ("bf",)),
+    ("miner-laser", ("bf", "ss", "os", "os-paper")),
+    ("miner-bomb-gold", ("bf", "ss")),
+    ("rovers-cal-soil-rock", ("ss", "os")),
+    ("rovers-cal-img-soil", ("ss", "os")),
+    ("rovers-img-soil-rock", ("ss", "os")),
+    ("miner-all-1", ("ss", "os", "os-paper")),
+    ("miner-all-2", ("ss", "os", "os-paper")),
+    ("miner-all-3", ("ss", "os", "os-paper")),
+)
+METHODS = ("bf", "ss", "os", "os-paper", "os-recheck")
 HEADER = (
     "configuration",
-    "removed",
-    "#T",
     "method",
-    "planner",
+    "code",
     "searched",
     "C3",
     "cands",
     "time s",
     "ms/model",
-    "FD/bi",
-    "fail earlier",
+    "peak MiB",
+    "tests s",
+    "oracle s",
+    "succ s",
+    "restarts",
 )
 
 
-def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
-    """One table row per (method, planner) for configuration `name`."""
-    config = configuration(name)
+def _child(config_name: str, method: str, limit: float, planner: str) -> dict:
+    """One measurement, in this (fresh) process; works with the current and earlier package versions."""
+    import dataclasses
+    import resource
+    import time
+
+    from concretize.configs import configuration, instances
+    from concretize.learning import LearnSettings, learn
+    from concretize.planning import BuiltinPlanner
+    from concretize.traces import teacher_traces
+
+    known = {f.name for f in dataclasses.fields(LearnSettings)}
+    overrides: dict = {"time_limit": limit, "planner": planner}
+    if method == "os-recheck":
+        overrides["recheck"] = True
+    if method == "os-paper":
+        if "pure_os" not in known:
+            return {"skipped": "the reference's plain OS is the paper's"}
+        overrides["pure_os"] = True
+    config = configuration(config_name)
     problems = instances(config).traces
     incomplete, traces = teacher_traces(config.complete, frozenset(config.removed), problems, BuiltinPlanner())
-    rows = []
-    for label, method, recheck in METHODS:
-        per_model: dict[str, float] = {}
-        for planner in PLANNERS:
-            budget = bf_limit if method == "bf" else limit
-            settings = config.settings(method, planner=planner, time_limit=budget, recheck=recheck)
-            start = time.perf_counter()
-            result = learn(incomplete, traces, settings)
-            seconds = time.perf_counter() - start
-            s = result.stats
-            searched = s["models_searched"]
-            per_model[planner] = 1000 * seconds / max(searched, 1)
-            ratio = f"{per_model['fd'] / per_model['builtin']:.1f}x" if planner == "fd" else ""
-            rows.append(
-                (
-                    name,
-                    ",".join(config.removed),
-                    str(len(traces)),
-                    label,
-                    planner,
-                    f"{searched}" if result.complete else f"{searched}+",
-                    str(s["c3_calls"]),
-                    str(len(result.candidates)) if result.complete else "-",
-                    f"{seconds:.2f}" if result.complete else "-",
-                    f"{per_model[planner]:.3f}",
-                    ratio,
-                    str(s["fail_earlier_trace"]) if method == "os" and result.complete else "",
-                )
-            )
-            print("  " + "  ".join(rows[-1]), file=sys.stderr, flush=True)
-    return rows
+    settings = config.settings(method.split("-")[0], **overrides)
+    start = time.perf_counter()
+    result = learn(incomplete, traces, settings)
+    seconds = time.perf_counter() - start
+    s = result.stats
+    return {
+        "searched": s["models_searched"],
+        "c3": s["c3_calls"],
+        "candidates": len(result.candidates),
+        "complete": result.complete,
+        "seconds": seconds,
+        "phases": s["phases"],
+        "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "restarts": s.get("os_restarts"),
+        "fail_earlier": s.get("fail_earlier_trace"),
+    }
+
+
+def measure(config: str, method: str, limit: float, planner: str, src: str | None) -> dict:
+    """Run `_child` in a fresh interpreter, with the package from `src` (None: this checkout's)."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = os.pathsep.join([str(Path(src).resolve()), env.get("PYTHONPATH", "")])
+    cmd = [sys.executable, __file__, "--child", config, method, str(limit), planner]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        return {"error": done.stderr.strip().splitlines()[-1] if done.stderr.strip() else f"exit {done.returncode}"}
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def row(config: str, method: str, code: str, r: dict) -> tuple[str, ...]:
+    if "skipped" in r or "error" in r:
+        return (config, method, code, r.get("error", "n/a"), *("",) * (len(HEADER) - 4))
+    done = r["complete"]
+    phases = r["phases"]
+    return (
+        config,
+        method,
+        code,
+        f"{r['searched']}" if done else f"{r['searched']}+",
+        str(r["c3"]),
+        str(r["candidates"]) if done else "-",
+        f"{r['seconds']:.2f}" if done else "-",
+        f"{1000 * r['seconds'] / max(r['searched'], 1):.3f}",
+        f"{r['peak_mib']:.0f}",
+        f"{phases.get('model_tests', 0):.1f}",
+        f"{phases.get('c3_oracle', 0):.1f}",
+        f"{phases.get('successors', 0):.1f}",
+        "" if r.get("restarts") is None else str(r["restarts"]),
+    )
 
 
 def table(rows: list[tuple[str, ...]]) -> str:
     """A Markdown table with aligned columns."""
     widths = [max(len(r[i]) for r in (HEADER, *rows)) for i in range(len(HEADER))]
-    right = {2, 5, 6, 7, 8, 9, 10, 11}
+    right = set(range(3, len(HEADER)))
 
     def line(cells: tuple[str, ...]) -> str:
         parts = [c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in enumerate(zip(cells, widths, strict=True))]
@@ -100,22 +152,71 @@ def table(rows: list[tuple[str, ...]]) -> str:
     return "\n".join([line(HEADER), rule, *(line(r) for r in rows)])
 
 
+def ratios(results: list[tuple[str, str, dict, dict]]) -> list[str]:
+    """One line per run that both codes finished: time and models, new over reference."""
+    out = []
+    for config, method, new, ref in results:
+        if new.get("complete") and ref.get("complete"):
+            t = new["seconds"] / ref["seconds"] if ref["seconds"] else float("nan")
+            m = new["searched"] / ref["searched"] if ref["searched"] else float("nan")
+            out.append(f"- {config} {method}: time x{t:.2f}, models searched x{m:.2f}, "
+                       f"peak memory {ref['peak_mib']:.0f} -> {new['peak_mib']:.0f} MiB")
+        elif new.get("complete") and "searched" in ref:
+            out.append(f"- {config} {method}: finishes in {new['seconds']:.1f} s; the reference stopped at its "
+                       f"limit after {ref['searched']} models ({ref['peak_mib']:.0f} MiB)")
+    return out
+
+
+def _runs(names: list[str]) -> list[tuple[str, tuple[str, ...]]]:
+    if not names:
+        return list(HARD)
+    runs = []
+    for name in names:
+        config, _, methods = name.partition(":")
+        chosen = tuple(methods.split(",")) if methods else ("bf", "ss", "os")
+        for m in chosen:
+            if m not in METHODS:
+                raise SystemExit(f"unknown method '{m}' (choose from {', '.join(METHODS)})")
+        runs.append((config, chosen))
+    return runs
+
+
 def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--child":
+        config, method, limit, planner = sys.argv[2:6]
+        print(json.dumps(_child(config, method, float(limit), planner)))
+        return
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("configs", nargs="*", default=list(DEFAULT), help="configuration names (concretize.configs)")
-    parser.add_argument("--bf-limit", type=float, default=60.0, help="time limit of each BF run in seconds")
-    parser.add_argument("--limit", type=float, default=600.0, help="time limit of each SS and OS run in seconds")
+    parser.add_argument("runs", nargs="*", help="CONFIG or CONFIG:METHOD,METHOD (default: the hard configurations)")
+    parser.add_argument("--limit", type=float, default=600.0, help="time limit of each run in seconds (default 600)")
+    parser.add_argument("--planner", choices=("builtin", "fd"), default="builtin", help="planner of C3")
+    parser.add_argument("--reference", metavar="SRC", help="also run with the package in SRC (an earlier version)")
+    parser.add_argument("--json", metavar="PATH", help="append every measurement to PATH as a JSON line")
     args = parser.parse_args()
-    rows = []
-    for name in args.configs:
-        rows += measure(name, args.bf_limit, args.limit)
+    rows, paired = [], []
+    for config, methods in _runs(args.runs):
+        for method in methods:
+            codes = [("new", None)] + ([("ref", args.reference)] if args.reference else [])
+            got = {}
+            for code, src in codes:
+                r = measure(config, method, args.limit, args.planner, src)
+                got[code] = r
+                rows.append(row(config, method, code, r))
+                print("  " + "  ".join(rows[-1]), file=sys.stderr, flush=True)
+                if args.json:
+                    with open(args.json, "a", encoding="utf-8") as f:
+                        f.write(json.dumps({"config": config, "method": method, "code": code, **r}) + "\n")
+            if args.reference:
+                paired.append((config, method, got["new"], got["ref"]))
     print(table(rows))
     print(
-        "\n`+` / `-`: stopped by the time limit. ms/model = wall time / models searched. "
-        "FD/bi = FD's ms/model over the builtin planner's. "
-        "fail earlier: final OS candidates that fail an earlier trace.\n"
-        "Paper (Table 1, Fast Downward): 20-140 ms per model searched; target with the builtin planner: < 1 ms."
+        "\n`+` / `-`: stopped by the time limit. ms/model = wall time / models searched. peak MiB: the "
+        "process's peak resident memory. tests s: model tests, of which oracle s builds the C3 distance "
+        "oracles; succ s: successor generation. restarts: OS iterations that restarted from M~ on a dead end."
     )
+    if paired:
+        print("\nNew against the reference, in this run:")
+        print("\n".join(ratios(paired)) or "- no run finished with both")
 
 
 if __name__ == "__main__":

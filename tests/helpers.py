@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+from itertools import combinations
 from pathlib import Path
 
 from concretize.data import data_path, demonstrations
 from concretize.execution import reaches_goal, unjustified_step
 from concretize.grounding import ground
-from concretize.modelspace import CandidateModel
+from concretize.modelspace import ADD, DEL, PRE, CandidateModel, ModelKey, ModelSpace, expansions
+from concretize.modeltest import ModelTester
 from concretize.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
 from concretize.planning import BuiltinPlanner, Instance
+from concretize.successors import with_edit
 from concretize.traces import Trace, demonstrated_traces, teacher_traces
 
 DOMAINS = Path(__file__).resolve().parent / "domains"
@@ -58,3 +61,48 @@ def check_candidate(model: CandidateModel, init_facts: dict, traces: list[Trace]
 
 def keys(result) -> set:
     return {c.model.key for c in result.candidates}
+
+
+# --- the brute force of before enumeration.py, as an independent reference -------------
+
+
+def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicates: int) -> set[ModelKey]:
+    """Every model with one more edit: a new predicate, or an edit on an existing one widened by
+    duplicating columns (the successors BF used before it enumerated models in order)."""
+    ops = space.domain.operators
+    out: set[ModelKey] = set()
+    for p, (arity, _) in enumerate(key):
+        for widen in expansions(arity, max_arity):
+            for op in range(len(ops)):
+                for part in (PRE, ADD, DEL):
+                    for b in space.bindings(op, len(widen)):
+                        m = with_edit(key, p, widen, (op, part, b))
+                        if m is not None:
+                            out.add(m)
+    if len(key) < max_predicates:
+        for op, o in enumerate(ops):
+            for w in range(max_arity + 1):
+                for b in combinations(range(len(o.parameters)), w):
+                    for part in (PRE, ADD, DEL):
+                        out.add(with_edit(key, None, (), (op, part, b)))  # type: ignore[arg-type]
+    return out
+
+
+def reference_bf(incomplete, traces: list[Trace], settings) -> tuple[set[ModelKey], int]:
+    """BF by whole levels of single-edit successors, every model through the full model test:
+    (the candidates' keys, the number of models searched)."""
+    space = ModelSpace(incomplete, settings.max_arity)
+    tester = ModelTester(space, traces, settings.init_facts, BuiltinPlanner())
+    verdicts: dict[ModelKey, bool] = {}
+    for sigma in range(1, settings.max_predicates + 1):
+        level: set[ModelKey] = {()}
+        for cost in range(settings.max_changes + 1):
+            for key in level - verdicts.keys():
+                outcomes = tester.test(CandidateModel(space, key))
+                verdicts[key] = len(outcomes) == len(traces) and all(o.passed for o in outcomes)
+            passing = {key for key in level if verdicts[key]}
+            if passing:
+                return passing, len(verdicts)
+            if cost < settings.max_changes:
+                level = set().union(*(single_edits(space, k, settings.max_arity, sigma) for k in level))
+    return set(), len(verdicts)

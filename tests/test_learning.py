@@ -9,9 +9,8 @@ from concretize.learning import LearnSettings, learn
 from concretize.modelspace import CandidateModel, ModelSpace
 from concretize.modeltest import ModelTester
 from concretize.planning import BuiltinPlanner, FastDownwardPlanner
-from concretize.successors import SuccessorGenerator
 
-from helpers import check_candidate, keys, packing_traces, traces_for
+from helpers import check_candidate, keys, packing_traces, reference_bf, single_edits, traces_for
 
 PACKING = data_path("packing", "domain.pddl")
 
@@ -151,6 +150,16 @@ def test_ss_finds_exactly_the_models_bf_finds(domain, removed, problems, setting
         check_candidate(c.model, c.init_facts, traces, [BuiltinPlanner(), fd])
 
 
+@pytest.mark.parametrize("domain,removed,problems,settings", CASES)
+def test_bf_returns_what_whole_levels_of_single_edits_return(domain, removed, problems, settings):
+    # The independent check of BF's enumeration and of its judging children by their
+    # parent's repairs: levels of single-edit successors, every model fully tested.
+    incomplete, traces = traces_for(domain, removed, problems)
+    s = LearnSettings(method="bf", **settings)
+    bf = learn(incomplete, traces, s)
+    assert (keys(bf), bf.stats["models_searched"]) == reference_bf(incomplete, traces, s)
+
+
 @pytest.mark.parametrize("domain,removed,problems,settings", CASES[:6])
 def test_no_model_with_fewer_edits_passes(domain, removed, problems, settings):
     # Minimality, checked by enumerating every model below the candidates' cost
@@ -160,14 +169,13 @@ def test_no_model_with_fewer_edits_passes(domain, removed, problems, settings):
     result = learn(incomplete, traces, s)
     cost = min(c.model.cost for c in result.candidates)
     space = ModelSpace(incomplete, s.max_arity)
-    gen = SuccessorGenerator(space, s.max_arity, s.max_predicates, cost - 1 if cost > 1 else 0)
     tester = ModelTester(space, traces, s.init_facts, BuiltinPlanner())
     level = {()}
     for _ in range(cost):
         for key in level:
             outcomes = tester.test(CandidateModel(space, key))
             assert not all(o.passed for o in outcomes) or len(outcomes) < len(traces)
-        level = set().union(*(gen.all_single_edits(k) for k in level)) if gen.max_changes else set()
+        level = set().union(*(single_edits(space, k, s.max_arity, s.max_predicates) for k in level))
 
 
 @pytest.mark.parametrize("domain,removed,problems,settings", [c for c in CASES if len(c[2]) == 1])
@@ -198,6 +206,13 @@ def test_budget_stops_the_search_and_says_so():
     assert not result.complete
     assert result.stats["models_searched"] == 50
     assert "model budget" in result.stats["stop_reason"]
+
+
+def test_bf_honours_the_memory_limit_while_it_enumerates():
+    incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="bf", max_arity=1, max_changes=4, memory_limit=1))
+    assert not result.complete
+    assert "memory limit" in result.stats["stop_reason"]
 
 
 def test_c3_with_fast_downward_gives_the_same_candidates(fd):

@@ -1,4 +1,5 @@
-"""Theorem 4 on random tiny domains: SS returns exactly BF's weighted candidate set.
+"""Theorem 4 on random tiny domains: SS returns exactly BF's weighted candidate set, and BF
+what whole levels of single-edit successors return (the independent check of enumeration.py).
 
 Each seed makes a small typed STRIPS domain, one or two solvable problems, removes
 one or two predicates that no goal mentions, and learns from the teacher's traces
@@ -18,6 +19,8 @@ from concretize.modeltest import ModelTester
 from concretize.pddl_io import parse_domain_text, parse_problem_text
 from concretize.planning import BuiltinPlanner, Instance
 from concretize.traces import teacher_traces
+
+from helpers import reference_bf
 
 
 def _domain(rng: random.Random) -> tuple[str, list[str], list[tuple[str, list[str]]]]:
@@ -126,3 +129,5 @@ def test_ss_equals_bf_on_a_random_domain(seed):
     assert {c.model.key: pytest.approx(c.weight) for c in ss.candidates} == {
         c.model.key: c.weight for c in bf.candidates
     }
+    expected = reference_bf(incomplete, traces, LearnSettings(method="bf", **settings))
+    assert ({c.model.key for c in bf.candidates}, bf.stats["models_searched"]) == expected

@@ -1,11 +1,14 @@
 """Model-space search for candidate models: brute force (BF), sample-based (SS), online (OS).
 
-All three are uniform-cost searches over canonical models (cost = number of edits),
-for sigma = 1, 2, ... new predicates up to `max_predicates`, each phase bounded by
-`max_changes`. When the first passing model of cost c appears, every queued model of
-cost c is tested and the passing ones are the candidates. BF expands a failing
-model by every single edit; SS only by the repairs of its failure (successors.py);
-OS runs SS one trace at a time, seeding each iteration with the previous candidates.
+All three search canonical models by cost (number of edits), for sigma = 1, 2, ...
+new predicates up to `max_predicates`, each phase bounded by `max_changes`. When the
+first passing model of cost c appears, every model of cost c (BF) or every queued one
+(SS, OS) is tested and the passing ones are the candidates. BF walks every canonical
+model, each once (enumeration.py); SS is a uniform-cost search that expands a failing
+model only by the repairs of a failure (successors.py); OS runs SS one trace at a time, seeding each iteration with the previous candidates;
+when they cannot be extended to explain the new trace within the bounds, it restarts
+that iteration from M~ with every trace so far (our extension; `pure_os` is the paper's
+OS, which ends empty there).
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from concretize.enumeration import ModelEnumerator
 from concretize.errors import InputError
 from concretize.model import Atom, Domain
 from concretize.modelspace import CandidateModel, ModelKey, ModelSpace
@@ -41,6 +45,7 @@ class LearnSettings:
     memory_limit: int | None = None  # MiB of peak resident memory
     planner: str = "builtin"
     recheck: bool = False
+    pure_os: bool = False  # OS as in the paper: no restart from M~ when an iteration ends empty
 
     def check(self) -> None:
         """Raise `InputError` on settings out of range."""
@@ -121,8 +126,9 @@ class _Search:
         self.grounding_seconds = time.perf_counter() - self.start
         self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
-        self.searched: set[ModelKey] = set()
+        self.searched: set[ModelKey] = set()  # SS and OS: every model tested, for the cache
         self.generated: set[ModelKey] = set()
+        self.enumerated = 0  # BF: models judged, each once by construction (enumeration.py), not kept
         self.test_seconds = 0.0
         self.successor_seconds = 0.0
         self.current_cost = 0
@@ -137,13 +143,20 @@ class _Search:
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
 
+    @property
+    def models_searched(self) -> int:
+        return len(self.searched) + self.enumerated
+
     def _check_budget(self) -> None:
         self._check_time()
-        if self.settings.max_models is not None and len(self.searched) >= self.settings.max_models:
-            raise BudgetExceeded(f"model budget of {self.settings.max_models} reached")
+        if self.settings.max_models is not None and self.models_searched >= self.settings.max_models:
+            raise self._model_budget()
         limit = self.settings.memory_limit
-        if limit is not None and len(self.searched) % 256 == 0 and peak_memory_mib() > limit:
+        if limit is not None and peak_memory_mib() > limit:
             raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+
+    def _model_budget(self) -> BudgetExceeded:
+        return BudgetExceeded(f"model budget of {self.settings.max_models} reached")
 
     def _report(self, extra: dict | None = None, force: bool = False) -> None:
         if self.progress is None:
@@ -153,7 +166,7 @@ class _Search:
             return
         self.last_report = now
         info = {
-            "models_searched": len(self.searched),
+            "models_searched": self.models_searched,
             "queue": self.queue_size,
             "cost": self.current_cost,
             "elapsed": now - self.start,
@@ -175,8 +188,62 @@ class _Search:
         self.searched.add(key)
         return outcomes
 
-    def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], brute_force: bool, extra: dict) -> list[ModelKey]:
-        """Uniform-cost search from `seeds`; the passing models of the first passing cost."""
+    def brute_force(self) -> list[ModelKey]:
+        """BF: every canonical model by cost (enumeration.py), each judged once; the passing ones
+        of the first cost that has any.
+
+        Models are met depth first as children of their parent, which the walk tests first.
+        A child Q + e of a failing Q can pass only if e repairs every trace Q fails
+        (`SuccessorGenerator.final_repairs`, docs/search.md), so only those children go
+        through the model test; the others fail by that argument. Nothing grows with the
+        number of models: the walk holds its path, and a level is never stored.
+        """
+        s = self.settings
+        order = list(range(len(self.traces)))
+        self.found = []
+        self.enumerated += 1
+        if self._passes(self._test_once(()), order):
+            return [()]
+        for sigma in range(1, s.max_predicates + 1):
+            enum = ModelEnumerator(self.space, s.max_arity, sigma)
+            gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
+            new = None if sigma == 1 else sigma  # an earlier phase judged every model with fewer predicates
+            for cost in range(1, s.max_changes + 1):
+                self.current_cost = cost
+                for parent in enum.level(cost - 1, min_predicates=sigma - 1):
+                    self._check_budget()
+                    self._report({"sigma": sigma})
+                    outcomes = self._test_once(parent)  # judged already: tested again for its failures
+                    t = time.perf_counter()
+                    try:
+                        live = enum.live_set(parent, gen.final_repairs(self.model(parent), outcomes, self.tester))
+                        left = None if s.max_models is None else s.max_models - self.models_searched
+                        count, chosen, more = enum.judge_children(parent, live, new, left)
+                    finally:
+                        self.successor_seconds += time.perf_counter() - t
+                    self.enumerated += count
+                    for child in chosen:
+                        self._check_time()
+                        if self._passes(self._test_once(child), order):
+                            self.found.append(child)
+                    if more:
+                        raise self._model_budget()
+                if self.found:
+                    return list(self.found)
+        return []
+
+    def _test_once(self, key: ModelKey) -> list[TraceOutcome]:
+        t = time.perf_counter()
+        outcomes = self.tester.test(self.model(key))
+        self.test_seconds += time.perf_counter() - t
+        return outcomes
+
+    @staticmethod
+    def _passes(outcomes: list[TraceOutcome], order) -> bool:
+        return bool(outcomes) and len(outcomes) == len(order) and all(o.passed for o in outcomes)
+
+    def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], extra: dict) -> list[ModelKey]:
+        """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost."""
         s = self.settings
         start_sigma = max([1, *(len(k) for k in seeds)])
         for sigma in range(start_sigma, s.max_predicates + 1):
@@ -204,7 +271,7 @@ class _Search:
                     self.queue_size = len(queue) + len(level) - i - 1
                     self._report({**extra, "sigma": sigma})
                     outcomes = self.test(key, order)
-                    if outcomes and len(outcomes) == len(order) and all(o.passed for o in outcomes):
+                    if self._passes(outcomes, order):
                         self.found.append(key)
                     else:
                         failing.append((key, outcomes))
@@ -215,11 +282,7 @@ class _Search:
                     for j, (key, outcomes) in enumerate(failing):
                         if j % 64 == 0:
                             self._check_budget()
-                        if brute_force:
-                            succ = gen.all_single_edits(key)
-                        else:
-                            failures = outcomes[-1].failures if outcomes else []
-                            succ = gen.repairs(self.model(key), failures, self.tester)
+                        succ = gen.repairs(self.model(key), outcomes, self.tester)
                         for k in sorted(succ):
                             if k not in seen:
                                 seen.add(k)
@@ -250,16 +313,27 @@ def learn(
     iterations: list[dict] = []
     keys: list[ModelKey] = []
     try:
-        if settings.method in ("bf", "ss"):
-            keys = search.ucs([()], tuple(range(n)), settings.method == "bf", {})
+        if settings.method == "bf":
+            keys = search.brute_force()
+        elif settings.method == "ss":
+            keys = search.ucs([()], tuple(range(n)), {})
         else:
             keys = [()]
             for k in range(n):
                 order = (k, *range(k)) if settings.recheck else (k,)
-                before = len(search.searched)
-                keys = search.ucs(keys, order, False, {"trace": k + 1, "traces": n})
+                before = search.models_searched
+                extra = {"trace": k + 1, "traces": n}
+                seeds, keys = keys, search.ucs(keys, order, extra)
+                restarted = not keys and not settings.pure_os and seeds != [()]
+                if restarted:  # a dead end: SS from M~ on every trace so far (docs/search.md)
+                    keys = search.ucs([()], (k, *range(k)), {**extra, "restart": True})
                 iterations.append(
-                    {"trace": traces[k].name, "candidates": len(keys), "models_searched": len(search.searched) - before}
+                    {
+                        "trace": traces[k].name,
+                        "candidates": len(keys),
+                        "models_searched": search.models_searched - before,
+                        "restarted": restarted,
+                    }
                 )
                 if not keys:
                     break
@@ -273,8 +347,8 @@ def learn(
     weigh_seconds = time.perf_counter() - t
     stats = {
         "method": settings.method,
-        "models_generated": len(search.generated),
-        "models_searched": len(search.searched),
+        "models_generated": len(search.generated) + search.enumerated,
+        "models_searched": search.models_searched,
         "c3_calls": search.tester.c3_calls,
         "c3_cache_hits": search.tester.c3_cache_hits,
         "tests": search.tester.tests,
@@ -305,6 +379,8 @@ def learn(
     if settings.method == "os":
         stats["iterations"] = iterations
         stats["recheck"] = settings.recheck
+        stats["pure_os"] = settings.pure_os
+        stats["os_restarts"] = sum(1 for it in iterations if it["restarted"])
         stats["fail_earlier_trace"] = sum(1 for c in candidates if c.failed_traces)
     return LearnResult(domain, candidates, stats, settings)
 

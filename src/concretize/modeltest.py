@@ -250,16 +250,43 @@ class ModelTester:
         return edits
 
     def test(self, model: CandidateModel, trace_order: list[int] | None = None) -> list[TraceOutcome]:
-        """Outcomes on the traces in `trace_order` (default: all), stopping at the first failing trace."""
+        """The outcomes on the traces in `trace_order` (default: all) if the model passes them all,
+        else the failing outcomes found (at least one).
+
+        C1 and C2 (simulation) run on every trace before C3 (a search) runs on any: the
+        verdict is the same, a model failing C1 or C2 somewhere costs no search, and every
+        trace failing C1 or C2 is reported, so that SS can repair the one with the fewest
+        repairs (docs/search.md, "Which failure SS repairs"). Only when all pass C1 and C2
+        does C3 run, trace by trace, up to the first failing one.
+        """
         self.tests += 1
         edits = self.patch_edits(model)
+        order = trace_order if trace_order is not None else range(len(self.contexts))
+        patches = [ModelPatch(self.contexts[t], edits) for t in order]
+        invalid = [o for o in (self._screen(model, p) for p in patches) if o is not None]
+        if invalid:
+            return invalid
         outcomes = []
-        for t in trace_order if trace_order is not None else range(len(self.contexts)):
-            outcome = self.test_trace(model, edits, self.contexts[t])
-            outcomes.append(outcome)
+        for patch in patches:
+            outcome = self._test_patch(model, patch)
             if not outcome.passed:
-                break
+                return [outcome]
+            outcomes.append(outcome)
         return outcomes
+
+    def _screen(self, model: CandidateModel, patch: ModelPatch) -> TraceOutcome | None:
+        """The failing outcome of a trace that fails C1 or C2 under every completion, or None."""
+        outcome = TraceOutcome()
+        for size in range(self._max_size(model) + 1):
+            for mu in self.completions(patch, size):
+                failure = self._validity(patch, mu)
+                if failure is None:
+                    return None
+                outcome.failures.append(failure)
+        return outcome
+
+    def _max_size(self, model: CandidateModel) -> int:
+        return self.init_facts if model.n_predicates else 0
 
     def completions(self, patch: ModelPatch, size: int) -> list[int]:
         """Completions of `size` atoms, restricted to atoms some action requires (others change nothing)."""
@@ -274,12 +301,14 @@ class ModelTester:
         return [sum(c) for c in combinations(bits, size)]
 
     def test_trace(self, model: CandidateModel, edits: list[PatchEdit], ctx: TraceContext) -> TraceOutcome:
-        patch = ModelPatch(ctx, edits)
+        """The model's outcome on one trace: C1, C2, C3 under each completion, smallest first."""
+        return self._test_patch(model, ModelPatch(ctx, edits))
+
+    def _test_patch(self, model: CandidateModel, patch: ModelPatch) -> TraceOutcome:
         outcome = TraceOutcome()
-        max_size = self.init_facts if model.n_predicates else 0
-        for size in range(max_size + 1):
+        for size in range(self._max_size(model) + 1):
             for mu in self.completions(patch, size):
-                failure = self._test_once(model, patch, ctx, mu)
+                failure = self._validity(patch, mu) or self._optimality(model, patch, mu)
                 if failure is None:
                     outcome.passing.append(mu)
                 else:
@@ -289,7 +318,9 @@ class ModelTester:
                 break
         return outcome
 
-    def _test_once(self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int) -> Failure | None:
+    def _validity(self, patch: ModelPatch, mu: int) -> Failure | None:
+        """The first failure of C1 (validity) or C2 (well-justification) under completion `mu`, or None."""
+        ctx = patch.ctx
         init = ctx.task.init | mu
         states, skipped = patch.run(ctx.steps, init)
         task = ctx.task
@@ -319,10 +350,14 @@ class ModelTester:
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
             ctx.remember_cheaper(plan)
             return Failure("cheaper", "C2", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
-        plan = self._cheaper_plan(model, patch, ctx, mu)
-        if plan is not None:
-            return Failure("cheaper", "C3", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
         return None
+
+    def _optimality(self, model: CandidateModel, patch: ModelPatch, mu: int) -> Failure | None:
+        """The failure of C3 (a cheaper plan exists) under completion `mu`, or None."""
+        plan = self._cheaper_plan(model, patch, patch.ctx, mu)
+        if plan is None:
+            return None
+        return Failure("cheaper", "C3", patch.ctx.index, mu, plan=plan, divergence=_divergence(plan, patch.ctx.steps))
 
     def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:
         """C2: the first positive-cost step whose removal still reaches the goal."""

@@ -1,4 +1,4 @@
-"""Successor models: every single edit (brute force) or only the repairs of a failure (SS).
+"""Successor models for SS: only the repairs of a failure.
 
 A successor adds one edit, either to a new predicate or to an existing one; an
 existing predicate may first be widened by duplicating columns (the inverse of
@@ -36,7 +36,11 @@ from concretize.modelspace import (
     canonical_predicate,
     expansions,
 )
-from concretize.modeltest import Failure, ModelPatch, ModelTester, TraceContext
+from concretize.modeltest import Failure, ModelPatch, ModelTester, TraceContext, TraceOutcome
+
+FEW = 8  # a repair set this small is not narrowed further: the model test judges its members
+
+Successor = tuple[int | None, tuple[int, ...], EditKey]  # (predicate or None for a new one, widening, edit)
 
 
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
@@ -72,38 +76,57 @@ class SuccessorGenerator:
     def _room(self, key: ModelKey) -> bool:
         return sum(len(e) for _, e in key) < self.max_changes
 
-    # --- brute force -----------------------------------------------------
-
-    def all_single_edits(self, key: ModelKey) -> set[ModelKey]:
-        """Every model with one more edit (BF)."""
-        out: set[ModelKey] = set()
-        if not self._room(key):
-            return out
-        for p, (arity, _) in enumerate(key):
-            for widen in self._widen[arity]:
-                w = len(widen)
-                for op in range(self.n_ops):
-                    for part in (PRE, ADD, DEL):
-                        for b in self._bindings[(op, w)]:
-                            m = with_edit(key, p, widen, (op, part, b))
-                            if m is not None:
-                                out.add(m)
-        if len(key) < self.max_predicates:
-            for op in range(self.n_ops):
-                for w in range(self.max_arity + 1):
-                    for b in self._fresh[(op, w)]:
-                        for part in (PRE, ADD, DEL):
-                            out.add(with_edit(key, None, (), (op, part, b)))  # type: ignore[arg-type]
-        return out
-
     # --- sample-based repairs -----------------------------------------------
 
-    def repairs(self, model: CandidateModel, failures: list[Failure], tester: ModelTester) -> set[ModelKey]:
-        """The union of the repair successors of every failure (one per completion tried)."""
-        out: set[ModelKey] = set()
+    def repairs(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> set[ModelKey]:
+        """The repair successors of a failing model, given its failing outcomes (one per failing trace).
+
+        Each failing trace's repairs (the union over the completions tried) hold an edit of
+        every passing model that contains this one, so one trace suffices: the one with the
+        fewest (docs/search.md). When one more edit reaches the cost bound, the successors
+        are `final_repairs`.
+        """
+        if model.cost + 1 == self.max_changes:
+            return self.final_repairs(model, outcomes, tester)
+        best: set[ModelKey] | None = None
+        for found in self._trace_repair_sets(model, outcomes, tester):
+            if best is None or len(found) < len(best):
+                best = found
+            if len(best) <= FEW:
+                break
+        return best or set()
+
+    def final_repairs(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> set[ModelKey]:
+        """The successors (one edit more) that can pass: a superset of those repairing every failing
+        trace (the intersection stops once it holds only a few models, which the model test then judges)."""
+        best: set[ModelKey] | None = None
+        for found in self._trace_repair_sets(model, outcomes, tester):
+            best = found if best is None else best & found
+            if len(best) <= FEW:
+                break
+        return best or set()
+
+    def _trace_repair_sets(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester):
+        """Each failing trace's repair successors, the traces that fail by a skipped step first
+        (their sets are small and cheap); each edit is put in canonical form once."""
         if not self._room(model.key):
-            return out
+            return
         edits = tester.patch_edits(model)
+        canonical: dict[Successor, ModelKey | None] = {}
+        for outcome in sorted(outcomes, key=lambda o: any(f.kind != "skip" for f in o.failures)):
+            found = set()
+            for edit in self._trace_edits(model, outcome.failures, tester, edits):
+                if edit not in canonical:
+                    canonical[edit] = with_edit(model.key, *edit)
+                if canonical[edit] is not None:
+                    found.add(canonical[edit])
+            yield found
+
+    def _trace_edits(
+        self, model: CandidateModel, failures: list[Failure], tester: ModelTester, edits
+    ) -> set[Successor]:
+        """The repairs of one trace's failures (one per completion tried), as edits to make."""
+        out: set[Successor] = set()
         for f in failures:
             ctx = tester.contexts[f.trace]
             patch = ModelPatch(ctx, edits)
@@ -139,19 +162,17 @@ class SuccessorGenerator:
         args: tuple[str, ...],
         step: tuple[int, tuple[str, ...]],
         part: int,
-        out: set[ModelKey],
+        out: set[Successor],
     ) -> None:
-        """Successors that put an edit on `step`'s operator producing exactly the atom pred(args)."""
+        """Edits that put an edit on `step`'s operator producing exactly the atom pred(args)."""
         arity = model.key[pred][0]
         for widen in self._widen[arity]:
             target = tuple(args[c] for c in widen)
             for b in self._matching_bindings(ctx, step[0], step[1], target):
-                m = with_edit(model.key, pred, widen, (step[0], part, b))
-                if m is not None:
-                    out.add(m)
+                out.add((pred, widen, (step[0], part, b)))
 
     def _repair_skip(
-        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[ModelKey]
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor]
     ) -> None:
         if f.missing < 0:
             return
@@ -170,7 +191,7 @@ class SuccessorGenerator:
             self._add_producing(model, ctx, pred, args, ctx.steps[j], ADD, out)
 
     def _repair_cheaper(
-        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[ModelKey]
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor]
     ) -> None:
         plan = f.plan
         m = len(plan)
@@ -187,15 +208,12 @@ class SuccessorGenerator:
                 name = model.names[p]
                 for widen in self._widen[arity]:
                     for b in self._bindings[(op, len(widen))]:
-                        if self._holds(ctx, name, widen, arity, ctx.ground_args(b, args), before):
-                            continue
-                        mk = with_edit(key, p, widen, (op, PRE, b))
-                        if mk is not None:
-                            out.add(mk)
+                        if not self._holds(ctx, name, widen, arity, ctx.ground_args(b, args), before):
+                            out.add((p, widen, (op, PRE, b)))
             if len(key) < self.max_predicates:
                 for w in range(self.max_arity + 1):
                     for b in self._fresh[(op, w)]:
-                        out.add(with_edit(key, None, (), (op, PRE, b)))  # type: ignore[arg-type]
+                        out.add((None, (), (op, PRE, b)))
         # R2: delete, at an earlier step, an atom that holds in the model's run.
         new_atoms = 0
         for name in model.names:

@@ -1,0 +1,80 @@
+"""BF's enumeration: every canonical model of a cost exactly once, as whole levels of single edits give."""
+
+from __future__ import annotations
+
+import pytest
+
+from concretize.data import data_path
+from concretize.enumeration import ModelEnumerator, parent
+from concretize.modelspace import ModelSpace, canonical_model, canonical_predicate
+from concretize.pddl_io import parse_domain, parse_domain_text
+
+from helpers import DOMAINS, single_edits
+
+SPACES = [
+    # (domain file, max_arity, max_predicates, deepest level compared)
+    (DOMAINS / "keys.pddl", 2, 2, 3),
+    (DOMAINS / "printer.pddl", 3, 1, 2),
+    (DOMAINS / "coffee.pddl", 2, 3, 3),
+    (data_path("packing", "domain.pddl"), 2, 2, 3),
+]
+
+
+@pytest.mark.parametrize("path,max_arity,max_predicates,depth", SPACES)
+def test_levels_are_the_single_edit_closure(path, max_arity, max_predicates, depth):
+    space = ModelSpace(parse_domain(path), max_arity)
+    enum = ModelEnumerator(space, max_arity, max_predicates)
+    level = {()}
+    for cost in range(1, depth + 1):
+        below = level
+        level = set().union(*(single_edits(space, k, max_arity, max_predicates) for k in level))
+        got = list(enum.level(cost))
+        assert len(got) == len(set(got)), "a model met twice"
+        assert set(got) == level
+        assert all(parent(m) in below for m in got)
+
+
+@pytest.mark.parametrize("path,max_arity,max_predicates,depth", SPACES[:2])
+def test_children_are_the_models_whose_parent_it_is(path, max_arity, max_predicates, depth):
+    space = ModelSpace(parse_domain(path), max_arity)
+    enum = ModelEnumerator(space, max_arity, max_predicates)
+    for model in enum.level(2):
+        for child in enum.children(model):
+            assert parent(child) == model
+            assert child == canonical_model(canonical_predicate(a, e) for a, e in child)
+
+
+def test_judge_children_counts_and_picks_out_the_live_ones():
+    space = ModelSpace(parse_domain(DOMAINS / "keys.pddl"), 2)
+    enum = ModelEnumerator(space, 2, 2)
+    model = next(iter(enum.level(1)))
+    children = list(enum.children(model))
+    picked = children[::7]
+    count, chosen, more = enum.judge_children(model, enum.live_set(model, picked), None)
+    assert (count, chosen, more) == (len(children), picked, False)
+    count, chosen, more = enum.judge_children(model, enum.live_set(model, picked), None, limit=10)
+    assert (count, chosen, more) == (10, [c for c in picked if children.index(c) < 10], True)
+    two = [c for c in children if len(c) == 2]
+    assert enum.judge_children(model, set(), 2)[0] == len(two)
+
+
+CONSTANTS = """(define (domain k) (:requirements :strips :typing) (:types t)
+  (:constants c - t)
+  (:predicates (p ?x - t))
+  (:action a :parameters (?x - t) :precondition (p ?x) :effect (and))
+  (:action b :parameters (?y - t) :precondition (and) :effect (p ?y)))"""
+
+
+def test_with_constants_every_canonical_model_once():
+    # (q ?x c) in a and (q c ?y) in b is a model no single edit reaches from a narrower one.
+    space = ModelSpace(parse_domain_text(CONSTANTS), 2)
+    enum = ModelEnumerator(space, 2, 1)
+    level = {()}
+    for cost in (1, 2):
+        level = set().union(*(single_edits(space, k, 2, 1) for k in level))
+        got = list(enum.level(cost))
+        assert len(got) == len(set(got))
+        assert all(m == canonical_model(canonical_predicate(a, e) for a, e in m) for m in got)
+        assert level <= set(got)
+    odd = canonical_model([canonical_predicate(2, [(0, 0, (0, -1)), (1, 1, (-1, 0))])])
+    assert odd in got and odd not in level
