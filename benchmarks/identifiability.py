@@ -20,13 +20,13 @@ from __future__ import annotations
 import argparse
 import itertools
 
-from concretize.configs import configuration, instances, true_model_key
-from concretize.generators import problem_stream
-from concretize.learning import learn
-from concretize.modelspace import ModelSpace
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.projection import project_problem
-from concretize.traces import teacher_traces
+from concretize.evaluation.configs import configuration, instances, true_model_key
+from concretize.evaluation.generators import problem_stream
+from concretize.learning.modelspace import ModelSpace
+from concretize.learning.search import learn
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.traces.projection import project_problem
+from concretize.traces.teacher import teacher_traces
 
 DEFAULT = ("packing-all-1", "packing-all-2")
 
@@ -67,7 +67,9 @@ def measure(name: str, n_problems: int, time_limit: float) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("configs", nargs="*", default=list(DEFAULT), help="configuration names (concretize.configs)")
+    parser.add_argument(
+        "configs", nargs="*", default=list(DEFAULT), help="configuration names (concretize.evaluation.configs)"
+    )
     parser.add_argument("--problems", type=int, default=150, help="fresh problems per configuration")
     parser.add_argument("--time-limit", type=float, default=600.0, help="time limit of the SS run in seconds")
     args = parser.parse_args()

@@ -34,8 +34,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from concretize.data import data_path
-from concretize.pddl_io import parse_domain, parse_problem
-from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
+from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
+from concretize.strips.pddl_io import parse_domain, parse_problem
 
 IPC = Path(__file__).resolve().parent.parent.parent / "shared" / "benchmarks" / "ipc"
 # The domains of tests/test_planner.py.

@@ -25,16 +25,16 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from concretize.candidates import CandidateSet, from_result
 from concretize.data import data_path
-from concretize.learning import LearnSettings, learn
-from concretize.model import Domain, Problem
-from concretize.pddl_io import parse_domain, parse_problem, parse_problem_text
-from concretize.planning import BuiltinPlanner
-from concretize.projection import project_problem
-from concretize.robust import default_plan, robust_plan
-from concretize.traces import teacher_traces
-from concretize.worlds import WorldSet, build_worlds
+from concretize.learning.candidates import CandidateSet, from_result
+from concretize.learning.search import LearnSettings, learn
+from concretize.planning.backends import BuiltinPlanner
+from concretize.robust.planner import default_plan, robust_plan
+from concretize.robust.worlds import WorldSet, build_worlds
+from concretize.strips.model import Domain, Problem
+from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
+from concretize.traces.projection import project_problem
+from concretize.traces.teacher import teacher_traces
 
 IPC = Path(__file__).resolve().parent.parent.parent / "shared" / "benchmarks" / "ipc"
 PACKING_4X3 = """

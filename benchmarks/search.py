@@ -1,7 +1,7 @@
 """Model-space search speed: BF, SS and OS with the builtin planner and with Fast Downward.
 
 For one configuration per benchmark domain with one predicate removed (see
-`concretize.configs`; by default Rovers without `calibrated`, Gold-miner without
+`concretize.evaluation.configs`; by default Rovers without `calibrated`, Gold-miner without
 `holds-bomb`, packing without `box_open`), this makes the teacher traces once and runs
 BF, SS, OS and OS with `--recheck` with each planner, printing the models searched (went through the model
 test), the C3 calls (optimal searches), the candidates, the time, the time per model
@@ -25,10 +25,10 @@ import argparse
 import sys
 import time
 
-from concretize.configs import configuration, instances
-from concretize.learning import learn
-from concretize.planning import BuiltinPlanner
-from concretize.traces import teacher_traces
+from concretize.evaluation.configs import configuration, instances
+from concretize.learning.search import learn
+from concretize.planning.backends import BuiltinPlanner
+from concretize.traces.teacher import teacher_traces
 
 DEFAULT = ("rovers-cal", "miner-bomb", "packing-box")
 METHODS = (("BF", "bf", False), ("SS", "ss", False), ("OS", "os", False), ("OS+recheck", "os", True))
@@ -102,7 +102,9 @@ def table(rows: list[tuple[str, ...]]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("configs", nargs="*", default=list(DEFAULT), help="configuration names (concretize.configs)")
+    parser.add_argument(
+        "configs", nargs="*", default=list(DEFAULT), help="configuration names (concretize.evaluation.configs)"
+    )
     parser.add_argument("--bf-limit", type=float, default=60.0, help="time limit of each BF run in seconds")
     parser.add_argument("--limit", type=float, default=600.0, help="time limit of each SS and OS run in seconds")
     args = parser.parse_args()

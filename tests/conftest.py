@@ -18,7 +18,7 @@ def ipc(domain: str, file: str = "domain.pddl") -> Path:
 def packing():
     """The embedded packing domain (complete) and its paper problem."""
     from concretize.data import data_path
-    from concretize.pddl_io import parse_domain, parse_problem
+    from concretize.strips.pddl_io import parse_domain, parse_problem
 
     domain = parse_domain(data_path("packing", "domain.pddl"))
     return domain, parse_problem(data_path("packing", "paper.pddl"), domain)

@@ -5,12 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from concretize.data import data_path, demonstrations
-from concretize.execution import reaches_goal, unjustified_step
-from concretize.grounding import ground
-from concretize.modelspace import CandidateModel
-from concretize.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.traces import Trace, demonstrated_traces, teacher_traces
+from concretize.learning.modelspace import CandidateModel
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.execution import reaches_goal, unjustified_step
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
+from concretize.traces.teacher import Trace, demonstrated_traces, teacher_traces
 
 DOMAINS = Path(__file__).resolve().parent / "domains"
 

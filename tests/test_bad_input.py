@@ -17,9 +17,9 @@ import pytest
 
 from concretize import cli
 from concretize.errors import InputError
-from concretize.pddl_io import parse_domain, parse_problem
-from concretize.plans import read_plan
-from concretize.traces import load_trace_dir
+from concretize.strips.pddl_io import parse_domain, parse_problem
+from concretize.strips.plans import read_plan
+from concretize.traces.teacher import load_trace_dir
 
 BAD = Path(__file__).resolve().parent / "bad_inputs"
 TABLE = json.loads((BAD / "expected.json").read_text())

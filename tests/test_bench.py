@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from concretize.bench.report import write_report
-from concretize.bench.runner import append_record, read_results, run_pair
-from concretize.bench.suites import Suite
-from concretize.configs import Configuration
-from concretize.modelspace import ModelSpace
-from concretize.successors import SuccessorGenerator
+from concretize.evaluation.configs import Configuration
+from concretize.evaluation.report import write_report
+from concretize.evaluation.runner import append_record, read_results, run_pair
+from concretize.evaluation.suites import Suite
+from concretize.learning.modelspace import ModelSpace
+from concretize.learning.successors import SuccessorGenerator
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 TINY = Configuration("tiny-box", "packing", ("box_open",), seed=1, traces=2, tests=2, max_arity=2,

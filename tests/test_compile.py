@@ -8,7 +8,9 @@ import re
 import pytest
 
 from concretize.cli import main
-from concretize.compile_pff import (
+from concretize.data import data_path
+from concretize.errors import InputError
+from concretize.robust.compile_pff import (
     INIT_ACTION,
     compile_worlds,
     limit_warnings,
@@ -16,12 +18,10 @@ from concretize.compile_pff import (
     success_probability,
     write_compiled,
 )
-from concretize.data import data_path
-from concretize.errors import InputError
-from concretize.pddl_io import parse_domain_text, parse_problem, parse_problem_text
-from concretize.projection import project_problem
-from concretize.robust import evaluate_steps, robust_plan
-from concretize.worlds import build_worlds
+from concretize.robust.planner import evaluate_steps, robust_plan
+from concretize.robust.worlds import build_worlds
+from concretize.strips.pddl_io import parse_domain_text, parse_problem, parse_problem_text
+from concretize.traces.projection import project_problem
 from test_robust import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, learned_packing, model, random_model
 
 REMOVED = frozenset({"not_fragile"})
@@ -135,7 +135,7 @@ def test_limits_and_threshold_are_checked():
 
 def test_compile_command_writes_the_problem_and_evaluates_a_plan(packing_candidates, tmp_path, capsys):
     _, cs = packing_candidates
-    from concretize.candidates import write_candidates
+    from concretize.learning.candidates import write_candidates
 
     cand = tmp_path / "cand"
     write_candidates(cand, cs)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from concretize.execution import execute, reaches_goal, unjustified_step
-from concretize.grounding import ground
-from concretize.pddl_io import parse_domain_text, parse_problem_text
+from concretize.planning.execution import execute, reaches_goal, unjustified_step
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
 
 DOMAIN = """
 (define (domain switches)

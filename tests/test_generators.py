@@ -11,7 +11,7 @@ from dataclasses import replace
 
 import pytest
 
-from concretize.configs import (
+from concretize.evaluation.configs import (
     CONFIGS,
     check_configuration,
     configuration,
@@ -19,14 +19,14 @@ from concretize.configs import (
     paper_removable,
     true_model_key,
 )
-from concretize.evaluation import evaluate_plan
-from concretize.generators import BENCHMARKS, complete_domain, generate, kinds
-from concretize.learning import learn
-from concretize.modelspace import CandidateModel, ModelSpace
-from concretize.pddl_io import parse_domain, parse_problem, parse_problem_text, problem_to_pddl
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.projection import project_problem
-from concretize.traces import load_trace_dir, teacher_traces, write_trace_dir
+from concretize.evaluation.generators import BENCHMARKS, complete_domain, generate, kinds
+from concretize.learning.modelspace import CandidateModel, ModelSpace
+from concretize.learning.search import learn
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text, problem_to_pddl
+from concretize.traces.judge import evaluate_plan
+from concretize.traces.projection import project_problem
+from concretize.traces.teacher import load_trace_dir, teacher_traces, write_trace_dir
 
 from conftest import ipc
 
@@ -49,8 +49,8 @@ def test_same_seed_same_problems(benchmark):
 
 DIGEST = """
 import hashlib
-from concretize.generators import BENCHMARKS, complete_domain, generate
-from concretize.pddl_io import problem_to_pddl
+from concretize.evaluation.generators import BENCHMARKS, complete_domain, generate
+from concretize.strips.pddl_io import problem_to_pddl
 text = "".join(problem_to_pddl(p, complete_domain(b)) for b in BENCHMARKS for p in generate(b, 5, 12))
 print(hashlib.sha256(text.encode()).hexdigest())
 """

@@ -7,9 +7,9 @@ import json
 import pytest
 
 import concretize
-from concretize.candidates import read_candidates
 from concretize.cli import main
 from concretize.data import data_path
+from concretize.learning.candidates import read_candidates
 
 PACKING = str(data_path("packing", "domain.pddl"))
 PROBLEMS = [str(data_path("packing", "paper.pddl")), str(data_path("packing", "train2.pddl"))]

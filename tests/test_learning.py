@@ -5,11 +5,11 @@ from __future__ import annotations
 import pytest
 
 from concretize.data import data_path
-from concretize.learning import LearnSettings, learn
-from concretize.modelspace import CandidateModel, ModelSpace
-from concretize.modeltest import ModelTester
-from concretize.planning import BuiltinPlanner, FastDownwardPlanner
-from concretize.successors import SuccessorGenerator
+from concretize.learning.modelspace import CandidateModel, ModelSpace
+from concretize.learning.modeltest import ModelTester
+from concretize.learning.search import LearnSettings, learn
+from concretize.learning.successors import SuccessorGenerator
+from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner
 
 from helpers import check_candidate, keys, packing_traces, traces_for
 

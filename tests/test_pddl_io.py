@@ -8,9 +8,9 @@ import json
 import pytest
 
 from concretize.errors import InputError
-from concretize.execution import reaches_goal
-from concretize.grounding import ground
-from concretize.pddl_io import (
+from concretize.planning.execution import reaches_goal
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import (
     domain_to_pddl,
     parse_domain,
     parse_domain_text,
@@ -18,7 +18,7 @@ from concretize.pddl_io import (
     parse_problem_text,
     problem_to_pddl,
 )
-from concretize.plans import parse_plan_text
+from concretize.strips.plans import parse_plan_text
 
 from conftest import IPC, ipc
 

@@ -9,12 +9,12 @@ from pathlib import Path
 import pytest
 
 import concretize.api
-from concretize.candidates import CandidateSet, read_candidates, write_candidates
 from concretize.cli import main
+from concretize.cli.demo import run_demo
 from concretize.data import data_path
-from concretize.demo import run_demo
-from concretize.pddl_io import parse_domain
-from concretize.plans import read_plan
+from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
+from concretize.strips.pddl_io import parse_domain
+from concretize.strips.plans import read_plan
 
 DOMAIN = str(data_path("packing", "domain.pddl"))
 DEMO = str(data_path("packing", "demo.pddl"))

@@ -16,13 +16,13 @@ from functools import cache
 
 import pytest
 
-from concretize import heuristics
 from concretize.errors import PlannerError
-from concretize.execution import execute
-from concretize.grounding import ground
-from concretize.pddl_io import parse_domain, parse_problem, parse_problem_text
-from concretize.planner import SearchProblem, astar, relevant_actions
-from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
+from concretize.planning import heuristics
+from concretize.planning.astar import SearchProblem, astar, relevant_actions
+from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
+from concretize.planning.execution import execute
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 
 from conftest import IPC, ipc
 

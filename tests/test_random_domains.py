@@ -12,12 +12,12 @@ import random
 import pytest
 
 from concretize.errors import ConcretizeError
-from concretize.learning import LearnSettings, learn
-from concretize.modelspace import CandidateModel, ModelSpace
-from concretize.modeltest import ModelTester
-from concretize.pddl_io import parse_domain_text, parse_problem_text
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.traces import teacher_traces
+from concretize.learning.modelspace import CandidateModel, ModelSpace
+from concretize.learning.modeltest import ModelTester
+from concretize.learning.search import LearnSettings, learn
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
+from concretize.traces.teacher import teacher_traces
 
 
 def _domain(rng: random.Random) -> tuple[str, list[str], list[tuple[str, list[str]]]]:

@@ -5,11 +5,7 @@ from __future__ import annotations
 import pytest
 
 from concretize.errors import InputError
-from concretize.evaluation import evaluate_plan
-from concretize.pddl_io import problem_to_pddl
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.projection import project_domain
-from concretize.robot_packing import (
+from concretize.evaluation.robot_packing import (
     LEARN_SETTINGS,
     REMOVED,
     complete_domain,
@@ -20,6 +16,10 @@ from concretize.robot_packing import (
     is_true_constraint,
     run_scenario,
 )
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.strips.pddl_io import problem_to_pddl
+from concretize.traces.judge import evaluate_plan
+from concretize.traces.projection import project_domain
 
 
 @pytest.fixture(scope="module")

@@ -9,17 +9,17 @@ from fractions import Fraction
 
 import pytest
 
-from concretize.candidates import CandidateSet, StoredCandidate, from_result
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.evaluation import evaluate_plan
-from concretize.execution import step_ge
-from concretize.grounding import ground
-from concretize.model import Atom, Domain, PredicateDef, TypedName
-from concretize.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
-from concretize.projection import project_problem
-from concretize.robust import evaluate_steps, robust_plan
-from concretize.worlds import build_worlds
+from concretize.learning.candidates import CandidateSet, StoredCandidate, from_result
+from concretize.planning.execution import step_ge
+from concretize.planning.grounding import ground
+from concretize.robust.planner import evaluate_steps, robust_plan
+from concretize.robust.worlds import build_worlds
+from concretize.strips.model import Atom, Domain, PredicateDef, TypedName
+from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
+from concretize.traces.judge import evaluate_plan
+from concretize.traces.projection import project_problem
 
 TRIP = """
 (define (domain trip)
@@ -279,9 +279,9 @@ def test_learned_completions_are_the_subsets_up_to_the_bound():
 @functools.cache
 def learned_packing() -> tuple[Domain, CandidateSet]:
     """M* of the packing domain and the candidates learned from the demo's two traces (--init-facts 1)."""
-    from concretize.learning import LearnSettings, learn
-    from concretize.planning import BuiltinPlanner
-    from concretize.traces import teacher_traces
+    from concretize.learning.search import LearnSettings, learn
+    from concretize.planning.backends import BuiltinPlanner
+    from concretize.traces.teacher import teacher_traces
 
     complete = parse_domain(data_path("packing", "domain.pddl"))
     problems = [(n, parse_problem(data_path("packing", f"{n}.pddl"), complete)) for n in ("paper", "train2")]

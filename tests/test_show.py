@@ -8,10 +8,10 @@ from PIL import Image
 
 from concretize.cli import main
 from concretize.data import data_path
-from concretize.plans import parse_plan_text
-from concretize.projection import project_problem
-from concretize.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
-from concretize.visual import BAND_H, FRAME_H, FRAME_W, storyboard
+from concretize.evaluation.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
+from concretize.evaluation.visual import BAND_H, FRAME_H, FRAME_W, storyboard
+from concretize.strips.plans import parse_plan_text
+from concretize.traces.projection import project_problem
 
 DOMAIN = str(data_path("robot_packing", "domain.pddl"))
 SCENARIO = str(data_path("robot_packing", "scenario.pddl"))

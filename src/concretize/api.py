@@ -5,17 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from concretize.candidates import CandidateSet, from_result, read_candidates, write_candidates
 from concretize.errors import InputError
-from concretize.learning import LearnResult, LearnSettings, Progress
-from concretize.learning import learn as _learn
-from concretize.model import Domain, Problem
-from concretize.pddl_io import parse_domain, parse_problem
-from concretize.traces import Trace, load_trace_dir
-from concretize.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, require_candidates
+from concretize.learning.candidates import CandidateSet, from_result, read_candidates, write_candidates
+from concretize.learning.search import LearnResult, LearnSettings, Progress
+from concretize.learning.search import learn as _learn
+from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, require_candidates
+from concretize.strips.model import Domain, Problem
+from concretize.strips.pddl_io import parse_domain, parse_problem
+from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
-    from concretize.robust import RobustResult
+    from concretize.robust.planner import RobustResult
 
 
 def learn(
@@ -90,10 +90,10 @@ def robust_plan(
     and the default plan (optimal in M~) for comparison. With `out`, the plan is
     written there in IPC format and the JSON report beside it as `out.json`.
     """
-    from concretize.planning import make_planner
-    from concretize.robust import default_plan
-    from concretize.robust import robust_plan as _robust_plan
-    from concretize.worlds import build_worlds
+    from concretize.planning.backends import make_planner
+    from concretize.robust.planner import default_plan
+    from concretize.robust.planner import robust_plan as _robust_plan
+    from concretize.robust.worlds import build_worlds
 
     cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
     if not isinstance(problem, Problem):

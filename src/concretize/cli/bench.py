@@ -1,0 +1,114 @@
+"""`concretize bench` and `concretize report`: the paper's evaluation, resumable."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+
+class _SuiteProgress:
+    """Configurations done / running / left and the elapsed time; one line per finished pair off a terminal."""
+
+    def __init__(self) -> None:
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, info: dict) -> None:
+        elapsed = time.strftime("%H:%M:%S", time.gmtime(info["elapsed"]))
+        line = f"done {info['done']}/{info['total']}  running {info['running']}  left {info['left']}  {elapsed}"
+        last = info.get("last")
+        if last is not None:
+            what = last.get("status", "?")
+            extra = f" ({last['error']})" if what == "error" else ""
+            finished = f"finished {last['config']} {last['method']}: {what}{extra}"
+            if self.tty:
+                sys.stderr.write("\r\033[K" + finished + "\n")
+            else:
+                sys.stderr.write(finished + "  [" + line + "]\n")
+        if self.tty:
+            sys.stderr.write("\r\033[K" + line)
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.tty:
+            sys.stderr.write("\n")
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from concretize.errors import InputError
+    from concretize.evaluation.runner import run_suite
+    from concretize.evaluation.suites import suite
+
+    chosen = suite(args.suite)
+    if args.time_limit is not None:
+        if args.time_limit <= 0:
+            raise InputError(f"--time-limit must be positive, got {args.time_limit:g}")
+        chosen = replace(chosen, time_limit=args.time_limit)
+    if args.methods:
+        chosen = replace(chosen, methods=tuple(m for m in chosen.methods if m in args.methods))
+    if args.only:
+        unknown = sorted(set(args.only) - set(chosen.configurations))
+        if unknown:
+            raise InputError(f"not in suite '{chosen.name}': {', '.join(unknown)}")
+        chosen = replace(chosen, configurations=tuple(c for c in chosen.configurations if c in args.only))
+    from concretize.evaluation.runner import unavailable
+
+    for name in chosen.configurations:
+        why = unavailable(name)
+        if why:
+            print(f"skipping {name}: {why}", file=sys.stderr)
+    progress = _SuiteProgress()
+    try:
+        written = run_suite(chosen, args.results, args.workers, progress)
+    finally:
+        progress.done()
+    errors = [r for r in written if r.get("status") == "error"]
+    print(f"{len(written)} record(s) written to {args.results}; {len(errors)} error(s)")
+    for r in errors:
+        print(f"  {r['config']} {r['method']}: {r['error']}")
+    return 1 if errors else 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from concretize.evaluation.report import write_report
+
+    for path in write_report(args.results, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="run the paper's evaluation (Table 1, Fig. 2) as a resumable benchmark",
+        description="Run every (configuration, method) pair of a suite in worker processes and append one "
+        "JSON record per finished pair to the results file; pairs already in the file are skipped, so an "
+        "interrupted run continues where it stopped.",
+    )
+    p.add_argument("--suite", choices=["paper", "quick"], default="quick", help="which configurations (quick)")
+    p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (1)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="T",
+        help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",
+    )
+    p.add_argument("--only", nargs="+", metavar="CONFIG", help="run only these configurations of the suite")
+    p.add_argument(
+        "--methods", nargs="+", choices=["bf", "ss", "os"], metavar="METHOD", help="run only these methods (bf ss os)"
+    )
+    p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
+    p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser(
+        "report",
+        help="write Table 1 and Fig. 2 from a results file",
+        description="Table 1 with the paper's columns (Markdown and CSV, the paper's own figures beside ours) "
+        "and Fig. 2 (candidate models against the number of traces, PNG and SVG).",
+    )
+    p.add_argument("results", metavar="FILE.jsonl")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.set_defaults(func=cmd_report)

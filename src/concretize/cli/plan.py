@@ -1,0 +1,263 @@
+"""`concretize plan`, `run`, `evaluate` and `compile`: robust planning over candidate models."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+EXIT_OK = 0
+EXIT_PLAN_FAILS = 1
+EXIT_PARTIAL = 3
+
+
+def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-limit") -> None:
+    """The world and search options shared by `plan` and `run`."""
+    add_world_options(p)
+    p.add_argument(
+        time_limit_flag,
+        dest="plan_time_limit",
+        type=float,
+        default=None,
+        metavar="T",
+        help="stop the robust search after T seconds: best plan found and proven upper bound (exit 3)",
+    )
+    p.add_argument("--out", required=True, metavar="PLAN", help="write the robust plan here (IPC format)")
+    p.add_argument("--report", metavar="FILE", help="write the JSON report here (default: PLAN.json)")
+
+
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """How the worlds are made from the candidate set (SPEC 5)."""
+    p.add_argument("--problem", required=True, metavar="P.pddl", help="the projected problem (read against M~)")
+    p.add_argument(
+        "--init-completions",
+        choices=["learned", "powerset"],
+        default="learned",
+        help="start-state completions mu per model: |mu| <= the learning run's --init-facts (default), "
+        "or every subset of the new atoms (the paper's compilation); all equally likely",
+    )
+    p.add_argument(
+        "--max-worlds",
+        type=int,
+        default=None,
+        metavar="N",
+        help="enumerate the worlds exactly up to N (default 4096), else sample them",
+    )
+    p.add_argument("--samples", type=int, default=None, metavar="N", help="worlds drawn beyond --max-worlds (2000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the sampling (default 0)")
+
+
+def _world_kwargs(args: argparse.Namespace) -> dict:
+    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES
+
+    return {
+        "completions": args.init_completions,
+        "max_worlds": DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
+        "samples": DEFAULT_SAMPLES if args.samples is None else args.samples,
+        "seed": args.seed,
+    }
+
+
+def _plan_on(cs, args: argparse.Namespace) -> int:
+    """Plan robustly on the candidate set `cs`, print a summary, write the plan and report."""
+    from concretize.api import read_projected_problem
+    from concretize.planning.backends import make_planner
+    from concretize.robust.planner import default_plan, robust_plan
+    from concretize.robust.worlds import build_worlds
+
+    problem = read_projected_problem(args.problem, cs)
+    ws = build_worlds(cs, problem, **_world_kwargs(args))
+    result = robust_plan(ws, time_limit=args.plan_time_limit)
+    result.default = default_plan(ws, make_planner(args.planner))
+    report = result.write(args.out, args.report)
+    if not cs.complete:
+        print("note: the learning was stopped by a budget; the candidates are not proven minimal")
+    for line in summary_lines(result):
+        print(line)
+    print(f"wrote {args.out} and {report}")
+    return EXIT_OK if result.complete else EXIT_PARTIAL
+
+
+def summary_lines(result) -> list[str]:
+    """What `plan` and `run` print: the worlds, the robust and the default plan, failing worlds."""
+    ws = result.worlds
+    bound = f"|mu| <= {ws.families[0].max_size}" if ws.completions == "learned" else "any subset of the new atoms"
+    kind = f"{len(ws.worlds)}" if ws.exact else f"{len(ws.worlds)} distinct in {ws.samples} draws of {ws.population}"
+    lines = [f"worlds: {kind} ({len(ws.models)} candidate models; {ws.completions} start-state completions, {bound})"]
+    status = "optimal" if result.complete else f"search stopped by the {result.stop_reason}, not proven optimal"
+    lines.append(
+        f"robust plan: {len(result.plan)} steps, cost {result.cost}, "
+        f"success probability {result.probability:.4f} over the worlds ({status})"
+    )
+    if not result.complete:
+        lines.append(f"  no plan has a success probability above {result.upper_bound:.4f}")
+    if result.estimate is not None:
+        e = result.estimate
+        lines.append(
+            f"  estimated on {e.samples} fresh draws: {e.probability:.4f} (95% interval {e.low:.4f} to {e.high:.4f})"
+        )
+    for i, line in enumerate(result.plan.lines(), start=1):
+        lines.append(f"  {i:2d}. {line}")
+    if result.default is not None:
+        d = result.default
+        lines.append(
+            f"default plan (optimal in M~): {len(d.plan)} steps, cost {d.cost}, success probability {d.probability:.4f}"
+        )
+    failing = [(w, r) for w, r in zip(ws.worlds, result.runs, strict=True) if not r.success]
+    if failing:
+        w, r = max(failing, key=lambda wr: wr[0].probability)
+        mass = float(sum(w.probability for w, _ in failing))
+        lines.append(f"the robust plan fails in {len(failing)} of {len(ws.worlds)} worlds (probability {mass:.4f})")
+        lines.append(f"  e.g. {ws.describe(w)}: {r.why()}")
+    return lines
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from concretize.learning.candidates import read_candidates
+
+    return _plan_on(read_candidates(args.candidates), args)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from concretize.api import candidate_set
+    from concretize.cli.learn import learn_from_args
+    from concretize.learning.candidates import write_candidates
+
+    result, traces = learn_from_args(args)
+    cs = candidate_set(result, traces)
+    if args.candidates_out:
+        write_candidates(args.candidates_out, cs)
+    s = result.stats
+    done = "complete" if result.complete else f"stopped: {s['stop_reason']}, candidates not proven minimal"
+    print(
+        f"learned {len(result.candidates)} candidate model(s) from {len(traces)} trace(s): "
+        f"{s['models_searched']} models searched, {s['seconds']:.2f} s ({done})"
+    )
+    code = _plan_on(cs, args)
+    return code if result.complete else EXIT_PARTIAL
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from concretize.planning.backends import make_planner
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+    from concretize.strips.plans import read_plan
+    from concretize.traces.judge import evaluate_plan
+
+    domain = parse_domain(args.true_domain)
+    problem = parse_problem(args.problem, domain)
+    plan = read_plan(args.plan, domain, problem)
+    ev = evaluate_plan(domain, problem, plan, make_planner(args.planner))
+    if args.json:
+        print(json.dumps(ev.to_json()))
+    else:
+        print(f"{args.plan}: {len(plan)} steps, cost {ev.cost}")
+        print(f"  generous execution: {'goal reached' if ev.success_ge else 'goal NOT reached'}")
+        if ev.success_strict:
+            print("  strict execution: every step applicable, goal reached")
+        elif ev.failed_step is None:
+            print("  strict execution: every step applicable, goal NOT reached")
+        else:
+            print(f"  strict execution: step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}")
+        if ev.optimal_cost is None:
+            print("  the problem has no plan in this model")
+        else:
+            print(f"  optimal cost {ev.optimal_cost}: cost increase {ev.cost - ev.optimal_cost:+d}")
+    return EXIT_OK if ev.success_ge else EXIT_PLAN_FAILS
+
+
+def cmd_compile(args: argparse.Namespace) -> int:
+    from concretize.api import read_projected_problem
+    from concretize.learning.candidates import read_candidates
+    from concretize.robust.compile_pff import (
+        PFF_LIMITS,
+        compile_worlds,
+        limit_warnings,
+        read_compiled,
+        success_probability,
+        write_compiled,
+    )
+    from concretize.robust.planner import evaluate_steps
+    from concretize.robust.worlds import build_worlds
+    from concretize.strips.plans import read_plan
+
+    cs = read_candidates(args.candidates)
+    problem = read_projected_problem(args.problem, cs)
+    ws = build_worlds(cs, problem, **_world_kwargs(args))
+    compiled = compile_worlds(ws, args.threshold)
+    header = f"; Written by `concretize compile` from {args.candidates} and {args.problem} (Probabilistic-FF input)."
+    domain_file, problem_file = write_compiled(args.out, compiled, header)
+    sizes = f"{len(compiled.actions)} actions, {len(compiled.cpts)} uncertain initial facts"
+    print(f"wrote {domain_file} and {problem_file}: {sizes}")
+    for warning in limit_warnings(compiled):
+        print(f"warning: {warning}")
+    if args.plan:
+        plan = read_plan(args.plan, cs.incomplete, problem)
+        p_compiled = success_probability(read_compiled(args.out), list(plan.steps))
+        p_worlds, _ = evaluate_steps(ws, list(plan.steps))
+        print(f"{args.plan}: P(goal) = {p_compiled:.6f} in the compiled problem (after {compiled.actions[0].name}),")
+        print(f"  {float(p_worlds):.6f} over the worlds (Theorem 5); threshold {args.threshold:g}")
+        if len(plan) + 1 > PFF_LIMITS["plan length"]:
+            print(f"warning: {len(plan) + 1} steps exceed Probabilistic-FF's plan length limit")
+    return EXIT_OK
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "plan",
+        help="the robust plan over the candidate models",
+        description="Plan for the highest probability of reaching the goal under generous execution over the "
+        "candidate worlds (model x start-state completion), cheapest among those (paper III.G, SPEC 5). "
+        "Writes the plan (IPC format) and a JSON report. Exit codes: 0 optimal plan found, 2 bad input "
+        "(empty candidate set, unknown objects, unsolvable problem), 3 time limit (best plan found written).",
+    )
+    p.add_argument("--candidates", required=True, metavar="DIR", help="candidate directory written by learn")
+    add_plan_options(p)
+    _default_planner_option(p)
+    p.set_defaults(func=cmd_plan)
+
+    from concretize.cli.learn import add_learn_options
+
+    p = sub.add_parser(
+        "run",
+        help="learn candidate models from traces, then plan robustly",
+        description="`concretize learn` followed by `concretize plan`: the trace directory carries M~ as "
+        "domain.pddl, the problem is projected. --time-limit bounds the learning, --plan-time-limit the planning. "
+        "Exit codes as for plan; 3 also when a budget stopped the learning.",
+    )
+    p.add_argument("--domain", metavar="INCOMPLETE.pddl", help="M~ (default: the trace directory's domain.pddl)")
+    p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")
+    p.add_argument("--candidates-out", metavar="DIR", help="also write the learned candidate set here")
+    add_learn_options(p)
+    add_plan_options(p, time_limit_flag="--plan-time-limit")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser(
+        "evaluate",
+        help="judge a plan in the true model M*",
+        description="Execute a plan in the complete model from the complete problem's initial state: success under "
+        "generous and strict semantics (first failing step and its unmet precondition), cost against the optimal "
+        "cost in M*. Exit codes: 0 the plan reaches the goal under GE, 1 it does not, 2 bad input.",
+    )
+    p.add_argument("--true-domain", required=True, metavar="M*.pddl", help="the complete domain")
+    p.add_argument("--problem", required=True, metavar="P.pddl", help="the complete (unprojected) problem")
+    p.add_argument("--plan", required=True, metavar="PLAN", help="the plan to judge (IPC format)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _default_planner_option(p, "planner of the optimal cost in M*")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser(
+        "compile",
+        help="write the compiled conformant probabilistic problem (Probabilistic-FF input)",
+        description="The paper's compilation (III.G, SPEC 7) of the candidate worlds into one conformant "
+        "probabilistic problem in Probabilistic-FF's language: DIR/domain.pddl and DIR/problem.pddl. With --plan, "
+        "evaluate a plan on the written problem (Theorem 5: the same probability as over the worlds).",
+    )
+    p.add_argument("--candidates", required=True, metavar="DIR", help="candidate directory written by learn")
+    add_world_options(p)
+    p.add_argument("--threshold", required=True, type=float, metavar="RHO", help="goal probability threshold")
+    p.add_argument("--out", required=True, metavar="DIR", help="directory to write domain.pddl and problem.pddl")
+    p.add_argument("--plan", metavar="PLAN", help="a plan (without the initialising action) to evaluate")
+    p.set_defaults(func=cmd_compile)
+
+
+def _default_planner_option(p: argparse.ArgumentParser, what: str = "planner of the default plan (optimal in M~)"):
+    p.add_argument("--planner", choices=["builtin", "fd"], default="builtin", help=f"{what}; default builtin")

@@ -1,1 +1,0 @@
-"""Subcommands of `concretize`; each module defines `register(subparsers)`."""

@@ -1,0 +1,8 @@
+"""The paper's evaluation (section IV) as a resumable benchmark harness.
+
+`generators` makes seeded problems, `configs` names the configurations (a domain with
+removed predicates, its traces and tests), `suites` the configurations of a run,
+`runner` runs (configuration, method) pairs in worker processes and appends one JSON
+record per finished pair, `report` turns a results file into Table 1 and Fig. 2.
+`robot_packing` and `visual` are the robot packing scenario (IV.B) and its drawings.
+"""

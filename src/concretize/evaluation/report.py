@@ -1,0 +1,245 @@
+"""Table 1 and Fig. 2 from a results file, with the paper's own figures beside ours."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections import defaultdict
+from pathlib import Path
+
+from concretize.data import data_path
+from concretize.errors import InputError
+from concretize.evaluation.runner import read_results
+
+COLUMNS = [
+    "Doms", "#T",
+    "Models BF", "Models SS", "Models OS",
+    "Cand. BF", "Cand. SS", "Cand. OS",
+    "Time BF", "Time SS", "Time OS",
+    "Success SS", "Success OS", "Success Default",
+    "Cost inc SS", "Cost inc OS",
+]  # fmt: skip
+GROUPS = {
+    1: "One predicate missing at a time",
+    2: "Two predicates missing at a time",
+    3: "Three predicates missing at a time",
+}
+DOMAIN_NAMES = {"rovers": "Rovers", "gold-miner": "Miner", "packing": "Packing"}
+DASH = "-"
+
+
+def _paper_rows() -> list[dict]:
+    table = json.loads(data_path("paper_table1.json").read_text())
+    return [dict(zip(table["columns"], row, strict=True)) for row in table["rows"]]
+
+
+def _fmt_int(v) -> str:
+    return DASH if v is None else f"{v:,}".replace(",", "")
+
+
+def _fmt_time(v) -> str:
+    return DASH if v is None else f"{v:.2f}"
+
+
+def _fmt_inc(v) -> str:
+    return DASH if v is None else f"{v:+.2f}"
+
+
+def _ours(records: list[dict]) -> list[dict]:
+    """One row per configuration, from its BF, SS and OS records."""
+    by_config: dict[str, dict[str, dict]] = defaultdict(dict)
+    for r in records:
+        by_config[r["config"]][r["method"]] = r
+    rows = []
+    for name, methods in by_config.items():
+        any_record = next(iter(methods.values()))
+        ok = {m: r for m, r in methods.items() if r.get("status") == "ok"}
+        row = {
+            "config": name,
+            "domain": any_record.get("domain"),
+            "n_removed": any_record.get("n_removed"),
+            "removed": " ".join(any_record.get("removed", [])),
+            "traces": any_record.get("traces"),
+            "errors": {m: r["error"] for m, r in methods.items() if r.get("status") == "error"},
+        }
+        for m in ("bf", "ss", "os"):
+            r = ok.get(m)
+            row[f"models_{m}"] = r["models_searched"] if r else None
+            row[f"candidates_{m}"] = r["candidates"] if r else None
+            row[f"time_{m}"] = r["learn_seconds"] if r else None
+            row[f"true_{m}"] = r["true_model_found"] if r else None
+        for m in ("ss", "os"):
+            r = ok.get(m)
+            row[f"success_{m}"] = f"{r['plan_success']}/{r['tests']}" if r and "plan_success" in r else None
+            row[f"cost_inc_{m}"] = r.get("avg_cost_increase") if r else None
+            row[f"rescued_{m}"] = _rescued(r) if r else None
+        default = next((r for r in ok.values() if "default_success" in r), None)
+        row["success_default"] = f"{default['default_success']}/{default['tests']}" if default else None
+        row["curve"] = next(
+            (ok[m]["candidates_by_traces"] for m in ("ss", "os") if m in ok and ok[m].get("candidates_by_traces")),
+            None,
+        )
+        rows.append(row)
+    return sorted(rows, key=lambda r: (r["n_removed"] or 0, r["domain"] or "", r["config"]))
+
+
+def _rescued(record: dict) -> tuple[int, int]:
+    """(robust successes, tests) over the held-out problems where the default plan fails."""
+    failing = [t for t in record.get("per_test", []) if not t.get("default_success")]
+    return sum(1 for t in failing if t.get("robust_success")), len(failing)
+
+
+def _cells(row: dict, paper: bool) -> list[str]:
+    name = DOMAIN_NAMES.get(row["domain"], row["domain"])
+    label = f"{name} (paper)" if paper else f"{name}: {row['removed']}"
+    return [
+        label,
+        _fmt_int(row["traces"]),
+        *(_fmt_int(row[f"models_{m}"]) for m in ("bf", "ss", "os")),
+        *(_fmt_int(row[f"candidates_{m}"]) for m in ("bf", "ss", "os")),
+        *(_fmt_time(row[f"time_{m}"]) for m in ("bf", "ss", "os")),
+        *((row[f"success_{m}"] or DASH) for m in ("ss", "os", "default")),
+        *(_fmt_inc(row[f"cost_inc_{m}"]) for m in ("ss", "os")),
+    ]
+
+
+def _paper_as_row(p: dict) -> dict:
+    return {
+        "domain": p["domain"],
+        "n_removed": p["removed"],
+        "traces": p["traces"],
+        **{f"models_{m}": p[f"models_{m}"] for m in ("bf", "ss", "os")},
+        **{f"candidates_{m}": p[f"candidates_{m}"] for m in ("bf", "ss", "os")},
+        **{f"time_{m}": p[f"time_{m}"] for m in ("bf", "ss", "os")},
+        **{f"success_{m}": p[f"success_{m}"] for m in ("ss", "os", "default")},
+        **{f"cost_inc_{m}": p[f"cost_inc_{m}"] for m in ("ss", "os")},
+    }
+
+
+def table1(records: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Markdown lines of Table 1 and its CSV rows (ours and the paper's, grouped as in the paper)."""
+    ours = _ours(records)
+    paper = [_paper_as_row(p) for p in _paper_rows()]
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    csv_rows = [["source", "config", "removed", *COLUMNS]]
+    for k, title in GROUPS.items():
+        group_ours = [r for r in ours if r["n_removed"] == k]
+        group_paper = [r for r in paper if r["n_removed"] == k]
+        if not group_ours and not group_paper:
+            continue
+        lines.append(f"| **{title}** |" + " |" * (len(COLUMNS) - 1))
+        domains = sorted({r["domain"] for r in group_ours + group_paper}, key=lambda d: list(DOMAIN_NAMES).index(d))
+        for d in domains:
+            for r in (x for x in group_ours if x["domain"] == d):
+                cells = _cells(r, paper=False)
+                lines.append("| " + " | ".join(cells) + " |")
+                csv_rows.append(["ours", r["config"], r["removed"], *cells])
+            for r in (x for x in group_paper if x["domain"] == d):
+                cells = _cells(r, paper=True)
+                lines.append("| *" + cells[0] + "* | " + " | ".join(cells[1:]) + " |")
+                csv_rows.append(["paper", "", "", *cells])
+    return lines, csv_rows
+
+
+def summary(records: list[dict]) -> list[str]:
+    """What the table does not show: rescues where the default fails, true model found, errors."""
+    ours = _ours(records)
+    out = []
+    for m in ("ss", "os"):
+        got = [r[f"rescued_{m}"] for r in ours if r[f"rescued_{m}"]]
+        won, total = sum(a for a, _ in got), sum(b for _, b in got)
+        if total:
+            by_domain = []
+            for d in sorted({r["domain"] for r in ours}, key=lambda d: list(DOMAIN_NAMES).index(d)):
+                here = [r[f"rescued_{m}"] for r in ours if r["domain"] == d and r[f"rescued_{m}"]]
+                if here:
+                    by_domain.append(f"{DOMAIN_NAMES[d]} {sum(a for a, _ in here)}/{sum(b for _, b in here)}")
+            out.append(
+                f"- {m.upper()} robust plans succeed in M* on {won} of {total} held-out problems where the "
+                f"default plan fails ({100 * won / total:.0f}%; {', '.join(by_domain)})."
+            )
+    for m in ("bf", "ss", "os"):
+        found = [r for r in ours if r[f"true_{m}"] is not None]
+        if found:
+            yes = sum(1 for r in found if r[f"true_{m}"])
+            out.append(
+                f"- {m.upper()}: the true model (M*'s edits, up to renaming) is a candidate in "
+                f"{yes} of {len(found)} configurations."
+            )
+    for m in ("ss", "os"):
+        empty = [r["config"] for r in ours if r[f"candidates_{m}"] == 0]
+        if empty:
+            out.append(
+                f"- {m.upper()} finished without any candidate model in {', '.join(empty)}: its robust plans count "
+                "as failures (OS keeps only the previous iteration's candidates, so an early wrong one can leave "
+                "nothing that passes a later trace within --max-changes, the weakness the paper names)."
+            )
+    for r in ours:
+        for m, err in r["errors"].items():
+            out.append(f"- error in {r['config']} {m}: {err}")
+    return out
+
+
+def figure2(records: list[dict], out: Path) -> list[Path]:
+    """Fig. 2: candidate models against the number of traces, one line per configuration."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
+
+    rows = [r for r in _ours(records) if r["curve"]]
+    fig = Figure(figsize=(12, 5.5))
+    domains = [d for d in DOMAIN_NAMES if any(r["domain"] == d for r in rows)] or ["rovers"]
+    axes = fig.subplots(1, len(domains), squeeze=False)[0]
+    for ax, d in zip(axes, domains, strict=True):
+        for r in (x for x in rows if x["domain"] == d):
+            xs = [k + 1 for k, v in enumerate(r["curve"]) if v is not None]
+            ys = [v for v in r["curve"] if v is not None]
+            ax.plot(xs, ys, marker="o", label=r["config"])
+        ax.set_title(DOMAIN_NAMES[d])
+        ax.set_xlabel("number of traces")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        top = max((max(v for v in r["curve"] if v is not None) for r in rows if r["domain"] == d), default=0)
+        if top > 20:  # counts from 0 to hundreds: linear up to 10, logarithmic above
+            ax.set_yscale("symlog", linthresh=10)
+            ax.yaxis.set_major_formatter(ScalarFormatter())
+        else:
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_ylim(bottom=-0.3, top=top + 1)
+        ax.grid(True, alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+    axes[0].set_ylabel("candidate models")
+    fig.suptitle("Candidate models vs number of traces (Fig. 2)")
+    fig.tight_layout()
+    paths = [out / "fig2.png", out / "fig2.svg"]
+    for p in paths:
+        fig.savefig(p, dpi=150)
+    return paths
+
+
+def write_report(results: str | Path, out: str | Path) -> list[Path]:
+    """Write table1.md, table1.csv, fig2.png and fig2.svg; returns their paths."""
+    records = read_results(results)
+    if not records:
+        raise InputError("no records (run `concretize bench` first)", file=str(results))
+    d = Path(out)
+    d.mkdir(parents=True, exist_ok=True)
+    lines, rows = table1(records)
+    versions = sorted({r.get("version", "?") for r in records})
+    md = [
+        "# Table 1: ours beside the paper's",
+        "",
+        f"{len(records)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Times in seconds; "
+        "a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+        "",
+        *lines,
+        "",
+        *summary(records),
+        "",
+    ]
+    (d / "table1.md").write_text("\n".join(md))
+    with (d / "table1.csv").open("w", newline="") as f:
+        csv.writer(f).writerows(rows)
+    return [d / "table1.md", d / "table1.csv", *figure2(records, d)]

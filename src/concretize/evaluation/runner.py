@@ -1,0 +1,290 @@
+"""Run (configuration, method) pairs in worker processes; one JSON line per finished pair.
+
+A run of a pair: generate the configuration's problems (deterministic in its seed),
+teacher traces with the optimal planner in M*, projection, learning with the method
+under the time limit, then for SS and OS a robust plan for every held-out problem
+from the learned candidates, and the default plan (optimal in M~) for comparison,
+both judged in M*. A learning run stopped by the time limit is a timeout (a dash in
+Table 1) and gets no plans.
+
+The results file is append-only: each record is written and flushed (fsync) as soon
+as its pair finishes, so a killed run (kill -9 included) loses only the pairs in
+flight, and a restarted run skips every pair the file already holds. A line cut
+short by a kill is ignored on reading.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import signal
+import subprocess
+import time
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict
+from pathlib import Path
+
+from concretize import __version__
+from concretize.errors import InputError
+from concretize.evaluation.configs import Configuration
+from concretize.evaluation.suites import Suite
+
+Key = tuple[str, str]  # (configuration, method)
+
+
+def software_version() -> str:
+    """The package version, with the git commit when run from a checkout."""
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return f"{__version__}+{commit}" if commit else __version__
+
+
+def read_results(path: str | Path) -> list[dict]:
+    """The complete records of a results file (a trailing line cut by a kill is skipped)."""
+    p = Path(path)
+    if not p.exists():
+        return []
+    records = []
+    with p.open(encoding="utf-8") as f:
+        for line in f:
+            if not line.endswith("\n"):
+                break  # the last write was interrupted
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(record, dict) and "config" in record and "method" in record:
+                records.append(record)
+    return records
+
+
+def append_record(path: str | Path, record: dict) -> None:
+    """Append one record as a line and force it to disk."""
+    line = json.dumps(record, sort_keys=True) + "\n"
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(line)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def run_pair(config: Configuration | str, method: str, suite: Suite, version: str | None = None) -> dict:
+    """Everything Table 1 and Fig. 2 need about one configuration (or its name) and one method.
+
+    `version` names the software that ran (default: asked of git now); the suite runner
+    reads it once at its start, before any worker could see a later checkout.
+    """
+    from concretize.api import candidate_set
+    from concretize.evaluation.configs import configuration, instances, true_model_key
+    from concretize.learning.modelspace import ModelSpace
+    from concretize.learning.search import learn
+    from concretize.planning.backends import BuiltinPlanner
+    from concretize.traces.teacher import teacher_traces
+
+    started = time.time()
+    if isinstance(config, str):
+        config = configuration(config)
+    planner = BuiltinPlanner()
+    problems = instances(config, planner)
+    removed = frozenset(config.removed)
+    complete = config.complete
+    incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
+    result = learn(incomplete, traces, config.settings(method, time_limit=suite.time_limit))
+    s = result.stats
+    space = ModelSpace(incomplete, config.max_arity)
+    truth = true_model_key(complete, removed, space)
+    record: dict = {
+        "config": config.name,
+        "domain": config.benchmark,
+        "removed": list(config.removed),
+        "n_removed": len(config.removed),
+        "method": method,
+        "traces": len(traces),
+        "trace_costs": [t.cost for t in traces],
+        "status": "ok" if result.complete else "timeout",
+        "models_searched": s["models_searched"],
+        "models_generated": s["models_generated"],
+        "c3_calls": s["c3_calls"],
+        "candidates": len(result.candidates),
+        "true_model_found": any(c.model.key == truth for c in result.candidates),
+        "learn_seconds": s["seconds"],
+        "phases": s["phases"],
+        "fail_earlier_trace": s.get("fail_earlier_trace"),
+        "settings": {k: v for k, v in asdict(config.settings(method, time_limit=suite.time_limit)).items()},
+        "suite": suite.name,
+        "version": version or software_version(),
+        "python": platform.python_version(),
+    }
+    if method == "os":
+        record["candidates_by_traces"] = [it["candidates"] for it in s.get("iterations", [])]
+    elif method == "ss" and suite.fig2 and result.complete:
+        record["candidates_by_traces"] = _prefix_counts(incomplete, traces, config, suite, len(result.candidates))
+    tests = problems.tests[: suite.max_tests]
+    if result.complete and method in ("ss", "os") and result.candidates:
+        record.update(_plans(config, tests, candidate_set(result, traces), suite, planner))
+    elif result.complete:  # BF: the default plans only
+        record.update(_plans(config, tests, None, suite, planner))
+        if method != "bf":  # no candidate model (OS can dead-end): nothing to plan on, no test solved
+            record.update(plan_success=0, avg_cost_increase=None, partial_plans=0)
+    record["seconds"] = round(time.time() - started, 3)
+    return record
+
+
+def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[int | None]:
+    """Fig. 2: the number of SS candidates with the first k traces, k = 1..n."""
+    from concretize.learning.search import learn
+
+    counts: list[int | None] = []
+    for k in range(1, len(traces)):
+        r = learn(incomplete, traces[:k], config.settings("ss", time_limit=suite.time_limit))
+        counts.append(len(r.candidates) if r.complete else None)
+    return [*counts, full]
+
+
+def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
+    """Robust plans (when candidates are given) and default plans for the held-out problems, judged in M*."""
+    from concretize.api import robust_plan
+    from concretize.planning.backends import Instance
+    from concretize.traces.judge import evaluate_plan
+    from concretize.traces.projection import project_problem
+
+    removed = frozenset(config.removed)
+    complete, incomplete = config.complete, config.incomplete
+    robust_ok = default_ok = 0
+    increases: list[int] = []
+    partial = 0
+    per_test = []
+    for name, problem in tests:
+        projected = project_problem(problem, removed)
+        default = planner.solve(Instance(incomplete, projected))
+        default_eval = evaluate_plan(complete, problem, default.plan, planner) if default else None
+        default_ok += bool(default_eval and default_eval.success_ge)
+        entry = {"test": name, "default_success": bool(default_eval and default_eval.success_ge)}
+        if candidates is not None:
+            rr = robust_plan(candidates, projected, time_limit=suite.plan_time_limit)
+            ev = evaluate_plan(complete, problem, rr.plan, planner)
+            robust_ok += ev.success_ge
+            partial += rr.partial
+            increases.append(rr.cost - ev.optimal_cost)
+            entry.update(
+                robust_success=ev.success_ge,
+                robust_strict=ev.success_strict,
+                robust_cost=rr.cost,
+                optimal_cost=ev.optimal_cost,
+                probability=rr.probability,
+                plan_complete=rr.complete,
+            )
+        per_test.append(entry)
+    out = {
+        "tests": len(tests),
+        "default_success": default_ok,
+        "per_test": per_test,
+    }
+    if candidates is not None:
+        out.update(
+            plan_success=robust_ok,
+            avg_cost_increase=round(sum(increases) / len(increases), 3) if increases else None,
+            partial_plans=partial,
+        )
+    return out
+
+
+def _task(config_name: str, method: str, suite: Suite, version: str) -> dict:
+    """A worker's job: the record, or an error record (never an exception across processes)."""
+    try:
+        return run_pair(config_name, method, suite, version)
+    except Exception as exc:  # recorded, so the run goes on and the report shows it
+        return {
+            "config": config_name,
+            "method": method,
+            "status": "error",
+            "error": f"{type(exc).__name__}: {exc}",
+            "suite": suite.name,
+            "version": version,
+        }
+
+
+def unavailable(config_name: str) -> str | None:
+    """Why a configuration cannot run here (e.g. the shared IPC files are absent), or None."""
+    from concretize.errors import ConcretizeError
+    from concretize.evaluation.configs import configuration
+
+    try:
+        configuration(config_name).complete  # noqa: B018 - reading the domain is the check
+    except ConcretizeError as exc:
+        return str(exc)
+    return None
+
+
+def _die_with_parent() -> None:
+    """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # elsewhere an orphaned worker finishes its pair and exits
+
+
+def run_suite(
+    suite: Suite,
+    results: str | Path,
+    workers: int = 1,
+    progress: Callable[[dict], None] | None = None,
+) -> list[dict]:
+    """Run every pair of `suite` not yet in `results`; returns the records written now."""
+    if workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
+    path = Path(results)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    done = {(r["config"], r["method"]) for r in read_results(path) if r.get("status") != "error"}
+    missing = {c: why for c in suite.configurations if (why := unavailable(c))}
+    # SS and OS of every configuration first, BF (the slowest, often a timeout) last.
+    order = sorted(suite.methods, key=lambda m: m == "bf")
+    todo = [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in missing]
+    start = time.time()
+    version = software_version()
+    written: list[dict] = []
+    state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
+
+    def report(last: dict | None = None) -> None:
+        if progress:
+            progress({**state, "elapsed": time.time() - start, "last": last})
+
+    report()
+    if not todo:
+        return written
+    with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent) as pool:
+        pending = {}
+        queue = list(todo)
+        try:
+            while queue or pending:
+                while queue and len(pending) < workers:
+                    c, m = queue.pop(0)
+                    pending[pool.submit(_task, c, m, suite, version)] = (c, m)
+                state.update(running=len(pending), left=len(queue))
+                report()
+                finished, _ = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    pending.pop(future)
+                    record = future.result()
+                    append_record(path, record)
+                    written.append(record)
+                    state["done"] += 1
+                    state.update(running=len(pending), left=len(queue))
+                    report(record)
+        except KeyboardInterrupt:
+            for future in pending:
+                future.cancel()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    return written

@@ -1,0 +1,199 @@
+"""The model space of the paper (III.D): M~ plus new predicates and edits, in canonical form.
+
+An edit puts a new predicate into the precondition, add or delete list of one
+operator, binding each of its arguments to a parameter of that operator (or a
+domain constant). A model is a multiset of new predicates, each given by the set
+of its edits; its cost is the number of edits. SPEC 3's equivalences are built in,
+so that only canonical forms exist:
+
+(a) predicates carry no names here; they are numbered pred_1, pred_2, ... in
+    canonical order only when a model is written out;
+(b) the argument order of a predicate is the one that makes its sorted edit list
+    smallest;
+(c) argument types are not chosen but derived: each is the most specific declared
+    type covering the parameters bound to it;
+(d) arguments that are bound to the same parameter in every edit are merged (and so
+    are arguments bound to the same constant in every edit, which no action can
+    tell apart from a lower-arity predicate either).
+
+Bindings are tuples of ints: `i >= 0` is the operator's i-th parameter and
+`-1 - j` is the domain's j-th constant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from itertools import combinations_with_replacement, permutations, product
+from operator import itemgetter
+
+from concretize.strips.model import LISTS, OBJECT, Atom, Domain, PredicateDef, TypedName
+
+PRE, ADD, DEL = 0, 1, 2
+
+Binding = tuple[int, ...]
+EditKey = tuple[int, int, Binding]  # (operator index, list index, binding)
+PredicateKey = tuple[int, tuple[EditKey, ...]]  # (arity, sorted edits)
+ModelKey = tuple[PredicateKey, ...]  # sorted predicates
+
+
+def canonical_predicate(arity: int, edits) -> PredicateKey:
+    """The canonical (arity, edits) of a predicate: merged columns, best argument order."""
+    edits = list(dict.fromkeys(edits))
+    # (d): drop a column equal to an earlier one in every edit, or constant across edits.
+    kept: list[int] = []
+    for c in range(arity):
+        duplicate = any(all(e[2][c] == e[2][k] for e in edits) for k in kept)
+        first = edits[0][2][c]
+        constant = first < 0 and all(e[2][c] == first for e in edits)
+        if not duplicate and not constant:
+            kept.append(c)
+    if len(kept) < arity:
+        edits = list(dict.fromkeys((op, part, tuple(b[c] for c in kept)) for op, part, b in edits))
+        arity = len(kept)
+    if arity <= 1:
+        edits.sort()
+        return arity, tuple(edits)
+    # (b): the argument order giving the smallest sorted edit list.
+    if arity == 2:
+        straight = sorted(edits)
+        swapped = sorted([(op, part, (b[1], b[0])) for op, part, b in edits])
+        return 2, tuple(min(straight, swapped))
+    best = None
+    for perm in permutations(range(arity)):
+        pick = itemgetter(*perm)
+        cand = sorted([(op, part, pick(b)) for op, part, b in edits])
+        if best is None or cand < best:
+            best = cand
+    return arity, tuple(best)  # type: ignore[arg-type]
+
+
+def canonical_model(predicates) -> ModelKey:
+    return tuple(sorted(predicates))
+
+
+def expansions(arity: int, max_arity: int) -> list[tuple[int, ...]]:
+    """Ways to widen a predicate of `arity` by duplicating columns, as column maps.
+
+    Each map lists, for every column of the wider predicate, the column of the
+    original it copies; the identity comes first. A 0-ary predicate cannot widen.
+    """
+    maps: list[tuple[int, ...]] = [tuple(range(arity))]
+    if arity == 0:
+        return maps
+    for wider in range(arity + 1, max_arity + 1):
+        for extra in combinations_with_replacement(range(arity), wider - arity):
+            maps.append((*range(arity), *extra))
+    return maps
+
+
+@dataclass(frozen=True)
+class ModelSpace:
+    """The edit vocabulary of an incomplete domain: operators, parameters, constants, arity bound."""
+
+    domain: Domain
+    max_arity: int = 2
+
+    @cached_property
+    def constants(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.domain.constants)
+
+    @cached_property
+    def term_types(self) -> list[dict[int, tuple[str, ...]]]:
+        """Per operator: binding term -> its declared types."""
+        const_types = {-1 - j: c.types for j, c in enumerate(self.domain.constants)}
+        return [{**{i: p.types for i, p in enumerate(op.parameters)}, **const_types} for op in self.domain.operators]
+
+    @cached_property
+    def terms(self) -> list[tuple[int, ...]]:
+        """Per operator: every term an argument may be bound to."""
+        return [
+            (*range(len(op.parameters)), *(-1 - j for j in range(len(self.constants)))) for op in self.domain.operators
+        ]
+
+    def bindings(self, op: int, arity: int) -> list[Binding]:
+        """All bindings of `arity` arguments to terms of operator `op`."""
+        return list(product(self.terms[op], repeat=arity))
+
+    def argument_types(self, pred: PredicateKey) -> tuple[str, ...]:
+        """SPEC 3(c): per argument, the most specific type covering every bound term."""
+        arity, edits = pred
+        result = []
+        for c in range(arity):
+            types: set[str] = set()
+            for op, _, b in edits:
+                types.update(self.term_types[op][b[c]])
+            result.append(self.domain.types.covering_type(types) if types else OBJECT)
+        return tuple(result)
+
+    def term_name(self, op: int, term: int) -> str:
+        if term >= 0:
+            return self.domain.operators[op].parameters[term].name
+        return self.constants[-1 - term]
+
+
+def new_predicate_names(domain: Domain, count: int) -> list[str]:
+    """`pred_1`, `pred_2`, ...: fresh names that clash with nothing in `domain`."""
+    taken = {p.name for p in domain.predicates} | {f.name for f in domain.functions}
+    taken |= {op.name for op in domain.operators}
+    names, i = [], 1
+    while len(names) < count:
+        name = f"pred_{i}"
+        if name not in taken:
+            names.append(name)
+        i += 1
+    return names
+
+
+@dataclass(frozen=True)
+class CandidateModel:
+    """A canonical model with the vocabulary to write it out."""
+
+    space: ModelSpace
+    key: ModelKey
+
+    @property
+    def cost(self) -> int:
+        return sum(len(edits) for _, edits in self.key)
+
+    @property
+    def n_predicates(self) -> int:
+        return len(self.key)
+
+    @cached_property
+    def names(self) -> list[str]:
+        return new_predicate_names(self.space.domain, len(self.key))
+
+    @cached_property
+    def predicate_defs(self) -> list[PredicateDef]:
+        defs = []
+        for name, pred in zip(self.names, self.key, strict=True):
+            types = self.space.argument_types(pred)
+            defs.append(PredicateDef(name, tuple(TypedName(f"?a{i + 1}", (t,)) for i, t in enumerate(types))))
+        return defs
+
+    def edit_atoms(self) -> list[tuple[str, str, Atom]]:
+        """Every edit as (operator name, list name, lifted atom)."""
+        result = []
+        ops = self.space.domain.operators
+        for name, (_, edits) in zip(self.names, self.key, strict=True):
+            for op, part, b in edits:
+                atom = Atom(name, tuple(self.space.term_name(op, t) for t in b))
+                result.append((ops[op].name, LISTS[part], atom))
+        return result
+
+    @cached_property
+    def domain(self) -> Domain:
+        """The model as a full domain: M~ with the new predicates and edits."""
+        d = self.space.domain
+        for p in self.predicate_defs:
+            d = d.with_predicate(p)
+        for op_name, part, atom in self.edit_atoms():
+            d = d.with_atom(op_name, part, atom)  # type: ignore[arg-type]
+        return d
+
+    def diff(self) -> list[str]:
+        """Readable changes against M~, e.g. `+ pre(stack): (pred_1 ?i2)`."""
+        lines = [f"+ predicate {p}" for p in self.predicate_defs]
+        lines += [f"+ {part}({op}): {atom}" for op, part, atom in self.edit_atoms()]
+        return lines

@@ -1,0 +1,394 @@
+"""The model test of the paper (III.D): C1 validity, C2 well-justification, C3 optimality.
+
+Each trace is grounded once in M~ (`TraceContext`); a candidate model's edits are
+a small patch of extra bits on that grounding (`ModelPatch`). For every trace the
+start-state completions mu are tried smallest first (SPEC 3); the first failure
+under each mu is returned with what the sample-based search needs to repair it:
+
+* `skip`: the first step of the trace that is not applicable, and one missing atom
+  (this is how C1 fails, and how C2 fails when a skipped step is not needed);
+* `cheaper`: a plan cheaper than the trace that is strictly executable in the model,
+  with the point where it leaves the trace (C2: the trace without an unneeded step;
+  C3: a plan from the bounded optimal search or from the cache of cheaper plans).
+
+C3 first replays the cheaper plans found for the trace so far (any plan cheaper
+than the trace refutes optimality, so the verdict cannot change) and searches only
+when none of them still works.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from itertools import combinations
+
+from concretize.learning.modelspace import ADD, PRE, CandidateModel, ModelSpace
+from concretize.learning.optimality import DistanceOracle
+from concretize.planning.astar import SearchProblem
+from concretize.planning.backends import BuiltinPlanner, Instance, Planner
+from concretize.planning.grounding import GroundAction
+from concretize.strips.model import Atom
+from concretize.traces.teacher import Trace
+
+StepRef = tuple[int, tuple[str, ...]]  # (operator index, arguments)
+PatchEdit = tuple[str, int, int, tuple[int, ...]]  # (predicate name, operator, list, binding)
+
+MAX_CACHED_PLANS = 64
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Why a model fails one trace under one completion mu."""
+
+    kind: str  # "skip" or "cheaper"
+    test: str  # "C1", "C2" or "C3": which test of the paper failed
+    trace: int
+    mu: int  # completion as a bitset over the trace task's facts
+    step: int = -1  # skip: index of the first inapplicable step
+    missing: int = -1  # skip: fact index of one missing new-predicate atom
+    plan: tuple[StepRef, ...] = ()  # cheaper: the plan
+    divergence: int = -1  # cheaper: first index where the plan differs from the trace
+
+
+@dataclass
+class TraceOutcome:
+    """A model's verdict on one trace: the minimal passing completions, or the failures."""
+
+    passing: list[int] = field(default_factory=list)  # completions (bitsets) of the smallest passing size
+    failures: list[Failure] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.passing)
+
+
+class TraceContext:
+    """One trace grounded once in M~, with caches shared by every model tested on it."""
+
+    def __init__(self, index: int, trace: Trace, space: ModelSpace, check: Callable[[], None] | None = None) -> None:
+        self.index = index
+        self.trace = trace
+        self.space = space
+        # A private copy: the new-predicate atoms of this search get their fact indices
+        # here, and must not leak into the trace's task (another search may reuse it).
+        t = trace.task
+        self.task = replace(t, facts=list(t.facts), fact_index=dict(t.fact_index), _extra=dict(t._extra))
+        op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
+        self.op_index = op_index
+        self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
+        self.cost = trace.cost
+        self.base = SearchProblem.from_task(self.task)
+        self.actions_by_op: dict[int, list[int]] = {}
+        for i, a in enumerate(self.task.actions):
+            self.actions_by_op.setdefault(op_index[a.operator], []).append(i)
+        self.cheaper_plans: list[tuple[StepRef, ...]] = []
+        self._atom_bits: dict[tuple[str, tuple[str, ...]], int] = {}
+        self._op_bits: dict[tuple[str, int, tuple[int, ...]], list[int]] = {}
+        self._actions: dict[StepRef, GroundAction] = {}
+        self.new_facts: dict[str, int] = {}  # predicate name -> mask of its atoms seen so far
+        self.new_bits = 0  # every new-predicate atom seen so far
+        self.oracle_seconds = 0.0
+        self.check = check  # called during long one-off work (the oracle); may raise to stop
+
+    def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
+        consts = self.space.constants
+        return tuple(args[t] if t >= 0 else consts[-1 - t] for t in binding)
+
+    def atom_bit(self, name: str, args: tuple[str, ...]) -> int:
+        key = (name, args)
+        bit = self._atom_bits.get(key)
+        if bit is None:
+            bit = 1 << self.task.fact_id(Atom(name, args))
+            self._atom_bits[key] = bit
+            self.new_facts[name] = self.new_facts.get(name, 0) | bit
+            self.new_bits |= bit
+        return bit
+
+    @cached_property
+    def oracle(self) -> DistanceOracle:
+        """Exact M~ distances below the trace's cost (built on the first C3 search)."""
+        start = time.perf_counter()
+        oracle = DistanceOracle(self.base, self.cost, check=self.check)
+        self.oracle_seconds = time.perf_counter() - start
+        return oracle
+
+    def known_bit(self, name: str, args: tuple[str, ...]) -> int:
+        """The bit of a new-predicate atom, or 0 if no model has produced it (then it is false)."""
+        return self._atom_bits.get((name, args), 0)
+
+    def op_bits(self, name: str, op: int, binding: tuple[int, ...]) -> list[int]:
+        """The atom bit of an edit for every ground action of `op`, aligned with actions_by_op."""
+        key = (name, op, binding)
+        bits = self._op_bits.get(key)
+        if bits is None:
+            acts = self.task.actions
+            bits = [
+                self.atom_bit(name, self.ground_args(binding, acts[i].args)) for i in self.actions_by_op.get(op, ())
+            ]
+            self._op_bits[key] = bits
+        return bits
+
+    def action(self, ref: StepRef) -> GroundAction:
+        a = self._actions.get(ref)
+        if a is None:
+            a = self.task.action(self.space.domain.operators[ref[0]].name, ref[1])
+            self._actions[ref] = a
+        return a
+
+    def remember_cheaper(self, plan: tuple[StepRef, ...]) -> None:
+        if plan in self.cheaper_plans:
+            self.cheaper_plans.remove(plan)
+        self.cheaper_plans.insert(0, plan)
+        del self.cheaper_plans[MAX_CACHED_PLANS:]
+
+
+class ModelPatch:
+    """A model's edits as ground masks on one trace context."""
+
+    def __init__(self, ctx: TraceContext, edits: list[PatchEdit]) -> None:
+        self.ctx = ctx
+        self.edits = edits
+        self.by_op: dict[int, list[tuple[str, int, tuple[int, ...]]]] = {}
+        for name, op, part, binding in edits:
+            self.by_op.setdefault(op, []).append((name, part, binding))
+        self._masks: dict[StepRef, tuple[int, int, int, int, int]] = {}
+
+    def masks(self, ref: StepRef) -> tuple[int, int, int, int, int]:
+        """(pre, pre_neg, add, delete, cost) of a ground action under the model."""
+        m = self._masks.get(ref)
+        if m is None:
+            ctx = self.ctx
+            a = ctx.action(ref)
+            pre, add, dele = a.pre, a.add, a.delete
+            for name, part, binding in self.by_op.get(ref[0], ()):
+                bit = ctx.atom_bit(name, ctx.ground_args(binding, ref[1]))
+                if part == PRE:
+                    pre |= bit
+                elif part == ADD:
+                    add |= bit
+                else:
+                    dele |= bit
+            m = (pre, a.pre_neg, add, dele, a.cost)
+            self._masks[ref] = m
+        return m
+
+    def new_mask(self, ref: StepRef, part: int) -> int:
+        """The new-predicate atoms the model adds to one list of a ground action."""
+        ctx = self.ctx
+        m = 0
+        for name, p, binding in self.by_op.get(ref[0], ()):
+            if p == part:
+                m |= ctx.atom_bit(name, ctx.ground_args(binding, ref[1]))
+        return m
+
+    def search_problem(self, mu: int) -> SearchProblem:
+        base = self.ctx.base
+        pre, add, dele = list(base.pre), list(base.add), list(base.delete)
+        for name, op, part, binding in self.edits:
+            target = pre if part == PRE else add if part == ADD else dele
+            for i, bit in zip(self.ctx.actions_by_op.get(op, ()), self.ctx.op_bits(name, op, binding), strict=True):
+                target[i] |= bit
+        return SearchProblem(
+            len(self.ctx.task.facts), base.init | mu, base.goal, base.goal_neg, pre, base.neg, add, dele, base.cost
+        )
+
+    def precondition_atoms(self) -> int:
+        """Every new-predicate atom some ground action of the trace task requires."""
+        m = 0
+        for name, op, part, binding in self.edits:
+            if part == PRE:
+                for bit in self.ctx.op_bits(name, op, binding):
+                    m |= bit
+        return m
+
+    def run(self, plan, init: int) -> tuple[list[int], list[int]]:
+        """GE run of a plan of step refs: the states and the indices of skipped steps."""
+        state = init
+        states = [state]
+        skipped = []
+        for k, ref in enumerate(plan):
+            pre, neg, add, dele, _ = self.masks(ref)
+            if state & pre == pre and not state & neg:
+                state = (state & ~dele) | add
+            else:
+                skipped.append(k)
+            states.append(state)
+        return states, skipped
+
+
+def _lowest_bit_index(mask: int) -> int:
+    return (mask & -mask).bit_length() - 1
+
+
+class ModelTester:
+    """Runs the model test for many models over a fixed set of traces."""
+
+    def __init__(
+        self,
+        space: ModelSpace,
+        traces: list[Trace],
+        init_facts: int = 0,
+        planner: Planner | None = None,
+        check: Callable[[], None] | None = None,
+    ) -> None:
+        self.space = space
+        self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
+        self.init_facts = init_facts
+        self.planner = planner or BuiltinPlanner()
+        self.c3_calls = 0
+        self.c3_cache_hits = 0
+        self.tests = 0
+
+    @staticmethod
+    def patch_edits(model: CandidateModel) -> list[PatchEdit]:
+        edits = []
+        for name, (_, pedits) in zip(model.names, model.key, strict=True):
+            for op, part, binding in pedits:
+                edits.append((name, op, part, binding))
+        return edits
+
+    def test(self, model: CandidateModel, trace_order: list[int] | None = None) -> list[TraceOutcome]:
+        """Outcomes on the traces in `trace_order` (default: all), stopping at the first failing trace."""
+        self.tests += 1
+        edits = self.patch_edits(model)
+        outcomes = []
+        for t in trace_order if trace_order is not None else range(len(self.contexts)):
+            outcome = self.test_trace(model, edits, self.contexts[t])
+            outcomes.append(outcome)
+            if not outcome.passed:
+                break
+        return outcomes
+
+    def completions(self, patch: ModelPatch, size: int) -> list[int]:
+        """Completions of `size` atoms, restricted to atoms some action requires (others change nothing)."""
+        if size == 0:
+            return [0]
+        relevant = patch.precondition_atoms()
+        bits = []
+        while relevant:
+            low = relevant & -relevant
+            bits.append(low)
+            relevant ^= low
+        return [sum(c) for c in combinations(bits, size)]
+
+    def test_trace(self, model: CandidateModel, edits: list[PatchEdit], ctx: TraceContext) -> TraceOutcome:
+        patch = ModelPatch(ctx, edits)
+        outcome = TraceOutcome()
+        max_size = self.init_facts if model.n_predicates else 0
+        for size in range(max_size + 1):
+            for mu in self.completions(patch, size):
+                failure = self._test_once(model, patch, ctx, mu)
+                if failure is None:
+                    outcome.passing.append(mu)
+                else:
+                    outcome.failures.append(failure)
+            if outcome.passing:
+                outcome.failures.clear()
+                break
+        return outcome
+
+    def _test_once(self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int) -> Failure | None:
+        init = ctx.task.init | mu
+        states, skipped = patch.run(ctx.steps, init)
+        task = ctx.task
+        final = states[-1]
+        goal_ok = final & task.goal == task.goal and not final & task.goal_neg
+        if skipped:
+            i = skipped[0]
+            pre = patch.masks(ctx.steps[i])[0]
+            missing = pre & ~states[i]
+            return Failure(
+                "skip",
+                "C1" if not goal_ok else "C2",
+                ctx.index,
+                mu,
+                step=i,
+                missing=_lowest_bit_index(missing) if missing else -1,
+            )
+        if not goal_ok:  # cannot happen when M~ runs the trace strictly; kept as a plain failure
+            return Failure("skip", "C1", ctx.index, mu, step=len(ctx.steps), missing=-1)
+        unjust = self._unjustified(patch, ctx, states)
+        if unjust is not None:
+            # The trace without the step, minus what GE skips in it: a strictly
+            # executable plan that is cheaper than the trace.
+            reduced = ctx.steps[:unjust] + ctx.steps[unjust + 1 :]
+            _, skip = patch.run(reduced, init)
+            skipped_set = set(skip)
+            plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
+            ctx.remember_cheaper(plan)
+            return Failure("cheaper", "C2", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+        plan = self._cheaper_plan(model, patch, ctx, mu)
+        if plan is not None:
+            return Failure("cheaper", "C3", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+        return None
+
+    def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:
+        """C2: the first positive-cost step whose removal still reaches the goal."""
+        goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
+        masks = [patch.masks(ref) for ref in ctx.steps]
+        for i, (_, _, _, _, cost) in enumerate(masks):
+            if cost <= 0:
+                continue
+            state = states[i]
+            for pre, neg, add, dele, _ in masks[i + 1 :]:
+                if state & pre == pre and not state & neg:
+                    state = (state & ~dele) | add
+            if state & goal == goal and not state & goal_neg:
+                return i
+        return None
+
+    def _cheaper_plan(
+        self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int
+    ) -> tuple[StepRef, ...] | None:
+        """C3: a plan cheaper than the trace, strictly executable in the model, or None."""
+        init = ctx.task.init | mu
+        goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
+        for k, plan in enumerate(ctx.cheaper_plans):
+            states, skipped = patch.run(plan, init)
+            final = states[-1]
+            if final & goal == goal and not final & goal_neg:
+                skipped_set = set(skipped)
+                applied = tuple(ref for j, ref in enumerate(plan) if j not in skipped_set)
+                if sum(patch.masks(r)[4] for r in applied) < ctx.cost:
+                    self.c3_cache_hits += 1
+                    if k:
+                        ctx.remember_cheaper(plan)
+                    return applied
+        self.c3_calls += 1
+        if isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
+            search = patch.search_problem(mu)
+            found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
+            if found is None:
+                return None
+            acts = ctx.task.actions
+            plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
+        else:
+            if isinstance(self.planner, BuiltinPlanner):
+                instance = Instance(_unused, _unused, task=ctx.task, search=patch.search_problem(mu))
+            else:
+                instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task)
+            result = self.planner.solve(instance, bound=ctx.cost)
+            if result is None:
+                return None
+            plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
+        ctx.remember_cheaper(plan)
+        return plan
+
+
+def _unused():
+    raise AssertionError("the builtin planner reads the ground task only")
+
+
+def _problem_with(ctx: TraceContext, mu: int):
+    atoms = frozenset(ctx.task.atoms_of(mu))
+    problem = ctx.trace.problem
+    return problem.with_init(problem.init | atoms)
+
+
+def _divergence(plan: tuple[StepRef, ...], trace: list[StepRef]) -> int:
+    for k, (a, b) in enumerate(zip(plan, trace, strict=False)):
+        if a != b:
+            return k
+    return min(len(plan), len(trace))

@@ -1,0 +1,3 @@
+"""Classical planning on ground tasks: grounding, generous and strict execution, the admissible
+heuristics, the builtin A* and Fast Downward, behind one planner interface.
+"""

@@ -1,0 +1,276 @@
+"""The in-process optimal planner: A* on bitset states with an admissible heuristic.
+
+`SearchProblem` is the planner's view of a ground task: parallel lists of masks
+and costs, cheap to copy and patch (model-space edits add bits to them). Before
+searching, actions that are not relaxed-reachable from the initial state or not
+relevant to the goal are dropped; neither can be part of an optimal plan.
+
+`astar(problem, bound=B)` is the bounded mode used by the optimality test C3: it
+returns some plan cheaper than B, or `None` once it has proved that none exists.
+Without a bound it returns an optimal plan. Ties are broken deterministically.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from heapq import heappop, heappush
+
+from concretize.planning import heuristics
+from concretize.planning.grounding import Task
+
+
+@dataclass
+class SearchProblem:
+    """Masks and costs of a ground task, one entry per action."""
+
+    n_facts: int
+    init: int
+    goal: int
+    goal_neg: int
+    pre: list[int]
+    neg: list[int]
+    add: list[int]
+    delete: list[int]
+    cost: list[int]
+
+    @classmethod
+    def from_task(cls, task: Task) -> SearchProblem:
+        acts = task.actions
+        return cls(
+            n_facts=len(task.facts),
+            init=task.init,
+            goal=task.goal,
+            goal_neg=task.goal_neg,
+            pre=[a.pre for a in acts],
+            neg=[a.pre_neg for a in acts],
+            add=[a.add for a in acts],
+            delete=[a.delete for a in acts],
+            cost=[a.cost for a in acts],
+        )
+
+    def restricted(self, keep: list[int]) -> SearchProblem:
+        return SearchProblem(
+            self.n_facts,
+            self.init,
+            self.goal,
+            self.goal_neg,
+            [self.pre[i] for i in keep],
+            [self.neg[i] for i in keep],
+            [self.add[i] for i in keep],
+            [self.delete[i] for i in keep],
+            [self.cost[i] for i in keep],
+        )
+
+
+@dataclass
+class SearchResult:
+    """A plan (action indices into the problem given to `astar`) or None, with statistics."""
+
+    plan: list[int] | None
+    cost: int | None
+    expanded: int = 0
+    generated: int = 0
+    pruned_actions: int = 0
+
+    @property
+    def solved(self) -> bool:
+        return self.plan is not None
+
+
+def relevant_actions(p: SearchProblem) -> list[int] | None:
+    """Indices of actions both relaxed-reachable and goal-relevant; None if the goal is unreachable.
+
+    An action is relevant if it adds a needed fact that its own precondition does not
+    already require, or deletes a fact that must be false (a negative goal or a negative
+    precondition of a relevant action). Dropping all other actions from a plan keeps it
+    valid and no more costly, so no optimal plan is lost.
+    """
+    pre, add = p.pre, p.add
+    reached = p.init
+    pending = range(len(pre))
+    reachable: list[int] = []
+    grew = True
+    while grew:
+        grew = False
+        rest = []
+        for i in pending:
+            if pre[i] & reached == pre[i]:
+                reachable.append(i)
+                if add[i] & ~reached:
+                    reached |= add[i]
+                    grew = True
+            else:
+                rest.append(i)
+        pending = rest
+    if p.goal & reached != p.goal:
+        return None
+    neg, delete = p.neg, p.delete
+    need, need_false = p.goal, p.goal_neg
+    relevant: list[int] = []
+    grew = True
+    while grew:
+        grew = False
+        rest = []
+        for i in reachable:
+            if add[i] & ~pre[i] & need or delete[i] & need_false:
+                relevant.append(i)
+                need |= pre[i]
+                need_false |= neg[i]
+                grew = True
+            else:
+                rest.append(i)
+        reachable = rest
+    relevant.sort()
+    return relevant
+
+
+BOUNDED_WEIGHT = 3  # queue order g + 3h in bounded mode (chosen with benchmarks/planner.py)
+
+
+class _Estimates:
+    """Cached values of one heuristic: exact ones, and lower bounds cut short at a slack."""
+
+    def __init__(self, h: heuristics.Heuristic) -> None:
+        self.h = h
+        self.exact: dict[int, int | None] = {}
+        self.partial: dict[int, int] = {}
+
+    def within(self, state: int, slack: int | None) -> int | None:
+        """The estimate of `state` if it is below `slack` (None: no slack); None otherwise or at a dead end."""
+        v = self.exact.get(state, -1)
+        if v == -1:
+            if slack is None:
+                v = self.exact[state] = self.h(state)
+                return v
+            low = self.partial.get(state)
+            if low is not None and low >= slack:
+                return None
+            v = self.h(state, slack)
+            if v is not None and v >= slack:
+                self.partial[state] = v
+                return None
+            self.exact[state] = v
+            return v
+        if v is None or (slack is not None and v >= slack):
+            return None
+        return v
+
+
+def astar(
+    problem: SearchProblem,
+    bound: int | None = None,
+    heuristic: str = "lmcut",
+    max_expansions: int | None = None,
+) -> SearchResult:
+    """A* search; with `bound`, any plan of cost < bound is returned, else None (proved).
+
+    `heuristic` is `blind`, `hmax` or `lmcut`. In bounded mode a state is
+    pruned when g + h >= bound, and the heuristic is told the slack `bound - g` so
+    that it may stop as soon as it proves the state useless. LM-cut is evaluated
+    lazily: a generated state is queued with its h_max (or its parent's estimate minus
+    the action cost, if larger) and gets its LM-cut value when it is first dequeued,
+    going back into the queue if that raised its f; so LM-cut runs only on states that
+    reach the front of the queue. Every value is admissible, so plans stay optimal.
+
+    Bounded mode only has to find some plan cheaper than the bound, so its queue is
+    ordered by g + BOUNDED_WEIGHT * h, which dives towards a goal instead of first
+    settling every f below the optimum; pruning still uses g + h, so the answer is
+    exact. A state reached again more cheaply is re-expanded.
+    """
+    n_actions = len(problem.pre)
+    keep = relevant_actions(problem)
+    if keep is None:
+        return SearchResult(None, None)
+    pruned = n_actions - len(keep)
+    sp = problem.restricted(keep) if pruned else problem
+    init = sp.init
+    goal, goal_neg = sp.goal, sp.goal_neg
+    if init & goal == goal and not init & goal_neg:
+        return SearchResult([], 0, pruned_actions=pruned) if bound is None or bound > 0 else SearchResult(None, None)
+    limit = bound
+    strong = _Estimates(heuristics.make(heuristic, sp))
+    cheap = _Estimates(heuristics.hmax(sp)) if heuristic == "lmcut" else None
+    h0 = strong.within(init, limit)
+    if h0 is None:
+        return SearchResult(None, None, pruned_actions=pruned)
+    acts = list(zip(sp.pre, sp.neg, sp.add, sp.delete, sp.cost, range(len(sp.pre)), strict=True))
+    best_g: dict[int, int] = {init: 0}
+    parent: dict[int, tuple[int, int]] = {}
+    counter = 0
+    w = 1 if limit is None else BOUNDED_WEIGHT
+    # (g + w * h, h, tie-breaker, state, whether h is the strong heuristic's value); ties go to the newest entry
+    open_list: list[tuple[int, int, int, int, bool]] = [(w * h0, h0, 0, init, True)]
+    expanded = generated = 0
+    while open_list:
+        key, hv, _, state, final = heappop(open_list)
+        g = best_g[state]
+        if key - w * hv != g:  # stale entry
+            continue
+        if state & goal == goal and not state & goal_neg:
+            return _result(state, g, parent, keep, expanded, generated, pruned)
+        if not final:
+            hs = strong.within(state, None if limit is None else limit - g)
+            if hs is None:
+                continue
+            if hs > hv:
+                counter -= 1
+                heappush(open_list, (g + w * hs, hs, counter, state, True))
+                continue
+        expanded += 1
+        if max_expansions is not None and expanded > max_expansions:
+            raise SearchLimit(expanded)
+        for pre, neg, add, dele, cost, idx in acts:
+            if state & pre != pre or state & neg:
+                continue
+            succ = (state & ~dele) | add
+            ng = g + cost
+            old = best_g.get(succ)
+            if old is not None and old <= ng:
+                continue
+            if limit is None:
+                slack = None
+            else:
+                slack = limit - ng
+                if slack <= 0:
+                    continue
+                if succ & goal == goal and not succ & goal_neg:
+                    # Bounded mode: any plan cheaper than the bound answers the question.
+                    best_g[succ] = ng
+                    parent[succ] = (state, idx)
+                    return _result(succ, ng, parent, keep, expanded, generated + 1, pruned)
+            if cheap is None or succ in strong.exact:
+                sh = strong.within(succ, slack)
+                done = True
+            else:
+                sh = cheap.within(succ, slack)
+                done = False
+                if sh is not None and hv - cost > sh:
+                    sh = hv - cost
+                    if slack is not None and sh >= slack:
+                        continue
+            if sh is None:
+                continue
+            best_g[succ] = ng
+            parent[succ] = (state, idx)
+            generated += 1
+            counter -= 1
+            heappush(open_list, (ng + w * sh, sh, counter, succ, done))
+    return SearchResult(None, None, expanded, generated, pruned)
+
+
+class SearchLimit(Exception):
+    """Raised when A* exceeds its expansion budget."""
+
+    def __init__(self, expanded: int) -> None:
+        super().__init__(f"search stopped after {expanded} expansions")
+        self.expanded = expanded
+
+
+def _result(state, g, parent, keep, expanded, generated, pruned) -> SearchResult:
+    plan = []
+    while state in parent:
+        prev, idx = parent[state]
+        plan.append(keep[idx])
+        state = prev
+    plan.reverse()
+    return SearchResult(plan, g, expanded, generated, pruned)

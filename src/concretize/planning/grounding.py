@@ -1,0 +1,317 @@
+"""Grounding of a (domain, problem) pair into a compact STRIPS task.
+
+Facts get indices and states are Python ints used as bitsets. Ground actions are
+instantiated by a relaxed-reachability fixpoint: an operator is joined against the
+facts reached so far (static predicates first), so only actions whose positive
+preconditions can all become true are produced. Static preconditions are checked
+during grounding and left out of the precondition masks. Ground actions that the
+fixpoint did not produce (e.g. a step of a plan file) are made on demand by
+`Task.action`, with a never-true fact standing for a false static precondition.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from itertools import product
+
+from concretize.errors import InputError
+from concretize.strips.model import Atom, Domain, Operator, Problem
+
+FALSE_FACT = Atom("__never__")
+
+
+@dataclass(slots=True)
+class GroundAction:
+    """One instantiated operator, with bitmask precondition and effects."""
+
+    operator: str
+    args: tuple[str, ...]
+    pre: int
+    pre_neg: int
+    add: int
+    delete: int
+    cost: int
+
+    @property
+    def label(self) -> str:
+        return f"({' '.join((self.operator, *self.args))})"
+
+
+@dataclass
+class Task:
+    """A ground STRIPS task: indexed facts, bitset states, ground actions."""
+
+    domain: Domain
+    problem: Problem
+    facts: list[Atom]
+    fact_index: dict[Atom, int]
+    init: int
+    goal: int
+    goal_neg: int
+    actions: list[GroundAction]
+    action_index: dict[tuple[str, tuple[str, ...]], int]
+    static_true: frozenset[Atom]
+    static_predicates: frozenset[str]
+    objects_by_type: dict[str, tuple[str, ...]]
+    cost_table: dict[Atom, int] | None = None
+    _extra: dict[tuple[str, tuple[str, ...]], GroundAction] = field(default_factory=dict)
+
+    def fact_id(self, atom: Atom) -> int:
+        """Index of `atom`, allocating a new fact if the task has not seen it."""
+        i = self.fact_index.get(atom)
+        if i is None:
+            i = len(self.facts)
+            self.facts.append(atom)
+            self.fact_index[atom] = i
+        return i
+
+    def mask(self, atoms) -> int:
+        m = 0
+        for a in atoms:
+            m |= 1 << self.fact_id(a)
+        return m
+
+    def atoms_of(self, state: int) -> list[Atom]:
+        result = []
+        i = 0
+        while state:
+            if state & 1:
+                result.append(self.facts[i])
+            state >>= 1
+            i += 1
+        return result
+
+    def is_goal(self, state: int) -> bool:
+        return state & self.goal == self.goal and not state & self.goal_neg
+
+    def action(self, operator: str, args: tuple[str, ...]) -> GroundAction:
+        """The ground action `(operator args)`, grounded on demand if it was pruned."""
+        key = (operator, args)
+        idx = self.action_index.get(key)
+        if idx is not None:
+            return self.actions[idx]
+        extra = self._extra.get(key)
+        if extra is None:
+            extra = _instantiate(self, self.domain.operator(operator), args)
+            self._extra[key] = extra
+        return extra
+
+
+def _cost_table(domain: Domain, problem: Problem) -> dict[Atom, int] | None:
+    if not (domain.has_action_costs and problem.metric):
+        return None
+    return {atom: int(value) for atom, value in problem.numeric_init}
+
+
+def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] | None) -> int:
+    if costs is None:
+        return 1
+    if isinstance(op.cost, int):
+        return op.cost
+    atom = op.cost.substitute(binding)
+    if atom not in costs:
+        raise InputError(
+            f"the cost {atom} of action ({op.name} {' '.join(binding.values())}) "
+            "is not defined in the problem's initial state"
+        )
+    return costs[atom]
+
+
+def _instantiate(task: Task, op: Operator, args: tuple[str, ...]) -> GroundAction:
+    binding = dict(zip(op.parameter_names, args, strict=True))
+    pre_atoms = []
+    never = False
+    for a in op.pre:
+        g = a.substitute(binding)
+        if a.predicate in task.static_predicates:
+            never |= g not in task.static_true
+        else:
+            pre_atoms.append(g)
+    neg_atoms = []
+    for a in op.pre_neg:
+        g = a.substitute(binding)
+        if a.predicate in task.static_predicates:
+            never |= g in task.static_true
+        else:
+            neg_atoms.append(g)
+    for left, right, equal in op.equalities:
+        never |= (binding.get(left, left) == binding.get(right, right)) != equal
+    if never:
+        pre_atoms.append(FALSE_FACT)
+    return GroundAction(
+        operator=op.name,
+        args=args,
+        pre=task.mask(pre_atoms),
+        pre_neg=task.mask(neg_atoms),
+        add=task.mask(a.substitute(binding) for a in op.add),
+        delete=task.mask(a.substitute(binding) for a in op.delete),
+        cost=_ground_cost(op, binding, task.cost_table),
+    )
+
+
+class _OperatorJoin:
+    """Enumerates the parameter bindings of one operator that the reached facts support."""
+
+    def __init__(
+        self,
+        op: Operator,
+        domain: Domain,
+        objects_by_type: dict[str, tuple[str, ...]],
+        static: frozenset[str],
+        object_types: dict[str, tuple[str, ...]],
+    ) -> None:
+        self.op = op
+        self.params = op.parameter_names
+        pidx = {p: i for i, p in enumerate(self.params)}
+        self.allowed: list[frozenset[str]] = []
+        for p in op.parameters:
+            names: set[str] = set()
+            for t in p.types:
+                names.update(objects_by_type.get(t, ()))
+            self.allowed.append(frozenset(names))
+        self.allowed_sorted = [sorted(a) for a in self.allowed]
+        # Order the positive preconditions: static ones first, then by how many
+        # already-bound parameters they share (a greedy join order).
+        remaining = list(dict.fromkeys(op.pre))
+        order: list[Atom] = []
+        bound: set[str] = set()
+        while remaining:
+
+            def score(a: Atom) -> tuple[int, int, int]:
+                shared = sum(1 for x in a.args if x in bound or not x.startswith("?"))
+                return (a.predicate not in static, -shared, len(a.args))
+
+            remaining.sort(key=score)
+            nxt = remaining.pop(0)
+            order.append(nxt)
+            bound.update(x for x in nxt.args if x.startswith("?"))
+        self.order = [(a.predicate, tuple(pidx.get(x, x) for x in a.args)) for a in order]
+        self.free = [i for i, p in enumerate(self.params) if p not in bound]
+        self.predicates = {a.predicate for a in op.pre}
+        self.static_neg = [
+            (a.predicate, tuple(pidx.get(x, x) for x in a.args)) for a in op.pre_neg if a.predicate in static
+        ]
+        self.equalities = [(pidx.get(a, a), pidx.get(b, b), eq) for a, b, eq in op.equalities]
+
+    def bindings(self, reached: dict[str, dict[tuple[str, ...], None]], static_true: dict[str, set[tuple[str, ...]]]):
+        n = len(self.params)
+        values: list[str | None] = [None] * n
+        order = self.order
+        allowed = self.allowed
+
+        def term(x) -> str | None:
+            return values[x] if isinstance(x, int) else x
+
+        def rec(k: int):
+            if k == len(order):
+                for combo in product(*(self.allowed_sorted[i] for i in self.free)):
+                    for i, v in zip(self.free, combo, strict=True):
+                        values[i] = v
+                    if self._consistent(values, static_true, term):
+                        yield tuple(values)  # type: ignore[arg-type]
+                for i in self.free:
+                    values[i] = None
+                return
+            pred, args = order[k]
+            for fact in reached.get(pred, ()):
+                assigned: list[int] = []
+                ok = True
+                for x, v in zip(args, fact, strict=True):
+                    if isinstance(x, int):
+                        cur = values[x]
+                        if cur is None:
+                            if v not in allowed[x]:
+                                ok = False
+                                break
+                            values[x] = v
+                            assigned.append(x)
+                        elif cur != v:
+                            ok = False
+                            break
+                    elif x != v:
+                        ok = False
+                        break
+                if ok:
+                    yield from rec(k + 1)
+                for x in assigned:
+                    values[x] = None
+
+        yield from rec(0)
+
+    def _consistent(self, values, static_true, term) -> bool:
+        for a, b, eq in self.equalities:
+            if (term(a) == term(b)) != eq:
+                return False
+        return all(tuple(term(x) for x in args) not in static_true.get(pred, ()) for pred, args in self.static_neg)
+
+
+def ground(domain: Domain, problem: Problem) -> Task:
+    """Ground `problem` in `domain`, keeping only relaxed-reachable actions."""
+    objects_by_type = domain.objects_by_type(problem.objects)
+    object_types = {c.name: c.types for c in (*domain.constants, *problem.objects)}
+    fluent = {a.predicate for op in domain.operators for a in (*op.add, *op.delete)}
+    static = frozenset(p.name for p in domain.predicates if p.name not in fluent)
+    static_true = frozenset(a for a in problem.init if a.predicate in static)
+    static_by_pred: dict[str, set[tuple[str, ...]]] = {}
+    for a in static_true:
+        static_by_pred.setdefault(a.predicate, set()).add(a.args)
+
+    # Dicts, not sets, keep the facts in a run-independent order (string hashes
+    # vary between processes), so the ground actions, and with them every
+    # tie-break of the planners, are the same in every run.
+    reached: dict[str, dict[tuple[str, ...], None]] = {}
+    for a in sorted(problem.init):
+        reached.setdefault(a.predicate, {})[a.args] = None
+
+    joins = [_OperatorJoin(op, domain, objects_by_type, static, object_types) for op in domain.operators]
+    found: dict[tuple[str, tuple[str, ...]], None] = {}
+    dirty = set(reached) | {"__always__"}
+    while dirty:
+        new_preds: set[str] = set()  # only tested for membership
+        for join in joins:
+            if "__always__" not in dirty and not (join.predicates & dirty):
+                continue
+            op = join.op
+            for values in list(join.bindings(reached, static_by_pred)):
+                key = (op.name, values)
+                if key in found:
+                    continue
+                found[key] = None
+                binding = dict(zip(join.params, values, strict=True))
+                for a in op.add:
+                    g = a.substitute(binding)
+                    bucket = reached.setdefault(g.predicate, {})
+                    if g.args not in bucket:
+                        bucket[g.args] = None
+                        new_preds.add(g.predicate)
+        dirty = new_preds
+
+    task = Task(
+        domain=domain,
+        problem=problem,
+        facts=[],
+        fact_index={},
+        init=0,
+        goal=0,
+        goal_neg=0,
+        actions=[],
+        action_index={},
+        static_true=static_true,
+        static_predicates=static,
+        objects_by_type=objects_by_type,
+        cost_table=_cost_table(domain, problem),
+    )
+    for atom in sorted(a for a in problem.init if a.predicate not in static):
+        task.fact_id(atom)
+    task.init = task.mask(a for a in problem.init if a.predicate not in static)
+    for op_name, values in found:
+        task.action_index[(op_name, values)] = len(task.actions)
+        task.actions.append(_instantiate(task, domain.operator(op_name), values))
+    goal_static_false = [a for a in problem.goal if a.predicate in static and a not in static_true]
+    goal_static_neg = [a for a in problem.goal_neg if a.predicate in static and a in static_true]
+    task.goal = task.mask(
+        [a for a in problem.goal if a.predicate not in static]
+        + ([FALSE_FACT] if goal_static_false or goal_static_neg else [])
+    )
+    task.goal_neg = task.mask(a for a in problem.goal_neg if a.predicate not in static)
+    return task

@@ -1,0 +1,323 @@
+"""Admissible heuristics on bitset STRIPS tasks: blind, h_max and LM-cut.
+
+Each heuristic is built once per search problem and called on states (ints); it
+returns an int estimate or `None` for a state from which the goal is unreachable.
+Negative preconditions and negative goals are ignored (a relaxation), so every
+estimate is a lower bound on the true goal distance.
+
+`LMCut` and the Dijkstra h_max accept an optional `cap`: once the estimate is
+known to reach `cap` they may stop early and return any admissible value >= cap,
+which is all a bounded search needs to prune a state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from heapq import heapify, heappop, heappush
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from concretize.planning.astar import SearchProblem
+
+Heuristic = Callable[..., "int | None"]  # h(state) or h(state, cap)
+INF = float("inf")
+
+
+def _bits(mask: int) -> list[int]:
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
+
+
+def blind(problem: SearchProblem) -> Heuristic:
+    """0 on goal states, else the cheapest action cost (or 0)."""
+    cheapest = min(problem.cost, default=0)
+    goal, goal_neg = problem.goal, problem.goal_neg
+
+    def h(state: int, cap: int | None = None) -> int:
+        return 0 if (state & goal == goal and not state & goal_neg) else cheapest
+
+    return h
+
+
+def hmax(problem: SearchProblem) -> Heuristic:
+    """h_max: the costliest goal atom in the delete relaxation (negations ignored)."""
+    if all(c == 1 for c in problem.cost):
+        return _hmax_unit(problem)
+    return _HMaxDijkstra(problem)
+
+
+def _relevant_facts(problem: SearchProblem) -> int:
+    """Facts some precondition or the goal mentions: the only ones a relaxed exploration needs."""
+    m = problem.goal
+    for p in problem.pre:
+        m |= p
+    return m
+
+
+def _hmax_unit(problem: SearchProblem) -> Heuristic:
+    """Unit-cost h_max by a layered bitset fixpoint: the number of layers until the goal holds."""
+    keep = _relevant_facts(problem)
+    actions = [(pre, add & keep) for pre, add in zip(problem.pre, problem.add, strict=True) if add & keep]
+    goal = problem.goal
+
+    def h(state: int, cap: int | None = None) -> int | None:
+        reached = state
+        level = 0
+        pending = actions
+        while reached & goal != goal:
+            if cap is not None and level >= cap:
+                return level
+            new = reached
+            rest = []
+            for item in pending:
+                if item[0] & reached == item[0]:
+                    new |= item[1]
+                else:
+                    rest.append(item)
+            if new == reached:
+                return None
+            reached = new
+            pending = rest
+            level += 1
+        return level
+
+    return h
+
+
+class _RelaxedGraph:
+    """Fact/action incidence lists of the delete relaxation, for Dijkstra-style exploration.
+
+    Fact ids are the task's bit positions; `true_fact` is the precondition of actions
+    with an empty precondition and `goal_fact` is added by an artificial goal action.
+    """
+
+    def __init__(self, problem: SearchProblem) -> None:
+        keep = _relevant_facts(problem)
+        n = problem.n_facts
+        for p in (keep, problem.init):
+            n = max(n, p.bit_length())
+        self.keep = keep
+        self.true_fact = n
+        self.goal_fact = n + 1
+        self.n = n + 2
+        true_pre = [self.true_fact]
+        self.pre: list[list[int]] = []
+        self.add: list[list[int]] = []
+        self.cost: list[int] = []
+        bits_of: dict[int, list[int]] = {}
+        for pre, add, cost in zip(problem.pre, problem.add, problem.cost, strict=True):
+            add &= keep
+            if not add:
+                continue
+            pb = bits_of.get(pre)
+            if pb is None:
+                pb = bits_of[pre] = _bits(pre) or true_pre
+            ab = bits_of.get(add)
+            if ab is None:
+                ab = bits_of[add] = _bits(add)
+            self.pre.append(pb)
+            self.add.append(ab)
+            self.cost.append(cost)
+        self.pre.append(_bits(problem.goal) or true_pre)
+        self.add.append([self.goal_fact])
+        self.cost.append(0)
+        self.n_pre = [len(p) for p in self.pre]
+        self.pre_of: list[list[int]] = [[] for _ in range(self.n)]
+        self.add_of: list[list[int]] = [[] for _ in range(self.n)]
+        for a, (pres, adds) in enumerate(zip(self.pre, self.add, strict=True)):
+            for f in pres:
+                self.pre_of[f].append(a)
+            for f in adds:
+                self.add_of[f].append(a)
+
+    def start(self, state: int) -> list[int]:
+        """The facts of `state` the exploration needs, and the always-true fact."""
+        facts = _bits(state & self.keep)
+        facts.append(self.true_fact)
+        return facts
+
+    def explore(self, start: list[int], cost: list[int], limit: float = INF) -> tuple[list, list[int]] | None:
+        """h_max of every fact and each action's supporter (its costliest precondition, or -1).
+
+        None once the exploration shows that h_max of the goal is at least `limit`.
+        """
+        hv: list = [INF] * self.n
+        supporter = [-1] * len(cost)
+        unsat = self.n_pre[:]
+        for f in start:
+            hv[f] = 0
+        heap = [(0, f) for f in start]
+        pre_of, add, goal = self.pre_of, self.add, self.goal_fact
+        while heap:
+            c, f = heappop(heap)
+            if c > hv[f]:
+                continue
+            if c >= limit:
+                if hv[goal] >= limit:
+                    return None
+                limit = INF  # the goal was settled below the limit: explore everything
+            for a in pre_of[f]:
+                left = unsat[a] - 1
+                unsat[a] = left
+                if not left:
+                    supporter[a] = f
+                    ca = c + cost[a]
+                    for q in add[a]:
+                        if ca < hv[q]:
+                            hv[q] = ca
+                            heappush(heap, (ca, q))
+        return hv, supporter
+
+
+class _HMaxDijkstra:
+    """h_max for arbitrary non-negative costs."""
+
+    def __init__(self, problem: SearchProblem) -> None:
+        self.graph = _RelaxedGraph(problem)
+
+    def __call__(self, state: int, cap: int | None = None) -> int | None:
+        g = self.graph
+        start = g.start(state)
+        hv: list = [INF] * g.n
+        unsat = g.n_pre[:]
+        for f in start:
+            hv[f] = 0
+        heap = [(0, f) for f in start]
+        pre_of, add, cost, goal = g.pre_of, g.add, g.cost, g.goal_fact
+        limit = INF if cap is None else cap
+        while heap:
+            c, f = heappop(heap)
+            if c > hv[f]:
+                continue
+            if f == goal or c >= limit:
+                return c
+            for a in pre_of[f]:
+                left = unsat[a] - 1
+                unsat[a] = left
+                if not left:
+                    ca = c + cost[a]
+                    for q in add[a]:
+                        if ca < hv[q]:
+                            hv[q] = ca
+                            heappush(heap, (ca, q))
+        return None
+
+
+class LMCut:
+    """The LM-cut heuristic (Helmert & Domshlak 2009) with incremental h_max updates.
+
+    As in Fast Downward: a full h_max exploration, then repeatedly the goal zone
+    (facts reaching the goal through zero-cost supporter edges), the cut (actions
+    whose supporter is reachable from the state outside the zone and that add a zone
+    fact), its minimum cost added to the estimate and subtracted from the cut, and an
+    incremental h_max update. After each round, the estimate so far plus h_max under
+    the remaining costs is admissible too (a cost partition), so the largest such sum
+    is returned; with `cap`, the computation stops as soon as that sum reaches it.
+    """
+
+    def __init__(self, problem: SearchProblem) -> None:
+        self.graph = _RelaxedGraph(problem)
+
+    def __call__(self, state: int, cap: int | None = None) -> int | None:
+        g = self.graph
+        start = g.start(state)
+        cost = g.cost[:]
+        explored = g.explore(start, cost, INF if cap is None else cap)
+        if explored is None:
+            return cap
+        hv, supporter = explored
+        goal = g.goal_fact
+        v = hv[goal]
+        if v == INF:
+            return None
+        best = v
+        pre, add, pre_of, add_of, n = g.pre, g.add, g.pre_of, g.add_of, g.n
+        supp_cost = [hv[s] if s >= 0 else INF for s in supporter]
+        h = 0
+        while v:
+            # The goal zone: status 2. Facts reached before it: status 1.
+            status = [0] * n
+            status[goal] = 2
+            stack = [goal]
+            while stack:
+                f = stack.pop()
+                for a in add_of[f]:
+                    if not cost[a]:
+                        s = supporter[a]
+                        if s >= 0 and status[s] != 2:
+                            status[s] = 2
+                            stack.append(s)
+            for f in start:
+                status[f] = 1
+            stack = start[:]
+            cut = []
+            while stack:
+                f = stack.pop()
+                for a in pre_of[f]:
+                    if supporter[a] != f:
+                        continue
+                    effects = add[a]
+                    for q in effects:
+                        if status[q] == 2:
+                            cut.append(a)
+                            break
+                    else:
+                        for q in effects:
+                            if not status[q]:
+                                status[q] = 1
+                                stack.append(q)
+            m = min([cost[a] for a in cut])
+            h += m
+            heap = []
+            for a in cut:
+                ca = cost[a] - m
+                cost[a] = ca
+                ca += supp_cost[a]
+                for q in add[a]:
+                    if ca < hv[q]:
+                        hv[q] = ca
+                        heap.append((ca, q))
+            # Incremental h_max: only costs of cut actions went down.
+            heapify(heap)
+            while heap:
+                c, f = heappop(heap)
+                if c > hv[f]:
+                    continue
+                for a in pre_of[f]:
+                    if supporter[a] != f or supp_cost[a] <= c:
+                        continue
+                    s, sc = f, c
+                    for p in pre[a]:
+                        hp = hv[p]
+                        if hp > sc or (hp == sc and p > s):
+                            s, sc = p, hp
+                    supporter[a] = s
+                    old = supp_cost[a]
+                    supp_cost[a] = sc
+                    if sc != old:
+                        ca = sc + cost[a]
+                        for q in add[a]:
+                            if ca < hv[q]:
+                                hv[q] = ca
+                                heappush(heap, (ca, q))
+            v = hv[goal]
+            if h + v > best:
+                best = h + v
+                if cap is not None and best >= cap:
+                    break
+        return int(best)
+
+
+def make(name: str, problem: SearchProblem) -> Heuristic:
+    """The heuristic called `name` (`blind`, `hmax` or `lmcut`) for `problem`."""
+    if name == "blind":
+        return blind(problem)
+    if name == "hmax":
+        return hmax(problem)
+    if name == "lmcut":
+        return LMCut(problem)
+    raise ValueError(f"unknown heuristic '{name}' (choose blind, hmax or lmcut)")

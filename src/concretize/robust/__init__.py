@@ -1,0 +1,3 @@
+"""Robust planning (paper III.H, SPEC 5 and 7): the candidate worlds, the exact robust planner and
+the compilation to conformant probabilistic planning (Probabilistic-FF).
+"""

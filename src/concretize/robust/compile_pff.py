@@ -1,0 +1,505 @@
+"""The paper's compilation to conformant probabilistic planning, in Probabilistic-FF's language.
+
+`compile_worlds` turns the worlds of a candidate set on a projected problem into
+one conformant probabilistic problem (paper III.G, SPEC 7); `write_compiled`
+writes it as `domain.pddl` and `problem.pddl`, `read_compiled` reads such a pair
+back, and `success_probability` is our own evaluator of a plan on it.
+
+The encoding:
+
+* The initial belief is a Bayes net. A categorical choice among outcomes o_1..o_n
+  is a chain of facts x_1..x_{n-1}, x_k with the single parent x_{k-1}:
+  P(x_1) = p_1, P(x_k | not x_{k-1}) = p_k / (1 - p_1 - ... - p_{k-1}); outcome k
+  is "x_k is the first true fact", outcome n "none is true", so P(o_k) = p_k
+  exactly (the rows for a true parent are never consulted; they are 0.5).
+  With `learned` completions the outcomes are the worlds (model + mu); with
+  `powerset` they are the models, and each new atom a model's actions require is
+  an independent fact of probability 0.5 (the uniform distribution on subsets).
+* An initialising action `cz_init` must come first: it needs and deletes
+  `(cz_fresh)`, adds `(cz_ready)` (which every other action needs) and, guarded by
+  each outcome's condition, sets `(cz_model M)` and (learned) the world's mu.
+* Each action of M~ has no other precondition (generous execution turns a failed
+  precondition into a no-op, so preconditions become conditions) and one
+  conditional effect per model: condition = M~'s precondition, `(cz_model M)` and
+  the model's new preconditions; effect = M~'s effects plus the model's new ones.
+  New predicates are renamed per model (`c2_pred_1` for candidate 2's `pred_1`).
+* The goal carries the threshold: `(:goal 0.75 (and ...))`. Action costs are
+  dropped (Probabilistic-FF has none); the robust planner's costs are the ones that
+  count.
+
+Theorem 5 is then a checkable statement: for every plan pi, the probability that
+`cz_init` followed by pi reaches the goal in the compiled problem equals the mass of
+the worlds in which pi reaches the goal under GE (tests/test_compile.py).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+from concretize.errors import InputError
+from concretize.robust.worlds import WorldSet
+from concretize.strips.model import OBJECT, Atom, PredicateDef, TypedName
+
+Literal = tuple[Atom, bool]  # (atom, positive); the predicate "=" is equality
+INIT_ACTION = "cz_init"
+FRESH, READY, MODEL, PICK = "cz_fresh", "cz_ready", "cz_model", "cz_pick"
+MODEL_TYPE, OUTCOME_TYPE = "cz_model_id", "cz_outcome_id"
+PFF_LIMITS = {"operators": 50, "predicates": 50, "arity": 5, "plan length": 100}
+
+
+@dataclass(frozen=True)
+class Effect:
+    """A conditional effect: when every literal of `condition` holds, delete then add."""
+
+    condition: tuple[Literal, ...]
+    add: tuple[Atom, ...]
+    delete: tuple[Atom, ...]
+
+
+@dataclass(frozen=True)
+class Action:
+    """A compiled operator: a precondition and a list of (conditional) effects."""
+
+    name: str
+    parameters: tuple[TypedName, ...]
+    precondition: tuple[Literal, ...]
+    effects: tuple[Effect, ...]
+
+
+@dataclass(frozen=True)
+class Cpt:
+    """An uncertain initial fact: rows (P(fact), condition on its parents)."""
+
+    fact: Atom
+    rows: tuple[tuple[float, tuple[Literal, ...]], ...]
+
+
+@dataclass(frozen=True)
+class Compiled:
+    """A conformant probabilistic problem in the subset of PFF's language we write."""
+
+    domain_name: str
+    problem_name: str
+    types: tuple[tuple[str, str], ...]  # (type, parent)
+    constants: tuple[TypedName, ...]
+    predicates: tuple[PredicateDef, ...]
+    actions: tuple[Action, ...]
+    objects: tuple[TypedName, ...]
+    init: tuple[Atom, ...]
+    cpts: tuple[Cpt, ...]
+    goal: tuple[Literal, ...]
+    threshold: float
+    notes: tuple[str, ...] = field(default=(), compare=False)  # written as comments on top of the problem
+
+
+def compile_worlds(ws: WorldSet, threshold: float) -> Compiled:
+    """The compiled problem of the worlds `ws` with goal threshold `threshold`."""
+    if not 0 <= threshold <= 1:
+        raise InputError(f"--threshold must be between 0 and 1, got {threshold:g}")
+    task = ws.task
+    incomplete, problem = task.domain, task.problem
+    taken = {p.name for p in incomplete.predicates} | {op.name for op in incomplete.operators}
+    taken |= {o.name for o in (*incomplete.constants, *problem.objects)}
+    renames: list[dict[str, str]] = []
+    new_preds: list[PredicateDef] = []
+    for m in ws.models:
+        ren = {}
+        for p in m.domain.predicates:
+            if not incomplete.has_predicate(p.name):
+                ren[p.name] = _fresh(f"c{m.index + 1}_{p.name}", taken)
+                new_preds.append(PredicateDef(ren[p.name], p.parameters))
+        renames.append(ren)
+    model_ids = [_fresh(f"cz_m{m.index + 1}", taken) for m in ws.models]
+
+    def renamed(mi: int, atoms) -> tuple[Atom, ...]:
+        return tuple(Atom(renames[mi].get(a.predicate, a.predicate), a.args) for a in atoms)
+
+    # outcomes of the chain: (probability, model, mu atoms)
+    if ws.completions == "learned":
+        outcomes = [(w.probability, w.model, renamed(w.model, ws.mu_atoms(w))) for w in ws.worlds]
+    else:
+        outcomes = [(m.weight, mi, ()) for mi, m in enumerate(ws.models)]
+    outcome_ids = [_fresh(f"cz_o{k + 1}", taken) for k in range(len(outcomes))]
+    picks = [Atom(PICK, (o,)) for o in outcome_ids[:-1]]
+    setup: list[Atom] = [Atom(READY)]
+    init_effects = []
+    for k, (_, mi, mu) in enumerate(outcomes):
+        guard = tuple((x, False) for x in picks[:k]) + (((picks[k], True),) if k < len(picks) else ())
+        if guard:
+            init_effects.append(Effect(guard, (Atom(MODEL, (model_ids[mi],)), *mu), ()))
+        else:  # a single outcome: certain
+            setup.extend((Atom(MODEL, (model_ids[mi],)), *mu))
+    init_effects.insert(0, Effect((), tuple(setup), (Atom(FRESH),)))
+    actions = [Action(INIT_ACTION, (), ((Atom(FRESH), True),), tuple(init_effects))]
+    for op in incomplete.operators:
+        effects = []
+        for mi, m in enumerate(ws.models):
+            mop = m.domain.operator(op.name)
+            cond = [(Atom(MODEL, (model_ids[mi],)), True)]
+            cond += [(a, True) for a in renamed(mi, mop.pre)]
+            cond += [(a, False) for a in mop.pre_neg]
+            cond += [(Atom("=", (x, y)), eq) for x, y, eq in mop.equalities]
+            effects.append(Effect(tuple(cond), renamed(mi, mop.add), renamed(mi, mop.delete)))
+        actions.append(Action(op.name, op.parameters, ((Atom(READY), True),), tuple(effects)))
+
+    cpts = []
+    rest = Fraction(1)
+    for k, pick in enumerate(picks):
+        q = outcomes[k][0] / rest
+        rest -= outcomes[k][0]
+        row = (_open_unit(q), ((picks[k - 1], False),) if k else ())
+        cpts.append(Cpt(pick, (row, (0.5, ((picks[k - 1], True),))) if k else (row,)))
+    if ws.completions == "powerset":
+        for mi, m in enumerate(ws.models):
+            cpts.extend(Cpt(a, ((0.5, ()),)) for a in renamed(mi, (task.facts[b.bit_length() - 1] for b in m.relevant)))
+    own = (
+        PredicateDef(FRESH),
+        PredicateDef(READY),
+        PredicateDef(MODEL, (TypedName("?m", (MODEL_TYPE,)),)),
+        PredicateDef(PICK, (TypedName("?o", (OUTCOME_TYPE,)),)),
+    )
+    notes = [
+        f"Robust planning over {len(ws.models)} candidate model(s), {ws.completions} start-state completions"
+        + ("" if ws.exact else f" ({ws.samples} sampled worlds of {ws.population})")
+        + f"; run {INIT_ACTION} first, then the plan.",
+        *(
+            f"{model_ids[mi]} = {m.name} (weight {float(m.weight):.6g}), new predicates renamed c{m.index + 1}_*"
+            for mi, m in enumerate(ws.models)
+        ),
+        *(
+            f"{outcome_ids[k]} = {ws.models[mi].name}"
+            + (f" + {{{' '.join(map(str, mu))}}}" if ws.completions == "learned" else " + random new atoms")
+            + f" (p = {float(p):.6g}): "
+            + (f"(cz_pick {outcome_ids[k]}) is the first true cz_pick" if k < len(picks) else "no cz_pick is true")
+            for k, (p, mi, mu) in enumerate(outcomes)
+        ),
+    ]
+    return Compiled(
+        domain_name=f"{incomplete.name}-robust",
+        problem_name=f"{problem.name}-robust",
+        types=(*incomplete.types.parents, (MODEL_TYPE, OBJECT), (OUTCOME_TYPE, OBJECT)),
+        constants=(
+            *incomplete.constants,
+            *(TypedName(m, (MODEL_TYPE,)) for m in model_ids),
+            *(TypedName(o, (OUTCOME_TYPE,)) for o in outcome_ids),
+        ),
+        predicates=(*incomplete.predicates, *new_preds, *own),
+        actions=tuple(actions),
+        objects=problem.objects,
+        init=(*sorted(problem.init), Atom(FRESH)),
+        cpts=tuple(cpts),
+        goal=tuple((a, True) for a in problem.goal) + tuple((a, False) for a in problem.goal_neg),
+        threshold=threshold,
+        notes=tuple(notes),
+    )
+
+
+def _fresh(name: str, taken: set[str]) -> str:
+    while name in taken:
+        name += "_"
+    taken.add(name)
+    return name
+
+
+def _open_unit(q: Fraction) -> float:
+    """A probability as PFF takes it in a cpt: strictly between 0 and 1."""
+    return min(max(float(q), 1e-12), 1 - 1e-12)
+
+
+def limit_warnings(c: Compiled) -> list[str]:
+    """Where the compiled problem exceeds Probabilistic-FF's built-in limits (SPEC 7)."""
+    warnings = []
+    for what, count in (("operators", len(c.actions)), ("predicates", len(c.predicates))):
+        if count > PFF_LIMITS[what]:
+            warnings.append(f"{count} {what} exceed Probabilistic-FF's limit of {PFF_LIMITS[what]}")
+    arity = max((p.arity for p in c.predicates), default=0)
+    if arity > PFF_LIMITS["arity"]:
+        warnings.append(f"a predicate of arity {arity} exceeds Probabilistic-FF's limit of {PFF_LIMITS['arity']}")
+    return warnings
+
+
+# ---------------------------------------------------------------- writing
+
+
+def _atom_text(a: Atom) -> str:
+    return f"({' '.join((a.predicate, *a.args))})"
+
+
+def _literal_text(lit: Literal) -> str:
+    return _atom_text(lit[0]) if lit[1] else f"(not {_atom_text(lit[0])})"
+
+
+def _conj(lits) -> str:
+    return f"(and {' '.join(map(_literal_text, lits))})" if lits else "(and)"
+
+
+def _typed(names: tuple[TypedName, ...]) -> str:
+    return " ".join(f"{n.name} - {n.type_str}" for n in names)
+
+
+def _prob(p: float) -> str:
+    """A number as PFF reads it, `[01].[0-9]+`, exact to the float (`repr` round-trips)."""
+    text = repr(float(p))
+    if "e" in text:
+        text = f"{p:.20f}".rstrip("0")
+    return text
+
+
+def domain_text(c: Compiled, header: str = "") -> str:
+    """The compiled domain in Probabilistic-FF's input language."""
+    lines = [header] if header else []
+    lines.append(f"(define (domain {c.domain_name})")
+    lines.append("  (:requirements :strips :typing :equality :negation :conditional-effects)")
+    types: dict[str, list[str]] = {}
+    for t, parent in c.types:
+        types.setdefault(parent, []).append(t)
+    lines.append("  (:types " + " ".join(f"{' '.join(ts)} - {p}" for p, ts in types.items()) + ")")
+    if c.constants:
+        lines.append(f"  (:constants {_typed(c.constants)})")
+    lines.append("  (:predicates")
+    lines.extend(
+        f"    ({' '.join([p.name, *(f'{a.name} - {a.type_str}' for a in p.parameters)])})" for p in c.predicates
+    )
+    lines.append("  )")
+    for a in c.actions:
+        lines.append(f"  (:action {a.name}")
+        lines.append(f"    :parameters ({' '.join(f'{p.name} - {p.type_str}' for p in a.parameters)})")
+        lines.append(f"    :precondition {_conj(a.precondition)}")
+        lines.append("    :effect (and")
+        for e in a.effects:
+            body = " ".join([*map(_atom_text, e.add), *(f"(not {_atom_text(d)})" for d in e.delete)])
+            if e.condition:
+                lines.append(f"      (when {_conj(e.condition)}\n            (and {body}))")
+            elif body:
+                lines.append(f"      {body}")
+        lines.append("    ))")
+    lines.append(")")
+    return "\n".join(lines) + "\n"
+
+
+def problem_text(c: Compiled, header: str = "") -> str:
+    """The compiled problem (initial Bayes net, thresholded goal) in Probabilistic-FF's language."""
+    lines = [header] if header else []
+    lines.extend(f"; {note}" for note in c.notes)
+    lines.append(f"(define (problem {c.problem_name})")
+    lines.append(f"  (:domain {c.domain_name})")
+    if c.objects:
+        lines.append(f"  (:objects {_typed(c.objects)})")
+    lines.append("  (:init")
+    lines.extend(f"    {_atom_text(a)}" for a in c.init)
+    for cpt in c.cpts:
+        for p, cond in cpt.rows:
+            tail = f" {_conj(cond)}" if cond else ""
+            lines.append(f"    (cpt {_atom_text(cpt.fact)} {_prob(p)}{tail})")
+    lines.append("  )")
+    lines.append(f"  (:goal {_prob(c.threshold)} {_conj(c.goal)})")
+    lines.append(")")
+    return "\n".join(lines) + "\n"
+
+
+def write_compiled(directory: str | Path, c: Compiled, header: str = "") -> tuple[Path, Path]:
+    """Write DIR/domain.pddl and DIR/problem.pddl; `header` is a comment put on top of both."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    dom, prob = d / "domain.pddl", d / "problem.pddl"
+    dom.write_text(domain_text(c, header))
+    prob.write_text(problem_text(c, header))
+    return dom, prob
+
+
+# ---------------------------------------------------------------- reading
+
+
+def _sexpr(text: str, file: str):
+    tokens = re.findall(r"\(|\)|[^\s()]+", re.sub(r";[^\n]*", "", text.lower()))
+    stack: list[list] = [[]]
+    for tok in tokens:
+        if tok == "(":
+            stack.append([])
+        elif tok == ")":
+            if len(stack) == 1:
+                raise InputError("unbalanced ')'", file=file)
+            done = stack.pop()
+            stack[-1].append(done)
+        else:
+            stack[-1].append(tok)
+    if len(stack) != 1 or len(stack[0]) != 1:
+        raise InputError("expected one balanced (define ...) form", file=file)
+    return stack[0][0]
+
+
+def _typed_list(items: list) -> tuple[TypedName, ...]:
+    out: list[TypedName] = []
+    pending: list[str] = []
+    i = 0
+    while i < len(items):
+        if items[i] == "-":
+            t = items[i + 1]
+            types = tuple(t[1:]) if isinstance(t, list) else (t,)
+            out.extend(TypedName(n, types) for n in pending)
+            pending = []
+            i += 2
+        else:
+            pending.append(items[i])
+            i += 1
+    out.extend(TypedName(n) for n in pending)
+    return tuple(out)
+
+
+def _literals(form) -> tuple[Literal, ...]:
+    if form and form[0] == "and":
+        return tuple(lit for part in form[1:] for lit in _literals(part))
+    if form and form[0] == "not":
+        return ((Atom(form[1][0], tuple(form[1][1:])), False),)
+    return ((Atom(form[0], tuple(form[1:])), True),)
+
+
+def _effects(form) -> tuple[Effect, ...]:
+    parts = form[1:] if form and form[0] == "and" else [form]
+    plain = [lit for p in parts if p[0] != "when" for lit in _literals(p)]
+    effects = (
+        [Effect((), tuple(a for a, pos in plain if pos), tuple(a for a, pos in plain if not pos))] if plain else []
+    )
+    for p in parts:
+        if p[0] == "when":
+            lits = _literals(p[2])
+            effects.append(
+                Effect(_literals(p[1]), tuple(a for a, pos in lits if pos), tuple(a for a, pos in lits if not pos))
+            )
+    return tuple(effects)
+
+
+def read_compiled(directory: str | Path) -> Compiled:
+    """Read DIR/domain.pddl and DIR/problem.pddl as written by `write_compiled`."""
+    d = Path(directory)
+    try:
+        dom = _sexpr((d / "domain.pddl").read_text(), str(d / "domain.pddl"))
+        prob = _sexpr((d / "problem.pddl").read_text(), str(d / "problem.pddl"))
+    except OSError as exc:
+        raise InputError(f"cannot read the compiled problem: {exc.strerror}", file=str(d)) from None
+    sections = {s[0]: s for s in dom[2:]}
+    types: list[tuple[str, str]] = []
+    for t in _typed_list(sections.get(":types", [":types"])[1:]):
+        types.extend((t.name, p) for p in t.types)
+    actions = []
+    for s in dom[2:]:
+        if s[0] == ":action":
+            keys = dict(zip(s[2::2], s[3::2], strict=True))
+            actions.append(
+                Action(
+                    s[1], _typed_list(keys[":parameters"]), _literals(keys[":precondition"]), _effects(keys[":effect"])
+                )
+            )
+    psec = {s[0]: s for s in prob[2:]}
+    init, cpts = [], {}
+    for item in psec[":init"][1:]:
+        if item[0] == "cpt":
+            fact = Atom(item[1][0], tuple(item[1][1:]))
+            row = (float(item[2]), _literals(item[3]) if len(item) > 3 else ())
+            cpts[fact] = (*cpts.get(fact, ()), row)
+        else:
+            init.append(Atom(item[0], tuple(item[1:])))
+    return Compiled(
+        domain_name=dom[1][1],
+        problem_name=prob[1][1],
+        types=tuple(types),
+        constants=_typed_list(sections.get(":constants", [":constants"])[1:]),
+        predicates=tuple(PredicateDef(p[0], _typed_list(p[1:])) for p in sections[":predicates"][1:]),
+        actions=tuple(actions),
+        objects=_typed_list(psec.get(":objects", [":objects"])[1:]),
+        init=tuple(init),
+        cpts=tuple(Cpt(f, rows) for f, rows in cpts.items()),
+        goal=_literals(psec[":goal"][2]),
+        threshold=float(psec[":goal"][1]),
+    )
+
+
+# ---------------------------------------------------------------- evaluating
+
+
+class _Unknown(Exception):
+    """The run read an uncertain initial fact that the branch has not fixed yet."""
+
+    def __init__(self, fact: Atom) -> None:
+        self.fact = fact
+
+
+def success_probability(c: Compiled, steps) -> float:
+    """P(goal) after `cz_init` and then `steps`, summed over the initial worlds of the Bayes net.
+
+    Worlds are enumerated lazily: a run that reads an uncertain fact not yet fixed
+    splits into the two values (its parents first), so only the facts a run
+    actually depends on are enumerated; the rest marginalise out.
+    """
+    certain = frozenset(c.init)
+    cpts = {x.fact: x.rows for x in c.cpts}
+    actions = {a.name: a for a in c.actions}
+    plan = [(INIT_ACTION, ()), *steps]
+    for name, _ in plan:
+        if name not in actions:
+            raise InputError(f"the compiled domain has no action '{name}'")
+
+    def initial(fact: Atom, fixed: dict[Atom, bool]) -> bool:
+        if fact in cpts:
+            if fact not in fixed:
+                raise _Unknown(fact)
+            return fixed[fact]
+        return fact in certain
+
+    def holds(lits, state: dict[Atom, bool], fixed: dict[Atom, bool]) -> bool:
+        for atom, positive in lits:
+            if atom.predicate == "=":
+                value = atom.args[0] == atom.args[1]
+            else:
+                value = state[atom] if atom in state else initial(atom, fixed)
+            if value != positive:
+                return False
+        return True
+
+    def run(fixed: dict[Atom, bool]) -> bool:
+        state: dict[Atom, bool] = {}  # facts written by effects so far
+        for k, (name, args) in enumerate(plan):
+            a = actions[name]
+            binding = dict(zip((p.name for p in a.parameters), args, strict=True))
+
+            def sub(lits, binding=binding):
+                return [(x.substitute(binding), pos) for x, pos in lits]
+
+            if not holds(sub(a.precondition), state, fixed):
+                raise InputError(f"step {k} ({name} {' '.join(args)}) is not applicable in every initial world")
+            fired = [e for e in a.effects if holds(sub(e.condition), state, fixed)]
+            for e in fired:
+                for x in e.delete:
+                    state[x.substitute(binding)] = False
+            for e in fired:
+                for x in e.add:
+                    state[x.substitute(binding)] = True
+        return holds(c.goal, state, fixed)
+
+    def p_true(fact: Atom, fixed: dict[Atom, bool]) -> float:
+        for p, cond in cpts[fact]:
+            if holds(cond, {}, fixed):
+                return p
+        raise InputError(f"no cpt row of {_atom_text(fact)} covers the values of its parents")
+
+    total = 0.0
+    branches: list[tuple[float, dict[Atom, bool]]] = [(1.0, {})]
+    while branches:
+        prob, fixed = branches.pop()
+        try:
+            if run(fixed):
+                total += prob
+        except _Unknown as unknown:
+            fact = unknown.fact
+            while True:  # fix the parents first
+                try:
+                    p = p_true(fact, fixed)
+                    break
+                except _Unknown as parent:
+                    fact = parent.fact
+            branches.append((prob * p, {**fixed, fact: True}))
+            branches.append((prob * (1 - p), {**fixed, fact: False}))
+    return total

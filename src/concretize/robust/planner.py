@@ -1,0 +1,400 @@
+"""The exact robust planner: the plan most likely to reach the goal over the worlds (SPEC 5).
+
+A plan's outcome in a world is decided by the world's state at its end, so the
+robust plan is a path to the joint state (one state per world) that maximises the
+mass of the worlds in a goal state, and among those the cheapest path. The search
+is best-first branch and bound over joint states; every joint state generated is a
+plan, and the best one so far is the incumbent. A node's optimistic value is
+
+    U = mass of the worlds whose goal is still relaxed-reachable (h_max finite),
+    f = g + max over those worlds of an admissible cost heuristic.
+
+The heuristic is h_max when a node is generated; when it is popped, LM-cut for the
+SHARPEN live worlds that h_max rates farthest (a max over any subset of the worlds
+is still a lower bound), and the node is requeued if f rose.
+
+U bounds the success probability of every extension: a world whose goal is not
+reachable in the delete relaxation is a dead end (generous execution only ever
+applies real transitions or nothing), and relaxed reachability can only shrink
+along a path. f bounds the cost of every extension that reaches the goal in all of
+those worlds, which is the only way to attain probability U (worlds have positive
+probability; masses are exact fractions). Nodes are expanded in order of (U, f),
+best first, and the search stops when the best open node cannot beat the
+incumbent, so the incumbent is optimal. Successors are all of M~'s ground actions
+that change at least one world (an action that changes none is a no-op under GE
+in every world and never helps); under a budget the incumbent is returned with the
+proven upper bound max(incumbent, best open U).
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+from concretize.errors import InputError
+from concretize.planning import heuristics
+from concretize.planning.astar import SearchProblem
+from concretize.planning.backends import Instance, Planner
+from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate
+from concretize.strips.plans import Plan, Step, format_step, plan_to_text
+
+CHECK_EVERY = 64  # expansions between budget checks
+SHARPEN = 16  # worlds per node that get the strong cost heuristic
+
+
+@dataclass
+class SearchOutcome:
+    """What the joint-state search proved: the best plan, its exact value and the bound."""
+
+    actions: list[int]  # indices into the worlds' ground actions
+    probability: Fraction
+    cost: int
+    upper_bound: Fraction
+    complete: bool
+    stop_reason: str | None
+    expanded: int
+    generated: int
+    seconds: float
+
+
+@dataclass(frozen=True)
+class PlanValue:
+    """A plan with its cost and its success probability over the worlds."""
+
+    plan: Plan
+    cost: int
+    probability: float
+
+    def to_json(self) -> dict:
+        return {"plan": self.plan.lines(), "cost": self.cost, "probability": self.probability}
+
+
+@dataclass
+class RobustResult:
+    """A robust plan, its success probability re-checked in every world, and how it was found."""
+
+    plan: Plan
+    cost: int
+    probability: float  # over the worlds (the sample's weights when sampled)
+    upper_bound: float  # no plan does better over the worlds (equals probability when complete)
+    complete: bool
+    stop_reason: str | None
+    worlds: WorldSet
+    runs: list[WorldRun]
+    expanded: int = 0
+    generated: int = 0
+    seconds: float = 0.0
+    estimate: Estimate | None = None  # sampled worlds: P(success) re-estimated on fresh draws
+    default: PlanValue | None = field(default=None)  # the optimal plan in M~, for comparison
+
+    @property
+    def partial(self) -> bool:
+        return not self.complete
+
+    @property
+    def unit_cost(self) -> bool:
+        task = self.worlds.task
+        return not (task.domain.has_action_costs and task.problem.metric)
+
+    def to_json(self) -> dict:
+        """The report `concretize plan` writes: the plan, its value, the worlds and why some fail."""
+        ws = self.worlds
+        failing = []
+        for i, (w, run) in enumerate(zip(ws.worlds, self.runs, strict=True), start=1):
+            if not run.success:
+                failing.append(
+                    {
+                        "world": i,
+                        "model": ws.models[w.model].name,
+                        "mu": [str(a) for a in ws.mu_atoms(w)],
+                        "probability": float(w.probability),
+                        "why": run.why(),
+                        "goal_false": list(run.missing),
+                        "skipped": [
+                            {"step": k + 1, "action": format_step(self.plan.steps[k]), "unmet": list(unmet)}
+                            for k, unmet in run.skipped
+                        ],
+                    }
+                )
+        return {
+            "plan": self.plan.lines(),
+            "cost": self.cost,
+            "probability": self.probability,
+            "upper_bound": self.upper_bound,
+            "complete": self.complete,
+            "stop_reason": self.stop_reason,
+            "estimate": self.estimate.to_json() if self.estimate else None,
+            "default": self.default.to_json() if self.default else None,
+            "worlds": {
+                "count": len(ws.worlds),
+                "completions": ws.completions,
+                "population": ws.population,
+                "exact": ws.exact,
+                "samples": ws.samples,
+                "seed": ws.seed,
+                "models": [
+                    {"file": m.name, "weight": float(m.weight), "worlds": sum(w.model == k for w in ws.worlds)}
+                    for k, m in enumerate(ws.models)
+                ],
+            },
+            "failing_worlds": failing,
+            "search": {"expanded": self.expanded, "generated": self.generated, "seconds": round(self.seconds, 4)},
+        }
+
+    def write(self, plan_path: str | Path, report_path: str | Path | None = None) -> Path:
+        """Write the IPC plan and the JSON report (default: PLAN.json); returns the report's path."""
+        plan_path = Path(plan_path)
+        plan_path.write_text(plan_to_text(self.plan, self.cost, self.unit_cost))
+        report = Path(report_path) if report_path else plan_path.with_name(plan_path.name + ".json")
+        report.write_text(json.dumps(self.to_json(), indent=2) + "\n")
+        return report
+
+
+def _better(p1: Fraction, c1: int | float, p2: Fraction, c2: int | float) -> bool:
+    """Lexicographic order of outcomes: higher probability, then lower cost."""
+    return p1 > p2 or (p1 == p2 and c1 < c2)
+
+
+class _Joint:
+    """The worlds as parallel arrays, with cached per-world heuristics and masses.
+
+    Every joint state generated gets h_max (cheap: dead ends and a first cost
+    bound); the stronger cost heuristic is computed lazily, when a node is popped.
+    """
+
+    def __init__(self, ws: WorldSet, heuristic: str) -> None:
+        task = ws.task
+        self.model_of = [w.model for w in ws.worlds]
+        self.prob = [w.probability for w in ws.worlds]
+        acts = task.actions
+        neg = [a.pre_neg for a in acts]
+        cost = [a.cost for a in acts]
+        self.actions = [
+            (acts[i].pre, neg[i], cost[i], [(m.pre[i], m.add[i], m.delete[i]) for m in ws.models])
+            for i in range(len(acts))
+        ]
+        problems = [
+            SearchProblem(len(task.facts), task.init, task.goal, task.goal_neg, m.pre, neg, m.add, m.delete, cost)
+            for m in ws.models
+        ]
+        self.cheap = [heuristics.make("hmax", p) for p in problems]
+        self.strong = None if heuristic == "hmax" else [heuristics.make(heuristic, p) for p in problems]
+        self.goal, self.goal_neg = task.goal, task.goal_neg
+        self._cheap: dict[tuple[int, int], int | None] = {}
+        self._strong: dict[tuple[int, int], int | None] = {}
+        self._mass: dict[int, Fraction] = {0: Fraction(0)}
+
+    def mass(self, mask: int) -> Fraction:
+        m = self._mass.get(mask)
+        if m is None:
+            m = sum((self.prob[i] for i in range(len(self.prob)) if mask >> i & 1), Fraction(0))
+            self._mass[mask] = m
+        return m
+
+    def evaluate(self, joint: tuple[int, ...]) -> tuple[Fraction, Fraction, int]:
+        """(mass in a goal state, mass still relaxed-reachable, max h_max over the latter)."""
+        goal, goal_neg, cache, h = self.goal, self.goal_neg, self._cheap, self.cheap
+        in_goal = alive = 0
+        worst = 0
+        for i, (s, m) in enumerate(zip(joint, self.model_of, strict=True)):
+            if s & goal == goal and not s & goal_neg:
+                in_goal |= 1 << i
+                alive |= 1 << i
+                continue
+            key = (m, s)
+            if key in cache:
+                v = cache[key]
+            else:
+                v = cache[key] = h[m](s)
+            if v is not None:
+                alive |= 1 << i
+                worst = max(worst, v)
+        return self.mass(in_goal), self.mass(alive), worst
+
+    def sharper(self, joint: tuple[int, ...]) -> int | None:
+        """The strong heuristic's max over the SHARPEN live worlds with the largest h_max.
+
+        A max over any subset of the worlds that must reach the goal is admissible;
+        the worlds h_max rates farthest are the likeliest to raise it. None without a
+        strong heuristic.
+        """
+        if self.strong is None:
+            return None
+        cheap, cache, h = self._cheap, self._strong, self.strong
+        live = {(m, s) for s, m in zip(joint, self.model_of, strict=True) if cheap.get((m, s), 0) is not None}
+        worst = 0
+        for key in sorted(live, key=lambda k: -(cheap.get(k) or 0))[:SHARPEN]:
+            if key in cache:
+                v = cache[key]
+            else:
+                v = cache[key] = h[key[0]](key[1])
+            if v is not None:
+                worst = max(worst, v)
+        return worst
+
+    def successors(self, joint: tuple[int, ...]):
+        """(action index, cost, joint state) for every action that changes some world."""
+        union = 0
+        for s in joint:
+            union |= s
+        model_of = self.model_of
+        for idx, (base_pre, neg, cost, masks) in enumerate(self.actions):
+            if base_pre & union != base_pre:
+                continue
+            changed = False
+            new = []
+            for s, m in zip(joint, model_of, strict=True):
+                pre, add, dele = masks[m]
+                if s & pre == pre and not s & neg:
+                    t = (s & ~dele) | add
+                    changed |= t != s
+                    new.append(t)
+                else:
+                    new.append(s)
+            if changed:
+                yield idx, cost, tuple(new)
+
+
+def search(
+    ws: WorldSet,
+    time_limit: float | None = None,
+    max_expansions: int | None = None,
+    heuristic: str = "lmcut",
+) -> SearchOutcome:
+    """Best-first branch and bound over joint states (see the module docstring)."""
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + time_limit
+    joint = _Joint(ws, heuristic)
+    start = tuple(w.init for w in ws.worlds)
+    p0, u0, h0 = joint.evaluate(start)
+    best_p, best_c, best_s = p0, 0, start
+    best_g: dict[tuple[int, ...], int] = {start: 0}
+    parent: dict[tuple[int, ...], tuple[tuple[int, ...], int]] = {}
+    sharpened: set[tuple[int, ...]] = set()
+    heap: list = []
+    counter = 0
+    if _better(u0, h0, best_p, best_c):
+        heap.append((-u0, h0, 0, counter, start))
+    expanded = generated = 0
+    stop: str | None = None
+    bound = best_p
+    while heap:
+        neg_u, f, neg_g, _, state = heapq.heappop(heap)
+        g = best_g[state]
+        if -neg_g != g:
+            continue  # a cheaper path to this state was found after it was queued
+        u = -neg_u
+        if not _better(u, f, best_p, best_c):
+            break  # no open node can beat the incumbent
+        if state not in sharpened:
+            # Lazy evaluation: the strong cost bound only for the nodes popped; requeue if it rose.
+            sharpened.add(state)
+            h = joint.sharper(state)
+            if h is not None and g + h > f:
+                counter += 1
+                heapq.heappush(heap, (neg_u, g + h, neg_g, counter, state))
+                continue
+        if expanded % CHECK_EVERY == 0:
+            if deadline is not None and time.perf_counter() > deadline:
+                stop = f"time limit of {time_limit:g} s"
+            elif max_expansions is not None and expanded >= max_expansions:
+                stop = f"expansion limit of {max_expansions}"
+            if stop:
+                bound = max(best_p, u)
+                break
+        expanded += 1
+        for idx, cost, succ in joint.successors(state):
+            ng = g + cost
+            old = best_g.get(succ)
+            if old is not None and old <= ng:
+                continue
+            best_g[succ] = ng
+            parent[succ] = (state, idx)
+            generated += 1
+            p, u_s, h = joint.evaluate(succ)
+            if _better(p, ng, best_p, best_c):
+                best_p, best_c, best_s = p, ng, succ
+            if _better(u_s, ng + h, best_p, best_c):
+                counter += 1
+                heapq.heappush(heap, (-u_s, ng + h, -ng, counter, succ))
+    if stop is None:
+        bound = best_p
+    plan = []
+    state = best_s
+    while state in parent:
+        state, idx = parent[state]
+        plan.append(idx)
+    plan.reverse()
+    # The path can be cheaper than recorded when an ancestor was reached more cheaply later.
+    cost = sum(joint.actions[i][2] for i in plan)
+    return SearchOutcome(plan, best_p, cost, bound, stop is None, stop, expanded, generated, time.perf_counter() - t0)
+
+
+def evaluate_steps(ws: WorldSet, steps: list[Step]) -> tuple[Fraction, list[WorldRun]]:
+    """The probability over the worlds that `steps` reaches the goal, and the run in each world."""
+    runs = [simulate(ws, w, steps) for w in ws.worlds]
+    return sum((w.probability for w, r in zip(ws.worlds, runs, strict=True) if r.success), Fraction(0)), runs
+
+
+def robust_plan(
+    ws: WorldSet,
+    time_limit: float | None = None,
+    max_expansions: int | None = None,
+    heuristic: str = "lmcut",
+) -> RobustResult:
+    """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
+    if time_limit is not None and time_limit <= 0:
+        raise InputError(f"--time-limit must be positive, got {time_limit:g}")
+    out = search(ws, time_limit, max_expansions, heuristic)
+    if out.complete and out.probability == 0:
+        raise InputError(
+            "the problem is unsolvable: no plan reaches the goal in any candidate world "
+            f"({len(ws.worlds)} worlds, {ws.completions} start-state completions)"
+        )
+    acts = ws.actions
+    steps = [(acts[i].operator, acts[i].args) for i in out.actions]
+    probability, runs = evaluate_steps(ws, steps)
+    if probability != out.probability:
+        raise AssertionError(f"re-check failed: search {out.probability}, simulation {probability}")
+    estimate = None
+    if not ws.exact:
+        estimate = ws.estimate(lambda m, init: _succeeds(ws, m, init, out.actions))
+    return RobustResult(
+        plan=Plan(tuple(steps)),
+        cost=out.cost,
+        probability=float(probability),
+        upper_bound=float(out.upper_bound),
+        complete=out.complete,
+        stop_reason=out.stop_reason,
+        worlds=ws,
+        runs=runs,
+        expanded=out.expanded,
+        generated=out.generated,
+        seconds=out.seconds,
+        estimate=estimate,
+    )
+
+
+def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
+    """The optimal plan in M~ (SPEC 5's baseline) with its success probability over the worlds."""
+    task = ws.task
+    found = planner.solve(Instance(task.domain, task.problem, task=task))
+    if found is None:
+        return None
+    probability, _ = evaluate_steps(ws, list(found.steps))
+    return PlanValue(found.plan, found.cost, float(probability))
+
+
+def _succeeds(ws: WorldSet, model: int, init: int, actions: list[int]) -> bool:
+    m = ws.models[model]
+    acts = ws.actions
+    s = init
+    for i in actions:
+        pre, neg = m.pre[i], acts[i].pre_neg
+        if s & pre == pre and not s & neg:
+            s = (s & ~m.delete[i]) | m.add[i]
+    return ws.task.is_goal(s)

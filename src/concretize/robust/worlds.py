@@ -1,0 +1,304 @@
+"""Worlds: the candidate models with their start-state completions (paper III.G, SPEC 5).
+
+A world is a candidate model M_i together with a completion mu of the projected
+problem's start state (a set of ground atoms of M_i's new predicates). Its
+probability is the model's weight times the completion's probability.
+
+`--init-completions learned` (the default) takes the bound of the learning run,
+|mu| <= init_facts, every such mu of a model equally likely; `powerset` is the
+paper's compilation, every subset of the new ground atoms equally likely. In both
+modes mu ranges over the new atoms that some ground action requires: an atom no
+precondition mentions changes no outcome, and since the powerset distribution is a
+fair coin per atom, leaving such atoms out changes no probability either.
+
+All worlds share the grounding of M~: a candidate is M~ plus atoms of new
+predicates, so its edits are extra precondition / add / delete bits on M~'s ground
+actions. Ground actions of M~ that are not relaxed-reachable in M~ can never apply
+in any world (every world's state, restricted to M~'s facts, is reachable in M~).
+
+When the number of worlds exceeds a cap, `samples` worlds are drawn instead, each
+with probability count / samples, and `estimate` re-estimates a plan's success on
+a fresh sample with a 95% (Wilson) confidence interval.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from collections import Counter
+from dataclasses import dataclass, field
+from fractions import Fraction
+from itertools import combinations
+
+from concretize.errors import InputError
+from concretize.learning.candidates import CandidateSet, StoredCandidate
+from concretize.planning.grounding import Task, ground
+from concretize.strips.model import Atom, Domain, Operator, Problem
+
+COMPLETIONS = ("learned", "powerset")
+DEFAULT_MAX_WORLDS = 4096
+DEFAULT_SAMPLES = 2000
+Z95 = 1.959963984540054
+
+
+@dataclass
+class WorldModel:
+    """One candidate model as masks over M~'s ground actions."""
+
+    index: int  # position in the candidate set
+    name: str  # its file in the candidate directory
+    domain: Domain
+    weight: Fraction
+    pre: list[int]
+    add: list[int]
+    delete: list[int]
+    relevant: list[int]  # single-bit masks: the new atoms some ground action requires
+
+
+@dataclass(frozen=True)
+class World:
+    """A candidate model with one start-state completion and its probability."""
+
+    model: int  # index into WorldSet.models
+    mu: int  # bitset of the new atoms true at the start
+    probability: Fraction
+    init: int
+
+
+@dataclass(frozen=True)
+class Family:
+    """The completions of one model: subsets of `bits` of size <= max_size (None: any size)."""
+
+    bits: tuple[int, ...]
+    max_size: int | None
+
+    def __len__(self) -> int:
+        n = len(self.bits)
+        if self.max_size is None or self.max_size >= n:
+            return 2**n
+        return sum(math.comb(n, k) for k in range(self.max_size + 1))
+
+    def members(self):
+        top = len(self.bits) if self.max_size is None else min(self.max_size, len(self.bits))
+        for size in range(top + 1):
+            for combo in combinations(self.bits, size):
+                yield sum(combo)
+
+    def sample(self, rng: random.Random) -> int:
+        n = len(self.bits)
+        if self.max_size is None or self.max_size >= n:
+            return sum(b for b in self.bits if rng.random() < 0.5)
+        sizes = list(range(self.max_size + 1))
+        size = rng.choices(sizes, weights=[math.comb(n, k) for k in sizes])[0]
+        return sum(rng.sample(self.bits, size))
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A success probability estimated on sampled worlds, with its 95% Wilson interval."""
+
+    probability: float
+    low: float
+    high: float
+    samples: int
+
+    def to_json(self) -> dict:
+        return {"estimate": self.probability, "ci95": [self.low, self.high], "samples": self.samples}
+
+
+@dataclass
+class WorldSet:
+    """The worlds of a candidate set on one projected problem."""
+
+    task: Task
+    models: list[WorldModel]
+    worlds: list[World]
+    completions: str
+    population: int  # number of worlds of the full distribution
+    exact: bool  # False: `worlds` is a sample of `samples` draws
+    samples: int = 0
+    seed: int = 0
+    families: list[Family] = field(default_factory=list)
+
+    @property
+    def actions(self):
+        return self.task.actions
+
+    def mu_atoms(self, world: World) -> list[Atom]:
+        return self.task.atoms_of(world.mu)
+
+    def describe(self, world: World) -> str:
+        """E.g. `candidate_02.pddl + (pred_1 book)`."""
+        mu = " ".join(map(str, self.mu_atoms(world)))
+        return f"{self.models[world.model].name} + {mu or '{}'}"
+
+    def draw(self, n: int, rng: random.Random) -> Counter:
+        """`n` worlds drawn from the full distribution, as (model, mu) counts."""
+        weights = [float(m.weight) for m in self.models]
+        picks = rng.choices(range(len(self.models)), weights=weights, k=n)
+        return Counter((m, self.families[m].sample(rng)) for m in picks)
+
+    def estimate(self, succeeds, n: int | None = None, seed: int | None = None) -> Estimate:
+        """Estimate P(success) on `n` fresh draws; `succeeds(model, init)` runs the plan in one world."""
+        n = n or self.samples or DEFAULT_SAMPLES
+        rng = random.Random(self.seed + 1 if seed is None else seed)
+        hits = sum(count for (m, mu), count in self.draw(n, rng).items() if succeeds(m, self.task.init | mu))
+        return wilson(hits, n)
+
+
+def wilson(hits: int, n: int) -> Estimate:
+    """The estimate hits / n with its 95% Wilson score interval."""
+    p = hits / n
+    denom = 1 + Z95**2 / n
+    centre = (p + Z95**2 / (2 * n)) / denom
+    half = Z95 * math.sqrt(p * (1 - p) / n + Z95**2 / (4 * n * n)) / denom
+    return Estimate(p, max(0.0, centre - half), min(1.0, centre + half), n)
+
+
+def require_candidates(cs: CandidateSet) -> None:
+    """Raise `InputError` on an empty candidate set."""
+    if not cs.candidates:
+        raise InputError("the candidate set is empty: learning found no candidate model, there is nothing to plan on")
+
+
+def build_worlds(
+    cs: CandidateSet,
+    problem: Problem,
+    completions: str = "learned",
+    max_worlds: int = DEFAULT_MAX_WORLDS,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int = 0,
+) -> WorldSet:
+    """The worlds of `cs` on the projected `problem` (exact up to `max_worlds`, else sampled)."""
+    if completions not in COMPLETIONS:
+        raise InputError(f"unknown --init-completions '{completions}' (choose one of: {', '.join(COMPLETIONS)})")
+    if max_worlds < 1 or samples < 1:
+        raise InputError("--max-worlds and --samples must be at least 1")
+    require_candidates(cs)
+    task = ground(cs.incomplete, problem)
+    # A model of weight 0 has only worlds of probability 0: it changes no plan's value.
+    models = [_world_model(task, cs.incomplete, c, i) for i, c in enumerate(cs.candidates) if c.weight > 0]
+    if not models:
+        raise InputError("every candidate has weight 0: there is nothing to plan on")
+    # Weights are normalised counts written as floats: recover the fractions, so that
+    # world masses are exact (and sum to exactly 1).
+    total = sum(m.weight for m in models)
+    for m in models:
+        m.weight /= total
+    bound = cs.init_facts_bound if completions == "learned" else None
+    families = [Family(tuple(m.relevant), bound) for m in models]
+    population = sum(len(f) for f in families)
+    ws = WorldSet(task, models, [], completions, population, population <= max_worlds, 0, seed, families)
+    if ws.exact:
+        for mi, (m, fam) in enumerate(zip(models, families, strict=True)):
+            p = m.weight / len(fam)
+            ws.worlds.extend(World(mi, mu, p, task.init | mu) for mu in fam.members())
+    else:
+        ws.samples = samples
+        counts = ws.draw(samples, random.Random(seed))
+        ws.worlds = [World(m, mu, Fraction(c, samples), task.init | mu) for (m, mu), c in sorted(counts.items())]
+    return ws
+
+
+def _world_model(task: Task, incomplete: Domain, c: StoredCandidate, index: int) -> WorldModel:
+    name = c.file or f"candidate {index + 1}"
+    edits = _edits(incomplete, c.domain, name)
+    pre, add, dele = [], [], []
+    relevant = 0
+    for a in task.actions:
+        extra_pre, extra_add, extra_del = edits.get(a.operator, ((), (), ()))
+        binding = dict(zip(incomplete.operator(a.operator).parameter_names, a.args, strict=True))
+        p = task.mask(x.substitute(binding) for x in extra_pre)
+        relevant |= p
+        pre.append(a.pre | p)
+        add.append(a.add | task.mask(x.substitute(binding) for x in extra_add))
+        dele.append(a.delete | task.mask(x.substitute(binding) for x in extra_del))
+    bits = []
+    while relevant:
+        low = relevant & -relevant
+        bits.append(low)
+        relevant ^= low
+    # The support count is the exact weight before normalising; older manifests only have floats.
+    weight = Fraction(c.support) if c.support > 0 else Fraction(c.weight).limit_denominator(10**9) or Fraction(c.weight)
+    return WorldModel(index, name, c.domain, weight, pre, add, dele, bits)
+
+
+def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tuple[Atom, ...], ...]]:
+    """Per operator, the atoms `model` adds to its lists; raises unless it is M~ plus new-predicate atoms."""
+    new = {p.name for p in model.predicates} - {p.name for p in incomplete.predicates}
+    if {op.name for op in model.operators} != {op.name for op in incomplete.operators}:
+        raise InputError(f"{name}: its actions differ from those of the incomplete model")
+    if model.constants != incomplete.constants:
+        raise InputError(f"{name}: its constants differ from those of the incomplete model")
+    edits = {}
+    for base in incomplete.operators:
+        op = model.operator(base.name)
+        _check_extension(base, op, new, name)
+        lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in ("pre", "add", "del"))
+        if any(lists):
+            edits[base.name] = lists
+    return edits
+
+
+def _check_extension(base: Operator, op: Operator, new: set[str], name: str) -> None:
+    same = (
+        op.parameters == base.parameters
+        and op.pre_neg == base.pre_neg
+        and op.equalities == base.equalities
+        and op.cost == base.cost
+    )
+    for part in ("pre", "add", "del"):
+        ours = set(op.atoms(part))
+        same &= set(base.atoms(part)) <= ours and all(a.predicate in new for a in ours - set(base.atoms(part)))
+    if not same:
+        raise InputError(
+            f"{name}: action '{base.name}' is not the incomplete model's action plus atoms of new predicates"
+        )
+
+
+@dataclass(frozen=True)
+class WorldRun:
+    """A plan executed in one world: success, the skipped steps with their unmet preconditions."""
+
+    success: bool
+    skipped: tuple[tuple[int, tuple[str, ...]], ...] = ()  # (0-based step, unmet literals)
+    missing: tuple[str, ...] = ()  # goal literals false at the end
+
+    def why(self) -> str:
+        """One line: the goal literals that fail and the first skipped step."""
+        if self.success:
+            return "reaches the goal"
+        text = f"goal not reached ({' '.join(self.missing)} false at the end)"
+        if self.skipped:
+            step, unmet = self.skipped[0]
+            text += f"; first skipped step {step + 1} (unmet {' '.join(unmet)})"
+        return text
+
+
+def simulate(ws: WorldSet, world: World, steps) -> WorldRun:
+    """Run `steps` ((operator, args) pairs) under GE in the world's own lifted model.
+
+    This reads the candidate's PDDL operators directly, not the shared masks, so it
+    is an independent check of what the robust search computes.
+    """
+    domain = ws.models[world.model].domain
+    problem = ws.task.problem
+    state = set(problem.init) | set(ws.mu_atoms(world))
+    skipped = []
+    for i, (name, args) in enumerate(steps):
+        op = domain.operator(name)
+        binding = dict(zip(op.parameter_names, args, strict=True))
+        unmet = [str(g) for g in (a.substitute(binding) for a in op.pre) if g not in state]
+        unmet += [f"(not {g})" for g in (a.substitute(binding) for a in op.pre_neg) if g in state]
+        for left, right, equal in op.equalities:
+            lv, rv = binding.get(left, left), binding.get(right, right)
+            if (lv == rv) != equal:
+                unmet.append(f"(= {lv} {rv})" if equal else f"(not (= {lv} {rv}))")
+        if unmet:
+            skipped.append((i, tuple(unmet)))
+            continue
+        state.difference_update(a.substitute(binding) for a in op.delete)
+        state.update(a.substitute(binding) for a in op.add)
+    missing = [str(g) for g in problem.goal if g not in state]
+    missing += [f"(not {g})" for g in problem.goal_neg if g in state]
+    return WorldRun(not missing, tuple(skipped), tuple(missing))

@@ -1,0 +1,495 @@
+"""PDDL in and out through the `pddl` package, plus the checks it does not make.
+
+Reading: the text is lower-cased (PDDL is case-insensitive; the `pddl` grammar
+is not) and parsed with the `pddl` package's grammar into a parse tree that keeps
+lines, on which `concretize.strips.validation` checks what the package leaves out; the
+package's own transformer then builds its objects, which are converted into
+`concretize.strips.model` objects and validated again. Writing goes back through `pddl`
+objects and its formatter, so a written model re-reads as the same model.
+"""
+
+from __future__ import annotations
+
+import re
+from contextlib import contextmanager
+from functools import cache
+from pathlib import Path
+
+from lark import Lark, Token, Tree
+from lark.exceptions import UnexpectedInput, VisitError
+
+from concretize.errors import InputError, UnsupportedFeatureError, line_of
+from concretize.strips import validation
+from concretize.strips.model import (
+    OBJECT,
+    Atom,
+    Domain,
+    Operator,
+    PredicateDef,
+    Problem,
+    TypedName,
+    TypeHierarchy,
+)
+
+
+@cache
+def _grammar() -> Lark:
+    """The `pddl` package's grammar as one parser, built once: positions kept, no transformer."""
+    from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
+
+    return Lark(
+        GRAMMAR_FILE.read_text(),
+        parser="lalr",
+        import_paths=[PARSERS_DIRECTORY],
+        start=["domain", "problem"],
+        propagate_positions=True,
+    )
+
+
+@cache
+def _terminals() -> dict[str, str]:
+    """How to name each terminal of the grammar in a message: `')'`, `a name`."""
+    names = {"NAME": "a name", "NUMBER": "a number"}
+    for t in _grammar().terminals:
+        if t.pattern.type == "str":
+            names.setdefault(t.name, f"'{t.pattern.value}'")
+    return names
+
+
+def _read(source: str | Path) -> tuple[str, str]:
+    path = Path(source)
+    try:
+        return path.read_text(encoding="utf-8", errors="replace"), str(path)
+    except FileNotFoundError:
+        raise InputError("no such file", file=str(path)) from None
+    except IsADirectoryError:
+        raise InputError("is a directory, expected a PDDL file", file=str(path)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
+
+
+def _strip_comments(text: str) -> str:
+    """Lower-case the text and blank out `;` comments, keeping every offset."""
+    return re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text.lower())
+
+
+def _tree(kind: str, text: str, file: str) -> Tree:
+    """The parse tree of a domain or problem; what the grammar refuses is explained by `validation`."""
+    try:
+        return _grammar().parse(text, start=kind)
+    except UnexpectedInput as exc:
+        raise validation.syntax_error(exc, text, file, kind, _terminals()) from None
+
+
+def _for_the_transformer(tree: Tree) -> Tree:
+    """Rewrite, in place, the valid forms the `pddl` transformer mishandles; returns `tree`.
+
+    A final `- object` of a typed list is dropped (the package refuses it on terms; an
+    untyped name means the same), an action without :precondition or :effect gets an
+    empty one (the package cannot check an action without), and :action-costs brings
+    :numeric-fluents, which the package wants for cost functions (`_convert_domain`
+    drops it again).
+    """
+    for sub in tree.iter_subtrees():
+        kids = sub.children
+        if sub.data in ("typed_list_name", "typed_list_variable") and len(kids) > 1 and _is_object(kids[-1]):
+            del kids[-2:]
+        elif sub.data == "action_body_def":
+            empty = [Token("LPAR", "("), Token("RPAR", ")")]
+            pre, eff = kids[1] or Tree("emptyor_pregd", empty), kids[3] or Tree("emptyor_effect", empty)
+            kids[:] = [Token("PRECONDITION", ":precondition"), pre, Token("EFFECT", ":effect"), eff]
+        elif sub.data == "requirements" and ":action-costs" in kids and ":numeric-fluents" not in kids:
+            kids.insert(-1, Token("NUMERIC_FLUENTS", ":numeric-fluents"))
+    return tree
+
+
+def _is_object(item: Tree | Token) -> bool:
+    """Whether `item`, the last of a typed list, is the type `object`."""
+    token = item.children[0] if isinstance(item, Tree) else item
+    return isinstance(token, Token) and token.type == "OBJECT"
+
+
+def _transform(kind: str, tree: Tree, file: str):
+    """The `pddl` objects of a checked tree, by the package's own transformer."""
+    from pddl.parser.domain import DomainTransformer
+    from pddl.parser.problem import ProblemTransformer
+
+    transformer = DomainTransformer() if kind == "domain" else ProblemTransformer()
+    try:
+        return transformer.transform(_for_the_transformer(tree))
+    except VisitError as exc:
+        if isinstance(exc.orig_exc, RecursionError):
+            raise exc.orig_exc from None
+        message = str(exc.orig_exc).strip().partition("\n")[0] or type(exc.orig_exc).__name__
+        raise InputError(f"the {kind} is not valid PDDL for the `pddl` parser: {message}", file=file) from None
+
+
+@contextmanager
+def _nesting_guard(file: str):
+    """Report formulas nested too deeply for Python's recursion limit as bad input."""
+    try:
+        yield
+    except RecursionError:
+        raise InputError("formulas nested too deeply to read", file=file) from None
+
+
+def _term_name(term) -> str:
+    """`?x` for a variable, the name for a constant."""
+    from pddl.logic.terms import Variable
+
+    return f"?{term.name}" if isinstance(term, Variable) else str(term.name)
+
+
+def _type_tags(term) -> tuple[str, ...]:
+    tags = tuple(sorted(str(t) for t in term.type_tags))
+    return tags or (OBJECT,)
+
+
+def _section_offsets(text: str, keyword: str) -> dict[str, int]:
+    """Offsets of `(keyword NAME` in `text` (e.g. every `(:action NAME`)."""
+    pattern = re.compile(r"\(\s*" + re.escape(keyword) + r"\s+([^\s()]+)")
+    offsets: dict[str, int] = {}
+    for m in pattern.finditer(text):
+        offsets.setdefault(m.group(1), m.start())
+    return offsets
+
+
+class _FormulaConverter:
+    """Turns the `pddl` formulas of one action into our lists.
+
+    `validation.check_domain_tree` has rejected everything outside typed STRIPS
+    before parsing, so anything else met here is reported as unexpected.
+    """
+
+    def __init__(self, text: str, file: str, offset: int, where: str) -> None:
+        self.text, self.file, self.offset, self.where = text, file, offset, where
+
+    def fail(self, what: str, token: str | None = None) -> UnsupportedFeatureError:
+        found = self.text.find(token, self.offset) if token else -1
+        return UnsupportedFeatureError(
+            f"{what} in {self.where} is not supported", file=self.file, line=line_of(self.text, max(found, self.offset))
+        )
+
+    @staticmethod
+    def atom(p) -> Atom:
+        return Atom(str(p.name), tuple(_term_name(t) for t in p.terms))
+
+    def condition(self, formula, pos: list, neg: list, eq: list) -> None:
+        from pddl.logic.base import And, Not, Or
+        from pddl.logic.predicates import EqualTo, Predicate
+
+        if formula is None or (isinstance(formula, Or) and not formula.operands):
+            return  # no precondition, or `()`
+        if isinstance(formula, And):
+            for sub in formula.operands:
+                self.condition(sub, pos, neg, eq)
+        elif isinstance(formula, Predicate):
+            pos.append(self.atom(formula))
+        elif isinstance(formula, EqualTo):
+            eq.append((_term_name(formula.left), _term_name(formula.right), True))
+        elif isinstance(formula, Not) and isinstance(formula.argument, Predicate):
+            neg.append(self.atom(formula.argument))
+        elif isinstance(formula, Not) and isinstance(formula.argument, EqualTo):
+            arg = formula.argument
+            eq.append((_term_name(arg.left), _term_name(arg.right), False))
+        else:
+            raise self.fail(f"the condition {formula}")
+
+    def effect(self, formula, add: list, delete: list, costs: list) -> None:
+        from pddl.logic.base import And, Not, Or
+        from pddl.logic.functions import Increase, NumericFunction, NumericValue
+        from pddl.logic.predicates import Predicate
+
+        if formula is None or (isinstance(formula, Or) and not formula.operands):
+            return  # no effect, or `()`
+        if isinstance(formula, And):
+            for sub in formula.operands:
+                self.effect(sub, add, delete, costs)
+        elif isinstance(formula, Predicate):
+            add.append(self.atom(formula))
+        elif isinstance(formula, Not) and isinstance(formula.argument, Predicate):
+            delete.append(self.atom(formula.argument))
+        elif isinstance(formula, Increase) and isinstance(formula.operands[1], NumericValue):
+            costs.append(int(float(formula.operands[1].value)))
+        elif isinstance(formula, Increase) and isinstance(formula.operands[1], NumericFunction):
+            costs.append(self.atom(formula.operands[1]))
+        else:
+            raise self.fail(f"the effect {formula}")
+
+
+def _convert_domain(parsed, text: str, file: str) -> Domain:
+    requirements = frozenset(":" + str(r.value).lstrip(":") for r in parsed.requirements)
+    requirements = requirements - {":numeric-fluents"} if ":action-costs" in requirements else requirements
+
+    parents = []
+    for t, parent in (parsed.types or {}).items():
+        if str(t) != OBJECT:
+            parents.append((str(t), str(parent) if parent else OBJECT))
+    types = TypeHierarchy(tuple(sorted(parents)))
+
+    constants = tuple(sorted((TypedName(str(c.name), _type_tags(c)) for c in parsed.constants), key=lambda c: c.name))
+
+    # Declarations are sets in PDDL: predicates and operators are kept sorted by name,
+    # so that the same model read from differently ordered files compares equal.
+    predicates = tuple(
+        sorted(
+            (
+                PredicateDef(str(p.name), tuple(TypedName(_term_name(t), _type_tags(t)) for t in p.terms))
+                for p in parsed.predicates
+            ),
+            key=lambda p: p.name,
+        )
+    )
+    functions = tuple(
+        sorted(
+            (
+                PredicateDef(str(f.name), tuple(TypedName(_term_name(t), _type_tags(t)) for t in f.terms))
+                for f in parsed.functions
+            ),
+            key=lambda f: f.name,
+        )
+    )
+
+    offsets = _section_offsets(text, ":action")
+    operators = []
+    for action in sorted(parsed.actions, key=lambda a: str(a.name)):
+        name = str(action.name)
+        conv = _FormulaConverter(text, file, offsets.get(name, 0), f"action '{name}'")
+        pos: list[Atom] = []
+        neg: list[Atom] = []
+        eq: list[tuple[str, str, bool]] = []
+        add: list[Atom] = []
+        delete: list[Atom] = []
+        costs: list = []
+        conv.condition(action.precondition, pos, neg, eq)
+        conv.effect(action.effect, add, delete, costs)
+        if len(costs) > 1:
+            raise conv.fail("more than one (increase (total-cost) ...) effect", "(increase")
+        operators.append(
+            Operator(
+                name=name,
+                parameters=tuple(TypedName(_term_name(v), _type_tags(v)) for v in action.parameters),
+                pre=tuple(dict.fromkeys(pos)),
+                pre_neg=tuple(dict.fromkeys(neg)),
+                equalities=tuple(dict.fromkeys(eq)),
+                add=tuple(dict.fromkeys(add)),
+                delete=tuple(dict.fromkeys(delete)),
+                cost=costs[0] if costs else (0 if ":action-costs" in requirements else 1),
+            )
+        )
+    return Domain(
+        name=str(parsed.name),
+        requirements=requirements,
+        types=types,
+        constants=constants,
+        predicates=predicates,
+        functions=functions,
+        operators=tuple(operators),
+    )
+
+
+def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
+    """Parse and validate a domain given as text; `file` names it in errors."""
+    text = _strip_comments(raw)
+    if not text.strip():
+        raise InputError("empty file, expected a PDDL domain", file=file)
+    with _nesting_guard(file):
+        tree = _tree("domain", text, file)
+        validation.check_domain_tree(tree, text, file)
+        domain = _convert_domain(_transform("domain", tree, file), text, file)
+    validation.check_domain(domain, text, file)
+    return domain
+
+
+def parse_domain(path: str | Path) -> Domain:
+    """Read, parse and validate a PDDL domain file."""
+    raw, file = _read(path)
+    return parse_domain_text(raw, file)
+
+
+def _convert_problem(parsed, text: str, file: str) -> Problem:
+    from pddl.logic.base import And, Not
+    from pddl.logic.functions import EqualTo as NumEqualTo
+    from pddl.logic.functions import NumericFunction, NumericValue
+    from pddl.logic.predicates import Predicate
+
+    def fail(what: str, token: str) -> UnsupportedFeatureError:
+        pos = text.find(token)
+        return UnsupportedFeatureError(
+            f"{what} is not supported", file=file, line=line_of(text, pos) if pos >= 0 else None
+        )
+
+    init: set[Atom] = set()
+    numeric: dict[Atom, float] = {}
+    for fact in parsed.init:
+        if isinstance(fact, Predicate):
+            init.add(_FormulaConverter.atom(fact))
+        elif isinstance(fact, NumEqualTo):
+            target, value = fact.operands
+            if isinstance(target, NumericFunction) and isinstance(value, NumericValue):
+                numeric[_FormulaConverter.atom(target)] = float(value.value)
+            else:
+                raise fail(f"the initial numeric fact {fact}", "(=")
+        else:
+            raise fail(f"the initial fact {fact}", str(fact)[:10])
+
+    goal_pos: list[Atom] = []
+    goal_neg: list[Atom] = []
+
+    def walk(formula) -> None:
+        if isinstance(formula, And):
+            for sub in formula.operands:
+                walk(sub)
+        elif isinstance(formula, Predicate):
+            goal_pos.append(_FormulaConverter.atom(formula))
+        elif isinstance(formula, Not) and isinstance(formula.argument, Predicate):
+            goal_neg.append(_FormulaConverter.atom(formula.argument))
+        else:
+            raise fail(f"the goal formula {formula}", "(:goal")
+
+    if parsed.goal is not None:
+        walk(parsed.goal)
+    objects = tuple(sorted((TypedName(str(o.name), _type_tags(o)) for o in parsed.objects), key=lambda o: o.name))
+    return Problem(
+        name=str(parsed.name),
+        domain_name=str(parsed.domain_name),
+        objects=objects,
+        init=frozenset(init),
+        goal=tuple(dict.fromkeys(goal_pos)),
+        goal_neg=tuple(dict.fromkeys(goal_neg)),
+        numeric_init=tuple(sorted(numeric.items())),
+        metric=parsed.metric is not None,  # (:metric minimize (total-cost)), the only one allowed
+    )
+
+
+def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Problem:
+    """Parse a problem given as text and validate it against `domain`."""
+    text = _strip_comments(raw)
+    if not text.strip():
+        raise InputError("empty file, expected a PDDL problem", file=file)
+    with _nesting_guard(file):
+        tree = _tree("problem", text, file)
+        validation.check_problem_tree(tree, text, domain, file)
+        problem = _convert_problem(_transform("problem", tree, file), text, file)
+    validation.check_problem(problem, domain, text, file)
+    return problem
+
+
+def parse_problem(path: str | Path, domain: Domain) -> Problem:
+    """Read, parse and validate a PDDL problem file against `domain`."""
+    raw, file = _read(path)
+    return parse_problem_text(raw, domain, file)
+
+
+# --- writing ---------------------------------------------------------------
+
+
+def _pddl_term(name: str, types: dict[str, tuple[str, ...]] | None = None):
+    from pddl.logic.terms import Constant, Variable
+
+    if name.startswith("?"):
+        tags = types.get(name, ()) if types else ()
+        return Variable(name[1:], [t for t in tags if t != OBJECT])
+    return Constant(name)
+
+
+def _pddl_atom(atom: Atom, types: dict[str, tuple[str, ...]] | None = None):
+    from pddl.logic.predicates import Predicate
+
+    return Predicate(atom.predicate, *(_pddl_term(a, types) for a in atom.args))
+
+
+def _single_type(obj: TypedName) -> str | None:
+    return None if obj.types == (OBJECT,) else obj.types[0]
+
+
+def _requirements(names: frozenset[str]):
+    from pddl.requirements import Requirements
+
+    by_value = {str(r.value).lstrip(":"): r for r in Requirements}
+    return [by_value[n.lstrip(":")] for n in sorted(names) if n.lstrip(":") in by_value]
+
+
+def domain_to_pddl(domain: Domain) -> str:
+    """PDDL text of `domain`, written with the `pddl` package's formatter."""
+    from pddl.action import Action
+    from pddl.core import Domain as PDomain
+    from pddl.formatter import domain_to_string
+    from pddl.logic.base import And, Not
+    from pddl.logic.functions import Increase, NumericFunction, NumericValue
+    from pddl.logic.predicates import EqualTo, Predicate
+    from pddl.logic.terms import Constant, Variable
+
+    def var(p: TypedName):
+        return Variable(p.name.lstrip("?"), [t for t in p.types if t != OBJECT])
+
+    predicates = [Predicate(p.name, *(var(a) for a in p.parameters)) for p in domain.predicates]
+    functions = {NumericFunction(f.name, *(var(a) for a in f.parameters)): "number" for f in domain.functions}
+    if domain.has_action_costs and not any(f.name == "total-cost" for f in domain.functions):
+        functions[NumericFunction("total-cost")] = "number"
+    actions = []
+    for op in domain.operators:
+        types = {p.name: p.types for p in op.parameters}
+        pre = [_pddl_atom(a, types) for a in op.pre]
+        pre += [Not(_pddl_atom(a, types)) for a in op.pre_neg]
+        for left, right, positive in op.equalities:
+            eq = EqualTo(_pddl_term(left, types), _pddl_term(right, types))
+            pre.append(eq if positive else Not(eq))
+        eff = [_pddl_atom(a, types) for a in op.add] + [Not(_pddl_atom(a, types)) for a in op.delete]
+        if domain.has_action_costs:
+            amount = (
+                NumericValue(op.cost)
+                if isinstance(op.cost, int)
+                else NumericFunction(op.cost.predicate, *(_pddl_term(a, types) for a in op.cost.args))
+            )
+            eff.append(Increase(NumericFunction("total-cost"), amount))
+        actions.append(
+            Action(
+                op.name,
+                [var(p) for p in op.parameters],
+                precondition=And(*pre),
+                effect=And(*eff),
+            )
+        )
+    requirements = set(domain.requirements)
+    if functions:
+        requirements.add(":numeric-fluents")  # the `pddl` package wants it for cost functions
+    pdomain = PDomain(
+        domain.name,
+        requirements=_requirements(frozenset(requirements)),
+        types={t: (p if p != OBJECT else None) for t, p in domain.types.parents} or None,
+        constants=[Constant(c.name, _single_type(c)) for c in domain.constants],
+        predicates=predicates,
+        functions=functions or None,
+        actions=actions,
+    )
+    text = domain_to_string(pdomain)
+    # Only :action-costs is ours to declare; the flag above was for the writer.
+    if ":action-costs" in domain.requirements:
+        text = text.replace(" :numeric-fluents", "").replace(":numeric-fluents ", "")
+    return text + "\n"
+
+
+def problem_to_pddl(problem: Problem, domain: Domain) -> str:
+    """PDDL text of `problem`, written with the `pddl` package's formatter."""
+    from pddl.core import Problem as PProblem
+    from pddl.formatter import problem_to_string
+    from pddl.logic.base import And, Not
+    from pddl.logic.functions import EqualTo as NumEqualTo
+    from pddl.logic.functions import Metric, NumericFunction, NumericValue
+    from pddl.logic.terms import Constant
+
+    init = [_pddl_atom(a) for a in sorted(problem.init)]
+    for atom, value in problem.numeric_init:
+        number = int(value) if value == int(value) else value
+        init.append(NumEqualTo(NumericFunction(atom.predicate, *map(Constant, atom.args)), NumericValue(number)))
+    goal_parts = [_pddl_atom(a) for a in problem.goal] + [Not(_pddl_atom(a)) for a in problem.goal_neg]
+    pproblem = PProblem(
+        problem.name,
+        domain_name=problem.domain_name,
+        objects=[Constant(o.name, _single_type(o)) for o in problem.objects],
+        init=init,
+        goal=And(*goal_parts) if len(goal_parts) != 1 else goal_parts[0],
+        metric=Metric(NumericFunction("total-cost"), Metric.MINIMIZE) if problem.metric else None,
+    )
+    return problem_to_string(pproblem) + "\n"

@@ -1,0 +1,50 @@
+"""Judging a plan in the true model M*: success under GE and strict semantics, cost."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from concretize.planning.backends import Instance, Planner
+from concretize.planning.execution import execute, plan_cost, unmet_preconditions
+from concretize.planning.grounding import ground
+from concretize.strips.model import Domain, Problem
+from concretize.strips.plans import Plan, format_step
+
+
+@dataclass(frozen=True)
+class PlanEvaluation:
+    """How a plan fares in a model: GE and strict success, first failure, costs."""
+
+    success_ge: bool
+    success_strict: bool
+    cost: int
+    optimal_cost: int | None
+    failed_step: int | None = None  # 1-based, first step not applicable (strict semantics)
+    failed_action: str | None = None
+    unmet: tuple[str, ...] = ()
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["unmet"] = list(self.unmet)
+        return d
+
+
+def evaluate_plan(domain: Domain, problem: Problem, plan: Plan, planner: Planner | None = None) -> PlanEvaluation:
+    """Execute `plan` in (domain, problem); with a planner, also find the optimal cost."""
+    task = ground(domain, problem)
+    steps = [task.action(op, args) for op, args in plan.steps]
+    run = execute(task, steps)
+    optimal = None
+    if planner is not None:
+        best = planner.solve(Instance(domain, problem, task=task))
+        optimal = best.cost if best is not None else None
+    failed = run.first_skipped
+    return PlanEvaluation(
+        success_ge=run.reaches_goal,
+        success_strict=run.strictly_valid,
+        cost=plan_cost(steps),
+        optimal_cost=optimal,
+        failed_step=None if failed is None else failed + 1,
+        failed_action=None if failed is None else format_step(plan.steps[failed]),
+        unmet=() if failed is None else tuple(unmet_preconditions(task, *plan.steps[failed], run.states[failed])),
+    )

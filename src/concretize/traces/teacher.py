@@ -1,0 +1,167 @@
+"""Teacher traces: projected problems with the teacher's optimal plans (SPEC 2).
+
+A trace directory holds `domain.pddl` (the incomplete model M~) and, per trace
+NAME, the projected problem `NAME.pddl` and the teacher's plan `NAME.plan` in
+IPC format, optimal in the complete model M* for the unprojected problem.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from concretize.errors import InputError
+from concretize.planning.backends import Instance, Planner
+from concretize.planning.execution import Execution, execute, plan_cost, unmet_preconditions
+from concretize.planning.grounding import Task, ground
+from concretize.strips.model import Domain, Problem
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
+from concretize.strips.plans import Plan, format_step, plan_to_text, read_plan
+from concretize.traces.projection import check_removable, project_domain, project_problem
+
+
+@dataclass
+class Trace:
+    """One demonstration: a projected problem, the teacher's plan, its ground task in M~."""
+
+    name: str
+    problem: Problem
+    plan: Plan
+    task: Task
+    cost: int
+
+    @property
+    def ground_plan(self):
+        return [self.task.action(op, args) for op, args in self.plan.steps]
+
+
+def _natural_key(name: str):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def make_trace(name: str, domain: Domain, problem: Problem, plan: Plan, file: str | None = None) -> Trace:
+    """A trace checked against `domain` (M~): the plan must reach the goal under GE."""
+    task = ground(domain, problem)
+    steps = [task.action(op, args) for op, args in plan.steps]
+    run = execute(task, steps)
+    if not run.reaches_goal:
+        raise _goal_not_reached(name, task, plan, run, file)
+    return Trace(name, problem, plan, task, plan_cost(steps))
+
+
+def _goal_not_reached(name: str, task: Task, plan: Plan, run: Execution, file: str | None) -> InputError:
+    """Which goal literals fail at the end and, if a step was skipped, which step and why."""
+    true = set(task.atoms_of(run.final)) | task.static_true
+    unmet = [str(a) for a in task.problem.goal if a not in true]
+    unmet += [f"(not {a})" for a in task.problem.goal_neg if a in true]
+    message = (
+        f"trace '{name}': the plan does not reach the goal in the incomplete model under generous execution "
+        f"(false after the last step: {' '.join(unmet)})"
+    )
+    line = None
+    if run.skipped:
+        i = run.first_skipped
+        op, args = plan.steps[i]
+        why = " ".join(unmet_preconditions(task, op, args, run.states[i]))
+        message += f"; step {i + 1}, {format_step(plan.steps[i])}, is not applicable (unmet: {why})"
+        line = plan.line_numbers[i] if i < len(plan.line_numbers) else None
+    message += "; a teacher's plan, optimal in M*, always reaches the goal in M~ (SPEC 2)"
+    return InputError(message, file=file, line=line)
+
+
+def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple[Domain, list[Trace]]:
+    """Read and check a trace directory; `domain` overrides its `domain.pddl`."""
+    d = Path(directory)
+    if not d.exists():
+        raise InputError("no such trace directory", file=str(d))
+    if not d.is_dir():
+        raise InputError("not a directory; expected a trace directory (domain.pddl, NAME.pddl, NAME.plan)", file=str(d))
+    try:
+        entries = [p for p in d.iterdir() if not p.name.startswith(".")]
+    except OSError as exc:
+        raise InputError(f"cannot read the trace directory: {exc.strerror}", file=str(d)) from None
+    if not entries:
+        raise InputError("the trace directory is empty (expected domain.pddl, NAME.pddl, NAME.plan)", file=str(d))
+    if domain is None:
+        if not (d / "domain.pddl").exists():
+            raise InputError("the trace directory has no domain.pddl (the incomplete model)", file=str(d))
+        domain = parse_domain(d / "domain.pddl")
+    problems = {p.stem: p for p in d.glob("*.pddl") if p.name != "domain.pddl"}
+    plans = {p.stem: p for p in d.glob("*.plan")}
+    if not problems and not plans:
+        raise InputError("the trace directory holds no traces (NAME.pddl with NAME.plan)", file=str(d))
+    for name in sorted(set(plans) - set(problems)):
+        raise InputError(f"plan without a problem: expected {name}.pddl beside it", file=str(plans[name]))
+    for name in sorted(set(problems) - set(plans)):
+        raise InputError(f"problem without a plan: expected {name}.plan beside it", file=str(problems[name]))
+    traces = []
+    for name in sorted(problems, key=_natural_key):
+        problem = parse_problem(problems[name], domain)
+        plan = read_plan(plans[name], domain, problem)
+        traces.append(make_trace(name, domain, problem, plan, file=str(plans[name])))
+    return domain, traces
+
+
+def write_trace_dir(directory: str | Path, domain: Domain, traces: list[Trace]) -> list[Path]:
+    """Write `domain.pddl` and NAME.pddl / NAME.plan per trace; returns the paths written."""
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    written = [d / "domain.pddl"]
+    written[0].write_text(domain_to_pddl(domain))
+    unit = not (domain.has_action_costs and any(t.problem.metric for t in traces))
+    for t in traces:
+        (d / f"{t.name}.pddl").write_text(problem_to_pddl(t.problem, domain))
+        (d / f"{t.name}.plan").write_text(plan_to_text(t.plan, t.cost, unit))
+        written += [d / f"{t.name}.pddl", d / f"{t.name}.plan"]
+    return written
+
+
+def teacher_traces(
+    complete: Domain,
+    removed: frozenset[str],
+    problems: list[tuple[str, Problem]],
+    planner: Planner,
+) -> tuple[Domain, list[Trace]]:
+    """Optimal plans in M* for `problems` (name, problem), projected onto M~."""
+    check_removable(complete, removed, [(n, p) for n, p in problems])
+    incomplete = project_domain(complete, removed)
+    traces = []
+    for name, problem in problems:
+        result = planner.solve(Instance(complete, problem))
+        if result is None:
+            raise InputError(f"problem '{name}' has no plan in the complete model", file=name)
+        projected = project_problem(problem, removed)
+        traces.append(make_trace(name, incomplete, projected, result.plan))
+    return incomplete, traces
+
+
+def demonstrated_traces(
+    complete: Domain,
+    removed: frozenset[str],
+    demonstrations: list[tuple[str, Problem, Plan]],
+    planner: Planner,
+) -> tuple[Domain, list[Trace]]:
+    """Traces from given teacher plans (name, problem, plan), projected onto M~.
+
+    Each plan must be strictly executable and optimal in M* (the paper's assumption 1);
+    fixed demonstrations keep a run independent of how a planner breaks ties.
+    """
+    check_removable(complete, removed, [(n, p) for n, p, _ in demonstrations])
+    incomplete = project_domain(complete, removed)
+    traces = []
+    for name, problem, plan in demonstrations:
+        task = ground(complete, problem)
+        steps = [task.action(op, args) for op, args in plan.steps]
+        run = execute(task, steps)
+        if not run.strictly_valid:
+            raise InputError(f"the demonstration '{name}' is not a valid plan in the complete model", file=name)
+        best = planner.solve(Instance(complete, problem, task=task))
+        if best is None or best.cost < plan_cost(steps):
+            raise InputError(
+                f"the demonstration '{name}' costs {plan_cost(steps)}, but the optimum in the complete model is "
+                f"{best.cost if best else 'unsolvable'}: a teacher's plan must be optimal",
+                file=name,
+            )
+        traces.append(make_trace(name, incomplete, project_problem(problem, removed), plan))
+    return incomplete, traces
