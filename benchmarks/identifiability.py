@@ -20,10 +20,10 @@ from __future__ import annotations
 import argparse
 import itertools
 
+from concretize.api import learn
 from concretize.evaluation.configs import configuration, instances, true_model_key
 from concretize.evaluation.generators import problem_stream
 from concretize.learning.modelspace import ModelSpace
-from concretize.learning.search import learn
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import teacher_traces

@@ -25,11 +25,12 @@ import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from concretize.api import learn
 from concretize.data import data_path
-from concretize.learning.candidates import CandidateSet, from_result
-from concretize.learning.search import LearnSettings, learn
+from concretize.learning.candidates import CandidateSet
+from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner
-from concretize.robust.planner import default_plan, robust_plan
+from concretize.robust.planner import default_plan, plan_over_worlds
 from concretize.robust.worlds import WorldSet, build_worlds
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
@@ -65,7 +66,7 @@ class Benchmark:
             test = parse_problem(self.test, complete)
         else:
             test = parse_problem_text(self.test, complete)
-        return complete, from_result(result, [t.name for t in traces]), project_problem(test, self.removed)
+        return complete, result, project_problem(test, self.removed)
 
 
 def _packing(name: str, test: Path | str) -> Benchmark:
@@ -109,7 +110,7 @@ def run(bench: Benchmark, sizes: list[int], time_limit: float, seed: int) -> Non
         sub = subset(ws, n, rng)
         if sub is None:
             break
-        result = robust_plan(sub, time_limit=time_limit)
+        result = plan_over_worlds(sub, time_limit=time_limit)
         default = default_plan(sub, planner)
         expanded = f"{result.expanded}{'' if result.complete else '+'}"
         probability = f"{result.probability:.3f}" + ("" if result.complete else f" <={result.upper_bound:.3f}")

@@ -25,8 +25,8 @@ import argparse
 import sys
 import time
 
+from concretize.api import learn
 from concretize.evaluation.configs import configuration, instances
-from concretize.learning.search import learn
 from concretize.planning.backends import BuiltinPlanner
 from concretize.traces.teacher import teacher_traces
 
@@ -64,7 +64,7 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
             result = learn(incomplete, traces, settings)
             seconds = time.perf_counter() - start
             s = result.stats
-            searched = s["models_searched"]
+            searched = s.models_searched
             per_model[planner] = 1000 * seconds / max(searched, 1)
             ratio = f"{per_model['fd'] / per_model['builtin']:.1f}x" if planner == "fd" else ""
             rows.append(
@@ -75,12 +75,12 @@ def measure(name: str, bf_limit: float, limit: float) -> list[tuple[str, ...]]:
                     label,
                     planner,
                     f"{searched}" if result.complete else f"{searched}+",
-                    str(s["c3_calls"]),
+                    str(s.c3_calls),
                     str(len(result.candidates)) if result.complete else "-",
                     f"{seconds:.2f}" if result.complete else "-",
                     f"{per_model[planner]:.3f}",
                     ratio,
-                    str(s["fail_earlier_trace"]) if method == "os" and result.complete else "",
+                    str(s.fail_earlier_trace) if method == "os" and result.complete else "",
                 )
             )
             print("  " + "  ".join(rows[-1]), file=sys.stderr, flush=True)

@@ -18,7 +18,7 @@ from concretize.robust.compile_pff import (
     success_probability,
     write_compiled,
 )
-from concretize.robust.planner import evaluate_steps, robust_plan
+from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
 from concretize.strips.pddl_io import parse_domain_text, parse_problem, parse_problem_text
 from concretize.traces.projection import project_problem
@@ -58,7 +58,7 @@ def demo_problem(packing_candidates):
 def test_theorem_5_on_packing(packing_candidates, demo_problem, completions, tmp_path):
     _, cs = packing_candidates
     ws = build_worlds(cs, demo_problem, completions)
-    result = robust_plan(ws)
+    result = plan_over_worlds(ws)
     plans = [list(result.plan.steps), list(result.default.plan.steps) if result.default else []]
     plans += random_plans(random.Random(5), ws, 15)
     theorem_5(ws, plans, tmp_path)

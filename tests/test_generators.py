@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import pytest
 
+from concretize.api import learn
 from concretize.evaluation.configs import (
     CONFIGS,
     check_configuration,
@@ -21,7 +22,6 @@ from concretize.evaluation.configs import (
 )
 from concretize.evaluation.generators import BENCHMARKS, complete_domain, generate, kinds
 from concretize.learning.modelspace import CandidateModel, ModelSpace
-from concretize.learning.search import learn
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text, problem_to_pddl
 from concretize.traces.judge import evaluate_plan

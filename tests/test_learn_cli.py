@@ -100,7 +100,7 @@ def test_python_api_mirrors_the_cli(trace_dir, tmp_path):
     assert result.complete
     assert len(result.candidates) == 5
     assert (tmp_path / "c" / "manifest.json").exists()
-    assert result.stats["fail_earlier_trace"] == 0
+    assert result.stats.fail_earlier_trace == 0
 
 
 def test_memory_limit_is_a_budget(trace_dir, tmp_path):

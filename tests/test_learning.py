@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import pytest
 
+from concretize.api import learn
 from concretize.data import data_path
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.modeltest import ModelTester
-from concretize.learning.search import LearnSettings, learn
+from concretize.learning.settings import LearnSettings
 from concretize.learning.successors import SuccessorGenerator
 from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner
 
@@ -146,7 +147,7 @@ def test_ss_finds_exactly_the_models_bf_finds(domain, removed, problems, setting
     assert keys(bf) == keys(ss)
     weights = {c.model.key: c.weight for c in bf.candidates}
     assert all(c.weight == pytest.approx(weights[c.model.key]) for c in ss.candidates)
-    assert ss.stats["models_searched"] <= bf.stats["models_searched"]
+    assert ss.stats.models_searched <= bf.stats.models_searched
     for c in ss.candidates:
         check_candidate(c.model, c.init_facts, traces, [BuiltinPlanner(), fd])
 
@@ -176,7 +177,7 @@ def test_os_equals_ss_on_a_single_trace(domain, removed, problems, settings):
     ss = learn(incomplete, traces, LearnSettings(method="ss", **settings))
     os_ = learn(incomplete, traces, LearnSettings(method="os", **settings))
     assert keys(ss) == keys(os_)
-    assert os_.stats["fail_earlier_trace"] == 0
+    assert os_.stats.fail_earlier_trace == 0
 
 
 def test_os_reports_candidates_failing_an_earlier_trace_and_recheck_removes_them():
@@ -189,15 +190,15 @@ def test_os_reports_candidates_failing_an_earlier_trace_and_recheck_removes_them
     assert keys(recheck) <= keys(ss) | keys(recheck)
     for c in recheck.candidates:
         assert not c.failed_traces
-    assert plain.stats["fail_earlier_trace"] == sum(1 for c in plain.candidates if c.failed_traces)
+    assert plain.stats.fail_earlier_trace == sum(1 for c in plain.candidates if c.failed_traces)
 
 
 def test_budget_stops_the_search_and_says_so():
     incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
     result = learn(incomplete, traces, LearnSettings(method="bf", max_arity=1, max_changes=4, max_models=50))
     assert not result.complete
-    assert result.stats["models_searched"] == 50
-    assert "model budget" in result.stats["stop_reason"]
+    assert result.stats.models_searched == 50
+    assert "model budget" in result.stats.stop_reason
 
 
 def test_c3_with_fast_downward_gives_the_same_candidates(fd):

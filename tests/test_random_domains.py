@@ -11,10 +11,11 @@ import random
 
 import pytest
 
+from concretize.api import learn
 from concretize.errors import ConcretizeError
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.modeltest import ModelTester
-from concretize.learning.search import LearnSettings, learn
+from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
 from concretize.traces.teacher import teacher_traces

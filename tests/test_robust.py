@@ -11,10 +11,11 @@ import pytest
 
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.learning.candidates import CandidateSet, StoredCandidate, from_result
+from concretize.learning.candidates import Candidate, CandidateSet
+from concretize.learning.settings import LearnSettings
 from concretize.planning.execution import step_ge
 from concretize.planning.grounding import ground
-from concretize.robust.planner import evaluate_steps, robust_plan
+from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
 from concretize.strips.model import Atom, Domain, PredicateDef, TypedName
 from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
@@ -68,7 +69,7 @@ def model(incomplete: Domain, edits, arity_types=(), name: str = "pred_1") -> Do
 
 def candidate_set(incomplete: Domain, models: list[tuple[Domain, float]], init_facts: int = 0) -> CandidateSet:
     stored = [
-        StoredCandidate(
+        Candidate(
             domain=d,
             weight=w,
             new_predicates=tuple(p for p in d.predicates if not incomplete.has_predicate(p.name)),
@@ -76,7 +77,7 @@ def candidate_set(incomplete: Domain, models: list[tuple[Domain, float]], init_f
         )
         for i, (d, w) in enumerate(models)
     ]
-    return CandidateSet(incomplete, stored, settings={"init_facts": init_facts})
+    return CandidateSet(incomplete, stored, settings=LearnSettings(init_facts=init_facts))
 
 
 def brute_force(ws, max_len: int | None = None) -> tuple[Fraction, int]:
@@ -154,7 +155,7 @@ def trip():
 def test_hand_made_worlds_have_the_known_optimum(trip, names, weights, probability, cost):
     incomplete, problem, models = trip
     ws = build_worlds(candidate_set(incomplete, [(models[n], w) for n, w in zip(names, weights, strict=True)]), problem)
-    result = robust_plan(ws)
+    result = plan_over_worlds(ws)
     assert result.complete and result.upper_bound == result.probability
     assert (Fraction(result.probability).limit_denominator(1000), result.cost) == (probability, cost)
     assert brute_force(ws, 6) == (probability, cost)
@@ -164,7 +165,7 @@ def test_hand_made_worlds_have_the_known_optimum(trip, names, weights, probabili
 def test_hedging_plan_of_the_third_case(trip):
     incomplete, problem, models = trip
     cs = candidate_set(incomplete, [(models["wait after charging"], 0.5), (models["charge after waiting"], 0.5)])
-    result = robust_plan(build_worlds(cs, problem))
+    result = plan_over_worlds(build_worlds(cs, problem))
     # each world needs the other's order: the plan moves twice, and the first move is skipped in one world
     assert result.probability == 1.0 and result.cost == 4
     assert sum(op == "move" for op, _ in result.plan.steps) == 2
@@ -214,7 +215,7 @@ def test_random_instances_match_enumeration_of_all_plans(domain, problem, comple
         cs = candidate_set(incomplete, [(d, w / total) for d, w in models], init_facts=rng.randint(0, 1))
         ws = build_worlds(cs, problem, completions)
         try:
-            result = robust_plan(ws, heuristic=rng.choice(["hmax", "lmcut"]))
+            result = plan_over_worlds(ws, heuristic=rng.choice(["hmax", "lmcut"]))
         except InputError:  # no world can reach the goal
             assert brute_force(ws, max_len)[0] == 0
             continue
@@ -251,7 +252,7 @@ def test_random_instances_with_action_costs_match_all_plans(completions):
             continue
         checked += 1
         try:
-            result = robust_plan(ws, heuristic=rng.choice(["hmax", "lmcut"]))
+            result = plan_over_worlds(ws, heuristic=rng.choice(["hmax", "lmcut"]))
         except InputError:
             assert brute_force(ws)[0] == 0
             continue
@@ -279,7 +280,7 @@ def test_learned_completions_are_the_subsets_up_to_the_bound():
 @functools.cache
 def learned_packing() -> tuple[Domain, CandidateSet]:
     """M* of the packing domain and the candidates learned from the demo's two traces (--init-facts 1)."""
-    from concretize.learning.search import LearnSettings, learn
+    from concretize.api import learn
     from concretize.planning.backends import BuiltinPlanner
     from concretize.traces.teacher import teacher_traces
 
@@ -287,7 +288,7 @@ def learned_packing() -> tuple[Domain, CandidateSet]:
     problems = [(n, parse_problem(data_path("packing", f"{n}.pddl"), complete)) for n in ("paper", "train2")]
     incomplete, traces = teacher_traces(complete, REMOVED, problems, BuiltinPlanner())
     result = learn(incomplete, traces, LearnSettings(init_facts=1))
-    return complete, from_result(result, [t.name for t in traces])
+    return complete, result
 
 
 @pytest.fixture
@@ -309,7 +310,7 @@ def test_packing_with_room_never_stacks(packing_candidates, completions):
     complete, cs = packing_candidates
     problem = parse_problem_text(PACKING_3_BOXES, complete)
     ws = build_worlds(cs, project_problem(problem, REMOVED), completions)
-    result = robust_plan(ws)
+    result = plan_over_worlds(ws)
     # every item may be fragile in some world: with a box per item nothing needs a stack
     assert result.probability == 1.0 and result.cost == 9
     assert not any(op == "stack" for op, _ in result.plan.steps)
@@ -321,7 +322,7 @@ def test_packing_stacks_only_where_it_pays(packing_candidates, completions):
     complete, cs = packing_candidates
     problem = parse_problem(data_path("packing", "demo.pddl"), complete)
     ws = build_worlds(cs, project_problem(problem, REMOVED), completions)
-    result = robust_plan(ws)
+    result = plan_over_worlds(ws)
     steps = list(result.plan.steps)
     task = ws.task
     risky = []  # stack steps that some world with positive probability forbids at the start
@@ -347,7 +348,7 @@ def test_sampled_worlds_estimate_the_exact_probability(packing_candidates):
     sampled = build_worlds(cs, problem, "powerset", max_worlds=100, samples=400, seed=3)
     assert exact.exact and not sampled.exact and sampled.population == exact.population
     assert sum(w.probability for w in sampled.worlds) == 1
-    result = robust_plan(sampled)
+    result = plan_over_worlds(sampled)
     truth, _ = evaluate_steps(exact, list(result.plan.steps))
     e = result.estimate
     assert e is not None and e.samples == 400
@@ -359,9 +360,9 @@ def test_budget_gives_a_partial_result_with_a_sound_bound(packing_candidates):
     complete, cs = packing_candidates
     problem = project_problem(parse_problem(data_path("packing", "demo.pddl"), complete), REMOVED)
     ws = build_worlds(cs, problem)
-    optimum = robust_plan(ws)
+    optimum = plan_over_worlds(ws)
     for budget in (1, 20, 100):
-        partial = robust_plan(ws, max_expansions=budget)
+        partial = plan_over_worlds(ws, max_expansions=budget)
         assert not partial.complete and "expansion limit" in partial.stop_reason
         assert partial.probability <= optimum.probability <= partial.upper_bound
 
@@ -371,10 +372,10 @@ def test_bad_inputs_are_clear_errors(trip, packing_candidates):
     with pytest.raises(InputError, match="candidate set is empty"):
         build_worlds(candidate_set(incomplete, []), problem)
     with pytest.raises(InputError, match="unsolvable"):
-        robust_plan(build_worlds(candidate_set(incomplete, [(models["never"], 1.0)]), problem))
+        plan_over_worlds(build_worlds(candidate_set(incomplete, [(models["never"], 1.0)]), problem))
     stranded = parse_problem_text(TRIP_PROBLEM.replace("(road s g)", ""), incomplete)
     with pytest.raises(InputError, match="unsolvable"):
-        robust_plan(build_worlds(candidate_set(incomplete, [(incomplete, 1.0)]), stranded))
+        plan_over_worlds(build_worlds(candidate_set(incomplete, [(incomplete, 1.0)]), stranded))
     other = parse_domain_text(TRIP.replace("(not (at ?a))", ""))
     with pytest.raises(InputError, match="not the incomplete model's action plus atoms of new predicates"):
         build_worlds(candidate_set(incomplete, [(other, 1.0)]), problem)

@@ -1,4 +1,8 @@
-"""The Python API, mirroring the command line."""
+"""The Python API and the one pipeline behind it, which the command line and the benchmarks use too.
+
+learn:        read the traces -> search the model space -> weigh the candidates -> write them
+robust_plan:  read the candidates -> build the worlds -> search the robust plan (and the default) -> write it
+"""
 
 from __future__ import annotations
 
@@ -6,10 +10,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from concretize.errors import InputError
-from concretize.learning.candidates import CandidateSet, from_result, read_candidates, write_candidates
-from concretize.learning.search import LearnResult, LearnSettings, Progress
-from concretize.learning.search import learn as _learn
-from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, require_candidates
+from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
+from concretize.learning.search import Progress, search_models
+from concretize.learning.settings import LearnSettings
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.teacher import Trace, load_trace_dir
@@ -21,51 +24,41 @@ if TYPE_CHECKING:
 def learn(
     domain: Domain | str | Path | None,
     traces: list[Trace] | str | Path,
-    method: str = "ss",
+    settings: LearnSettings | None = None,
     *,
-    max_arity: int = 2,
-    max_predicates: int = 2,
-    max_changes: int = 6,
-    init_facts: int = 0,
-    time_limit: float | None = None,
-    max_models: int | None = None,
-    planner: str = "builtin",
-    recheck: bool = False,
     out: str | Path | None = None,
     progress: Progress | None = None,
-) -> LearnResult:
+    **options,
+) -> CandidateSet:
     """Search the candidate models of an incomplete domain that explain the traces.
 
     `domain` is M~ (a `Domain` or a PDDL path; None takes the trace directory's
-    domain.pddl); `traces` is a trace directory or a list of `Trace`. With `out`,
-    the weighted candidate set is written there as by `concretize learn --out`.
+    domain.pddl); `traces` is a trace directory or a list of `Trace`. The search is
+    `settings`, or the `LearnSettings` made of `options` (`method="os"`, `init_facts=1`,
+    ...). With `out`, the weighted candidate set is written there as by `concretize learn`.
     """
+    if settings is None:
+        settings = LearnSettings(**options)
+    elif options:
+        raise TypeError("learn() takes either settings or keyword options, not both")
+    settings.check()
+    domain, traces = read_traces(domain, traces)
+    candidates, stats = search_models(domain, traces, settings, progress)
+    result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces])
+    if out is not None:
+        write_candidates(out, result)
+    return result
+
+
+def read_traces(domain: Domain | str | Path | None, traces: list[Trace] | str | Path) -> tuple[Domain, list[Trace]]:
+    """M~ and the traces, each read from its path unless given as objects."""
     if domain is not None and not isinstance(domain, Domain):
         domain = parse_domain(domain)
     if not isinstance(traces, list):
         domain, traces = load_trace_dir(traces, domain)
     if domain is None:
         raise TypeError("learn() needs a domain when traces are given as a list")
-    settings = LearnSettings(
-        method=method,
-        max_arity=max_arity,
-        max_predicates=max_predicates,
-        max_changes=max_changes,
-        init_facts=init_facts,
-        time_limit=time_limit,
-        max_models=max_models,
-        planner=planner,
-        recheck=recheck,
-    )
-    result = _learn(domain, traces, settings, progress)
-    if out is not None:
-        write_candidates(out, candidate_set(result, traces))
-    return result
-
-
-def candidate_set(result: LearnResult, traces: list[Trace]) -> CandidateSet:
-    """The candidate set of a learning result, as `concretize plan` reads it."""
-    return from_result(result, [t.name for t in traces])
+    return domain, traces
 
 
 def robust_plan(
@@ -75,11 +68,12 @@ def robust_plan(
     init_completions: str = "learned",
     time_limit: float | None = None,
     max_expansions: int | None = None,
-    max_worlds: int = DEFAULT_MAX_WORLDS,
-    samples: int = DEFAULT_SAMPLES,
+    max_worlds: int | None = None,
+    samples: int | None = None,
     seed: int = 0,
-    planner: str = "builtin",
+    planner: str | None = "builtin",
     out: str | Path | None = None,
+    report: str | Path | None = None,
 ) -> RobustResult:
     """The plan most likely to reach the goal over the candidate worlds, cheapest among those.
 
@@ -87,27 +81,37 @@ def robust_plan(
     `problem` the projected problem (a `Problem` or a PDDL path, read against M~).
     The result carries the probability re-checked in every world, the proven upper
     bound (equal to it unless `time_limit` / `max_expansions` stopped the search)
-    and the default plan (optimal in M~) for comparison. With `out`, the plan is
-    written there in IPC format and the JSON report beside it as `out.json`.
+    and the default plan (optimal in M~, found by `planner`; none if None) for comparison. With
+    `out`, the plan is written there in IPC format and the JSON report beside it as
+    `out.json` (or to `report`).
     """
     from concretize.planning.backends import make_planner
-    from concretize.robust.planner import default_plan
-    from concretize.robust.planner import robust_plan as _robust_plan
-    from concretize.robust.worlds import build_worlds
+    from concretize.robust.planner import default_plan, plan_over_worlds
+    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
     cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
     if not isinstance(problem, Problem):
         problem = read_projected_problem(problem, cs)
-    ws = build_worlds(cs, problem, init_completions, max_worlds, samples, seed)
-    result = _robust_plan(ws, time_limit, max_expansions)
-    result.default = default_plan(ws, make_planner(planner))
+    worlds = build_worlds(
+        cs,
+        problem,
+        init_completions,
+        DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
+        DEFAULT_SAMPLES if samples is None else samples,
+        seed,
+    )
+    result = plan_over_worlds(worlds, time_limit, max_expansions)
+    if planner is not None:
+        result.default = default_plan(worlds, make_planner(planner))
     if out is not None:
-        result.write(out)
+        result.write(out, report)
     return result
 
 
 def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:
     """Read a problem against the candidate set's incomplete model M~, with a hint if it is not projected."""
+    from concretize.robust.worlds import require_candidates
+
     require_candidates(cs)
     try:
         return parse_problem(path, cs.incomplete)

@@ -31,6 +31,23 @@ class InputError(ConcretizeError):
     """Malformed or inconsistent input: a PDDL file, a plan, a trace, a setting."""
 
 
+class SettingError(InputError):
+    """A setting out of range, named as the Python API names it (`max_arity`).
+
+    The command line names its option instead (`--max-arity`), by `as_option`.
+    """
+
+    def __init__(self, setting: str, requirement: str) -> None:
+        super().__init__(f"{setting} {requirement}")
+        self.setting = setting
+        self.requirement = requirement
+
+    def as_option(self, option: str | None = None) -> SettingError:
+        """This error naming the command-line option (default: `--` and the setting with dashes)."""
+        self.message = f"{option or '--' + self.setting.replace('_', '-')} {self.requirement}"
+        return self
+
+
 class UnsupportedFeatureError(InputError):
     """A PDDL feature outside typed STRIPS with the SPEC's extensions."""
 

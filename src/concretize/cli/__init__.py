@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from concretize import __version__
-from concretize.errors import ConcretizeError, InputError
+from concretize.errors import ConcretizeError, InputError, SettingError
 
 EXIT_OK = 0
 EXIT_INTERRUPTED = 130
@@ -229,6 +229,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except ConcretizeError as exc:
+        if isinstance(exc, SettingError):
+            exc.as_option()
         print(f"concretize: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:

@@ -71,7 +71,7 @@ def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") 
 
 def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
     """Learn candidate models from the embedded teaching problems; returns the result."""
-    from concretize.learning.search import LearnSettings, learn
+    from concretize.api import learn
     from concretize.traces.teacher import demonstrated_traces
 
     demos = demonstrations("packing", TEACHING, complete)
@@ -79,11 +79,11 @@ def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
     out(f"Learning from {len(traces)} teacher traces (optimal in M*), with one unknown start fact per trace:")
     for t in traces:
         out(f"  {t.name}: {' '.join(t.plan.lines())}")
-    result = learn(incomplete, traces, LearnSettings(method="ss", init_facts=1, planner=planner.name))
+    result = learn(incomplete, traces, method="ss", init_facts=1, planner=planner.name)
     s = result.stats
     out(
-        f"Sample-based search: {s['models_searched']} models searched, {s['c3_calls']} optimality searches, "
-        f"{s['seconds']:.2f} s; {len(result.candidates)} candidate models:"
+        f"Sample-based search: {s.models_searched} models searched, {s.c3_calls} optimality searches, "
+        f"{s.seconds:.2f} s; {len(result.candidates)} candidate models:"
     )
     for i, c in enumerate(result.candidates, start=1):
         edits = "; ".join(line[2:] for line in c.model.diff() if not line.startswith("+ predicate"))
@@ -94,12 +94,11 @@ def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
 
 def compare_plans(complete, problem, result, default: Plan, out: Callable[[str], None]) -> None:
     """The robust plan over the learned candidates beside the default plan: probability, cost, outcome in M*."""
-    from concretize.learning.candidates import from_result
-    from concretize.robust.planner import evaluate_steps, robust_plan
-    from concretize.robust.worlds import build_worlds
+    from concretize.api import robust_plan
+    from concretize.robust.planner import evaluate_steps
 
-    ws = build_worlds(from_result(result, list(TEACHING)), project_problem(problem, REMOVED))
-    robust = robust_plan(ws)
+    robust = robust_plan(result, project_problem(problem, REMOVED), planner=None)
+    ws = robust.worlds
     p_default, _ = evaluate_steps(ws, list(default.steps))
     out(f"Robust planning (paper III.G): {len(ws.worlds)} worlds, each candidate with each completion mu of the")
     out(f"demo's start state (|mu| <= {ws.families[0].max_size} new facts), equally likely:")

@@ -3,35 +3,51 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from concretize.learning.settings import METHODS, LearnSettings
 
 EXIT_NO_CANDIDATE = 1
 EXIT_PARTIAL = 3
 EXIT_INTERRUPTED = 130
+DEFAULTS = LearnSettings()
 
 
 def add_learn_options(p: argparse.ArgumentParser) -> None:
     """The search options shared by `learn` and `run`."""
     p.add_argument(
         "--method",
-        choices=["bf", "ss", "os"],
-        default="ss",
+        choices=METHODS,
+        default=DEFAULTS.method,
         help="brute force, sample-based search (default) or online search",
     )
-    p.add_argument("--max-arity", type=int, default=2, metavar="K", help="arity bound of new predicates (default 2)")
+    p.add_argument(
+        "--max-arity",
+        type=int,
+        default=DEFAULTS.max_arity,
+        metavar="K",
+        help=f"arity bound of new predicates (default {DEFAULTS.max_arity})",
+    )
     p.add_argument(
         "--max-predicates",
         type=int,
-        default=2,
+        default=DEFAULTS.max_predicates,
         metavar="S",
-        help="at most S new predicates (sigma grows from 1 to S; default 2)",
+        help=f"at most S new predicates (sigma grows from 1 to S; default {DEFAULTS.max_predicates})",
     )
-    p.add_argument("--max-changes", type=int, default=6, metavar="C", help="at most C edits per model (default 6)")
+    p.add_argument(
+        "--max-changes",
+        type=int,
+        default=DEFAULTS.max_changes,
+        metavar="C",
+        help=f"at most C edits per model (default {DEFAULTS.max_changes})",
+    )
     p.add_argument(
         "--init-facts",
         type=int,
-        default=0,
+        default=DEFAULTS.init_facts,
         metavar="N",
-        help="unknown start facts per trace, |mu| <= N (default 0, as in the paper's IPC runs)",
+        help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS.init_facts}, as in the paper's IPC runs)",
     )
     p.add_argument("--time-limit", type=float, default=None, metavar="T", help="stop after T seconds (partial result)")
     p.add_argument(
@@ -53,9 +69,8 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def settings_from(args: argparse.Namespace):
-    from concretize.learning.search import LearnSettings
-
+def settings_from(args: argparse.Namespace) -> LearnSettings:
+    """The search settings of `learn` and `run`."""
     return LearnSettings(
         method=args.method,
         max_arity=args.max_arity,
@@ -71,61 +86,52 @@ def settings_from(args: argparse.Namespace):
 
 
 def summary_lines(result) -> list[str]:
-    """The end-of-run summary table."""
+    """The end-of-run summary table of a learned candidate set."""
     s = result.stats
-    n = s["models_searched"]
-    per = 1000 * s["seconds"] / n if n else 0.0
+    n = s.models_searched
+    per = 1000 * s.seconds / n if n else 0.0
     rows = [
-        ("method", s["method"]),
-        ("traces", s["traces"]),
+        ("method", s.method),
+        ("traces", s.traces),
         ("models searched", n),
-        ("models generated", s["models_generated"]),
-        ("C3 searches", f"{s['c3_calls']} (+{s['c3_cache_hits']} refuted by a cached cheaper plan)"),
+        ("models generated", s.models_generated),
+        ("C3 searches", f"{s.c3_calls} (+{s.c3_cache_hits} refuted by a cached cheaper plan)"),
         ("candidates", len(result.candidates)),
-        ("time", f"{s['seconds']:.2f} s ({per:.2f} ms per model searched)"),
-        ("complete", "yes" if s["complete"] else f"no: {s['stop_reason']} (candidates not proven minimal)"),
+        ("time", f"{s.seconds:.2f} s ({per:.2f} ms per model searched)"),
+        ("complete", "yes" if s.complete else f"no: {s.stop_reason} (candidates not proven minimal)"),
     ]
-    if s["method"] == "os":
-        rows.append(("fail an earlier trace", s["fail_earlier_trace"]))
+    if s.method == "os":
+        rows.append(("fail an earlier trace", s.fail_earlier_trace))
     width = max(len(k) for k, _ in rows)
     return [f"  {k:<{width}}  {v}" for k, v in rows]
 
 
-def learn_from_args(args: argparse.Namespace):
-    """Read the trace directory (and --domain) and search, with the progress line: (result, traces)."""
+def learn_from_args(args: argparse.Namespace, out: str | None = None):
+    """The learning pipeline on the trace directory (and --domain), with the progress line; writes to `out`."""
+    from concretize.api import learn
     from concretize.cli.progress import ProgressLine
-    from concretize.learning.search import learn
-    from concretize.strips.pddl_io import parse_domain
-    from concretize.traces.teacher import load_trace_dir
 
-    settings = settings_from(args)
-    settings.check()
-    domain = parse_domain(args.domain) if args.domain else None
-    domain, traces = load_trace_dir(args.traces, domain)
     progress = ProgressLine()
     try:
-        result = learn(domain, traces, settings, progress)
+        return learn(args.domain, args.traces, settings_from(args), out=out, progress=progress)
     finally:
         progress.done()
-    return result, traces
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
-    from concretize.api import candidate_set
-    from concretize.learning.candidates import write_candidates
+    from concretize.learning.candidates import MANIFEST
 
-    result, traces = learn_from_args(args)
-    manifest = write_candidates(args.out, candidate_set(result, traces))
+    result = learn_from_args(args, out=args.out)
     for i, c in enumerate(result.candidates, start=1):
-        print(f"candidate {i} (weight {c.weight:.3f}, {c.model.cost} edits):")
-        for line in c.model.diff():
+        print(f"candidate {i} (weight {c.weight:.3f}, {c.cost} edits):")
+        for line in c.diff:
             print(f"    {line}")
         if c.failed_traces:
             print(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
     for line in summary_lines(result):
         print(line)
-    print(f"wrote {manifest}")
-    if result.stats.get("interrupted"):
+    print(f"wrote {Path(args.out) / MANIFEST}")
+    if result.stats.interrupted:
         return EXIT_INTERRUPTED
     if not result.complete:
         return EXIT_PARTIAL

@@ -21,6 +21,7 @@ def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-
         metavar="T",
         help="stop the robust search after T seconds: best plan found and proven upper bound (exit 3)",
     )
+    p.set_defaults(plan_time_limit_option=time_limit_flag)
     p.add_argument("--out", required=True, metavar="PLAN", help="write the robust plan here (IPC format)")
     p.add_argument("--report", metavar="FILE", help="write the JSON report here (default: PLAN.json)")
 
@@ -46,34 +47,49 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed of the sampling (default 0)")
 
 
-def _world_kwargs(args: argparse.Namespace) -> dict:
-    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES
+def _worlds(cs, args: argparse.Namespace):
+    """The worlds of the candidate set on `--problem`, as the world options say."""
+    from concretize.api import read_projected_problem
+    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
-    return {
-        "completions": args.init_completions,
-        "max_worlds": DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
-        "samples": DEFAULT_SAMPLES if args.samples is None else args.samples,
-        "seed": args.seed,
-    }
+    return build_worlds(
+        cs,
+        read_projected_problem(args.problem, cs),
+        args.init_completions,
+        DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
+        DEFAULT_SAMPLES if args.samples is None else args.samples,
+        args.seed,
+    )
 
 
 def _plan_on(cs, args: argparse.Namespace) -> int:
-    """Plan robustly on the candidate set `cs`, print a summary, write the plan and report."""
-    from concretize.api import read_projected_problem
-    from concretize.planning.backends import make_planner
-    from concretize.robust.planner import default_plan, robust_plan
-    from concretize.robust.worlds import build_worlds
+    """The robust planning pipeline on the candidate set `cs`: print a summary, write the plan and report."""
+    from concretize.api import robust_plan
+    from concretize.errors import SettingError
+    from concretize.robust.planner import report_file
 
-    problem = read_projected_problem(args.problem, cs)
-    ws = build_worlds(cs, problem, **_world_kwargs(args))
-    result = robust_plan(ws, time_limit=args.plan_time_limit)
-    result.default = default_plan(ws, make_planner(args.planner))
-    report = result.write(args.out, args.report)
+    try:
+        result = robust_plan(
+            cs,
+            args.problem,
+            init_completions=args.init_completions,
+            time_limit=args.plan_time_limit,
+            max_worlds=args.max_worlds,
+            samples=args.samples,
+            seed=args.seed,
+            planner=args.planner,
+            out=args.out,
+            report=args.report,
+        )
+    except SettingError as exc:
+        if exc.setting == "time_limit":
+            raise exc.as_option(args.plan_time_limit_option) from None
+        raise
     if not cs.complete:
         print("note: the learning was stopped by a budget; the candidates are not proven minimal")
     for line in summary_lines(result):
         print(line)
-    print(f"wrote {args.out} and {report}")
+    print(f"wrote {args.out} and {report_file(args.out, args.report)}")
     return EXIT_OK if result.complete else EXIT_PARTIAL
 
 
@@ -118,21 +134,16 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from concretize.api import candidate_set
     from concretize.cli.learn import learn_from_args
-    from concretize.learning.candidates import write_candidates
 
-    result, traces = learn_from_args(args)
-    cs = candidate_set(result, traces)
-    if args.candidates_out:
-        write_candidates(args.candidates_out, cs)
+    result = learn_from_args(args, out=args.candidates_out)
     s = result.stats
-    done = "complete" if result.complete else f"stopped: {s['stop_reason']}, candidates not proven minimal"
+    done = "complete" if result.complete else f"stopped: {s.stop_reason}, candidates not proven minimal"
     print(
-        f"learned {len(result.candidates)} candidate model(s) from {len(traces)} trace(s): "
-        f"{s['models_searched']} models searched, {s['seconds']:.2f} s ({done})"
+        f"learned {len(result.candidates)} candidate model(s) from {len(result.traces)} trace(s): "
+        f"{s.models_searched} models searched, {s.seconds:.2f} s ({done})"
     )
-    code = _plan_on(cs, args)
+    code = _plan_on(result, args)
     return code if result.complete else EXIT_PARTIAL
 
 
@@ -165,7 +176,6 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
-    from concretize.api import read_projected_problem
     from concretize.learning.candidates import read_candidates
     from concretize.robust.compile_pff import (
         PFF_LIMITS,
@@ -176,12 +186,11 @@ def cmd_compile(args: argparse.Namespace) -> int:
         write_compiled,
     )
     from concretize.robust.planner import evaluate_steps
-    from concretize.robust.worlds import build_worlds
     from concretize.strips.plans import read_plan
 
     cs = read_candidates(args.candidates)
-    problem = read_projected_problem(args.problem, cs)
-    ws = build_worlds(cs, problem, **_world_kwargs(args))
+    ws = _worlds(cs, args)
+    problem = ws.task.problem
     compiled = compile_worlds(ws, args.threshold)
     header = f"; Written by `concretize compile` from {args.candidates} and {args.problem} (Probabilistic-FF input)."
     domain_file, problem_file = write_compiled(args.out, compiled, header)

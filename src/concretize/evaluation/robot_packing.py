@@ -22,7 +22,7 @@ from concretize.traces.judge import PlanEvaluation, evaluate_plan
 from concretize.traces.projection import project_problem
 
 if TYPE_CHECKING:
-    from concretize.learning.search import Candidate, LearnResult
+    from concretize.learning.candidates import Candidate, CandidateSet
     from concretize.traces.teacher import Trace
 
 DATA = "robot_packing"
@@ -155,7 +155,7 @@ class Scenario:
     incomplete: Domain
     problem: Problem  # the new problem, complete
     traces: list[Trace]
-    learned: LearnResult
+    learned: CandidateSet
     default: Judged
     robust: Judged
 
@@ -166,7 +166,7 @@ class Scenario:
 
 def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") -> Scenario:
     """Learn from the embedded teaching problems, then plan for `problem` (default: the standard scenario)."""
-    from concretize.api import candidate_set, learn, robust_plan
+    from concretize.api import learn, robust_plan
     from concretize.traces.teacher import demonstrated_traces
 
     planner = make_planner(planner_name)
@@ -178,7 +178,7 @@ def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") 
     default = planner.solve(Instance(incomplete, projected))
     if default is None:
         raise InputError(f"problem '{problem.name}' has no plan even in the incomplete model")
-    robust = robust_plan(candidate_set(learned, traces), projected)
+    robust = robust_plan(learned, projected)
     return Scenario(
         complete=complete,
         incomplete=incomplete,

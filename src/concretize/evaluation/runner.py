@@ -23,7 +23,6 @@ import subprocess
 import time
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import asdict
 from pathlib import Path
 
 from concretize import __version__
@@ -83,10 +82,9 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     `version` names the software that ran (default: asked of git now); the suite runner
     reads it once at its start, before any worker could see a later checkout.
     """
-    from concretize.api import candidate_set
+    from concretize.api import learn
     from concretize.evaluation.configs import configuration, instances, true_model_key
     from concretize.learning.modelspace import ModelSpace
-    from concretize.learning.search import learn
     from concretize.planning.backends import BuiltinPlanner
     from concretize.traces.teacher import teacher_traces
 
@@ -111,26 +109,26 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "traces": len(traces),
         "trace_costs": [t.cost for t in traces],
         "status": "ok" if result.complete else "timeout",
-        "models_searched": s["models_searched"],
-        "models_generated": s["models_generated"],
-        "c3_calls": s["c3_calls"],
+        "models_searched": s.models_searched,
+        "models_generated": s.models_generated,
+        "c3_calls": s.c3_calls,
         "candidates": len(result.candidates),
         "true_model_found": any(c.model.key == truth for c in result.candidates),
-        "learn_seconds": s["seconds"],
-        "phases": s["phases"],
-        "fail_earlier_trace": s.get("fail_earlier_trace"),
-        "settings": {k: v for k, v in asdict(config.settings(method, time_limit=suite.time_limit)).items()},
+        "learn_seconds": round(s.seconds, 4),
+        "phases": s.phase_seconds(),
+        "fail_earlier_trace": s.fail_earlier_trace,
+        "settings": result.settings.to_json(),
         "suite": suite.name,
         "version": version or software_version(),
         "python": platform.python_version(),
     }
     if method == "os":
-        record["candidates_by_traces"] = [it["candidates"] for it in s.get("iterations", [])]
+        record["candidates_by_traces"] = [it.candidates for it in s.iterations]
     elif method == "ss" and suite.fig2 and result.complete:
         record["candidates_by_traces"] = _prefix_counts(incomplete, traces, config, suite, len(result.candidates))
     tests = problems.tests[: suite.max_tests]
     if result.complete and method in ("ss", "os") and result.candidates:
-        record.update(_plans(config, tests, candidate_set(result, traces), suite, planner))
+        record.update(_plans(config, tests, result, suite, planner))
     elif result.complete:  # BF: the default plans only
         record.update(_plans(config, tests, None, suite, planner))
         if method != "bf":  # no candidate model (OS can dead-end): nothing to plan on, no test solved
@@ -141,7 +139,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
 
 def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[int | None]:
     """Fig. 2: the number of SS candidates with the first k traces, k = 1..n."""
-    from concretize.learning.search import learn
+    from concretize.api import learn
 
     counts: list[int | None] = []
     for k in range(1, len(traces)):

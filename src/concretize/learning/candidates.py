@@ -1,4 +1,4 @@
-"""The weighted candidate set on disk: one PDDL domain per candidate and a manifest.
+"""The weighted candidate set: what learning returns and robust planning reads, in memory and on disk.
 
     DIR/incomplete.pddl     the incomplete model M~ the search started from
     DIR/candidate_NN.pddl   each candidate model (M~ plus new predicates and edits)
@@ -7,7 +7,7 @@
 `manifest.json` holds `candidates` (each: `domain`, `weight`, `support` (the number
 of (trace, mu) pairs it passes under, the weight before normalising), `cost`,
 `new_predicates`, `edits`, `init_facts` (per trace, the minimal completions mu
-under which it passes), `diff`, `failed_traces`), `stats` (see learning.py),
+under which it passes), `diff`, `failed_traces`), `stats` (learning/stats.py),
 `settings` and `traces`.
 """
 
@@ -20,7 +20,9 @@ from pathlib import Path
 
 from concretize import __version__
 from concretize.errors import InputError
-from concretize.learning.search import LearnResult
+from concretize.learning.modelspace import CandidateModel
+from concretize.learning.settings import LearnSettings
+from concretize.learning.stats import LearnStats
 from concretize.strips.model import Atom, Domain, PredicateDef
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain
 
@@ -28,65 +30,88 @@ MANIFEST = "manifest.json"
 INCOMPLETE = "incomplete.pddl"
 
 
+@dataclass(frozen=True)
+class Edit:
+    """One edit of a candidate: `atom` (of a new predicate) added to one list of an operator."""
+
+    operator: str
+    part: str  # "pre", "add" or "del"
+    atom: Atom
+
+    def to_json(self) -> dict:
+        atom = self.atom
+        return {"operator": self.operator, "list": self.part, "predicate": atom.predicate, "args": list(atom.args)}
+
+    @classmethod
+    def from_json(cls, entry: dict) -> Edit:
+        return cls(entry["operator"], entry["list"], Atom(entry["predicate"], tuple(entry["args"])))
+
+
 @dataclass
-class StoredCandidate:
-    """One candidate model as the robust planner needs it."""
+class Candidate:
+    """A weighted candidate model: M~ plus new predicates and their edits, and the completions it passes under."""
 
     domain: Domain
     weight: float
-    new_predicates: tuple[PredicateDef, ...]
+    new_predicates: tuple[PredicateDef, ...] = ()
     cost: int = 0
-    edits: list[dict] = field(default_factory=list)
-    init_facts: dict[str, list[tuple[Atom, ...]]] = field(default_factory=dict)
-    diff: list[str] = field(default_factory=list)
+    edits: tuple[Edit, ...] = ()
+    init_facts: dict[str, list[tuple[Atom, ...]]] = field(default_factory=dict)  # trace -> minimal completions
+    diff: tuple[str, ...] = ()
     failed_traces: list[str] = field(default_factory=list)
-    file: str = ""
     support: int = 0  # (trace, mu) pairs passed: the exact weight before normalising (0: unknown)
+    file: str = ""  # its file in the candidate directory
+    model: CandidateModel | None = None  # its canonical form, when it was learned in this process
+
+    @classmethod
+    def learned(
+        cls,
+        model: CandidateModel,
+        weight: float,
+        init_facts: dict[str, list[tuple[Atom, ...]]],
+        failed_traces: list[str],
+        support: int,
+    ) -> Candidate:
+        """A candidate found by the search."""
+        edits = tuple(Edit(op, part, atom) for op, part, atom in model.edit_atoms())
+        return cls(
+            model.domain,
+            weight,
+            tuple(model.predicate_defs),
+            model.cost,
+            edits,
+            init_facts,
+            tuple(model.diff()),
+            failed_traces,
+            support,
+            model=model,
+        )
 
 
 @dataclass
 class CandidateSet:
-    """The weighted candidate models, the incomplete model and how they were found."""
+    """The weighted candidate models, the incomplete model M~ and how they were found."""
 
     incomplete: Domain
-    candidates: list[StoredCandidate]
-    stats: dict = field(default_factory=dict)
-    settings: dict = field(default_factory=dict)
-    traces: list[str] = field(default_factory=list)
+    candidates: list[Candidate]
+    stats: LearnStats = field(default_factory=LearnStats)
+    settings: LearnSettings = field(default_factory=LearnSettings)
+    traces: list[str] = field(default_factory=list)  # the names of the traces learned from
+
+    def __post_init__(self) -> None:
+        width = max(2, len(str(len(self.candidates))))
+        for i, c in enumerate(self.candidates, start=1):
+            c.file = c.file or f"candidate_{i:0{width}d}.pddl"
 
     @property
     def init_facts_bound(self) -> int:
-        return int(self.settings.get("init_facts", 0))
+        """The learning run's bound on unknown start facts per trace."""
+        return self.settings.init_facts
 
     @property
     def complete(self) -> bool:
-        return bool(self.stats.get("complete", True))
-
-
-def from_result(result: LearnResult, trace_names: list[str]) -> CandidateSet:
-    """The candidate set of a learning run."""
-    stored = []
-    width = max(2, len(str(len(result.candidates))))
-    for i, c in enumerate(result.candidates, start=1):
-        stored.append(
-            StoredCandidate(
-                domain=c.model.domain,
-                weight=c.weight,
-                new_predicates=tuple(c.model.predicate_defs),
-                cost=c.model.cost,
-                edits=[
-                    {"operator": op, "list": part, "predicate": atom.predicate, "args": list(atom.args)}
-                    for op, part, atom in c.model.edit_atoms()
-                ],
-                init_facts=c.init_facts,
-                diff=c.model.diff(),
-                failed_traces=list(c.failed_traces),
-                file=f"candidate_{i:0{width}d}.pddl",
-                support=c.support,
-            )
-        )
-    settings = {k: v for k, v in vars(result.settings).items()}
-    return CandidateSet(result.incomplete, stored, result.stats, settings, trace_names)
+        """Whether the search was complete (no budget stopped it)."""
+        return self.stats.complete
 
 
 def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
@@ -96,10 +121,8 @@ def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
     for old in d.glob("candidate_*.pddl"):
         old.unlink()
     (d / INCOMPLETE).write_text(domain_to_pddl(cs.incomplete))
-    width = max(2, len(str(len(cs.candidates))))
     entries = []
-    for i, c in enumerate(cs.candidates, start=1):
-        c.file = c.file or f"candidate_{i:0{width}d}.pddl"
+    for c in cs.candidates:
         (d / c.file).write_text(domain_to_pddl(c.domain))
         entries.append(
             {
@@ -110,9 +133,9 @@ def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
                 "new_predicates": [
                     {"name": p.name, "types": [a.types[0] for a in p.parameters]} for p in c.new_predicates
                 ],
-                "edits": c.edits,
+                "edits": [e.to_json() for e in c.edits],
                 "init_facts": {t: [[str(a) for a in mu] for mu in mus] for t, mus in c.init_facts.items()},
-                "diff": c.diff,
+                "diff": list(c.diff),
                 "failed_traces": c.failed_traces,
             }
         )
@@ -120,9 +143,9 @@ def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
         "concretize_version": __version__,
         "incomplete": INCOMPLETE,
         "traces": cs.traces,
-        "settings": cs.settings,
+        "settings": cs.settings.to_json(),
         "candidates": entries,
-        "stats": cs.stats,
+        "stats": cs.stats.to_json(cs.settings),
     }
     path = d / MANIFEST
     path.write_text(json.dumps(manifest, indent=2) + "\n")
@@ -177,14 +200,14 @@ def read_candidates(directory: str | Path) -> CandidateSet:
             t: [tuple(_atom(a, str(path)) for a in mu) for mu in mus] for t, mus in entry.get("init_facts", {}).items()
         }
         candidates.append(
-            StoredCandidate(
+            Candidate(
                 domain=domain,
                 weight=weight,
                 new_predicates=new_preds,
                 cost=int(entry.get("cost", 0)),
-                edits=list(entry.get("edits", [])),
+                edits=_edits(entry, where, str(path)),
                 init_facts=init_facts,
-                diff=list(entry.get("diff", [])),
+                diff=tuple(entry.get("diff", [])),
                 failed_traces=list(entry.get("failed_traces", [])),
                 file=file,
                 support=int(entry.get("support", 0)),
@@ -195,10 +218,16 @@ def read_candidates(directory: str | Path) -> CandidateSet:
         raise InputError("the candidate weights sum to zero", file=str(path))
     for c in candidates:
         c.weight = c.weight / total
-    return CandidateSet(
-        incomplete,
-        candidates,
-        manifest.get("stats", {}),
-        manifest.get("settings", {}),
-        list(manifest.get("traces", [])),
-    )
+    try:
+        stats = LearnStats.from_json(manifest.get("stats", {}))
+        settings = LearnSettings.from_json(manifest.get("settings", {}))
+    except (AttributeError, TypeError, ValueError):
+        raise InputError("the manifest's 'stats' or 'settings' cannot be read", file=str(path)) from None
+    return CandidateSet(incomplete, candidates, stats, settings, list(manifest.get("traces", [])))
+
+
+def _edits(entry: dict, where: str, file: str) -> tuple[Edit, ...]:
+    try:
+        return tuple(Edit.from_json(e) for e in entry.get("edits", []))
+    except (KeyError, TypeError):
+        raise InputError(f"{where} has an edit without 'operator', 'list', 'predicate' and 'args'", file=file) from None

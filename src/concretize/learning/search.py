@@ -14,83 +14,17 @@ import heapq
 import resource
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 from concretize.errors import InputError
+from concretize.learning.candidates import Candidate
 from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace
 from concretize.learning.modeltest import ModelTester, TraceOutcome
+from concretize.learning.settings import LearnSettings
+from concretize.learning.stats import Iteration, LearnStats
 from concretize.learning.successors import SuccessorGenerator
 from concretize.planning.backends import make_planner
 from concretize.strips.model import Atom, Domain
 from concretize.traces.teacher import Trace
-
-METHODS = ("bf", "ss", "os")
-
-
-@dataclass(frozen=True)
-class LearnSettings:
-    """Search settings; the defaults are the paper's IPC setting (no unknown start facts)."""
-
-    method: str = "ss"
-    max_arity: int = 2
-    max_predicates: int = 2
-    max_changes: int = 6
-    init_facts: int = 0
-    time_limit: float | None = None
-    max_models: int | None = None
-    memory_limit: int | None = None  # MiB of peak resident memory
-    planner: str = "builtin"
-    recheck: bool = False
-
-    def check(self) -> None:
-        """Raise `InputError` on settings out of range."""
-        if self.method not in METHODS:
-            raise InputError(f"unknown method '{self.method}' (choose one of: {', '.join(METHODS)})")
-        for name, value, low in (
-            ("--max-arity", self.max_arity, 0),
-            ("--max-predicates", self.max_predicates, 1),
-            ("--max-changes", self.max_changes, 1),
-            ("--init-facts", self.init_facts, 0),
-        ):
-            if value < low:
-                raise InputError(f"{name} must be at least {low}, got {value}")
-        if self.max_arity > 4:
-            raise InputError(f"--max-arity must be at most 4, got {self.max_arity}")
-        if self.time_limit is not None and self.time_limit <= 0:
-            raise InputError(f"--time-limit must be positive, got {self.time_limit:g}")
-        if self.max_models is not None and self.max_models < 1:
-            raise InputError(f"--max-models must be at least 1, got {self.max_models}")
-        if self.memory_limit is not None and self.memory_limit < 1:
-            raise InputError(f"--memory-limit must be at least 1 MiB, got {self.memory_limit}")
-
-
-@dataclass
-class Candidate:
-    """A candidate model with its weight and the completions under which it passes."""
-
-    model: CandidateModel
-    weight: float
-    init_facts: dict[str, list[tuple[Atom, ...]]]  # trace name -> its minimal passing completions
-    failed_traces: list[str] = field(default_factory=list)
-    support: int = 0  # the (trace, mu) pairs it passes under: its weight before normalising
-
-    @property
-    def domain(self) -> Domain:
-        return self.model.domain
-
-
-@dataclass
-class LearnResult:
-    """The weighted candidate set and the search statistics."""
-
-    incomplete: Domain
-    candidates: list[Candidate]
-    stats: dict
-    settings: LearnSettings
-
-    @property
-    def complete(self) -> bool:
-        return bool(self.stats.get("complete"))
 
 
 def peak_memory_mib() -> float:
@@ -109,22 +43,30 @@ class BudgetExceeded(Exception):
 Progress = Callable[[dict], None]
 
 
-class _Search:
-    def __init__(self, domain: Domain, traces: list[Trace], settings: LearnSettings, progress: Progress | None):
+class ModelSearch:
+    """The uniform-cost searches over the model space of M~, with their test cache and budgets."""
+
+    def __init__(
+        self,
+        domain: Domain,
+        traces: list[Trace],
+        settings: LearnSettings,
+        stats: LearnStats,
+        progress: Progress | None = None,
+    ) -> None:
         self.settings = settings
+        self.stats = stats
         self.space = ModelSpace(domain, settings.max_arity)
         self.planner = make_planner(settings.planner)
         self.start = time.perf_counter()
         self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
-        self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_time)
+        with stats.timing("grounding"):
+            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_time)
         self.traces = traces
-        self.grounding_seconds = time.perf_counter() - self.start
         self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
         self.searched: set[ModelKey] = set()
         self.generated: set[ModelKey] = set()
-        self.test_seconds = 0.0
-        self.successor_seconds = 0.0
         self.current_cost = 0
         self.queue_size = 0
         self.last_report = 0.0
@@ -168,9 +110,8 @@ class _Search:
         if cached is not None:
             return cached
         self._check_budget()
-        t = time.perf_counter()
-        outcomes = self.tester.test(self.model(key), list(order))
-        self.test_seconds += time.perf_counter() - t
+        with self.stats.timing("model_tests"):
+            outcomes = self.tester.test(self.model(key), list(order))
         self.cache[(key, order)] = outcomes
         self.searched.add(key)
         return outcomes
@@ -210,8 +151,7 @@ class _Search:
                         failing.append((key, outcomes))
                 if self.found:
                     return list(self.found)
-                t = time.perf_counter()
-                try:  # a budget stop inside the expansion still counts its time
+                with self.stats.timing("successors"):  # a budget stop inside still counts its time
                     for j, (key, outcomes) in enumerate(failing):
                         if j % 64 == 0:
                             self._check_budget()
@@ -226,115 +166,98 @@ class _Search:
                                 heapq.heappush(queue, (cost + 1, counter, k))
                                 counter += 1
                         self.generated.update(succ)
-                finally:
-                    self.successor_seconds += time.perf_counter() - t
         return []
 
+    def run(self) -> list[ModelKey]:
+        """The candidates' keys: BF or SS over every trace, or OS one trace at a time.
 
-def learn(
-    domain: Domain,
-    traces: list[Trace],
-    settings: LearnSettings | None = None,
-    progress: Progress | None = None,
-) -> LearnResult:
-    """Search candidate models of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace)."""
-    settings = settings or LearnSettings()
+        A budget stop or an interrupt ends the search with the passing models found at
+        the current cost, and is recorded in the stats.
+        """
+        stats = self.stats
+        try:
+            return self._online() if self.settings.method == "os" else self._offline()
+        except BudgetExceeded as exc:
+            stats.complete, stats.stop_reason = False, exc.reason
+        except KeyboardInterrupt:
+            stats.complete, stats.stop_reason, stats.interrupted = False, "interrupted", True
+        finally:
+            self._report(force=True)
+        return list(self.found)
+
+    def _offline(self) -> list[ModelKey]:
+        """BF or SS: one uniform-cost search from M~ on every trace."""
+        return self.ucs([()], tuple(range(len(self.traces))), self.settings.method == "bf", {})
+
+    def _online(self) -> list[ModelKey]:
+        """OS: SS on trace k (with --recheck: then traces 1..k-1), seeded with iteration k-1's candidates."""
+        n = len(self.traces)
+        keys: list[ModelKey] = [()]
+        for k in range(n):
+            order = (k, *range(k)) if self.settings.recheck else (k,)
+            before = len(self.searched)
+            keys = self.ucs(keys, order, False, {"trace": k + 1, "traces": n})
+            self.stats.iterations.append(Iteration(self.traces[k].name, len(keys), len(self.searched) - before))
+            if not keys:
+                break
+        return keys
+
+    def weigh(self, keys: list[ModelKey]) -> list[Candidate]:
+        """Weights (SPEC 3): per trace, the number of minimal passing completions; normalised."""
+        tester = self.tester
+        everything = tuple(range(len(tester.contexts)))
+        raw = []
+        for key in keys:
+            model = self.model(key)
+            edits = tester.patch_edits(model)
+            init_facts: dict[str, list[tuple[Atom, ...]]] = {}
+            failed: list[str] = []
+            count = 0
+            cached = self.cache.get((key, everything))
+            for ctx in tester.contexts:
+                if cached is not None and len(cached) == len(everything):
+                    outcome = cached[ctx.index]
+                else:  # OS tested only some traces: test the others now
+                    outcome = tester.test_trace(model, edits, ctx)
+                name = ctx.trace.name
+                if outcome.passed:
+                    init_facts[name] = [tuple(ctx.task.atoms_of(mu)) for mu in outcome.passing]
+                    count += len(outcome.passing)
+                else:
+                    failed.append(name)
+            raw.append((model, count, init_facts, failed))
+        total = sum(c for _, c, _, _ in raw)
+        return [
+            Candidate.learned(model, (count / total) if total else 1.0 / max(len(raw), 1), init_facts, failed, count)
+            for model, count, init_facts, failed in raw
+        ]
+
+    def finish(self) -> None:
+        """Fill in the counts, the total time and the peak memory."""
+        stats, tester = self.stats, self.tester
+        stats.models_generated = len(self.generated)
+        stats.models_searched = len(self.searched)
+        stats.c3_calls = tester.c3_calls
+        stats.c3_cache_hits = tester.c3_cache_hits
+        stats.tests = tester.tests
+        stats.phases["c3_oracle"] = sum(c.oracle_seconds for c in tester.contexts)
+        stats.seconds = time.perf_counter() - self.start
+        stats.peak_memory_mib = peak_memory_mib()
+
+
+def search_models(
+    domain: Domain, traces: list[Trace], settings: LearnSettings, progress: Progress | None = None
+) -> tuple[list[Candidate], LearnStats]:
+    """The weighted candidates of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace), and the stats."""
     settings.check()
     if not traces:
         raise InputError("learning needs at least one trace")
-    search = _Search(domain, traces, settings, progress)
-    n = len(traces)
-    complete = True
-    stop_reason = None
-    interrupted = False
-    iterations: list[dict] = []
-    keys: list[ModelKey] = []
-    try:
-        if settings.method in ("bf", "ss"):
-            keys = search.ucs([()], tuple(range(n)), settings.method == "bf", {})
-        else:
-            keys = [()]
-            for k in range(n):
-                order = (k, *range(k)) if settings.recheck else (k,)
-                before = len(search.searched)
-                keys = search.ucs(keys, order, False, {"trace": k + 1, "traces": n})
-                iterations.append(
-                    {"trace": traces[k].name, "candidates": len(keys), "models_searched": len(search.searched) - before}
-                )
-                if not keys:
-                    break
-    except BudgetExceeded as exc:
-        complete, stop_reason, keys = False, exc.reason, list(search.found)
-    except KeyboardInterrupt:
-        complete, stop_reason, interrupted, keys = False, "interrupted", True, list(search.found)
-    search._report(force=True)
-    t = time.perf_counter()
-    candidates = _weigh(search, keys)
-    weigh_seconds = time.perf_counter() - t
-    stats = {
-        "method": settings.method,
-        "models_generated": len(search.generated),
-        "models_searched": len(search.searched),
-        "c3_calls": search.tester.c3_calls,
-        "c3_cache_hits": search.tester.c3_cache_hits,
-        "tests": search.tester.tests,
-        "seconds": round(time.perf_counter() - search.start, 4),
-        "phases": {
-            "grounding": round(search.grounding_seconds, 4),
-            "model_tests": round(search.test_seconds, 4),
-            "c3_oracle": round(sum(c.oracle_seconds for c in search.tester.contexts), 4),
-            "successors": round(search.successor_seconds, 4),
-            "weights": round(weigh_seconds, 4),
-        },
-        "budgets": {
-            "time_limit": settings.time_limit,
-            "max_models": settings.max_models,
-            "memory_limit_mib": settings.memory_limit,
-            "max_changes": settings.max_changes,
-            "max_predicates": settings.max_predicates,
-            "max_arity": settings.max_arity,
-            "init_facts": settings.init_facts,
-        },
-        "complete": complete,
-        "stop_reason": stop_reason,
-        "interrupted": interrupted,
-        "peak_memory_mib": round(peak_memory_mib(), 1),
-        "planner": settings.planner,
-        "traces": len(traces),
-    }
+    stats = LearnStats(method=settings.method, planner=settings.planner, traces=len(traces))
+    search = ModelSearch(domain, traces, settings, stats, progress)
+    keys = search.run()
+    with stats.timing("weights"):
+        candidates = search.weigh(keys)
+    search.finish()
     if settings.method == "os":
-        stats["iterations"] = iterations
-        stats["recheck"] = settings.recheck
-        stats["fail_earlier_trace"] = sum(1 for c in candidates if c.failed_traces)
-    return LearnResult(domain, candidates, stats, settings)
-
-
-def _weigh(search: _Search, keys: list[ModelKey]) -> list[Candidate]:
-    """Weights (SPEC 3): per trace, the number of minimal passing completions; normalised."""
-    tester = search.tester
-    everything = tuple(range(len(tester.contexts)))
-    raw = []
-    for key in keys:
-        model = search.model(key)
-        edits = tester.patch_edits(model)
-        init_facts: dict[str, list[tuple[Atom, ...]]] = {}
-        failed: list[str] = []
-        count = 0
-        cached = search.cache.get((key, everything))
-        for ctx in tester.contexts:
-            if cached is not None and len(cached) == len(everything):
-                outcome = cached[ctx.index]
-            else:  # OS tested only some traces: test the others now
-                outcome = tester.test_trace(model, edits, ctx)
-            name = ctx.trace.name
-            if outcome.passed:
-                init_facts[name] = [tuple(ctx.task.atoms_of(mu)) for mu in outcome.passing]
-                count += len(outcome.passing)
-            else:
-                failed.append(name)
-        raw.append((model, count, init_facts, failed))
-    total = sum(c for _, c, _, _ in raw)
-    return [
-        Candidate(model, (count / total) if total else 1.0 / max(len(raw), 1), init_facts, failed, count)
-        for model, count, init_facts, failed in raw
-    ]
+        stats.fail_earlier_trace = sum(1 for c in candidates if c.failed_traces)
+    return candidates, stats

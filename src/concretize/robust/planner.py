@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from concretize.errors import InputError
+from concretize.errors import InputError, SettingError
 from concretize.planning import heuristics
 from concretize.planning.astar import SearchProblem
 from concretize.planning.backends import Instance, Planner
@@ -149,9 +149,15 @@ class RobustResult:
         """Write the IPC plan and the JSON report (default: PLAN.json); returns the report's path."""
         plan_path = Path(plan_path)
         plan_path.write_text(plan_to_text(self.plan, self.cost, self.unit_cost))
-        report = Path(report_path) if report_path else plan_path.with_name(plan_path.name + ".json")
+        report = report_file(plan_path, report_path)
         report.write_text(json.dumps(self.to_json(), indent=2) + "\n")
         return report
+
+
+def report_file(plan_path: str | Path, report_path: str | Path | None = None) -> Path:
+    """Where the JSON report of a plan goes: `report_path`, or PLAN.json beside the plan."""
+    plan_path = Path(plan_path)
+    return Path(report_path) if report_path else plan_path.with_name(plan_path.name + ".json")
 
 
 def _better(p1: Fraction, c1: int | float, p2: Fraction, c2: int | float) -> bool:
@@ -340,7 +346,7 @@ def evaluate_steps(ws: WorldSet, steps: list[Step]) -> tuple[Fraction, list[Worl
     return sum((w.probability for w, r in zip(ws.worlds, runs, strict=True) if r.success), Fraction(0)), runs
 
 
-def robust_plan(
+def plan_over_worlds(
     ws: WorldSet,
     time_limit: float | None = None,
     max_expansions: int | None = None,
@@ -348,7 +354,7 @@ def robust_plan(
 ) -> RobustResult:
     """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
     if time_limit is not None and time_limit <= 0:
-        raise InputError(f"--time-limit must be positive, got {time_limit:g}")
+        raise SettingError("time_limit", f"must be positive, got {time_limit:g}")
     out = search(ws, time_limit, max_expansions, heuristic)
     if out.complete and out.probability == 0:
         raise InputError(

@@ -30,8 +30,8 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from itertools import combinations
 
-from concretize.errors import InputError
-from concretize.learning.candidates import CandidateSet, StoredCandidate
+from concretize.errors import InputError, SettingError
+from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.planning.grounding import Task, ground
 from concretize.strips.model import Atom, Domain, Operator, Problem
 
@@ -171,9 +171,10 @@ def build_worlds(
 ) -> WorldSet:
     """The worlds of `cs` on the projected `problem` (exact up to `max_worlds`, else sampled)."""
     if completions not in COMPLETIONS:
-        raise InputError(f"unknown --init-completions '{completions}' (choose one of: {', '.join(COMPLETIONS)})")
-    if max_worlds < 1 or samples < 1:
-        raise InputError("--max-worlds and --samples must be at least 1")
+        raise SettingError("init_completions", f"must be one of {', '.join(COMPLETIONS)}, got '{completions}'")
+    for name, value in (("max_worlds", max_worlds), ("samples", samples)):
+        if value < 1:
+            raise SettingError(name, f"must be at least 1, got {value}")
     require_candidates(cs)
     task = ground(cs.incomplete, problem)
     # A model of weight 0 has only worlds of probability 0: it changes no plan's value.
@@ -200,7 +201,7 @@ def build_worlds(
     return ws
 
 
-def _world_model(task: Task, incomplete: Domain, c: StoredCandidate, index: int) -> WorldModel:
+def _world_model(task: Task, incomplete: Domain, c: Candidate, index: int) -> WorldModel:
     name = c.file or f"candidate {index + 1}"
     edits = _edits(incomplete, c.domain, name)
     pre, add, dele = [], [], []

@@ -1,0 +1,52 @@
+"""The settings of a model-space search; the defaults are the paper's IPC setting."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+
+from concretize.errors import SettingError
+
+METHODS = ("bf", "ss", "os")
+
+
+@dataclass(frozen=True)
+class LearnSettings:
+    """What to search (method and bounds) and the budgets that may stop it."""
+
+    method: str = "ss"
+    max_arity: int = 2
+    max_predicates: int = 2
+    max_changes: int = 6
+    init_facts: int = 0  # unknown start facts per trace, |mu| <= init_facts
+    time_limit: float | None = None
+    max_models: int | None = None
+    memory_limit: int | None = None  # MiB of peak resident memory
+    planner: str = "builtin"  # of the optimality test C3
+    recheck: bool = False  # OS: test every trace seen so far
+
+    def check(self) -> None:
+        """Raise `SettingError` on settings out of range."""
+        if self.method not in METHODS:
+            raise SettingError("method", f"must be one of {', '.join(METHODS)}, got '{self.method}'")
+        for name, low in (("max_arity", 0), ("max_predicates", 1), ("max_changes", 1), ("init_facts", 0)):
+            value = getattr(self, name)
+            if value < low:
+                raise SettingError(name, f"must be at least {low}, got {value}")
+        if self.max_arity > 4:
+            raise SettingError("max_arity", f"must be at most 4, got {self.max_arity}")
+        if self.time_limit is not None and self.time_limit <= 0:
+            raise SettingError("time_limit", f"must be positive, got {self.time_limit:g}")
+        if self.max_models is not None and self.max_models < 1:
+            raise SettingError("max_models", f"must be at least 1, got {self.max_models}")
+        if self.memory_limit is not None and self.memory_limit < 1:
+            raise SettingError("memory_limit", f"must be at least 1 MiB, got {self.memory_limit}")
+
+    def to_json(self) -> dict:
+        """The settings as the manifest stores them."""
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict) -> LearnSettings:
+        """Settings read from a manifest: unknown keys are ignored, missing ones take the defaults."""
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in data.items() if k in names})

@@ -1,0 +1,103 @@
+"""What a model-space search did: counts, time per phase, budgets, why it stopped.
+
+Phases are timed as in Fast Downward's translator, each stage inside
+`stats.timing(phase)`; a phase timed several times (every model test, every
+expansion) accumulates. `to_json` is the manifest's `stats` object.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field, fields
+
+from concretize.learning.settings import LearnSettings
+
+# In the order the manifest lists them; they overlap: model_tests includes c3_oracle.
+PHASES = ("grounding", "model_tests", "c3_oracle", "successors", "weights")
+
+
+@dataclass
+class Iteration:
+    """One iteration of online search: its trace, the candidates after it, the models it searched."""
+
+    trace: str
+    candidates: int
+    models_searched: int
+
+
+@dataclass
+class LearnStats:
+    """The statistics of one search."""
+
+    method: str = "ss"
+    planner: str = "builtin"
+    traces: int = 0
+    models_generated: int = 0
+    models_searched: int = 0
+    c3_calls: int = 0
+    c3_cache_hits: int = 0
+    tests: int = 0
+    seconds: float = 0.0
+    phases: dict[str, float] = field(default_factory=dict)
+    complete: bool = True
+    stop_reason: str | None = None
+    interrupted: bool = False
+    peak_memory_mib: float = 0.0
+    iterations: list[Iteration] = field(default_factory=list)  # OS only
+    fail_earlier_trace: int | None = None  # OS only: candidates that fail an earlier trace
+
+    @contextmanager
+    def timing(self, phase: str) -> Iterator[None]:
+        """Add the time spent in the `with` block to `phase`."""
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.phases[phase] = self.phases.get(phase, 0.0) + time.perf_counter() - start
+
+    def phase_seconds(self) -> dict[str, float]:
+        """Seconds per phase, every phase listed, rounded as the manifest writes them."""
+        return {p: round(self.phases.get(p, 0.0), 4) for p in PHASES}
+
+    def to_json(self, settings: LearnSettings) -> dict:
+        """The manifest's `stats`: these figures, the phases in seconds, and the budgets of `settings`."""
+        out = {
+            "method": self.method,
+            "models_generated": self.models_generated,
+            "models_searched": self.models_searched,
+            "c3_calls": self.c3_calls,
+            "c3_cache_hits": self.c3_cache_hits,
+            "tests": self.tests,
+            "seconds": round(self.seconds, 4),
+            "phases": self.phase_seconds(),
+            "budgets": {
+                "time_limit": settings.time_limit,
+                "max_models": settings.max_models,
+                "memory_limit_mib": settings.memory_limit,
+                "max_changes": settings.max_changes,
+                "max_predicates": settings.max_predicates,
+                "max_arity": settings.max_arity,
+                "init_facts": settings.init_facts,
+            },
+            "complete": self.complete,
+            "stop_reason": self.stop_reason,
+            "interrupted": self.interrupted,
+            "peak_memory_mib": round(self.peak_memory_mib, 1),
+            "planner": self.planner,
+            "traces": self.traces,
+        }
+        if self.method == "os":
+            out["iterations"] = [asdict(it) for it in self.iterations]
+            out["recheck"] = settings.recheck
+            out["fail_earlier_trace"] = self.fail_earlier_trace
+        return out
+
+    @classmethod
+    def from_json(cls, data: dict) -> LearnStats:
+        """Statistics read from a manifest: unknown keys are ignored, missing ones take the defaults."""
+        names = {f.name for f in fields(cls)} - {"iterations"}
+        stats = cls(**{k: v for k, v in data.items() if k in names})
+        stats.iterations = [Iteration(**it) for it in data.get("iterations", [])]
+        return stats
