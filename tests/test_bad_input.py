@@ -75,6 +75,7 @@ def test_every_corpus_file_is_used():
     used = {a for c in CASES for a in c["argv"]}
     inputs = [p for sub in ("domain", "problem", "plan", "remove") for p in (BAD / sub).iterdir()]
     inputs += [d for d in (BAD / "traces").iterdir() if d.name != "ok"]
+    inputs += list((BAD / "demonstrations").iterdir())
     unused = sorted(str(p.relative_to(BAD)) for p in inputs if str(p.relative_to(BAD)) not in used)
     assert unused == []
 

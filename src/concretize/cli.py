@@ -77,8 +77,9 @@ def cmd_remove(args: argparse.Namespace) -> int:
 def cmd_traces(args: argparse.Namespace) -> int:
     from concretize.pddl_io import parse_domain, parse_problem
     from concretize.planning import make_planner
+    from concretize.plans import read_plan
     from concretize.projection import check_removable, parse_predicate_list
-    from concretize.traces import teacher_traces, write_trace_dir
+    from concretize.traces import demonstrated_traces, teacher_traces, write_trace_dir
 
     names = parse_predicate_list(args.remove)
     domain = parse_domain(args.domain)
@@ -88,13 +89,27 @@ def cmd_traces(args: argparse.Namespace) -> int:
     if "domain" in stems:
         file = args.problems[stems.index("domain")]
         raise InputError("a problem file may not be called domain.pddl (the name of the projected domain)", file=file)
+    if args.plans is not None and not Path(args.plans).is_dir():
+        raise InputError("no such directory (--plans names the directory of the teacher's plans)", file=args.plans)
     problems = [(p, parse_problem(p, domain)) for p in args.problems]
     check_removable(domain, names, problems, domain_file=args.domain)
     named = [(Path(p).stem, problem) for p, problem in problems]
-    incomplete, traces = teacher_traces(domain, names, named, make_planner(args.planner))
+    planner = make_planner(args.planner)
+    if args.plans is None:
+        incomplete, traces = teacher_traces(domain, names, named, planner)
+        origin = "solved in M*"
+    else:
+        demos = []
+        for name, problem in named:
+            plan_file = Path(args.plans) / f"{name}.plan"
+            if not plan_file.exists():
+                raise InputError(f"no teacher's plan for problem '{name}' (--plans {args.plans})", file=str(plan_file))
+            demos.append((name, problem, read_plan(plan_file, domain, problem)))
+        incomplete, traces = demonstrated_traces(domain, names, demos, planner)
+        origin = "given, optimal in M*"
     write_trace_dir(args.out, incomplete, traces)
     for t in traces:
-        print(f"{t.name}: {len(t.plan)} steps, cost {t.cost}")
+        print(f"{t.name}: {len(t.plan)} steps, cost {t.cost} ({origin})")
     print(f"wrote {len(traces)} trace(s) and domain.pddl (M~ without {', '.join(sorted(names))}) to {args.out}")
     return EXIT_OK
 
@@ -185,12 +200,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "traces",
         help="write teacher traces: optimal plans in M*, projected onto M~",
-        description="Solve each problem optimally in the complete domain and write a trace "
-        "directory: domain.pddl (M~), NAME.pddl (projected problem), NAME.plan.",
+        description="Write a trace directory: domain.pddl (M~), NAME.pddl (projected problem), NAME.plan. "
+        "Each problem is solved optimally in the complete domain, or with --plans its given plan is "
+        "checked to be executable and optimal there. A problem often has several optimal plans; "
+        "which one a planner returns is its tie-break, and the candidate models learned depend on "
+        "which one the teacher showed.",
     )
     p.add_argument("--domain", required=True, metavar="DOMAIN", help="the complete domain M*")
     p.add_argument("--remove", required=True, metavar="P,Q", help="comma-separated predicates to remove")
     p.add_argument("problems", metavar="PROBLEM", nargs="+", help="problems of the complete domain")
+    p.add_argument(
+        "--plans",
+        metavar="DIR",
+        help="take the teacher's plan of each problem NAME.pddl from DIR/NAME.plan instead of solving it "
+        "(it must be executable and optimal in M*)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="trace directory to write")
     planner_option(p)
     p.set_defaults(func=cmd_traces)

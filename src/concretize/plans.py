@@ -16,10 +16,15 @@ _STEP = re.compile(r"^\s*(?:\d+(?:\.\d+)?\s*:\s*)?\(\s*([^\s()]+)((?:\s+[^\s()]+
 
 @dataclass(frozen=True)
 class Plan:
-    """A sequence of ground steps `(operator, args)`; `line_numbers` are their lines in the file read."""
+    """A sequence of ground steps `(operator, args)`; `line_numbers` are their lines in `file`, the file read."""
 
     steps: tuple[Step, ...]
     line_numbers: tuple[int, ...] = field(default=(), compare=False)
+    file: str | None = field(default=None, compare=False)
+
+    def line_of(self, index: int) -> int | None:
+        """The line of step `index` (0-based) in the file read, if known."""
+        return self.line_numbers[index] if index < len(self.line_numbers) else None
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -73,7 +78,7 @@ def parse_plan_text(text: str, domain: Domain, problem: Problem, file: str = "<p
                 )
         steps.append((name, args))
         lines.append(lineno)
-    return Plan(tuple(steps), tuple(lines))
+    return Plan(tuple(steps), tuple(lines), file)
 
 
 def _why_unreadable(line: str) -> str:

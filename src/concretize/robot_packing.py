@@ -144,7 +144,7 @@ class Judged:
     plan: Plan
     cost: int
     in_true_model: PlanEvaluation
-    probability: float | None = None  # over the candidate worlds (robust plan only)
+    probability: float  # of reaching the goal over the candidate worlds
 
 
 @dataclass
@@ -167,6 +167,7 @@ class Scenario:
 def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") -> Scenario:
     """Learn from the embedded teaching problems, then plan for `problem` (default: the standard scenario)."""
     from concretize.api import candidate_set, learn, robust_plan
+    from concretize.robust import evaluate_steps
     from concretize.traces import demonstrated_traces
 
     planner = make_planner(planner_name)
@@ -178,18 +179,18 @@ def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") 
     default = planner.solve(Instance(incomplete, projected))
     if default is None:
         raise InputError(f"problem '{problem.name}' has no plan even in the incomplete model")
-    robust = robust_plan(candidate_set(learned, traces), projected)
+    robust = robust_plan(candidate_set(learned, traces), projected, planner=planner_name)
+    p_default, _ = evaluate_steps(robust.worlds, list(default.steps))
     return Scenario(
         complete=complete,
         incomplete=incomplete,
         problem=problem,
         traces=traces,
         learned=learned,
-        default=_judge(default.plan, default.cost, complete, problem, planner),
-        robust=_judge(robust.plan, robust.cost, complete, problem, planner, robust),
+        default=_judge(default.plan, default.cost, complete, problem, planner, float(p_default)),
+        robust=_judge(robust.plan, robust.cost, complete, problem, planner, robust.probability),
     )
 
 
-def _judge(plan: Plan, cost: int, complete: Domain, problem: Problem, planner: Planner, robust=None) -> Judged:
-    probability = None if robust is None else robust.probability
+def _judge(plan: Plan, cost: int, complete: Domain, problem: Problem, planner: Planner, probability: float) -> Judged:
     return Judged(plan, cost, evaluate_plan(complete, problem, plan, planner), probability)

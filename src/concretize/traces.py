@@ -46,26 +46,33 @@ def make_trace(name: str, domain: Domain, problem: Problem, plan: Plan, file: st
     steps = [task.action(op, args) for op, args in plan.steps]
     run = execute(task, steps)
     if not run.reaches_goal:
-        raise _goal_not_reached(name, task, plan, run, file)
+        raise _goal_not_reached(name, task, plan, run, file or plan.file)
     return Trace(name, problem, plan, task, plan_cost(steps))
+
+
+def _false_goals(task: Task, run: Execution) -> str:
+    true = set(task.atoms_of(run.final)) | task.static_true
+    unmet = [str(a) for a in task.problem.goal if a not in true]
+    unmet += [f"(not {a})" for a in task.problem.goal_neg if a in true]
+    return " ".join(unmet)
+
+
+def _first_skipped(task: Task, plan: Plan, run: Execution) -> str:
+    i = run.first_skipped
+    why = " ".join(unmet_preconditions(task, *plan.steps[i], run.states[i]))
+    return f"step {i + 1}, {format_step(plan.steps[i])}, is not applicable (unmet: {why})"
 
 
 def _goal_not_reached(name: str, task: Task, plan: Plan, run: Execution, file: str | None) -> InputError:
     """Which goal literals fail at the end and, if a step was skipped, which step and why."""
-    true = set(task.atoms_of(run.final)) | task.static_true
-    unmet = [str(a) for a in task.problem.goal if a not in true]
-    unmet += [f"(not {a})" for a in task.problem.goal_neg if a in true]
     message = (
         f"trace '{name}': the plan does not reach the goal in the incomplete model under generous execution "
-        f"(false after the last step: {' '.join(unmet)})"
+        f"(false after the last step: {_false_goals(task, run)})"
     )
     line = None
     if run.skipped:
-        i = run.first_skipped
-        op, args = plan.steps[i]
-        why = " ".join(unmet_preconditions(task, op, args, run.states[i]))
-        message += f"; step {i + 1}, {format_step(plan.steps[i])}, is not applicable (unmet: {why})"
-        line = plan.line_numbers[i] if i < len(plan.line_numbers) else None
+        message += f"; {_first_skipped(task, plan, run)}"
+        line = plan.line_of(run.first_skipped)
     message += "; a teacher's plan, optimal in M*, always reaches the goal in M~ (SPEC 2)"
     return InputError(message, file=file, line=line)
 
@@ -144,24 +151,44 @@ def demonstrated_traces(
 ) -> tuple[Domain, list[Trace]]:
     """Traces from given teacher plans (name, problem, plan), projected onto M~.
 
-    Each plan must be strictly executable and optimal in M* (the paper's assumption 1);
-    fixed demonstrations keep a run independent of how a planner breaks ties.
+    Each plan must be strictly executable and optimal in M* (the paper's assumption 1):
+    `planner` proves that no cheaper plan exists. Fixed demonstrations keep a run
+    independent of how a planner breaks ties between optimal plans.
     """
     check_removable(complete, removed, [(n, p) for n, p, _ in demonstrations])
     incomplete = project_domain(complete, removed)
     traces = []
     for name, problem, plan in demonstrations:
-        task = ground(complete, problem)
-        steps = [task.action(op, args) for op, args in plan.steps]
-        run = execute(task, steps)
-        if not run.strictly_valid:
-            raise InputError(f"the demonstration '{name}' is not a valid plan in the complete model", file=name)
-        best = planner.solve(Instance(complete, problem, task=task))
-        if best is None or best.cost < plan_cost(steps):
-            raise InputError(
-                f"the demonstration '{name}' costs {plan_cost(steps)}, but the optimum in the complete model is "
-                f"{best.cost if best else 'unsolvable'}: a teacher's plan must be optimal",
-                file=name,
-            )
+        check_demonstration(complete, name, problem, plan, planner)
         traces.append(make_trace(name, incomplete, project_problem(problem, removed), plan))
     return incomplete, traces
+
+
+def check_demonstration(complete: Domain, name: str, problem: Problem, plan: Plan, planner: Planner) -> int:
+    """The cost of a teacher's plan in M*; an error unless it is strictly executable and optimal there."""
+    task = ground(complete, problem)
+    steps = [task.action(op, args) for op, args in plan.steps]
+    run = execute(task, steps)
+    file = plan.file or name
+    if run.skipped:
+        raise InputError(
+            f"the demonstration '{name}' is not executable in the complete model: {_first_skipped(task, plan, run)}",
+            file=file,
+            line=plan.line_of(run.first_skipped),
+        )
+    if not run.reaches_goal:
+        raise InputError(
+            f"the demonstration '{name}' does not reach the goal in the complete model "
+            f"(false after the last step: {_false_goals(task, run)})",
+            file=file,
+        )
+    cost = plan_cost(steps)
+    cheaper = planner.solve(Instance(complete, problem, task=task), bound=cost)
+    if cheaper is not None:
+        optimum = planner.solve(Instance(complete, problem, task=task))
+        raise InputError(
+            f"the demonstration '{name}' costs {cost}, but the complete model's optimum is "
+            f"{optimum.cost if optimum else cheaper.cost}: a teacher's plan must be optimal in M*",
+            file=file,
+        )
+    return cost

@@ -401,7 +401,7 @@ def run_visual_demo(
         f"{len(s.traces)} teacher traces, {len(s.learned.candidates)} candidate model(s)"
     )
     judged = [
-        ("Default plan (optimal in M~)", s.default),
+        (f"Default plan (optimal in M~, P = {s.default.probability:.2f} over the candidate worlds)", s.default),
         (f"Robust plan (P = {s.robust.probability:.2f} over the candidate worlds)", s.robust),
     ]
     boards = []
