@@ -1,0 +1,570 @@
+"""README.md as a test: every fenced block runs as written and prints what the README says beside it.
+
+The `sh` and `python` blocks run in README order in one temporary directory, as a reader
+following the README from the repository root would: the repository's `src/` is linked
+there (the blocks read the embedded data through it), and the installed `concretize`
+(the one beside the Python running the tests) is first on PATH. Each block must match
+exactly one expectation in `EXPECTATIONS` (by a line it contains); a new block without one
+fails `test_every_block_has_an_expectation`, and a block that cannot run here is listed
+with its reason (`not_run`). Each check names the README sentences it holds the program to
+(`claims`, compared with whitespace collapsed), so changing a figure in the prose without
+changing the test fails too. No timing is asserted: timings belong in benchmarks/.
+"""
+
+from __future__ import annotations
+
+import ast
+import csv
+import json
+import os
+import re
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+LINKED = ("src",)  # the repository paths the blocks read, linked into the run directory
+D = "src/concretize/data/robot_packing"
+
+
+@dataclass(frozen=True)
+class Block:
+    lang: str
+    text: str
+    line: int  # of the opening fence
+
+
+@dataclass(frozen=True)
+class Expectation:
+    name: str
+    marker: str  # a string only this block contains
+    not_run: str = ""  # why the block is not run here ("" = it runs)
+
+
+@dataclass
+class Ran:
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+EXPECTATIONS = [
+    Expectation(
+        "quick-start",
+        "make test",
+        not_run="`make test` is this test suite (CI's command) and `make demo` may build .venv; "
+        "the Makefile recipes are checked instead, and `concretize demo` runs in tests/test_demo.py",
+    ),
+    Expectation("trace-directory", "DIR/NAME.plan", not_run="a listing of files, not commands"),
+    Expectation("learn-packing", "concretize learn --traces traces/"),
+    Expectation("learn-python", "concretize.learn(None"),
+    Expectation("demo-visual", "concretize demo --visual"),
+    Expectation("robot-packing-by-hand", "--out rp-traces/"),
+    Expectation("robust-planning", "concretize plan --candidates"),
+    Expectation("robust-python", "api.robust_plan("),
+    Expectation(
+        "reproduce",
+        "make bench-quick",
+        not_run="`bench-quick` takes minutes and is a CI step of its own (.ci/run), `bench-paper` takes hours; "
+        "the Makefile recipes and the suites' settings are checked instead",
+    ),
+    Expectation(
+        "bench-paper-recipe",
+        "concretize report results/paper.jsonl",
+        not_run="hours (the full paper suite); checked to be `make bench-paper`'s recipe",
+    ),
+]
+
+
+def readme_blocks() -> list[Block]:
+    """The fenced blocks of README.md: language, text and line of the opening fence."""
+    blocks, lang, start, body = [], None, 0, []
+    for number, line in enumerate(README.read_text().splitlines(), start=1):
+        if lang is None and line.startswith("```"):
+            lang, start, body = line[3:].strip(), number, []
+        elif lang is not None and line.strip() == "```":
+            blocks.append(Block(lang, "\n".join(body) + "\n", start))
+            lang = None
+        elif lang is not None:
+            body.append(line)
+    assert lang is None, f"README.md:{start}: unclosed code block"
+    return blocks
+
+
+def matches(expectation: Expectation, blocks: list[Block]) -> list[Block]:
+    return [b for b in blocks if expectation.marker in b.text]
+
+
+def claims(*sentences: str) -> None:
+    """Each sentence is in the README (whitespace collapsed): the figure checked is the one stated."""
+    text = " ".join(README.read_text().split())
+    for sentence in sentences:
+        assert " ".join(sentence.split()) in text, f"README.md no longer says: {sentence}"
+
+
+def block_of(name: str) -> Block:
+    [expectation] = [e for e in EXPECTATIONS if e.name == name]
+    [block] = matches(expectation, readme_blocks())
+    return block
+
+
+class Session:
+    """The run directory, where the README's blocks ran in order, and what each printed."""
+
+    def __init__(self, directory: Path) -> None:
+        self.dir = directory
+        bin_dir = Path(sys.executable).parent
+        assert (bin_dir / "concretize").exists(), f"no concretize beside {sys.executable}: install the package"
+        self.env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}", "MPLBACKEND": "Agg"}
+        self.ran: dict[str, Ran] = {}
+
+    def sh(self, script: str) -> Ran:
+        done = subprocess.run(
+            ["bash", "-e", "-o", "pipefail", "-c", script],
+            cwd=self.dir,
+            env=self.env,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        return Ran(done.returncode, done.stdout, done.stderr)
+
+    def python(self, code: str) -> Ran:
+        done = subprocess.run(
+            [sys.executable, "-c", code], cwd=self.dir, env=self.env, capture_output=True, text=True, timeout=600
+        )
+        return Ran(done.returncode, done.stdout, done.stderr)
+
+    def result(self, name: str) -> Ran:
+        ran = self.ran[name]
+        assert ran.returncode == 0, f"the README's {name} block failed:\n{ran.stdout}\n{ran.stderr}"
+        return ran
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory) -> Session:
+    s = Session(tmp_path_factory.mktemp("readme"))
+    for name in LINKED:
+        (s.dir / name).symlink_to(ROOT / name, target_is_directory=True)
+    blocks = readme_blocks()
+    for block in blocks:
+        found = [e for e in EXPECTATIONS if e.marker in block.text]
+        if len(found) != 1 or found[0].not_run:
+            continue  # test_every_block_has_an_expectation reports the unmatched ones
+        run = {"sh": s.sh, "python": s.python}[block.lang]
+        s.ran[found[0].name] = run(block.text)
+    return s
+
+
+def candidates_printed(stdout: str) -> int:
+    return len(re.findall(r"^candidate \d+ \(weight", stdout, re.MULTILINE))
+
+
+# --- coverage ---------------------------------------------------------------------------------
+
+
+def test_every_block_has_an_expectation():
+    blocks = readme_blocks()
+    for block in blocks:
+        found = [e.name for e in EXPECTATIONS if e.marker in block.text]
+        assert len(found) == 1, (
+            f"README.md:{block.line}: a ```{block.lang} block matched by {found or 'no expectation'}; "
+            "give every block exactly one expectation in tests/test_readme.py (or list it as not run, with the reason)"
+        )
+        assert block.lang in ("sh", "python", "text"), f"README.md:{block.line}: unknown block language {block.lang!r}"
+        expectation = next(e for e in EXPECTATIONS if e.marker in block.text)
+        if block.lang == "text":
+            assert expectation.not_run, f"README.md:{block.line}: a text block is not run; say why"
+    for e in EXPECTATIONS:
+        assert len(matches(e, blocks)) == 1, f"expectation {e.name} matches {len(matches(e, blocks))} README blocks"
+
+
+# --- Quick start ------------------------------------------------------------------------------
+
+
+def make_dry_run(target: str) -> str:
+    done = subprocess.run(
+        ["make", "-n", "--no-print-directory", "-C", str(ROOT), target], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_quick_start_commands_are_what_the_readme_says():
+    block = block_of("quick-start")
+    assert "make demo" in block.text
+    claims(
+        "make demo    # runs `concretize demo` on the embedded packing example",
+        "make test    # runs ruff and the test suite (this is what CI runs)",
+        "After `make demo` the tool is at `.venv/bin/concretize`",
+    )
+    assert ".venv/bin/concretize demo" in make_dry_run("demo")
+    test_recipe = make_dry_run("test")
+    assert ".venv/bin/ruff check src tests benchmarks" in test_recipe
+    assert ".venv/bin/pytest" in test_recipe
+    assert re.search(r"^make test$", (ROOT / ".ci" / "run").read_text(), re.MULTILINE)
+
+
+# --- Trace directories and learning -----------------------------------------------------------
+
+
+def test_learning_candidate_models(session):
+    ran = session.result("learn-packing")
+    claims(
+        "On the demo problem the 5 candidates learned above give 32 worlds",
+        "It prints each candidate as a diff against M~ (`+ pre(stack): (pred_1 ?i2)`)",
+    )
+    assert "paper: 8 steps, cost 8 (solved in M*)" in ran.stdout
+    assert candidates_printed(ran.stdout) == 5
+    assert "    + pre(stack): (pred_1 ?i2)\n" in ran.stdout
+    assert re.search(r"^  candidates +5$", ran.stdout, re.MULTILINE)
+    assert re.search(r"^  complete +yes$", ran.stdout, re.MULTILINE)
+    out = session.dir / "candidates"
+    assert sorted(p.name for p in out.iterdir()) == [
+        *(f"candidate_{k:02d}.pddl" for k in range(1, 6)),
+        "incomplete.pddl",
+        "manifest.json",
+    ]
+    claims(
+        "`manifest.json` with `candidates` (`domain`, `weight`, `cost`, `new_predicates`, `edits`, `init_facts`, "
+        "`diff`, `failed_traces`) and `stats` (`method`, `models_generated`, `models_searched`, `c3_calls`, "
+        "`seconds`, time per phase, budgets, `complete`)"
+    )
+    manifest = json.loads((out / "manifest.json").read_text())
+    fields = {"domain", "weight", "cost", "new_predicates", "edits", "init_facts", "diff", "failed_traces"}
+    assert all(fields <= set(c) for c in manifest["candidates"])
+    stats = {"method", "models_generated", "models_searched", "c3_calls", "seconds", "phases", "budgets", "complete"}
+    assert stats <= set(manifest["stats"])
+
+
+def test_the_trace_directory_listing(session):
+    session.result("learn-packing")
+    listed = [line.split()[0] for line in block_of("trace-directory").text.splitlines()]
+    assert listed == ["DIR/domain.pddl", "DIR/NAME.pddl", "DIR/NAME.plan"]
+    traces = session.dir / "traces"
+    names = ["domain.pddl", "paper.pddl", "paper.plan", "train2.pddl", "train2.plan"]
+    assert sorted(p.name for p in traces.iterdir()) == names
+    claims("`concretize` writes a final `; cost = N (unit cost)` line")
+    assert (traces / "paper.plan").read_text().splitlines()[-1] == "; cost = 8 (unit cost)"
+
+
+def test_learning_from_python_gives_the_same_candidates(session):
+    cli = session.result("learn-packing").stdout
+    ran = session.result("learn-python")
+    claims("The same from Python:")
+    lines = ran.stdout.splitlines()
+    diffs = [line for line in cli.splitlines() if line.startswith("    + ")]
+    assert len(lines) == 6
+    assert all(line.startswith("0.2 ['+ predicate ") for line in lines[:5])
+    assert [d.strip() for d in diffs] == [d for line in lines[:5] for d in ast.literal_eval(line.split(" ", 1)[1])]
+    searched = re.search(r"^  models searched +(\d+)$", cli, re.MULTILINE).group(1)
+    assert lines[5] == f"{searched} True"
+
+
+# --- The robot packing scenario ---------------------------------------------------------------
+
+
+def test_robot_packing_demo(session):
+    ran = session.result("demo-visual")
+    lines = ran.stdout.splitlines()
+    claims(
+        "concretize demo --visual --out docs/     # prints the two plans and the paths it wrote",
+        "The builtin planner drops the tin into the box, grasps the cup horizontally and drops it onto the tin: "
+        "in M* that drop is not applicable (`(not_fragile cup)`) and the cup stays in the gripper.",
+        "The robust plan drops the tin and places the cup on it (cost 7, the optimum of M*).",
+        "over the candidate worlds the robust plan succeeds where the tin is sturdy (P = 0.50), "
+        "the default only where both are (P = 0.25).",
+    )
+    assert "4 teacher traces, 1 candidate model(s)" in lines[1]
+    assert lines[2] == (
+        "Default plan (optimal in M~, P = 0.25 over the candidate worlds), cost 5: (open_box box1) "
+        "(horizontal_grasp tin) (drop tin box1) (horizontal_grasp cup) (drop_on cup tin box1)"
+    )
+    assert lines[3] == "  in M*: goal NOT reached; step 5 (drop_on cup tin box1) violates (not_fragile cup)"
+    assert lines[4] == (
+        "Robust plan (P = 0.50 over the candidate worlds), cost 7: (open_box box1) (horizontal_grasp tin) "
+        "(drop tin box1) (vertical_grasp cup) (place_on cup tin box1)"
+    )
+    assert lines[5] == "  in M*: goal reached"
+    assert lines[6:] == ["wrote docs/robot_packing.png", "wrote docs/robot_packing.gif"]
+    assert (session.dir / "docs" / "robot_packing.png").stat().st_size > 0
+    optimum = session.sh(f"concretize solve {D}/domain.pddl {D}/scenario.pddl")
+    assert optimum.stdout.splitlines()[-1] == "; cost = 7 (general cost)"
+    claims("![default plan above, robust plan below, both executed in M*](docs/robot_packing.png)")
+
+
+def test_robot_packing_default_plans_of_both_planners():
+    """Both orders of dropping cost 5 in M~ and fail in M*; the builtin drops the tin first, FD the cup."""
+    from concretize.evaluation import evaluate_plan
+    from concretize.planning import Instance, make_planner
+    from concretize.projection import project_problem
+    from concretize.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
+
+    claims(
+        "In M~ the plans that drop both items, the cup first or the tin first, cost 5 and are optimal; both fail "
+        "in M*, and which one is printed is the planner's tie-break.",
+        "(`--planner fd` drops the cup first, as the paper's robot does; in M* that drop fails and, under "
+        "generous execution, the rest of the plan is stuck with the cup in the gripper.)",
+    )
+    complete = complete_domain()
+    problem = embedded_problem("scenario", complete)
+    first_dropped = {}
+    for name in ("builtin", "fd"):
+        found = make_planner(name).solve(Instance(incomplete_domain(), project_problem(problem, REMOVED)))
+        assert found.cost == 5
+        first_dropped[name] = next(args[0] for op, args in found.steps if op in ("drop", "drop_on"))
+        judged = evaluate_plan(complete, problem, found.plan)
+        assert not judged.success_ge and judged.unmet == ("(not_fragile cup)",)
+        assert found.plan.steps[judged.failed_step - 1][1][0] == "cup"
+    assert first_dropped == {"builtin": "tin", "fd": "cup"}
+
+
+def robot_packing_candidates(session: Session) -> Path:
+    ran = session.result("robot-packing-by-hand")
+    claims(
+        "with `--method ss --init-facts 2 --max-arity 1`; the one candidate is M*'s constraint up to renaming.",
+        "`--plans $D` takes the teacher's plan of each problem from `$D/NAME.plan`.",
+    )
+    for line in (
+        "train1: 3 steps, cost 5 (given, optimal in M*)",
+        "train2: 5 steps, cost 7 (given, optimal in M*)",
+        "train3: 8 steps, cost 12 (given, optimal in M*)",
+        "train4: 7 steps, cost 10 (given, optimal in M*)",
+    ):
+        assert line in ran.stdout
+    assert candidates_printed(ran.stdout) == 1
+    return session.dir / "rp-candidates"
+
+
+def test_robot_packing_by_hand_finds_the_true_constraint(session):
+    from concretize.pddl_io import parse_domain
+
+    out = robot_packing_candidates(session)
+    complete = parse_domain(ROOT / D / "domain.pddl")
+    [learned] = [parse_domain(p) for p in sorted(out.glob("candidate_*.pddl"))]
+    [new] = [p for p in learned.predicates if not complete.has_predicate(p.name)]
+    assert [p.types for p in new.parameters] == [("item",)]
+
+    def uses(domain, predicate):
+        parts = {"pre": lambda op: op.pre, "add": lambda op: op.add, "del": lambda op: op.delete}
+        return {
+            (op.name, part, a.args)
+            for op in domain.operators
+            for part, atoms in parts.items()
+            for a in atoms(op)
+            if a.predicate == predicate
+        }
+
+    assert uses(learned, new.name) == uses(complete, "not_fragile")
+    assert {("drop", "pre", ("?i",)), ("place_on", "pre", ("?j",))} <= uses(complete, "not_fragile")
+
+
+def test_robot_packing_needs_two_start_facts_and_unary_predicates(session):
+    """`learn` with --init-facts 1 (exit 1, about 13 s) and with the default --max-arity 2 (about 7 s)."""
+    robot_packing_candidates(session)
+    claims(
+        "with `--init-facts 1` no model explains all four traces (`learn` exits 1).",
+        "With the default `--max-arity 2` the search also finds 40 binary look-alikes (41 candidates).",
+    )
+    one = session.sh("concretize learn --traces rp-traces/ --init-facts 1 --max-arity 1 --out rp-one/")
+    assert one.returncode == 1, one.stderr
+    assert re.search(r"^  candidates +0$", one.stdout, re.MULTILINE)
+    assert re.search(r"^  complete +yes$", one.stdout, re.MULTILINE)
+    binary = session.sh("concretize learn --traces rp-traces/ --init-facts 2 --out rp-binary/")
+    assert binary.returncode == 0, binary.stderr
+    assert candidates_printed(binary.stdout) == 41
+    manifest = json.loads((session.dir / "rp-binary" / "manifest.json").read_text())
+    assert sorted(len(p["types"]) for c in manifest["candidates"] for p in c["new_predicates"]) == [1] + [2] * 40
+
+
+def test_robot_packing_resolved_traces_are_other_optimal_plans(session):
+    robot_packing_candidates(session)
+    claims(
+        "the builtin planner's optimal plans for `train3` and `train4` are other optimal plans than the teacher's: "
+        "from those, the same `learn` finds 3 candidates, and the robust plan over them for `scenario.pddl` "
+        "fails in M*.",
+        "(`--planner fd` returns yet another optimal plan for `train3`, and 1 candidate.)",
+    )
+    problems = " ".join(f"{D}/train{k}.pddl" for k in range(1, 5))
+    for planner, differ, count in (("builtin", ["train3", "train4"], 3), ("fd", ["train3"], 1)):
+        ran = session.sh(
+            f"concretize traces --planner {planner} --domain {D}/domain.pddl --remove not_fragile {problems} "
+            f"--out rp-{planner}/\n"
+            f"concretize learn --traces rp-{planner}/ --init-facts 2 --max-arity 1 --out rp-{planner}-candidates/\n"
+        )
+        assert ran.returncode == 0, ran.stderr
+        costs = re.findall(r"^(train\d): \d+ steps, cost (\d+) \(solved in M\*\)$", ran.stdout, re.MULTILINE)
+        assert costs == [("train1", "5"), ("train2", "7"), ("train3", "12"), ("train4", "10")]
+        given = session.dir / "rp-traces"
+        solved = session.dir / f"rp-{planner}"
+        assert [n for n in ("train1", "train2", "train3", "train4") if _steps(given, n) != _steps(solved, n)] == differ
+        assert candidates_printed(ran.stdout) == count, planner
+    judged = session.sh(
+        f"concretize remove --predicates not_fragile {D}/domain.pddl {D}/scenario.pddl --out rp-projected/\n"
+        "concretize plan --candidates rp-builtin-candidates/ --problem rp-projected/scenario.pddl --out rp.plan\n"
+        f"concretize evaluate --true-domain {D}/domain.pddl --problem {D}/scenario.pddl --plan rp.plan --json "
+        "|| test $? = 1\n"
+    )
+    assert judged.returncode == 0, judged.stderr
+    assert json.loads(judged.stdout.splitlines()[-1])["success_ge"] is False
+
+
+def _steps(directory: Path, name: str) -> list[str]:
+    return [line for line in (directory / f"{name}.plan").read_text().splitlines() if not line.startswith(";")]
+
+
+# --- Robust planning --------------------------------------------------------------------------
+
+
+def test_robust_planning(session):
+    ran = session.result("robust-planning")
+    claims(
+        "On the demo problem the 5 candidates learned above give 32 worlds; the robust plan (11 steps) reaches "
+        "the goal in worlds of total probability 0.403, the default plan (optimal in M~, 7 steps) in none, and "
+        "in M* the robust plan reaches the goal and the default does not.",
+        "The robust plan hedges: under generous execution a `stack` that a world forbids is skipped, and a later "
+        "`place` catches the item.",
+    )
+    out = ran.stdout
+    assert "worlds: 32 (5 candidate models; learned start-state completions, |mu| <= 1)" in out
+    found = re.search(r"^robust plan: 11 steps, cost 11, success probability (0\.\d+) over the worlds", out, re.M)
+    assert found and round(float(found.group(1)), 3) == 0.403
+    assert "default plan (optimal in M~): 7 steps, cost 7, success probability 0.0000" in out
+    evaluation = json.loads(out.splitlines()[-1])
+    assert evaluation["success_ge"] is True
+    plan = [line for line in (session.dir / "robust.plan").read_text().splitlines() if not line.startswith(";")]
+    steps = [line.strip("()").split() for line in plan]
+    assert any(
+        a[0] == "stack" and b[0] == "place" and a[1] == b[1] for i, a in enumerate(steps) for b in steps[i + 1 :]
+    )
+    claims(
+        "writes the plan (IPC format) and a JSON report (`--report`, default `PLAN.json`): `plan`, `cost`, "
+        "`probability`, `upper_bound`, `complete`, `stop_reason`, `estimate`",
+        "`default` (plan, cost, probability), `worlds` (count,",
+        "`failing_worlds` (per world its model, mu, probability, `why`,",
+        "and `search` (expansions, time)",
+    )
+    report = json.loads((session.dir / "robust.plan.json").read_text())
+    assert list(report) == [
+        "plan", "cost", "probability", "upper_bound", "complete", "stop_reason", "estimate", "default", "worlds",
+        "failing_worlds", "search",
+    ]  # fmt: skip
+    (session.dir / "default.plan").write_text("\n".join(report["default"]["plan"]) + "\n")
+    default = session.sh(
+        "concretize evaluate --true-domain src/concretize/data/packing/domain.pddl "
+        "--problem src/concretize/data/packing/demo.pddl --plan default.plan --json"
+    )
+    assert default.returncode == 1
+    assert json.loads(default.stdout)["success_ge"] is False
+
+
+def test_robust_planning_from_python(session):
+    cli = session.result("robust-planning").stdout
+    ran = session.result("robust-python")
+    lines = ran.stdout.splitlines()
+    robust = [line for line in (session.dir / "robust.plan").read_text().splitlines() if not line.startswith(";")]
+    assert lines[0].startswith("0.4028") and lines[0].endswith(f" 11 True {robust}")
+    assert lines[1] == "0.0"
+    failing = re.search(r"^the robust plan fails in (\d+) of 32 worlds", cli, re.MULTILINE).group(1)
+    assert len(lines) - 2 == int(failing) == 20
+
+
+def test_stated_option_defaults_are_the_parsers():
+    from concretize.cli import build_parser
+
+    parser = build_parser()
+    learn = vars(parser.parse_args(["learn", "--traces", "t", "--out", "o"]))
+    rows = re.findall(r"^\| `--([a-z-]+)[^`]*` \| .*\((`?)([^()`]+)\2\) \|$", README.read_text(), re.MULTILINE)
+    stated = {name.replace("-", "_"): value for name, _, value in rows}
+    assert stated == {"method": "ss", "max_arity": "2", "max_predicates": "2", "max_changes": "6", "init_facts": "0"}
+    assert {k: str(learn[k]) for k in stated} == stated
+    plan = vars(parser.parse_args(["plan", "--candidates", "c", "--problem", "p", "--out", "o"]))
+    claims(
+        "`--init-completions learned` (default)",
+        "Up to `--max-worlds` (4096) worlds are enumerated; beyond, `--samples` (2000) are drawn",
+    )
+    from concretize.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES
+
+    assert plan["init_completions"] == "learned"
+    # None stands for the default (`run` passes its own); the command resolves it to these
+    assert plan["max_worlds"] in (None, DEFAULT_MAX_WORLDS) and plan["samples"] in (None, DEFAULT_SAMPLES)
+    assert (DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES) == (4096, 2000)
+
+
+# --- Reproducing the paper --------------------------------------------------------------------
+
+
+def test_reproducing_the_paper_commands():
+    from concretize.bench.suites import SUITES
+    from concretize.configs import CONFIGS
+
+    claims(
+        "make bench-quick    # 4 one-predicate configurations, small budgets (CI runs it)",
+        "make bench-paper    # every configuration, 10 minutes per method: hours; resumable",
+        "robust plan of every test problem (60 s each)",
+        "how many teacher traces (2-6) and held-out test problems (8-10) it has",
+    )
+    configs = {c.name: c for c in CONFIGS}
+    quick, paper = SUITES["quick"], SUITES["paper"]
+    assert len(quick.configurations) == 4
+    assert all(len(configs[c].removed) == 1 for c in quick.configurations)
+    assert paper.configurations == tuple(configs) and paper.time_limit == 600 and paper.plan_time_limit == 60
+    assert {c.traces for c in CONFIGS} <= set(range(2, 7)) and {2, 6} <= {c.traces for c in CONFIGS}
+    assert {c.tests for c in CONFIGS} <= set(range(8, 11)) and {8, 10} <= {c.tests for c in CONFIGS}
+    assert "concretize bench --suite quick" in make_dry_run("bench-quick")
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "bench-quick" in ci or "--suite quick" in ci
+    recipe = [line.replace(".venv/bin/", "") for line in make_dry_run("bench-paper").splitlines()]
+    assert block_of("bench-paper-recipe").text.splitlines() == recipe[-2:]
+    claims("`make bench-paper` is")
+
+
+def test_results_summary_is_the_table_in_docs_results():
+    """The README's summary of the full run agrees with docs/results/table1.csv, which that run wrote."""
+    claims(
+        "every 1- and 2-predicate configuration finishes for SS and OS within the 10-minute limit "
+        "(the slowest, SS, in 95 s)",
+        "SS robust plans succeed in M* on 92% of the test problems where the default plan fails "
+        "(Rovers 64/64, Gold-miner 59/60), OS on 80%",
+    )
+    with (ROOT / "docs" / "results" / "table1.csv").open() as f:
+        rows = [r for r in csv.DictReader(f) if r["source"] == "ours"]
+    small = [r for r in rows if len(r["removed"].split()) <= 2]
+    times = [float(r[f"Time {m}"]) for r in small for m in ("SS", "OS")]  # a dash (timeout) fails here
+    assert max(times) <= 95 and round(max(times)) == 95
+
+    def success(method, domain=None):
+        picked = [r for r in rows if domain is None or r["config"].startswith(domain)]
+        pairs = [tuple(map(int, r[f"Success {method}"].split("/"))) for r in picked if r[f"Success {method}"] != "-"]
+        return sum(p[0] for p in pairs), sum(p[1] for p in pairs)
+
+    assert success("SS", "rovers") == (64, 64) and success("SS", "miner") == (59, 60)
+    for method, percent in (("SS", 92), ("OS", 80)):
+        won, total = success(method)
+        assert round(100 * won / total) == percent, method
+
+
+def test_robust_benchmark_summary_is_the_run_in_docs():
+    """The README's words on benchmarks/robust.py agree with the measured run in docs/benchmarks.md."""
+    claims(
+        "In that run Rovers and the demo were solved exactly at every size; on the 4-item problem the search "
+        "reached its 60 s limit from 32 worlds on"
+    )
+    text = (ROOT / "docs" / "benchmarks.md").read_text()
+    assert "python benchmarks/robust.py --time-limit 60" in text and re.search(r"Run on \d{4}-\d\d-\d\d", text)
+    rows = re.findall(r"^ *(rovers|packing-demo|packing-4x3) +(\d+) +[\d.]+ +\d+(\+?) ", text, re.MULTILINE)
+    stopped = {(name, int(worlds)) for name, worlds, plus in rows if plus}
+    assert len(rows) == 21 and stopped == {("packing-4x3", 32), ("packing-4x3", 64)}
+
+
+def test_every_file_the_readme_names_exists():
+    """Modules, scripts and documents named in backquotes or links are in the repository."""
+    text = README.read_text()
+    named = set(re.findall(r"`([\w/.-]+\.(?:py|md))`", text)) | set(re.findall(r"\]\(([\w/.-]+)\)", text))
+    files = [p.as_posix() for top in ("src", "benchmarks", "tests", "docs") for p in (ROOT / top).rglob("*")]
+    missing = [n for n in sorted(named) if not (ROOT / n).exists() and not any(f.endswith("/" + n) for f in files)]
+    assert missing == []
