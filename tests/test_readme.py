@@ -363,8 +363,10 @@ def test_robot_packing_by_hand_finds_the_true_constraint(session):
     assert {("drop", "pre", ("?i",)), ("place_on", "pre", ("?j",))} <= uses(complete, "not_fragile")
 
 
+@pytest.mark.slow
 def test_robot_packing_needs_two_start_facts_and_unary_predicates(session):
-    """`learn` with --init-facts 1 (exit 1, about 13 s) and with the default --max-arity 2 (about 7 s)."""
+    """`learn` with --init-facts 1 (a complete search with no candidate) and with the default --max-arity 2:
+    the slowest README check, about 20 s of CPU time."""
     robot_packing_candidates(session)
     claims(
         "with `--init-facts 1` no model explains all four traces (`learn` exits 1).",
