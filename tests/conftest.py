@@ -1,4 +1,4 @@
-"""Shared fixtures: paths to the shared IPC benchmarks and the embedded examples."""
+"""Shared fixtures: paths to the IPC test corpus (`tests/data/ipc`) and the embedded examples."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-IPC = (ROOT / ".." / "shared" / "benchmarks" / "ipc").resolve()
+IPC = ROOT / "tests" / "data" / "ipc"
 
 
 def ipc(domain: str, file: str = "domain.pddl") -> Path:
@@ -18,7 +18,7 @@ def ipc(domain: str, file: str = "domain.pddl") -> Path:
 def packing():
     """The embedded packing domain (complete) and its paper problem."""
     from concretize.data import data_path
-    from concretize.pddl_io import parse_domain, parse_problem
+    from concretize.strips.pddl_io import parse_domain, parse_problem
 
     domain = parse_domain(data_path("packing", "domain.pddl"))
     return domain, parse_problem(data_path("packing", "paper.pddl"), domain)

@@ -8,11 +8,11 @@ import pytest
 
 from concretize.cli import main
 from concretize.data import data_path, demonstrations
-from concretize.execution import execute, plan_cost
-from concretize.grounding import ground
-from concretize.pddl_io import parse_domain
-from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance
-from concretize.traces import demonstrated_traces, load_trace_dir
+from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance
+from concretize.planning.execution import execute, plan_cost
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import parse_domain
+from concretize.traces.teacher import demonstrated_traces, load_trace_dir
 
 EMBEDDED = [
     ("packing", "paper"),

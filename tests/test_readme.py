@@ -186,6 +186,12 @@ def test_every_block_has_an_expectation():
 # --- Quick start ------------------------------------------------------------------------------
 
 
+def ci_commands() -> str:
+    """The lines of .ci/run that are not comments."""
+    lines = (ROOT / ".ci" / "run").read_text().splitlines()
+    return "\n".join(line for line in lines if not line.lstrip().startswith("#"))
+
+
 def make_dry_run(target: str) -> str:
     done = subprocess.run(
         ["make", "-n", "--no-print-directory", "-C", str(ROOT), target], capture_output=True, text=True, timeout=60
@@ -206,7 +212,7 @@ def test_quick_start_commands_are_what_the_readme_says():
     test_recipe = make_dry_run("test")
     assert ".venv/bin/ruff check src tests benchmarks" in test_recipe
     assert ".venv/bin/pytest" in test_recipe
-    assert re.search(r"^make test$", (ROOT / ".ci" / "run").read_text(), re.MULTILINE)
+    assert re.search(r"\bmake test\b", ci_commands())
 
 
 # --- Trace directories and learning -----------------------------------------------------------
@@ -299,10 +305,10 @@ def test_robot_packing_demo(session):
 
 def test_robot_packing_default_plans_of_both_planners():
     """Both orders of dropping cost 5 in M~ and fail in M*; the builtin drops the tin first, FD the cup."""
-    from concretize.evaluation import evaluate_plan
-    from concretize.planning import Instance, make_planner
-    from concretize.projection import project_problem
-    from concretize.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
+    from concretize.evaluation.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
+    from concretize.planning.backends import Instance, make_planner
+    from concretize.traces.judge import evaluate_plan
+    from concretize.traces.projection import project_problem
 
     claims(
         "In M~ the plans that drop both items, the cup first or the tin first, cost 5 and are optimal; both fail "
@@ -341,7 +347,7 @@ def robot_packing_candidates(session: Session) -> Path:
 
 
 def test_robot_packing_by_hand_finds_the_true_constraint(session):
-    from concretize.pddl_io import parse_domain
+    from concretize.strips.pddl_io import parse_domain
 
     out = robot_packing_candidates(session)
     complete = parse_domain(ROOT / D / "domain.pddl")
@@ -489,7 +495,7 @@ def test_stated_option_defaults_are_the_parsers():
         "`--init-completions learned` (default)",
         "Up to `--max-worlds` (4096) worlds are enumerated; beyond, `--samples` (2000) are drawn",
     )
-    from concretize.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES
+    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES
 
     assert plan["init_completions"] == "learned"
     # None stands for the default (`run` passes its own); the command resolves it to these
@@ -501,8 +507,8 @@ def test_stated_option_defaults_are_the_parsers():
 
 
 def test_reproducing_the_paper_commands():
-    from concretize.bench.suites import SUITES
-    from concretize.configs import CONFIGS
+    from concretize.evaluation.configs import CONFIGS
+    from concretize.evaluation.suites import SUITES
 
     claims(
         "make bench-quick    # 4 one-predicate configurations, small budgets (CI runs it)",
@@ -518,8 +524,7 @@ def test_reproducing_the_paper_commands():
     assert {c.traces for c in CONFIGS} <= set(range(2, 7)) and {2, 6} <= {c.traces for c in CONFIGS}
     assert {c.tests for c in CONFIGS} <= set(range(8, 11)) and {8, 10} <= {c.tests for c in CONFIGS}
     assert "concretize bench --suite quick" in make_dry_run("bench-quick")
-    ci = (ROOT / ".ci" / "run").read_text()
-    assert "bench-quick" in ci or "--suite quick" in ci
+    assert re.search(r"\bmake bench-quick\b|concretize\"? bench --suite quick\b", ci_commands())
     recipe = [line.replace(".venv/bin/", "") for line in make_dry_run("bench-paper").splitlines()]
     assert block_of("bench-paper-recipe").text.splitlines() == recipe[-2:]
     claims("`make bench-paper` is")
