@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 from concretize.evaluation.generators import complete_domain, problem_stream
 from concretize.learning.modelspace import ModelKey, ModelSpace, canonical_model, canonical_predicate
-from concretize.learning.search import LearnSettings
+from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance, Planner
 from concretize.strips.model import LISTS, Domain, Problem
 from concretize.traces.projection import project_domain, project_problem

@@ -57,7 +57,7 @@ class Candidate:
     cost: int = 0
     edits: tuple[Edit, ...] = ()
     init_facts: dict[str, list[tuple[Atom, ...]]] = field(default_factory=dict)  # trace -> minimal completions
-    diff: tuple[str, ...] = ()
+    diff: list[str] = field(default_factory=list)
     failed_traces: list[str] = field(default_factory=list)
     support: int = 0  # (trace, mu) pairs passed: the exact weight before normalising (0: unknown)
     file: str = ""  # its file in the candidate directory
@@ -81,7 +81,7 @@ class Candidate:
             model.cost,
             edits,
             init_facts,
-            tuple(model.diff()),
+            model.diff(),
             failed_traces,
             support,
             model=model,
@@ -135,7 +135,7 @@ def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
                 ],
                 "edits": [e.to_json() for e in c.edits],
                 "init_facts": {t: [[str(a) for a in mu] for mu in mus] for t, mus in c.init_facts.items()},
-                "diff": list(c.diff),
+                "diff": c.diff,
                 "failed_traces": c.failed_traces,
             }
         )
@@ -207,7 +207,7 @@ def read_candidates(directory: str | Path) -> CandidateSet:
                 cost=int(entry.get("cost", 0)),
                 edits=_edits(entry, where, str(path)),
                 init_facts=init_facts,
-                diff=tuple(entry.get("diff", [])),
+                diff=list(entry.get("diff", [])),
                 failed_traces=list(entry.get("failed_traces", [])),
                 file=file,
                 support=int(entry.get("support", 0)),
