@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ast
 import csv
+import io
 import json
 import os
 import re
@@ -501,6 +502,26 @@ def test_stated_option_defaults_are_the_parsers():
     # None stands for the default (`run` passes its own); the command resolves it to these
     assert plan["max_worlds"] in (None, DEFAULT_MAX_WORLDS) and plan["samples"] in (None, DEFAULT_SAMPLES)
     assert (DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES) == (4096, 2000)
+
+
+def test_stated_constants_are_the_programs():
+    """Figures of the prose that are constants of the program, not output of a block."""
+    from concretize.cli.progress import ProgressLine
+    from concretize.evaluation.robot_packing import complete_domain
+    from concretize.robust.compile_pff import PFF_LIMITS
+
+    claims(
+        "Vertical grasps and placing cost 2, the rest 1.",
+        "rewritten in place on a terminal, otherwise one line every 5 seconds.",
+        "`compile` warns when PFF's limits (50 operators, 50 predicates, arity 5, plan length 100) are exceeded.",
+    )
+    costs = {op.name: op.cost for op in complete_domain().operators}
+    assert costs == {
+        **dict.fromkeys(("open_box", "press_button", "horizontal_grasp", "drop", "drop_on"), 1),
+        **dict.fromkeys(("vertical_grasp", "place", "place_on"), 2),
+    }
+    assert ProgressLine(io.StringIO()).interval == 5.0
+    assert PFF_LIMITS == {"operators": 50, "predicates": 50, "arity": 5, "plan length": 100}
 
 
 # --- Reproducing the paper --------------------------------------------------------------------
