@@ -17,7 +17,7 @@ from concretize.planning.execution import step_ge
 from concretize.planning.grounding import ground
 from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
-from concretize.strips.model import Atom, Domain, PredicateDef, TypedName
+from concretize.strips.model import Atom, Domain, Part, PredicateDef, TypedName
 from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
 from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
@@ -59,11 +59,11 @@ REMOVED = frozenset({"not_fragile"})
 
 
 def model(incomplete: Domain, edits, arity_types=(), name: str = "pred_1") -> Domain:
-    """M~ plus one new predicate `name` and edits (operator, list, argument names)."""
+    """M~ plus one new predicate `name` and edits (operator, list label, argument names)."""
     pred = PredicateDef(name, tuple(TypedName(f"?a{i + 1}", (t,)) for i, t in enumerate(arity_types)))
     d = incomplete.with_predicate(pred)
     for op, part, args in edits:
-        d = d.with_atom(op, part, Atom(name, tuple(args)))
+        d = d.with_atom(op, Part[part.upper()], Atom(name, tuple(args)))
     return d
 
 

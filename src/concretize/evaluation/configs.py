@@ -35,7 +35,7 @@ from concretize.evaluation.generators import complete_domain, problem_stream
 from concretize.learning.modelspace import ModelKey, ModelSpace, canonical_model, canonical_predicate
 from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance, Planner
-from concretize.strips.model import LISTS, Domain, Problem
+from concretize.strips.model import Domain, Part, Problem
 from concretize.traces.projection import project_domain, project_problem
 
 MAX_COST = {"rovers": 12, "gold-miner": 18, "packing": 14}
@@ -106,9 +106,11 @@ def true_model_key(complete: Domain, removed: Iterable[str], space: ModelSpace) 
         edits = []
         for op in complete.operators:
             terms = {p: i for i, p in enumerate(op.parameter_names)} | constants
-            for part, atoms in enumerate(op.atoms(lst) for lst in LISTS):
+            for part in Part:
                 edits += [
-                    (op_index[op.name], part, tuple(terms[t] for t in a.args)) for a in atoms if a.predicate == name
+                    (op_index[op.name], part, tuple(terms[t] for t in a.args))
+                    for a in op.atoms(part)
+                    if a.predicate == name
                 ]
         preds.append(canonical_predicate(complete.predicate(name).arity, edits))
     return canonical_model(preds)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from concretize.data import data_path, demonstrations
 from concretize.errors import InputError
 from concretize.planning.backends import Instance, Planner, make_planner
-from concretize.strips.model import Domain, Problem
+from concretize.strips.model import Domain, Part, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 from concretize.strips.plans import Plan
 from concretize.traces.judge import PlanEvaluation, evaluate_plan
@@ -133,7 +133,7 @@ def is_true_constraint(candidate: Candidate, complete: Domain) -> bool:
     if model.n_predicates != 1 or [p.types for p in model.predicate_defs[0].parameters] != [("item",)]:
         return False
     edits = {(op, part, atom.args) for op, part, atom in model.edit_atoms()}
-    truth = {(op.name, "pre", a.args) for op in complete.operators for a in op.pre if a.predicate in REMOVED}
+    truth = {(op.name, Part.PRE, a.args) for op in complete.operators for a in op.pre if a.predicate in REMOVED}
     return edits == truth
 
 

@@ -23,7 +23,7 @@ from concretize.errors import InputError
 from concretize.learning.modelspace import CandidateModel
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
-from concretize.strips.model import Atom, Domain, PredicateDef
+from concretize.strips.model import Atom, Domain, Part, PredicateDef
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain
 
 MANIFEST = "manifest.json"
@@ -35,16 +35,21 @@ class Edit:
     """One edit of a candidate: `atom` (of a new predicate) added to one list of an operator."""
 
     operator: str
-    part: str  # "pre", "add" or "del"
+    part: Part
     atom: Atom
 
     def to_json(self) -> dict:
         atom = self.atom
-        return {"operator": self.operator, "list": self.part, "predicate": atom.predicate, "args": list(atom.args)}
+        return {
+            "operator": self.operator,
+            "list": self.part.label,
+            "predicate": atom.predicate,
+            "args": list(atom.args),
+        }
 
     @classmethod
     def from_json(cls, entry: dict) -> Edit:
-        return cls(entry["operator"], entry["list"], Atom(entry["predicate"], tuple(entry["args"])))
+        return cls(entry["operator"], Part[entry["list"].upper()], Atom(entry["predicate"], tuple(entry["args"])))
 
 
 @dataclass
@@ -229,5 +234,5 @@ def read_candidates(directory: str | Path) -> CandidateSet:
 def _edits(entry: dict, where: str, file: str) -> tuple[Edit, ...]:
     try:
         return tuple(Edit.from_json(e) for e in entry.get("edits", []))
-    except (KeyError, TypeError):
+    except (AttributeError, KeyError, TypeError):
         raise InputError(f"{where} has an edit without 'operator', 'list', 'predicate' and 'args'", file=file) from None

@@ -27,12 +27,10 @@ from functools import cached_property
 from itertools import combinations_with_replacement, permutations, product
 from operator import itemgetter
 
-from concretize.strips.model import LISTS, OBJECT, Atom, Domain, PredicateDef, TypedName
-
-PRE, ADD, DEL = 0, 1, 2
+from concretize.strips.model import OBJECT, Atom, Domain, Part, PredicateDef, TypedName
 
 Binding = tuple[int, ...]
-EditKey = tuple[int, int, Binding]  # (operator index, list index, binding)
+EditKey = tuple[int, Part, Binding]  # (operator index, list, binding)
 PredicateKey = tuple[int, tuple[EditKey, ...]]  # (arity, sorted edits)
 ModelKey = tuple[PredicateKey, ...]  # sorted predicates
 
@@ -172,14 +170,14 @@ class CandidateModel:
             defs.append(PredicateDef(name, tuple(TypedName(f"?a{i + 1}", (t,)) for i, t in enumerate(types))))
         return defs
 
-    def edit_atoms(self) -> list[tuple[str, str, Atom]]:
-        """Every edit as (operator name, list name, lifted atom)."""
+    def edit_atoms(self) -> list[tuple[str, Part, Atom]]:
+        """Every edit as (operator name, list, lifted atom)."""
         result = []
         ops = self.space.domain.operators
         for name, (_, edits) in zip(self.names, self.key, strict=True):
             for op, part, b in edits:
                 atom = Atom(name, tuple(self.space.term_name(op, t) for t in b))
-                result.append((ops[op].name, LISTS[part], atom))
+                result.append((ops[op].name, Part(part), atom))
         return result
 
     @cached_property
@@ -189,11 +187,11 @@ class CandidateModel:
         for p in self.predicate_defs:
             d = d.with_predicate(p)
         for op_name, part, atom in self.edit_atoms():
-            d = d.with_atom(op_name, part, atom)  # type: ignore[arg-type]
+            d = d.with_atom(op_name, part, atom)
         return d
 
     def diff(self) -> list[str]:
         """Readable changes against M~, e.g. `+ pre(stack): (pred_1 ?i2)`."""
         lines = [f"+ predicate {p}" for p in self.predicate_defs]
-        lines += [f"+ {part}({op}): {atom}" for op, part, atom in self.edit_atoms()]
+        lines += [f"+ {part.label}({op}): {atom}" for op, part, atom in self.edit_atoms()]
         return lines

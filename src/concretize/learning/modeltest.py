@@ -21,15 +21,16 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from enum import Enum
 from functools import cached_property
 from itertools import combinations
 
-from concretize.learning.modelspace import ADD, PRE, CandidateModel, ModelSpace
+from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import DistanceOracle
 from concretize.planning.astar import SearchProblem
 from concretize.planning.backends import BuiltinPlanner, Instance, Planner
 from concretize.planning.grounding import GroundAction
-from concretize.strips.model import Atom
+from concretize.strips.model import Atom, Part
 from concretize.traces.teacher import Trace
 
 StepRef = tuple[int, tuple[str, ...]]  # (operator index, arguments)
@@ -38,12 +39,27 @@ PatchEdit = tuple[str, int, int, tuple[int, ...]]  # (predicate name, operator, 
 MAX_CACHED_PLANS = 64
 
 
+class FailureKind(Enum):
+    """How a model fails a trace: what the sample-based search repairs."""
+
+    SKIP = "skip"  # a step of the trace is not applicable
+    CHEAPER = "cheaper"  # a plan cheaper than the trace is strictly executable
+
+
+class Criterion(Enum):
+    """The paper's three tests of a model on a trace (III.E)."""
+
+    C1 = "validity"  # the trace reaches the goal under generous execution
+    C2 = "well-justification"  # no positive-cost step can be left out
+    C3 = "optimality"  # no cheaper plan
+
+
 @dataclass(frozen=True)
 class Failure:
     """Why a model fails one trace under one completion mu."""
 
-    kind: str  # "skip" or "cheaper"
-    test: str  # "C1", "C2" or "C3": which test of the paper failed
+    kind: FailureKind
+    test: Criterion  # which test of the paper failed
     trace: int
     mu: int  # completion as a bitset over the trace task's facts
     step: int = -1  # skip: index of the first inapplicable step
@@ -164,9 +180,9 @@ class ModelPatch:
             pre, add, dele = a.pre, a.add, a.delete
             for name, part, binding in self.by_op.get(ref[0], ()):
                 bit = ctx.atom_bit(name, ctx.ground_args(binding, ref[1]))
-                if part == PRE:
+                if part == Part.PRE:
                     pre |= bit
-                elif part == ADD:
+                elif part == Part.ADD:
                     add |= bit
                 else:
                     dele |= bit
@@ -187,7 +203,7 @@ class ModelPatch:
         base = self.ctx.base
         pre, add, dele = list(base.pre), list(base.add), list(base.delete)
         for name, op, part, binding in self.edits:
-            target = pre if part == PRE else add if part == ADD else dele
+            target = pre if part == Part.PRE else add if part == Part.ADD else dele
             for i, bit in zip(self.ctx.actions_by_op.get(op, ()), self.ctx.op_bits(name, op, binding), strict=True):
                 target[i] |= bit
         return SearchProblem(
@@ -198,7 +214,7 @@ class ModelPatch:
         """Every new-predicate atom some ground action of the trace task requires."""
         m = 0
         for name, op, part, binding in self.edits:
-            if part == PRE:
+            if part == Part.PRE:
                 for bit in self.ctx.op_bits(name, op, binding):
                     m |= bit
         return m
@@ -300,15 +316,15 @@ class ModelTester:
             pre = patch.masks(ctx.steps[i])[0]
             missing = pre & ~states[i]
             return Failure(
-                "skip",
-                "C1" if not goal_ok else "C2",
+                FailureKind.SKIP,
+                Criterion.C1 if not goal_ok else Criterion.C2,
                 ctx.index,
                 mu,
                 step=i,
                 missing=_lowest_bit_index(missing) if missing else -1,
             )
         if not goal_ok:  # cannot happen when M~ runs the trace strictly; kept as a plain failure
-            return Failure("skip", "C1", ctx.index, mu, step=len(ctx.steps), missing=-1)
+            return Failure(FailureKind.SKIP, Criterion.C1, ctx.index, mu, step=len(ctx.steps), missing=-1)
         unjust = self._unjustified(patch, ctx, states)
         if unjust is not None:
             # The trace without the step, minus what GE skips in it: a strictly
@@ -318,10 +334,14 @@ class ModelTester:
             skipped_set = set(skip)
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
             ctx.remember_cheaper(plan)
-            return Failure("cheaper", "C2", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+            return Failure(
+                FailureKind.CHEAPER, Criterion.C2, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
+            )
         plan = self._cheaper_plan(model, patch, ctx, mu)
         if plan is not None:
-            return Failure("cheaper", "C3", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+            return Failure(
+                FailureKind.CHEAPER, Criterion.C3, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
+            )
         return None
 
     def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:

@@ -25,9 +25,6 @@ from __future__ import annotations
 from itertools import combinations, product
 
 from concretize.learning.modelspace import (
-    ADD,
-    DEL,
-    PRE,
     CandidateModel,
     EditKey,
     ModelKey,
@@ -36,7 +33,8 @@ from concretize.learning.modelspace import (
     canonical_predicate,
     expansions,
 )
-from concretize.learning.modeltest import Failure, ModelPatch, ModelTester, TraceContext
+from concretize.learning.modeltest import Failure, FailureKind, ModelPatch, ModelTester, TraceContext
+from concretize.strips.model import Part
 
 
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
@@ -83,7 +81,7 @@ class SuccessorGenerator:
             for widen in self._widen[arity]:
                 w = len(widen)
                 for op in range(self.n_ops):
-                    for part in (PRE, ADD, DEL):
+                    for part in Part:
                         for b in self._bindings[(op, w)]:
                             m = with_edit(key, p, widen, (op, part, b))
                             if m is not None:
@@ -92,7 +90,7 @@ class SuccessorGenerator:
             for op in range(self.n_ops):
                 for w in range(self.max_arity + 1):
                     for b in self._fresh[(op, w)]:
-                        for part in (PRE, ADD, DEL):
+                        for part in Part:
                             out.add(with_edit(key, None, (), (op, part, b)))  # type: ignore[arg-type]
         return out
 
@@ -107,7 +105,7 @@ class SuccessorGenerator:
         for f in failures:
             ctx = tester.contexts[f.trace]
             patch = ModelPatch(ctx, edits)
-            if f.kind == "skip":
+            if f.kind is FailureKind.SKIP:
                 self._repair_skip(model, ctx, patch, f, out)
             else:
                 self._repair_cheaper(model, ctx, patch, f, out)
@@ -138,7 +136,7 @@ class SuccessorGenerator:
         pred: int,
         args: tuple[str, ...],
         step: tuple[int, tuple[str, ...]],
-        part: int,
+        part: Part,
         out: set[ModelKey],
     ) -> None:
         """Successors that put an edit on `step`'s operator producing exactly the atom pred(args)."""
@@ -167,7 +165,7 @@ class SuccessorGenerator:
                 first = j
                 break
         for j in range(first, f.step):
-            self._add_producing(model, ctx, pred, args, ctx.steps[j], ADD, out)
+            self._add_producing(model, ctx, pred, args, ctx.steps[j], Part.ADD, out)
 
     def _repair_cheaper(
         self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[ModelKey]
@@ -189,25 +187,25 @@ class SuccessorGenerator:
                     for b in self._bindings[(op, len(widen))]:
                         if self._holds(ctx, name, widen, arity, ctx.ground_args(b, args), before):
                             continue
-                        mk = with_edit(key, p, widen, (op, PRE, b))
+                        mk = with_edit(key, p, widen, (op, Part.PRE, b))
                         if mk is not None:
                             out.add(mk)
             if len(key) < self.max_predicates:
                 for w in range(self.max_arity + 1):
                     for b in self._fresh[(op, w)]:
-                        out.add(with_edit(key, None, (), (op, PRE, b)))  # type: ignore[arg-type]
+                        out.add(with_edit(key, None, (), (op, Part.PRE, b)))  # type: ignore[arg-type]
         # R2: delete, at an earlier step, an atom that holds in the model's run.
         new_atoms = 0
         for name in model.names:
             new_atoms |= ctx.new_facts.get(name, 0)
         for j in range(0, m - 1):
-            true_after = states[j + 1] & new_atoms & ~patch.new_mask(plan[j], ADD)
+            true_after = states[j + 1] & new_atoms & ~patch.new_mask(plan[j], Part.ADD)
             while true_after:
                 low = true_after & -true_after
                 true_after ^= low
                 found = self._pred_of(model, ctx, low.bit_length() - 1)
                 if found is not None:
-                    self._add_producing(model, ctx, found[0], found[1], plan[j], DEL, out)
+                    self._add_producing(model, ctx, found[0], found[1], plan[j], Part.DEL, out)
 
     @staticmethod
     def _holds(

@@ -33,7 +33,7 @@ from itertools import combinations
 from concretize.errors import InputError, SettingError
 from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.planning.grounding import Task, ground
-from concretize.strips.model import Atom, Domain, Operator, Problem
+from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 
 COMPLETIONS = ("learned", "powerset")
 DEFAULT_MAX_WORLDS = 4096
@@ -235,7 +235,7 @@ def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tupl
     for base in incomplete.operators:
         op = model.operator(base.name)
         _check_extension(base, op, new, name)
-        lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in ("pre", "add", "del"))
+        lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in Part)
         if any(lists):
             edits[base.name] = lists
     return edits
@@ -248,7 +248,7 @@ def _check_extension(base: Operator, op: Operator, new: set[str], name: str) -> 
         and op.equalities == base.equalities
         and op.cost == base.cost
     )
-    for part in ("pre", "add", "del"):
+    for part in Part:
         ours = set(op.atoms(part))
         same &= set(base.atoms(part)) <= ours and all(a.predicate in new for a in ours - set(base.atoms(part)))
     if not same:

@@ -9,12 +9,26 @@ builds the successor model of a model-space edit by replacing one operator.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from enum import IntEnum
 from functools import cached_property
-from typing import Literal
 
 OBJECT = "object"
-ListName = Literal["pre", "add", "del"]
-LISTS: tuple[ListName, ...] = ("pre", "add", "del")
+
+
+class Part(IntEnum):
+    """One list of an operator: its precondition, add or delete list.
+
+    As an int it is the list's place in model-space keys; `label` is its name in text
+    (diffs, manifests): `pre`, `add`, `del`.
+    """
+
+    PRE = 0
+    ADD = 1
+    DEL = 2
+
+    @property
+    def label(self) -> str:
+        return ("pre", "add", "del")[self]
 
 
 @dataclass(frozen=True, slots=True, order=True)
@@ -130,16 +144,17 @@ class Operator:
     delete: tuple[Atom, ...] = ()
     cost: int | Atom = 1
 
-    def atoms(self, part: ListName) -> tuple[Atom, ...]:
-        return {"pre": self.pre, "add": self.add, "del": self.delete}[part]
+    def atoms(self, part: Part) -> tuple[Atom, ...]:
+        """The positive precondition, add or delete list."""
+        return (self.pre, self.add, self.delete)[part]
 
-    def with_atom(self, part: ListName, atom: Atom) -> Operator:
+    def with_atom(self, part: Part, atom: Atom) -> Operator:
         """This operator with `atom` added to its precondition / add / delete list."""
         if atom in self.atoms(part):
             return self
-        if part == "pre":
+        if part == Part.PRE:
             return replace(self, pre=(*self.pre, atom))
-        if part == "add":
+        if part == Part.ADD:
             return replace(self, add=(*self.add, atom))
         return replace(self, delete=(*self.delete, atom))
 
@@ -197,7 +212,7 @@ class Domain:
         """This domain with one more declared predicate."""
         return replace(self, predicates=(*self.predicates, pred))
 
-    def with_atom(self, operator: str, part: ListName, atom: Atom) -> Domain:
+    def with_atom(self, operator: str, part: Part, atom: Atom) -> Domain:
         """This domain with `atom` added to one list of one operator (a model-space edit)."""
         i = self._operator_index[operator]
         new_op = self.operators[i].with_atom(part, atom)
