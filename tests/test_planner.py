@@ -18,10 +18,11 @@ import pytest
 
 from concretize.errors import PlannerError
 from concretize.planning import heuristics
-from concretize.planning.astar import SearchProblem, astar, relevant_actions
+from concretize.planning.astar import astar, relevant_actions
 from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
 from concretize.planning.execution import execute
 from concretize.planning.grounding import ground
+from concretize.planning.search_problem import SearchProblem
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 
 from conftest import IPC, ipc

@@ -20,16 +20,16 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from enum import Enum
 from functools import cached_property
 from itertools import combinations
 
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import DistanceOracle
-from concretize.planning.astar import SearchProblem
-from concretize.planning.backends import BuiltinPlanner, Instance, Planner
+from concretize.planning.backends import Instance, Planner, make_planner
 from concretize.planning.grounding import GroundAction
+from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Atom, Part
 from concretize.traces.teacher import Trace
 
@@ -89,8 +89,7 @@ class TraceContext:
         self.space = space
         # A private copy: the new-predicate atoms of this search get their fact indices
         # here, and must not leak into the trace's task (another search may reuse it).
-        t = trace.task
-        self.task = replace(t, facts=list(t.facts), fact_index=dict(t.fact_index), _extra=dict(t._extra))
+        self.task = trace.task.private_copy()
         op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
         self.op_index = op_index
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
@@ -107,6 +106,25 @@ class TraceContext:
         self.new_bits = 0  # every new-predicate atom seen so far
         self.oracle_seconds = 0.0
         self.check = check  # called during long one-off work (the oracle); may raise to stop
+
+    def start(self, mu: int) -> int:
+        """The trace's start state completed by the new-predicate atoms `mu`."""
+        return self.task.init | mu
+
+    def fact(self, index: int) -> Atom:
+        """The atom of fact `index`."""
+        return self.task.facts[index]
+
+    def atoms_of(self, state: int) -> list[Atom]:
+        """The atoms of a state (or of a completion mu)."""
+        return self.task.atoms_of(state)
+
+    def atoms_of_predicates(self, names: list[str]) -> int:
+        """The mask of every atom of the new predicates `names` that some model has produced so far."""
+        mask = 0
+        for name in names:
+            mask |= self.new_facts.get(name, 0)
+        return mask
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -252,7 +270,7 @@ class ModelTester:
         self.space = space
         self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
         self.init_facts = init_facts
-        self.planner = planner or BuiltinPlanner()
+        self.planner = planner or make_planner("builtin")
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -306,7 +324,7 @@ class ModelTester:
         return outcome
 
     def _test_once(self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int) -> Failure | None:
-        init = ctx.task.init | mu
+        init = ctx.start(mu)
         states, skipped = patch.run(ctx.steps, init)
         task = ctx.task
         final = states[-1]
@@ -363,7 +381,7 @@ class ModelTester:
         self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int
     ) -> tuple[StepRef, ...] | None:
         """C3: a plan cheaper than the trace, strictly executable in the model, or None."""
-        init = ctx.task.init | mu
+        init = ctx.start(mu)
         goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
         for k, plan in enumerate(ctx.cheaper_plans):
             states, skipped = patch.run(plan, init)
@@ -377,7 +395,7 @@ class ModelTester:
                         ctx.remember_cheaper(plan)
                     return applied
         self.c3_calls += 1
-        if isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
+        if self.planner.reads_ground_tasks and ctx.oracle.usable:
             search = patch.search_problem(mu)
             found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
             if found is None:
@@ -385,20 +403,15 @@ class ModelTester:
             acts = ctx.task.actions
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
-            if isinstance(self.planner, BuiltinPlanner):
-                instance = Instance(_unused, _unused, task=ctx.task, search=patch.search_problem(mu))
-            else:
-                instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task)
+            instance = Instance(
+                lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, lambda: patch.search_problem(mu)
+            )
             result = self.planner.solve(instance, bound=ctx.cost)
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
         ctx.remember_cheaper(plan)
         return plan
-
-
-def _unused():
-    raise AssertionError("the builtin planner reads the ground task only")
 
 
 def _problem_with(ctx: TraceContext, mu: int):

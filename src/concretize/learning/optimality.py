@@ -20,8 +20,8 @@ from __future__ import annotations
 import heapq
 from collections.abc import Callable
 
-from concretize.planning.astar import SearchProblem
 from concretize.planning.heuristics import LMCut, hmax
+from concretize.planning.search_problem import SearchProblem, path_to
 
 
 class DistanceOracle:
@@ -124,11 +124,7 @@ class DistanceOracle:
             if gs > best[s]:
                 continue
             if s & goal == goal and not s & goal_neg:
-                plan = []
-                while s in parent:
-                    s, i = parent[s]
-                    plan.append(i)
-                return plan[::-1]
+                return path_to(s, parent)
             for pre, neg, add, dele, cost, i in acts:
                 if s & pre != pre or s & neg:
                     continue

@@ -221,7 +221,7 @@ class ModelSearch:
                     outcome = tester.test_trace(model, edits, ctx)
                 name = ctx.trace.name
                 if outcome.passed:
-                    init_facts[name] = [tuple(ctx.task.atoms_of(mu)) for mu in outcome.passing]
+                    init_facts[name] = [tuple(ctx.atoms_of(mu)) for mu in outcome.passing]
                     count += len(outcome.passing)
                 else:
                     failed.append(name)

@@ -124,7 +124,7 @@ class SuccessorGenerator:
         return list(product(*options))
 
     def _pred_of(self, model: CandidateModel, ctx: TraceContext, bit_index: int) -> tuple[int, tuple[str, ...]] | None:
-        atom = ctx.task.facts[bit_index]
+        atom = ctx.fact(bit_index)
         if atom.predicate not in model.names:
             return None
         return model.names.index(atom.predicate), atom.args
@@ -174,7 +174,7 @@ class SuccessorGenerator:
         m = len(plan)
         if f.divergence >= m:
             return  # a prefix of the trace reaches the goal: no superset model can pass
-        states, skipped = patch.run(plan, ctx.task.init | f.mu)
+        states, skipped = patch.run(plan, ctx.start(f.mu))
         assert not skipped, "a cheaper plan must be strictly executable in the model"
         key = model.key
         # R1: a new precondition, false in the model's run, on a step at or after the divergence.
@@ -195,9 +195,7 @@ class SuccessorGenerator:
                     for b in self._fresh[(op, w)]:
                         out.add(with_edit(key, None, (), (op, Part.PRE, b)))  # type: ignore[arg-type]
         # R2: delete, at an earlier step, an atom that holds in the model's run.
-        new_atoms = 0
-        for name in model.names:
-            new_atoms |= ctx.new_facts.get(name, 0)
+        new_atoms = ctx.atoms_of_predicates(model.names)
         for j in range(0, m - 1):
             true_after = states[j + 1] & new_atoms & ~patch.new_mask(plan[j], Part.ADD)
             while true_after:

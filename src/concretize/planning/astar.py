@@ -1,8 +1,7 @@
 """The in-process optimal planner: A* on bitset states with an admissible heuristic.
 
-`SearchProblem` is the planner's view of a ground task: parallel lists of masks
-and costs, cheap to copy and patch (model-space edits add bits to them). Before
-searching, actions that are not relaxed-reachable from the initial state or not
+It searches a `SearchProblem` (search_problem.py), the planner's view of a ground
+task. Before searching, actions that are not relaxed-reachable from the initial state or not
 relevant to the goal are dropped; neither can be part of an optimal plan.
 
 `astar(problem, bound=B)` is the bounded mode used by the optimality test C3: it
@@ -16,50 +15,7 @@ from dataclasses import dataclass
 from heapq import heappop, heappush
 
 from concretize.planning import heuristics
-from concretize.planning.grounding import Task
-
-
-@dataclass
-class SearchProblem:
-    """Masks and costs of a ground task, one entry per action."""
-
-    n_facts: int
-    init: int
-    goal: int
-    goal_neg: int
-    pre: list[int]
-    neg: list[int]
-    add: list[int]
-    delete: list[int]
-    cost: list[int]
-
-    @classmethod
-    def from_task(cls, task: Task) -> SearchProblem:
-        acts = task.actions
-        return cls(
-            n_facts=len(task.facts),
-            init=task.init,
-            goal=task.goal,
-            goal_neg=task.goal_neg,
-            pre=[a.pre for a in acts],
-            neg=[a.pre_neg for a in acts],
-            add=[a.add for a in acts],
-            delete=[a.delete for a in acts],
-            cost=[a.cost for a in acts],
-        )
-
-    def restricted(self, keep: list[int]) -> SearchProblem:
-        return SearchProblem(
-            self.n_facts,
-            self.init,
-            self.goal,
-            self.goal_neg,
-            [self.pre[i] for i in keep],
-            [self.neg[i] for i in keep],
-            [self.add[i] for i in keep],
-            [self.delete[i] for i in keep],
-            [self.cost[i] for i in keep],
-        )
+from concretize.planning.search_problem import SearchProblem, path_to
 
 
 @dataclass
@@ -267,10 +223,5 @@ class SearchLimit(Exception):
 
 
 def _result(state, g, parent, keep, expanded, generated, pruned) -> SearchResult:
-    plan = []
-    while state in parent:
-        prev, idx = parent[state]
-        plan.append(keep[idx])
-        state = prev
-    plan.reverse()
+    plan = [keep[i] for i in path_to(state, parent)]
     return SearchResult(plan, g, expanded, generated, pruned)

@@ -2,8 +2,9 @@
 
 A planning question is an `Instance`: a lifted model and problem (what Fast
 Downward reads, as PDDL) and the ground task with its search masks (what the
-builtin planner reads). Either side may be given lazily, so the model search can
-hand a patched ground task to the builtin planner without writing any PDDL.
+builtin planner reads). Every side may be given lazily, so the model search can
+hand a patched ground task to the builtin planner without writing any PDDL, and
+the same instance to Fast Downward without building the masks.
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from concretize.errors import InputError
-from concretize.planning.astar import SearchProblem, astar
+from concretize.planning.astar import astar
 from concretize.planning.grounding import Task, ground
+from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Domain, Problem
 from concretize.strips.plans import Plan, Step
 
@@ -41,7 +43,7 @@ class Instance:
         domain: Domain | Callable[[], Domain],
         problem: Problem | Callable[[], Problem],
         task: Task | None = None,
-        search: SearchProblem | None = None,
+        search: SearchProblem | Callable[[], SearchProblem] | None = None,
     ) -> None:
         self._domain = domain
         self._problem = problem
@@ -62,7 +64,9 @@ class Instance:
 
     @cached_property
     def search(self) -> SearchProblem:
-        return self._search if self._search is not None else SearchProblem.from_task(self.task)
+        if self._search is None:
+            return SearchProblem.from_task(self.task)
+        return self._search() if callable(self._search) else self._search
 
 
 class BuiltinPlanner:
@@ -75,6 +79,7 @@ class BuiltinPlanner:
     """
 
     name = "builtin"
+    reads_ground_tasks = True  # it searches `instance.search`, never the PDDL sides
 
     def __init__(self, heuristic: str = "lmcut", bounded_heuristic: str = "lmcut") -> None:
         self.heuristic = heuristic
@@ -99,6 +104,7 @@ class FastDownwardPlanner:
     """Fast Downward A* + LM-cut, reading the instance as PDDL."""
 
     name = "fd"
+    reads_ground_tasks = False  # it reads `instance.domain` and `instance.problem` as PDDL
 
     def __init__(self) -> None:
         from concretize.planning.fd import FastDownward

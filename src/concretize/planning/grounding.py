@@ -11,7 +11,7 @@ fixpoint did not produce (e.g. a step of a plan file) are made on demand by
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 from concretize.errors import InputError
@@ -55,6 +55,10 @@ class Task:
     objects_by_type: dict[str, tuple[str, ...]]
     cost_table: dict[Atom, int] | None = None
     _extra: dict[tuple[str, tuple[str, ...]], GroundAction] = field(default_factory=dict)
+
+    def private_copy(self) -> Task:
+        """A copy whose new facts (and actions grounded on demand) do not leak into this task."""
+        return replace(self, facts=list(self.facts), fact_index=dict(self.fact_index), _extra=dict(self._extra))
 
     def fact_id(self, atom: Atom) -> int:
         """Index of `atom`, allocating a new fact if the task has not seen it."""

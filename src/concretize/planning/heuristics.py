@@ -14,10 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from heapq import heapify, heappop, heappush
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from concretize.planning.astar import SearchProblem
+from concretize.planning.search_problem import SearchProblem
 
 Heuristic = Callable[..., "int | None"]  # h(state) or h(state, cap)
 INF = float("inf")

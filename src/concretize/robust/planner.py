@@ -37,8 +37,8 @@ from pathlib import Path
 
 from concretize.errors import InputError, SettingError
 from concretize.planning import heuristics
-from concretize.planning.astar import SearchProblem
 from concretize.planning.backends import Instance, Planner
+from concretize.planning.search_problem import SearchProblem, path_to
 from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate
 from concretize.strips.plans import Plan, Step, format_step, plan_to_text
 
@@ -329,12 +329,7 @@ def search(
                 heapq.heappush(heap, (-u_s, ng + h, -ng, counter, succ))
     if stop is None:
         bound = best_p
-    plan = []
-    state = best_s
-    while state in parent:
-        state, idx = parent[state]
-        plan.append(idx)
-    plan.reverse()
+    plan = path_to(best_s, parent)
     # The path can be cheaper than recorded when an ancestor was reached more cheaply later.
     cost = sum(joint.actions[i][2] for i in plan)
     return SearchOutcome(plan, best_p, cost, bound, stop is None, stop, expanded, generated, time.perf_counter() - t0)
