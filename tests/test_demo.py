@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from concretize.cli import main
-from concretize.cli.demo import run_demo
+from concretize.evaluation.packing_demo import run_demo
 
 
 def test_demo_default_plan_fails_and_learning_finds_not_fragile():

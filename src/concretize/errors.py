@@ -1,12 +1,19 @@
-"""Errors that reach the user as one clear line, never as a traceback."""
+"""Errors that reach the user as one clear line, never as a traceback, and the command line's exit codes."""
 
 from __future__ import annotations
+
+EXIT_OK = 0
+EXIT_NEGATIVE = 1  # the answer is no: no candidate within the bounds, no plan, a plan that fails
+EXIT_BAD_INPUT = 2  # an InputError
+EXIT_PARTIAL = 3  # a budget stopped the search; the partial result is written
+EXIT_PLANNER = 4  # a PlannerError
+EXIT_INTERRUPTED = 130  # Ctrl-C; the partial result is written where there is one
 
 
 class ConcretizeError(Exception):
     """Base class of every error the command line reports and exits on."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
         super().__init__(message)
@@ -55,7 +62,7 @@ class UnsupportedFeatureError(InputError):
 class PlannerError(ConcretizeError):
     """A planner backend failed for a reason other than the task itself."""
 
-    exit_code = 4
+    exit_code = EXIT_PLANNER
 
 
 def line_of(text: str, offset: int) -> int:

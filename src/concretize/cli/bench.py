@@ -6,6 +6,9 @@ import argparse
 import sys
 import time
 
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK
+from concretize.learning import METHODS
+
 
 class _SuiteProgress:
     """Configurations done / running / left and the elapsed time; one line per finished pair off a terminal."""
@@ -68,7 +71,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(f"{len(written)} record(s) written to {args.results}; {len(errors)} error(s)")
     for r in errors:
         print(f"  {r['config']} {r['method']}: {r['error']}")
-    return 1 if errors else 0
+    return EXIT_NEGATIVE if errors else EXIT_OK
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -76,7 +79,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     for path in write_report(args.results, args.out):
         print(f"wrote {path}")
-    return 0
+    return EXIT_OK
 
 
 def register(sub) -> None:
@@ -97,9 +100,7 @@ def register(sub) -> None:
         help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",
     )
     p.add_argument("--only", nargs="+", metavar="CONFIG", help="run only these configurations of the suite")
-    p.add_argument(
-        "--methods", nargs="+", choices=["bf", "ss", "os"], metavar="METHOD", help="run only these methods (bf ss os)"
-    )
+    p.add_argument("--methods", nargs="+", choices=METHODS, metavar="METHOD", help="run only these methods (bf ss os)")
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)
 

@@ -1,125 +1,30 @@
-"""`concretize demo`: the paper's packing story on the embedded example."""
+"""`concretize demo`: the paper's packing story, or with --visual the robot packing scenario."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import argparse
 
-from concretize.data import data_path, demonstrations
-from concretize.planning.backends import Instance, Planner, make_planner
-from concretize.strips.pddl_io import parse_domain, parse_problem
-from concretize.strips.plans import Plan
-from concretize.traces.judge import evaluate_plan
-from concretize.traces.projection import project_domain, project_problem
-
-REMOVED = frozenset({"not_fragile"})
-TEACHING = ("paper", "train2")
+from concretize.cli.options import planner_option
 
 
-def _plan_lines(plan: Plan) -> list[str]:
-    return [f"  {i:2d}. {line}" for i, line in enumerate(plan.lines(), start=1)]
+def cmd_demo(args: argparse.Namespace) -> int:
+    if args.visual:
+        from concretize.evaluation.visual import run_visual_demo
+
+        return run_visual_demo(args.out, planner_name=args.planner)
+    from concretize.evaluation.packing_demo import run_demo
+
+    return run_demo(planner_name=args.planner)
 
 
-def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") -> int:
-    """Print the default-plan failure on the packing domain; returns the exit code."""
-    planner: Planner = make_planner(planner_name)
-    complete = parse_domain(data_path("packing", "domain.pddl"))
-    problem = parse_problem(data_path("packing", "demo.pddl"), complete)
-    incomplete = project_domain(complete, REMOVED)
-    projected = project_problem(problem, REMOVED)
-
-    out("Packing domain (paper, Fig. 1). The robot's model M~ lacks the predicate")
-    out("not_fragile: it does not know that fragile items must not be stacked on.")
-    out(
-        f"Problem: pack {', '.join(o.name for o in problem.objects if o.types == ('item',))};"
-        " fragile: "
-        + ", ".join(
-            o.name
-            for o in problem.objects
-            if o.types == ("item",)
-            and not any(a.predicate == "not_fragile" and a.args == (o.name,) for a in problem.init)
-        )
+def register(sub) -> None:
+    p = sub.add_parser(
+        "demo",
+        help="run the paper's packing example end to end",
+        description="Run the paper's packing example (Fig. 1): the plan that is optimal "
+        "in the incomplete model, and what happens when it runs in the true model.",
     )
-    out("")
-    default = planner.solve(Instance(incomplete, projected))
-    if default is None:
-        out("The incomplete model has no plan for the demo problem.")
-        return 1
-    out(f"Default plan: optimal in M~ (cost {default.cost}):")
-    for line in _plan_lines(default.plan):
-        out(line)
-    judged = evaluate_plan(complete, problem, default.plan, planner)
-    out("")
-    out("Executed in the true model M*:")
-    out(f"  generous execution: {'goal reached' if judged.success_ge else 'goal NOT reached'}")
-    if judged.success_strict:
-        out("  strict execution: every step applicable")
-    else:
-        out(f"  strict execution: step {judged.failed_step} {judged.failed_action} is not applicable,")
-        out(f"  unmet precondition: {' '.join(judged.unmet)}")
-    truth = planner.solve(Instance(complete, problem))
-    if truth is not None:
-        out("")
-        out(f"What the teacher would do (optimal in M*, cost {truth.cost}):")
-        for line in _plan_lines(truth.plan):
-            out(line)
-    out("")
-    result = learn_from_traces(complete, planner, out)
-    out("")
-    compare_plans(complete, problem, result, default.plan, out)
-    return 0
-
-
-def learn_from_traces(complete, planner: Planner, out: Callable[[str], None]):
-    """Learn candidate models from the embedded teaching problems; returns the result."""
-    from concretize.api import learn
-    from concretize.traces.teacher import demonstrated_traces
-
-    demos = demonstrations("packing", TEACHING, complete)
-    incomplete, traces = demonstrated_traces(complete, REMOVED, demos, planner)
-    out(f"Learning from {len(traces)} teacher traces (optimal in M*), with one unknown start fact per trace:")
-    for t in traces:
-        out(f"  {t.name}: {' '.join(t.plan.lines())}")
-    result = learn(incomplete, traces, method="ss", init_facts=1, planner=planner.name)
-    s = result.stats
-    out(
-        f"Sample-based search: {s.models_searched} models searched, {s.c3_calls} optimality searches, "
-        f"{s.seconds:.2f} s; {len(result.candidates)} candidate models:"
-    )
-    for i, c in enumerate(result.candidates, start=1):
-        edits = "; ".join(line[2:] for line in c.model.diff() if not line.startswith("+ predicate"))
-        mark = "   <- the true not_fragile, up to renaming" if _is_not_fragile(c) else ""
-        out(f"  {i}. weight {c.weight:.2f}  {c.model.predicate_defs[0]}  {edits}{mark}")
-    return result
-
-
-def compare_plans(complete, problem, result, default: Plan, out: Callable[[str], None]) -> None:
-    """The robust plan over the learned candidates beside the default plan: probability, cost, outcome in M*."""
-    from concretize.api import robust_plan
-    from concretize.robust.planner import evaluate_steps
-
-    robust = robust_plan(result, project_problem(problem, REMOVED), planner=None)
-    ws = robust.worlds
-    p_default, _ = evaluate_steps(ws, list(default.steps))
-    out(f"Robust planning (paper III.G): {len(ws.worlds)} worlds, each candidate with each completion mu of the")
-    out(f"demo's start state (|mu| <= {ws.families[0].max_size} new facts), equally likely:")
-    judged = [evaluate_plan(complete, problem, p) for p in (default, robust.plan)]
-    rows = [("", "default plan (optimal in M~)", "robust plan")]
-    for i in range(max(len(default), len(robust.plan))):
-        rows.append((f"{i + 1:2d}.", *(p.lines()[i] if i < len(p) else "" for p in (default, robust.plan))))
-    rows += [
-        ("cost", str(judged[0].cost), str(robust.cost)),
-        ("P(success), worlds", f"{float(p_default):.2f}", f"{robust.probability:.2f}"),
-        ("in M* (GE)", *("goal reached" if j.success_ge else "goal NOT reached" for j in judged)),
-    ]
-    width = max(len(r[1]) for r in rows) + 3
-    for label, a, b in rows:
-        out(f"  {label:<20}{a:<{width}}{b}".rstrip())
-    out("Under generous execution a stack that a world forbids is skipped and a later place catches the")
-    out("item: the robust plan hedges across the worlds, at a higher cost.")
-
-
-def _is_not_fragile(candidate) -> bool:
-    """Whether a candidate is `(not_fragile ?i2)` in stack's precondition, renamed."""
-    return candidate.model.diff()[1:] == [f"+ pre(stack): ({candidate.model.names[0]} ?i2)"] and [
-        a.types for a in candidate.model.predicate_defs[0].parameters
-    ] == [("item",)]
+    planner_option(p)
+    p.add_argument("--visual", action="store_true", help="draw the robot packing scenario (Fig. 3) instead")
+    p.add_argument("--out", default=".", metavar="DIR", help="with --visual: directory for the pictures (default: .)")
+    p.set_defaults(func=cmd_demo)

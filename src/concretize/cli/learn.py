@@ -5,12 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from concretize.learning.settings import METHODS, LearnSettings
-
-EXIT_NO_CANDIDATE = 1
-EXIT_PARTIAL = 3
-EXIT_INTERRUPTED = 130
-DEFAULTS = LearnSettings()
+from concretize.cli.options import planner_option
+from concretize.errors import EXIT_INTERRUPTED, EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
+from concretize.learning import DEFAULTS, METHODS
 
 
 def add_learn_options(p: argparse.ArgumentParser) -> None:
@@ -18,36 +15,36 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--method",
         choices=METHODS,
-        default=DEFAULTS.method,
+        default=DEFAULTS["method"],
         help="brute force, sample-based search (default) or online search",
     )
     p.add_argument(
         "--max-arity",
         type=int,
-        default=DEFAULTS.max_arity,
+        default=DEFAULTS["max_arity"],
         metavar="K",
-        help=f"arity bound of new predicates (default {DEFAULTS.max_arity})",
+        help=f"arity bound of new predicates (default {DEFAULTS['max_arity']})",
     )
     p.add_argument(
         "--max-predicates",
         type=int,
-        default=DEFAULTS.max_predicates,
+        default=DEFAULTS["max_predicates"],
         metavar="S",
-        help=f"at most S new predicates (sigma grows from 1 to S; default {DEFAULTS.max_predicates})",
+        help=f"at most S new predicates (sigma grows from 1 to S; default {DEFAULTS['max_predicates']})",
     )
     p.add_argument(
         "--max-changes",
         type=int,
-        default=DEFAULTS.max_changes,
+        default=DEFAULTS["max_changes"],
         metavar="C",
-        help=f"at most C edits per model (default {DEFAULTS.max_changes})",
+        help=f"at most C edits per model (default {DEFAULTS['max_changes']})",
     )
     p.add_argument(
         "--init-facts",
         type=int,
-        default=DEFAULTS.init_facts,
+        default=DEFAULTS["init_facts"],
         metavar="N",
-        help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS.init_facts}, as in the paper's IPC runs)",
+        help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS['init_facts']}, as in the paper's IPC runs)",
     )
     p.add_argument("--time-limit", type=float, default=None, metavar="T", help="stop after T seconds (partial result)")
     p.add_argument(
@@ -61,16 +58,13 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         help="stop when the peak resident memory exceeds MIB mebibytes (partial result)",
     )
     p.add_argument("--recheck", action="store_true", help="OS: test every trace seen so far, not only the current one")
-    p.add_argument(
-        "--planner",
-        choices=["builtin", "fd"],
-        default="builtin",
-        help="planner of the optimality test C3 (default: builtin)",
-    )
+    planner_option(p, "planner of the optimality test C3")
 
 
-def settings_from(args: argparse.Namespace) -> LearnSettings:
-    """The search settings of `learn` and `run`."""
+def settings_from(args: argparse.Namespace):
+    """The search settings (`LearnSettings`) of `learn` and `run`."""
+    from concretize.learning.settings import LearnSettings
+
     return LearnSettings(
         method=args.method,
         max_arity=args.max_arity,
@@ -135,7 +129,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         return EXIT_INTERRUPTED
     if not result.complete:
         return EXIT_PARTIAL
-    return 0 if result.candidates else EXIT_NO_CANDIDATE
+    return EXIT_OK if result.candidates else EXIT_NEGATIVE
 
 
 def register(sub) -> None:

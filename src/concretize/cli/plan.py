@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 
-EXIT_OK = 0
-EXIT_PLAN_FAILS = 1
-EXIT_PARTIAL = 3
+from concretize.cli.options import planner_option
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
+from concretize.robust import COMPLETIONS
 
 
 def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-limit") -> None:
@@ -31,8 +31,8 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--problem", required=True, metavar="P.pddl", help="the projected problem (read against M~)")
     p.add_argument(
         "--init-completions",
-        choices=["learned", "powerset"],
-        default="learned",
+        choices=COMPLETIONS,
+        default=COMPLETIONS[0],
         help="start-state completions mu per model: |mu| <= the learning run's --init-facts (default), "
         "or every subset of the new atoms (the paper's compilation); all equally likely",
     )
@@ -172,7 +172,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             print("  the problem has no plan in this model")
         else:
             print(f"  optimal cost {ev.optimal_cost}: cost increase {ev.cost - ev.optimal_cost:+d}")
-    return EXIT_OK if ev.success_ge else EXIT_PLAN_FAILS
+    return EXIT_OK if ev.success_ge else EXIT_NEGATIVE
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
@@ -220,7 +220,7 @@ def register(sub) -> None:
     )
     p.add_argument("--candidates", required=True, metavar="DIR", help="candidate directory written by learn")
     add_plan_options(p)
-    _default_planner_option(p)
+    planner_option(p, "planner of the default plan (optimal in M~)")
     p.set_defaults(func=cmd_plan)
 
     from concretize.cli.learn import add_learn_options
@@ -250,7 +250,7 @@ def register(sub) -> None:
     p.add_argument("--problem", required=True, metavar="P.pddl", help="the complete (unprojected) problem")
     p.add_argument("--plan", required=True, metavar="PLAN", help="the plan to judge (IPC format)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    _default_planner_option(p, "planner of the optimal cost in M*")
+    planner_option(p, "planner of the optimal cost in M*")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser(
@@ -266,7 +266,3 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="directory to write domain.pddl and problem.pddl")
     p.add_argument("--plan", metavar="PLAN", help="a plan (without the initialising action) to evaluate")
     p.set_defaults(func=cmd_compile)
-
-
-def _default_planner_option(p: argparse.ArgumentParser, what: str = "planner of the default plan (optimal in M~)"):
-    p.add_argument("--planner", choices=["builtin", "fd"], default="builtin", help=f"{what}; default builtin")

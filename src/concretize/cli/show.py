@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from concretize.errors import EXIT_OK
+
 
 def cmd_show(args: argparse.Namespace) -> int:
     from concretize.evaluation.visual import render_plan, storyboard
@@ -20,7 +22,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         f"{len(plan)} steps, {len(board.frames)} frames; {board.violations} not applicable; "
         f"goal {'reached' if board.reaches_goal else 'NOT reached'}"
     )
-    return 0
+    return EXIT_OK
 
 
 def register(sub) -> None:

@@ -5,19 +5,18 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 
 from concretize.errors import SettingError
-
-METHODS = ("bf", "ss", "os")
+from concretize.learning import DEFAULTS, METHODS
 
 
 @dataclass(frozen=True)
 class LearnSettings:
     """What to search (method and bounds) and the budgets that may stop it."""
 
-    method: str = "ss"
-    max_arity: int = 2
-    max_predicates: int = 2
-    max_changes: int = 6
-    init_facts: int = 0  # unknown start facts per trace, |mu| <= init_facts
+    method: str = DEFAULTS["method"]
+    max_arity: int = DEFAULTS["max_arity"]
+    max_predicates: int = DEFAULTS["max_predicates"]
+    max_changes: int = DEFAULTS["max_changes"]
+    init_facts: int = DEFAULTS["init_facts"]  # unknown start facts per trace, |mu| <= init_facts
     time_limit: float | None = None
     max_models: int | None = None
     memory_limit: int | None = None  # MiB of peak resident memory

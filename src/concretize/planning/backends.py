@@ -14,13 +14,12 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from concretize.errors import InputError
+from concretize.planning import PLANNERS
 from concretize.planning.astar import astar
 from concretize.planning.grounding import Task, ground
 from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Domain, Problem
 from concretize.strips.plans import Plan, Step
-
-PLANNERS = ("builtin", "fd")
 
 
 @dataclass(frozen=True)

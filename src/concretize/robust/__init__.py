@@ -1,3 +1,5 @@
 """Robust planning (paper III.H, SPEC 5 and 7): the candidate worlds, the exact robust planner and
 the compilation to conformant probabilistic planning (Probabilistic-FF).
 """
+
+COMPLETIONS = ("learned", "powerset")  # how start-state completions mu are made (robust/worlds.py)

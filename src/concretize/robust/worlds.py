@@ -33,9 +33,9 @@ from itertools import combinations
 from concretize.errors import InputError, SettingError
 from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.planning.grounding import Task, ground
+from concretize.robust import COMPLETIONS
 from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 
-COMPLETIONS = ("learned", "powerset")
 DEFAULT_MAX_WORLDS = 4096
 DEFAULT_SAMPLES = 2000
 Z95 = 1.959963984540054

@@ -1,0 +1,85 @@
+"""`concretize solve` and `concretize check`: an optimal plan, and PDDL files and plans checked."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from concretize.cli.options import planner_option
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK, InputError
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from concretize.planning.backends import Instance, make_planner
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+    from concretize.strips.plans import plan_to_text
+
+    domain = parse_domain(args.domain)
+    problem = parse_problem(args.problem, domain)
+    planner = make_planner(args.planner)
+    result = planner.solve(Instance(domain, problem), bound=args.bound)
+    if result is None:
+        what = f"no plan cheaper than {args.bound}" if args.bound is not None else "the problem is unsolvable"
+        print(what)
+        return EXIT_NEGATIVE
+    unit = not (domain.has_action_costs and problem.metric)
+    text = plan_to_text(result.plan, result.cost, unit)
+    if args.out:
+        Path(args.out).write_text(text)
+        print(f"wrote {args.out} ({len(result.steps)} steps, cost {result.cost})")
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+    from concretize.strips.plans import read_plan
+    from concretize.traces.judge import evaluate_plan
+
+    domain = parse_domain(args.domain)
+    print(
+        f"{args.domain}: domain '{domain.name}', {len(domain.operators)} actions, {len(domain.predicates)} predicates"
+    )
+    if args.problem:
+        problem = parse_problem(args.problem, domain)
+        print(f"{args.problem}: problem '{problem.name}', {len(problem.objects)} objects")
+        if args.plan:
+            plan = read_plan(args.plan, domain, problem)
+            ev = evaluate_plan(domain, problem, plan)
+            strict = (
+                "valid"
+                if ev.success_strict
+                else (f"step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}")
+            )
+            ge = "valid" if ev.success_ge else "goal not reached"
+            print(f"{args.plan}: {len(plan)} steps, cost {ev.cost}; GE: {ge}; strict: {strict}")
+            return EXIT_OK if ev.success_ge else EXIT_NEGATIVE
+    elif args.plan:
+        raise InputError("--plan needs --problem")
+    return EXIT_OK
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "solve",
+        help="find an optimal plan",
+        description="Find an optimal plan (or, with --bound B, a plan cheaper than B).",
+    )
+    p.add_argument("domain", metavar="DOMAIN")
+    p.add_argument("problem", metavar="PROBLEM")
+    p.add_argument("--bound", type=int, default=None, metavar="B", help="only plans cheaper than B")
+    p.add_argument("--out", metavar="PLAN", help="write the plan here instead of to stdout")
+    planner_option(p)
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser(
+        "check",
+        help="validate a domain, a problem and a plan",
+        description="Parse and validate PDDL files; with a plan, execute it (GE and strict).",
+    )
+    p.add_argument("domain", metavar="DOMAIN")
+    p.add_argument("problem", metavar="PROBLEM", nargs="?")
+    p.add_argument("--plan", metavar="PLAN")
+    p.set_defaults(func=cmd_check)

@@ -1,0 +1,115 @@
+"""`concretize remove` and `concretize traces`: M~ from M*, and teacher traces."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from concretize.cli.options import planner_option
+from concretize.errors import EXIT_OK, InputError
+
+
+def cmd_remove(args: argparse.Namespace) -> int:
+    from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
+    from concretize.traces.projection import check_removable, parse_predicate_list, project_domain, project_problem
+
+    names = parse_predicate_list(args.predicates)
+    seen: dict[str, str] = {}
+    for file in args.problems:
+        base = Path(file).name
+        if base == "domain.pddl":
+            raise InputError(
+                "a problem file may not be called domain.pddl (the name of the projected domain)", file=file
+            )
+        if base in seen:
+            raise InputError(f"{seen[base]} has the same file name; both would be written to {base}", file=file)
+        seen[base] = file
+    domain = parse_domain(args.domain)
+    problems = [(str(p), parse_problem(p, domain)) for p in args.problems]
+    check_removable(domain, names, problems, domain_file=args.domain)
+    # Every input is checked: only now is anything written.
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    incomplete = project_domain(domain, names)
+    (out / "domain.pddl").write_text(domain_to_pddl(incomplete))
+    print(f"wrote {out / 'domain.pddl'} (without {', '.join(sorted(names))})")
+    for file, problem in problems:
+        target = out / Path(file).name
+        target.write_text(problem_to_pddl(project_problem(problem, names), incomplete))
+        print(f"wrote {target}")
+    return EXIT_OK
+
+
+def cmd_traces(args: argparse.Namespace) -> int:
+    from concretize.planning.backends import make_planner
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+    from concretize.strips.plans import read_plan
+    from concretize.traces.projection import check_removable, parse_predicate_list
+    from concretize.traces.teacher import demonstrated_traces, teacher_traces, write_trace_dir
+
+    names = parse_predicate_list(args.remove)
+    domain = parse_domain(args.domain)
+    stems = [Path(p).stem for p in args.problems]
+    if len(set(stems)) != len(stems):
+        raise InputError("two problem files have the same name; trace names must be unique")
+    if "domain" in stems:
+        file = args.problems[stems.index("domain")]
+        raise InputError("a problem file may not be called domain.pddl (the name of the projected domain)", file=file)
+    if args.plans is not None and not Path(args.plans).is_dir():
+        raise InputError("no such directory (--plans names the directory of the teacher's plans)", file=args.plans)
+    problems = [(p, parse_problem(p, domain)) for p in args.problems]
+    check_removable(domain, names, problems, domain_file=args.domain)
+    named = [(Path(p).stem, problem) for p, problem in problems]
+    planner = make_planner(args.planner)
+    if args.plans is None:
+        incomplete, traces = teacher_traces(domain, names, named, planner)
+        origin = "solved in M*"
+    else:
+        demos = []
+        for name, problem in named:
+            plan_file = Path(args.plans) / f"{name}.plan"
+            if not plan_file.exists():
+                raise InputError(f"no teacher's plan for problem '{name}' (--plans {args.plans})", file=str(plan_file))
+            demos.append((name, problem, read_plan(plan_file, domain, problem)))
+        incomplete, traces = demonstrated_traces(domain, names, demos, planner)
+        origin = "given, optimal in M*"
+    write_trace_dir(args.out, incomplete, traces)
+    for t in traces:
+        print(f"{t.name}: {len(t.plan)} steps, cost {t.cost} ({origin})")
+    print(f"wrote {len(traces)} trace(s) and domain.pddl (M~ without {', '.join(sorted(names))}) to {args.out}")
+    return EXIT_OK
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "remove",
+        help="write M~: a domain (and problems) without some predicates",
+        description="Project a domain and problems onto fewer predicates (SPEC 1).",
+    )
+    p.add_argument("--predicates", required=True, metavar="P,Q", help="comma-separated predicates to remove")
+    p.add_argument("domain", metavar="DOMAIN", help="the complete domain M*")
+    p.add_argument("problems", metavar="PROBLEM", nargs="*", help="problems to project")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.set_defaults(func=cmd_remove)
+
+    p = sub.add_parser(
+        "traces",
+        help="write teacher traces: optimal plans in M*, projected onto M~",
+        description="Write a trace directory: domain.pddl (M~), NAME.pddl (projected problem), NAME.plan. "
+        "Each problem is solved optimally in the complete domain, or with --plans its given plan is "
+        "checked to be executable and optimal there. A problem often has several optimal plans; "
+        "which one a planner returns is its tie-break, and the candidate models learned depend on "
+        "which one the teacher showed.",
+    )
+    p.add_argument("--domain", required=True, metavar="DOMAIN", help="the complete domain M*")
+    p.add_argument("--remove", required=True, metavar="P,Q", help="comma-separated predicates to remove")
+    p.add_argument("problems", metavar="PROBLEM", nargs="+", help="problems of the complete domain")
+    p.add_argument(
+        "--plans",
+        metavar="DIR",
+        help="take the teacher's plan of each problem NAME.pddl from DIR/NAME.plan instead of solving it "
+        "(it must be executable and optimal in M*)",
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="trace directory to write")
+    planner_option(p)
+    p.set_defaults(func=cmd_traces)
