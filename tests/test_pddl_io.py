@@ -25,23 +25,16 @@ from conftest import IPC, ipc
 ABSENT = f"the shared IPC benchmarks are not at {IPC} (../shared is absent)"
 needs_ipc = pytest.mark.skipif(not IPC.is_dir(), reason=ABSENT)
 
-# IPC domains that are not typed STRIPS as written: (line, message) of the error they must give.
-REJECTED = {
-    "miconic": (2, "uses types in (:types ...) at line 3, but its (:requirements ...) do not declare :typing"),
-    "storage": (9, "type 'area' is declared twice in (:types ...) (first at line 6 as a subtype of object, here of"),
-}
-
-
-def _ipc_domains(rejected: bool) -> list:
+def _ipc_domains() -> list:
+    """Every domain of the corpus's index.json (all of them are in the STRIPS fragment we read)."""
     if not IPC.is_dir():
         return [pytest.param("absent", marks=pytest.mark.skip(reason=ABSENT))]
-    names = sorted(d.name for d in IPC.iterdir() if (d / "domain.pddl").is_file())
-    return [n for n in names if (n in REJECTED) == rejected]
+    return sorted(json.loads((IPC / "index.json").read_text()))
 
 
-@pytest.mark.parametrize("name", _ipc_domains(rejected=False))
+@pytest.mark.parametrize("name", _ipc_domains())
 def test_ipc_round_trip(name):
-    """Written with `domain_to_pddl`/`problem_to_pddl` and read again, every model is the same."""
+    """Every domain and problem is read, and written with `domain_to_pddl`/`problem_to_pddl` reads as the same model."""
     domain = parse_domain(ipc(name))
     text = domain_to_pddl(domain)
     again = parse_domain_text(text, f"{name} (written)")
@@ -55,24 +48,31 @@ def test_ipc_round_trip(name):
         assert parse_problem_text(written, again, f"{path.name} (written)") == problem, path.name
 
 
-@pytest.mark.parametrize("name", _ipc_domains(rejected=True))
-def test_ipc_domains_outside_typed_strips_are_rejected_clearly(name):
-    line, message = REJECTED[name]
-    with pytest.raises(InputError) as info:
-        parse_domain(ipc(name))
-    assert info.value.line == line
-    assert info.value.file == str(ipc(name))
-    assert message in info.value.message
+@needs_ipc
+def test_the_index_lists_every_ipc_domain():
+    index = json.loads((IPC / "index.json").read_text())
+    assert sorted(index) == sorted(d.name for d in IPC.iterdir() if d.is_dir())
+    assert len(index) == 23
 
 
 @needs_ipc
-def test_every_ipc_domain_is_either_read_or_expected_to_be_rejected():
-    for name in sorted(d.name for d in IPC.iterdir() if d.is_dir()):
-        if name in REJECTED:
-            with pytest.raises(InputError):
-                parse_domain(ipc(name))
-        else:
-            parse_domain(ipc(name))
+def test_miconic_declares_types_without_typing_and_is_read_as_typed():
+    assert "(:requirements :strips)" in ipc("miconic").read_text()
+    domain = parse_domain(ipc("miconic"))
+    assert domain.requirements == {":strips", ":typing"}
+    assert domain.types.parents == (("floor", "object"), ("passenger", "object"))
+    assert domain.predicate("origin").parameters[0].types == ("passenger",)
+    problem = parse_problem(ipc("miconic", "p01.pddl"), domain)
+    assert {o.types for o in problem.objects} == {("floor",), ("passenger",)}
+
+
+@needs_ipc
+def test_storage_area_is_a_surface():
+    """`area - object` and then `area - surface`: an area is a surface (and so an object)."""
+    domain = parse_domain(ipc("storage"))
+    assert dict(domain.types.parents)["area"] == "surface"
+    assert domain.types.ancestors("storearea") == ("storearea", "area", "surface", "object")
+    assert domain.predicate("in").parameters[0].types == ("crate", "storearea")
 
 
 @needs_ipc

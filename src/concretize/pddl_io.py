@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Token, Tree
+from lark import Lark, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from concretize import validation
@@ -30,6 +30,7 @@ from concretize.model import (
     TypedName,
     TypeHierarchy,
 )
+from concretize.pddl_compat import ReadableDomain, readable_domain
 
 
 @cache
@@ -69,44 +70,19 @@ def _read(source: str | Path) -> tuple[str, str]:
 
 
 def _strip_comments(text: str) -> str:
-    """Lower-case the text and blank out `;` comments, keeping every offset."""
-    return re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text.lower())
+    """Lower-case the text, drop a byte-order mark and blank out `;` comments, keeping every line."""
+    return re.sub(r";[^\n]*", lambda m: " " * len(m.group(0)), text.removeprefix("\ufeff").lower())
 
 
-def _tree(kind: str, text: str, file: str) -> Tree:
-    """The parse tree of a domain or problem; what the grammar refuses is explained by `validation`."""
+def _tree(kind: str, text: str, file: str, shown: str | None = None) -> Tree:
+    """The parse tree of a domain or problem; what the grammar refuses is explained by `validation`.
+
+    `shown` is the text to quote in messages, with the offsets of `text` (see `pddl_compat`).
+    """
     try:
         return _grammar().parse(text, start=kind)
     except UnexpectedInput as exc:
-        raise validation.syntax_error(exc, text, file, kind, _terminals()) from None
-
-
-def _for_the_transformer(tree: Tree) -> Tree:
-    """Rewrite, in place, the valid forms the `pddl` transformer mishandles; returns `tree`.
-
-    A final `- object` of a typed list is dropped (the package refuses it on terms; an
-    untyped name means the same), an action without :precondition or :effect gets an
-    empty one (the package cannot check an action without), and :action-costs brings
-    :numeric-fluents, which the package wants for cost functions (`_convert_domain`
-    drops it again).
-    """
-    for sub in tree.iter_subtrees():
-        kids = sub.children
-        if sub.data in ("typed_list_name", "typed_list_variable") and len(kids) > 1 and _is_object(kids[-1]):
-            del kids[-2:]
-        elif sub.data == "action_body_def":
-            empty = [Token("LPAR", "("), Token("RPAR", ")")]
-            pre, eff = kids[1] or Tree("emptyor_pregd", empty), kids[3] or Tree("emptyor_effect", empty)
-            kids[:] = [Token("PRECONDITION", ":precondition"), pre, Token("EFFECT", ":effect"), eff]
-        elif sub.data == "requirements" and ":action-costs" in kids and ":numeric-fluents" not in kids:
-            kids.insert(-1, Token("NUMERIC_FLUENTS", ":numeric-fluents"))
-    return tree
-
-
-def _is_object(item: Tree | Token) -> bool:
-    """Whether `item`, the last of a typed list, is the type `object`."""
-    token = item.children[0] if isinstance(item, Tree) else item
-    return isinstance(token, Token) and token.type == "OBJECT"
+        raise validation.syntax_error(exc, shown or text, file, kind, _terminals()) from None
 
 
 def _transform(kind: str, tree: Tree, file: str):
@@ -116,7 +92,7 @@ def _transform(kind: str, tree: Tree, file: str):
 
     transformer = DomainTransformer() if kind == "domain" else ProblemTransformer()
     try:
-        return transformer.transform(_for_the_transformer(tree))
+        return transformer.transform(tree)
     except VisitError as exc:
         if isinstance(exc.orig_exc, RecursionError):
             raise exc.orig_exc from None
@@ -140,9 +116,10 @@ def _term_name(term) -> str:
     return f"?{term.name}" if isinstance(term, Variable) else str(term.name)
 
 
-def _type_tags(term) -> tuple[str, ...]:
-    tags = tuple(sorted(str(t) for t in term.type_tags))
-    return tags or (OBJECT,)
+def _type_tags(term, placeholder: str | None = None) -> tuple[str, ...]:
+    """The types of a term, `(object,)` when it has none; `placeholder` stands for `object`."""
+    tags = {OBJECT if t == placeholder else str(t) for t in term.type_tags}
+    return (OBJECT,) if not tags or OBJECT in tags else tuple(sorted(tags))
 
 
 def _section_offsets(text: str, keyword: str) -> dict[str, int]:
@@ -217,24 +194,33 @@ class _FormulaConverter:
             raise self.fail(f"the effect {formula}")
 
 
-def _convert_domain(parsed, text: str, file: str) -> Domain:
-    requirements = frozenset(":" + str(r.value).lstrip(":") for r in parsed.requirements)
-    requirements = requirements - {":numeric-fluents"} if ":action-costs" in requirements else requirements
+def _convert_domain(parsed, readable: ReadableDomain, file: str) -> Domain:
+    """Our model of the package's domain, with what `pddl_compat` rewrote read back."""
+    text, placeholder = readable.shown, readable.placeholder
+
+    def typed(term) -> TypedName:
+        return TypedName(_term_name(term), _type_tags(term, placeholder))
 
     parents = []
     for t, parent in (parsed.types or {}).items():
-        if str(t) != OBJECT:
-            parents.append((str(t), str(parent) if parent else OBJECT))
+        if str(t) not in (OBJECT, placeholder):
+            parents.append((str(t), readable.type_name(str(parent)) if parent else OBJECT))
     types = TypeHierarchy(tuple(sorted(parents)))
 
-    constants = tuple(sorted((TypedName(str(c.name), _type_tags(c)) for c in parsed.constants), key=lambda c: c.name))
+    requirements = frozenset(":" + str(r.value).lstrip(":") for r in parsed.requirements) - readable.added
+    if parents:
+        requirements |= {":typing"}  # implied by (:types ...), as planners read it (IPC miconic omits it)
+    if ":action-costs" in requirements:
+        requirements -= {":numeric-fluents"}  # the package wants it beside cost functions; we do not
+
+    constants = tuple(sorted((typed(c) for c in parsed.constants), key=lambda c: c.name))
 
     # Declarations are sets in PDDL: predicates and operators are kept sorted by name,
     # so that the same model read from differently ordered files compares equal.
     predicates = tuple(
         sorted(
             (
-                PredicateDef(str(p.name), tuple(TypedName(_term_name(t), _type_tags(t)) for t in p.terms))
+                PredicateDef(str(p.name), tuple(typed(t) for t in p.terms))
                 for p in parsed.predicates
             ),
             key=lambda p: p.name,
@@ -243,7 +229,7 @@ def _convert_domain(parsed, text: str, file: str) -> Domain:
     functions = tuple(
         sorted(
             (
-                PredicateDef(str(f.name), tuple(TypedName(_term_name(t), _type_tags(t)) for t in f.terms))
+                PredicateDef(str(f.name), tuple(typed(t) for t in f.terms))
                 for f in parsed.functions
             ),
             key=lambda f: f.name,
@@ -268,7 +254,7 @@ def _convert_domain(parsed, text: str, file: str) -> Domain:
         operators.append(
             Operator(
                 name=name,
-                parameters=tuple(TypedName(_term_name(v), _type_tags(v)) for v in action.parameters),
+                parameters=tuple(typed(v) for v in action.parameters),
                 pre=tuple(dict.fromkeys(pos)),
                 pre_neg=tuple(dict.fromkeys(neg)),
                 equalities=tuple(dict.fromkeys(eq)),
@@ -293,11 +279,12 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
     text = _strip_comments(raw)
     if not text.strip():
         raise InputError("empty file, expected a PDDL domain", file=file)
+    readable = readable_domain(text)
     with _nesting_guard(file):
-        tree = _tree("domain", text, file)
-        validation.check_domain_tree(tree, text, file)
-        domain = _convert_domain(_transform("domain", tree, file), text, file)
-    validation.check_domain(domain, text, file)
+        tree = _tree("domain", readable.text, file, readable.shown)
+        validation.check_domain_tree(tree, readable.shown, file)
+        domain = _convert_domain(_transform("domain", tree, file), readable, file)
+    validation.check_domain(domain, readable.shown, file)
     return domain
 
 
@@ -403,6 +390,21 @@ def _single_type(obj: TypedName) -> str | None:
     return None if obj.types == (OBJECT,) else obj.types[0]
 
 
+def _variables(parameters: tuple[TypedName, ...]) -> list:
+    """The `pddl` variables of a typed list; those of type object before a typed one say `- object`.
+
+    The package's formatter writes a variable without types bare, so `(p ?r - object ?b - box)`
+    would come out as `(p ?r ?b - box)`, where ?r is a box.
+    """
+    from pddl.logic.terms import Variable
+
+    last_typed = max((i for i, p in enumerate(parameters) if p.types != (OBJECT,)), default=-1)
+    return [
+        Variable(p.name.lstrip("?"), [t for t in p.types if t != OBJECT or i < last_typed])
+        for i, p in enumerate(parameters)
+    ]
+
+
 def _requirements(names: frozenset[str]):
     from pddl.requirements import Requirements
 
@@ -418,13 +420,10 @@ def domain_to_pddl(domain: Domain) -> str:
     from pddl.logic.base import And, Not
     from pddl.logic.functions import Increase, NumericFunction, NumericValue
     from pddl.logic.predicates import EqualTo, Predicate
-    from pddl.logic.terms import Constant, Variable
+    from pddl.logic.terms import Constant
 
-    def var(p: TypedName):
-        return Variable(p.name.lstrip("?"), [t for t in p.types if t != OBJECT])
-
-    predicates = [Predicate(p.name, *(var(a) for a in p.parameters)) for p in domain.predicates]
-    functions = {NumericFunction(f.name, *(var(a) for a in f.parameters)): "number" for f in domain.functions}
+    predicates = [Predicate(p.name, *_variables(p.parameters)) for p in domain.predicates]
+    functions = {NumericFunction(f.name, *_variables(f.parameters)): "number" for f in domain.functions}
     if domain.has_action_costs and not any(f.name == "total-cost" for f in domain.functions):
         functions[NumericFunction("total-cost")] = "number"
     actions = []
@@ -446,7 +445,7 @@ def domain_to_pddl(domain: Domain) -> str:
         actions.append(
             Action(
                 op.name,
-                [var(p) for p in op.parameters],
+                _variables(op.parameters),
                 precondition=And(*pre),
                 effect=And(*eff),
             )
@@ -457,7 +456,7 @@ def domain_to_pddl(domain: Domain) -> str:
     pdomain = PDomain(
         domain.name,
         requirements=_requirements(frozenset(requirements)),
-        types={t: (p if p != OBJECT else None) for t, p in domain.types.parents} or None,
+        types=dict(domain.types.parents) or None,  # with `object` as a parent, so that it is a type
         constants=[Constant(c.name, _single_type(c)) for c in domain.constants],
         predicates=predicates,
         functions=functions or None,

@@ -38,6 +38,7 @@ def format_step(step: Step) -> str:
 
 def parse_plan_text(text: str, domain: Domain, problem: Problem, file: str = "<plan>") -> Plan:
     """Parse a plan and check every step against the domain and the problem's objects."""
+    text = text.removeprefix("\ufeff")  # a UTF-8 byte-order mark
     objects = {c.name: c.types for c in domain.constants}
     objects.update({o.name: o.types for o in problem.objects})
     steps: list[Step] = []

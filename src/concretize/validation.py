@@ -499,34 +499,20 @@ class _TreeChecks:
             name = "?" * (self.text[token.start_pos - 1] == "?") + token
             raise self.error(f"'{name}' is a PDDL keyword and cannot be a name in ({section.children[1]} ...)", token)
 
-    def typing_error(self, what: str, node: Tree | Token) -> InputError:
-        """Located at the (:requirements ...) that should declare :typing, if there is one."""
-        section, uses = self.section("requirements"), f"the {self.kind} uses types in {what}"
-        if section is None:
-            return self.error(f"{uses} but has no (:requirements ...) declaring :typing", node)
-        return self.error(f"{uses} at line {_line(node)}, but its (:requirements ...) do not declare :typing", section)
-
     def typed(self, node: Tree, noun: str, what: str) -> list[tuple[Token, list[Token]]]:
-        """The entries of the typed list `node`: of declared types, each name once."""
+        """The entries of the typed list `node`: of declared types, each name once.
+
+        Types without the requirement :typing are read as planners read them, as if it were declared.
+        """
         entries = _typed(node.children)
         variables = node.data == "typed_list_variable"
-        last = node.children[-1] if node.children else None
         seen: dict[str, Token] = {}
         for name, types in entries:
             shown = f"?{name}" if variables else str(name)
             label = shown if variables else f"{noun} '{name}'"
             for t in types:
-                if not self.requirements & {":typing", ":adl"}:
-                    raise self.typing_error(what, t)
                 if t not in self.types:
                     raise self.error(f"undeclared type '{t}' of {label} in {what}", t)
-                final = t is last or (isinstance(last, Tree) and any(t is c for c in last.children))
-                if t == OBJECT and not final and self.kind == "domain":
-                    raise self.error(
-                        f"the `pddl` parser cannot read '- object' before other names in {what}: drop it "
-                        "and list these names last (an untyped name is of type object)",
-                        t,
-                    )
             if name in seen:
                 first = seen[name].line
                 raise self.error(f"{noun} '{shown}' is declared twice in {what} (first at line {first})", name)
@@ -618,18 +604,17 @@ class _DomainChecks(_TreeChecks):
         if section is None:
             return
         entries = _typed(section.children[2].children)
-        if entries and not self.requirements & {":typing", ":adl"}:
-            raise self.typing_error("(:types ...)", section)
         parents: dict[str, tuple[Token, str]] = {}
         for name, types in entries:
             parent = str(types[0]) if types else OBJECT
             if name == OBJECT and parent != OBJECT:
                 raise self.error("the type 'object' cannot have a parent type", name)
-            if name in parents:
+            if name in parents:  # `pddl_compat` has dropped a second declaration under object
                 first, first_parent = parents[name]
-                note = f" as a subtype of {first_parent}, here of {parent}" if first_parent != parent else ""
                 raise self.error(
-                    f"type '{name}' is declared twice in (:types ...) (first at line {first.line}{note})", name
+                    f"type '{name}' is declared twice in (:types ...) (first at line {first.line} as a subtype of "
+                    f"{first_parent}, here of {parent}): a type has one parent type",
+                    name,
                 )
             parents[str(name)] = (name, parent)
         for name, (token, _) in parents.items():

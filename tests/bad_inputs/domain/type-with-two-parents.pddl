@@ -1,8 +1,8 @@
-; type 'room' declared twice (as 'area' in IPC storage)
+; type 'room' declared under two types, box and robot (one parent each here)
 (define (domain delivery)
   (:requirements :strips :typing)
-  (:types room box robot - object
-          room - box)
+  (:types room - box box robot - object
+          room - robot)
   (:constants hall - room)
   (:predicates (at ?r - robot ?x - room)
                (in ?b - box ?x - room)

@@ -1,4 +1,4 @@
-; '- object' before other names, which the pddl package cannot read
+; '- object' before other names in a predicate (the `pddl` package alone refuses it)
 (define (domain delivery)
   (:requirements :strips :typing)
   (:types room box robot - object)

@@ -1,7 +1,8 @@
-; types without :typing (as in IPC miconic)
+; type 'room' declared under object and under box (as 'area' in IPC storage): room is a box
 (define (domain delivery)
-  (:requirements :strips)
-  (:types room box robot - object)
+  (:requirements :strips :typing)
+  (:types room box robot - object
+          room - box)
   (:constants hall - room)
   (:predicates (at ?r - robot ?x - room)
                (in ?b - box ?x - room)

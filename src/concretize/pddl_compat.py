@@ -1,0 +1,200 @@
+"""Valid PDDL domains that the `pddl` package (0.5.1) refuses, rewritten into text it reads.
+
+Each rewrite is stated in the terms of the PDDL language alone (never the package's
+grammar rules), keeps every line where it was (text is inserted within a line, never
+across lines), and is undone when `pddl_io` converts the package's objects:
+
+- `object` as a type (`?r - object`, `c - object`, `(either box object)`): the package
+  knows no type `object` unless it is declared, and refuses to declare it (a keyword).
+  Outside (:types ...) it becomes a placeholder type of the same length, declared
+  last in (:types ...) (so a root type), and read back as `object`.
+- a type declared twice in (:types ...), once under `object` (IPC storage:
+  `area - object` and `area - surface`): the package refuses the repetition; the
+  declaration under `object` says nothing more and is blanked out.
+- types used without the requirement :typing (IPC miconic declares only :strips):
+  :typing is added, and `pddl_io` records it as implied when the domain has types.
+- :action-costs without :numeric-fluents: the package wants :numeric-fluents for a
+  cost function; it is added, and dropped again on conversion.
+- an action without :precondition or :effect (both optional in PDDL): the package
+  cannot build it; an empty `()` one is added.
+
+The text given is already lower-cased with comments blanked out (`pddl_io`). Each
+rewrite is one linear pass; none moves a line, so the parser's lines are the file's.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from itertools import count
+
+from concretize.model import OBJECT
+
+_END = r"(?![a-z0-9_\-])"  # the end of a name: PDDL names are letters, digits, '-' and '_'
+_TYPE_SEP_OBJECT = re.compile(r"(?<![a-z0-9_\-])(-\s*)object" + _END)
+_EITHER = re.compile(r"\(\s*either" + _END + r"[^()]*\)")
+_OBJECT_WORD = re.compile(r"(?<![a-z0-9_\-])object" + _END)
+_DOMAIN_DEF = re.compile(r"\(\s*define\s*\(\s*domain\s+[^\s()]+\s*\)")
+_REQUIREMENTS = re.compile(r"\(\s*:requirements" + _END)
+_TYPES = re.compile(r"\(\s*:types" + _END)
+_ACTION_WORDS = re.compile(r"[()]|:(?:action|parameters|precondition|effect)" + _END)
+_WORD = re.compile(r"[^\s()]+")
+
+
+@dataclass(frozen=True)
+class ReadableDomain:
+    """A domain's text as the `pddl` package can read it, and how to read its objects back.
+
+    `text` goes to the parser; `shown` has the same offsets with `object` in place of
+    the placeholder, for messages and line look-ups; `added` are the requirements the
+    rewrite declared that the file does not.
+    """
+
+    text: str
+    shown: str
+    placeholder: str | None
+    added: frozenset[str]
+
+    def type_name(self, name: str) -> str:
+        """The type of the file that `name`, read by the package, stands for."""
+        return OBJECT if name == self.placeholder else name
+
+
+def readable_domain(text: str) -> ReadableDomain:
+    """Rewrite a lower-cased, comment-free domain into text the `pddl` package reads (see the module)."""
+    define = _DOMAIN_DEF.search(text)
+    if define is None:  # not a domain: the parser says what it is
+        return ReadableDomain(text, text, None, frozenset())
+    types = _TYPES.search(text, define.end())
+    types_end = text.find(")", types.end()) if types else -1
+    if types and "(" in text[types.end() : types_end]:
+        types = None  # malformed: the parser reports it
+    edits: list[tuple[int, int, str]] = []  # (start, end, replacement), the text between replaced
+    if types:
+        edits += _redundant_type_declarations(text, types.end(), types_end)
+    placeholder = _placeholder(text) if "object" in text else None
+    after_types = types_end if types else define.end()
+    object_types = _object_types(text, after_types, placeholder) if placeholder else []
+    edits += object_types
+    if not object_types:
+        placeholder = None
+    requirements = _REQUIREMENTS.search(text, define.end())
+    requirements_end = text.find(")", requirements.end()) if requirements else -1
+    if requirements and requirements_end < 0:
+        return ReadableDomain(text, text, None, frozenset())  # never closed: the parser reports it
+    declared = set(_WORD.findall(text, requirements.end(), requirements_end)) if requirements else set()
+    added = [":typing"] if ":typing" not in declared else []
+    if ":action-costs" in declared and ":numeric-fluents" not in declared:
+        added.append(":numeric-fluents")
+    if requirements:
+        if added:
+            edits.append((requirements.end(), requirements.end(), " " + " ".join(added)))
+        declaration_at = requirements_end + 1
+    else:
+        edits.append((define.end(), define.end(), f" (:requirements {' '.join(added)})"))
+        declaration_at = define.end()
+    if placeholder:
+        if types:
+            edits.append((types_end, types_end, f" {placeholder}"))
+        else:
+            edits.append((declaration_at, declaration_at, f" (:types {placeholder})"))
+    edits += _empty_action_parts(text, define.end())
+    rewritten = _apply(text, edits)
+    shown = rewritten.replace(placeholder, OBJECT) if placeholder else rewritten
+    return ReadableDomain(rewritten, shown, placeholder, frozenset(added))
+
+
+def _placeholder(text: str) -> str:
+    """A type name as long as `object` that `text` does not contain."""
+    return next(name for name in (f"obj{i:03d}" for i in count()) if name not in text)
+
+
+def _object_types(text: str, start: int, placeholder: str) -> list[tuple[int, int, str]]:
+    """Every `object` in a type position after `start` (the end of (:types ...)), as the placeholder."""
+    edits = [(m.end(1), m.end(), placeholder) for m in _TYPE_SEP_OBJECT.finditer(text, start)]
+    for either in _EITHER.finditer(text, start):
+        for m in _OBJECT_WORD.finditer(text, either.start(), either.end()):
+            edits.append((m.start(), m.end(), placeholder))
+    return edits
+
+
+def _redundant_type_declarations(text: str, start: int, end: int) -> list[tuple[int, int, str]]:
+    """Blank out the declarations of a type under `object` when the type is declared under another type too.
+
+    Only those: a type with two other parents is left for `validation` to report.
+    """
+    groups: list[tuple[list[re.Match], list[re.Match]]] = []  # (names, [separator, parent])
+    names: list[re.Match] = []
+    words = iter(list(_WORD.finditer(text, start, end)))
+    for word in words:
+        if word.group() != "-":
+            names.append(word)
+            continue
+        parent = next(words, None)
+        groups.append((names, [word, parent] if parent else [word]))
+        names = []
+    if names:
+        groups.append((names, []))
+    parents: dict[str, set[str]] = {}
+    for names, tail in groups:
+        parent = tail[1].group() if len(tail) > 1 else OBJECT
+        for name in names:
+            parents.setdefault(name.group(), set()).add(parent)
+    edits: list[tuple[int, int, str]] = []
+    kept: set[str] = set()
+    for names, tail in groups:
+        parent = tail[1].group() if len(tail) > 1 else OBJECT
+        dropped = []
+        for name in names:
+            others = parents[name.group()] - {OBJECT}
+            if len(others) > 1:
+                continue  # two parents: not ours to decide
+            if name.group() in kept or (parent == OBJECT and others):
+                dropped.append(name)
+            else:
+                kept.add(name.group())
+        edits += [(m.start(), m.end(), " " * len(m.group())) for m in dropped]
+        if dropped and len(dropped) == len(names):  # the group is empty now: its `- parent` goes too
+            edits += [(m.start(), m.end(), " " * len(m.group())) for m in tail]
+    return edits
+
+
+def _empty_action_parts(text: str, start: int) -> list[tuple[int, int, str]]:
+    """`:precondition ()` and `:effect ()` where an action (that has :parameters) has none."""
+    edits: list[tuple[int, int, str]] = []
+    depth, action_depth, seen = 0, None, {}
+    for m in _ACTION_WORDS.finditer(text, start):
+        word = m.group()
+        if word == "(":
+            depth += 1
+        elif word == ")":
+            depth -= 1
+            if action_depth is not None and depth < action_depth:  # the action's own ')'
+                edits += _missing_parts(seen, m.start())
+                action_depth = None
+        elif word == ":action":
+            action_depth, seen = depth, {}
+        elif depth == action_depth:
+            seen.setdefault(word, m.start())
+    return edits
+
+
+def _missing_parts(seen: dict[str, int], close: int) -> list[tuple[int, int, str]]:
+    if ":parameters" not in seen:
+        return []  # the parser reports it
+    edits = []
+    if ":precondition" not in seen:
+        at = seen.get(":effect", close)
+        edits.append((at, at, ":precondition () " if at != close else " :precondition ()"))
+    if ":effect" not in seen:
+        edits.append((close, close, " :effect ()"))
+    return edits
+
+
+def _apply(text: str, edits: list[tuple[int, int, str]]) -> str:
+    """`text` with each (start, end, replacement) made; the edits do not overlap."""
+    parts, at = [], 0
+    for start, end, replacement in sorted(edits, key=lambda e: (e[0], e[1])):
+        parts += [text[at:start], replacement]
+        at = end
+    return "".join([*parts, text[at:]])

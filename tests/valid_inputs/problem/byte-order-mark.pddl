@@ -1,0 +1,9 @@
+﻿; a UTF-8 byte-order mark starts this file
+(define (problem deliver-one)
+  (:domain delivery)
+  (:objects kitchen - room
+            b1 - box
+            r2d2 - robot)
+  (:init (at r2d2 hall) (in b1 hall) (free r2d2)
+         (door hall kitchen) (door kitchen hall))
+  (:goal (and (in b1 kitchen))))

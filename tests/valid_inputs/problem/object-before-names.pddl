@@ -1,0 +1,9 @@
+; '- object' before other names in (:objects ...)
+(define (problem deliver-one)
+  (:domain delivery)
+  (:objects nowhere - object kitchen - room
+            b1 - box
+            r2d2 - robot)
+  (:init (at r2d2 hall) (in b1 hall) (free r2d2)
+         (door hall kitchen) (door kitchen hall))
+  (:goal (and (in b1 kitchen))))
