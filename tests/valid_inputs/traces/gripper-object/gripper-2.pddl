@@ -1,0 +1,6 @@
+(define (problem gripper-2)
+    (:domain gripper-strips)
+    (:objects ball1 ball2 ball3 left right rooma roomb)
+    (:init (at ball1 rooma) (at ball2 rooma) (at ball3 roomb) (at-robby rooma) (ball ball1) (ball ball2) (ball ball3) (free left) (free right) (gripper left) (gripper right) (room rooma) (room roomb))
+    (:goal (and (at ball1 roomb) (at ball2 roomb) (at ball3 rooma)))
+)
