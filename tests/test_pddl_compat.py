@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 from concretize.errors import InputError
-from concretize.pddl_compat import readable_domain
-from concretize.pddl_io import _grammar, _strip_comments, parse_domain_text
+from concretize.strips.pddl_compat import readable_domain
+from concretize.strips.pddl_io import _grammar, _strip_comments, parse_domain_text
 
 from conftest import IPC
 
@@ -44,7 +44,7 @@ ROADS = """(define (domain roads)
 
 def _corpus() -> list[Path]:
     files = sorted(TESTS.glob("*_inputs/**/*.pddl")) + sorted((TESTS / "domains").glob("*.pddl"))
-    return files + (sorted(IPC.glob("*/domain.pddl")) if IPC.is_dir() else [])
+    return files + sorted(IPC.glob("*/domain.pddl"))
 
 
 _WORD = re.compile(r"[^\s()]+")

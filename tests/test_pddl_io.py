@@ -1,5 +1,5 @@
-"""PDDL in and out: round trips on the shared IPC benchmarks, the IPC domains that must be
-rejected, case-insensitivity, and forms of valid PDDL that the `pddl` grammar alone mishandles."""
+"""PDDL in and out: round trips on the IPC test corpus (all 23 domains, miconic and storage
+included), case-insensitivity, and forms of valid PDDL that the `pddl` grammar alone mishandles."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import json
 import pytest
 
 from concretize.errors import InputError
-from concretize.execution import reaches_goal
-from concretize.grounding import ground
-from concretize.pddl_io import (
+from concretize.planning.execution import reaches_goal
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import (
     domain_to_pddl,
     parse_domain,
     parse_domain_text,
@@ -18,17 +18,13 @@ from concretize.pddl_io import (
     parse_problem_text,
     problem_to_pddl,
 )
-from concretize.plans import parse_plan_text
+from concretize.strips.plans import parse_plan_text
 
 from conftest import IPC, ipc
 
-ABSENT = f"the shared IPC benchmarks are not at {IPC} (../shared is absent)"
-needs_ipc = pytest.mark.skipif(not IPC.is_dir(), reason=ABSENT)
 
-def _ipc_domains() -> list:
+def _ipc_domains() -> list[str]:
     """Every domain of the corpus's index.json (all of them are in the STRIPS fragment we read)."""
-    if not IPC.is_dir():
-        return [pytest.param("absent", marks=pytest.mark.skip(reason=ABSENT))]
     return sorted(json.loads((IPC / "index.json").read_text()))
 
 
@@ -48,14 +44,12 @@ def test_ipc_round_trip(name):
         assert parse_problem_text(written, again, f"{path.name} (written)") == problem, path.name
 
 
-@needs_ipc
 def test_the_index_lists_every_ipc_domain():
     index = json.loads((IPC / "index.json").read_text())
     assert sorted(index) == sorted(d.name for d in IPC.iterdir() if d.is_dir())
     assert len(index) == 23
 
 
-@needs_ipc
 def test_miconic_declares_types_without_typing_and_is_read_as_typed():
     assert "(:requirements :strips)" in ipc("miconic").read_text()
     domain = parse_domain(ipc("miconic"))
@@ -66,7 +60,6 @@ def test_miconic_declares_types_without_typing_and_is_read_as_typed():
     assert {o.types for o in problem.objects} == {("floor",), ("passenger",)}
 
 
-@needs_ipc
 def test_storage_area_is_a_surface():
     """`area - object` and then `area - surface`: an area is a surface (and so an object)."""
     domain = parse_domain(ipc("storage"))
@@ -75,7 +68,6 @@ def test_storage_area_is_a_surface():
     assert domain.predicate("in").parameters[0].types == ("crate", "storearea")
 
 
-@needs_ipc
 def test_upper_case_blocksworld_reads_as_lower_case():
     domain = parse_domain(ipc("blocksworld"))
     assert domain.name == "blocks"
@@ -88,7 +80,6 @@ def test_upper_case_blocksworld_reads_as_lower_case():
     assert problem == parse_problem_text(raw.upper(), parse_domain_text(ipc("blocksworld").read_text().upper()))
 
 
-@needs_ipc
 def test_upper_case_plan_steps_match_lower_case_objects():
     index = json.loads((IPC / "index.json").read_text())
     steps = index["blocksworld"]["problems"][0]["reference_optimal_plan"]

@@ -16,17 +16,15 @@ from functools import cache
 
 import pytest
 
-from concretize import heuristics
 from concretize.errors import PlannerError
-from concretize.execution import execute
-from concretize.grounding import ground
-from concretize.pddl_io import parse_domain, parse_problem, parse_problem_text
-from concretize.planner import SearchProblem, astar, relevant_actions
-from concretize.planning import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
+from concretize.planning import heuristics
+from concretize.planning.astar import SearchProblem, astar, relevant_actions
+from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
+from concretize.planning.execution import execute
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 
 from conftest import IPC, ipc
-
-pytestmark = pytest.mark.skipif(not (IPC / "index.json").exists(), reason="../shared/benchmarks/ipc is absent")
 
 DOMAINS = (
     "blocksworld",
@@ -44,12 +42,7 @@ ACTION_COSTS = {"elevators"}
 HEURISTICS = ("blind", "hmax", "lmcut")
 
 
-def _index() -> dict:
-    path = IPC / "index.json"
-    return json.loads(path.read_text()) if path.exists() else {}
-
-
-INDEX = _index()
+INDEX = json.loads((IPC / "index.json").read_text())
 CASES = [(d, p["file"]) for d in DOMAINS if d in INDEX for p in INDEX[d]["problems"]]
 
 

@@ -17,10 +17,10 @@ from pathlib import Path
 import pytest
 
 from concretize import cli
-from concretize.candidates import read_candidates
-from concretize.model import OBJECT, TypedName
-from concretize.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
-from concretize.plans import read_plan
+from concretize.learning.candidates import read_candidates
+from concretize.strips.model import OBJECT, TypedName
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
+from concretize.strips.plans import read_plan
 
 VALID = Path(__file__).resolve().parent / "valid_inputs"
 OK = VALID.parent / "bad_inputs" / "ok"
