@@ -4,12 +4,14 @@ included), case-insensitivity, and forms of valid PDDL that the `pddl` grammar a
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
 from concretize.errors import InputError
 from concretize.planning.execution import reaches_goal
 from concretize.planning.grounding import ground
+from concretize.strips.model import PredicateDef, TypedName
 from concretize.strips.pddl_io import (
     domain_to_pddl,
     parse_domain,
@@ -66,6 +68,16 @@ def test_storage_area_is_a_surface():
     assert dict(domain.types.parents)["area"] == "surface"
     assert domain.types.ancestors("storearea") == ("storearea", "area", "surface", "object")
     assert domain.predicate("in").parameters[0].types == ("crate", "storearea")
+
+
+def test_a_learned_predicate_with_an_object_argument_before_a_typed_one_is_written_as_it_is():
+    """The `pddl` formatter alone writes (pred_1 ?a1 ?a2 - box), where ?a1 is a box."""
+    domain = parse_domain(ipc("depot"))
+    learned = PredicateDef("pred_1", (TypedName("?a1", ("object",)), TypedName("?a2", ("crate",))))
+    domain = replace(domain, predicates=tuple(sorted((*domain.predicates, learned), key=lambda p: p.name)))
+    text = domain_to_pddl(domain)
+    assert "(pred_1 ?a1 - object ?a2 - crate)" in text
+    assert parse_domain_text(text) == domain
 
 
 def test_upper_case_blocksworld_reads_as_lower_case():

@@ -31,9 +31,10 @@ from itertools import count
 from concretize.strips.model import OBJECT
 
 _END = r"(?![a-z0-9_\-])"  # the end of a name: PDDL names are letters, digits, '-' and '_'
-_TYPE_SEP_OBJECT = re.compile(r"(?<![a-z0-9_\-])(-\s*)object" + _END)
+_NAME_CHARS = frozenset("abcdefghijklmnopqrstuvwxyz0123456789-_")
 _EITHER = re.compile(r"\(\s*either" + _END + r"[^()]*\)")
 _OBJECT_WORD = re.compile(r"(?<![a-z0-9_\-])object" + _END)
+_OBJECT_END = re.compile(r"object" + _END)
 _DOMAIN_DEF = re.compile(r"\(\s*define\s*\(\s*domain\s+[^\s()]+\s*\)")
 _REQUIREMENTS = re.compile(r"\(\s*:requirements" + _END)
 _TYPES = re.compile(r"\(\s*:types" + _END)
@@ -111,11 +112,19 @@ def _placeholder(text: str) -> str:
 
 def _object_types(text: str, start: int, placeholder: str) -> list[tuple[int, int, str]]:
     """Every `object` in a type position after `start` (the end of (:types ...)), as the placeholder."""
-    edits = [(m.end(1), m.end(), placeholder) for m in _TYPE_SEP_OBJECT.finditer(text, start)]
-    for either in _EITHER.finditer(text, start):
-        for m in _OBJECT_WORD.finditer(text, either.start(), either.end()):
-            edits.append((m.start(), m.end(), placeholder))
-    return edits
+    starts = {m.start() for m in _OBJECT_END.finditer(text, start) if _after_dash(text, m.start())}
+    if "either" in text:
+        for either in _EITHER.finditer(text, start):
+            starts.update(m.start() for m in _OBJECT_WORD.finditer(text, either.start(), either.end()))
+    return [(at, at + len(OBJECT), placeholder) for at in sorted(starts)]
+
+
+def _after_dash(text: str, at: int) -> bool:
+    """Whether `text[at:]` follows a type separator `-` (a `-` that does not end a name)."""
+    i = at - 1
+    while i >= 0 and text[i].isspace():
+        i -= 1
+    return i >= 0 and text[i] == "-" and (i == 0 or text[i - 1] not in _NAME_CHARS)
 
 
 def _redundant_type_declarations(text: str, start: int, end: int) -> list[tuple[int, int, str]]:
@@ -161,6 +170,9 @@ def _redundant_type_declarations(text: str, start: int, end: int) -> list[tuple[
 
 def _empty_action_parts(text: str, start: int) -> list[tuple[int, int, str]]:
     """`:precondition ()` and `:effect ()` where an action (that has :parameters) has none."""
+    actions = text.count(":action", start)
+    if text.count(":precondition", start) == actions == text.count(":effect", start):
+        return []  # each action has both (or one has two, which the parser reports)
     edits: list[tuple[int, int, str]] = []
     depth, action_depth, seen = 0, None, {}
     for m in _ACTION_WORDS.finditer(text, start):

@@ -1,11 +1,14 @@
 """PDDL in and out through the `pddl` package, plus the checks it does not make.
 
 Reading: the text is lower-cased (PDDL is case-insensitive; the `pddl` grammar
-is not) and parsed with the `pddl` package's grammar into a parse tree that keeps
-lines, on which `concretize.strips.validation` checks what the package leaves out; the
-package's own transformer then builds its objects, which are converted into
-`concretize.strips.model` objects and validated again. Writing goes back through `pddl`
-objects and its formatter, so a written model re-reads as the same model.
+is not), a byte-order mark dropped, a domain rewritten where the package refuses
+valid PDDL (`concretize.strips.pddl_compat`, which keeps every line), and parsed
+with the `pddl` package's grammar into a parse tree that keeps lines, on which
+`concretize.strips.validation` checks what the package leaves out; the package's
+own transformer then builds its objects, which are converted into
+`concretize.strips.model` objects (the rewrite undone) and validated again.
+Writing goes back through `pddl` objects and its formatter, so a written model
+re-reads as the same model.
 """
 
 from __future__ import annotations
@@ -451,6 +454,8 @@ def domain_to_pddl(domain: Domain) -> str:
             )
         )
     requirements = set(domain.requirements)
+    if domain.types.parents:
+        requirements.add(":typing")
     if functions:
         requirements.add(":numeric-fluents")  # the `pddl` package wants it for cost functions
     pdomain = PDomain(
