@@ -110,6 +110,22 @@ def test_messages_quote_object_not_the_placeholder():
     assert "the function (weight ?x - object ?l - lamp) is not supported" in info.value.message
 
 
+@pytest.mark.parametrize(
+    "old,new,line,message",
+    [
+        ("(:types lamp)", "(:types (lamp))", 3, "syntax error in (:types ...): unexpected '('"),
+        ("(:requirements :strips :typing)", "(:requirements)", 2, "syntax error in (:requirements ...): unexpected"),
+        ("(:types lamp)", "(:types lamp - object lamp)", 3, "type 'lamp' is declared twice in (:types ...) (first"),
+    ],
+)
+def test_what_the_parser_refuses_is_not_rewritten(old, new, line, message):
+    """A malformed (:types ...) or (:requirements ...), or a type twice under object, is the file's error."""
+    text = LAMPS.replace("(on ?l - lamp)", "(on ?x - object ?l - lamp)").replace(old, new)
+    with pytest.raises(InputError) as info:
+        parse_domain_text(text, "lamps.pddl")
+    assert (info.value.line, info.value.message[: len(message)]) == (line, message)
+
+
 FORMS = {
     "object before other names in a predicate": (VALID / "object-in-predicate.pddl", "not in available types"),
     "object before other names in parameters": (VALID / "object-in-parameters.pddl", "not in available types"),

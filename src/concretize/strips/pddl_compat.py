@@ -38,6 +38,7 @@ _OBJECT_END = re.compile(r"object" + _END)
 _DOMAIN_DEF = re.compile(r"\(\s*define\s*\(\s*domain\s+[^\s()]+\s*\)")
 _REQUIREMENTS = re.compile(r"\(\s*:requirements" + _END)
 _TYPES = re.compile(r"\(\s*:types" + _END)
+_ACTION = re.compile(r":action" + _END)  # not :action-costs
 _ACTION_WORDS = re.compile(r"[()]|:(?:action|parameters|precondition|effect)" + _END)
 _WORD = re.compile(r"[^\s()]+")
 
@@ -56,20 +57,17 @@ class ReadableDomain:
     placeholder: str | None
     added: frozenset[str]
 
-    def type_name(self, name: str) -> str:
-        """The type of the file that `name`, read by the package, stands for."""
-        return OBJECT if name == self.placeholder else name
-
 
 def readable_domain(text: str) -> ReadableDomain:
     """Rewrite a lower-cased, comment-free domain into text the `pddl` package reads (see the module)."""
+    unchanged = ReadableDomain(text, text, None, frozenset())  # for what the parser will refuse anyway
     define = _DOMAIN_DEF.search(text)
     if define is None:  # not a domain: the parser says what it is
-        return ReadableDomain(text, text, None, frozenset())
+        return unchanged
     types = _TYPES.search(text, define.end())
     types_end = text.find(")", types.end()) if types else -1
-    if types and "(" in text[types.end() : types_end]:
-        types = None  # malformed: the parser reports it
+    if types and (types_end < 0 or "(" in text[types.end() : types_end]):
+        return unchanged
     edits: list[tuple[int, int, str]] = []  # (start, end, replacement), the text between replaced
     if types:
         edits += _redundant_type_declarations(text, types.end(), types_end)
@@ -81,9 +79,11 @@ def readable_domain(text: str) -> ReadableDomain:
         placeholder = None
     requirements = _REQUIREMENTS.search(text, define.end())
     requirements_end = text.find(")", requirements.end()) if requirements else -1
-    if requirements and requirements_end < 0:
-        return ReadableDomain(text, text, None, frozenset())  # never closed: the parser reports it
+    if requirements and (requirements_end < 0 or "(" in text[requirements.end() : requirements_end]):
+        return unchanged
     declared = set(_WORD.findall(text, requirements.end(), requirements_end)) if requirements else set()
+    if requirements and not declared:
+        return unchanged  # (:requirements) needs one
     added = [":typing"] if ":typing" not in declared else []
     if ":action-costs" in declared and ":numeric-fluents" not in declared:
         added.append(":numeric-fluents")
@@ -128,9 +128,10 @@ def _after_dash(text: str, at: int) -> bool:
 
 
 def _redundant_type_declarations(text: str, start: int, end: int) -> list[tuple[int, int, str]]:
-    """Blank out the declarations of a type under `object` when the type is declared under another type too.
+    """Blank out the declarations of a type under `object` when it is declared under one other type too.
 
-    Only those: a type with two other parents is left for `validation` to report.
+    Only those: a type declared twice under the same type, or under two other types, is
+    left for `validation` to report.
     """
     groups: list[tuple[list[re.Match], list[re.Match]]] = []  # (names, [separator, parent])
     names: list[re.Match] = []
@@ -142,35 +143,25 @@ def _redundant_type_declarations(text: str, start: int, end: int) -> list[tuple[
         parent = next(words, None)
         groups.append((names, [word, parent] if parent else [word]))
         names = []
-    if names:
-        groups.append((names, []))
-    parents: dict[str, set[str]] = {}
+    groups.append((names, []))  # the names without a type, of type object
+    parents: dict[str, list[str]] = {}
     for names, tail in groups:
-        parent = tail[1].group() if len(tail) > 1 else OBJECT
         for name in names:
-            parents.setdefault(name.group(), set()).add(parent)
+            parents.setdefault(name.group(), []).append(tail[1].group() if len(tail) > 1 else OBJECT)
     edits: list[tuple[int, int, str]] = []
-    kept: set[str] = set()
     for names, tail in groups:
-        parent = tail[1].group() if len(tail) > 1 else OBJECT
-        dropped = []
-        for name in names:
-            others = parents[name.group()] - {OBJECT}
-            if len(others) > 1:
-                continue  # two parents: not ours to decide
-            if name.group() in kept or (parent == OBJECT and others):
-                dropped.append(name)
-            else:
-                kept.add(name.group())
+        if (tail[1].group() if len(tail) > 1 else OBJECT) != OBJECT:
+            continue
+        dropped = [m for m in names if len([p for p in parents[m.group()] if p != OBJECT]) == 1]
         edits += [(m.start(), m.end(), " " * len(m.group())) for m in dropped]
-        if dropped and len(dropped) == len(names):  # the group is empty now: its `- parent` goes too
+        if dropped and len(dropped) == len(names):  # the group is empty now: its `- object` goes too
             edits += [(m.start(), m.end(), " " * len(m.group())) for m in tail]
     return edits
 
 
 def _empty_action_parts(text: str, start: int) -> list[tuple[int, int, str]]:
     """`:precondition ()` and `:effect ()` where an action (that has :parameters) has none."""
-    actions = text.count(":action", start)
+    actions = len(_ACTION.findall(text, start))
     if text.count(":precondition", start) == actions == text.count(":effect", start):
         return []  # each action has both (or one has two, which the parser reports)
     edits: list[tuple[int, int, str]] = []

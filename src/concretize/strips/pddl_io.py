@@ -207,7 +207,7 @@ def _convert_domain(parsed, readable: ReadableDomain, file: str) -> Domain:
     parents = []
     for t, parent in (parsed.types or {}).items():
         if str(t) not in (OBJECT, placeholder):
-            parents.append((str(t), readable.type_name(str(parent)) if parent else OBJECT))
+            parents.append((str(t), str(parent) if parent else OBJECT))  # a parent is never the placeholder
     types = TypeHierarchy(tuple(sorted(parents)))
 
     requirements = frozenset(":" + str(r.value).lstrip(":") for r in parsed.requirements) - readable.added

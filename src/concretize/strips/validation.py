@@ -611,10 +611,10 @@ class _DomainChecks(_TreeChecks):
                 raise self.error("the type 'object' cannot have a parent type", name)
             if name in parents:  # `pddl_compat` has dropped a second declaration under object
                 first, first_parent = parents[name]
+                note = f" as a subtype of {first_parent}, here of {parent}" if first_parent != parent else ""
+                why = ": a type has one parent type" if note else ""
                 raise self.error(
-                    f"type '{name}' is declared twice in (:types ...) (first at line {first.line} as a subtype of "
-                    f"{first_parent}, here of {parent}): a type has one parent type",
-                    name,
+                    f"type '{name}' is declared twice in (:types ...) (first at line {first.line}{note}){why}", name
                 )
             parents[str(name)] = (name, parent)
         for name, (token, _) in parents.items():
