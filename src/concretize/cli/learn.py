@@ -136,7 +136,7 @@ def register(sub) -> None:
     p = sub.add_parser(
         "learn",
         help="search candidate models that explain teacher traces",
-        description="Model-space search (paper III.D-F): add new predicates to the incomplete domain's "
+        description="Model-space search (paper III.E-G): add new predicates to the incomplete domain's "
         "operators, fewest changes first, until every trace is valid (C1), well-justified (C2) and optimal (C3). "
         "Exit codes: 0 candidates found, 1 none within the bounds, 3 a budget stopped the search "
         "(partial result written), 130 interrupted (partial result written).",

@@ -100,7 +100,7 @@ def compare_plans(complete, problem, result, default: Plan, out: Callable[[str],
     robust = robust_plan(result, project_problem(problem, REMOVED), planner=None)
     ws = robust.worlds
     p_default, _ = evaluate_steps(ws, list(default.steps))
-    out(f"Robust planning (paper III.G): {len(ws.worlds)} worlds, each candidate with each completion mu of the")
+    out(f"Robust planning (paper III.H): {len(ws.worlds)} worlds, each candidate with each completion mu of the")
     out(f"demo's start state (|mu| <= {ws.families[0].max_size} new facts), equally likely:")
     judged = [evaluate_plan(complete, problem, p) for p in (default, robust.plan)]
     rows = [("", "default plan (optimal in M~)", "robust plan")]

@@ -1,4 +1,4 @@
-"""The model space of the paper (III.D): M~ plus new predicates and edits, in canonical form.
+"""The model space of the paper (III.E): M~ plus new predicates and edits, in canonical form.
 
 An edit puts a new predicate into the precondition, add or delete list of one
 operator, binding each of its arguments to a parameter of that operator (or a

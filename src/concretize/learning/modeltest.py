@@ -1,4 +1,4 @@
-"""The model test of the paper (III.D): C1 validity, C2 well-justification, C3 optimality.
+"""The model test of the paper (III.E): C1 validity, C2 well-justification, C3 optimality.
 
 Each trace is grounded once in M~ (`TraceContext`); a candidate model's edits are
 a small patch of extra bits on that grounding (`ModelPatch`). For every trace the

@@ -1,4 +1,5 @@
-"""Model-space search for candidate models: brute force (BF), sample-based (SS), online (OS).
+"""Model-space search for candidate models: brute force (BF, paper III.E), sample-based (SS, III.F),
+online (OS, III.G).
 
 All three are uniform-cost searches over canonical models (cost = number of edits),
 for sigma = 1, 2, ... new predicates up to `max_predicates`, each phase bounded by

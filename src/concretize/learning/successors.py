@@ -5,7 +5,7 @@ existing predicate may first be widened by duplicating columns (the inverse of
 SPEC 3(d)), since a wider predicate restricted to fewer edits can be the narrower
 canonical one. Single-edit successors keep the search uniform-cost by edit count.
 
-Sample-based repairs (paper III.E, with the refinements of docs/search.md). For a
+Sample-based repairs (paper III.F, with the refinements of docs/search.md). For a
 failing model M and any passing model M* that contains it, the repair set holds at
 least one edit of M* minus M, which is what makes SS complete (Theorem 4):
 
