@@ -205,10 +205,16 @@ class _HMaxDijkstra:
         return None
 
 
+# Fact marks of one LM-cut round.
+UNMARKED = 0
+BEFORE_ZONE = 1  # reached from the state without entering the goal zone
+GOAL_ZONE = 2  # reaches the goal through zero-cost supporter edges (the goal plateau)
+
+
 class LMCut:
     """The LM-cut heuristic (Helmert & Domshlak 2009) with incremental h_max updates.
 
-    As in Fast Downward: a full h_max exploration, then repeatedly the goal zone
+    As in Fast Downward: a full h_max exploration, then rounds of: the goal zone
     (facts reaching the goal through zero-cost supporter edges), the cut (actions
     whose supporter is reachable from the state outside the zone and that add a zone
     fact), its minimum cost added to the estimate and subtracted from the cut, and an
@@ -223,91 +229,114 @@ class LMCut:
     def __call__(self, state: int, cap: int | None = None) -> int | None:
         g = self.graph
         start = g.start(state)
-        cost = g.cost[:]
+        cost = g.cost[:]  # the round's remaining action costs
         explored = g.explore(start, cost, INF if cap is None else cap)
         if explored is None:
             return cap
-        hv, supporter = explored
-        goal = g.goal_fact
-        v = hv[goal]
-        if v == INF:
+        hmax, supporter = explored
+        goal_hmax = hmax[g.goal_fact]
+        if goal_hmax == INF:
             return None
-        best = v
-        pre, add, pre_of, add_of, n = g.pre, g.add, g.pre_of, g.add_of, g.n
-        supp_cost = [hv[s] if s >= 0 else INF for s in supporter]
+        best = goal_hmax
+        supporter_hmax = [hmax[s] if s >= 0 else INF for s in supporter]
         h = 0
-        while v:
-            # The goal zone: status 2. Facts reached before it: status 1.
-            status = [0] * n
-            status[goal] = 2
-            stack = [goal]
-            while stack:
-                f = stack.pop()
-                for a in add_of[f]:
-                    if not cost[a]:
-                        s = supporter[a]
-                        if s >= 0 and status[s] != 2:
-                            status[s] = 2
-                            stack.append(s)
-            for f in start:
-                status[f] = 1
-            stack = start[:]
-            cut = []
-            while stack:
-                f = stack.pop()
-                for a in pre_of[f]:
-                    if supporter[a] != f:
-                        continue
-                    effects = add[a]
-                    for q in effects:
-                        if status[q] == 2:
-                            cut.append(a)
-                            break
-                    else:
-                        for q in effects:
-                            if not status[q]:
-                                status[q] = 1
-                                stack.append(q)
+        while goal_hmax:
+            marks = self._goal_zone(supporter, cost)
+            cut = self._cut(start, supporter, marks)
             m = min([cost[a] for a in cut])
             h += m
-            heap = []
-            for a in cut:
-                ca = cost[a] - m
-                cost[a] = ca
-                ca += supp_cost[a]
-                for q in add[a]:
-                    if ca < hv[q]:
-                        hv[q] = ca
-                        heap.append((ca, q))
-            # Incremental h_max: only costs of cut actions went down.
-            heapify(heap)
-            while heap:
-                c, f = heappop(heap)
-                if c > hv[f]:
-                    continue
-                for a in pre_of[f]:
-                    if supporter[a] != f or supp_cost[a] <= c:
-                        continue
-                    s, sc = f, c
-                    for p in pre[a]:
-                        hp = hv[p]
-                        if hp > sc or (hp == sc and p > s):
-                            s, sc = p, hp
-                    supporter[a] = s
-                    old = supp_cost[a]
-                    supp_cost[a] = sc
-                    if sc != old:
-                        ca = sc + cost[a]
-                        for q in add[a]:
-                            if ca < hv[q]:
-                                hv[q] = ca
-                                heappush(heap, (ca, q))
-            v = hv[goal]
-            if h + v > best:
-                best = h + v
+            self._lower_costs(cut, m, cost, hmax, supporter, supporter_hmax)
+            goal_hmax = hmax[g.goal_fact]
+            if h + goal_hmax > best:
+                best = h + goal_hmax
                 if cap is not None and best >= cap:
                     break
         return int(best)
+
+    def _goal_zone(self, supporter: list[int], cost: list[int]) -> list[int]:
+        """Marks with GOAL_ZONE the goal and every fact that supports a zone fact's adder at zero cost."""
+        g = self.graph
+        marks = [UNMARKED] * g.n
+        marks[g.goal_fact] = GOAL_ZONE
+        stack = [g.goal_fact]
+        add_of = g.add_of
+        while stack:
+            f = stack.pop()
+            for a in add_of[f]:
+                if not cost[a]:
+                    s = supporter[a]
+                    if s >= 0 and marks[s] != GOAL_ZONE:
+                        marks[s] = GOAL_ZONE
+                        stack.append(s)
+        return marks
+
+    def _cut(self, start: list[int], supporter: list[int], marks: list[int]) -> list[int]:
+        """The actions, reached from the state outside the zone through supporters, that add a zone fact."""
+        pre_of, add = self.graph.pre_of, self.graph.add
+        for f in start:
+            marks[f] = BEFORE_ZONE
+        stack = start[:]
+        cut = []
+        while stack:
+            f = stack.pop()
+            for a in pre_of[f]:
+                if supporter[a] != f:
+                    continue
+                effects = add[a]
+                for q in effects:
+                    if marks[q] == GOAL_ZONE:
+                        cut.append(a)
+                        break
+                else:
+                    for q in effects:
+                        if not marks[q]:
+                            marks[q] = BEFORE_ZONE
+                            stack.append(q)
+        return cut
+
+    def _lower_costs(
+        self,
+        cut: list[int],
+        m: int,
+        cost: list[int],
+        hmax: list,
+        supporter: list[int],
+        supporter_hmax: list,
+    ) -> None:
+        """Subtract `m` from the cut's costs and update h_max (and the supporters) incrementally."""
+        pre, add, pre_of = self.graph.pre, self.graph.add, self.graph.pre_of
+        heap = []
+        for a in cut:
+            cost_a = cost[a] - m
+            cost[a] = cost_a
+            reached = cost_a + supporter_hmax[a]
+            for q in add[a]:
+                if reached < hmax[q]:
+                    hmax[q] = reached
+                    heap.append((reached, q))
+        # Only costs of cut actions went down: only what they add, and what that supports, can get cheaper.
+        heapify(heap)
+        while heap:
+            c, f = heappop(heap)
+            if c > hmax[f]:
+                continue
+            for a in pre_of[f]:
+                if supporter[a] != f or supporter_hmax[a] <= c:
+                    continue
+                s, sc = f, c  # the new supporter: the costliest precondition (ties to the larger fact id)
+                for p in pre[a]:
+                    hp = hmax[p]
+                    if hp > sc or (hp == sc and p > s):
+                        s, sc = p, hp
+                supporter[a] = s
+                old = supporter_hmax[a]
+                supporter_hmax[a] = sc
+                if sc != old:
+                    reached = sc + cost[a]
+                    for q in add[a]:
+                        if reached < hmax[q]:
+                            hmax[q] = reached
+                            heappush(heap, (reached, q))
 
 
 def make(name: str, problem: SearchProblem) -> Heuristic:
