@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from concretize.errors import InputError
+from concretize.errors import InputError, SettingError
 from concretize.robust.worlds import WorldSet
 from concretize.strips.model import OBJECT, Atom, PredicateDef, TypedName
 
@@ -95,56 +95,125 @@ class Compiled:
     notes: tuple[str, ...] = field(default=(), compare=False)  # written as comments on top of the problem
 
 
+Outcome = tuple[Fraction, int, tuple[Atom, ...]]  # one choice of the chain: probability, model, mu (renamed)
+
+
+@dataclass
+class _Naming:
+    """The compiled problem's fresh names: each model's new predicates, renamed apart, and the model constants."""
+
+    renames: list[dict[str, str]]  # per model: new predicate -> its name in the compiled problem
+    predicates: list[PredicateDef]  # the renamed new predicates
+    model_ids: list[str]
+
+    def renamed(self, mi: int, atoms) -> tuple[Atom, ...]:
+        return tuple(Atom(self.renames[mi].get(a.predicate, a.predicate), a.args) for a in atoms)
+
+
 def compile_worlds(ws: WorldSet, threshold: float) -> Compiled:
     """The compiled problem of the worlds `ws` with goal threshold `threshold`."""
     if not 0 <= threshold <= 1:
-        raise InputError(f"--threshold must be between 0 and 1, got {threshold:g}")
+        raise SettingError("threshold", f"must be between 0 and 1, got {threshold:g}")
     task = ws.task
     incomplete, problem = task.domain, task.problem
     taken = {p.name for p in incomplete.predicates} | {op.name for op in incomplete.operators}
     taken |= {o.name for o in (*incomplete.constants, *problem.objects)}
+    naming = _name_models(ws, taken)
+    outcomes = _outcomes(ws, naming)
+    outcome_ids = [_fresh(f"cz_o{k + 1}", taken) for k in range(len(outcomes))]
+    picks = [Atom(PICK, (o,)) for o in outcome_ids[:-1]]
+    actions = [_init_action(outcomes, picks, naming.model_ids), *_model_actions(ws, naming)]
+    cpts = _chain_cpts(outcomes, picks)
+    if ws.completions == "powerset":
+        for mi, m in enumerate(ws.models):
+            atoms = naming.renamed(mi, (task.facts[b.bit_length() - 1] for b in m.relevant))
+            cpts.extend(Cpt(a, ((0.5, ()),)) for a in atoms)
+    own = (
+        PredicateDef(FRESH),
+        PredicateDef(READY),
+        PredicateDef(MODEL, (TypedName("?m", (MODEL_TYPE,)),)),
+        PredicateDef(PICK, (TypedName("?o", (OUTCOME_TYPE,)),)),
+    )
+    return Compiled(
+        domain_name=f"{incomplete.name}-robust",
+        problem_name=f"{problem.name}-robust",
+        types=(*incomplete.types.parents, (MODEL_TYPE, OBJECT), (OUTCOME_TYPE, OBJECT)),
+        constants=(
+            *incomplete.constants,
+            *(TypedName(m, (MODEL_TYPE,)) for m in naming.model_ids),
+            *(TypedName(o, (OUTCOME_TYPE,)) for o in outcome_ids),
+        ),
+        predicates=(*incomplete.predicates, *naming.predicates, *own),
+        actions=tuple(actions),
+        objects=problem.objects,
+        init=(*sorted(problem.init), Atom(FRESH)),
+        cpts=tuple(cpts),
+        goal=tuple((a, True) for a in problem.goal) + tuple((a, False) for a in problem.goal_neg),
+        threshold=threshold,
+        notes=_notes(ws, naming.model_ids, outcome_ids, outcomes),
+    )
+
+
+def _name_models(ws: WorldSet, taken: set[str]) -> _Naming:
+    """Candidate i's new predicate p becomes `ci_p`; model i is the constant `cz_mi`."""
+    incomplete = ws.task.domain
     renames: list[dict[str, str]] = []
-    new_preds: list[PredicateDef] = []
+    predicates: list[PredicateDef] = []
     for m in ws.models:
         ren = {}
         for p in m.domain.predicates:
             if not incomplete.has_predicate(p.name):
                 ren[p.name] = _fresh(f"c{m.index + 1}_{p.name}", taken)
-                new_preds.append(PredicateDef(ren[p.name], p.parameters))
+                predicates.append(PredicateDef(ren[p.name], p.parameters))
         renames.append(ren)
-    model_ids = [_fresh(f"cz_m{m.index + 1}", taken) for m in ws.models]
+    return _Naming(renames, predicates, [_fresh(f"cz_m{m.index + 1}", taken) for m in ws.models])
 
-    def renamed(mi: int, atoms) -> tuple[Atom, ...]:
-        return tuple(Atom(renames[mi].get(a.predicate, a.predicate), a.args) for a in atoms)
 
-    # outcomes of the chain: (probability, model, mu atoms)
+def _outcomes(ws: WorldSet, naming: _Naming) -> list[Outcome]:
+    """The categorical choice `cz_init` makes: the worlds (learned completions) or the models (powerset)."""
     if ws.completions == "learned":
-        outcomes = [(w.probability, w.model, renamed(w.model, ws.mu_atoms(w))) for w in ws.worlds]
-    else:
-        outcomes = [(m.weight, mi, ()) for mi, m in enumerate(ws.models)]
-    outcome_ids = [_fresh(f"cz_o{k + 1}", taken) for k in range(len(outcomes))]
-    picks = [Atom(PICK, (o,)) for o in outcome_ids[:-1]]
+        return [(w.probability, w.model, naming.renamed(w.model, ws.mu_atoms(w))) for w in ws.worlds]
+    return [(m.weight, mi, ()) for mi, m in enumerate(ws.models)]
+
+
+def _init_action(outcomes: list[Outcome], picks: list[Atom], model_ids: list[str]) -> Action:
+    """`cz_init`: needs and deletes `cz_fresh`, adds `cz_ready` and, per outcome, its model and mu.
+
+    Outcome k's guard is "picks 1..k-1 false, pick k true" (the last outcome: all false).
+    """
     setup: list[Atom] = [Atom(READY)]
-    init_effects = []
+    effects = []
     for k, (_, mi, mu) in enumerate(outcomes):
         guard = tuple((x, False) for x in picks[:k]) + (((picks[k], True),) if k < len(picks) else ())
         if guard:
-            init_effects.append(Effect(guard, (Atom(MODEL, (model_ids[mi],)), *mu), ()))
+            effects.append(Effect(guard, (Atom(MODEL, (model_ids[mi],)), *mu), ()))
         else:  # a single outcome: certain
             setup.extend((Atom(MODEL, (model_ids[mi],)), *mu))
-    init_effects.insert(0, Effect((), tuple(setup), (Atom(FRESH),)))
-    actions = [Action(INIT_ACTION, (), ((Atom(FRESH), True),), tuple(init_effects))]
-    for op in incomplete.operators:
+    effects.insert(0, Effect((), tuple(setup), (Atom(FRESH),)))
+    return Action(INIT_ACTION, (), ((Atom(FRESH), True),), tuple(effects))
+
+
+def _model_actions(ws: WorldSet, naming: _Naming) -> list[Action]:
+    """Each action of M~, needing only `cz_ready`, with one conditional effect per model.
+
+    Generous execution turns the model's precondition into the effect's condition.
+    """
+    actions = []
+    for op in ws.task.domain.operators:
         effects = []
         for mi, m in enumerate(ws.models):
             mop = m.domain.operator(op.name)
-            cond = [(Atom(MODEL, (model_ids[mi],)), True)]
-            cond += [(a, True) for a in renamed(mi, mop.pre)]
+            cond = [(Atom(MODEL, (naming.model_ids[mi],)), True)]
+            cond += [(a, True) for a in naming.renamed(mi, mop.pre)]
             cond += [(a, False) for a in mop.pre_neg]
             cond += [(Atom("=", (x, y)), eq) for x, y, eq in mop.equalities]
-            effects.append(Effect(tuple(cond), renamed(mi, mop.add), renamed(mi, mop.delete)))
+            effects.append(Effect(tuple(cond), naming.renamed(mi, mop.add), naming.renamed(mi, mop.delete)))
         actions.append(Action(op.name, op.parameters, ((Atom(READY), True),), tuple(effects)))
+    return actions
 
+
+def _chain_cpts(outcomes: list[Outcome], picks: list[Atom]) -> list[Cpt]:
+    """The chain x_1..x_{n-1} of the categorical choice: P(x_k | not x_{k-1}) = p_k / (1 - p_1 - ... - p_{k-1})."""
     cpts = []
     rest = Fraction(1)
     for k, pick in enumerate(picks):
@@ -152,16 +221,13 @@ def compile_worlds(ws: WorldSet, threshold: float) -> Compiled:
         rest -= outcomes[k][0]
         row = (_open_unit(q), ((picks[k - 1], False),) if k else ())
         cpts.append(Cpt(pick, (row, (0.5, ((picks[k - 1], True),))) if k else (row,)))
-    if ws.completions == "powerset":
-        for mi, m in enumerate(ws.models):
-            cpts.extend(Cpt(a, ((0.5, ()),)) for a in renamed(mi, (task.facts[b.bit_length() - 1] for b in m.relevant)))
-    own = (
-        PredicateDef(FRESH),
-        PredicateDef(READY),
-        PredicateDef(MODEL, (TypedName("?m", (MODEL_TYPE,)),)),
-        PredicateDef(PICK, (TypedName("?o", (OUTCOME_TYPE,)),)),
-    )
-    notes = [
+    return cpts
+
+
+def _notes(ws: WorldSet, model_ids: list[str], outcome_ids: list[str], outcomes: list[Outcome]) -> tuple[str, ...]:
+    """The comments on top of the problem: what each model constant and each outcome stands for."""
+    n_picks = len(outcome_ids) - 1
+    return (
         f"Robust planning over {len(ws.models)} candidate model(s), {ws.completions} start-state completions"
         + ("" if ws.exact else f" ({ws.samples} sampled worlds of {ws.population})")
         + f"; run {INIT_ACTION} first, then the plan.",
@@ -173,27 +239,9 @@ def compile_worlds(ws: WorldSet, threshold: float) -> Compiled:
             f"{outcome_ids[k]} = {ws.models[mi].name}"
             + (f" + {{{' '.join(map(str, mu))}}}" if ws.completions == "learned" else " + random new atoms")
             + f" (p = {float(p):.6g}): "
-            + (f"(cz_pick {outcome_ids[k]}) is the first true cz_pick" if k < len(picks) else "no cz_pick is true")
+            + (f"(cz_pick {outcome_ids[k]}) is the first true cz_pick" if k < n_picks else "no cz_pick is true")
             for k, (p, mi, mu) in enumerate(outcomes)
         ),
-    ]
-    return Compiled(
-        domain_name=f"{incomplete.name}-robust",
-        problem_name=f"{problem.name}-robust",
-        types=(*incomplete.types.parents, (MODEL_TYPE, OBJECT), (OUTCOME_TYPE, OBJECT)),
-        constants=(
-            *incomplete.constants,
-            *(TypedName(m, (MODEL_TYPE,)) for m in model_ids),
-            *(TypedName(o, (OUTCOME_TYPE,)) for o in outcome_ids),
-        ),
-        predicates=(*incomplete.predicates, *new_preds, *own),
-        actions=tuple(actions),
-        objects=problem.objects,
-        init=(*sorted(problem.init), Atom(FRESH)),
-        cpts=tuple(cpts),
-        goal=tuple((a, True) for a in problem.goal) + tuple((a, False) for a in problem.goal_neg),
-        threshold=threshold,
-        notes=tuple(notes),
     )
 
 
