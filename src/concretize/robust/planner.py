@@ -265,6 +265,65 @@ class _Joint:
                 yield idx, cost, tuple(new)
 
 
+class _BranchAndBound:
+    """The open list of joint states ranked by (U, f), the cheapest path known to each, and the incumbent."""
+
+    def __init__(self, joint: _Joint, start: tuple[int, ...]) -> None:
+        self.joint = joint
+        p0, u0, h0 = joint.evaluate(start)
+        self.best_p, self.best_c, self.best_s = p0, 0, start  # the incumbent: mass in goal states, cost, end state
+        self.best_g: dict[tuple[int, ...], int] = {start: 0}
+        self.parent: dict[tuple[int, ...], tuple[tuple[int, ...], int]] = {}
+        self.sharpened: set[tuple[int, ...]] = set()
+        self.heap: list = []  # (-U, f, -g, tie-breaker, state)
+        self.counter = 0
+        self.expanded = self.generated = 0
+        if _better(u0, h0, p0, 0):
+            self.heap.append((-u0, h0, 0, self.counter, start))
+
+    def pop(self) -> tuple[Fraction, int, int, tuple[int, ...]] | None:
+        """The best open node (U, f, g, state), skipping entries a cheaper path made stale; None when none is left."""
+        while self.heap:
+            neg_u, f, neg_g, _, state = heapq.heappop(self.heap)
+            if -neg_g == self.best_g[state]:
+                return -neg_u, f, -neg_g, state
+        return None
+
+    def can_beat_incumbent(self, u: Fraction, f: int) -> bool:
+        return _better(u, f, self.best_p, self.best_c)
+
+    def sharpen(self, u: Fraction, f: int, g: int, state: tuple[int, ...]) -> bool:
+        """Lazy evaluation: the strong cost bound on a node's first pop; True if it rose and the node was requeued."""
+        if state in self.sharpened:
+            return False
+        self.sharpened.add(state)
+        h = self.joint.sharper(state)
+        if h is None or g + h <= f:
+            return False
+        self.counter += 1
+        heapq.heappush(self.heap, (-u, g + h, -g, self.counter, state))
+        return True
+
+    def expand(self, state: tuple[int, ...], g: int) -> None:
+        """Generate the successors: each is a plan (it may become the incumbent) and, if it can beat it, a node."""
+        self.expanded += 1
+        joint, best_g = self.joint, self.best_g
+        for idx, cost, succ in joint.successors(state):
+            ng = g + cost
+            old = best_g.get(succ)
+            if old is not None and old <= ng:
+                continue
+            best_g[succ] = ng
+            self.parent[succ] = (state, idx)
+            self.generated += 1
+            p, u, h = joint.evaluate(succ)
+            if _better(p, ng, self.best_p, self.best_c):
+                self.best_p, self.best_c, self.best_s = p, ng, succ
+            if _better(u, ng + h, self.best_p, self.best_c):
+                self.counter += 1
+                heapq.heappush(self.heap, (-u, ng + h, -ng, self.counter, succ))
+
+
 def search(
     ws: WorldSet,
     time_limit: float | None = None,
@@ -275,64 +334,31 @@ def search(
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + time_limit
     joint = _Joint(ws, heuristic)
-    start = tuple(w.init for w in ws.worlds)
-    p0, u0, h0 = joint.evaluate(start)
-    best_p, best_c, best_s = p0, 0, start
-    best_g: dict[tuple[int, ...], int] = {start: 0}
-    parent: dict[tuple[int, ...], tuple[tuple[int, ...], int]] = {}
-    sharpened: set[tuple[int, ...]] = set()
-    heap: list = []
-    counter = 0
-    if _better(u0, h0, best_p, best_c):
-        heap.append((-u0, h0, 0, counter, start))
-    expanded = generated = 0
+    bb = _BranchAndBound(joint, tuple(w.init for w in ws.worlds))
     stop: str | None = None
-    bound = best_p
-    while heap:
-        neg_u, f, neg_g, _, state = heapq.heappop(heap)
-        g = best_g[state]
-        if -neg_g != g:
-            continue  # a cheaper path to this state was found after it was queued
-        u = -neg_u
-        if not _better(u, f, best_p, best_c):
-            break  # no open node can beat the incumbent
-        if state not in sharpened:
-            # Lazy evaluation: the strong cost bound only for the nodes popped; requeue if it rose.
-            sharpened.add(state)
-            h = joint.sharper(state)
-            if h is not None and g + h > f:
-                counter += 1
-                heapq.heappush(heap, (neg_u, g + h, neg_g, counter, state))
-                continue
-        if expanded % CHECK_EVERY == 0:
+    bound = bb.best_p
+    while (node := bb.pop()) is not None:
+        u, f, g, state = node
+        if not bb.can_beat_incumbent(u, f):
+            break  # no open node can: the incumbent is optimal
+        if bb.sharpen(u, f, g, state):
+            continue
+        if bb.expanded % CHECK_EVERY == 0:
             if deadline is not None and time.perf_counter() > deadline:
                 stop = f"time limit of {time_limit:g} s"
-            elif max_expansions is not None and expanded >= max_expansions:
+            elif max_expansions is not None and bb.expanded >= max_expansions:
                 stop = f"expansion limit of {max_expansions}"
             if stop:
-                bound = max(best_p, u)
+                bound = max(bb.best_p, u)
                 break
-        expanded += 1
-        for idx, cost, succ in joint.successors(state):
-            ng = g + cost
-            old = best_g.get(succ)
-            if old is not None and old <= ng:
-                continue
-            best_g[succ] = ng
-            parent[succ] = (state, idx)
-            generated += 1
-            p, u_s, h = joint.evaluate(succ)
-            if _better(p, ng, best_p, best_c):
-                best_p, best_c, best_s = p, ng, succ
-            if _better(u_s, ng + h, best_p, best_c):
-                counter += 1
-                heapq.heappush(heap, (-u_s, ng + h, -ng, counter, succ))
+        bb.expand(state, g)
     if stop is None:
-        bound = best_p
-    plan = path_to(best_s, parent)
+        bound = bb.best_p
+    plan = path_to(bb.best_s, bb.parent)
     # The path can be cheaper than recorded when an ancestor was reached more cheaply later.
     cost = sum(joint.actions[i][2] for i in plan)
-    return SearchOutcome(plan, best_p, cost, bound, stop is None, stop, expanded, generated, time.perf_counter() - t0)
+    seconds = time.perf_counter() - t0
+    return SearchOutcome(plan, bb.best_p, cost, bound, stop is None, stop, bb.expanded, bb.generated, seconds)
 
 
 def evaluate_steps(ws: WorldSet, steps: list[Step]) -> tuple[Fraction, list[WorldRun]]:

@@ -222,19 +222,13 @@ def _convert_domain(parsed, readable: ReadableDomain, file: str) -> Domain:
     # so that the same model read from differently ordered files compares equal.
     predicates = tuple(
         sorted(
-            (
-                PredicateDef(str(p.name), tuple(typed(t) for t in p.terms))
-                for p in parsed.predicates
-            ),
+            (PredicateDef(str(p.name), tuple(typed(t) for t in p.terms)) for p in parsed.predicates),
             key=lambda p: p.name,
         )
     )
     functions = tuple(
         sorted(
-            (
-                PredicateDef(str(f.name), tuple(typed(t) for t in f.terms))
-                for f in parsed.functions
-            ),
+            (PredicateDef(str(f.name), tuple(typed(t) for t in f.terms)) for f in parsed.functions),
             key=lambda f: f.name,
         )
     )
