@@ -66,15 +66,24 @@ HEADER = (
 
 
 def _child(config_name: str, method: str, limit: float, planner: str) -> dict:
-    """One measurement, in this (fresh) process; works with the current and earlier package versions."""
+    """One measurement, in this (fresh) process; works with this package and with earlier versions
+    (before the subpackages: the modules sat at the top, and the stats were a dict)."""
     import dataclasses
     import resource
     import time
 
-    from concretize.configs import configuration, instances
-    from concretize.learning import LearnSettings, learn
-    from concretize.planning import BuiltinPlanner
-    from concretize.traces import teacher_traces
+    try:
+        from concretize.api import learn
+        from concretize.evaluation.configs import configuration, instances
+        from concretize.learning.settings import LearnSettings
+        from concretize.planning.backends import BuiltinPlanner
+        from concretize.traces.teacher import teacher_traces
+    except ImportError:  # an earlier layout
+        from concretize.configs import configuration, instances
+
+        from concretize.learning import LearnSettings, learn
+        from concretize.planning import BuiltinPlanner
+        from concretize.traces import teacher_traces
 
     known = {f.name for f in dataclasses.fields(LearnSettings)}
     overrides: dict = {"time_limit": limit, "planner": planner}
@@ -91,12 +100,12 @@ def _child(config_name: str, method: str, limit: float, planner: str) -> dict:
     start = time.perf_counter()
     result = learn(incomplete, traces, settings)
     seconds = time.perf_counter() - start
-    s = result.stats
+    s = result.stats if isinstance(result.stats, dict) else result.stats.to_json(settings)
     return {
         "searched": s["models_searched"],
         "c3": s["c3_calls"],
         "candidates": len(result.candidates),
-        "complete": result.complete,
+        "complete": s["complete"],
         "seconds": seconds,
         "phases": s["phases"],
         "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
@@ -159,11 +168,15 @@ def ratios(results: list[tuple[str, str, dict, dict]]) -> list[str]:
         if new.get("complete") and ref.get("complete"):
             t = new["seconds"] / ref["seconds"] if ref["seconds"] else float("nan")
             m = new["searched"] / ref["searched"] if ref["searched"] else float("nan")
-            out.append(f"- {config} {method}: time x{t:.2f}, models searched x{m:.2f}, "
-                       f"peak memory {ref['peak_mib']:.0f} -> {new['peak_mib']:.0f} MiB")
+            out.append(
+                f"- {config} {method}: time x{t:.2f}, models searched x{m:.2f}, "
+                f"peak memory {ref['peak_mib']:.0f} -> {new['peak_mib']:.0f} MiB"
+            )
         elif new.get("complete") and "searched" in ref:
-            out.append(f"- {config} {method}: finishes in {new['seconds']:.1f} s; the reference stopped at its "
-                       f"limit after {ref['searched']} models ({ref['peak_mib']:.0f} MiB)")
+            out.append(
+                f"- {config} {method}: finishes in {new['seconds']:.1f} s; the reference stopped at its "
+                f"limit after {ref['searched']} models ({ref['peak_mib']:.0f} MiB)"
+            )
     return out
 
 

@@ -6,14 +6,15 @@ from itertools import combinations
 from pathlib import Path
 
 from concretize.data import data_path, demonstrations
-from concretize.execution import reaches_goal, unjustified_step
-from concretize.grounding import ground
-from concretize.modelspace import ADD, DEL, PRE, CandidateModel, ModelKey, ModelSpace, expansions
-from concretize.modeltest import ModelTester
-from concretize.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.successors import with_edit
-from concretize.traces import Trace, demonstrated_traces, teacher_traces
+from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace, expansions
+from concretize.learning.modeltest import ModelTester
+from concretize.learning.successors import with_edit
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.execution import reaches_goal, unjustified_step
+from concretize.planning.grounding import ground
+from concretize.strips.model import Part
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
+from concretize.traces.teacher import Trace, demonstrated_traces, teacher_traces
 
 DOMAINS = Path(__file__).resolve().parent / "domains"
 
@@ -74,7 +75,7 @@ def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicate
     for p, (arity, _) in enumerate(key):
         for widen in expansions(arity, max_arity):
             for op in range(len(ops)):
-                for part in (PRE, ADD, DEL):
+                for part in Part:
                     for b in space.bindings(op, len(widen)):
                         m = with_edit(key, p, widen, (op, part, b))
                         if m is not None:
@@ -83,7 +84,7 @@ def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicate
         for op, o in enumerate(ops):
             for w in range(max_arity + 1):
                 for b in combinations(range(len(o.parameters)), w):
-                    for part in (PRE, ADD, DEL):
+                    for part in Part:
                         out.add(with_edit(key, None, (), (op, part, b)))  # type: ignore[arg-type]
     return out
 

@@ -17,9 +17,9 @@ import pytest
 
 from concretize import cli
 from concretize.errors import InputError
-from concretize.pddl_io import parse_domain, parse_problem
-from concretize.plans import read_plan
-from concretize.traces import load_trace_dir
+from concretize.strips.pddl_io import parse_domain, parse_problem
+from concretize.strips.plans import read_plan
+from concretize.traces.teacher import load_trace_dir
 
 BAD = Path(__file__).resolve().parent / "bad_inputs"
 TABLE = json.loads((BAD / "expected.json").read_text())
@@ -75,6 +75,7 @@ def test_every_corpus_file_is_used():
     used = {a for c in CASES for a in c["argv"]}
     inputs = [p for sub in ("domain", "problem", "plan", "remove") for p in (BAD / sub).iterdir()]
     inputs += [d for d in (BAD / "traces").iterdir() if d.name != "ok"]
+    inputs += list((BAD / "demonstrations").iterdir())
     unused = sorted(str(p.relative_to(BAD)) for p in inputs if str(p.relative_to(BAD)) not in used)
     assert unused == []
 

@@ -12,12 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from concretize.bench.report import write_report
-from concretize.bench.runner import append_record, read_results, run_pair
-from concretize.bench.suites import Suite
-from concretize.configs import Configuration
-from concretize.modelspace import ModelSpace
-from concretize.successors import SuccessorGenerator
+from concretize.evaluation.configs import Configuration
+from concretize.evaluation.report import write_report
+from concretize.evaluation.runner import append_record, read_results, run_pair
+from concretize.evaluation.suites import Suite
+from concretize.learning.modelspace import ModelSpace
+
+from helpers import single_edits
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 TINY = Configuration("tiny-box", "packing", ("box_open",), seed=1, traces=2, tests=2, max_arity=2,
@@ -42,10 +43,9 @@ def test_a_configuration_end_to_end(records):
     assert not ss["true_model_found"]
     # BF tests every model of cost <= 2 (the candidate's cost): count them independently.
     space = ModelSpace(TINY.incomplete, TINY.max_arity)
-    gen = SuccessorGenerator(space, TINY.max_arity, 1, 2)
     level, total = {()}, 1
     for _ in range(2):
-        level = set().union(*(gen.all_single_edits(k) for k in level))
+        level = set().union(*(single_edits(space, k, TINY.max_arity, 1) for k in level))
         total += len(level)
     assert bf["models_searched"] == total
     assert ss["models_searched"] < bf["models_searched"]
@@ -59,21 +59,29 @@ def test_a_configuration_end_to_end(records):
     assert "plan_success" not in bf  # BF records carry only the default plans
 
 
-def test_an_online_search_that_dead_ends_is_recorded_with_its_figures(tmp_path):
-    """Gold-miner without holds-laser: OS keeps the one candidate of traces 1-2, which no edit
-    within max_changes = 4 repairs for trace 3, so OS ends with none (SS finds 2): a result, not an error."""
+def test_the_papers_online_search_dead_ends_where_ours_restarts(tmp_path):
+    """Gold-miner without holds-laser: the paper's OS keeps the one candidate of traces 1-2, which no
+    edit within max_changes = 4 repairs for trace 3, so it ends with none (a result, not an error);
+    ours restarts that iteration from M~ with traces 1-3 and ends with SS's candidates."""
     suite = Suite("test", ("miner-laser",), time_limit=60, plan_time_limit=10, max_tests=2, fig2=False)
-    r = run_pair("miner-laser", "os", suite)
-    assert r["status"] == "ok"
-    assert r["candidates"] == 0 and r["candidates_by_traces"] == [1, 1, 0]
-    assert r["models_searched"] > 0
-    assert r["tests"] == 2 and r["plan_success"] == 0 and r["avg_cost_increase"] is None
-    append_record(tmp_path / "r.jsonl", r)
+    paper, ours, ss = (run_pair("miner-laser", m, suite) for m in ("os-paper", "os", "ss"))
+    assert paper["status"] == ours["status"] == "ok"
+    assert paper["candidates"] == 0 and paper["candidates_by_traces"] == [1, 1, 0]
+    assert paper["models_searched"] > 0 and paper["os_restarts"] == 0
+    assert paper["tests"] == 2 and paper["plan_success"] == 0 and paper["avg_cost_increase"] is None
+    assert ours["os_restarts"] == 1 and ours["candidates_by_traces"][:3] == [1, 1, ss["candidates"]]
+    assert ours["candidates"] == ss["candidates"] == 2
+    assert ours["plan_success"] == ss["plan_success"] == 2
+    for r in (paper, ours):
+        append_record(tmp_path / "r.jsonl", r)
     write_report(tmp_path / "r.jsonl", tmp_path / "report")
     md = (tmp_path / "report" / "table1.md").read_text()
-    assert "| Miner: holds-laser | 4 | - | - | " + str(r["models_searched"]) + " | - | - | 0 |" in md
-    assert "OS finished without any candidate model in miner-laser" in md
-    assert "OS robust plans succeed in M* on 0 of 2 held-out problems where the default plan fails" in md
+    assert "| Miner: holds-laser | 4 | - | - | " + str(ours["models_searched"]) + " | - | - | 2 |" in md
+    assert "OS (paper) finished without any candidate model in miner-laser" in md
+    assert "OS (paper) robust plans succeed in M* on 0 of 2 held-out problems where the default plan fails" in md
+    assert "OS restarted from M~ with every trace so far (iterations) in miner-laser (1)" in md
+    online = f"| Miner: holds-laser | 4 | {ours['models_searched']} | {paper['models_searched']} | 2 | 0 |"
+    assert online in md
 
 
 def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
@@ -140,7 +148,7 @@ def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):
 
 def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     paths = write_report(FIXTURES / "bench_results.jsonl", tmp_path)
-    assert [p.name for p in paths] == ["table1.md", "table1.csv", "fig2.png", "fig2.svg"]
+    assert [p.name for p in paths] == ["table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg"]
     md = (tmp_path / "table1.md").read_text()
     # Our row: BF timed out (dashes), SS and OS finished; the paper's rows follow it.
     row = "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |"

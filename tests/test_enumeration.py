@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 from concretize.data import data_path
-from concretize.enumeration import ModelEnumerator, parent
-from concretize.modelspace import ModelSpace, canonical_model, canonical_predicate
-from concretize.pddl_io import parse_domain, parse_domain_text
+from concretize.learning.enumeration import ModelEnumerator, parent
+from concretize.learning.modelspace import ModelSpace, canonical_model, canonical_predicate
+from concretize.strips.pddl_io import parse_domain, parse_domain_text
 
 from helpers import DOMAINS, single_edits
 

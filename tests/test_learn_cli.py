@@ -7,9 +7,9 @@ import json
 import pytest
 
 import concretize
-from concretize.candidates import read_candidates
 from concretize.cli import main
 from concretize.data import data_path
+from concretize.learning.candidates import read_candidates
 
 PACKING = str(data_path("packing", "domain.pddl"))
 PROBLEMS = [str(data_path("packing", "paper.pddl")), str(data_path("packing", "train2.pddl"))]
@@ -100,7 +100,7 @@ def test_python_api_mirrors_the_cli(trace_dir, tmp_path):
     assert result.complete
     assert len(result.candidates) == 5
     assert (tmp_path / "c" / "manifest.json").exists()
-    assert result.stats["fail_earlier_trace"] == 0
+    assert result.stats.fail_earlier_trace == 0
 
 
 def test_memory_limit_is_a_budget(trace_dir, tmp_path):

@@ -1,16 +1,18 @@
-"""PDDL in and out: round trips on the IPC test corpus, the IPC domains that must be
-rejected, case-insensitivity, and forms of valid PDDL that the `pddl` grammar alone mishandles."""
+"""PDDL in and out: round trips on the IPC test corpus (all 23 domains, miconic and storage
+included), case-insensitivity, and forms of valid PDDL that the `pddl` grammar alone mishandles."""
 
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
 from concretize.errors import InputError
-from concretize.execution import reaches_goal
-from concretize.grounding import ground
-from concretize.pddl_io import (
+from concretize.planning.execution import reaches_goal
+from concretize.planning.grounding import ground
+from concretize.strips.model import PredicateDef, TypedName
+from concretize.strips.pddl_io import (
     domain_to_pddl,
     parse_domain,
     parse_domain_text,
@@ -18,25 +20,19 @@ from concretize.pddl_io import (
     parse_problem_text,
     problem_to_pddl,
 )
-from concretize.plans import parse_plan_text
+from concretize.strips.plans import parse_plan_text
 
 from conftest import IPC, ipc
 
-# IPC domains that are not typed STRIPS as written: (line, message) of the error they must give.
-REJECTED = {
-    "miconic": (2, "uses types in (:types ...) at line 3, but its (:requirements ...) do not declare :typing"),
-    "storage": (9, "type 'area' is declared twice in (:types ...) (first at line 6 as a subtype of object, here of"),
-}
+
+def _ipc_domains() -> list[str]:
+    """Every domain of the corpus's index.json (all of them are in the STRIPS fragment we read)."""
+    return sorted(json.loads((IPC / "index.json").read_text()))
 
 
-def _ipc_domains(rejected: bool) -> list:
-    names = sorted(d.name for d in IPC.iterdir() if (d / "domain.pddl").is_file())
-    return [n for n in names if (n in REJECTED) == rejected]
-
-
-@pytest.mark.parametrize("name", _ipc_domains(rejected=False))
+@pytest.mark.parametrize("name", _ipc_domains())
 def test_ipc_round_trip(name):
-    """Written with `domain_to_pddl`/`problem_to_pddl` and read again, every model is the same."""
+    """Every domain and problem is read, and written with `domain_to_pddl`/`problem_to_pddl` reads as the same model."""
     domain = parse_domain(ipc(name))
     text = domain_to_pddl(domain)
     again = parse_domain_text(text, f"{name} (written)")
@@ -50,23 +46,38 @@ def test_ipc_round_trip(name):
         assert parse_problem_text(written, again, f"{path.name} (written)") == problem, path.name
 
 
-@pytest.mark.parametrize("name", _ipc_domains(rejected=True))
-def test_ipc_domains_outside_typed_strips_are_rejected_clearly(name):
-    line, message = REJECTED[name]
-    with pytest.raises(InputError) as info:
-        parse_domain(ipc(name))
-    assert info.value.line == line
-    assert info.value.file == str(ipc(name))
-    assert message in info.value.message
+def test_the_index_lists_every_ipc_domain():
+    index = json.loads((IPC / "index.json").read_text())
+    assert sorted(index) == sorted(d.name for d in IPC.iterdir() if d.is_dir())
+    assert len(index) == 23
 
 
-def test_every_ipc_domain_is_either_read_or_expected_to_be_rejected():
-    for name in sorted(d.name for d in IPC.iterdir() if d.is_dir()):
-        if name in REJECTED:
-            with pytest.raises(InputError):
-                parse_domain(ipc(name))
-        else:
-            parse_domain(ipc(name))
+def test_miconic_declares_types_without_typing_and_is_read_as_typed():
+    assert "(:requirements :strips)" in ipc("miconic").read_text()
+    domain = parse_domain(ipc("miconic"))
+    assert domain.requirements == {":strips", ":typing"}
+    assert domain.types.parents == (("floor", "object"), ("passenger", "object"))
+    assert domain.predicate("origin").parameters[0].types == ("passenger",)
+    problem = parse_problem(ipc("miconic", "p01.pddl"), domain)
+    assert {o.types for o in problem.objects} == {("floor",), ("passenger",)}
+
+
+def test_storage_area_is_a_surface():
+    """`area - object` and then `area - surface`: an area is a surface (and so an object)."""
+    domain = parse_domain(ipc("storage"))
+    assert dict(domain.types.parents)["area"] == "surface"
+    assert domain.types.ancestors("storearea") == ("storearea", "area", "surface", "object")
+    assert domain.predicate("in").parameters[0].types == ("crate", "storearea")
+
+
+def test_a_learned_predicate_with_an_object_argument_before_a_typed_one_is_written_as_it_is():
+    """The `pddl` formatter alone writes (pred_1 ?a1 ?a2 - box), where ?a1 is a box."""
+    domain = parse_domain(ipc("depot"))
+    learned = PredicateDef("pred_1", (TypedName("?a1", ("object",)), TypedName("?a2", ("crate",))))
+    domain = replace(domain, predicates=tuple(sorted((*domain.predicates, learned), key=lambda p: p.name)))
+    text = domain_to_pddl(domain)
+    assert "(pred_1 ?a1 - object ?a2 - crate)" in text
+    assert parse_domain_text(text) == domain
 
 
 def test_upper_case_blocksworld_reads_as_lower_case():

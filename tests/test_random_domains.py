@@ -12,13 +12,14 @@ import random
 
 import pytest
 
+from concretize.api import learn
 from concretize.errors import ConcretizeError
-from concretize.learning import LearnSettings, learn
-from concretize.modelspace import CandidateModel, ModelSpace
-from concretize.modeltest import ModelTester
-from concretize.pddl_io import parse_domain_text, parse_problem_text
-from concretize.planning import BuiltinPlanner, Instance
-from concretize.traces import teacher_traces
+from concretize.learning.modelspace import CandidateModel, ModelSpace
+from concretize.learning.modeltest import ModelTester
+from concretize.learning.settings import LearnSettings
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
+from concretize.traces.teacher import teacher_traces
 
 from helpers import reference_bf
 
@@ -130,4 +131,4 @@ def test_ss_equals_bf_on_a_random_domain(seed):
         c.model.key: c.weight for c in bf.candidates
     }
     expected = reference_bf(incomplete, traces, LearnSettings(method="bf", **settings))
-    assert ({c.model.key for c in bf.candidates}, bf.stats["models_searched"]) == expected
+    assert ({c.model.key for c in bf.candidates}, bf.stats.models_searched) == expected

@@ -1,8 +1,8 @@
-; type 'room' declared twice (as 'area' in IPC storage)
+; type 'room' declared twice, both times under object
 (define (domain delivery)
   (:requirements :strips :typing)
   (:types room box robot - object
-          room - box)
+          room)
   (:constants hall - room)
   (:predicates (at ?r - robot ?x - room)
                (in ?b - box ?x - room)

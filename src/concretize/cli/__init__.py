@@ -1,0 +1,57 @@
+"""The `concretize` command line: the parser, made of the command modules beside this one, and `main`."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from concretize import __version__
+from concretize.errors import EXIT_INTERRUPTED, EXIT_OK, ConcretizeError, SettingError
+
+# Modules that add subcommands, in the order of `concretize --help`: each defines
+# `register(subparsers)`, which adds its parsers with `set_defaults(func=...)`; imports
+# inside the handlers keep start-up fast.
+COMMAND_MODULES: list[str] = [
+    "concretize.cli.demo",
+    "concretize.cli.traces",
+    "concretize.cli.solve",
+    "concretize.cli.learn",
+    "concretize.cli.plan",
+    "concretize.cli.show",
+    "concretize.cli.bench",
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="concretize",
+        description="Domain concretization: recover predicates missing from a STRIPS domain "
+        "from optimal demonstrations, and plan robustly under what remains unknown.",
+    )
+    parser.add_argument("--version", action="version", version=f"concretize {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    for module in COMMAND_MODULES:
+        importlib.import_module(module).register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `concretize` script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ConcretizeError as exc:
+        if isinstance(exc, SettingError):
+            exc.as_option()
+        print(f"concretize: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("concretize: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return EXIT_OK

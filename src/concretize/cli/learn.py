@@ -1,0 +1,155 @@
+"""`concretize learn`: search the candidate models explaining a trace directory."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from concretize.cli.options import planner_option
+from concretize.errors import EXIT_INTERRUPTED, EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
+from concretize.learning import DEFAULTS, METHODS
+
+
+def add_learn_options(p: argparse.ArgumentParser) -> None:
+    """The search options shared by `learn` and `run`."""
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default=DEFAULTS["method"],
+        help="brute force, sample-based search (default) or online search",
+    )
+    p.add_argument(
+        "--max-arity",
+        type=int,
+        default=DEFAULTS["max_arity"],
+        metavar="K",
+        help=f"arity bound of new predicates (default {DEFAULTS['max_arity']})",
+    )
+    p.add_argument(
+        "--max-predicates",
+        type=int,
+        default=DEFAULTS["max_predicates"],
+        metavar="S",
+        help=f"at most S new predicates (sigma grows from 1 to S; default {DEFAULTS['max_predicates']})",
+    )
+    p.add_argument(
+        "--max-changes",
+        type=int,
+        default=DEFAULTS["max_changes"],
+        metavar="C",
+        help=f"at most C edits per model (default {DEFAULTS['max_changes']})",
+    )
+    p.add_argument(
+        "--init-facts",
+        type=int,
+        default=DEFAULTS["init_facts"],
+        metavar="N",
+        help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS['init_facts']}, as in the paper's IPC runs)",
+    )
+    p.add_argument("--time-limit", type=float, default=None, metavar="T", help="stop after T seconds (partial result)")
+    p.add_argument(
+        "--max-models", type=int, default=None, metavar="N", help="stop after N models searched (partial result)"
+    )
+    p.add_argument(
+        "--memory-limit",
+        type=int,
+        default=None,
+        metavar="MIB",
+        help="stop when the peak resident memory exceeds MIB mebibytes (partial result)",
+    )
+    p.add_argument("--recheck", action="store_true", help="OS: test every trace seen so far, not only the current one")
+    p.add_argument(
+        "--pure-os",
+        action="store_true",
+        help="OS as in the paper: end empty when the previous candidates cannot be extended, no restart from M~",
+    )
+    planner_option(p, "planner of the optimality test C3")
+
+
+def settings_from(args: argparse.Namespace):
+    """The search settings (`LearnSettings`) of `learn` and `run`."""
+    from concretize.learning.settings import LearnSettings
+
+    return LearnSettings(
+        method=args.method,
+        max_arity=args.max_arity,
+        max_predicates=args.max_predicates,
+        max_changes=args.max_changes,
+        init_facts=args.init_facts,
+        time_limit=args.time_limit,
+        max_models=args.max_models,
+        memory_limit=args.memory_limit,
+        planner=args.planner,
+        recheck=args.recheck,
+        pure_os=args.pure_os,
+    )
+
+
+def summary_lines(result) -> list[str]:
+    """The end-of-run summary table of a learned candidate set."""
+    s = result.stats
+    n = s.models_searched
+    per = 1000 * s.seconds / n if n else 0.0
+    rows = [
+        ("method", s.method),
+        ("traces", s.traces),
+        ("models searched", n),
+        ("models generated", s.models_generated),
+        ("C3 searches", f"{s.c3_calls} (+{s.c3_cache_hits} refuted by a cached cheaper plan)"),
+        ("candidates", len(result.candidates)),
+        ("time", f"{s.seconds:.2f} s ({per:.2f} ms per model searched)"),
+        ("complete", "yes" if s.complete else f"no: {s.stop_reason} (candidates not proven minimal)"),
+    ]
+    if s.method == "os":
+        rows.append(("fail an earlier trace", s.fail_earlier_trace))
+        rows.append(("restarts from M~", s.os_restarts))
+    width = max(len(k) for k, _ in rows)
+    return [f"  {k:<{width}}  {v}" for k, v in rows]
+
+
+def learn_from_args(args: argparse.Namespace, out: str | None = None):
+    """The learning pipeline on the trace directory (and --domain), with the progress line; writes to `out`."""
+    from concretize.api import learn
+    from concretize.cli.progress import ProgressLine
+
+    progress = ProgressLine()
+    try:
+        return learn(args.domain, args.traces, settings_from(args), out=out, progress=progress)
+    finally:
+        progress.done()
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    from concretize.learning.candidates import MANIFEST
+
+    result = learn_from_args(args, out=args.out)
+    for i, c in enumerate(result.candidates, start=1):
+        print(f"candidate {i} (weight {c.weight:.3f}, {c.cost} edits):")
+        for line in c.diff:
+            print(f"    {line}")
+        if c.failed_traces:
+            print(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
+    for line in summary_lines(result):
+        print(line)
+    print(f"wrote {Path(args.out) / MANIFEST}")
+    if result.stats.interrupted:
+        return EXIT_INTERRUPTED
+    if not result.complete:
+        return EXIT_PARTIAL
+    return EXIT_OK if result.candidates else EXIT_NEGATIVE
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "learn",
+        help="search candidate models that explain teacher traces",
+        description="Model-space search (paper III.E-G): add new predicates to the incomplete domain's "
+        "operators, fewest changes first, until every trace is valid (C1), well-justified (C2) and optimal (C3). "
+        "Exit codes: 0 candidates found, 1 none within the bounds, 3 a budget stopped the search "
+        "(partial result written), 130 interrupted (partial result written).",
+    )
+    p.add_argument("--domain", metavar="INCOMPLETE.pddl", help="M~ (default: the trace directory's domain.pddl)")
+    p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")
+    p.add_argument("--out", required=True, metavar="DIR", help="candidate directory to write")
+    add_learn_options(p)
+    p.set_defaults(func=cmd_learn)

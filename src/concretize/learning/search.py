@@ -1,0 +1,330 @@
+"""Model-space search for candidate models: brute force (BF, paper III.E), sample-based (SS, III.F),
+online (OS, III.G).
+
+All three search canonical models by cost (number of edits), for sigma = 1, 2, ...
+new predicates up to `max_predicates`, each phase bounded by `max_changes`. When the
+first passing model of cost c appears, every model of cost c (BF) or every queued one
+(SS, OS) is tested and the passing ones are the candidates. BF walks every canonical
+model, each once (enumeration.py); SS is a uniform-cost search that expands a failing
+model only by the repairs of a failure (successors.py); OS runs SS one trace at a time,
+seeding each iteration with the previous candidates, and when they cannot be extended
+to explain the new trace within the bounds it restarts that iteration from M~ with
+every trace so far (our extension; `pure_os` is the paper's OS, which ends empty there).
+"""
+
+from __future__ import annotations
+
+import heapq
+import resource
+import time
+from collections.abc import Callable
+
+from concretize.errors import InputError
+from concretize.learning.candidates import Candidate
+from concretize.learning.enumeration import ModelEnumerator
+from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace
+from concretize.learning.modeltest import ModelTester, TraceOutcome
+from concretize.learning.settings import LearnSettings
+from concretize.learning.stats import Iteration, LearnStats
+from concretize.learning.successors import SuccessorGenerator
+from concretize.planning.backends import make_planner
+from concretize.strips.model import Atom, Domain
+from concretize.traces.teacher import Trace
+
+
+def peak_memory_mib() -> float:
+    """Peak resident memory of this process in MiB."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+class BudgetExceeded(Exception):
+    """A time or model budget stopped the search."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+Progress = Callable[[dict], None]
+
+
+class ModelSearch:
+    """The uniform-cost searches over the model space of M~, with their test cache and budgets."""
+
+    def __init__(
+        self,
+        domain: Domain,
+        traces: list[Trace],
+        settings: LearnSettings,
+        stats: LearnStats,
+        progress: Progress | None = None,
+    ) -> None:
+        self.settings = settings
+        self.stats = stats
+        self.space = ModelSpace(domain, settings.max_arity)
+        self.planner = make_planner(settings.planner)
+        self.start = time.perf_counter()
+        self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
+        with stats.timing("grounding"):
+            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_time)
+        self.traces = traces
+        self.progress = progress
+        self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
+        self.searched: set[ModelKey] = set()  # SS and OS: every model tested, for the cache
+        self.generated: set[ModelKey] = set()
+        self.enumerated = 0  # BF: models judged, each once by construction (enumeration.py), not kept
+        self.current_cost = 0
+        self.queue_size = 0
+        self.last_report = 0.0
+        self.found: list[ModelKey] = []  # passing models of the current iteration, for partial results
+
+    def model(self, key: ModelKey) -> CandidateModel:
+        return CandidateModel(self.space, key)
+
+    def _check_time(self) -> None:
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
+
+    @property
+    def models_searched(self) -> int:
+        return len(self.searched) + self.enumerated
+
+    def _check_budget(self) -> None:
+        self._check_time()
+        if self.settings.max_models is not None and self.models_searched >= self.settings.max_models:
+            raise self._model_budget()
+        limit = self.settings.memory_limit
+        if limit is not None and peak_memory_mib() > limit:
+            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+
+    def _model_budget(self) -> BudgetExceeded:
+        return BudgetExceeded(f"model budget of {self.settings.max_models} reached")
+
+    def _report(self, extra: dict | None = None, force: bool = False) -> None:
+        if self.progress is None:
+            return
+        now = time.perf_counter()
+        if not force and now - self.last_report < 0.25:
+            return
+        self.last_report = now
+        info = {
+            "models_searched": self.models_searched,
+            "queue": self.queue_size,
+            "cost": self.current_cost,
+            "elapsed": now - self.start,
+            "c3_calls": self.tester.c3_calls,
+        }
+        if extra:
+            info.update(extra)
+        self.progress(info)
+
+    def test(self, key: ModelKey, order: tuple[int, ...]) -> list[TraceOutcome]:
+        cached = self.cache.get((key, order))
+        if cached is not None:
+            return cached
+        self._check_budget()
+        with self.stats.timing("model_tests"):
+            outcomes = self.tester.test(self.model(key), list(order))
+        self.cache[(key, order)] = outcomes
+        self.searched.add(key)
+        return outcomes
+
+    def brute_force(self) -> list[ModelKey]:
+        """BF: every canonical model by cost (enumeration.py), each judged once; the passing ones
+        of the first cost that has any.
+
+        Models are met depth first as children of their parent, which the walk tests first.
+        A child Q + e of a failing Q can pass only if e repairs every trace Q fails
+        (`SuccessorGenerator.final_repairs`, docs/search.md), so only those children go
+        through the model test; the others fail by that argument. Nothing grows with the
+        number of models: the walk holds its path, and a level is never stored.
+        """
+        s = self.settings
+        order = list(range(len(self.traces)))
+        self.found = []
+        self.enumerated += 1
+        if self._passes(self._test_once(()), order):
+            return [()]
+        for sigma in range(1, s.max_predicates + 1):
+            enum = ModelEnumerator(self.space, s.max_arity, sigma)
+            gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
+            new = None if sigma == 1 else sigma  # an earlier phase judged every model with fewer predicates
+            for cost in range(1, s.max_changes + 1):
+                self.current_cost = cost
+                for parent in enum.level(cost - 1, min_predicates=sigma - 1):
+                    self._check_budget()
+                    self._report({"sigma": sigma})
+                    outcomes = self._test_once(parent)  # judged already: tested again for its failures
+                    with self.stats.timing("successors"):
+                        live = enum.live_set(parent, gen.final_repairs(self.model(parent), outcomes, self.tester))
+                        left = None if s.max_models is None else s.max_models - self.models_searched
+                        count, chosen, more = enum.judge_children(parent, live, new, left)
+                    self.enumerated += count
+                    for child in chosen:
+                        self._check_time()
+                        if self._passes(self._test_once(child), order):
+                            self.found.append(child)
+                    if more:
+                        raise self._model_budget()
+                if self.found:
+                    return list(self.found)
+        return []
+
+    def _test_once(self, key: ModelKey) -> list[TraceOutcome]:
+        with self.stats.timing("model_tests"):
+            return self.tester.test(self.model(key))
+
+    @staticmethod
+    def _passes(outcomes: list[TraceOutcome], order) -> bool:
+        return bool(outcomes) and len(outcomes) == len(order) and all(o.passed for o in outcomes)
+
+    def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], extra: dict) -> list[ModelKey]:
+        """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost."""
+        s = self.settings
+        start_sigma = max([1, *(len(k) for k in seeds)])
+        for sigma in range(start_sigma, s.max_predicates + 1):
+            gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
+            queue: list[tuple[int, int, ModelKey]] = []
+            seen: set[ModelKey] = set()
+            counter = 0
+            for k in seeds:
+                if k not in seen:
+                    seen.add(k)
+                    heapq.heappush(queue, (self.model(k).cost, counter, k))
+                    counter += 1
+            self.generated.update(seen)
+            self.found = []
+            while queue:
+                # One cost level at a time: every model of the level is tested before any is
+                # expanded, so the level that holds the candidates is never expanded.
+                cost = queue[0][0]
+                level = []
+                while queue and queue[0][0] == cost:
+                    level.append(heapq.heappop(queue)[2])
+                self.current_cost = cost
+                failing = []
+                for i, key in enumerate(level):
+                    self.queue_size = len(queue) + len(level) - i - 1
+                    self._report({**extra, "sigma": sigma})
+                    outcomes = self.test(key, order)
+                    if self._passes(outcomes, order):
+                        self.found.append(key)
+                    else:
+                        failing.append((key, outcomes))
+                if self.found:
+                    return list(self.found)
+                with self.stats.timing("successors"):  # a budget stop inside still counts its time
+                    for j, (key, outcomes) in enumerate(failing):
+                        if j % 64 == 0:
+                            self._check_budget()
+                        succ = gen.repairs(self.model(key), outcomes, self.tester)
+                        for k in sorted(succ):
+                            if k not in seen:
+                                seen.add(k)
+                                heapq.heappush(queue, (cost + 1, counter, k))
+                                counter += 1
+                        self.generated.update(succ)
+        return []
+
+    def run(self) -> list[ModelKey]:
+        """The candidates' keys: BF or SS over every trace, or OS one trace at a time.
+
+        A budget stop or an interrupt ends the search with the passing models found at
+        the current cost, and is recorded in the stats.
+        """
+        stats = self.stats
+        try:
+            return self._online() if self.settings.method == "os" else self._offline()
+        except BudgetExceeded as exc:
+            stats.complete, stats.stop_reason = False, exc.reason
+        except KeyboardInterrupt:
+            stats.complete, stats.stop_reason, stats.interrupted = False, "interrupted", True
+        finally:
+            self._report(force=True)
+        return list(self.found)
+
+    def _offline(self) -> list[ModelKey]:
+        """BF, or SS: one uniform-cost search from M~ on every trace."""
+        if self.settings.method == "bf":
+            return self.brute_force()
+        return self.ucs([()], tuple(range(len(self.traces))), {})
+
+    def _online(self) -> list[ModelKey]:
+        """OS: SS on trace k (with --recheck: then traces 1..k-1), seeded with iteration k-1's candidates;
+        on a dead end (no candidate within the bounds) SS from M~ on traces 1..k, unless `pure_os`."""
+        n = len(self.traces)
+        keys: list[ModelKey] = [()]
+        for k in range(n):
+            order = (k, *range(k)) if self.settings.recheck else (k,)
+            before = self.models_searched
+            extra = {"trace": k + 1, "traces": n}
+            seeds, keys = keys, self.ucs(keys, order, extra)
+            restarted = not keys and not self.settings.pure_os and seeds != [()]
+            if restarted:  # docs/search.md, "Online search that does not end empty"
+                keys = self.ucs([()], (k, *range(k)), {**extra, "restart": True})
+            self.stats.iterations.append(
+                Iteration(self.traces[k].name, len(keys), self.models_searched - before, restarted)
+            )
+            if not keys:
+                break
+        return keys
+
+    def weigh(self, keys: list[ModelKey]) -> list[Candidate]:
+        """Weights (SPEC 3): per trace, the number of minimal passing completions; normalised."""
+        tester = self.tester
+        everything = tuple(range(len(tester.contexts)))
+        raw = []
+        for key in keys:
+            model = self.model(key)
+            edits = tester.patch_edits(model)
+            init_facts: dict[str, list[tuple[Atom, ...]]] = {}
+            failed: list[str] = []
+            count = 0
+            cached = self.cache.get((key, everything))
+            for ctx in tester.contexts:
+                if cached is not None and len(cached) == len(everything):
+                    outcome = cached[ctx.index]
+                else:  # OS tested only some traces: test the others now
+                    outcome = tester.test_trace(model, edits, ctx)
+                name = ctx.trace.name
+                if outcome.passed:
+                    init_facts[name] = [tuple(ctx.atoms_of(mu)) for mu in outcome.passing]
+                    count += len(outcome.passing)
+                else:
+                    failed.append(name)
+            raw.append((model, count, init_facts, failed))
+        total = sum(c for _, c, _, _ in raw)
+        return [
+            Candidate.learned(model, (count / total) if total else 1.0 / max(len(raw), 1), init_facts, failed, count)
+            for model, count, init_facts, failed in raw
+        ]
+
+    def finish(self) -> None:
+        """Fill in the counts, the total time and the peak memory."""
+        stats, tester = self.stats, self.tester
+        stats.models_generated = len(self.generated) + self.enumerated
+        stats.models_searched = self.models_searched
+        stats.c3_calls = tester.c3_calls
+        stats.c3_cache_hits = tester.c3_cache_hits
+        stats.tests = tester.tests
+        stats.phases["c3_oracle"] = sum(c.oracle_seconds for c in tester.contexts)
+        stats.seconds = time.perf_counter() - self.start
+        stats.peak_memory_mib = peak_memory_mib()
+
+
+def search_models(
+    domain: Domain, traces: list[Trace], settings: LearnSettings, progress: Progress | None = None
+) -> tuple[list[Candidate], LearnStats]:
+    """The weighted candidates of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace), and the stats."""
+    settings.check()
+    if not traces:
+        raise InputError("learning needs at least one trace")
+    stats = LearnStats(method=settings.method, planner=settings.planner, traces=len(traces))
+    search = ModelSearch(domain, traces, settings, stats, progress)
+    keys = search.run()
+    with stats.timing("weights"):
+        candidates = search.weigh(keys)
+    search.finish()
+    if settings.method == "os":
+        stats.fail_earlier_trace = sum(1 for c in candidates if c.failed_traces)
+    return candidates, stats
