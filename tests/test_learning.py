@@ -181,16 +181,23 @@ def test_os_equals_ss_on_a_single_trace(domain, removed, problems, settings):
 
 
 def test_os_reports_candidates_failing_an_earlier_trace_and_recheck_removes_them():
-    # Trace 1 (one cup) admits the 0-ary flag; trace 2 (two cups) seeded with it finds
-    # a model passing trace 2 only. Without --recheck that is reported; with it, not.
-    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl", "coffee-2.pddl"])
-    plain = learn(incomplete, traces, LearnSettings(method="os", max_arity=1))
-    recheck = learn(incomplete, traces, LearnSettings(method="os", max_arity=1, recheck=True))
-    ss = learn(incomplete, traces, LearnSettings(method="ss", max_arity=1))
-    assert keys(recheck) <= keys(ss) | keys(recheck)
-    for c in recheck.candidates:
-        assert not c.failed_traces
-    assert plain.stats.fail_earlier_trace == sum(1 for c in plain.candidates if c.failed_traces)
+    # The printer without `printed`, 0-ary predicates: trace printer-3 delivers m1, which is cool
+    # from the start, so both "print sets a flag that apply_coolant consumes" and "... that deliver
+    # consumes" explain it. OS's second iteration tests printer-2 alone and keeps both, but the
+    # second fails printer-3 (deliver m1 finds no flag); --recheck also tests printer-3 and drops
+    # it, leaving SS's candidate.
+    incomplete, traces = traces_for("printer.pddl", {"printed"}, ["printer-3.pddl", "printer-2.pddl"])
+    bounds = {"max_arity": 0, "max_changes": 4}
+    plain = learn(incomplete, traces, LearnSettings(method="os", **bounds))
+    recheck = learn(incomplete, traces, LearnSettings(method="os", recheck=True, **bounds))
+    ss = learn(incomplete, traces, LearnSettings(method="ss", **bounds))
+    failing = {c.model.key: c.failed_traces for c in plain.candidates if c.failed_traces}
+    assert list(failing.values()) == [["printer-3"]]
+    assert plain.stats.fail_earlier_trace == 1
+    assert [it.candidates for it in plain.stats.iterations] == [2, 2]
+    assert [it.candidates for it in recheck.stats.iterations] == [2, 1]
+    assert recheck.stats.fail_earlier_trace == 0 and not any(c.failed_traces for c in recheck.candidates)
+    assert keys(recheck) == keys(plain) - set(failing) == keys(ss)
 
 
 def test_budget_stops_the_search_and_says_so():

@@ -1,8 +1,10 @@
 """Theorem 4 on random tiny domains: SS returns exactly BF's weighted candidate set.
 
-Each seed makes a small typed STRIPS domain, one or two solvable problems, removes
-one or two predicates that no goal mentions, and learns from the teacher's traces
-with random bounds (arity, predicates, unknown start facts).
+Each seed draws small typed STRIPS domains, one or two solvable problems each, removes
+one or two predicates that no goal mentions, and learns from the teacher's traces with
+random bounds (arity, predicates, unknown start facts). A seed's case is its first draw
+where M~ fails the traces and BF finds candidates within the bounds, so every case
+compares two non-empty candidate sets.
 """
 
 from __future__ import annotations
@@ -71,17 +73,8 @@ def _problem(rng: random.Random, types: list[str], preds, i: int) -> str:
     return f"(define (problem q{i}) (:domain r) {body})"
 
 
-def _case(seed: int):
-    """(M~, traces, settings) for a seed where M~ itself fails, or None after a few tries."""
-    rng = random.Random(seed)
-    for _ in range(20):
-        case = _attempt(rng)
-        if case is not None:
-            return case
-    return None
-
-
 def _attempt(rng: random.Random):
+    """One draw: (M~, traces, settings), or None if no problem is solvable, nothing is removable or M~ passes."""
     text, types, preds = _domain(rng)
     try:
         domain = parse_domain_text(text)
@@ -115,15 +108,25 @@ def _attempt(rng: random.Random):
     return incomplete, traces, settings
 
 
+MAX_DRAWS = 100
+
+
 @pytest.mark.parametrize("seed", range(60))
 def test_ss_equals_bf_on_a_random_domain(seed):
-    case = _case(seed)
-    if case is None:
-        pytest.skip("no case in 20 tries where the removal makes M~ fail")
-    incomplete, traces, settings = case
-    bf = learn(incomplete, traces, LearnSettings(method="bf", **settings))
+    rng = random.Random(seed)
+    for _ in range(MAX_DRAWS):
+        case = _attempt(rng)
+        if case is None:
+            continue
+        incomplete, traces, settings = case
+        bf = learn(incomplete, traces, LearnSettings(method="bf", **settings))
+        assert bf.complete
+        if bf.candidates:
+            break
+    else:
+        pytest.fail(f"no draw in {MAX_DRAWS} where M~ fails and BF finds candidates")
     ss = learn(incomplete, traces, LearnSettings(method="ss", **settings))
-    assert bf.complete and ss.complete
+    assert ss.complete
     assert {c.model.key: pytest.approx(c.weight) for c in ss.candidates} == {
         c.model.key: c.weight for c in bf.candidates
     }
