@@ -1,12 +1,13 @@
 # Two entry points for a fresh machine:
 #   make demo   - builds .venv and runs `concretize demo`
-#   make test   - builds .venv with the test tools and runs ruff + pytest
+#   make test   - builds .venv with the test tools and runs ruff + pytest (what CI runs)
+#   make test-fast - the same without the tests marked slow, for the edit-test loop
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench-quick bench-paper clean
+.PHONY: demo test test-fast lint bench-quick bench-paper clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +21,11 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/pytest
+
+# The tests not marked slow: every module, in well under 30 s (make test runs them all).
+test-fast: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/pytest -m "not slow"
 
 # The paper's evaluation: `quick` (under 3 minutes, run by CI) and `paper` (hours).
 bench-quick: $(STAMP)

@@ -124,6 +124,7 @@ def _one_per_kind() -> list[dict]:
     return list(seen.values())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", _one_per_kind(), ids=lambda c: c["id"])
 def test_the_installed_entry_point_in_a_subprocess(case, tmp_path):
     """The real process: `python -m concretize.cli`."""

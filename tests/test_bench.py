@@ -30,6 +30,7 @@ def records():
     return {m: run_pair(TINY, m, SUITE) for m in ("bf", "ss", "os")}
 
 
+@pytest.mark.slow
 def test_a_configuration_end_to_end(records):
     bf, ss, os_ = records["bf"], records["ss"], records["os"]
     for r in (bf, ss, os_):
@@ -59,6 +60,7 @@ def test_a_configuration_end_to_end(records):
     assert "plan_success" not in bf  # BF records carry only the default plans
 
 
+@pytest.mark.slow
 def test_an_online_search_that_dead_ends_is_recorded_with_its_figures(tmp_path):
     """Gold-miner without holds-laser: OS keeps the one candidate of traces 1-2, which no edit
     within max_changes = 4 repairs for trace 3, so OS ends with none (SS finds 2): a result, not an error."""
@@ -76,6 +78,7 @@ def test_an_online_search_that_dead_ends_is_recorded_with_its_figures(tmp_path):
     assert "OS robust plans succeed in M* on 0 of 2 held-out problems where the default plan fails" in md
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
     results = tmp_path / "results.jsonl"
     cmd = [sys.executable, "-m", "concretize.cli", "bench", "--suite", "quick", "--only", "packing-box",
@@ -120,6 +123,7 @@ def _state(pid: int) -> str | None:
         return None
 
 
+@pytest.mark.slow
 def test_bench_runs_only_the_methods_asked_for(tmp_path, capsys):
     from concretize.cli import main
 
@@ -138,6 +142,7 @@ def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):
     assert [r["config"] for r in read_results(results)] == ["a"]
 
 
+@pytest.mark.slow
 def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     paths = write_report(FIXTURES / "bench_results.jsonl", tmp_path)
     assert [p.name for p in paths] == ["table1.md", "table1.csv", "fig2.png", "fig2.svg"]

@@ -54,6 +54,7 @@ def demo_problem(packing_candidates):
     return project_problem(parse_problem(data_path("packing", "demo.pddl"), complete), REMOVED)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_theorem_5_on_packing(packing_candidates, demo_problem, completions, tmp_path):
     _, cs = packing_candidates

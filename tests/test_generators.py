@@ -56,6 +56,7 @@ print(hashlib.sha256(text.encode()).hexdigest())
 """
 
 
+@pytest.mark.slow
 def test_same_seed_same_problems_in_every_process():
     # Set iteration order changes with the string hash seed; the problems must not.
     text = "".join(problem_to_pddl(p, complete_domain(b)) for b in BENCHMARKS for p in generate(b, 5, 12))
@@ -151,6 +152,7 @@ def test_true_model_key_is_the_complete_model():
     ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["rovers-cal", "miner-bomb"])
 def test_configuration_learns_the_removed_predicate(name, tmp_path):
     config = configuration(name)

@@ -136,7 +136,14 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("domain,removed,problems,settings", CASES)
+# The cases of a second or more each are left out of make test-fast.
+SLOW = {5, 8, 15}
+
+
+@pytest.mark.parametrize(
+    "domain,removed,problems,settings",
+    [pytest.param(*c, marks=pytest.mark.slow) if i in SLOW else c for i, c in enumerate(CASES)],
+)
 def test_ss_finds_exactly_the_models_bf_finds(domain, removed, problems, settings, fd):
     # Theorem 4 (completeness) with Theorem 3 (soundness): same candidates, same weights.
     incomplete, traces = traces_for(domain, removed, problems)

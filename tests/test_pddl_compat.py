@@ -139,6 +139,7 @@ FORMS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("form", sorted(FORMS))
 def test_the_pddl_package_needs_the_rewrite_and_reads_it(form):
     from pddl.parser.domain import DomainParser

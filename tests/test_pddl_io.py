@@ -30,6 +30,7 @@ def _ipc_domains() -> list[str]:
     return sorted(json.loads((IPC / "index.json").read_text()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", _ipc_domains())
 def test_ipc_round_trip(name):
     """Every domain and problem is read, and written with `domain_to_pddl`/`problem_to_pddl` reads as the same model."""

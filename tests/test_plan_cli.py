@@ -107,6 +107,7 @@ def test_evaluate_judges_plans_in_the_true_model(setup, capsys):
     assert "optimal cost 8: cost increase -1" in out
 
 
+@pytest.mark.slow
 def test_api_robust_plan(setup, tmp_path):
     result = concretize.api.robust_plan(setup["cand"], setup["problem"], out=tmp_path / "api.plan")
     assert result.complete and result.cost == 11 and result.probability == pytest.approx(141 / 350)

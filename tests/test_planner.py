@@ -51,6 +51,12 @@ def _ids(case: tuple[str, str]) -> str:
     return f"{case[0]}/{case[1].removesuffix('.pddl')}"
 
 
+# make test-fast runs the first problem of each domain but elevators (seconds each; the others take tenths).
+FAST = {(d, problems[0]["file"]) for d, problems in ((d, INDEX[d]["problems"]) for d in DOMAINS if d in INDEX)}
+FAST -= {c for c in FAST if c[0] == "elevators"}
+MARKED = [c if c in FAST else pytest.param(c, marks=pytest.mark.slow) for c in CASES]
+
+
 @cache
 def _domain(name: str):
     return parse_domain(ipc(name))
@@ -90,7 +96,7 @@ def test_the_selection_covers_unit_and_action_costs():
         assert _domain(name).has_action_costs == (name in ACTION_COSTS)
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
+@pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_optimal_cost_equals_fast_downward_and_the_ipc_optimum(case, fd):
     inst = _instance(*case)
     ours = BuiltinPlanner().solve(inst)
@@ -101,7 +107,7 @@ def test_optimal_cost_equals_fast_downward_and_the_ipc_optimum(case, fd):
     _check_plan(inst, theirs)
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
+@pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_bounded_mode_agrees_with_fast_downward(case, fd):
     inst = _instance(*case)
     opt = _optimum(*case)
@@ -113,7 +119,7 @@ def test_bounded_mode_agrees_with_fast_downward(case, fd):
         _check_plan(inst, result)
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
+@pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_heuristics_are_ordered_and_agree_on_the_optimum(case):
     inst = _instance(*case)
     search = inst.search

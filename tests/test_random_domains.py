@@ -111,7 +111,8 @@ def _attempt(rng: random.Random):
 MAX_DRAWS = 100
 
 
-@pytest.mark.parametrize("seed", range(60))
+# make test-fast runs the first 6 seeds.
+@pytest.mark.parametrize("seed", [s if s < 6 else pytest.param(s, marks=pytest.mark.slow) for s in range(60)])
 def test_ss_equals_bf_on_a_random_domain(seed):
     rng = random.Random(seed)
     for _ in range(MAX_DRAWS):

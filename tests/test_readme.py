@@ -26,6 +26,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # it runs every README block: make test runs it, make test-fast does not
+
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 LINKED = ("src",)  # the repository paths the blocks read, linked into the run directory
@@ -214,6 +216,10 @@ def test_quick_start_commands_are_what_the_readme_says():
     assert ".venv/bin/ruff check src tests benchmarks" in test_recipe
     assert ".venv/bin/pytest" in test_recipe
     assert re.search(r"\bmake test\b", ci_commands())
+    claims("make test-fast    # the same without the tests marked slow, for the edit-test loop")
+    fast_recipe = make_dry_run("test-fast")
+    assert ".venv/bin/ruff check src tests benchmarks" in fast_recipe
+    assert '.venv/bin/pytest -m "not slow"' in fast_recipe
 
 
 # --- Trace directories and learning -----------------------------------------------------------

@@ -230,6 +230,7 @@ def test_random_instances_match_enumeration_of_all_plans(domain, problem, comple
     assert equal >= 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_random_instances_with_action_costs_match_all_plans(completions):
     incomplete = parse_domain_text(TRIP_COSTS)
@@ -305,6 +306,7 @@ PACKING_3_BOXES = """
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_packing_with_room_never_stacks(packing_candidates, completions):
     complete, cs = packing_candidates
@@ -317,6 +319,7 @@ def test_packing_with_room_never_stacks(packing_candidates, completions):
     assert evaluate_plan(complete, problem, result.plan).success_strict
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_packing_stacks_only_where_it_pays(packing_candidates, completions):
     complete, cs = packing_candidates

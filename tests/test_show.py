@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from PIL import Image
 
 from concretize.cli import main
@@ -107,6 +108,7 @@ def test_show_draws_the_simple_packing_domain_too(tmp_path):
         assert gif.n_frames == 4
 
 
+@pytest.mark.slow
 def test_demo_visual_draws_both_plans_one_above_the_other(tmp_path, capsys):
     assert main(["demo", "--visual", "--out", str(tmp_path)]) == 0
     printed = capsys.readouterr().out
