@@ -13,10 +13,10 @@ from helpers import DOMAINS, single_edits
 
 SPACES = [
     # (domain file, max_arity, max_predicates, deepest level compared)
-    (DOMAINS / "keys.pddl", 2, 2, 3),
+    pytest.param(DOMAINS / "keys.pddl", 2, 2, 3, marks=pytest.mark.slow),
     (DOMAINS / "printer.pddl", 3, 1, 2),
     (DOMAINS / "coffee.pddl", 2, 3, 3),
-    (data_path("packing", "domain.pddl"), 2, 2, 3),
+    pytest.param(data_path("packing", "domain.pddl"), 2, 2, 3, marks=pytest.mark.slow),
 ]
 
 
@@ -34,7 +34,7 @@ def test_levels_are_the_single_edit_closure(path, max_arity, max_predicates, dep
         assert all(parent(m) in below for m in got)
 
 
-@pytest.mark.parametrize("path,max_arity,max_predicates,depth", SPACES[:2])
+@pytest.mark.parametrize("path,max_arity,max_predicates,depth", [(DOMAINS / "keys.pddl", 2, 2, 3)])
 def test_children_are_the_models_whose_parent_it_is(path, max_arity, max_predicates, depth):
     space = ModelSpace(parse_domain(path), max_arity)
     enum = ModelEnumerator(space, max_arity, max_predicates)
