@@ -63,6 +63,12 @@ class ModelEnumerator:
             for a in range(max_arity + 1)
         ]  # fmt: skip
         self.singles = [(a, i) for a in range(max_arity + 1) for i in range(len(self.universe[a])) if self._fresh(a, i)]
+        # Per arity and edit: the column pairs its binding makes equal, as a bit mask (for `_after`).
+        pairs = [[(c, d) for d in range(a) for c in range(d)] for a in range(max_arity + 1)]
+        self.equal_pairs = [
+            [sum(1 << k for k, (c, d) in enumerate(pairs[a]) if b[c] == b[d]) for _, _, b in self.universe[a]]
+            for a in range(max_arity + 1)
+        ]
         self._forms: dict[PredicateKey, list[tuple[int, Raw]]] = {}
 
     def _fresh(self, a: int, i: int) -> bool:
@@ -75,23 +81,6 @@ class ModelEnumerator:
     def key(self, a: int, raw: Raw) -> PredicateKey:
         u = self.universe[a]
         return a, tuple(u[i] for i in raw)
-
-    def genuine(self, a: int, raw: Raw) -> bool:
-        """No column equal to another in every edit, none the same constant in every edit."""
-        u = self.universe[a]
-        bindings = [u[i][2] for i in raw]
-        for c in range(a):
-            first = bindings[0][c]
-            if first < 0 and all(b[c] == first for b in bindings):
-                return False
-            for d in range(c):
-                if all(b[c] == b[d] for b in bindings):
-                    return False
-        return True
-
-    def representative(self, a: int, raw: Raw) -> bool:
-        """No column permutation gives a smaller sorted index tuple."""
-        return all(tuple(sorted(p[i] for i in raw)) >= raw for p in self.perms[a])
 
     def raw_forms(self, pred: PredicateKey) -> list[tuple[int, Raw]]:
         """Every (arity, raw form) of a canonical predicate, deduplicated, in a fixed order."""
@@ -134,17 +123,65 @@ class ModelEnumerator:
             rest = model[:j] + model[j + 1 :]
             floor = rest[-1] if rest else None
             for a, raw in self.raw_forms(pred):
-                for e in range(raw[-1] + 1, len(self.universe[a])):
-                    child = (*raw, e)
-                    if not (self.genuine(a, child) and self.representative(a, child)):
+                low = None
+                if floor is not None:
+                    if floor[0] > a:
                         continue
-                    if floor is None or self.key(a, child) >= floor:
+                    if floor[0] == a:
+                        low = tuple(self.index[a][e] for e in floor[1])
+                for e in self._after(a, raw):
+                    child = (*raw, e)
+                    if low is None or child >= low:  # index order is edit order: the key is at least the floor
                         yield a, child, rest
         if add and len(model) < self.max_predicates:
             top = model[-1] if model else None
             for a, i in self.singles:
                 if top is None or self.key(a, (i,)) >= top:
                     yield a, (i,), model
+
+    def _after(self, a: int, raw: Raw) -> Iterator[int]:
+        """The edits e after raw's last for which raw + e is a genuine representative.
+
+        Decided from a few comparisons per column permutation p instead of sorting p(raw + e):
+        with T = sorted p(raw) and i the first index where T and raw differ, p(raw + e) sorts
+        at least as high as raw + e iff x = p(e) lands after T[i-1] and then either before
+        T[i] and above raw[i], or after T[i] with T[i] > raw[i] (if T = raw: iff x lands last
+        and x >= e).
+        """
+        u = self.universe[a]
+        equal = self.equal_pairs[a]
+        same = -1
+        for i in raw:
+            same &= equal[i]  # the column pairs equal in every edit of raw
+        bindings = [u[i][2] for i in raw]
+        constant = [
+            (c, bindings[0][c])
+            for c in range(a)
+            if bindings[0][c] < 0 and all(b[c] == bindings[0][c] for b in bindings)
+        ]
+        tests = []
+        for p in self.perms[a]:
+            t = sorted(p[i] for i in raw)
+            first = next((k for k in range(len(raw)) if t[k] != raw[k]), len(raw))
+            tests.append((p, t, first))
+        m = len(raw)
+        for e in range(raw[-1] + 1, len(u)):
+            if same & equal[e] or any(u[e][2][c] == v for c, v in constant):
+                continue
+            for p, t, i in tests:
+                x = p[e]
+                if i == m:
+                    if x < t[-1] or x < e:
+                        break
+                elif i and x < t[i - 1]:
+                    break
+                elif x < t[i]:
+                    if x < raw[i] or (x == raw[i] and tuple(sorted([*t, x])) < (*raw, e)):
+                        break
+                elif t[i] < raw[i]:
+                    break
+            else:
+                yield e
 
     def judge_children(
         self, model: ModelKey, live: set[tuple[int, Raw]], predicates: int | None, limit: int | None = None

@@ -41,6 +41,16 @@ FEW = 8  # a repair set this small is not narrowed further: the model test judge
 Successor = tuple[int | None, tuple[int, ...], EditKey]  # (predicate or None for a new one, widening, edit)
 
 
+def _bits(mask: int) -> list[int]:
+    """The indices of the set bits of `mask`."""
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
+
+
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
     """`key` plus one edit: on a new predicate (`pred` None) or on predicate `pred` widened by `widen`."""
     if pred is None:
@@ -81,57 +91,76 @@ class SuccessorGenerator:
 
         Each failing trace's repairs (the union over the completions tried) hold an edit of
         every passing model that contains this one, so one trace suffices: the one with the
-        fewest (docs/search.md). When one more edit reaches the cost bound, the successors
-        are `final_repairs`.
+        fewest repairs by `_estimate` (docs/search.md). When one more edit reaches the cost
+        bound, the successors are `final_repairs`.
         """
         if model.cost + 1 == self.max_changes:
             return self.final_repairs(model, outcomes, tester)
-        best: set[ModelKey] | None = None
-        for found in self._trace_repair_sets(model, outcomes, tester):
-            if best is None or len(found) < len(best):
-                best = found
-            if len(best) <= FEW:
-                break
-        return best or set()
+        if not self._room(model.key) or not outcomes:
+            return set()
+        chosen = min(outcomes, key=lambda o: self._estimate(model, o))
+        return set(self._canonical(model.key, self._trace_edits(model, chosen, tester), {}))
 
     def final_repairs(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> set[ModelKey]:
         """The successors (one edit more) that can pass: a superset of those repairing every failing
         trace (the intersection stops once it holds only a few models, which the model test then judges)."""
-        best: set[ModelKey] | None = None
-        for found in self._trace_repair_sets(model, outcomes, tester):
-            best = found if best is None else best & found
+        if not self._room(model.key) or not outcomes:
+            return set()
+        ordered = sorted(outcomes, key=lambda o: self._estimate(model, o))
+        memo: dict[Successor, ModelKey | None] = {}
+        best = self._canonical(model.key, self._trace_edits(model, ordered[0], tester), memo)
+        for outcome in ordered[1:]:
             if len(best) <= FEW:
                 break
-        return best or set()
+            # A successor adds one edit, so two edits giving the same model are on the same list
+            # of the same operator: only those of the models left are worth generating.
+            lists = {best[m][2][:2] for m in best}
+            found = self._canonical(model.key, self._trace_edits(model, outcome, tester, lists), memo)
+            best = {m: e for m, e in best.items() if m in found}
+        return set(best)
 
-    def _trace_repair_sets(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester):
-        """Each failing trace's repair successors, the traces that fail by a skipped step first
-        (their sets are small and cheap); each edit is put in canonical form once."""
-        if not self._room(model.key):
-            return
-        edits = tester.patch_edits(model)
-        canonical: dict[Successor, ModelKey | None] = {}
-        for outcome in sorted(outcomes, key=lambda o: any(f.kind != FailureKind.SKIP for f in o.failures)):
-            found = set()
-            for edit in self._trace_edits(model, outcome.failures, tester, edits):
-                if edit not in canonical:
-                    canonical[edit] = with_edit(model.key, *edit)
-                if canonical[edit] is not None:
-                    found.add(canonical[edit])
-            yield found
+    def _estimate(self, model: CandidateModel, outcome: TraceOutcome) -> int:
+        """About how many repairs a trace's failures have: a skip's add edits lie on the steps
+        before it, a cheaper plan's (R1) on every binding of every later step's operator."""
+        total = 0
+        for f in outcome.failures:
+            if f.kind is FailureKind.SKIP:
+                total += f.step + 1
+            else:
+                total += sum(self._r1_size(model, op) for op, _ in f.plan[f.divergence :]) + len(f.plan)
+        return total
+
+    def _r1_size(self, model: CandidateModel, op: int) -> int:
+        size = sum(len(self._bindings[(op, len(w))]) for arity, _ in model.key for w in self._widen[arity])
+        if len(model.key) < self.max_predicates:
+            size += sum(len(self._fresh[(op, w)]) for w in range(self.max_arity + 1))
+        return size
+
+    @staticmethod
+    def _canonical(key: ModelKey, edits, memo: dict) -> dict[ModelKey, Successor]:
+        """The successor models of `edits` (each put in canonical form once), with an edit making each."""
+        out: dict[ModelKey, Successor] = {}
+        for edit in edits:
+            if edit not in memo:
+                memo[edit] = with_edit(key, *edit)
+            if memo[edit] is not None:
+                out.setdefault(memo[edit], edit)
+        return out
 
     def _trace_edits(
-        self, model: CandidateModel, failures: list[Failure], tester: ModelTester, edits
+        self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester, lists: set | None = None
     ) -> set[Successor]:
-        """The repairs of one trace's failures (one per completion tried), as edits to make."""
+        """The repairs of one trace's failures (one per completion tried), as edits to make; with
+        `lists`, only the edits on those (operator, list) pairs."""
+        edits = tester.patch_edits(model)
         out: set[Successor] = set()
-        for f in failures:
+        for f in outcome.failures:
             ctx = tester.contexts[f.trace]
             patch = ModelPatch(ctx, edits)
             if f.kind is FailureKind.SKIP:
-                self._repair_skip(model, ctx, patch, f, out)
+                self._repair_skip(model, ctx, patch, f, out, lists)
             else:
-                self._repair_cheaper(model, ctx, patch, f, out)
+                self._repair_cheaper(model, ctx, patch, f, out, lists)
         return out
 
     def _matching_bindings(self, ctx: TraceContext, op: int, args: tuple[str, ...], target: tuple[str, ...]):
@@ -161,8 +190,11 @@ class SuccessorGenerator:
         step: tuple[int, tuple[str, ...]],
         part: Part,
         out: set[Successor],
+        lists: set | None = None,
     ) -> None:
         """Edits that put an edit on `step`'s operator producing exactly the atom pred(args)."""
+        if lists is not None and (step[0], part) not in lists:
+            return
         arity = model.key[pred][0]
         for widen in self._widen[arity]:
             target = tuple(args[c] for c in widen)
@@ -170,7 +202,7 @@ class SuccessorGenerator:
                 out.add((pred, widen, (step[0], part, b)))
 
     def _repair_skip(
-        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor]
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor], lists=None
     ) -> None:
         if f.missing < 0:
             return
@@ -186,10 +218,10 @@ class SuccessorGenerator:
                 first = j
                 break
         for j in range(first, f.step):
-            self._add_producing(model, ctx, pred, args, ctx.steps[j], Part.ADD, out)
+            self._add_producing(model, ctx, pred, args, ctx.steps[j], Part.ADD, out, lists)
 
     def _repair_cheaper(
-        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor]
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor], lists=None
     ) -> None:
         plan = f.plan
         m = len(plan)
@@ -201,12 +233,18 @@ class SuccessorGenerator:
         # R1: a new precondition, false in the model's run, on a step at or after the divergence.
         for k in range(f.divergence, m):
             op, args = plan[k]
-            before = states[k]
+            if lists is not None and (op, Part.PRE) not in lists:
+                continue
             for p, (arity, _) in enumerate(key):
-                name = model.names[p]
+                true_atoms = [ctx.fact(i).args for i in _bits(states[k] & ctx.atoms_of_predicates([model.names[p]]))]
                 for widen in self._widen[arity]:
+                    holding = {
+                        b
+                        for atom in true_atoms
+                        for b in self._matching_bindings(ctx, op, args, tuple(atom[c] for c in widen))
+                    }
                     for b in self._bindings[(op, len(widen))]:
-                        if not self._holds(ctx, name, widen, arity, ctx.ground_args(b, args), before):
+                        if b not in holding:
                             out.add((p, widen, (op, Part.PRE, b)))
             if len(key) < self.max_predicates:
                 for w in range(self.max_arity + 1):
@@ -221,18 +259,4 @@ class SuccessorGenerator:
                 true_after ^= low
                 found = self._pred_of(model, ctx, low.bit_length() - 1)
                 if found is not None:
-                    self._add_producing(model, ctx, found[0], found[1], plan[j], Part.DEL, out)
-
-    @staticmethod
-    def _holds(
-        ctx: TraceContext, name: str, widen: tuple[int, ...], arity: int, args: tuple[str, ...], state: int
-    ) -> bool:
-        """Whether the widened atom `name(args)` is true: it must repeat a true atom of the model."""
-        original: list[str | None] = [None] * arity
-        for c, src in enumerate(widen):
-            if original[src] is None:
-                original[src] = args[c]
-            elif original[src] != args[c]:
-                return False
-        bit = ctx.known_bit(name, tuple(original))  # type: ignore[arg-type]
-        return bool(bit and state & bit)
+                    self._add_producing(model, ctx, found[0], found[1], plan[j], Part.DEL, out, lists)
