@@ -14,7 +14,6 @@ every trace so far (our extension; `pure_os` is the paper's OS, which ends empty
 
 from __future__ import annotations
 
-import heapq
 import resource
 import time
 from collections.abc import Callable
@@ -179,32 +178,32 @@ class ModelSearch:
         return bool(outcomes) and len(outcomes) == len(order) and all(o.passed for o in outcomes)
 
     def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], extra: dict) -> list[ModelKey]:
-        """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost."""
+        """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost.
+
+        One cost level at a time, and within a level first the models that can pass (a
+        successor that repairs every trace its parent fails, `SuccessorGenerator.expand`):
+        the others cannot, so they are tested only if no model of the level passes, for the
+        failures that expand them (docs/search.md, "Which failure SS repairs").
+        """
         s = self.settings
         start_sigma = max([1, *(len(k) for k in seeds)])
         for sigma in range(start_sigma, s.max_predicates + 1):
             gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
-            queue: list[tuple[int, int, ModelKey]] = []
-            seen: set[ModelKey] = set()
-            counter = 0
+            levels: dict[int, dict[ModelKey, bool]] = {}  # cost -> model -> whether it can pass
             for k in seeds:
-                if k not in seen:
-                    seen.add(k)
-                    heapq.heappush(queue, (self.model(k).cost, counter, k))
-                    counter += 1
-            self.generated.update(seen)
+                _add(levels, k, self.model(k).cost, True)
+            self.generated.update(seeds)
             self.found = []
-            while queue:
-                # One cost level at a time: every model of the level is tested before any is
-                # expanded, so the level that holds the candidates is never expanded.
-                cost = queue[0][0]
-                level = []
-                while queue and queue[0][0] == cost:
-                    level.append(heapq.heappop(queue)[2])
+            while levels:
+                cost = min(levels)
+                level = levels.pop(cost)
                 self.current_cost = cost
+                hopeful = [k for k, h in level.items() if h]
                 failing = []
-                for i, key in enumerate(level):
-                    self.queue_size = len(queue) + len(level) - i - 1
+                for i, key in enumerate([*hopeful, *(k for k, h in level.items() if not h)]):
+                    if i == len(hopeful) and (self.found or cost == s.max_changes):
+                        break  # the rest cannot pass and will not be expanded
+                    self.queue_size = sum(map(len, levels.values())) + len(level) - i - 1
                     self._report({**extra, "sigma": sigma})
                     outcomes = self.test(key, order)
                     if self._passes(outcomes, order):
@@ -217,13 +216,12 @@ class ModelSearch:
                     for j, (key, outcomes) in enumerate(failing):
                         if j % 64 == 0:
                             self._check_budget()
-                        succ = gen.repairs(self.model(key), outcomes, self.tester)
-                        for k in sorted(succ):
-                            if k not in seen:
-                                seen.add(k)
-                                heapq.heappush(queue, (cost + 1, counter, k))
-                                counter += 1
-                        self.generated.update(succ)
+                        can_pass, others = gen.expand(self.model(key), outcomes, self.tester)
+                        for k in sorted(can_pass):
+                            _add(levels, k, cost + 1, True)
+                        for k in sorted(others):
+                            _add(levels, k, cost + 1, False)
+                        self.generated.update(can_pass, others)
         return []
 
     def run(self) -> list[ModelKey]:
@@ -310,6 +308,13 @@ class ModelSearch:
         stats.phases["c3_oracle"] = sum(c.oracle_seconds for c in tester.contexts)
         stats.seconds = time.perf_counter() - self.start
         stats.peak_memory_mib = peak_memory_mib()
+
+
+def _add(levels: dict[int, dict[ModelKey, bool]], key: ModelKey, cost: int, hopeful: bool) -> None:
+    """Queue `key` at `cost`; a model queued as one that can pass stays one."""
+    level = levels.setdefault(cost, {})
+    if not level.get(key, False):
+        level[key] = hopeful
 
 
 def search_models(

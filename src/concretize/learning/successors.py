@@ -36,8 +36,6 @@ from concretize.learning.modelspace import (
 from concretize.learning.modeltest import Failure, FailureKind, ModelPatch, ModelTester, TraceContext, TraceOutcome
 from concretize.strips.model import Part
 
-FEW = 8  # a repair set this small is not narrowed further: the model test judges its members
-
 Successor = tuple[int | None, tuple[int, ...], EditKey]  # (predicate or None for a new one, widening, edit)
 
 
@@ -86,31 +84,37 @@ class SuccessorGenerator:
 
     # --- sample-based repairs -----------------------------------------------
 
-    def repairs(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> set[ModelKey]:
-        """The repair successors of a failing model, given its failing outcomes (one per failing trace).
+    def expand(
+        self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester
+    ) -> tuple[set[ModelKey], set[ModelKey]]:
+        """The repair successors of a failing model, given its failing outcomes (one per failing
+        trace), as (those that can pass, the others).
 
         Each failing trace's repairs (the union over the completions tried) hold an edit of
         every passing model that contains this one, so one trace suffices: the one with the
-        fewest repairs by `_estimate` (docs/search.md). When one more edit reaches the cost
-        bound, the successors are `final_repairs`.
+        fewest repairs by `_estimate` (docs/search.md). A successor can pass only if its edit
+        repairs every failing trace (`final_repairs`); at the cost bound only those are kept.
         """
-        if model.cost + 1 == self.max_changes:
-            return self.final_repairs(model, outcomes, tester)
         if not self._room(model.key) or not outcomes:
-            return set()
+            return set(), set()
+        can_pass = self.final_repairs(model, outcomes, tester)
+        if (
+            model.cost + 1 == self.max_changes
+            or model.cost + self.edits_needed(model, outcomes, tester) > self.max_changes
+        ):
+            return can_pass, set()
         chosen = min(outcomes, key=lambda o: self._estimate(model, o))
-        return set(self._canonical(model.key, self._trace_edits(model, chosen, tester), {}))
+        return can_pass, set(self._canonical(model.key, self._trace_edits(model, chosen, tester), {})) - can_pass
 
     def final_repairs(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> set[ModelKey]:
-        """The successors (one edit more) that can pass: a superset of those repairing every failing
-        trace (the intersection stops once it holds only a few models, which the model test then judges)."""
+        """The successors (one edit more) that can pass: those repairing every failing trace."""
         if not self._room(model.key) or not outcomes:
             return set()
         ordered = sorted(outcomes, key=lambda o: self._estimate(model, o))
         memo: dict[Successor, ModelKey | None] = {}
         best = self._canonical(model.key, self._trace_edits(model, ordered[0], tester), memo)
         for outcome in ordered[1:]:
-            if len(best) <= FEW:
+            if not best:
                 break
             # A successor adds one edit, so two edits giving the same model are on the same list
             # of the same operator: only those of the models left are worth generating.
@@ -118,6 +122,36 @@ class SuccessorGenerator:
             found = self._canonical(model.key, self._trace_edits(model, outcome, tester, lists), memo)
             best = {m: e for m, e in best.items() if m in found}
         return set(best)
+
+    def edits_needed(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> int:
+        """A lower bound on the edits any passing model containing this failing one adds to it.
+
+        Every failing trace needs one of its repairs, and two repairs on different (operator,
+        list) pairs are different edits, so traces whose repairs lie on pairwise disjoint sets
+        of pairs need as many edits as there are of them (docs/search.md); greedily, smallest
+        sets first.
+        """
+        taken: set = set()
+        count = 0
+        for lists in sorted((self._lists(model, o, tester) for o in outcomes), key=len):
+            if not lists & taken:
+                taken |= lists
+                count += 1
+        return max(count, 1)
+
+    def _lists(self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester) -> frozenset:
+        """The (operator, list) pairs a trace's repairs can lie on: add lists of the steps before a
+        skip, the preconditions of a cheaper plan's steps from its divergence, the delete lists of
+        its steps."""
+        out = set()
+        for f in outcome.failures:
+            steps = tester.contexts[f.trace].steps
+            if f.kind is FailureKind.SKIP:
+                out.update((op, Part.ADD) for op, _ in steps[: f.step])
+            elif f.divergence < len(f.plan):
+                out.update((op, Part.PRE) for op, _ in f.plan[f.divergence :])
+                out.update((op, Part.DEL) for op, _ in f.plan[:-1])
+        return frozenset(out)
 
     def _estimate(self, model: CandidateModel, outcome: TraceOutcome) -> int:
         """About how many repairs a trace's failures have: a skip's add edits lie on the steps
