@@ -399,11 +399,12 @@ class ModelTester:
         )
 
     def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:
-        """C2: the first positive-cost step whose removal still reaches the goal."""
+        """C2: the last positive-cost step whose removal still reaches the goal (the later the step,
+        the fewer repairs its cheaper plan has: they lie on the steps after it, docs/search.md)."""
         goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
         masks = [patch.masks(ref) for ref in ctx.steps]
-        for i, (_, _, _, _, cost) in enumerate(masks):
-            if cost <= 0:
+        for i in range(len(masks) - 1, -1, -1):
+            if masks[i][4] <= 0:
                 continue
             state = states[i]
             for pre, neg, add, dele, _ in masks[i + 1 :]:

@@ -107,19 +107,20 @@ class SuccessorGenerator:
         return can_pass, set(self._canonical(model.key, self._trace_edits(model, chosen, tester), {})) - can_pass
 
     def final_repairs(self, model: CandidateModel, outcomes: list[TraceOutcome], tester: ModelTester) -> set[ModelKey]:
-        """The successors (one edit more) that can pass: those repairing every failing trace."""
+        """The successors (one edit more) that can pass: those repairing every failing trace (and,
+        without unknown start facts, a new precondition only where the trace's run meets it)."""
         if not self._room(model.key) or not outcomes:
             return set()
         ordered = sorted(outcomes, key=lambda o: self._estimate(model, o))
         memo: dict[Successor, ModelKey | None] = {}
-        best = self._canonical(model.key, self._trace_edits(model, ordered[0], tester), memo)
+        best = self._canonical(model.key, self._trace_edits(model, ordered[0], tester, last=True), memo)
         for outcome in ordered[1:]:
             if not best:
                 break
             # A successor adds one edit, so two edits giving the same model are on the same list
             # of the same operator: only those of the models left are worth generating.
             lists = {best[m][2][:2] for m in best}
-            found = self._canonical(model.key, self._trace_edits(model, outcome, tester, lists), memo)
+            found = self._canonical(model.key, self._trace_edits(model, outcome, tester, lists, last=True), memo)
             best = {m: e for m, e in best.items() if m in found}
         return set(best)
 
@@ -182,11 +183,18 @@ class SuccessorGenerator:
         return out
 
     def _trace_edits(
-        self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester, lists: set | None = None
+        self,
+        model: CandidateModel,
+        outcome: TraceOutcome,
+        tester: ModelTester,
+        lists: set | None = None,
+        last: bool = False,
     ) -> set[Successor]:
         """The repairs of one trace's failures (one per completion tried), as edits to make; with
-        `lists`, only the edits on those (operator, list) pairs."""
+        `lists`, only the edits on those (operator, list) pairs; with `last`, only those that can
+        be the last edit of a passing model (`_repair_cheaper`)."""
         edits = tester.patch_edits(model)
+        last = last and tester.init_facts == 0
         out: set[Successor] = set()
         for f in outcome.failures:
             ctx = tester.contexts[f.trace]
@@ -194,7 +202,7 @@ class SuccessorGenerator:
             if f.kind is FailureKind.SKIP:
                 self._repair_skip(model, ctx, patch, f, out, lists)
             else:
-                self._repair_cheaper(model, ctx, patch, f, out, lists)
+                self._repair_cheaper(model, ctx, patch, f, out, lists, last)
         return out
 
     def _matching_bindings(self, ctx: TraceContext, op: int, args: tuple[str, ...], target: tuple[str, ...]):
@@ -208,6 +216,10 @@ class SuccessorGenerator:
                 return []
             options.append(col)
         return list(product(*options))
+
+    def _true_bindings(self, ctx: TraceContext, op: int, args, atoms: list[tuple[str, ...]], widen) -> set:
+        """The bindings of `op` (called with `args`) whose atom, widened by `widen`, is one of `atoms`."""
+        return {b for atom in atoms for b in self._matching_bindings(ctx, op, args, tuple(atom[c] for c in widen))}
 
     def _pred_of(self, model: CandidateModel, ctx: TraceContext, bit_index: int) -> tuple[int, tuple[str, ...]] | None:
         atom = ctx.fact(bit_index)
@@ -255,7 +267,14 @@ class SuccessorGenerator:
             self._add_producing(model, ctx, pred, args, ctx.steps[j], Part.ADD, out, lists)
 
     def _repair_cheaper(
-        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor], lists=None
+        self,
+        model: CandidateModel,
+        ctx: TraceContext,
+        patch: ModelPatch,
+        f: Failure,
+        out: set[Successor],
+        lists=None,
+        last: bool = False,
     ) -> None:
         plan = f.plan
         m = len(plan)
@@ -265,22 +284,31 @@ class SuccessorGenerator:
         assert not skipped, "a cheaper plan must be strictly executable in the model"
         key = model.key
         # R1: a new precondition, false in the model's run, on a step at or after the divergence.
+        # As the last edit (and without unknown start facts) it must also hold wherever the
+        # trace applies the operator, since no other edit can make it true there.
+        uses: dict[int, list[int]] = {}
+        if last:
+            trace_states, _ = patch.run(ctx.steps, ctx.start(f.mu))
+            for t, (op_t, _) in enumerate(ctx.steps):
+                uses.setdefault(op_t, []).append(t)
         for k in range(f.divergence, m):
             op, args = plan[k]
             if lists is not None and (op, Part.PRE) not in lists:
                 continue
             for p, (arity, _) in enumerate(key):
-                true_atoms = [ctx.fact(i).args for i in _bits(states[k] & ctx.atoms_of_predicates([model.names[p]]))]
+                atoms_p = ctx.atoms_of_predicates([model.names[p]])
+                true_atoms = [ctx.fact(i).args for i in _bits(states[k] & atoms_p)]
                 for widen in self._widen[arity]:
-                    holding = {
-                        b
-                        for atom in true_atoms
-                        for b in self._matching_bindings(ctx, op, args, tuple(atom[c] for c in widen))
-                    }
-                    for b in self._bindings[(op, len(widen))]:
+                    holding = self._true_bindings(ctx, op, args, true_atoms, widen)
+                    bindings = self._bindings[(op, len(widen))]
+                    for t in uses.get(op, ()):
+                        met = [ctx.fact(i).args for i in _bits(trace_states[t] & atoms_p)]
+                        met_here = self._true_bindings(ctx, op, ctx.steps[t][1], met, widen)
+                        bindings = [b for b in bindings if b in met_here]
+                    for b in bindings:
                         if b not in holding:
                             out.add((p, widen, (op, Part.PRE, b)))
-            if len(key) < self.max_predicates:
+            if len(key) < self.max_predicates and not uses.get(op):
                 for w in range(self.max_arity + 1):
                     for b in self._fresh[(op, w)]:
                         out.add((None, (), (op, Part.PRE, b)))
