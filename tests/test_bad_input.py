@@ -87,7 +87,7 @@ def test_the_valid_bases_pass(in_corpus, tmp_path):
     assert cli.main(["learn", "--traces", "traces/ok", "--out", str(tmp_path / "learned")]) == 0
     out = tmp_path / "removed"
     assert cli.main(["remove", "--predicates", "free", "ok/domain.pddl", "ok/problem.pddl", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["domain.pddl", "problem.pddl"]
+    assert sorted(p.name for p in out.iterdir()) == [".concretize.json", "domain.pddl", "problem.pddl"]
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c["id"] for c in CASES])

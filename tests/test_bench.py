@@ -14,7 +14,8 @@ import pytest
 
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.report import write_report
-from concretize.evaluation.runner import append_record, read_results, run_pair
+from concretize.evaluation.results import append_record, read_results
+from concretize.evaluation.runner import run_pair
 from concretize.evaluation.suites import Suite
 from concretize.learning.modelspace import ModelSpace
 from concretize.learning.successors import SuccessorGenerator

@@ -139,7 +139,7 @@ def test_compile_command_writes_the_problem_and_evaluates_a_plan(packing_candida
 
     cand = tmp_path / "cand"
     write_candidates(cand, cs)
-    problem = tmp_path / "demo.pddl"
+    problem = tmp_path / "projected" / "demo.pddl"
     main(
         [
             "remove",
@@ -148,7 +148,7 @@ def test_compile_command_writes_the_problem_and_evaluates_a_plan(packing_candida
             str(data_path("packing", "domain.pddl")),
             str(data_path("packing", "demo.pddl")),
             "--out",
-            str(tmp_path),
+            str(problem.parent),
         ]
     )
     plan = tmp_path / "robust.plan"

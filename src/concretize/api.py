@@ -13,6 +13,7 @@ from concretize.errors import InputError
 from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
 from concretize.learning.search import Progress, search_models
 from concretize.learning.settings import LearnSettings
+from concretize.outputs import OutputDir, OutputFile, prepare_dir, prepare_file
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.teacher import Trace, load_trace_dir
@@ -26,7 +27,8 @@ def learn(
     traces: list[Trace] | str | Path,
     settings: LearnSettings | None = None,
     *,
-    out: str | Path | None = None,
+    out: str | Path | OutputDir | None = None,
+    force: bool = False,
     progress: Progress | None = None,
     **options,
 ) -> CandidateSet:
@@ -35,18 +37,26 @@ def learn(
     `domain` is M~ (a `Domain` or a PDDL path; None takes the trace directory's
     domain.pddl); `traces` is a trace directory or a list of `Trace`. The search is
     `settings`, or the `LearnSettings` made of `options` (`method="os"`, `init_facts=1`,
-    ...). With `out`, the weighted candidate set is written there as by `concretize learn`.
+    ...). With `out`, the weighted candidate set is written there as by `concretize learn`:
+    the directory is checked before the search (it must not hold anything but an earlier
+    result of concretize, and that only with `force`) and written whole at the end.
     """
     if settings is None:
         settings = LearnSettings(**options)
     elif options:
         raise TypeError("learn() takes either settings or keyword options, not both")
     settings.check()
-    domain, traces = read_traces(domain, traces)
-    candidates, stats = search_models(domain, traces, settings, progress)
-    result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces])
-    if out is not None:
-        write_candidates(out, result)
+    inputs = [p for p in (domain, traces) if isinstance(p, str | Path)]
+    target = None if out is None else prepare_dir(out, "learn", inputs, force)
+    try:
+        domain, traces = read_traces(domain, traces)
+        candidates, stats = search_models(domain, traces, settings, progress)
+        result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces])
+        if target is not None:
+            write_candidates(target, result)
+    finally:
+        if target is not None:
+            target.release()
     return result
 
 
@@ -72,8 +82,8 @@ def robust_plan(
     samples: int | None = None,
     seed: int = 0,
     planner: str | None = "builtin",
-    out: str | Path | None = None,
-    report: str | Path | None = None,
+    out: str | Path | OutputFile | None = None,
+    report: str | Path | OutputFile | None = None,
 ) -> RobustResult:
     """The plan most likely to reach the goal over the candidate worlds, cheapest among those.
 
@@ -83,28 +93,37 @@ def robust_plan(
     bound (equal to it unless `time_limit` / `max_expansions` stopped the search)
     and the default plan (optimal in M~, found by `planner`; none if None) for comparison. With
     `out`, the plan is written there in IPC format and the JSON report beside it as
-    `out.json` (or to `report`).
+    `out.json` (or to `report`); both are checked before the search and written whole.
     """
     from concretize.planning.backends import make_planner
-    from concretize.robust.planner import default_plan, plan_over_worlds
+    from concretize.robust.planner import default_plan, plan_over_worlds, report_file
     from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
-    cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
-    if not isinstance(problem, Problem):
-        problem = read_projected_problem(problem, cs)
-    worlds = build_worlds(
-        cs,
-        problem,
-        init_completions,
-        DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
-        DEFAULT_SAMPLES if samples is None else samples,
-        seed,
-    )
-    result = plan_over_worlds(worlds, time_limit, max_expansions)
-    if planner is not None:
-        result.default = default_plan(worlds, make_planner(planner))
-    if out is not None:
-        result.write(out, report)
+    inputs = [p for p in (candidates, problem) if isinstance(p, str | Path)]
+    targets = []
+    try:
+        if out is not None:
+            targets = [prepare_file(out, inputs)]
+            targets.append(prepare_file(report or report_file(targets[0].shown), inputs))
+        cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
+        if not isinstance(problem, Problem):
+            problem = read_projected_problem(problem, cs)
+        worlds = build_worlds(
+            cs,
+            problem,
+            init_completions,
+            DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
+            DEFAULT_SAMPLES if samples is None else samples,
+            seed,
+        )
+        result = plan_over_worlds(worlds, time_limit, max_expansions)
+        if planner is not None:
+            result.default = default_plan(worlds, make_planner(planner))
+        if targets:
+            result.write(*targets)
+    finally:
+        for t in targets:
+            t.release()
     return result
 
 

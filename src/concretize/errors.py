@@ -7,7 +7,7 @@ EXIT_NEGATIVE = 1  # the answer is no: no candidate within the bounds, no plan, 
 EXIT_BAD_INPUT = 2  # an InputError
 EXIT_PARTIAL = 3  # a budget stopped the search; the partial result is written
 EXIT_PLANNER = 4  # a PlannerError
-EXIT_INTERRUPTED = 130  # Ctrl-C; the partial result is written where there is one
+EXIT_INTERRUPTED = 130  # Ctrl-C (128 + the signal's number: SIGTERM 143); the partial result is written
 
 
 class ConcretizeError(Exception):
@@ -59,10 +59,33 @@ class UnsupportedFeatureError(InputError):
     """A PDDL feature outside typed STRIPS with the SPEC's extensions."""
 
 
+class OutputError(ConcretizeError):
+    """An output that cannot be written where asked, or must not be (it is an input, or not ours)."""
+
+
 class PlannerError(ConcretizeError):
     """A planner backend failed for a reason other than the task itself."""
 
     exit_code = EXIT_PLANNER
+
+
+class Interrupted(KeyboardInterrupt):
+    """A termination signal the command line turns into Ctrl-C's behaviour: stop, write the partial result."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+    @property
+    def reason(self) -> str:
+        """The stop reason recorded with a partial result."""
+        import signal
+
+        return "interrupted" if self.signum == signal.SIGINT else f"interrupted by {signal.Signals(self.signum).name}"
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
 
 
 def line_of(text: str, offset: int) -> int:

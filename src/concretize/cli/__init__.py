@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from concretize import __version__
-from concretize.errors import EXIT_INTERRUPTED, EXIT_OK, ConcretizeError, SettingError
+from concretize.errors import EXIT_OK, ConcretizeError, SettingError
 
 # Modules that add subcommands, in the order of `concretize --help`: each defines
 # `register(subparsers)`, which adds its parsers with `set_defaults(func=...)`; imports
@@ -41,17 +41,23 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `concretize` script."""
+    from concretize.cli.signals import interrupted_exit_code, stop_on_signals
+    from concretize.outputs import release_all
+
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except ConcretizeError as exc:
-        if isinstance(exc, SettingError):
-            exc.as_option()
-        print(f"concretize: error: {exc}", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        print("concretize: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except BrokenPipeError:
-        return EXIT_OK
+    with stop_on_signals():
+        try:
+            return int(args.func(args) or 0)
+        except ConcretizeError as exc:
+            if isinstance(exc, SettingError):
+                exc.as_option()
+            print(f"concretize: error: {exc}", file=sys.stderr)
+            return exc.exit_code
+        except KeyboardInterrupt:
+            print("concretize: interrupted", file=sys.stderr)
+            return interrupted_exit_code()
+        except BrokenPipeError:
+            return EXIT_OK
+        finally:
+            release_all()

@@ -6,6 +6,7 @@ import argparse
 import sys
 import time
 
+from concretize.cli.options import finite_float
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK
 from concretize.learning import METHODS
 
@@ -37,6 +38,10 @@ class _SuiteProgress:
             sys.stderr.write("\n")
 
 
+def _warn(message: str) -> None:
+    print(f"concretize: warning: {message}", file=sys.stderr)
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
@@ -64,7 +69,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(f"skipping {name}: {why}", file=sys.stderr)
     progress = _SuiteProgress()
     try:
-        written = run_suite(chosen, args.results, args.workers, progress)
+        written = run_suite(chosen, args.results, args.workers, progress, warn=_warn)
     finally:
         progress.done()
     errors = [r for r in written if r.get("status") == "error"]
@@ -77,7 +82,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from concretize.evaluation.report import write_report
 
-    for path in write_report(args.results, args.out):
+    for path in write_report(args.results, args.out, warn=_warn):
         print(f"wrote {path}")
     return EXIT_OK
 
@@ -94,7 +99,7 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (1)")
     p.add_argument(
         "--time-limit",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="T",
         help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",

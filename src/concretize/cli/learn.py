@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from concretize.cli.options import planner_option
-from concretize.errors import EXIT_INTERRUPTED, EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
+from concretize.cli.options import finite_float, force_option, planner_option
+from concretize.cli.signals import interrupted_exit_code
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
 from concretize.learning import DEFAULTS, METHODS
 
 
@@ -46,7 +47,9 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS['init_facts']}, as in the paper's IPC runs)",
     )
-    p.add_argument("--time-limit", type=float, default=None, metavar="T", help="stop after T seconds (partial result)")
+    p.add_argument(
+        "--time-limit", type=finite_float, default=None, metavar="T", help="stop after T seconds (partial result)"
+    )
     p.add_argument(
         "--max-models", type=int, default=None, metavar="N", help="stop after N models searched (partial result)"
     )
@@ -107,7 +110,7 @@ def learn_from_args(args: argparse.Namespace, out: str | None = None):
 
     progress = ProgressLine()
     try:
-        return learn(args.domain, args.traces, settings_from(args), out=out, progress=progress)
+        return learn(args.domain, args.traces, settings_from(args), out=out, force=args.force, progress=progress)
     finally:
         progress.done()
 
@@ -126,7 +129,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         print(line)
     print(f"wrote {Path(args.out) / MANIFEST}")
     if result.stats.interrupted:
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     if not result.complete:
         return EXIT_PARTIAL
     return EXIT_OK if result.candidates else EXIT_NEGATIVE
@@ -139,10 +142,11 @@ def register(sub) -> None:
         description="Model-space search (paper III.D-F): add new predicates to the incomplete domain's "
         "operators, fewest changes first, until every trace is valid (C1), well-justified (C2) and optimal (C3). "
         "Exit codes: 0 candidates found, 1 none within the bounds, 3 a budget stopped the search "
-        "(partial result written), 130 interrupted (partial result written).",
+        "(partial result written), 130 interrupted (143 by SIGTERM; partial result written).",
     )
     p.add_argument("--domain", metavar="INCOMPLETE.pddl", help="M~ (default: the trace directory's domain.pddl)")
     p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")
     p.add_argument("--out", required=True, metavar="DIR", help="candidate directory to write")
+    force_option(p)
     add_learn_options(p)
     p.set_defaults(func=cmd_learn)

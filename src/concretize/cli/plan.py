@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from concretize.cli.options import planner_option
+from concretize.cli.options import finite_float, force_option, planner_option
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
 from concretize.robust import COMPLETIONS
 
@@ -16,7 +16,7 @@ def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-
     p.add_argument(
         time_limit_flag,
         dest="plan_time_limit",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="T",
         help="stop the robust search after T seconds: best plan found and proven upper bound (exit 3)",
@@ -62,12 +62,21 @@ def _worlds(cs, args: argparse.Namespace):
     )
 
 
-def _plan_on(cs, args: argparse.Namespace) -> int:
+def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
+    """The plan file and its report, checked and locked before the work."""
+    from concretize.outputs import prepare_file
+    from concretize.robust.planner import report_file
+
+    plan = prepare_file(args.out, inputs)
+    return plan, prepare_file(args.report or report_file(args.out), inputs)
+
+
+def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
     """The robust planning pipeline on the candidate set `cs`: print a summary, write the plan and report."""
     from concretize.api import robust_plan
     from concretize.errors import SettingError
-    from concretize.robust.planner import report_file
 
+    plan_out, report_out = outputs
     try:
         result = robust_plan(
             cs,
@@ -78,8 +87,8 @@ def _plan_on(cs, args: argparse.Namespace) -> int:
             samples=args.samples,
             seed=args.seed,
             planner=args.planner,
-            out=args.out,
-            report=args.report,
+            out=plan_out,
+            report=report_out,
         )
     except SettingError as exc:
         if exc.setting == "time_limit":
@@ -89,7 +98,7 @@ def _plan_on(cs, args: argparse.Namespace) -> int:
         print("note: the learning was stopped by a budget; the candidates are not proven minimal")
     for line in summary_lines(result):
         print(line)
-    print(f"wrote {args.out} and {report_file(args.out, args.report)}")
+    print(f"wrote {plan_out.shown} and {report_out.shown}")
     return EXIT_OK if result.complete else EXIT_PARTIAL
 
 
@@ -130,20 +139,31 @@ def summary_lines(result) -> list[str]:
 def cmd_plan(args: argparse.Namespace) -> int:
     from concretize.learning.candidates import read_candidates
 
-    return _plan_on(read_candidates(args.candidates), args)
+    outputs = _plan_outputs(args, [args.candidates, args.problem])
+    return _plan_on(read_candidates(args.candidates), args, outputs)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from concretize.cli.learn import learn_from_args
+    from concretize.cli.signals import interrupted_exit_code
+    from concretize.outputs import prepare_dir
 
-    result = learn_from_args(args, out=args.candidates_out)
+    inputs = [args.traces, args.domain, args.problem]
+    outputs = _plan_outputs(args, inputs)
+    candidates_out = args.candidates_out and prepare_dir(args.candidates_out, "learn", inputs, args.force)
+    result = learn_from_args(args, out=candidates_out)
     s = result.stats
+    if s.interrupted:
+        print(f"learning interrupted after {s.models_searched} models; no plan made")
+        if candidates_out:
+            print(f"wrote the partial candidate set to {args.candidates_out}")
+        return interrupted_exit_code()
     done = "complete" if result.complete else f"stopped: {s.stop_reason}, candidates not proven minimal"
     print(
         f"learned {len(result.candidates)} candidate model(s) from {len(result.traces)} trace(s): "
         f"{s.models_searched} models searched, {s.seconds:.2f} s ({done})"
     )
-    code = _plan_on(result, args)
+    code = _plan_on(result, args, outputs)
     return code if result.complete else EXIT_PARTIAL
 
 
@@ -177,6 +197,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_compile(args: argparse.Namespace) -> int:
     from concretize.learning.candidates import read_candidates
+    from concretize.outputs import prepare_dir
     from concretize.robust.compile_pff import (
         PFF_LIMITS,
         compile_worlds,
@@ -188,18 +209,19 @@ def cmd_compile(args: argparse.Namespace) -> int:
     from concretize.robust.planner import evaluate_steps
     from concretize.strips.plans import read_plan
 
+    out = prepare_dir(args.out, "compile", [args.candidates, args.problem, args.plan], args.force)
     cs = read_candidates(args.candidates)
     ws = _worlds(cs, args)
     problem = ws.task.problem
+    plan = read_plan(args.plan, cs.incomplete, problem) if args.plan else None  # checked before anything is written
     compiled = compile_worlds(ws, args.threshold)
     header = f"; Written by `concretize compile` from {args.candidates} and {args.problem} (Probabilistic-FF input)."
-    domain_file, problem_file = write_compiled(args.out, compiled, header)
+    domain_file, problem_file = write_compiled(out, compiled, header)
     sizes = f"{len(compiled.actions)} actions, {len(compiled.cpts)} uncertain initial facts"
     print(f"wrote {domain_file} and {problem_file}: {sizes}")
     for warning in limit_warnings(compiled):
         print(f"warning: {warning}")
-    if args.plan:
-        plan = read_plan(args.plan, cs.incomplete, problem)
+    if plan is not None:
         p_compiled = success_probability(read_compiled(args.out), list(plan.steps))
         p_worlds, _ = evaluate_steps(ws, list(plan.steps))
         print(f"{args.plan}: P(goal) = {p_compiled:.6f} in the compiled problem (after {compiled.actions[0].name}),")
@@ -235,6 +257,7 @@ def register(sub) -> None:
     p.add_argument("--domain", metavar="INCOMPLETE.pddl", help="M~ (default: the trace directory's domain.pddl)")
     p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")
     p.add_argument("--candidates-out", metavar="DIR", help="also write the learned candidate set here")
+    force_option(p, "--candidates-out")
     add_learn_options(p)
     add_plan_options(p, time_limit_flag="--plan-time-limit")
     p.set_defaults(func=cmd_run)
@@ -262,7 +285,8 @@ def register(sub) -> None:
     )
     p.add_argument("--candidates", required=True, metavar="DIR", help="candidate directory written by learn")
     add_world_options(p)
-    p.add_argument("--threshold", required=True, type=float, metavar="RHO", help="goal probability threshold")
+    p.add_argument("--threshold", required=True, type=finite_float, metavar="RHO", help="goal probability threshold")
     p.add_argument("--out", required=True, metavar="DIR", help="directory to write domain.pddl and problem.pddl")
+    force_option(p)
     p.add_argument("--plan", metavar="PLAN", help="a plan (without the initialising action) to evaluate")
     p.set_defaults(func=cmd_compile)

@@ -8,15 +8,20 @@ from concretize.errors import EXIT_OK
 
 
 def cmd_show(args: argparse.Namespace) -> int:
-    from concretize.evaluation.visual import render_plan, storyboard
+    from concretize.errors import InputError
+    from concretize.evaluation.visual import picture_outputs, render_plan, storyboard
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
 
+    pictures = picture_outputs(args.out, [args.domain, args.problem, args.plan])
     domain = parse_domain(args.domain)
     problem = parse_problem(args.problem, domain)
     plan = read_plan(args.plan, domain, problem)
-    board = storyboard(domain, problem, plan)
-    for path in render_plan(board, args.out):
+    try:
+        board = storyboard(domain, problem, plan)
+    except InputError as exc:
+        raise exc.located(args.domain) from None
+    for path in render_plan(board, pictures):
         print(f"wrote {path}")
     print(
         f"{len(plan)} steps, {len(board.frames)} frames; {board.violations} not applicable; "

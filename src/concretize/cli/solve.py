@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from concretize.cli.options import planner_option
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, InputError
+from concretize.outputs import prepare_file
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
@@ -15,6 +15,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import plan_to_text
 
+    out = prepare_file(args.out, [args.domain, args.problem]) if args.out else None
     domain = parse_domain(args.domain)
     problem = parse_problem(args.problem, domain)
     planner = make_planner(args.planner)
@@ -25,8 +26,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
         return EXIT_NEGATIVE
     unit = not (domain.has_action_costs and problem.metric)
     text = plan_to_text(result.plan, result.cost, unit)
-    if args.out:
-        Path(args.out).write_text(text)
+    if out is not None:
+        out.write(text)
         print(f"wrote {args.out} ({len(result.steps)} steps, cost {result.cost})")
     else:
         sys.stdout.write(text)

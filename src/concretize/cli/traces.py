@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from concretize.cli.options import planner_option
+from concretize.cli.options import force_option, planner_option
 from concretize.errors import EXIT_OK, InputError
+from concretize.outputs import prepare_dir
 
 
 def cmd_remove(args: argparse.Namespace) -> int:
@@ -14,6 +15,7 @@ def cmd_remove(args: argparse.Namespace) -> int:
     from concretize.traces.projection import check_removable, parse_predicate_list, project_domain, project_problem
 
     names = parse_predicate_list(args.predicates)
+    out = prepare_dir(args.out, "remove", [args.domain, *args.problems], args.force)
     seen: dict[str, str] = {}
     for file in args.problems:
         base = Path(file).name
@@ -21,22 +23,23 @@ def cmd_remove(args: argparse.Namespace) -> int:
             raise InputError(
                 "a problem file may not be called domain.pddl (the name of the projected domain)", file=file
             )
+        if base.startswith("."):
+            raise InputError("a problem file's name may not start with '.' (hidden files are not read)", file=file)
         if base in seen:
             raise InputError(f"{seen[base]} has the same file name; both would be written to {base}", file=file)
         seen[base] = file
     domain = parse_domain(args.domain)
     problems = [(str(p), parse_problem(p, domain)) for p in args.problems]
     check_removable(domain, names, problems, domain_file=args.domain)
-    # Every input is checked: only now is anything written.
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    # Every input is checked: only now is anything written, all at once.
     incomplete = project_domain(domain, names)
-    (out / "domain.pddl").write_text(domain_to_pddl(incomplete))
-    print(f"wrote {out / 'domain.pddl'} (without {', '.join(sorted(names))})")
+    files = {"domain.pddl": domain_to_pddl(incomplete)}
     for file, problem in problems:
-        target = out / Path(file).name
-        target.write_text(problem_to_pddl(project_problem(problem, names), incomplete))
-        print(f"wrote {target}")
+        files[Path(file).name] = problem_to_pddl(project_problem(problem, names), incomplete)
+    written = out.write(files)
+    print(f"wrote {written / 'domain.pddl'} (without {', '.join(sorted(names))})")
+    for name in list(files)[1:]:
+        print(f"wrote {written / name}")
     return EXIT_OK
 
 
@@ -48,6 +51,7 @@ def cmd_traces(args: argparse.Namespace) -> int:
     from concretize.traces.teacher import demonstrated_traces, teacher_traces, write_trace_dir
 
     names = parse_predicate_list(args.remove)
+    out = prepare_dir(args.out, "traces", [args.domain, *args.problems, args.plans], args.force)
     domain = parse_domain(args.domain)
     stems = [Path(p).stem for p in args.problems]
     if len(set(stems)) != len(stems):
@@ -55,6 +59,9 @@ def cmd_traces(args: argparse.Namespace) -> int:
     if "domain" in stems:
         file = args.problems[stems.index("domain")]
         raise InputError("a problem file may not be called domain.pddl (the name of the projected domain)", file=file)
+    for file, stem in zip(args.problems, stems, strict=True):
+        if stem.startswith("."):
+            raise InputError("a problem file's name may not start with '.' (hidden files are not read)", file=file)
     if args.plans is not None and not Path(args.plans).is_dir():
         raise InputError("no such directory (--plans names the directory of the teacher's plans)", file=args.plans)
     problems = [(p, parse_problem(p, domain)) for p in args.problems]
@@ -73,7 +80,7 @@ def cmd_traces(args: argparse.Namespace) -> int:
             demos.append((name, problem, read_plan(plan_file, domain, problem)))
         incomplete, traces = demonstrated_traces(domain, names, demos, planner)
         origin = "given, optimal in M*"
-    write_trace_dir(args.out, incomplete, traces)
+    write_trace_dir(out, incomplete, traces)
     for t in traces:
         print(f"{t.name}: {len(t.plan)} steps, cost {t.cost} ({origin})")
     print(f"wrote {len(traces)} trace(s) and domain.pddl (M~ without {', '.join(sorted(names))}) to {args.out}")
@@ -90,6 +97,7 @@ def register(sub) -> None:
     p.add_argument("domain", metavar="DOMAIN", help="the complete domain M*")
     p.add_argument("problems", metavar="PROBLEM", nargs="*", help="problems to project")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    force_option(p)
     p.set_defaults(func=cmd_remove)
 
     p = sub.add_parser(
@@ -111,5 +119,6 @@ def register(sub) -> None:
         "(it must be executable and optimal in M*)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="trace directory to write")
+    force_option(p)
     planner_option(p)
     p.set_defaults(func=cmd_traces)

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 from collections import defaultdict
 from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.evaluation.runner import read_results
+from concretize.evaluation.results import load_results
+from concretize.outputs import prepare_file
 
 COLUMNS = [
     "Doms", "#T",
@@ -180,7 +182,7 @@ def summary(records: list[dict]) -> list[str]:
     return out
 
 
-def figure2(records: list[dict], out: Path) -> list[Path]:
+def figure2(records: list[dict]) -> dict[str, bytes]:
     """Fig. 2: candidate models against the number of traces, one line per configuration."""
     import matplotlib
 
@@ -213,33 +215,44 @@ def figure2(records: list[dict], out: Path) -> list[Path]:
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Candidate models vs number of traces (Fig. 2)")
     fig.tight_layout()
-    paths = [out / "fig2.png", out / "fig2.svg"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    return paths
+    images = {}
+    for kind in ("png", "svg"):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=kind, dpi=150)
+        images[f"fig2.{kind}"] = buffer.getvalue()
+    return images
 
 
-def write_report(results: str | Path, out: str | Path) -> list[Path]:
-    """Write table1.md, table1.csv, fig2.png and fig2.svg; returns their paths."""
-    records = read_results(results)
+def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
+    """Write table1.md, table1.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+
+    `warn` is told of every line of the results file that is not a complete record (left out).
+    """
+    found = load_results(results)
+    records = found.records
+    for problem in found.problems:
+        if warn:
+            warn(problem)
     if not records:
-        raise InputError("no records (run `concretize bench` first)", file=str(results))
+        raise InputError("no complete records (run `concretize bench` first)", file=str(results))
     d = Path(out)
-    d.mkdir(parents=True, exist_ok=True)
+    names = ("table1.md", "table1.csv", "fig2.png", "fig2.svg")
+    targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
     lines, rows = table1(records)
     versions = sorted({r.get("version", "?") for r in records})
+    rejected = f" ({len(found.problems)} line(s) of it left out, see the warnings)" if found.problems else ""
     md = [
         "# Table 1: ours beside the paper's",
         "",
-        f"{len(records)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Times in seconds; "
-        "a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+        f"{len(records)} records from `{Path(results).name}`{rejected} (concretize {', '.join(versions)}). "
+        "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
         "",
         *lines,
         "",
         *summary(records),
         "",
     ]
-    (d / "table1.md").write_text("\n".join(md))
-    with (d / "table1.csv").open("w", newline="") as f:
-        csv.writer(f).writerows(rows)
-    return [d / "table1.md", d / "table1.csv", *figure2(records, d)]
+    table = io.StringIO()
+    csv.writer(table).writerows(rows)
+    contents = {"table1.md": "\n".join(md), "table1.csv": table.getvalue(), **figure2(records)}
+    return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]

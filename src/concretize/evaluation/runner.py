@@ -7,16 +7,15 @@ from the learned candidates, and the default plan (optimal in M~) for comparison
 both judged in M*. A learning run stopped by the time limit is a timeout (a dash in
 Table 1) and gets no plans.
 
-The results file is append-only: each record is written and flushed (fsync) as soon
-as its pair finishes, so a killed run (kill -9 included) loses only the pairs in
-flight, and a restarted run skips every pair the file already holds. A line cut
-short by a kill is ignored on reading.
+The results file (`concretize.evaluation.results`) is append-only: each record is
+written and flushed (fsync) as soon as its pair finishes, so a killed run (kill -9
+included) loses only the pairs in flight, and a restarted run skips every pair the
+file already holds a complete record of. The file is checked and locked before the
+first pair runs.
 """
 
 from __future__ import annotations
 
-import json
-import os
 import platform
 import signal
 import subprocess
@@ -28,6 +27,7 @@ from pathlib import Path
 from concretize import __version__
 from concretize.errors import InputError
 from concretize.evaluation.configs import Configuration
+from concretize.evaluation.results import append_record, open_results
 from concretize.evaluation.suites import Suite
 
 Key = tuple[str, str]  # (configuration, method)
@@ -46,34 +46,6 @@ def software_version() -> str:
     except (OSError, subprocess.SubprocessError):
         commit = ""
     return f"{__version__}+{commit}" if commit else __version__
-
-
-def read_results(path: str | Path) -> list[dict]:
-    """The complete records of a results file (a trailing line cut by a kill is skipped)."""
-    p = Path(path)
-    if not p.exists():
-        return []
-    records = []
-    with p.open(encoding="utf-8") as f:
-        for line in f:
-            if not line.endswith("\n"):
-                break  # the last write was interrupted
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(record, dict) and "config" in record and "method" in record:
-                records.append(record)
-    return records
-
-
-def append_record(path: str | Path, record: dict) -> None:
-    """Append one record as a line and force it to disk."""
-    line = json.dumps(record, sort_keys=True) + "\n"
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(line)
-        f.flush()
-        os.fsync(f.fileno())
 
 
 def run_pair(config: Configuration | str, method: str, suite: Suite, version: str | None = None) -> dict:
@@ -238,13 +210,27 @@ def run_suite(
     results: str | Path,
     workers: int = 1,
     progress: Callable[[dict], None] | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> list[dict]:
-    """Run every pair of `suite` not yet in `results`; returns the records written now."""
+    """Run every pair of `suite` without a complete record in `results`; returns the records written now.
+
+    The results file is checked and locked before any pair runs; `warn` is told of each
+    line of it that is not a complete record (the pair of a rejected record runs again).
+    """
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
-    path = Path(results)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    done = {(r["config"], r["method"]) for r in read_results(path) if r.get("status") != "error"}
+    out, found = open_results(results)
+    try:
+        for problem in found.problems:
+            if warn:
+                warn(problem)
+        return _run_pairs(suite, out, found.records, workers, progress)
+    finally:
+        out.release()
+
+
+def _run_pairs(suite: Suite, out, records: list[dict], workers: int, progress) -> list[dict]:
+    done = {(r["config"], r["method"]) for r in records if r["status"] != "error"}
     missing = {c: why for c in suite.configurations if (why := unavailable(c))}
     # SS and OS of every configuration first, BF (the slowest, often a timeout) last.
     order = sorted(suite.methods, key=lambda m: m == "bf")
@@ -275,14 +261,16 @@ def run_suite(
                 for future in finished:
                     pending.pop(future)
                     record = future.result()
-                    append_record(path, record)
+                    append_record(out, record)
                     written.append(record)
                     state["done"] += 1
                     state.update(running=len(pending), left=len(queue))
                     report(record)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt:  # Ctrl-C, SIGTERM: the records written stay; the pairs in flight are dropped
             for future in pending:
                 future.cancel()
+            for worker in list(getattr(pool, "_processes", {}).values()):
+                worker.terminate()  # a SIGTERM reaches the runner only; without this the pool would wait for them
             pool.shutdown(wait=False, cancel_futures=True)
             raise
     return written

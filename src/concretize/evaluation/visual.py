@@ -12,6 +12,7 @@ fragility). Rendering uses matplotlib's Agg backend; frames are composed with Pi
 
 from __future__ import annotations
 
+import io
 import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -20,6 +21,7 @@ from pathlib import Path
 from PIL import Image
 
 from concretize.errors import InputError
+from concretize.outputs import OutputFile, prepare_file
 from concretize.planning.execution import execute, unmet_preconditions
 from concretize.planning.grounding import ground
 from concretize.strips.model import Atom, Domain, Problem
@@ -28,7 +30,10 @@ from concretize.strips.plans import Plan, format_step
 FRAME_W, FRAME_H, DPI = 260, 240, 100
 BAND_H = 34  # height of a title band, in pixels
 FRAMES_PER_ROW = 8
+MAX_STEPS = 200  # longer plans are refused: their strip would be too large to look at (and slow to draw)
 GIF_MS, GIF_LAST_MS = 900, 2400
+
+Pictures = tuple[OutputFile, OutputFile]  # the PNG strip and the GIF animation
 
 STURDY, FRAGILE, UNKNOWN = "#4c78a8", "#f2c744", "#9e9e9e"
 RED, GREEN, BOX, CONTAINER = "#c62828", "#2e7d32", "#8d6e63", "#78909c"
@@ -65,10 +70,16 @@ class Storyboard:
 
 
 def storyboard(domain: Domain, problem: Problem, plan: Plan, title: str | None = None) -> Storyboard:
-    """Execute `plan` under GE in `domain` and describe every state."""
+    """Execute `plan` under GE in `domain` and describe every state (plans of at most MAX_STEPS steps)."""
     types = domain.types.names
     if "item" not in types or "box" not in types:
         raise InputError(f"`show` draws packing domains: domain '{domain.name}' needs the types item and box")
+    if len(plan) > MAX_STEPS:
+        raise InputError(
+            f"the plan has {len(plan)} steps; `show` draws plans of at most {MAX_STEPS} steps "
+            "(one frame each); `concretize check` executes longer ones",
+            file=plan.file,
+        )
     task = ground(domain, problem)
     steps = [task.action(op, args) for op, args in plan.steps]
     run = execute(task, steps)
@@ -332,60 +343,65 @@ def _summary(board: Storyboard) -> tuple[str, str]:
 LEGEND = "yellow ! = fragile, blue = sturdy (grey: fragility unknown to the model); red frame = step not applicable"
 
 
-def _outputs(out: str | Path) -> tuple[Path, Path]:
-    """`x.png` (or `x`, `x.gif`) -> (x.png, x.gif)."""
+def picture_outputs(out: str | Path | Pictures, inputs=()) -> Pictures:
+    """`x.png` (or `x`, `x.gif`): x.png and x.gif, checked and locked before anything is drawn."""
+    if isinstance(out, tuple):
+        return out
     p = Path(out)
     stem = p.with_suffix("") if p.suffix.lower() in (".png", ".gif") else p
-    return stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".gif")
+    png = prepare_file(stem.with_name(stem.name + ".png"), inputs)
+    try:
+        return png, prepare_file(stem.with_name(stem.name + ".gif"), inputs)
+    except BaseException:
+        png.release()
+        raise
 
 
-def _save_gif(path: Path, images: list[Image.Image]) -> None:
+def _gif(images: list[Image.Image]) -> bytes:
     frames = [im.convert("P", palette=Image.Palette.ADAPTIVE, colors=64) for im in images]
     durations = [GIF_MS] * (len(frames) - 1) + [GIF_LAST_MS]
-    frames[0].save(path, save_all=True, append_images=frames[1:], duration=durations, loop=0, disposal=1)
+    buffer = io.BytesIO()
+    frames[0].save(
+        buffer, format="GIF", save_all=True, append_images=frames[1:], duration=durations, loop=0, disposal=1
+    )
+    return buffer.getvalue()
 
 
-def _save_png(path: Path, image: Image.Image) -> None:
-    image.convert("P", palette=Image.Palette.ADAPTIVE, colors=64).save(path, optimize=True)
+def _png(image: Image.Image) -> bytes:
+    buffer = io.BytesIO()
+    image.convert("P", palette=Image.Palette.ADAPTIVE, colors=64).save(buffer, format="PNG", optimize=True)
+    return buffer.getvalue()
 
 
-def render_plan(board: Storyboard, out: str | Path) -> list[Path]:
-    """Write the strip (PNG) and the animation (GIF) of one plan; returns their paths."""
-    png, gif = _outputs(out)
-    png.parent.mkdir(parents=True, exist_ok=True)
+def render_plan(board: Storyboard, out: str | Path | Pictures) -> list[Path]:
+    """Write the strip (PNG) and the animation (GIF) of one plan, each whole; returns their paths."""
+    png, gif = picture_outputs(out)
     images = [draw_frame(f) for f in board.frames]
     rows = -(-len(images) // FRAMES_PER_ROW)
     columns = -(-len(images) // rows)
     text, color = _summary(board)
     width = columns * FRAME_W
-    _save_png(
-        png,
-        _stack_vertically(
-            [_text_band(text, width, color), _text_band(LEGEND, width, "#555555", 7), _grid(images, columns)]
-        ),
+    strip = _stack_vertically(
+        [_text_band(text, width, color), _text_band(LEGEND, width, "#555555", 7), _grid(images, columns)]
     )
-    _save_gif(gif, images)
-    return [png, gif]
+    return [png.write(_png(strip)), gif.write(_gif(images))]
 
 
-def render_comparison(boards: list[Storyboard], out: str | Path, title: str) -> list[Path]:
+def render_comparison(boards: list[Storyboard], out: str | Path | Pictures, title: str) -> list[Path]:
     """Several plans one above the other (PNG), and an animation of them side by side in time (GIF)."""
-    png, gif = _outputs(out)
-    png.parent.mkdir(parents=True, exist_ok=True)
+    png, gif = picture_outputs(out)
     rows = [[draw_frame(f) for f in b.frames] for b in boards]
     width = max(len(r) for r in rows) * FRAME_W
     parts = [_text_band(title, width, size=10), _text_band(LEGEND, width, "#555555", 7)]
     for board, images in zip(boards, rows, strict=True):
         text, color = _summary(board)
         parts += [_text_band(text, width, color), _grid(images, len(images))]
-    _save_png(png, _stack_vertically(parts))
     steps = max(len(r) for r in rows)
     timeline = []
     for t in range(steps):
         cells = [r[min(t, len(r) - 1)] for r in rows]
         timeline.append(_stack_vertically(cells))
-    _save_gif(gif, timeline)
-    return [png, gif]
+    return [png.write(_png(_stack_vertically(parts))), gif.write(_gif(timeline))]
 
 
 def run_visual_demo(
@@ -394,6 +410,7 @@ def run_visual_demo(
     """`concretize demo --visual`: the robot packing scenario, default plan above robust plan."""
     from concretize.evaluation.robot_packing import fragile_items, run_scenario
 
+    pictures = picture_outputs(Path(out_dir) / "robot_packing")
     out("Robot packing (paper IV.B, Fig. 3): learning the missing fragility predicate, then planning.")
     s = run_scenario(planner_name=planner_name)
     out(
@@ -413,7 +430,7 @@ def run_visual_demo(
             + (f"; step {ev.failed_step} {ev.failed_action} violates {' '.join(ev.unmet)}" if ev.unmet else "")
         )
         boards.append(storyboard(s.complete, s.problem, j.plan, f"{label}, cost {j.cost}, executed in M*"))
-    paths = render_comparison(boards, Path(out_dir) / "robot_packing", "The robot packing scenario, executed in M*")
+    paths = render_comparison(boards, pictures, "The robot packing scenario, executed in M*")
     for p in paths:
         out(f"wrote {p}")
     return 0

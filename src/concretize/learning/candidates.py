@@ -8,23 +8,29 @@
 of (trace, mu) pairs it passes under, the weight before normalising), `cost`,
 `new_predicates`, `edits`, `init_facts` (per trace, the minimal completions mu
 under which it passes), `diff`, `failed_traces`), `stats` (learning/stats.py),
-`settings` and `traces`.
+`settings`, `traces`, and `sha256`: the digest of every file it names. The directory
+is written whole by `concretize.outputs` (a kill leaves the old one or the new one), and
+reading it checks every digest and every field: a mismatch is an error naming the file.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import re
-from dataclasses import dataclass, field
+import types
+import typing
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from concretize import __version__
 from concretize.errors import InputError
 from concretize.learning.modelspace import CandidateModel
 from concretize.learning.settings import LearnSettings
-from concretize.learning.stats import LearnStats
+from concretize.learning.stats import Iteration, LearnStats
+from concretize.outputs import OutputDir, PathLike, prepare_dir, sha256
 from concretize.strips.model import Atom, Domain, Part, PredicateDef
-from concretize.strips.pddl_io import domain_to_pddl, parse_domain
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
 
 MANIFEST = "manifest.json"
 INCOMPLETE = "incomplete.pddl"
@@ -119,16 +125,15 @@ class CandidateSet:
         return self.stats.complete
 
 
-def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
-    """Write the candidate directory; returns the manifest's path."""
-    d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
-    for old in d.glob("candidate_*.pddl"):
-        old.unlink()
-    (d / INCOMPLETE).write_text(domain_to_pddl(cs.incomplete))
+def write_candidates(
+    directory: PathLike | OutputDir, cs: CandidateSet, force: bool = False, inputs: tuple[PathLike, ...] = ()
+) -> Path:
+    """Write the candidate directory whole (`directory` a path or a prepared output); returns the manifest's path."""
+    out = prepare_dir(directory, "learn", inputs, force)
+    files = {INCOMPLETE: domain_to_pddl(cs.incomplete)}
     entries = []
     for c in cs.candidates:
-        (d / c.file).write_text(domain_to_pddl(c.domain))
+        files[c.file] = domain_to_pddl(c.domain)
         entries.append(
             {
                 "domain": c.file,
@@ -151,88 +156,204 @@ def write_candidates(directory: str | Path, cs: CandidateSet) -> Path:
         "settings": cs.settings.to_json(),
         "candidates": entries,
         "stats": cs.stats.to_json(cs.settings),
+        "sha256": {name: sha256(text.encode("utf-8")) for name, text in files.items()},
     }
-    path = d / MANIFEST
-    path.write_text(json.dumps(manifest, indent=2) + "\n")
-    return path
+    files[MANIFEST] = json.dumps(manifest, indent=2, allow_nan=False) + "\n"
+    return out.write(files) / MANIFEST
 
 
 _ATOM = re.compile(r"^\(\s*([^\s()]+)((?:\s+[^\s()]+)*)\s*\)$")
 
 
-def _atom(text: str, file: str) -> Atom:
-    m = _ATOM.match(text.strip().lower())
-    if not m:
-        raise InputError(f"cannot read '{text}' as a ground atom", file=file)
-    return Atom(m.group(1), tuple(m.group(2).split()))
+class _Manifest:
+    """The fields of a manifest.json, each read with its type checked; errors name the file and the field."""
+
+    def __init__(self, directory: Path) -> None:
+        self.dir = directory
+        self.path = directory / MANIFEST
+        self.file = str(self.path)
+
+    def error(self, message: str) -> InputError:
+        return InputError(message, file=self.file)
+
+    def get(self, obj: dict, key: str, kind, where: str, default=...):
+        """`obj[key]`, which must be of `kind` (a type or a tuple, as for isinstance; never a bool for numbers)."""
+        if key not in obj:
+            if default is ...:
+                raise self.error(f"{where} lacks '{key}'")
+            return default
+        value = obj[key]
+        if not _is(value, kind):
+            raise self.error(f"{where}: '{key}' must be {_kind_name(kind)}, got {json.dumps(value)[:40]}")
+        return value
+
+    def strings(self, obj: dict, key: str, where: str) -> list[str]:
+        values = self.get(obj, key, list, where, [])
+        if not all(isinstance(v, str) for v in values):
+            raise self.error(f"{where}: '{key}' must be a list of strings")
+        return values
+
+    def file_text(self, name: str, digests: dict) -> str:
+        """The text of a file the manifest names, checked against its digest."""
+        if not isinstance(name, str) or name != Path(name).name or name in ("", ".", ".."):
+            raise self.error(f"names the file {json.dumps(name)}, which is not a file name in the directory")
+        if name not in digests:
+            raise self.error(f"records no digest of {name}; write the directory again with `concretize learn`")
+        path = self.dir / name
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            raise InputError("is missing (the manifest names it)", file=str(path)) from None
+        except OSError as exc:
+            raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
+        if sha256(data) != digests[name]:
+            raise InputError(
+                "does not match the digest in manifest.json: the candidate directory was changed or not "
+                "completely written; write it again with `concretize learn`",
+                file=str(path),
+            )
+        return data.decode("utf-8", errors="replace")
+
+    def dataclass(self, cls, data: dict, where: str):
+        """An instance of `cls` from `data`: known keys, each of its field's type; missing ones take the defaults."""
+        hints = typing.get_type_hints(cls)
+        names = {f.name for f in fields(cls)}
+        for key, value in data.items():
+            if key in names and not _fits(value, hints[key]):
+                raise self.error(f"'{where}.{key}' cannot be {json.dumps(value)[:40]}")
+        return {k: v for k, v in data.items() if k in names}
+
+
+def _is(value, kind) -> bool:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    if isinstance(value, bool) and bool not in kinds:
+        return False
+    if isinstance(value, float) and not math.isfinite(value):
+        return False
+    return isinstance(value, kinds)
+
+
+def _kind_name(kind) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    names = {dict: "an object", list: "a list", str: "a string", int: "an integer", float: "a number"}
+    return " or ".join(dict.fromkeys(names[k] for k in kinds))
+
+
+def _fits(value, hint) -> bool:
+    """Whether a JSON value is of a dataclass field's type (int, float, str, bool, None, dict, list and unions)."""
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        return any(_fits(value, h) for h in typing.get_args(hint))
+    if hint is type(None):
+        return value is None
+    if hint is float:
+        return _is(value, (int, float))
+    if hint in (int, str, bool):
+        return _is(value, hint)
+    if origin is dict:
+        item = typing.get_args(hint)[1]
+        return isinstance(value, dict) and all(_fits(v, item) for v in value.values())
+    if origin is list:
+        return isinstance(value, list)  # lists of records are read by their own class
+    return True
+
+
+def _atom(text, m: _Manifest, where: str) -> Atom:
+    match = _ATOM.match(text.strip().lower()) if isinstance(text, str) else None
+    if not match:
+        raise m.error(f"{where}: cannot read {json.dumps(text)[:40]} as a ground atom")
+    return Atom(match.group(1), tuple(match.group(2).split()))
 
 
 def read_candidates(directory: str | Path) -> CandidateSet:
     """Read and check a candidate directory written by `concretize learn`."""
     d = Path(directory)
-    path = d / MANIFEST
     if not d.is_dir():
         raise InputError("not a candidate directory", file=str(d))
-    if not path.exists():
+    m = _Manifest(d)
+    if not m.path.exists():
         raise InputError("no manifest.json: not a candidate directory written by `concretize learn`", file=str(d))
     try:
-        manifest = json.loads(path.read_text())
+        manifest = json.loads(m.path.read_bytes())
     except json.JSONDecodeError as exc:
-        raise InputError(f"invalid JSON: {exc.msg}", file=str(path), line=exc.lineno) from None
-    if not isinstance(manifest, dict) or not isinstance(manifest.get("candidates"), list):
-        raise InputError("the manifest has no 'candidates' list", file=str(path))
-    incomplete = parse_domain(d / manifest.get("incomplete", INCOMPLETE))
-    candidates = []
-    for i, entry in enumerate(manifest["candidates"], start=1):
-        where = f"candidate {i}"
-        try:
-            file = entry["domain"]
-            weight = float(entry["weight"])
-        except (KeyError, TypeError, ValueError):
-            raise InputError(f"{where} lacks a 'domain' file name or a numeric 'weight'", file=str(path)) from None
-        if weight < 0:
-            raise InputError(f"{where} has a negative weight {weight:g}", file=str(path))
-        domain = parse_domain(d / file)
-        names = {p["name"] for p in entry.get("new_predicates", [])}
-        missing = sorted(n for n in names if not domain.has_predicate(n))
-        if missing:
-            raise InputError(f"{where}: new predicate(s) {', '.join(missing)} not declared in {file}", file=str(path))
-        new_preds = tuple(domain.predicate(n) for n in sorted(names))
-        for p in incomplete.predicates:
-            if not domain.has_predicate(p.name):
-                raise InputError(f"{file} is not an extension of the incomplete model (lacks {p.name})", file=str(d))
-        init_facts = {
-            t: [tuple(_atom(a, str(path)) for a in mu) for mu in mus] for t, mus in entry.get("init_facts", {}).items()
-        }
-        candidates.append(
-            Candidate(
-                domain=domain,
-                weight=weight,
-                new_predicates=new_preds,
-                cost=int(entry.get("cost", 0)),
-                edits=_edits(entry, where, str(path)),
-                init_facts=init_facts,
-                diff=list(entry.get("diff", [])),
-                failed_traces=list(entry.get("failed_traces", [])),
-                file=file,
-                support=int(entry.get("support", 0)),
-            )
-        )
+        raise InputError(f"invalid JSON: {exc.msg}", file=m.file, line=exc.lineno) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise m.error(f"cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+    if not isinstance(manifest, dict):
+        raise m.error("the manifest must be a JSON object")
+    entries = m.get(manifest, "candidates", list, "the manifest")
+    digests = m.get(manifest, "sha256", dict, "the manifest", None)
+    if digests is None:
+        raise m.error("records no file digests ('sha256'); write the directory again with `concretize learn`")
+    incomplete_file = m.get(manifest, "incomplete", str, "the manifest", INCOMPLETE)
+    incomplete = parse_domain_text(m.file_text(incomplete_file, digests), str(d / incomplete_file))
+    candidates = [_candidate(entry, i, m, digests, incomplete) for i, entry in enumerate(entries, start=1)]
     total = sum(c.weight for c in candidates)
     if candidates and total <= 0:
-        raise InputError("the candidate weights sum to zero", file=str(path))
+        raise m.error("the candidate weights sum to zero")
     for c in candidates:
         c.weight = c.weight / total
+    stats = m.get(manifest, "stats", dict, "the manifest", {})
+    settings = m.get(manifest, "settings", dict, "the manifest", {})
+    iterations = m.get(stats, "iterations", list, "stats", [])
+    if not all(isinstance(it, dict) for it in iterations):
+        raise m.error("'stats.iterations' must be a list of objects")
     try:
-        stats = LearnStats.from_json(manifest.get("stats", {}))
-        settings = LearnSettings.from_json(manifest.get("settings", {}))
-    except (AttributeError, TypeError, ValueError):
-        raise InputError("the manifest's 'stats' or 'settings' cannot be read", file=str(path)) from None
-    return CandidateSet(incomplete, candidates, stats, settings, list(manifest.get("traces", [])))
+        learn_stats = LearnStats(**m.dataclass(LearnStats, stats, "stats"))
+        learn_stats.iterations = [Iteration(**m.dataclass(Iteration, it, "stats.iterations")) for it in iterations]
+        learn_settings = LearnSettings(**m.dataclass(LearnSettings, settings, "settings"))
+    except TypeError as exc:
+        raise m.error(f"the manifest's 'stats' or 'settings' cannot be read ({exc})") from None
+    try:
+        learn_settings.check()
+    except InputError as exc:
+        raise m.error(f"'settings': {exc.message}") from None
+    traces = m.strings(manifest, "traces", "the manifest")
+    return CandidateSet(incomplete, candidates, learn_stats, learn_settings, traces)
 
 
-def _edits(entry: dict, where: str, file: str) -> tuple[Edit, ...]:
+def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -> Candidate:
+    """Candidate `i` of the manifest, its domain read and checked against the manifest and M~."""
+    where = f"candidate {i}"
+    if not isinstance(entry, dict):
+        raise m.error(f"{where} must be an object")
+    file = m.get(entry, "domain", str, where)
+    weight = m.get(entry, "weight", (int, float), where)
+    if weight < 0:
+        raise m.error(f"{where} has a negative weight {weight:g}")
+    domain = parse_domain_text(m.file_text(file, digests), str(m.dir / file))
+    names = []
+    for p in m.get(entry, "new_predicates", list, where, []):
+        if not isinstance(p, dict):
+            raise m.error(f"{where}: each of 'new_predicates' must be an object")
+        names.append(m.get(p, "name", str, f"{where}: a new predicate"))
+    missing = sorted(n for n in names if not domain.has_predicate(n))
+    if missing:
+        raise m.error(f"{where}: new predicate(s) {', '.join(missing)} not declared in {file}")
+    for p in incomplete.predicates:
+        if not domain.has_predicate(p.name):
+            raise InputError(f"is not an extension of the incomplete model (lacks {p.name})", file=str(m.dir / file))
+    init_facts = {}
+    for trace, mus in m.get(entry, "init_facts", dict, where, {}).items():
+        if not isinstance(mus, list) or not all(isinstance(mu, list) for mu in mus):
+            raise m.error(f"{where}: 'init_facts' of trace {trace} must be a list of lists of atoms")
+        init_facts[trace] = [tuple(_atom(a, m, f"{where}: init_facts") for a in mu) for mu in mus]
+    return Candidate(
+        domain=domain,
+        weight=weight,
+        new_predicates=tuple(domain.predicate(n) for n in sorted(set(names))),
+        cost=m.get(entry, "cost", int, where, 0),
+        edits=_edits(m.get(entry, "edits", list, where, []), where, m),
+        init_facts=init_facts,
+        diff=m.strings(entry, "diff", where),
+        failed_traces=m.strings(entry, "failed_traces", where),
+        file=file,
+        support=m.get(entry, "support", int, where, 0),
+    )
+
+
+def _edits(entries: list, where: str, m: _Manifest) -> tuple[Edit, ...]:
     try:
-        return tuple(Edit.from_json(e) for e in entry.get("edits", []))
+        return tuple(Edit.from_json(e) for e in entries)
     except (AttributeError, KeyError, TypeError):
-        raise InputError(f"{where} has an edit without 'operator', 'list', 'predicate' and 'args'", file=file) from None
+        raise m.error(f"{where} has an edit without 'operator', 'list', 'predicate' and 'args'") from None

@@ -179,8 +179,8 @@ class ModelSearch:
             return self._online() if self.settings.method == "os" else self._offline()
         except BudgetExceeded as exc:
             stats.complete, stats.stop_reason = False, exc.reason
-        except KeyboardInterrupt:
-            stats.complete, stats.stop_reason, stats.interrupted = False, "interrupted", True
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP on the command line (errors.Interrupted)
+            stats.complete, stats.stop_reason, stats.interrupted = False, getattr(exc, "reason", "interrupted"), True
         finally:
             self._report(force=True)
         return list(self.found)

@@ -40,6 +40,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from concretize.errors import InputError
+from concretize.outputs import OutputDir, PathLike, prepare_dir
 from concretize.robust.worlds import WorldSet
 from concretize.strips.model import OBJECT, Atom, PredicateDef, TypedName
 
@@ -300,14 +301,13 @@ def problem_text(c: Compiled, header: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_compiled(directory: str | Path, c: Compiled, header: str = "") -> tuple[Path, Path]:
-    """Write DIR/domain.pddl and DIR/problem.pddl; `header` is a comment put on top of both."""
-    d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
-    dom, prob = d / "domain.pddl", d / "problem.pddl"
-    dom.write_text(domain_text(c, header))
-    prob.write_text(problem_text(c, header))
-    return dom, prob
+def write_compiled(
+    directory: PathLike | OutputDir, c: Compiled, header: str = "", force: bool = False
+) -> tuple[Path, Path]:
+    """Write DIR/domain.pddl and DIR/problem.pddl, whole; `header` is a comment put on top of both."""
+    out = prepare_dir(directory, "compile", force=force)
+    d = out.write({"domain.pddl": domain_text(c, header), "problem.pddl": problem_text(c, header)})
+    return d / "domain.pddl", d / "problem.pddl"
 
 
 # ---------------------------------------------------------------- reading

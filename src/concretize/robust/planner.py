@@ -36,6 +36,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from concretize.errors import InputError, SettingError
+from concretize.outputs import OutputFile, PathLike, prepare_file
 from concretize.planning import heuristics
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.search_problem import SearchProblem, path_to
@@ -145,13 +146,12 @@ class RobustResult:
             "search": {"expanded": self.expanded, "generated": self.generated, "seconds": round(self.seconds, 4)},
         }
 
-    def write(self, plan_path: str | Path, report_path: str | Path | None = None) -> Path:
-        """Write the IPC plan and the JSON report (default: PLAN.json); returns the report's path."""
-        plan_path = Path(plan_path)
-        plan_path.write_text(plan_to_text(self.plan, self.cost, self.unit_cost))
-        report = report_file(plan_path, report_path)
-        report.write_text(json.dumps(self.to_json(), indent=2) + "\n")
-        return report
+    def write(self, plan_path: PathLike | OutputFile, report_path: PathLike | OutputFile | None = None) -> Path:
+        """Write the IPC plan and the JSON report (default: PLAN.json), each whole; returns the report's path."""
+        plan_out = prepare_file(plan_path)
+        report_out = prepare_file(report_path or report_file(plan_out.shown))
+        plan_out.write(plan_to_text(self.plan, self.cost, self.unit_cost))
+        return report_out.write(json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n")
 
 
 def report_file(plan_path: str | Path, report_path: str | Path | None = None) -> Path:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from concretize.errors import InputError
+from concretize.outputs import OutputDir, PathLike, prepare_dir
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.execution import Execution, execute, plan_cost, unmet_preconditions
 from concretize.planning.grounding import Task, ground
@@ -110,18 +111,18 @@ def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple
     return domain, traces
 
 
-def write_trace_dir(directory: str | Path, domain: Domain, traces: list[Trace]) -> list[Path]:
-    """Write `domain.pddl` and NAME.pddl / NAME.plan per trace; returns the paths written."""
-    d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
-    written = [d / "domain.pddl"]
-    written[0].write_text(domain_to_pddl(domain))
+def write_trace_dir(
+    directory: PathLike | OutputDir, domain: Domain, traces: list[Trace], force: bool = False
+) -> list[Path]:
+    """Write the trace directory whole: `domain.pddl` and NAME.pddl / NAME.plan per trace; returns their paths."""
+    out = prepare_dir(directory, "traces", force=force)
+    files = {"domain.pddl": domain_to_pddl(domain)}
     unit = not (domain.has_action_costs and any(t.problem.metric for t in traces))
     for t in traces:
-        (d / f"{t.name}.pddl").write_text(problem_to_pddl(t.problem, domain))
-        (d / f"{t.name}.plan").write_text(plan_to_text(t.plan, t.cost, unit))
-        written += [d / f"{t.name}.pddl", d / f"{t.name}.plan"]
-    return written
+        files[f"{t.name}.pddl"] = problem_to_pddl(t.problem, domain)
+        files[f"{t.name}.plan"] = plan_to_text(t.plan, t.cost, unit)
+    d = out.write(files)
+    return [d / name for name in files]
 
 
 def teacher_traces(

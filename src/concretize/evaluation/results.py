@@ -1,0 +1,194 @@
+"""The bench results file: one JSON record per finished (configuration, method) pair, appended.
+
+Each record is appended as one line and forced to disk before the runner says it is
+written, so a kill loses at most the line being written. Reading takes every line that is
+a complete record and reports the others, with their line numbers:
+
+- a last line cut short by a crash is ignored; `concretize bench` removes it before it
+  appends, so that the next record starts a line of its own (its pair runs again);
+- a torn line that an older runner appended a complete record onto is repaired: the
+  complete record is read;
+- a record that lacks a field Table 1 needs, or holds one of the wrong type, is rejected
+  (`report` leaves it out, `bench` runs its pair again).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from concretize.errors import OutputError
+from concretize.outputs import OutputFile, PathLike, prepare_file
+
+STATUSES = ("ok", "timeout", "error")
+METHODS = ("bf", "ss", "os")
+# The fields every record of a status must hold, with their JSON types.
+REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
+    "error": {"error": (str,)},
+    "ok": {
+        "domain": (str,),
+        "n_removed": (int,),
+        "removed": (list,),
+        "traces": (int,),
+        "models_searched": (int,),
+        "candidates": (int,),
+        "learn_seconds": (int, float),
+        "true_model_found": (bool,),
+    },
+}
+REQUIRED["timeout"] = REQUIRED["ok"]
+# Fields a record may lack, of these types when present (None allowed).
+OPTIONAL: dict[str, tuple[type, ...]] = {
+    "tests": (int,),
+    "plan_success": (int,),
+    "default_success": (int,),
+    "avg_cost_increase": (int, float),
+    "per_test": (list,),
+    "candidates_by_traces": (list,),
+}
+
+
+@dataclass
+class Results:
+    """The records of a results file and what was wrong with its other lines (`FILE:LINE: message`)."""
+
+    records: list[dict] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
+    torn_end: str | None = None  # a last line without its newline: a write that was cut short
+    foreign: int | None = None  # the first line that is no record at all: not a results file
+
+
+def _type_ok(value, kinds: tuple[type, ...]) -> bool:
+    if isinstance(value, bool) and bool not in kinds:
+        return False
+    if isinstance(value, float) and not math.isfinite(value):
+        return False
+    return isinstance(value, kinds)
+
+
+def record_problem(record) -> str | None:
+    """Why `record` is not a complete results record, or None."""
+    if not isinstance(record, dict):
+        return "not a JSON object"
+    for key, allowed in (("config", None), ("method", METHODS), ("status", STATUSES)):
+        value = record.get(key)
+        if not isinstance(value, str) or (allowed and value not in allowed):
+            return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"
+    missing = [k for k in REQUIRED[record["status"]] if k not in record]
+    if missing:
+        return f"a '{record['status']}' record lacks {', '.join(missing)}"
+    for key, kinds in (*REQUIRED[record["status"]].items(), *OPTIONAL.items()):
+        if key in record and not (record[key] is None and key in OPTIONAL) and not _type_ok(record[key], kinds):
+            return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
+    if ("plan_success" in record or "default_success" in record) and "tests" not in record:
+        return "it has plan figures but no 'tests'"
+    return None
+
+
+def _parse(line: str):
+    try:
+        return json.loads(line)
+    except ValueError:
+        return None
+
+
+def _repaired(line: str) -> dict | None:
+    """The complete record at the end of a line that begins with a torn one, if there is one."""
+    start = line.find('{"', 1)
+    while start > 0:
+        record = _parse(line[start:])
+        if record_problem(record) is None:
+            return record
+        start = line.find('{"', start + 1)
+    return None
+
+
+def load_results(path: PathLike) -> Results:
+    """Every complete record of the results file, and the problems of its other lines."""
+    p = Path(path)
+    out = Results()
+    if not p.exists():
+        return out
+    try:
+        text = p.read_bytes().decode("utf-8", errors="replace")
+    except OSError as exc:
+        raise OutputError(f"cannot read: {exc.strerror}", file=str(p)) from None
+    lines = text.split("\n")
+    last = lines.pop()  # "" when the file ends with a newline
+    for number, line in enumerate(lines, start=1):
+        where = f"{p}:{number}"
+        if not line.strip():
+            continue
+        record = _parse(line)
+        if not (isinstance(record, dict) and "config" in record and "method" in record):
+            repaired = _repaired(line)
+            if repaired is None:
+                out.foreign = out.foreign or number
+                out.problems.append(f"{where}: not a record of `concretize bench`; ignored")
+            else:
+                out.problems.append(f"{where}: a record cut short by a crash, then a complete one: that one is read")
+                out.records.append(repaired)
+            continue
+        why = record_problem(record)
+        if why is None:
+            out.records.append(record)
+        else:
+            out.problems.append(f"{where}: {why}; the record is rejected")
+    if last.strip():
+        out.torn_end = last
+        out.problems.append(f"{p}:{len(lines) + 1}: a record cut short (a write that was interrupted); ignored")
+    return out
+
+
+def read_results(path: PathLike) -> list[dict]:
+    """The complete records of a results file (see `load_results` for the others)."""
+    return load_results(path).records
+
+
+def open_results(path: PathLike | OutputFile) -> tuple[OutputFile, Results]:
+    """The results file, checked and locked for appending, and what it holds.
+
+    A file with a line that is no record of `concretize bench` is refused. A last line cut
+    short by a crash is removed (its pair has no record and runs again), so that the next
+    record starts a line of its own.
+    """
+    out = prepare_file(path)
+    try:
+        found = load_results(out.path)
+        if found.foreign is not None:
+            raise OutputError(
+                f"is not a results file of `concretize bench` (line {found.foreign} is not a record); "
+                "choose another --results",
+                file=out.shown,
+            )
+        if found.torn_end is not None:
+            _drop_torn_end(out)
+    except BaseException:
+        out.release()
+        raise
+    return out, found
+
+
+def _drop_torn_end(out: OutputFile) -> None:
+    """Cut the file after its last newline (we hold its lock)."""
+    try:
+        data = out.path.read_bytes()
+        os.truncate(out.path, data.rfind(b"\n") + 1)
+    except OSError as exc:
+        raise OutputError(f"cannot write: {exc.strerror}", file=out.shown) from None
+
+
+def append_record(path: PathLike | OutputFile, record: dict) -> None:
+    """Append one record as a line and force it to disk (a path is opened, appended to and released)."""
+    line = json.dumps(record, sort_keys=True, allow_nan=False) + "\n"
+    if isinstance(path, OutputFile):
+        path.append(line)
+        return
+    out, _ = open_results(path)
+    try:
+        out.append(line)
+    finally:
+        out.release()
