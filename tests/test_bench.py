@@ -14,8 +14,8 @@ import pytest
 
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.report import write_report
-from concretize.evaluation.results import append_record, read_results
-from concretize.evaluation.runner import run_pair
+from concretize.evaluation.results import append_record, load_results, read_results
+from concretize.evaluation.runner import pairs_to_run, run_pair
 from concretize.evaluation.suites import Suite
 from concretize.learning.modelspace import ModelSpace
 from concretize.learning.successors import SuccessorGenerator
@@ -131,12 +131,90 @@ def test_bench_runs_only_the_methods_asked_for(tmp_path, capsys):
     assert "1 record(s) written" in capsys.readouterr().out
 
 
-def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):
+def test_a_line_cut_short_by_a_kill_is_ignored_and_the_next_record_gets_its_own_line(tmp_path):
+    """The issue's case: the next record was appended onto the torn line and silently lost."""
     results = tmp_path / "r.jsonl"
-    append_record(results, {"config": "a", "method": "ss", "status": "ok"})
+    first, second, third = _fixture_records()
+    append_record(results, first)
     with results.open("a") as f:
         f.write('{"config": "b", "method": "ss", "sta')  # the write a kill interrupted
-    assert [r["config"] for r in read_results(results)] == ["a"]
+    found = load_results(results)
+    assert found.records == [first]
+    assert found.problems == [f"{results}:2: a record cut short (a write that was interrupted); ignored"]
+    append_record(results, second)  # as the runner does: the torn end is removed first
+    append_record(results, third)
+    assert read_results(results) == [first, second, third]
+    assert results.read_text().count("\n") == 3
+
+
+def test_a_record_appended_onto_a_torn_line_by_an_older_runner_is_repaired(tmp_path):
+    results = tmp_path / "r.jsonl"
+    first, second, _ = _fixture_records()
+    results.write_text(json.dumps(first) + "\n" + '{"config": "b", "meth' + json.dumps(second) + "\n")
+    found = load_results(results)
+    assert found.records == [first, second]
+    assert found.problems == [f"{results}:2: a record cut short by a crash, then a complete one: that one is read"]
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda r: r.pop("models_searched"), "a 'ok' record lacks models_searched; the record is rejected"),
+        (lambda r: r.pop("status"), "'status' is missing or not one of ok, timeout, error"),
+        (lambda r: r.update(learn_seconds="3.1"), "'learn_seconds' has the wrong type"),
+        (lambda r: r.update(plan_success=None, tests=None), "'tests' has the wrong type"),
+        (lambda r: r.pop("tests"), "it has plan figures but no 'tests'"),
+    ],
+)
+def test_a_record_lacking_result_fields_is_rejected_by_report_and_run_again_by_bench(tmp_path, damage, message):
+    from concretize.cli import main
+
+    results = tmp_path / "r.jsonl"
+    records = _fixture_records()
+    damage(records[1])
+    results.write_text("".join(json.dumps(r) + "\n" for r in records))
+    found = load_results(results)
+    assert found.records == [records[0], records[2]]
+    assert found.problems == [f"{results}:2: {message}"] or message in found.problems[0]
+    # report: the record is left out, with a warning naming the line (no KeyError)
+    out = tmp_path / "report"
+    warnings: list[str] = []
+    paths = write_report(results, out, warn=warnings.append)
+    assert len(paths) == 4 and warnings == found.problems
+    assert "2 records from `r.jsonl` (1 line(s) of it left out, see the warnings)" in (out / "table1.md").read_text()
+    # bench: the pair of the rejected record is not done, it runs again
+    suite = Suite("test", ("rovers-cal",), time_limit=1, plan_time_limit=1)
+    assert pairs_to_run(suite, found.records) == [("rovers-cal", "ss")]
+    assert main(["report", str(results), "--out", str(tmp_path / "again")]) == 0
+
+
+def test_bench_refuses_a_file_that_is_not_a_results_file(tmp_path, capsys):
+    from concretize.cli import main
+
+    notes = tmp_path / "notes.txt"
+    notes.write_text("my notes\n")
+    argv = ["bench", "--suite", "quick", "--only", "packing-box", "--methods", "os", "--results", str(notes)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"concretize: error: {notes}: is not a results file of `concretize bench` (line 1 is not a record); "
+        "choose another --results\n"
+    )
+    assert notes.read_text() == "my notes\n"
+
+
+@pytest.mark.parametrize("where", ["directory", "parent is a file"])
+def test_bench_checks_the_results_file_before_any_pair_runs(tmp_path, capsys, where):
+    from concretize.cli import main
+
+    results = tmp_path / "dir.jsonl" if where == "directory" else tmp_path / "file" / "r.jsonl"
+    (tmp_path / "dir.jsonl").mkdir()
+    (tmp_path / "file").write_text("x")
+    started = time.time()
+    assert main(["bench", "--suite", "quick", "--only", "packing-box", "--results", str(results)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"concretize: error: {results}: ") and len(err.splitlines()) == 1
+    assert time.time() - started < 5  # no pair ran
 
 
 def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
@@ -161,7 +239,7 @@ def test_report_of_an_empty_file_is_a_clear_error(tmp_path, capsys):
 
     (tmp_path / "empty.jsonl").write_text("")
     assert main(["report", str(tmp_path / "empty.jsonl"), "--out", str(tmp_path / "out")]) == 2
-    assert "no records" in capsys.readouterr().err
+    assert "no complete records" in capsys.readouterr().err
 
 
 def _fixture_records() -> list[dict]:

@@ -232,6 +232,7 @@ def test_learning_candidate_models(session):
     assert re.search(r"^  complete +yes$", ran.stdout, re.MULTILINE)
     out = session.dir / "candidates"
     assert sorted(p.name for p in out.iterdir()) == [
+        ".concretize.json",
         *(f"candidate_{k:02d}.pddl" for k in range(1, 6)),
         "incomplete.pddl",
         "manifest.json",
@@ -253,7 +254,7 @@ def test_the_trace_directory_listing(session):
     listed = [line.split()[0] for line in block_of("trace-directory").text.splitlines()]
     assert listed == ["DIR/domain.pddl", "DIR/NAME.pddl", "DIR/NAME.plan"]
     traces = session.dir / "traces"
-    names = ["domain.pddl", "paper.pddl", "paper.plan", "train2.pddl", "train2.plan"]
+    names = [".concretize.json", "domain.pddl", "paper.pddl", "paper.plan", "train2.pddl", "train2.plan"]
     assert sorted(p.name for p in traces.iterdir()) == names
     claims("`concretize` writes a final `; cost = N (unit cost)` line")
     assert (traces / "paper.plan").read_text().splitlines()[-1] == "; cost = 8 (unit cost)"

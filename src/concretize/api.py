@@ -117,7 +117,7 @@ def robust_plan(
             seed,
         )
         result = plan_over_worlds(worlds, time_limit, max_expansions)
-        if planner is not None:
+        if planner is not None and not result.interrupted:
             result.default = default_plan(worlds, make_planner(planner))
         if targets:
             result.write(*targets)

@@ -6,6 +6,7 @@ import argparse
 import json
 
 from concretize.cli.options import finite_float, force_option, planner_option
+from concretize.cli.signals import interrupted_exit_code
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
 from concretize.robust import COMPLETIONS
 
@@ -99,6 +100,8 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
     for line in summary_lines(result):
         print(line)
     print(f"wrote {plan_out.shown} and {report_out.shown}")
+    if result.interrupted:
+        return interrupted_exit_code()
     return EXIT_OK if result.complete else EXIT_PARTIAL
 
 
@@ -108,7 +111,12 @@ def summary_lines(result) -> list[str]:
     bound = f"|mu| <= {ws.families[0].max_size}" if ws.completions == "learned" else "any subset of the new atoms"
     kind = f"{len(ws.worlds)}" if ws.exact else f"{len(ws.worlds)} distinct in {ws.samples} draws of {ws.population}"
     lines = [f"worlds: {kind} ({len(ws.models)} candidate models; {ws.completions} start-state completions, {bound})"]
-    status = "optimal" if result.complete else f"search stopped by the {result.stop_reason}, not proven optimal"
+    if result.complete:
+        status = "optimal"
+    elif result.interrupted:
+        status = f"search {result.stop_reason}, not proven optimal"
+    else:
+        status = f"search stopped by the {result.stop_reason}, not proven optimal"
     lines.append(
         f"robust plan: {len(result.plan)} steps, cost {result.cost}, "
         f"success probability {result.probability:.4f} over the worlds ({status})"
@@ -145,7 +153,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from concretize.cli.learn import learn_from_args
-    from concretize.cli.signals import interrupted_exit_code
     from concretize.outputs import prepare_dir
 
     inputs = [args.traces, args.domain, args.problem]

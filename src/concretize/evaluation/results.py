@@ -40,7 +40,7 @@ REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     },
 }
 REQUIRED["timeout"] = REQUIRED["ok"]
-# Fields a record may lack, of these types when present (None allowed).
+# Fields a record may lack, of these types when present.
 OPTIONAL: dict[str, tuple[type, ...]] = {
     "tests": (int,),
     "plan_success": (int,),
@@ -49,6 +49,7 @@ OPTIONAL: dict[str, tuple[type, ...]] = {
     "per_test": (list,),
     "candidates_by_traces": (list,),
 }
+NULLABLE = {"avg_cost_increase"}  # null: no robust plan to compare
 
 
 @dataclass
@@ -81,7 +82,7 @@ def record_problem(record) -> str | None:
     if missing:
         return f"a '{record['status']}' record lacks {', '.join(missing)}"
     for key, kinds in (*REQUIRED[record["status"]].items(), *OPTIONAL.items()):
-        if key in record and not (record[key] is None and key in OPTIONAL) and not _type_ok(record[key], kinds):
+        if key in record and not (record[key] is None and key in NULLABLE) and not _type_ok(record[key], kinds):
             return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
     if ("plan_success" in record or "default_success" in record) and "tests" not in record:
         return "it has plan figures but no 'tests'"

@@ -229,16 +229,21 @@ def run_suite(
         out.release()
 
 
-def _run_pairs(suite: Suite, out, records: list[dict], workers: int, progress) -> list[dict]:
+def pairs_to_run(suite: Suite, records: list[dict], missing: dict[str, str] | None = None) -> list[Key]:
+    """The pairs of `suite` without a complete record that is not an error: SS and OS first, BF (the slowest) last."""
     done = {(r["config"], r["method"]) for r in records if r["status"] != "error"}
-    missing = {c: why for c in suite.configurations if (why := unavailable(c))}
-    # SS and OS of every configuration first, BF (the slowest, often a timeout) last.
     order = sorted(suite.methods, key=lambda m: m == "bf")
-    todo = [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in missing]
+    return [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in (missing or {})]
+
+
+def _run_pairs(suite: Suite, out, records: list[dict], workers: int, progress) -> list[dict]:
+    missing = {c: why for c in suite.configurations if (why := unavailable(c))}
+    todo = pairs_to_run(suite, records, missing)
+    done = len(suite.configurations) * len(suite.methods) - len(todo) - len(missing) * len(suite.methods)
     start = time.time()
     version = software_version()
     written: list[dict] = []
-    state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
+    state = {"done": done, "running": 0, "left": len(todo), "total": done + len(todo), "skipped": missing}
 
     def report(last: dict | None = None) -> None:
         if progress:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 
 from concretize.errors import SettingError
@@ -33,8 +34,8 @@ class LearnSettings:
                 raise SettingError(name, f"must be at least {low}, got {value}")
         if self.max_arity > 4:
             raise SettingError("max_arity", f"must be at most 4, got {self.max_arity}")
-        if self.time_limit is not None and self.time_limit <= 0:
-            raise SettingError("time_limit", f"must be positive, got {self.time_limit:g}")
+        if self.time_limit is not None and not (math.isfinite(self.time_limit) and self.time_limit > 0):
+            raise SettingError("time_limit", f"must be positive and finite, got {self.time_limit:g}")
         if self.max_models is not None and self.max_models < 1:
             raise SettingError("max_models", f"must be at least 1, got {self.max_models}")
         if self.memory_limit is not None and self.memory_limit < 1:

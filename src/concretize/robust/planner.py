@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import heapq
 import json
+import math
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -60,6 +61,7 @@ class SearchOutcome:
     expanded: int
     generated: int
     seconds: float
+    interrupted: bool = False  # a signal (Ctrl-C, SIGTERM) stopped it
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,7 @@ class RobustResult:
     seconds: float = 0.0
     estimate: Estimate | None = None  # sampled worlds: P(success) re-estimated on fresh draws
     default: PlanValue | None = field(default=None)  # the optimal plan in M~, for comparison
+    interrupted: bool = False  # a signal (Ctrl-C, SIGTERM) stopped the search
 
     @property
     def partial(self) -> bool:
@@ -271,7 +274,8 @@ class _BranchAndBound:
     def __init__(self, joint: _Joint, start: tuple[int, ...]) -> None:
         self.joint = joint
         p0, u0, h0 = joint.evaluate(start)
-        self.best_p, self.best_c, self.best_s = p0, 0, start  # the incumbent: mass in goal states, cost, end state
+        self.start_u = u0
+        self.incumbent = (p0, 0, start)  # mass in goal states, cost, end state: one tuple, replaced at once
         self.best_g: dict[tuple[int, ...], int] = {start: 0}
         self.parent: dict[tuple[int, ...], tuple[tuple[int, ...], int]] = {}
         self.sharpened: set[tuple[int, ...]] = set()
@@ -280,6 +284,18 @@ class _BranchAndBound:
         self.expanded = self.generated = 0
         if _better(u0, h0, p0, 0):
             self.heap.append((-u0, h0, 0, self.counter, start))
+
+    @property
+    def best_p(self) -> Fraction:
+        return self.incumbent[0]
+
+    @property
+    def best_c(self) -> int:
+        return self.incumbent[1]
+
+    @property
+    def best_s(self) -> tuple[int, ...]:
+        return self.incumbent[2]
 
     def pop(self) -> tuple[Fraction, int, int, tuple[int, ...]] | None:
         """The best open node (U, f, g, state), skipping entries a cheaper path made stale; None when none is left."""
@@ -318,7 +334,7 @@ class _BranchAndBound:
             self.generated += 1
             p, u, h = joint.evaluate(succ)
             if _better(p, ng, self.best_p, self.best_c):
-                self.best_p, self.best_c, self.best_s = p, ng, succ
+                self.incumbent = (p, ng, succ)
             if _better(u, ng + h, self.best_p, self.best_c):
                 self.counter += 1
                 heapq.heappush(self.heap, (-u, ng + h, -ng, self.counter, succ))
@@ -336,29 +352,37 @@ def search(
     joint = _Joint(ws, heuristic)
     bb = _BranchAndBound(joint, tuple(w.init for w in ws.worlds))
     stop: str | None = None
+    interrupted = False
     bound = bb.best_p
-    while (node := bb.pop()) is not None:
-        u, f, g, state = node
-        if not bb.can_beat_incumbent(u, f):
-            break  # no open node can: the incumbent is optimal
-        if bb.sharpen(u, f, g, state):
-            continue
-        if bb.expanded % CHECK_EVERY == 0:
-            if deadline is not None and time.perf_counter() > deadline:
-                stop = f"time limit of {time_limit:g} s"
-            elif max_expansions is not None and bb.expanded >= max_expansions:
-                stop = f"expansion limit of {max_expansions}"
-            if stop:
-                bound = max(bb.best_p, u)
-                break
-        bb.expand(state, g)
-    if stop is None:
-        bound = bb.best_p
+    # Nodes are popped in order of U, and U only falls along a path: no open node has a higher
+    # U than the last one popped, whatever the state of the open list when a signal stops the search.
+    top = bb.start_u
+    try:
+        while (node := bb.pop()) is not None:
+            u, f, g, state = node
+            top = u
+            if not bb.can_beat_incumbent(u, f):
+                break  # no open node can: the incumbent is optimal
+            if bb.sharpen(u, f, g, state):
+                continue
+            if bb.expanded % CHECK_EVERY == 0:
+                if deadline is not None and time.perf_counter() > deadline:
+                    stop = f"time limit of {time_limit:g} s"
+                elif max_expansions is not None and bb.expanded >= max_expansions:
+                    stop = f"expansion limit of {max_expansions}"
+                if stop:
+                    break
+            bb.expand(state, g)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP on the command line: the incumbent, partial
+        stop, interrupted = getattr(exc, "reason", "interrupted"), True
+    bound = bb.best_p if stop is None else max(bb.best_p, top)
     plan = path_to(bb.best_s, bb.parent)
     # The path can be cheaper than recorded when an ancestor was reached more cheaply later.
     cost = sum(joint.actions[i][2] for i in plan)
     seconds = time.perf_counter() - t0
-    return SearchOutcome(plan, bb.best_p, cost, bound, stop is None, stop, bb.expanded, bb.generated, seconds)
+    return SearchOutcome(
+        plan, bb.best_p, cost, bound, stop is None, stop, bb.expanded, bb.generated, seconds, interrupted
+    )
 
 
 def evaluate_steps(ws: WorldSet, steps: list[Step]) -> tuple[Fraction, list[WorldRun]]:
@@ -374,8 +398,8 @@ def plan_over_worlds(
     heuristic: str = "lmcut",
 ) -> RobustResult:
     """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
-    if time_limit is not None and time_limit <= 0:
-        raise SettingError("time_limit", f"must be positive, got {time_limit:g}")
+    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
+        raise SettingError("time_limit", f"must be positive and finite, got {time_limit:g}")
     out = search(ws, time_limit, max_expansions, heuristic)
     if out.complete and out.probability == 0:
         raise InputError(
@@ -401,6 +425,7 @@ def plan_over_worlds(
         runs=runs,
         expanded=out.expanded,
         generated=out.generated,
+        interrupted=out.interrupted,
         seconds=out.seconds,
         estimate=estimate,
     )
