@@ -17,6 +17,8 @@ import pytest
 
 from concretize import cli
 from concretize.errors import InputError
+from concretize.learning.candidates import read_candidates
+from concretize.planning.grounding import ground
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.strips.plans import read_plan
 from concretize.traces.teacher import load_trace_dir
@@ -37,8 +39,12 @@ def _run_api(argv: list[str]) -> None:
         domain = parse_domain(args.domain)
         if args.problem:
             problem = parse_problem(args.problem, domain)
+            if domain.has_action_costs and problem.metric:
+                ground(domain, problem)  # the costs of the reachable actions
             if args.plan:
                 read_plan(args.plan, domain, problem)
+    elif args.command == "plan":
+        read_candidates(args.candidates)
     elif args.command in ("remove", "traces"):
         args.func(args)  # the command checks its inputs itself, before it writes anything
     elif args.command == "learn":
@@ -76,6 +82,7 @@ def test_every_corpus_file_is_used():
     inputs = [p for sub in ("domain", "problem", "plan", "remove") for p in (BAD / sub).iterdir()]
     inputs += [d for d in (BAD / "traces").iterdir() if d.name != "ok"]
     inputs += list((BAD / "demonstrations").iterdir())
+    inputs += list((BAD / "candidates").iterdir())
     unused = sorted(str(p.relative_to(BAD)) for p in inputs if str(p.relative_to(BAD)) not in used)
     assert unused == []
 

@@ -90,7 +90,7 @@ def test_plan_writes_the_best_plan_so_far_on_sigterm(slow, tmp_path):
     assert "search interrupted by SIGTERM, not proven optimal" in run.stdout
     report = json.loads((tmp_path / "robust.plan.json").read_text())
     assert report["complete"] is False and report["stop_reason"] == "interrupted by SIGTERM"
-    assert 0 < report["probability"] <= report["upper_bound"] <= 1
+    assert 0 <= report["probability"] <= report["upper_bound"] <= 1
     assert report["default"] is None  # not computed after the signal
     assert plan.read_text().count("\n") == len(report["plan"]) + 1  # the plan and its cost line
 

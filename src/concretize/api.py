@@ -116,7 +116,10 @@ def robust_plan(
             DEFAULT_SAMPLES if samples is None else samples,
             seed,
         )
-        result = plan_over_worlds(worlds, time_limit, max_expansions)
+        try:
+            result = plan_over_worlds(worlds, time_limit, max_expansions)
+        except InputError as exc:  # e.g. no world can solve the problem: name its file
+            raise (exc.located(problem.file) if problem.file else exc) from None
         if planner is not None and not result.interrupted:
             result.default = default_plan(worlds, make_planner(planner))
         if targets:

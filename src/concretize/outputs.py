@@ -362,8 +362,9 @@ def _lock(path: Path, shown: str) -> tuple[int, Path]:
         if current:
             break
         os.close(fd)  # the run before us removed this lock file: take the new one
-    os.ftruncate(fd, 0)
-    os.write(fd, f"{os.getpid()}\n".encode())
+    with contextlib.suppress(OSError):  # the holder's pid, for the message of a second run (a full disk: none)
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
     return fd, lock
 
 

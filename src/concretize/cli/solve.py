@@ -7,10 +7,10 @@ import sys
 
 from concretize.cli.options import planner_option
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, InputError
-from concretize.outputs import prepare_file
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    from concretize.outputs import prepare_file
     from concretize.planning.backends import Instance, make_planner
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import plan_to_text
@@ -35,6 +35,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from concretize.planning.grounding import ground
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
     from concretize.traces.judge import evaluate_plan
@@ -45,15 +46,20 @@ def cmd_check(args: argparse.Namespace) -> int:
     )
     if args.problem:
         problem = parse_problem(args.problem, domain)
+        if domain.has_action_costs and problem.metric:
+            ground(domain, problem)  # every reachable action's cost must have a value in the problem
         print(f"{args.problem}: problem '{problem.name}', {len(problem.objects)} objects")
         if args.plan:
             plan = read_plan(args.plan, domain, problem)
             ev = evaluate_plan(domain, problem, plan)
-            strict = (
-                "valid"
-                if ev.success_strict
-                else (f"step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}")
-            )
+            if ev.success_strict:
+                strict = "valid"
+            elif not len(plan):
+                strict = "no steps, goal not reached"
+            elif ev.failed_step is None:
+                strict = "every step applicable, goal not reached"
+            else:
+                strict = f"step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}"
             ge = "valid" if ev.success_ge else "goal not reached"
             print(f"{args.plan}: {len(plan)} steps, cost {ev.cost}; GE: {ge}; strict: {strict}")
             return EXIT_OK if ev.success_ge else EXIT_NEGATIVE

@@ -7,10 +7,10 @@ from pathlib import Path
 
 from concretize.cli.options import force_option, planner_option
 from concretize.errors import EXIT_OK, InputError
-from concretize.outputs import prepare_dir
 
 
 def cmd_remove(args: argparse.Namespace) -> int:
+    from concretize.outputs import prepare_dir
     from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
     from concretize.traces.projection import check_removable, parse_predicate_list, project_domain, project_problem
 
@@ -44,6 +44,7 @@ def cmd_remove(args: argparse.Namespace) -> int:
 
 
 def cmd_traces(args: argparse.Namespace) -> int:
+    from concretize.outputs import prepare_dir
     from concretize.planning.backends import make_planner
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan

@@ -236,7 +236,7 @@ def _is(value, kind) -> bool:
 def _kind_name(kind) -> str:
     kinds = kind if isinstance(kind, tuple) else (kind,)
     names = {dict: "an object", list: "a list", str: "a string", int: "an integer", float: "a number"}
-    return " or ".join(dict.fromkeys(names[k] for k in kinds))
+    return "a number" if float in kinds else " or ".join(names[k] for k in kinds)
 
 
 def _fits(value, hint) -> bool:

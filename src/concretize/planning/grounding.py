@@ -104,10 +104,10 @@ class Task:
 def _cost_table(domain: Domain, problem: Problem) -> dict[Atom, int] | None:
     if not (domain.has_action_costs and problem.metric):
         return None
-    return {atom: int(value) for atom, value in problem.numeric_init}
+    return dict(problem.numeric_init)
 
 
-def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] | None) -> int:
+def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] | None, problem: Problem) -> int:
     if costs is None:
         return 1
     if isinstance(op.cost, int):
@@ -116,7 +116,8 @@ def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] |
     if atom not in costs:
         raise InputError(
             f"the cost {atom} of action ({op.name} {' '.join(binding.values())}) "
-            "is not defined in the problem's initial state"
+            "is not defined in the problem's initial state",
+            file=problem.file,
         )
     return costs[atom]
 
@@ -149,7 +150,7 @@ def _instantiate(task: Task, op: Operator, args: tuple[str, ...]) -> GroundActio
         pre_neg=task.mask(neg_atoms),
         add=task.mask(a.substitute(binding) for a in op.add),
         delete=task.mask(a.substitute(binding) for a in op.delete),
-        cost=_ground_cost(op, binding, task.cost_table),
+        cost=_ground_cost(op, binding, task.cost_table, task.problem),
     )
 
 

@@ -251,8 +251,9 @@ class Problem:
     init: frozenset[Atom] = frozenset()
     goal: tuple[Atom, ...] = ()
     goal_neg: tuple[Atom, ...] = ()
-    numeric_init: tuple[tuple[Atom, float], ...] = ()
+    numeric_init: tuple[tuple[Atom, int], ...] = ()  # cost function values, exact integers
     metric: bool = False
+    file: str | None = field(default=None, compare=False)  # the file it was read from, for errors
 
     def with_init(self, atoms: frozenset[Atom]) -> Problem:
         return replace(self, init=atoms)

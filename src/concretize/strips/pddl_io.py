@@ -13,8 +13,10 @@ re-reads as the same model.
 
 from __future__ import annotations
 
+import math
 import re
 from contextlib import contextmanager
+from dataclasses import replace
 from functools import cache
 from pathlib import Path
 
@@ -190,11 +192,29 @@ class _FormulaConverter:
         elif isinstance(formula, Not) and isinstance(formula.argument, Predicate):
             delete.append(self.atom(formula.argument))
         elif isinstance(formula, Increase) and isinstance(formula.operands[1], NumericValue):
-            costs.append(int(float(formula.operands[1].value)))
+            value = formula.operands[1].value
+            cost = exact_integer(value)
+            if cost is None:
+                raise InputError(
+                    f"the action cost in {self.where} has a decimal point and is 2^53 or more, too large to be "
+                    "read exactly that way; write it as an integer",
+                    file=self.file,
+                    line=line_of(self.text, max(self.text.find("(increase", self.offset), self.offset)),
+                )
+            costs.append(cost)
         elif isinstance(formula, Increase) and isinstance(formula.operands[1], NumericFunction):
             costs.append(self.atom(formula.operands[1]))
         else:
             raise self.fail(f"the effect {formula}")
+
+
+def exact_integer(value: int | float) -> int | None:
+    """A number read by the `pddl` package as an exact integer (`5`, `5.0`); None if a float cannot be exact."""
+    if isinstance(value, int):
+        return value
+    if math.isfinite(value) and value.is_integer() and abs(value) < 2**53:  # below 2^53 a float is exact
+        return int(value)
+    return None
 
 
 def _convert_domain(parsed, readable: ReadableDomain, file: str) -> Domain:
@@ -304,14 +324,31 @@ def _convert_problem(parsed, text: str, file: str) -> Problem:
         )
 
     init: set[Atom] = set()
-    numeric: dict[Atom, float] = {}
+    numeric: dict[Atom, int | float] = {}
     for fact in parsed.init:
         if isinstance(fact, Predicate):
             init.add(_FormulaConverter.atom(fact))
         elif isinstance(fact, NumEqualTo):
             target, value = fact.operands
             if isinstance(target, NumericFunction) and isinstance(value, NumericValue):
-                numeric[_FormulaConverter.atom(target)] = float(value.value)
+                atom = _FormulaConverter.atom(target)
+                number = exact_integer(value.value)
+                if number is None and not (math.isfinite(value.value) and not value.value.is_integer()):
+                    raise InputError(
+                        f"the value of {atom} has a decimal point and is 2^53 or more, too large to be read "
+                        "exactly that way; write it as an integer",
+                        file=file,
+                        line=_value_line(text, atom),
+                    )
+                number = value.value if number is None else number  # a fraction: validation reports it
+                if atom in numeric and numeric[atom] != number:
+                    raise InputError(
+                        f"{atom} is given two values, {' and '.join(map(str, sorted((numeric[atom], number))))}; "
+                        "give each function value once",
+                        file=file,
+                        line=_value_line(text, atom, last=True),
+                    )
+                numeric[atom] = number
             else:
                 raise fail(f"the initial numeric fact {fact}", "(=")
         else:
@@ -346,6 +383,15 @@ def _convert_problem(parsed, text: str, file: str) -> Problem:
     )
 
 
+def _value_line(text: str, atom: Atom, last: bool = False) -> int | None:
+    """The line of the (first or last) `(= (f a b) N)` giving a value to `atom`."""
+    pattern = r"\(\s*=\s*\(\s*" + r"\s+".join(map(re.escape, (atom.predicate, *atom.args))) + r"\s*\)"
+    found = list(re.finditer(pattern, text))
+    if not found:
+        return None
+    return line_of(text, (found[-1] if last else found[0]).start())
+
+
 def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Problem:
     """Parse a problem given as text and validate it against `domain`."""
     text = _strip_comments(raw)
@@ -356,7 +402,7 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
         validation.check_problem_tree(tree, text, domain, file)
         problem = _convert_problem(_transform("problem", tree, file), text, file)
     validation.check_problem(problem, domain, text, file)
-    return problem
+    return replace(problem, file=file)
 
 
 def parse_problem(path: str | Path, domain: Domain) -> Problem:

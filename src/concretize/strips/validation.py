@@ -166,9 +166,10 @@ def check_problem(problem: Problem, domain: Domain, text: str, file: str) -> Non
         for a in atom.args:
             if a not in objects:
                 raise loc.error(f"unknown object '{a}' in the initial state", re.escape(a), init_start)
-        if value < 0 or value != int(value):
+        if not isinstance(value, int) or value < 0:
+            shown = value if isinstance(value, int) else f"{value:g}"
             raise loc.error(
-                f"action cost value {value:g} of {atom} must be a non-negative integer",
+                f"action cost value {shown} of {atom} must be a non-negative integer",
                 r"\(\s*=\s*\(\s*" + re.escape(atom.predicate),
                 init_start,
             )

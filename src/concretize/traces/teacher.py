@@ -138,7 +138,7 @@ def teacher_traces(
     for name, problem in problems:
         result = planner.solve(Instance(complete, problem))
         if result is None:
-            raise InputError(f"problem '{name}' has no plan in the complete model", file=name)
+            raise InputError(f"problem '{name}' has no plan in the complete model", file=problem.file or name)
         projected = project_problem(problem, removed)
         traces.append(make_trace(name, incomplete, projected, result.plan))
     return incomplete, traces

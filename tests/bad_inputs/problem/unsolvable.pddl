@@ -1,0 +1,5 @@
+(define (problem unsolvable)
+  (:domain delivery)
+  (:objects kitchen - room b1 - box r2d2 - robot)
+  (:init (at r2d2 hall) (in b1 hall) (free r2d2))
+  (:goal (in b1 kitchen)))
