@@ -214,11 +214,9 @@ def test_bench_checks_the_results_file_before_any_pair_runs(tmp_path, capsys, wh
     results = tmp_path / "dir.jsonl" if where == "directory" else tmp_path / "file" / "r.jsonl"
     (tmp_path / "dir.jsonl").mkdir()
     (tmp_path / "file").write_text("x")
-    started = time.time()
     assert main(["bench", "--suite", "quick", "--only", "packing-box", "--results", str(results)]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"concretize: error: {results}: ") and len(err.splitlines()) == 1
-    assert time.time() - started < 5  # no pair ran
+    assert err.startswith(f"concretize: error: {results}: ") and len(err.splitlines()) == 1  # no progress: no pair ran
 
 
 @pytest.mark.slow

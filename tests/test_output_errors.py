@@ -100,6 +100,7 @@ def _in_own_mounts(script: str, tmp_path: Path) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not NAMESPACE, reason="no user/mount namespace here")
 def test_a_read_only_file_system_is_found_before_the_search(tmp_path):
     (tmp_path / "ro").mkdir()
@@ -111,6 +112,7 @@ def test_a_read_only_file_system_is_found_before_the_search(tmp_path):
     assert "models searched" not in run.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not NAMESPACE, reason="no user/mount namespace here")
 def test_a_full_disk_is_found_before_the_search(tmp_path):
     (tmp_path / "full").mkdir()
@@ -122,6 +124,7 @@ def test_a_full_disk_is_found_before_the_search(tmp_path):
     assert "models searched" not in run.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not NAMESPACE, reason="no user/mount namespace here")
 def test_a_disk_that_fills_during_the_work_is_a_clear_error_and_keeps_the_old_result(tmp_path, cand):
     """The disk fills after the checks: the search (BF on the packing traces, a fraction of a second) is

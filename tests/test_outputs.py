@@ -214,6 +214,7 @@ def _kill_writer_at(step: int, source: Path, target: Path) -> int:
     return -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
 
 
+@pytest.mark.slow
 def test_a_kill_at_any_step_of_the_write_leaves_the_old_or_the_new_result(tmp_path, two_results):
     target = tmp_path / "cand"
     shutil.copytree(two_results / "two", target)
@@ -236,6 +237,7 @@ def test_a_kill_at_any_step_of_the_write_leaves_the_old_or_the_new_result(tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cand"]  # the last write removed every leftover
 
 
+@pytest.mark.slow
 def test_learn_killed_while_writing_then_plan_reads_the_old_result(tmp_path, two_results):
     target = tmp_path / "cand"
     shutil.copytree(two_results / "two", target)
@@ -249,6 +251,7 @@ def test_learn_killed_while_writing_then_plan_reads_the_old_result(tmp_path, two
     assert "(2 candidate models;" in run.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("strace") is None, reason="strace is not installed")
 @pytest.mark.parametrize(
     ("call", "when", "left"), [("fsync", 4, "two"), ("renameat2", 1, "two"), ("unlinkat", 3, "five")]
@@ -296,6 +299,7 @@ def test_a_second_run_writing_the_same_output_gets_a_clear_error(tmp_path, two_r
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cand"]
 
 
+@pytest.mark.slow
 def test_racing_runs_leave_exactly_one_runs_result(tmp_path):
     """The issue's 18 trials, fewer: two `learn --force` runs started together, told apart by --max-changes."""
     out = tmp_path / "cand"
