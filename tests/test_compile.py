@@ -167,3 +167,22 @@ def test_compile_command_writes_the_problem_and_evaluates_a_plan(packing_candida
     assert (out / "domain.pddl").exists() and (out / "problem.pddl").exists()
     found = re.search(r"P\(goal\) = ([0-9.]+) in the compiled problem.*\n\s+([0-9.]+) over the worlds", text)
     assert found and found.group(1) == found.group(2) == "0.402857"
+
+
+def test_compile_reads_the_plan_before_it_writes_anything(packing_candidates, tmp_path, capsys):
+    """The issue's case: `compile --plan BAD` wrote the compiled files and then failed on the plan."""
+    from concretize.learning.candidates import write_candidates
+
+    _, cs = packing_candidates
+    write_candidates(tmp_path / "cand", cs)
+    projected = tmp_path / "projected"
+    domain, demo = str(data_path("packing", "domain.pddl")), str(data_path("packing", "demo.pddl"))
+    assert main(["remove", "--predicates", "not_fragile", domain, demo, "--out", str(projected)]) == 0
+    bad = tmp_path / "bad.plan"
+    bad.write_text("(open_box box1)\n(juggle vase)\n")
+    capsys.readouterr()
+    out = tmp_path / "pff"
+    argv = ["compile", "--candidates", str(tmp_path / "cand"), "--problem", str(projected / "demo.pddl")]
+    assert main([*argv, "--threshold", "0.4", "--out", str(out), "--plan", str(bad)]) == 2
+    assert capsys.readouterr().err.startswith(f"concretize: error: {bad}:2: unknown action 'juggle'")
+    assert not out.exists()

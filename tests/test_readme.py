@@ -603,3 +603,27 @@ def test_every_file_the_readme_names_exists():
     files = [p.as_posix() for top in ("src", "benchmarks", "tests", "docs") for p in (ROOT / top).rglob("*")]
     missing = [n for n in sorted(named) if not (ROOT / n).exists() and not any(f.endswith("/" + n) for f in files)]
     assert missing == []
+
+
+def test_the_guarantees_are_the_programs():
+    """The Guarantees section's figures are the program's constants (the behaviour is in test_outputs.py,
+    test_output_errors.py, test_interrupts.py and test_numbers.py)."""
+    import signal
+
+    from concretize import errors
+    from concretize.evaluation.visual import MAX_STEPS
+    from concretize.outputs import MARKER, MIN_FREE_BYTES
+
+    claims(
+        "its parent can be created and written, and its file system has 1 MiB free",
+        "An output directory carries `.concretize.json`",
+        "130 Ctrl-C, 143 SIGTERM, 129 SIGHUP",
+        "a value written with a decimal point must be below 2^53",
+        "and so is a plan of more than 200 steps (one frame each)",
+    )
+    assert MIN_FREE_BYTES == 1 << 20 and MARKER == ".concretize.json" and MAX_STEPS == 200
+    for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)):
+        assert errors.Interrupted(sig).exit_code == code
+    table = re.findall(r"^\| (\d) \| ", README.read_text().split("## Guarantees")[1], re.MULTILINE)
+    assert [int(c) for c in table] == [errors.EXIT_OK, errors.EXIT_NEGATIVE, errors.EXIT_BAD_INPUT,
+                                       errors.EXIT_PARTIAL, errors.EXIT_PLANNER]  # fmt: skip

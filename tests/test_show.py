@@ -95,7 +95,23 @@ def test_bad_plan_file_is_a_clear_error(tmp_path, capsys):
 def test_show_refuses_domains_without_items_and_boxes(tmp_path, capsys):
     coffee = Path(__file__).parent / "domains"
     assert _show(tmp_path, "", tmp_path / "x.png", str(coffee / "coffee.pddl"), str(coffee / "coffee-1.pddl")) == 2
-    assert "needs the types item and box" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith(f"concretize: error: {coffee / 'coffee.pddl'}: ") and "needs the types item and box" in err
+
+
+def test_show_refuses_very_long_plans_at_once(tmp_path, capsys):
+    """The issue's case: 3000 steps ran past 60 s; more than MAX_STEPS are refused before anything is drawn."""
+    from concretize.evaluation.visual import MAX_STEPS
+
+    plan = _plan_file(tmp_path, "(open_box box1)\n" * 3000)
+    code = main(["show", "--domain", DOMAIN, "--problem", SCENARIO, "--plan", plan, "--out", str(tmp_path / "x.png")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err == (
+        f"concretize: error: {plan}: the plan has 3000 steps; `show` draws plans of at most {MAX_STEPS} steps "
+        "(one frame each); `concretize check` executes longer ones\n"
+    )
+    assert not list(tmp_path.glob("x*"))
 
 
 def test_show_draws_the_simple_packing_domain_too(tmp_path):

@@ -1,0 +1,190 @@
+"""Property: mutated inputs never make a traceback or a hang, only a result or a one-line error.
+
+Hypothesis mutates valid PDDL domains and problems, plans, trace directories and candidate
+manifests (deleting, duplicating and swapping tokens and lines) and runs `check`, `learn`
+(tiny budgets) and `plan` on them in this process. Whatever the mutation, the command
+returns an exit code of the contract (0-3) and, when it fails, prints one line
+`concretize: error: ...`; any other exception, or a run past HANG seconds, fails the test.
+The examples are derandomised (the same every run) so that `make test` stays reproducible;
+HYPOTHESIS_EXAMPLES=N runs more of them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import signal
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from concretize.cli import main  # noqa: E402
+from concretize.outputs import sha256  # noqa: E402
+
+BAD = Path(__file__).resolve().parent / "bad_inputs"
+OK = BAD / "ok"
+TRACES = BAD / "traces" / "ok"
+HANG = 60  # seconds: far beyond any single run here (the budgets are 2 s)
+EXAMPLES = int(os.environ.get("HYPOTHESIS_EXAMPLES", "25"))
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    derandomize=True,
+    database=None,
+    deadline=None,  # a loaded machine is slow, not hung: HANG catches hangs
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+
+SEEDS = {
+    "domain": (OK / "domain.pddl").read_text(),
+    "problem": (OK / "problem.pddl").read_text(),
+    "plan": (OK / "plan.plan").read_text(),
+    "costs-domain": (OK / "costs-domain.pddl").read_text(),
+    "costs-problem": (OK / "costs-problem.pddl").read_text(),
+}
+TOKEN = re.compile(r"\(|\)|[^\s()]+")
+
+# --- mutations --------------------------------------------------------------------------------
+
+Mutation = tuple[str, str, int, int]  # (unit, operation, i, j)
+mutations = st.lists(
+    st.tuples(
+        st.sampled_from(["token", "line"]),
+        st.sampled_from(["delete", "duplicate", "swap"]),
+        st.integers(min_value=0, max_value=10_000),
+        st.integers(min_value=0, max_value=10_000),
+    ),
+    min_size=1,
+    max_size=3,
+)
+
+
+def mutate(text: str, changes: list[Mutation]) -> str:
+    """`text` with each change applied: a token or a line deleted, duplicated, or swapped with another."""
+    for unit, operation, i, j in changes:
+        # lines, or tokens with the text between them kept
+        parts = text.split("\n") if unit == "line" else re.split(r"(\(|\)|[^\s()]+)", text)
+        items = [k for k, p in enumerate(parts) if (p.strip() if unit == "line" else TOKEN.fullmatch(p))]
+        if not items:
+            continue
+        a, b = items[i % len(items)], items[j % len(items)]
+        if operation == "delete":
+            parts[a] = ""
+        elif operation == "duplicate":
+            parts[a] = parts[a] + ("\n" if unit == "line" else " ") + parts[a]
+        else:
+            parts[a], parts[b] = parts[b], parts[a]
+        text = ("\n" if unit == "line" else "").join(parts)
+    return text
+
+
+def test_the_mutations_do_what_they_say():
+    text = "(a b)\n(c d)"
+    assert mutate(text, [("token", "delete", 1, 0)]) == "( b)\n(c d)"
+    assert mutate(text, [("token", "swap", 0, 2)]) == "ba ()\n(c d)"
+    assert mutate(text, [("token", "duplicate", 0, 0)]) == "( (a b)\n(c d)"
+    assert mutate(text, [("line", "swap", 0, 1)]) == "(c d)\n(a b)"
+    assert mutate(text, [("line", "duplicate", 1, 0)]) == "(a b)\n(c d)\n(c d)"
+    assert mutate(text, [("line", "delete", 0, 0)]) == "\n(c d)"
+
+
+# --- running a command ------------------------------------------------------------------------
+
+
+@contextmanager
+def no_hang(seconds: int = HANG):
+    def hung(signum, frame):
+        raise TimeoutError(f"no result after {seconds} s: a hang")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def run(argv: list[str], capsys) -> tuple[int, str]:
+    """The command's exit code and stderr; any exception but the command line's own fails the test."""
+    capsys.readouterr()
+    with no_hang():
+        code = main(argv)
+    err = capsys.readouterr().err
+    assert code in (0, 1, 2, 3), (code, err)
+    assert "Traceback" not in err
+    if code == 2:
+        errors = [line for line in err.splitlines() if line.startswith("concretize: ")]
+        assert len(errors) == 1 and errors[0].startswith("concretize: error: "), err
+    return code, err
+
+
+# --- the properties ---------------------------------------------------------------------------
+
+
+@FUZZ
+@given(which=st.sampled_from(["domain", "problem", "plan", "costs-domain", "costs-problem"]), changes=mutations)
+def test_check_on_mutated_pddl_and_plans(tmp_path_factory, capsys, which, changes):
+    d = tmp_path_factory.mktemp("check")
+    costs = which.startswith("costs")
+    files = {
+        "domain": SEEDS["costs-domain" if costs else "domain"],
+        "problem": SEEDS["costs-problem" if costs else "problem"],
+        "plan": SEEDS["plan"],
+    }
+    files[which.removeprefix("costs-")] = mutate(SEEDS[which], changes)
+    for name, text in files.items():
+        (d / name).write_text(text)
+    argv = ["check", str(d / "domain"), str(d / "problem")]
+    run(argv if costs else [*argv, "--plan", str(d / "plan")], capsys)
+
+
+@FUZZ
+@given(which=st.sampled_from(["domain.pddl", "p1.pddl", "p1.plan"]), changes=mutations)
+def test_learn_on_a_mutated_trace_directory(tmp_path_factory, capsys, which, changes):
+    d = tmp_path_factory.mktemp("learn")
+    traces = d / "traces"
+    shutil.copytree(TRACES, traces)
+    (traces / which).write_text(mutate((TRACES / which).read_text(), changes))
+    argv = ["learn", "--traces", str(traces), "--out", str(d / "cand"), "--time-limit", "2", "--max-models", "50"]
+    code, _ = run(argv, capsys)
+    if code in (0, 1, 3):
+        run(["plan", "--candidates", str(d / "cand"), "--problem", str(traces / "p1.pddl"), "--out",
+             str(d / "x.plan"), "--time-limit", "2"], capsys)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def learned(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("learned") / "cand"
+    assert main(["learn", "--traces", str(TRACES), "--out", str(out)]) == 0
+    return out
+
+
+@FUZZ
+@given(
+    which=st.sampled_from(["manifest.json", "candidate_01.pddl", "incomplete.pddl", "problem"]),
+    changes=mutations,
+    digests_updated=st.booleans(),
+)
+def test_plan_on_a_mutated_candidate_directory(tmp_path_factory, capsys, learned, which, changes, digests_updated):
+    """A mutated manifest, a mutated candidate file (with its digest updated or not: read or refused),
+    or a mutated problem."""
+    d = tmp_path_factory.mktemp("plan")
+    cand = d / "cand"
+    shutil.copytree(learned, cand)
+    problem = d / "p1.pddl"
+    shutil.copy(TRACES / "p1.pddl", problem)
+    target = problem if which == "problem" else cand / which
+    target.write_text(mutate(target.read_text(), changes))
+    if digests_updated and which.endswith(".pddl") and which != "problem":
+        manifest = json.loads((cand / "manifest.json").read_text())
+        manifest["sha256"][which] = sha256(target.read_bytes())
+        (cand / "manifest.json").write_text(json.dumps(manifest))
+    run(["plan", "--candidates", str(cand), "--problem", str(problem), "--out", str(d / "x.plan"),
+         "--time-limit", "2"], capsys)  # fmt: skip
