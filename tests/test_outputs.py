@@ -14,7 +14,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -273,28 +272,30 @@ def test_a_kill_injected_at_a_system_call_leaves_a_complete_result(tmp_path, two
 # --- two writers -----------------------------------------------------------------------------
 
 
-def _wait_for(path: Path, timeout: float = 60) -> None:
-    deadline = time.time() + timeout
-    while not path.exists():
-        assert time.time() < deadline, f"{path} did not appear"
-        time.sleep(0.02)
-
-
 def test_a_second_run_writing_the_same_output_gets_a_clear_error(tmp_path, two_results):
+    """A first writer (a real process) holds --out from before its work to its write; `learn` meanwhile is refused."""
     out = tmp_path / "cand"
+    holder = """
+import sys
+from concretize.learning.candidates import read_candidates, write_candidates
+from concretize.outputs import prepare_dir
+target = prepare_dir(sys.argv[2], "learn")
+print("locked", flush=True)
+sys.stdin.readline()  # the work
+write_candidates(target, read_candidates(sys.argv[1]))
+"""
     first = subprocess.Popen(
-        [sys.executable, "-m", "concretize.cli", "learn", "--traces", str(two_results / "traces"),
-         "--init-facts", "1", "--out", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+        [sys.executable, "-c", holder, str(two_results / "five"), str(out)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
     )  # fmt: skip
     try:
-        _wait_for(tmp_path / ".cand.lock")
-        first.send_signal(signal.SIGSTOP)  # holds the lock, mid-search
+        assert first.stdout.readline() == "locked\n", first.stderr.read()
         second = concretize("learn", "--traces", two_results / "traces", "--out", out, "--force")
         one_error_line(second, f"another concretize run (pid {first.pid}) is writing it")
+        assert not out.exists()
     finally:
-        first.send_signal(signal.SIGCONT)
-    assert first.wait(timeout=120) == 0, first.stderr.read()
+        first.communicate("go\n", timeout=120)
+    assert first.returncode == 0
     assert len(read_candidates(out).candidates) == 5
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cand"]
 
