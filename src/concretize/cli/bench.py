@@ -8,7 +8,7 @@ import time
 
 from concretize.cli.options import finite_float
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK
-from concretize.learning import METHODS
+from concretize.evaluation import SUITE_METHODS
 
 
 class _SuiteProgress:
@@ -105,7 +105,13 @@ def register(sub) -> None:
         help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",
     )
     p.add_argument("--only", nargs="+", metavar="CONFIG", help="run only these configurations of the suite")
-    p.add_argument("--methods", nargs="+", choices=METHODS, metavar="METHOD", help="run only these methods (bf ss os)")
+    p.add_argument(
+        "--methods",
+        nargs="+",
+        choices=SUITE_METHODS,
+        metavar="METHOD",
+        help="run only these methods (bf ss os os-paper: the paper's OS, without the restart)",
+    )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)
 

@@ -61,6 +61,11 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         help="stop when the peak resident memory exceeds MIB mebibytes (partial result)",
     )
     p.add_argument("--recheck", action="store_true", help="OS: test every trace seen so far, not only the current one")
+    p.add_argument(
+        "--pure-os",
+        action="store_true",
+        help="OS as in the paper: end empty when the previous candidates cannot be extended, no restart from M~",
+    )
     planner_option(p, "planner of the optimality test C3")
 
 
@@ -79,6 +84,7 @@ def settings_from(args: argparse.Namespace):
         memory_limit=args.memory_limit,
         planner=args.planner,
         recheck=args.recheck,
+        pure_os=args.pure_os,
     )
 
 
@@ -99,6 +105,7 @@ def summary_lines(result) -> list[str]:
     ]
     if s.method == "os":
         rows.append(("fail an earlier trace", s.fail_earlier_trace))
+        rows.append(("restarts from M~", s.os_restarts))
     width = max(len(k) for k, _ in rows)
     return [f"  {k:<{width}}  {v}" for k, v in rows]
 

@@ -6,3 +6,6 @@ removed predicates, its traces and tests), `suites` the configurations of a run,
 record per finished pair, `report` turns a results file into Table 1 and Fig. 2.
 `robot_packing` and `visual` are the robot packing scenario (IV.B) and its drawings.
 """
+
+# The methods of a suite: the three searches, and the paper's OS (no restart on a dead end) beside ours.
+SUITE_METHODS = ("bf", "ss", "os", "os-paper")

@@ -21,6 +21,13 @@ COLUMNS = [
     "Success SS", "Success OS", "Success Default",
     "Cost inc SS", "Cost inc OS",
 ]  # fmt: skip
+# The online searches side by side: ours (restart on a dead end) and the paper's.
+ONLINE_COLUMNS = [
+    "Doms", "#T",
+    "Models OS", "Models OS (paper)", "Cand. OS", "Cand. OS (paper)", "Time OS", "Time OS (paper)",
+    "Restarts", "Success SS", "Success OS", "Success OS (paper)",
+]  # fmt: skip
+METHOD_NAMES = {"bf": "BF", "ss": "SS", "os": "OS", "os-paper": "OS (paper)"}
 GROUPS = {
     1: "One predicate missing at a time",
     2: "Two predicates missing at a time",
@@ -64,13 +71,15 @@ def _ours(records: list[dict]) -> list[dict]:
             "traces": any_record.get("traces"),
             "errors": {m: r["error"] for m, r in methods.items() if r.get("status") == "error"},
         }
-        for m in ("bf", "ss", "os"):
+        for m in ("bf", "ss", "os", "os-paper"):
             r = ok.get(m)
             row[f"models_{m}"] = r["models_searched"] if r else None
             row[f"candidates_{m}"] = r["candidates"] if r else None
             row[f"time_{m}"] = r["learn_seconds"] if r else None
             row[f"true_{m}"] = r["true_model_found"] if r else None
-        for m in ("ss", "os"):
+        row["restarts"] = ok["os"].get("os_restarts") if "os" in ok else None
+        row["online"] = "os" in methods or "os-paper" in methods
+        for m in ("ss", "os", "os-paper"):
             r = ok.get(m)
             row[f"success_{m}"] = f"{r['plan_success']}/{r['tests']}" if r and "plan_success" in r else None
             row[f"cost_inc_{m}"] = r.get("avg_cost_increase") if r else None
@@ -143,11 +152,29 @@ def table1(records: list[dict]) -> tuple[list[str], list[list[str]]]:
     return lines, csv_rows
 
 
+def online_table(records: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Markdown lines and CSV rows of our OS (restart on a dead end) beside the paper's (none)."""
+    lines = ["| " + " | ".join(ONLINE_COLUMNS) + " |", "|" + "---|" * len(ONLINE_COLUMNS)]
+    csv_rows = [["config", "removed", *ONLINE_COLUMNS]]
+    for r in (x for x in _ours(records) if x["online"]):
+        cells = [
+            f"{DOMAIN_NAMES.get(r['domain'], r['domain'])}: {r['removed']}",
+            _fmt_int(r["traces"]),
+            *(_fmt_int(r[f"{what}_{m}"]) for what in ("models", "candidates") for m in ("os", "os-paper")),
+            *(_fmt_time(r[f"time_{m}"]) for m in ("os", "os-paper")),
+            _fmt_int(r["restarts"]),
+            *((r[f"success_{m}"] or DASH) for m in ("ss", "os", "os-paper")),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+        csv_rows.append([r["config"], r["removed"], *cells])
+    return lines, csv_rows
+
+
 def summary(records: list[dict]) -> list[str]:
     """What the table does not show: rescues where the default fails, true model found, errors."""
     ours = _ours(records)
     out = []
-    for m in ("ss", "os"):
+    for m in ("ss", "os", "os-paper"):
         got = [r[f"rescued_{m}"] for r in ours if r[f"rescued_{m}"]]
         won, total = sum(a for a, _ in got), sum(b for _, b in got)
         if total:
@@ -157,24 +184,35 @@ def summary(records: list[dict]) -> list[str]:
                 if here:
                     by_domain.append(f"{DOMAIN_NAMES[d]} {sum(a for a, _ in here)}/{sum(b for _, b in here)}")
             out.append(
-                f"- {m.upper()} robust plans succeed in M* on {won} of {total} held-out problems where the "
+                f"- {METHOD_NAMES[m]} robust plans succeed in M* on {won} of {total} held-out problems where the "
                 f"default plan fails ({100 * won / total:.0f}%; {', '.join(by_domain)})."
             )
-    for m in ("bf", "ss", "os"):
+    for m in ("bf", "ss", "os", "os-paper"):
         found = [r for r in ours if r[f"true_{m}"] is not None]
         if found:
             yes = sum(1 for r in found if r[f"true_{m}"])
             out.append(
-                f"- {m.upper()}: the true model (M*'s edits, up to renaming) is a candidate in "
+                f"- {METHOD_NAMES[m]}: the true model (M*'s edits, up to renaming) is a candidate in "
                 f"{yes} of {len(found)} configurations."
             )
-    for m in ("ss", "os"):
+    restarted = [f"{r['config']} ({r['restarts']})" for r in ours if r["restarts"]]
+    if restarted:
+        out.append(
+            f"- OS restarted from M~ with every trace so far (iterations) in {', '.join(restarted)}: the "
+            "previous candidates could not be extended to explain the next trace within --max-changes."
+        )
+    for m in ("ss", "os", "os-paper"):
         empty = [r["config"] for r in ours if r[f"candidates_{m}"] == 0]
         if empty:
+            why = (
+                "OS as in the paper keeps only the previous iteration's candidates, so an early wrong one can "
+                "leave nothing that passes a later trace within --max-changes, the weakness the paper names"
+                if m == "os-paper"
+                else "no model within the bounds explains every trace"
+            )
             out.append(
-                f"- {m.upper()} finished without any candidate model in {', '.join(empty)}: its robust plans count "
-                "as failures (OS keeps only the previous iteration's candidates, so an early wrong one can leave "
-                "nothing that passes a later trace within --max-changes, the weakness the paper names)."
+                f"- {METHOD_NAMES[m]} finished without any candidate model in {', '.join(empty)}: its robust "
+                f"plans count as failures ({why})."
             )
     for r in ours:
         for m, err in r["errors"].items():
@@ -224,7 +262,7 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
 
 
 def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
-    """Write table1.md, table1.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+    """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
 
     `warn` is told of every line of the results file that is not a complete record (left out).
     """
@@ -236,9 +274,10 @@ def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
     if not records:
         raise InputError("no complete records (run `concretize bench` first)", file=str(results))
     d = Path(out)
-    names = ("table1.md", "table1.csv", "fig2.png", "fig2.svg")
+    names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg")
     targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
     lines, rows = table1(records)
+    online_lines, online_rows = online_table(records)
     versions = sorted({r.get("version", "?") for r in records})
     rejected = f" ({len(found.problems)} line(s) of it left out, see the warnings)" if found.problems else ""
     md = [
@@ -252,7 +291,27 @@ def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
         *summary(records),
         "",
     ]
-    table = io.StringIO()
-    csv.writer(table).writerows(rows)
-    contents = {"table1.md": "\n".join(md), "table1.csv": table.getvalue(), **figure2(records)}
+    if len(online_rows) > 1:
+        md += [
+            "## Online search: ours beside the paper's",
+            "",
+            "OS restarts an iteration from M~ with every trace so far when the previous candidates cannot be "
+            "extended to explain its trace within the bounds (docs/search.md); OS (paper) ends empty there. "
+            "Restarts: the iterations that restarted.",
+            "",
+            *online_lines,
+            "",
+        ]
+    contents = {
+        "table1.md": "\n".join(md),
+        "table1.csv": _csv(rows),
+        "online.csv": _csv(online_rows),
+        **figure2(records),
+    }
     return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
+
+
+def _csv(rows: list[list]) -> str:
+    text = io.StringIO()
+    csv.writer(text).writerows(rows)
+    return text.getvalue()

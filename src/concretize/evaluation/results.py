@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from concretize.errors import OutputError
+from concretize.evaluation import SUITE_METHODS
 from concretize.outputs import OutputFile, PathLike, prepare_file
 
 STATUSES = ("ok", "timeout", "error")
-METHODS = ("bf", "ss", "os")
 # The fields every record of a status must hold, with their JSON types.
 REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     "error": {"error": (str,)},
@@ -48,8 +48,9 @@ OPTIONAL: dict[str, tuple[type, ...]] = {
     "avg_cost_increase": (int, float),
     "per_test": (list,),
     "candidates_by_traces": (list,),
+    "os_restarts": (int,),
 }
-NULLABLE = {"avg_cost_increase"}  # null: no robust plan to compare
+NULLABLE = {"avg_cost_increase", "os_restarts"}  # null: no robust plan to compare; not OS
 
 
 @dataclass
@@ -74,7 +75,7 @@ def record_problem(record) -> str | None:
     """Why `record` is not a complete results record, or None."""
     if not isinstance(record, dict):
         return "not a JSON object"
-    for key, allowed in (("config", None), ("method", METHODS), ("status", STATUSES)):
+    for key, allowed in (("config", None), ("method", SUITE_METHODS), ("status", STATUSES)):
         value = record.get(key)
         if not isinstance(value, str) or (allowed and value not in allowed):
             return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"

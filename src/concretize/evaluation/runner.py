@@ -28,7 +28,7 @@ from concretize import __version__
 from concretize.errors import InputError
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.results import append_record, open_results
-from concretize.evaluation.suites import Suite
+from concretize.evaluation.suites import Suite, method_settings
 
 Key = tuple[str, str]  # (configuration, method)
 
@@ -68,7 +68,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    result = learn(incomplete, traces, config.settings(method, time_limit=suite.time_limit))
+    result = learn(incomplete, traces, method_settings(config, method, time_limit=suite.time_limit))
     s = result.stats
     space = ModelSpace(incomplete, config.max_arity)
     truth = true_model_key(complete, removed, space)
@@ -89,17 +89,18 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "learn_seconds": round(s.seconds, 4),
         "phases": s.phase_seconds(),
         "fail_earlier_trace": s.fail_earlier_trace,
+        "os_restarts": s.os_restarts if s.method == "os" else None,
         "settings": result.settings.to_json(),
         "suite": suite.name,
         "version": version or software_version(),
         "python": platform.python_version(),
     }
-    if method == "os":
+    if s.method == "os":
         record["candidates_by_traces"] = [it.candidates for it in s.iterations]
     elif method == "ss" and suite.fig2 and result.complete:
         record["candidates_by_traces"] = _prefix_counts(incomplete, traces, config, suite, len(result.candidates))
     tests = problems.tests[: suite.max_tests]
-    if result.complete and method in ("ss", "os") and result.candidates:
+    if result.complete and method != "bf" and result.candidates:
         record.update(_plans(config, tests, result, suite, planner))
     elif result.complete:  # BF: the default plans only
         record.update(_plans(config, tests, None, suite, planner))

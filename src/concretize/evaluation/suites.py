@@ -5,9 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from concretize.errors import InputError
-from concretize.evaluation.configs import CONFIGS
+from concretize.evaluation import SUITE_METHODS
+from concretize.evaluation.configs import CONFIGS, Configuration
+from concretize.learning.settings import LearnSettings
 
-METHODS = ("bf", "ss", "os")
+METHODS = SUITE_METHODS
 
 
 @dataclass(frozen=True)
@@ -32,10 +34,18 @@ SUITES: dict[str, Suite] = {
         ("rovers-soil", "miner-gold", "packing-box", "packing-fragile"),
         time_limit=20.0,
         plan_time_limit=10.0,
+        methods=("bf", "ss", "os"),
         max_tests=3,
         fig2=False,
     ),
 }
+
+
+def method_settings(config: Configuration, method: str, **overrides) -> LearnSettings:
+    """The learning settings of a suite's method: `os-paper` is OS without the restart on a dead end."""
+    if method == "os-paper":
+        return config.settings("os", pure_os=True, **overrides)
+    return config.settings(method, **overrides)
 
 
 def suite(name: str) -> Suite:

@@ -23,6 +23,7 @@ class LearnSettings:
     memory_limit: int | None = None  # MiB of peak resident memory
     planner: str = "builtin"  # of the optimality test C3
     recheck: bool = False  # OS: test every trace seen so far
+    pure_os: bool = False  # OS as in the paper: no restart from M~ when an iteration ends empty
 
     def check(self) -> None:
         """Raise `SettingError` on settings out of range."""
