@@ -192,10 +192,10 @@ def test_a_record_lacking_result_fields_is_rejected_by_report_and_run_again_by_b
     out = tmp_path / "report"
     warnings: list[str] = []
     paths = write_report(results, out, warn=warnings.append)
-    assert len(paths) == 4 and warnings == found.problems
+    assert len(paths) == 5 and warnings == found.problems
     assert "2 records from `r.jsonl` (1 line(s) of it left out, see the warnings)" in (out / "table1.md").read_text()
     # bench: the pair of the rejected record is not done, it runs again
-    suite = Suite("test", ("rovers-cal",), time_limit=1, plan_time_limit=1)
+    suite = Suite("test", ("rovers-cal",), time_limit=1, plan_time_limit=1, methods=("bf", "ss", "os"))
     assert pairs_to_run(suite, found.records) == [("rovers-cal", "ss")]
     assert main(["report", str(results), "--out", str(tmp_path / "again")]) == 0
 
