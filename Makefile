@@ -1,11 +1,12 @@
 # Two entry points for a fresh machine:
 #   make demo   - builds .venv and runs `concretize demo`
-#   make test   - builds .venv with the test tools and runs ruff + pytest (what CI runs)
+#   make test   - builds .venv with the test tools and Ray, runs ruff + pytest (what CI runs)
 #   make test-fast - the same without the tests marked slow, for the edit-test loop
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+RAY    := $(VENV)/.installed-ray
 
 .PHONY: demo test test-fast lint bench-quick bench-paper clean
 
@@ -15,10 +16,15 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+# The test suite also runs the benchmark's pairs as Ray tasks: the `ray` extra (about 20 s and 260 MB).
+$(RAY): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[dev,ray]'
+	touch $(RAY)
+
 demo: $(STAMP)
 	$(BIN)/concretize demo
 
-test: $(STAMP)
+test: $(RAY)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/pytest
 

@@ -8,7 +8,7 @@ import time
 
 from concretize.cli.options import finite_float
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK
-from concretize.evaluation import SUITE_METHODS
+from concretize.evaluation import EXECUTORS, SUITE_METHODS
 
 
 class _SuiteProgress:
@@ -16,8 +16,12 @@ class _SuiteProgress:
 
     def __init__(self) -> None:
         self.tty = sys.stderr.isatty()
+        self.announced = False
 
     def __call__(self, info: dict) -> None:
+        if info.get("executor") and not self.announced:
+            self.announced = True
+            sys.stderr.write(f"running on {info['executor']}\n")
         elapsed = time.strftime("%H:%M:%S", time.gmtime(info["elapsed"]))
         line = f"done {info['done']}/{info['total']}  running {info['running']}  left {info['left']}  {elapsed}"
         last = info.get("last")
@@ -46,8 +50,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from concretize.errors import InputError
+    from concretize.evaluation.executors import make_executor
     from concretize.evaluation.runner import run_suite
-    from concretize.evaluation.suites import suite
+    from concretize.evaluation.suites import parse_shard, suite
 
     chosen = suite(args.suite)
     if args.time_limit is not None:
@@ -61,6 +66,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if unknown:
             raise InputError(f"not in suite '{chosen.name}': {', '.join(unknown)}")
         chosen = replace(chosen, configurations=tuple(c for c in chosen.configurations if c in args.only))
+    if args.memory_limit is not None:
+        if args.memory_limit < 1:
+            raise InputError(f"--memory-limit must be at least 1 MiB, got {args.memory_limit}")
+        chosen = replace(chosen, memory_limit=args.memory_limit)
+    if args.shard:
+        shard, pairs = parse_shard(args.shard), len(chosen.pairs())
+        if shard.count > pairs:
+            raise InputError(
+                f"--shard {args.shard}: the suite has {pairs} pair(s) to share out, so {shard.count} slices would "
+                f"leave some empty; use at most {pairs}"
+            )
+        chosen = replace(chosen, shard=shard)
+    executor = make_executor(args.executor, args.workers, args.address, chosen.memory_limit)
     from concretize.evaluation.runner import unavailable
 
     for name in chosen.configurations:
@@ -69,7 +87,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(f"skipping {name}: {why}", file=sys.stderr)
     progress = _SuiteProgress()
     try:
-        written = run_suite(chosen, args.results, args.workers, progress, warn=_warn)
+        written = run_suite(chosen, args.results, progress=progress, warn=_warn, executor=executor)
     finally:
         progress.done()
     errors = [r for r in written if r.get("status") == "error"]
@@ -91,12 +109,46 @@ def register(sub) -> None:
     p = sub.add_parser(
         "bench",
         help="run the paper's evaluation (Table 1, Fig. 2) as a resumable benchmark",
-        description="Run every (configuration, method) pair of a suite in worker processes and append one "
-        "JSON record per finished pair to the results file; pairs already in the file are skipped, so an "
-        "interrupted run continues where it stopped.",
+        description="Run every (configuration, method) pair of a suite in worker processes or as Ray tasks; "
+        "this process alone appends one JSON record per finished pair to the results file. Pairs already in the "
+        "file are skipped, so an interrupted run continues where it stopped; a pair that failed or was lost "
+        "runs again.",
     )
     p.add_argument("--suite", choices=["paper", "quick"], default="quick", help="which configurations (quick)")
-    p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (1)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="pairs at once: local worker processes (1); with --executor ray, tasks in flight (the cluster's CPUs; "
+        "a local Ray instance gets N CPUs)",
+    )
+    p.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default="local",
+        help="where pairs run: worker processes on this machine (local) or one Ray task per pair (ray: "
+        "pip install 'concretize[ray]')",
+    )
+    p.add_argument(
+        "--address",
+        metavar="ADDR",
+        help="with --executor ray: the cluster to use (auto, HOST:PORT, ray://HOST:PORT); without it $RAY_ADDRESS, "
+        "else a local Ray instance started for the run",
+    )
+    p.add_argument(
+        "--shard",
+        metavar="I/N",
+        help="run only the I-th of N slices of the suite's pairs (every N-th pair from the I-th on), e.g. one job "
+        "of a batch array each; merge the files with `concretize report A.jsonl B.jsonl ...`",
+    )
+    p.add_argument(
+        "--memory-limit",
+        type=int,
+        default=None,
+        metavar="MIB",
+        help="per pair: stop learning when its process's peak resident memory exceeds MIB mebibytes (a dash)",
+    )
     p.add_argument(
         "--time-limit",
         type=finite_float,
@@ -117,10 +169,12 @@ def register(sub) -> None:
 
     p = sub.add_parser(
         "report",
-        help="write Table 1 and Fig. 2 from a results file",
+        help="write Table 1 and Fig. 2 from results files",
         description="Table 1 with the paper's columns (Markdown and CSV, the paper's own figures beside ours) "
-        "and Fig. 2 (candidate models against the number of traces, PNG and SVG).",
+        "and Fig. 2 (candidate models against the number of traces, PNG and SVG). Several files (or a directory "
+        "of *.jsonl files, e.g. the shards of a suite) are merged: a pair found twice with different results is "
+        "an error, an exact copy counts once.",
     )
-    p.add_argument("results", metavar="FILE.jsonl")
+    p.add_argument("results", nargs="+", metavar="FILE.jsonl|DIR")
     p.add_argument("--out", required=True, metavar="DIR")
     p.set_defaults(func=cmd_report)

@@ -2,10 +2,13 @@
 
 `generators` makes seeded problems, `configs` names the configurations (a domain with
 removed predicates, its traces and tests), `suites` the configurations of a run,
-`runner` runs (configuration, method) pairs in worker processes and appends one JSON
-record per finished pair, `report` turns a results file into Table 1 and Fig. 2.
+`runner` runs (configuration, method) pairs on an executor (`executors`: worker processes
+or Ray tasks) and appends one JSON record per finished pair to a results file (`results`),
+`report` turns results files into Table 1 and Fig. 2.
 `robot_packing` and `visual` are the robot packing scenario (IV.B) and its drawings.
 """
 
 # The methods of a suite: the three searches, and the paper's OS (no restart on a dead end) beside ours.
 SUITE_METHODS = ("bf", "ss", "os", "os-paper")
+# Where a suite's pairs run: the runner's own worker processes, or Ray tasks (the `ray` extra).
+EXECUTORS = ("local", "ray")

@@ -6,11 +6,12 @@ import csv
 import io
 import json
 from collections import defaultdict
+from collections.abc import Sequence
 from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.evaluation.results import load_results
+from concretize.evaluation.results import merge_results, results_files
 from concretize.outputs import prepare_file
 
 COLUMNS = [
@@ -261,29 +262,34 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
     return images
 
 
-def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
+def write_report(results: str | Path | Sequence[str | Path], out: str | Path, warn=None) -> list[Path]:
     """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
 
-    `warn` is told of every line of the results file that is not a complete record (left out).
+    `results` is a results file, or several files and directories (`merge_results`: the
+    shards of a suite, say). `warn` is told of every line that is not a complete record (left out).
     """
-    found = load_results(results)
+    files = results_files(results)
+    found = merge_results(files)
     records = found.records
     for problem in found.problems:
         if warn:
             warn(problem)
     if not records:
-        raise InputError("no complete records (run `concretize bench` first)", file=str(results))
+        raise InputError("no complete records (run `concretize bench` first)", file=", ".join(map(str, files)))
     d = Path(out)
     names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg")
-    targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
+    targets = [prepare_file(d / name, files) for name in names]  # checked and locked before the drawing
     lines, rows = table1(records)
     online_lines, online_rows = online_table(records)
     versions = sorted({r.get("version", "?") for r in records})
-    rejected = f" ({len(found.problems)} line(s) of it left out, see the warnings)" if found.problems else ""
+    them = "it" if len(files) == 1 else "them"
+    rejected = f" ({len(found.problems)} line(s) of {them} left out, see the warnings)" if found.problems else ""
+    names_md = ", ".join(f"`{f.name}`" for f in files)
+    source = names_md if len(files) == 1 else f"{len(files)} files ({names_md})"
     md = [
         "# Table 1: ours beside the paper's",
         "",
-        f"{len(records)} records from `{Path(results).name}`{rejected} (concretize {', '.join(versions)}). "
+        f"{len(records)} records from {source}{rejected} (concretize {', '.join(versions)}). "
         "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
         "",
         *lines,

@@ -10,6 +10,10 @@ a complete record and reports the others, with their line numbers:
   complete record is read;
 - a record that lacks a field Table 1 needs, or holds one of the wrong type, is rejected
   (`report` leaves it out, `bench` runs its pair again).
+
+Several files (the shards of a suite, run as separate jobs) are read as one by
+`merge_results`: one record per pair, a conflict between two finished records of the
+same pair an error.
 """
 
 from __future__ import annotations
@@ -17,10 +21,11 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from concretize.errors import OutputError
+from concretize.errors import InputError, OutputError
 from concretize.evaluation import SUITE_METHODS
 from concretize.outputs import OutputFile, PathLike, prepare_file
 
@@ -58,6 +63,7 @@ class Results:
     """The records of a results file and what was wrong with its other lines (`FILE:LINE: message`)."""
 
     records: list[dict] = field(default_factory=list)
+    where: list[str] = field(default_factory=list)  # `FILE:LINE` of each record
     problems: list[str] = field(default_factory=list)
     torn_end: str | None = None  # a last line without its newline: a write that was cut short
     foreign: int | None = None  # the first line that is no record at all: not a results file
@@ -133,16 +139,70 @@ def load_results(path: PathLike) -> Results:
             else:
                 out.problems.append(f"{where}: a record cut short by a crash, then a complete one: that one is read")
                 out.records.append(repaired)
+                out.where.append(where)
             continue
         why = record_problem(record)
         if why is None:
             out.records.append(record)
+            out.where.append(where)
         else:
             out.problems.append(f"{where}: {why}; the record is rejected")
     if last.strip():
         out.torn_end = last
         out.problems.append(f"{p}:{len(lines) + 1}: a record cut short (a write that was interrupted); ignored")
     return out
+
+
+def results_files(paths: PathLike | Sequence[PathLike]) -> list[Path]:
+    """The results files named: each file as given, each directory's `*.jsonl` files in name order."""
+    files: list[Path] = []
+    for given in [paths] if isinstance(paths, str | os.PathLike) else paths:
+        p = Path(given)
+        if p.is_dir():
+            inside = sorted(f for f in p.glob("*.jsonl") if f.is_file() and not f.name.startswith("."))
+            if not inside:
+                raise InputError("a directory without results files (*.jsonl)", file=str(p))
+            files += inside
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise InputError("no such results file or directory", file=str(p))
+    return files
+
+
+def merge_results(paths: PathLike | Sequence[PathLike]) -> Results:
+    """The records of several results files (shards of one suite, say) as one set: one record per pair.
+
+    The same record found twice (a file given twice, a shard copied) counts once; a pair's
+    error record gives way to a finished record of it (the pair ran again); two finished
+    records of one pair that differ in anything are a conflict, an InputError naming both
+    lines and the fields they differ in.
+    """
+    merged = Results()
+    chosen: dict[tuple[str, str], int] = {}  # pair -> index in merged.records
+    for path in results_files(paths):
+        found = load_results(path)
+        merged.problems += found.problems
+        for record, where in zip(found.records, found.where, strict=True):
+            key = (record["config"], record["method"])
+            if key not in chosen:
+                chosen[key] = len(merged.records)
+                merged.records.append(record)
+                merged.where.append(where)
+                continue
+            i = chosen[key]
+            kept = merged.records[i]
+            finished = kept["status"] != "error", record["status"] != "error"
+            if record == kept or finished == (True, False):
+                continue  # the same record again; an error after the pair finished
+            if finished == (True, True):
+                differ = sorted(k for k in kept.keys() | record.keys() if kept.get(k) != record.get(k))
+                raise InputError(
+                    f"conflicting records of {key[0]} {key[1]}: {merged.where[i]} and {where} differ in "
+                    f"{', '.join(differ)} (the pair ran twice; keep one of the two)"
+                )
+            merged.records[i], merged.where[i] = record, where  # the pair ran again after an error
+    return merged
 
 
 def read_results(path: PathLike) -> list[dict]:

@@ -1,4 +1,4 @@
-"""Run (configuration, method) pairs in worker processes; one JSON line per finished pair.
+"""Run (configuration, method) pairs on an executor; one JSON line per finished pair.
 
 A run of a pair: generate the configuration's problems (deterministic in its seed),
 teacher traces with the optimal planner in M*, projection, learning with the method
@@ -7,26 +7,28 @@ from the learned candidates, and the default plan (optimal in M~) for comparison
 both judged in M*. A learning run stopped by the time limit is a timeout (a dash in
 Table 1) and gets no plans.
 
-The results file (`concretize.evaluation.results`) is append-only: each record is
-written and flushed (fsync) as soon as its pair finishes, so a killed run (kill -9
-included) loses only the pairs in flight, and a restarted run skips every pair the
-file already holds a complete record of. The file is checked and locked before the
-first pair runs.
+The pairs run on an executor (`concretize.evaluation.executors`: local worker
+processes or Ray tasks); the runner alone writes the results file
+(`concretize.evaluation.results`). It is append-only: each record is written and
+flushed (fsync) as soon as its pair finishes, so a killed run (kill -9 included) loses
+only the pairs in flight, and a restarted run skips every pair the file already holds a
+complete record of. A pair that raised, or whose worker or task was lost, gets an error
+record and runs again on the next run. The file is checked and locked before the first
+pair runs.
 """
 
 from __future__ import annotations
 
 import platform
-import signal
 import subprocess
 import time
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
 from concretize import __version__
-from concretize.errors import InputError
 from concretize.evaluation.configs import Configuration
+from concretize.evaluation.executors import Executor, LocalExecutor
 from concretize.evaluation.results import append_record, open_results
 from concretize.evaluation.suites import Suite, method_settings
 
@@ -68,7 +70,8 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    result = learn(incomplete, traces, method_settings(config, method, time_limit=suite.time_limit))
+    settings = method_settings(config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit)
+    result = learn(incomplete, traces, settings)
     s = result.stats
     space = ModelSpace(incomplete, config.max_arity)
     truth = true_model_key(complete, removed, space)
@@ -81,12 +84,14 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "traces": len(traces),
         "trace_costs": [t.cost for t in traces],
         "status": "ok" if result.complete else "timeout",
+        "stop_reason": s.stop_reason,
         "models_searched": s.models_searched,
         "models_generated": s.models_generated,
         "c3_calls": s.c3_calls,
         "candidates": len(result.candidates),
         "true_model_found": any(c.model.key == truth for c in result.candidates),
         "learn_seconds": round(s.seconds, 4),
+        "peak_memory_mib": round(s.peak_memory_mib, 1),
         "phases": s.phase_seconds(),
         "fail_earlier_trace": s.fail_earlier_trace,
         "os_restarts": s.os_restarts if s.method == "os" else None,
@@ -94,6 +99,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "suite": suite.name,
         "version": version or software_version(),
         "python": platform.python_version(),
+        "host": platform.node(),
     }
     if s.method == "os":
         record["candidates_by_traces"] = [it.candidates for it in s.iterations]
@@ -114,9 +120,10 @@ def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[
     """Fig. 2: the number of SS candidates with the first k traces, k = 1..n."""
     from concretize.api import learn
 
+    settings = config.settings("ss", time_limit=suite.time_limit, memory_limit=suite.memory_limit)
     counts: list[int | None] = []
     for k in range(1, len(traces)):
-        r = learn(incomplete, traces[:k], config.settings("ss", time_limit=suite.time_limit))
+        r = learn(incomplete, traces[:k], settings)
         counts.append(len(r.candidates) if r.complete else None)
     return [*counts, full]
 
@@ -170,18 +177,17 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
 
 
 def _task(config_name: str, method: str, suite: Suite, version: str) -> dict:
-    """A worker's job: the record, or an error record (never an exception across processes)."""
+    """A worker's job: the record, or an error record (never an exception across processes).
+
+    A worker whose concretize is not the runner's (a cluster node installed apart) runs nothing.
+    """
+    if version.split("+")[0] != __version__:
+        why = f"the worker on {platform.node()} has concretize {__version__}, the runner {version}: install the same"
+        return lost_record(config_name, method, suite, version, why)
     try:
         return run_pair(config_name, method, suite, version)
     except Exception as exc:  # recorded, so the run goes on and the report shows it
-        return {
-            "config": config_name,
-            "method": method,
-            "status": "error",
-            "error": f"{type(exc).__name__}: {exc}",
-            "suite": suite.name,
-            "version": version,
-        }
+        return lost_record(config_name, method, suite, version, f"{type(exc).__name__}: {exc}")
 
 
 def unavailable(config_name: str) -> str | None:
@@ -196,87 +202,84 @@ def unavailable(config_name: str) -> str | None:
     return None
 
 
-def _die_with_parent() -> None:
-    """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included)."""
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass  # elsewhere an orphaned worker finishes its pair and exits
-
-
 def run_suite(
     suite: Suite,
     results: str | Path,
-    workers: int = 1,
+    workers: int | None = None,
     progress: Callable[[dict], None] | None = None,
     warn: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> list[dict]:
     """Run every pair of `suite` without a complete record in `results`; returns the records written now.
 
-    The results file is checked and locked before any pair runs; `warn` is told of each
-    line of it that is not a complete record (the pair of a rejected record runs again).
+    The pairs run on `executor` (default: `workers` local worker processes, 1 if None);
+    this process alone writes the results file, which is checked and locked before any
+    pair runs. `warn` is told of each line of it that is not a complete record (the pair
+    of a rejected record runs again).
     """
-    if workers < 1:
-        raise InputError(f"--workers must be at least 1, got {workers}")
+    if executor is None:
+        executor = LocalExecutor(workers)
     out, found = open_results(results)
     try:
         for problem in found.problems:
             if warn:
                 warn(problem)
-        return _run_pairs(suite, out, found.records, workers, progress)
+        return _run_pairs(suite, out, found.records, executor, progress)
     finally:
         out.release()
 
 
 def pairs_to_run(suite: Suite, records: list[dict], missing: dict[str, str] | None = None) -> list[Key]:
-    """The pairs of `suite` without a complete record that is not an error: SS and OS first, BF (the slowest) last."""
+    """The pairs of `suite` (`Suite.pairs`: SS and OS first, BF last) without a complete record that is not an error."""
     done = {(r["config"], r["method"]) for r in records if r["status"] != "error"}
-    order = sorted(suite.methods, key=lambda m: m == "bf")
-    return [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in (missing or {})]
+    return [(c, m) for c, m in suite.pairs() if (c, m) not in done and c not in (missing or {})]
 
 
-def _run_pairs(suite: Suite, out, records: list[dict], workers: int, progress) -> list[dict]:
+def lost_record(config_name: str, method: str, suite: Suite, version: str, why: str) -> dict:
+    """The error record of a pair that failed or whose worker was lost (it runs again on resume)."""
+    return {"config": config_name, "method": method, "status": "error", "error": why, "suite": suite.name,
+            "version": version}  # fmt: skip
+
+
+def _run_pairs(suite: Suite, out, records: list[dict], executor: Executor, progress) -> list[dict]:
     missing = {c: why for c in suite.configurations if (why := unavailable(c))}
     todo = pairs_to_run(suite, records, missing)
-    done = len(suite.configurations) * len(suite.methods) - len(todo) - len(missing) * len(suite.methods)
+    runnable = [(c, m) for c, m in suite.pairs() if c not in missing]
+    done = len(runnable) - len(todo)
     start = time.time()
     version = software_version()
     written: list[dict] = []
-    state = {"done": done, "running": 0, "left": len(todo), "total": done + len(todo), "skipped": missing}
+    state = {"done": done, "running": 0, "left": len(todo), "total": len(runnable), "skipped": missing,
+             "executor": None}  # fmt: skip
 
     def report(last: dict | None = None) -> None:
         if progress:
             progress({**state, "elapsed": time.time() - start, "last": last})
 
-    report()
     if not todo:
+        report()
         return written
-    with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent) as pool:
-        pending = {}
+    with executor:
+        state["executor"] = executor.describe()
+        report()
+        pending: dict = {}
         queue = list(todo)
-        try:
-            while queue or pending:
-                while queue and len(pending) < workers:
-                    c, m = queue.pop(0)
-                    pending[pool.submit(_task, c, m, suite, version)] = (c, m)
-                state.update(running=len(pending), left=len(queue))
-                report()
-                finished, _ = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    pending.pop(future)
+        while queue or pending:
+            while queue and len(pending) < executor.slots():
+                c, m = queue.pop(0)
+                pending[executor.submit(_task, c, m, suite, version)] = (c, m)
+            state.update(running=len(pending), left=len(queue))
+            report()
+            finished, _ = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
+            for future in finished:
+                c, m = pending.pop(future)
+                try:
                     record = future.result()
-                    append_record(out, record)
-                    written.append(record)
-                    state["done"] += 1
-                    state.update(running=len(pending), left=len(queue))
-                    report(record)
-        except KeyboardInterrupt:  # Ctrl-C, SIGTERM: the records written stay; the pairs in flight are dropped
-            for future in pending:
-                future.cancel()
-            for worker in list(getattr(pool, "_processes", {}).values()):
-                worker.terminate()  # a SIGTERM reaches the runner only; without this the pool would wait for them
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
+                except Exception as exc:  # the worker or the task was lost: an error, run again on resume
+                    record = lost_record(c, m, suite, version, executor.lost(exc))
+                append_record(out, record)
+                written.append(record)
+                state["done"] += 1
+                state.update(running=len(pending), left=len(queue))
+                report(record)
     return written

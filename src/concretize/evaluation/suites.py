@@ -23,6 +23,46 @@ class Suite:
     plan_time_limit: float = 60.0  # per robust plan
     max_tests: int | None = None  # held-out problems per configuration (None: the configuration's count)
     fig2: bool = True  # also learn with the first k traces, k = 1..n (SS), for Fig. 2
+    memory_limit: int | None = None  # per pair: MiB of peak resident memory while learning (None: no limit)
+    shard: Shard | None = None  # run only this slice of the pairs
+
+    def pairs(self) -> list[tuple[str, str]]:
+        """The (configuration, method) pairs in the order they run: SS and OS of every configuration first,
+        BF (the slowest, often a timeout) last; with a shard, only its slice."""
+        order = sorted(self.methods, key=lambda m: m == "bf")
+        every = [(c, m) for m in order for c in self.configurations]
+        return self.shard.of(every) if self.shard else every
+
+
+@dataclass(frozen=True)
+class Shard:
+    """The `index`-th of `count` slices of a suite (1-based): every `count`-th pair from the `index`-th on.
+
+    Dealt like cards, so each slice gets its share of the slow BF pairs; the slices depend
+    only on the suite's configurations and methods, never on a results file.
+    """
+
+    index: int
+    count: int
+
+    def of(self, pairs: list) -> list:
+        return pairs[self.index - 1 :: self.count]
+
+    def __str__(self) -> str:
+        return f"{self.index}/{self.count}"
+
+
+def parse_shard(text: str) -> Shard:
+    """`I/N` (1 <= I <= N) as a Shard; anything else is an InputError saying what is wrong."""
+    index, slash, count = text.strip().partition("/")
+    if not slash or not index.strip().isdigit() or not count.strip().isdigit():
+        raise InputError(f"--shard must be I/N with whole numbers, e.g. 2/5 (the 2nd of 5 slices), got '{text}'")
+    shard = Shard(int(index), int(count))
+    if shard.count < 1:
+        raise InputError(f"--shard {text}: the number of slices N must be at least 1")
+    if not 1 <= shard.index <= shard.count:
+        raise InputError(f"--shard {text}: the slice I must be between 1 and N = {shard.count}")
+    return shard
 
 
 SUITES: dict[str, Suite] = {
