@@ -103,6 +103,11 @@ class TestRayInThisProcess:
         assert read_results(results) == [lost, again]
         assert unmeasured([again]) == {k: v for k, v in unmeasured(local_run).items() if k == ("packing-box", "os")}
 
+    @pytest.mark.slow
+    def test_the_memory_budget_holds_in_a_ray_task(self, ray, tmp_path):
+        stop = memory_limited(tmp_path, RayExecutor(memory_mib=MEMORY_LIMIT))  # Ray also books the memory
+        assert stop == f"memory limit of {MEMORY_LIMIT} MiB reached"
+
 
 @pytest.mark.slow
 def test_a_killed_ray_driver_resumes_without_losing_or_repeating_a_pair(local_run, tmp_path):
@@ -163,6 +168,23 @@ def test_a_local_worker_killed_mid_pair_is_an_error_record_and_runs_again(local_
     assert lost["status"] == "error" and lost["error"] == "lost: its worker process died (killed, or out of memory)"
     [again] = run_suite(one, results, workers=1)
     assert unmeasured([again]) == {k: v for k, v in unmeasured(local_run).items() if k == ("packing-box", "os")}
+
+
+@pytest.mark.slow
+def test_the_memory_budget_holds_in_a_local_worker(tmp_path):
+    assert memory_limited(tmp_path, LocalExecutor(1)) == f"memory limit of {MEMORY_LIMIT} MiB reached"
+
+
+MEMORY_LIMIT = 20  # MiB: less than any Python process with the planner loaded holds
+
+
+def memory_limited(tmp_path: Path, executor) -> str:
+    """A pair under a memory budget no process can keep: its learning stops at once, a dash in Table 1."""
+    one = replace(SMALL, configurations=("packing-box",), methods=("ss",), memory_limit=MEMORY_LIMIT)
+    [record] = run_suite(one, tmp_path / "r.jsonl", executor=executor)
+    assert record["status"] == "timeout" and record["models_searched"] == 0, record
+    assert record["settings"]["memory_limit"] == MEMORY_LIMIT
+    return record["stop_reason"]
 
 
 # --- shards ---------------------------------------------------------------------------------------
