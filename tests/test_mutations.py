@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # 10-20 s: make test runs it, make test-fast does not
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
@@ -32,7 +33,7 @@ BAD = Path(__file__).resolve().parent / "bad_inputs"
 OK = BAD / "ok"
 TRACES = BAD / "traces" / "ok"
 HANG = 60  # seconds: far beyond any single run here (the budgets are 2 s)
-EXAMPLES = int(os.environ.get("HYPOTHESIS_EXAMPLES", "25"))
+EXAMPLES = int(os.environ.get("HYPOTHESIS_EXAMPLES", "60"))
 FUZZ = settings(
     max_examples=EXAMPLES,
     derandomize=True,
