@@ -22,7 +22,7 @@ from concretize import outputs
 from concretize.cli import main
 from concretize.errors import OutputError
 from concretize.learning.candidates import read_candidates, write_candidates
-from concretize.outputs import KILL_AT, MARKER, prepare_dir, prepare_file, write_file
+from concretize.outputs import KILL_AT, MARKER, prepare_dir, prepare_file
 
 BAD = Path(__file__).resolve().parent / "bad_inputs"
 TINY = BAD / "traces" / "ok"  # one trace, learned in milliseconds
@@ -73,7 +73,7 @@ def two_results(tmp_path_factory):
 def test_a_file_is_replaced_whole_and_leaves_nothing_beside_it(tmp_path):
     target = tmp_path / "robust.plan"
     target.write_text("old\n")
-    write_file(target, "new\n")
+    prepare_file(target).write("new\n")
     assert target.read_text() == "new\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["robust.plan"]  # no temporary file, no lock left
 
@@ -94,8 +94,8 @@ def test_a_file_output_that_cannot_be_a_file_is_refused(tmp_path, make, message)
 
 def test_a_device_is_written_directly_and_a_full_one_is_a_clear_error():
     with pytest.raises(OutputError, match="/dev/full: cannot write: No space left on device"):
-        write_file("/dev/full", "(a)\n")
-    write_file("/dev/null", "(a)\n")
+        prepare_file("/dev/full").write("(a)\n")
+    prepare_file("/dev/null").write("(a)\n")
 
 
 def test_an_output_is_never_an_input(tmp_path):

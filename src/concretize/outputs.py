@@ -108,14 +108,8 @@ class _Output:
             _unlock(*lock)
         _held.discard(self)
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.release()
-
-    def _temp(self, kind: str = "tmp") -> Path:
-        return self.path.with_name(f".{self.path.name}.{kind}-{os.getpid()}-{next(_temp_counter)}")
+    def _temp(self) -> Path:
+        return self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}-{next(_temp_counter)}")
 
     def _fail(self, exc: OSError) -> OutputError:
         return OutputError(f"cannot write: {exc.strerror or exc}", file=self.shown)
@@ -172,8 +166,7 @@ class OutputDir(_Output):
         self.command = command
         super().__init__(path, inputs, directory=True)
         try:
-            self.found = _inspect(self.path, self.shown)
-            kind, detail = self.found
+            kind, detail = _inspect(self.path, self.shown)
             if kind == "foreign":
                 raise OutputError(
                     f"is not empty and {detail}; concretize replaces only its own results: "
@@ -249,11 +242,6 @@ def prepare_dir(
 ) -> OutputDir:
     """A checked and locked directory output for `concretize COMMAND` (`path` as is when it is one already)."""
     return path if isinstance(path, OutputDir) else OutputDir(path, command, inputs, force)
-
-
-def write_file(path: PathLike | OutputFile, data: Data, inputs: Iterable[PathLike] = ()) -> Path:
-    """Prepare and write a file output at once."""
-    return prepare_file(path, inputs).write(data)
 
 
 # --- checks --------------------------------------------------------------------------------
