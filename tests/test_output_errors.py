@@ -65,6 +65,8 @@ CASES = [
     *((c, "a directory", "is a directory; expected the path of a file") for c in ("solve --out", "plan --out",
                                                                                    "bench --results")),
     ("solve --out", "/dev/full", "/dev/full: cannot write: No space left on device"),
+    ("bench --results", "/dev/full", "is not a regular file; --results must be a file that a later run can read back"),
+    ("learn", "an empty path", "concretize: error: an output path is empty"),
     ("learn", "/proc", "cannot create its directory"),
 ]  # fmt: skip
 
@@ -78,6 +80,7 @@ def test_an_unwritable_output_is_one_line_and_exit_2(cand, tmp_path, capsys, com
         "under a file": tmp_path / "file" / "sub" / "x",
         "a directory": tmp_path / "dir",
         "/dev/full": Path("/dev/full"),
+        "an empty path": "",
         "/proc": Path("/proc/concretize-test/out"),
     }[where]
     code = main(_commands(str(out), cand, tmp_path)[command])

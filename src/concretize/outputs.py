@@ -84,6 +84,8 @@ class _Output:
 
     def __init__(self, path: PathLike, inputs: Iterable[PathLike], directory: bool) -> None:
         self.shown = os.fspath(path)
+        if not self.shown:
+            raise OutputError("an output path is empty")
         self._lock: tuple[int, Path] | None = None
         self.special = not directory and _is_special(path)
         if self.special:  # a device or a pipe (/dev/stdout, /dev/full): written directly, nothing to lock

@@ -115,6 +115,8 @@ def load_results(path: PathLike) -> Results:
     if not p.exists():
         return out
     try:
+        if not (p.is_file() or p.is_dir()):
+            raise OSError(0, "not a regular file")
         text = p.read_bytes().decode("utf-8", errors="replace")
     except OSError as exc:
         raise OutputError(f"cannot read: {exc.strerror}", file=str(p)) from None
@@ -159,6 +161,10 @@ def open_results(path: PathLike | OutputFile) -> tuple[OutputFile, Results]:
     """
     out = prepare_file(path)
     try:
+        if out.special:
+            raise OutputError(
+                "is not a regular file; --results must be a file that a later run can read back", file=out.shown
+            )
         found = load_results(out.path)
         if found.foreign is not None:
             raise OutputError(

@@ -62,16 +62,24 @@ def _terminals() -> dict[str, str]:
     return names
 
 
-def _read(source: str | Path) -> tuple[str, str]:
+MAX_STREAM_BYTES = 64 << 20  # read from a pipe or a device (/dev/zero never ends): at most this much
+
+
+def read_source(source: str | Path, expected: str = "a PDDL file") -> tuple[str, str]:
+    """The text of an input file and its name; a pipe (`<(...)`) is read too, up to MAX_STREAM_BYTES."""
     path = Path(source)
     try:
-        return path.read_text(encoding="utf-8", errors="replace"), str(path)
+        with path.open("rb") as f:
+            data = f.read() if path.is_file() else f.read(MAX_STREAM_BYTES + 1)
     except FileNotFoundError:
         raise InputError("no such file", file=str(path)) from None
     except IsADirectoryError:
-        raise InputError("is a directory, expected a PDDL file", file=str(path)) from None
+        raise InputError(f"is a directory, expected {expected}", file=str(path)) from None
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
+    if len(data) > MAX_STREAM_BYTES:
+        raise InputError(f"not a file and more than {MAX_STREAM_BYTES >> 20} MiB: expected {expected}", file=str(path))
+    return data.decode("utf-8", errors="replace"), str(path)
 
 
 def _strip_comments(text: str) -> str:
@@ -307,7 +315,7 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
 
 def parse_domain(path: str | Path) -> Domain:
     """Read, parse and validate a PDDL domain file."""
-    raw, file = _read(path)
+    raw, file = read_source(path)
     return parse_domain_text(raw, file)
 
 
@@ -407,7 +415,7 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
 
 def parse_problem(path: str | Path, domain: Domain) -> Problem:
     """Read, parse and validate a PDDL problem file against `domain`."""
-    raw, file = _read(path)
+    raw, file = read_source(path)
     return parse_problem_text(raw, domain, file)
 
 

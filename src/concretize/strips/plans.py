@@ -92,14 +92,15 @@ def _why_unreadable(line: str) -> str:
 
 def read_plan(path: str | Path, domain: Domain, problem: Problem) -> Plan:
     """Read and check an IPC plan file."""
-    p = Path(path)
+    from concretize.strips.pddl_io import read_source
+
     try:
-        text = p.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        raise InputError("no such plan file", file=str(p)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", file=str(p)) from None
-    return parse_plan_text(text, domain, problem, str(p))
+        text, file = read_source(path, "a plan file")
+    except InputError as exc:
+        if exc.message == "no such file":
+            exc.message = "no such plan file"
+        raise
+    return parse_plan_text(text, domain, problem, file)
 
 
 def plan_to_text(plan: Plan, cost: int, unit_cost: bool) -> str:
