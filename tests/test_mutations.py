@@ -85,6 +85,33 @@ def mutate(text: str, changes: list[Mutation]) -> str:
     return text
 
 
+ODD_VALUES = [None, -1, 0, 10**30, 1.5, float("nan"), float("inf"), "", "x", "(p a)", [], [[]], {}, {"x": 1}, True]
+json_changes = st.lists(
+    st.tuples(st.integers(min_value=0, max_value=10_000), st.sampled_from([*range(len(ODD_VALUES)), "delete"])),
+    min_size=1,
+    max_size=3,
+)
+
+
+def mutate_json(value, changes: list[tuple[int, int | str]]):
+    """`value` with the `i`-th node (in a walk of the tree) replaced by an odd value, or deleted from its parent."""
+    for i, change in changes:
+        nodes = _nodes(value)  # (parent, key) of every node but the root
+        if not nodes:
+            continue
+        parent, key = nodes[i % len(nodes)]
+        if change == "delete":
+            del parent[key]
+        else:
+            parent[key] = ODD_VALUES[change]
+    return value
+
+
+def _nodes(value) -> list[tuple]:
+    items = value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, list) else ()
+    return [node for k, child in items for node in [(value, k), *_nodes(child)]]
+
+
 def test_the_mutations_do_what_they_say():
     text = "(a b)\n(c d)"
     assert mutate(text, [("token", "delete", 1, 0)]) == "( b)\n(c d)"
@@ -93,6 +120,8 @@ def test_the_mutations_do_what_they_say():
     assert mutate(text, [("line", "swap", 0, 1)]) == "(c d)\n(a b)"
     assert mutate(text, [("line", "duplicate", 1, 0)]) == "(a b)\n(c d)\n(c d)"
     assert mutate(text, [("line", "delete", 0, 0)]) == "\n(c d)"
+    assert mutate_json({"a": [1, 2], "b": 3}, [(1, 0)]) == {"a": [None, 2], "b": 3}
+    assert mutate_json({"a": [1, 2], "b": 3}, [(0, "delete")]) == {"b": 3}
 
 
 # --- running a command ------------------------------------------------------------------------
@@ -165,6 +194,33 @@ def learned(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("learned") / "cand"
     assert main(["learn", "--traces", str(TRACES), "--out", str(out)]) == 0
     return out
+
+
+@pytest.fixture(scope="module")
+def packing(tmp_path_factory) -> Path:
+    """Five packing candidates: new predicates, edits and start-state completions in the manifest."""
+    from concretize.data import data_path
+
+    d = tmp_path_factory.mktemp("packing")
+    problems = [str(data_path("packing", f"{n}.pddl")) for n in ("paper", "train2")]
+    domain, demo = str(data_path("packing", "domain.pddl")), str(data_path("packing", "demo.pddl"))
+    assert main(["traces", "--domain", domain, "--remove", "not_fragile", *problems, "--out", str(d / "traces")]) == 0
+    assert main(["learn", "--traces", str(d / "traces"), "--init-facts", "1", "--out", str(d / "cand")]) == 0
+    assert main(["remove", "--predicates", "not_fragile", domain, demo, "--out", str(d / "projected")]) == 0
+    return d
+
+
+@FUZZ
+@given(changes=json_changes)
+def test_plan_on_a_manifest_with_odd_values(tmp_path_factory, capsys, packing, changes):
+    """Fields of the wrong type, out of range, non-finite or missing, anywhere in manifest.json."""
+    d = tmp_path_factory.mktemp("manifest")
+    cand = d / "cand"
+    shutil.copytree(packing / "cand", cand)
+    manifest = mutate_json(json.loads((cand / "manifest.json").read_text()), changes)
+    (cand / "manifest.json").write_text(json.dumps(manifest))
+    run(["plan", "--candidates", str(cand), "--problem", str(packing / "projected" / "demo.pddl"),
+         "--out", str(d / "x.plan"), "--time-limit", "2"], capsys)  # fmt: skip
 
 
 @FUZZ
