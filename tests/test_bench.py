@@ -178,9 +178,7 @@ def test_a_record_appended_onto_a_torn_line_by_an_older_runner_is_repaired(tmp_p
         (lambda r: r.pop("tests"), "it has plan figures but no 'tests'"),
     ],
 )
-def test_a_record_lacking_result_fields_is_rejected_by_report_and_run_again_by_bench(tmp_path, damage, message):
-    from concretize.cli import main
-
+def test_a_record_lacking_result_fields_is_rejected_and_its_pair_runs_again(tmp_path, damage, message):
     results = tmp_path / "r.jsonl"
     records = _fixture_records()
     damage(records[1])
@@ -188,16 +186,24 @@ def test_a_record_lacking_result_fields_is_rejected_by_report_and_run_again_by_b
     found = load_results(results)
     assert found.records == [records[0], records[2]]
     assert found.problems == [f"{results}:2: {message}"] or message in found.problems[0]
-    # report: the record is left out, with a warning naming the line (no KeyError)
-    out = tmp_path / "report"
-    warnings: list[str] = []
-    paths = write_report(results, out, warn=warnings.append)
-    assert len(paths) == 5 and warnings == found.problems
-    assert "2 records from `r.jsonl` (1 line(s) of it left out, see the warnings)" in (out / "table1.md").read_text()
-    # bench: the pair of the rejected record is not done, it runs again
+    # bench: the pair of the rejected record is not done, it runs again (not skipped as done)
     suite = Suite("test", ("rovers-cal",), time_limit=1, plan_time_limit=1, methods=("bf", "ss", "os"))
     assert pairs_to_run(suite, found.records) == [("rovers-cal", "ss")]
-    assert main(["report", str(results), "--out", str(tmp_path / "again")]) == 0
+
+
+def test_report_leaves_a_rejected_record_out_with_a_warning(tmp_path, capsys):
+    """The issue's KeyError: `report` on a record without its result fields."""
+    from concretize.cli import main
+
+    results = tmp_path / "r.jsonl"
+    records = _fixture_records()
+    del records[1]["models_searched"]
+    results.write_text("".join(json.dumps(r) + "\n" for r in records))
+    out = tmp_path / "report"
+    assert main(["report", str(results), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err == f"concretize: warning: {results}:2: a 'ok' record lacks models_searched; the record is rejected\n"
+    assert "2 records from `r.jsonl` (1 line(s) of it left out, see the warnings)" in (out / "table1.md").read_text()
 
 
 def test_bench_refuses_a_file_that_is_not_a_results_file(tmp_path, capsys):
