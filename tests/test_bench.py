@@ -171,7 +171,7 @@ def test_a_record_appended_onto_a_torn_line_by_an_older_runner_is_repaired(tmp_p
 @pytest.mark.parametrize(
     ("damage", "message"),
     [
-        (lambda r: r.pop("models_searched"), "a 'ok' record lacks models_searched; the record is rejected"),
+        (lambda r: r.pop("models_searched"), "the record (status 'ok') lacks models_searched; the record is rejected"),
         (lambda r: r.pop("status"), "'status' is missing or not one of ok, timeout, error"),
         (lambda r: r.update(learn_seconds="3.1"), "'learn_seconds' has the wrong type"),
         (lambda r: r.update(plan_success=None, tests=None), "'tests' has the wrong type"),
@@ -202,7 +202,8 @@ def test_report_leaves_a_rejected_record_out_with_a_warning(tmp_path, capsys):
     out = tmp_path / "report"
     assert main(["report", str(results), "--out", str(out)]) == 0
     err = capsys.readouterr().err
-    assert err == f"concretize: warning: {results}:2: a 'ok' record lacks models_searched; the record is rejected\n"
+    rejected = "the record (status 'ok') lacks models_searched; the record is rejected"
+    assert err == f"concretize: warning: {results}:2: {rejected}\n"
     assert "2 records from `r.jsonl` (1 line(s) of it left out, see the warnings)" in (out / "table1.md").read_text()
 
 

@@ -81,7 +81,7 @@ def record_problem(record) -> str | None:
             return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"
     missing = [k for k in REQUIRED[record["status"]] if k not in record]
     if missing:
-        return f"a '{record['status']}' record lacks {', '.join(missing)}"
+        return f"the record (status '{record['status']}') lacks {', '.join(missing)}"
     for key, kinds in (*REQUIRED[record["status"]].items(), *OPTIONAL.items()):
         if key in record and not (record[key] is None and key in NULLABLE) and not _type_ok(record[key], kinds):
             return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
