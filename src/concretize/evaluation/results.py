@@ -87,7 +87,7 @@ def record_problem(record) -> str | None:
             return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"
     missing = [k for k in REQUIRED[record["status"]] if k not in record]
     if missing:
-        return f"a '{record['status']}' record lacks {', '.join(missing)}"
+        return f"the record (status '{record['status']}') lacks {', '.join(missing)}"
     for key, kinds in (*REQUIRED[record["status"]].items(), *OPTIONAL.items()):
         if key in record and not (record[key] is None and key in NULLABLE) and not _type_ok(record[key], kinds):
             return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
@@ -121,6 +121,8 @@ def load_results(path: PathLike) -> Results:
     if not p.exists():
         return out
     try:
+        if not (p.is_file() or p.is_dir()):
+            raise OSError(0, "not a regular file")
         text = p.read_bytes().decode("utf-8", errors="replace")
     except OSError as exc:
         raise OutputError(f"cannot read: {exc.strerror}", file=str(p)) from None
@@ -219,6 +221,10 @@ def open_results(path: PathLike | OutputFile) -> tuple[OutputFile, Results]:
     """
     out = prepare_file(path)
     try:
+        if out.special:
+            raise OutputError(
+                "is not a regular file; --results must be a file that a later run can read back", file=out.shown
+            )
         found = load_results(out.path)
         if found.foreign is not None:
             raise OutputError(
