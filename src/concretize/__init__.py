@@ -10,7 +10,7 @@ success over the candidate models.
 
 __version__ = "0.1.0"
 
-__all__ = ["learn", "robust_plan"]
+__all__ = ["learn", "robust_plan", "suggest"]
 
 
 def __getattr__(name: str):

@@ -16,6 +16,7 @@ from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
     from concretize.robust.planner import RobustResult
+    from concretize.robust.suggest import Suggestions
 
 
 def learn(
@@ -104,6 +105,50 @@ def robust_plan(
     if out is not None:
         result.write(out)
     return result
+
+
+def suggest(
+    candidates: CandidateSet | str | Path,
+    problems: list[Problem | str | Path] | None = None,
+    *,
+    generate: str | None = None,
+    count: int = 50,
+    seed: int = 0,
+    max_worlds: int | None = None,
+) -> Suggestions:
+    """Rank teaching problems by how much a demonstration on each is expected to shrink the candidates.
+
+    `problems` are projected problems (`Problem`s or PDDL paths, read against M~); or
+    `generate` names a benchmark (rovers, gold-miner, packing) whose seeded generator
+    draws `count` problems (`seed`), projected onto M~. The result's `ranked` list is
+    best first (lowest expected surviving weight; ties between a teacher's optimal plans
+    are broken against us, robust/suggest.py).
+    """
+    from concretize.robust.suggest import DEFAULT_MAX_WORLDS
+    from concretize.robust.suggest import suggest as _suggest
+
+    cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
+    require_candidates(cs)
+    if (problems is None) == (generate is None):
+        raise InputError("suggest needs either problems or generate (a benchmark to draw problems from)")
+    if generate is not None:
+        from concretize.evaluation.teaching import generated_pool
+
+        pool = [(name, projected) for name, _, projected in generated_pool(generate, cs.incomplete, count, seed)]
+    else:
+        if not problems:
+            raise InputError("no problems to rank")
+        pool = []
+        for p in problems:
+            if isinstance(p, Problem):
+                pool.append((p.name, p))
+            else:
+                pool.append((str(p), read_projected_problem(p, cs)))
+        names = [n for n, _ in pool]
+        for n in names:
+            if names.count(n) > 1:
+                raise InputError(f"problem '{n}' is given twice")
+    return _suggest(cs, pool, max_worlds=max_worlds or DEFAULT_MAX_WORLDS)
 
 
 def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:

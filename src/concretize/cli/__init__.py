@@ -21,6 +21,7 @@ COMMAND_MODULES: list[str] = [
     "concretize.cli.plan",
     "concretize.cli.show",
     "concretize.cli.bench",
+    "concretize.cli.suggest",
 ]
 
 

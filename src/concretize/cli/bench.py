@@ -87,7 +87,12 @@ def register(sub) -> None:
         "JSON record per finished pair to the results file; pairs already in the file are skipped, so an "
         "interrupted run continues where it stopped.",
     )
-    p.add_argument("--suite", choices=["paper", "quick"], default="quick", help="which configurations (quick)")
+    p.add_argument(
+        "--suite",
+        choices=["paper", "quick", "teaching"],
+        default="quick",
+        help="which configurations and methods (quick; teaching: the teaching curves of the 1- and 2-predicate rows)",
+    )
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (1)")
     p.add_argument(
         "--time-limit",
@@ -98,7 +103,11 @@ def register(sub) -> None:
     )
     p.add_argument("--only", nargs="+", metavar="CONFIG", help="run only these configurations of the suite")
     p.add_argument(
-        "--methods", nargs="+", choices=["bf", "ss", "os"], metavar="METHOD", help="run only these methods (bf ss os)"
+        "--methods",
+        nargs="+",
+        choices=["bf", "ss", "os", "teach"],
+        metavar="METHOD",
+        help="run only these methods (bf ss os, and teach: the teaching curve)",
     )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)

@@ -32,10 +32,10 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 from concretize.evaluation.generators import complete_domain, problem_stream
-from concretize.learning.modelspace import ModelKey, ModelSpace, canonical_model, canonical_predicate
+from concretize.learning.modelspace import ModelKey, ModelSpace, model_key
 from concretize.learning.search import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance, Planner
-from concretize.strips.model import LISTS, Domain, Problem
+from concretize.strips.model import Domain, Problem
 from concretize.traces.projection import project_domain, project_problem
 
 MAX_COST = {"rovers": 12, "gold-miner": 18, "packing": 14}
@@ -99,19 +99,7 @@ def paper_removable(domain: Domain, problems: Iterable[Problem]) -> tuple[str, .
 
 def true_model_key(complete: Domain, removed: Iterable[str], space: ModelSpace) -> ModelKey:
     """The canonical key of M* itself in the model space of M~: each removed predicate's edits."""
-    op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
-    constants = {c: -1 - j for j, c in enumerate(space.constants)}
-    preds = []
-    for name in sorted(removed):
-        edits = []
-        for op in complete.operators:
-            terms = {p: i for i, p in enumerate(op.parameter_names)} | constants
-            for part, atoms in enumerate(op.atoms(lst) for lst in LISTS):
-                edits += [
-                    (op_index[op.name], part, tuple(terms[t] for t in a.args)) for a in atoms if a.predicate == name
-                ]
-        preds.append(canonical_predicate(complete.predicate(name).arity, edits))
-    return canonical_model(preds)
+    return model_key(space, complete, removed)
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from pathlib import Path
 from concretize import __version__
 from concretize.errors import InputError
 from concretize.evaluation.configs import Configuration
-from concretize.evaluation.suites import Suite
+from concretize.evaluation.suites import TEACH, Suite
 
 Key = tuple[str, str]  # (configuration, method)
 
@@ -93,6 +93,13 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     started = time.time()
     if isinstance(config, str):
         config = configuration(config)
+    if method == TEACH:
+        from concretize.evaluation.teaching import teaching_curve
+
+        record = teaching_curve(config, suite.time_limit, version=version or software_version())
+        record["suite"] = suite.name
+        record["python"] = platform.python_version()
+        return record
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     removed = frozenset(config.removed)

@@ -8,6 +8,7 @@ from concretize.errors import InputError
 from concretize.evaluation.configs import CONFIGS
 
 METHODS = ("bf", "ss", "os")
+TEACH = "teach"  # the teaching curve (evaluation/teaching.py), run like a method
 
 
 @dataclass(frozen=True)
@@ -24,8 +25,8 @@ class Suite:
 
 
 SUITES: dict[str, Suite] = {
-    # Every configuration of configs.py with the paper's 10-minute limit per method.
-    "paper": Suite("paper", tuple(c.name for c in CONFIGS)),
+    # Every configuration of configs.py with the paper's 10-minute limit per method, and its teaching curve.
+    "paper": Suite("paper", tuple(c.name for c in CONFIGS), (*METHODS, TEACH)),
     # A few one-predicate rows with small budgets, for CI: under 3 minutes on 2 cores.
     "quick": Suite(
         "quick",
@@ -35,6 +36,8 @@ SUITES: dict[str, Suite] = {
         max_tests=3,
         fig2=False,
     ),
+    # The teaching curves (`suggest` against each configuration's own order) of the 1- and 2-predicate rows.
+    "teaching": Suite("teaching", tuple(c.name for c in CONFIGS if len(c.removed) <= 2), (TEACH,)),
 }
 
 

@@ -22,6 +22,7 @@ Bindings are tuples of ints: `i >= 0` is the operator's i-th parameter and
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
 from itertools import combinations_with_replacement, permutations, product
@@ -70,6 +71,26 @@ def canonical_predicate(arity: int, edits) -> PredicateKey:
 
 def canonical_model(predicates) -> ModelKey:
     return tuple(sorted(predicates))
+
+
+def model_key(space: ModelSpace, domain: Domain, predicates: Iterable[str]) -> ModelKey:
+    """The canonical key of `domain` in `space`: M~ plus the atoms of `predicates` in its operators.
+
+    This reads a written model back (a candidate file, or M* with its removed predicates).
+    """
+    op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
+    constants = {c: -1 - j for j, c in enumerate(space.constants)}
+    preds = []
+    for name in sorted(predicates):
+        edits = []
+        for op in domain.operators:
+            terms = {p: i for i, p in enumerate(op.parameter_names)} | constants
+            for part, atoms in enumerate(op.atoms(lst) for lst in LISTS):
+                edits += [
+                    (op_index[op.name], part, tuple(terms[t] for t in a.args)) for a in atoms if a.predicate == name
+                ]
+        preds.append(canonical_predicate(domain.predicate(name).arity, edits))
+    return canonical_model(preds)
 
 
 def expansions(arity: int, max_arity: int) -> list[tuple[int, ...]]:

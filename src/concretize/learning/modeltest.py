@@ -223,7 +223,13 @@ def _lowest_bit_index(mask: int) -> int:
 
 
 class ModelTester:
-    """Runs the model test for many models over a fixed set of traces."""
+    """Runs the model test for many models over a fixed set of traces.
+
+    With the builtin planner, C3 uses M~'s exact distances below each trace's cost
+    (`distances`): one exploration per trace, which pays off when many models are
+    tested on it, as in learning; with `distances=False` each C3 is a bounded search of
+    its own, cheaper when only a few models meet each trace (`concretize suggest`).
+    """
 
     def __init__(
         self,
@@ -232,11 +238,13 @@ class ModelTester:
         init_facts: int = 0,
         planner: Planner | None = None,
         check: Callable[[], None] | None = None,
+        distances: bool = True,
     ) -> None:
         self.space = space
         self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
         self.init_facts = init_facts
         self.planner = planner or BuiltinPlanner()
+        self.distances = distances
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -357,7 +365,7 @@ class ModelTester:
                         ctx.remember_cheaper(plan)
                     return applied
         self.c3_calls += 1
-        if isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
+        if self.distances and isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
             search = patch.search_problem(mu)
             found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
             if found is None:

@@ -1,0 +1,103 @@
+"""`concretize suggest`: which demonstration to ask for next."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+LEGEND = (
+    "score: expected weight of the candidates a demonstration keeps, ties between the teacher's optimal plans\n"
+    "against us; best: ties in our favour; left: expected number kept; worst: most kept by any teacher world;\n"
+    "cost: expected cost of the demonstration"
+)
+
+
+def cmd_suggest(args: argparse.Namespace) -> int:
+    from concretize.api import suggest
+    from concretize.errors import InputError
+    from concretize.learning.candidates import read_candidates
+
+    if args.top is not None and args.top < 1:
+        raise InputError(f"--top must be at least 1, got {args.top}")
+    if args.out and not args.generate:
+        raise InputError("--out writes the generated problems: it needs --generate")
+    cs = read_candidates(args.candidates)
+    if args.generate:
+        from concretize.evaluation.generators import complete_domain
+        from concretize.evaluation.teaching import generated_pool
+        from concretize.strips.pddl_io import problem_to_pddl
+
+        pool = generated_pool(args.generate, cs.incomplete, args.count, args.seed)
+        result = suggest(cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds)
+        if args.out:
+            out = Path(args.out)
+            out.mkdir(parents=True, exist_ok=True)
+            complete = complete_domain(args.generate)
+            for name, problem, _ in pool:
+                (out / f"{name}.pddl").write_text(problem_to_pddl(problem, complete))
+    else:
+        result = suggest(cs, args.problems, max_worlds=args.max_worlds)
+    shown = result.ranked if args.top is None else result.ranked[: args.top]
+    if args.json:
+        print(json.dumps(result.to_json(args.top), indent=2))
+        return 0
+    worlds = sorted({r.worlds for r in result.ranked})
+    span = str(worlds[0]) if len(worlds) == 1 else f"{worlds[0]}-{worlds[-1]}"
+    print(
+        f"ranked {len(result.ranked)} problem(s) against {len(result.candidates)} candidate(s) "
+        f"({span} teacher worlds each) in {result.seconds:.2f} s"
+    )
+    width = max([len("problem"), *(len(r.name) for r in shown)])
+    header = "  ".join(f"{h:>5}" for h in ("score", "best", "left", "worst", "cost"))
+    print(f"{'rank':>4}  {'problem':<{width}}  {header}  verdict")
+    for i, r in enumerate(shown, start=1):
+        cost = "-" if r.teacher_cost is None else f"{float(r.teacher_cost):.1f}"
+        verdict = r.why() if r.verdict == "useless" else r.verdict
+        if not r.exact:
+            verdict += " (approximate: sampled worlds or unsearched ties)"
+        print(
+            f"{i:>4}  {r.name:<{width}}  {float(r.score):>5.2f}  {float(r.best):>5.2f}  "
+            f"{float(r.expected_survivors):>5.2f}  {r.worst_case:>5}  {cost:>5}  {verdict}"
+        )
+    print(LEGEND)
+    top = result.top
+    if top is not None and top.verdict != "useless":
+        print(f"\n{top.name}: {top.why()}")
+        for b in top.branches:
+            print(f"  p = {float(b.probability):.2f}: keeps {' '.join(b.survivors)}")
+    elif top is not None:
+        print("\nno problem of the pool can tell the candidates apart")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "suggest",
+        help="rank teaching problems by how much a demonstration would shrink the candidate set",
+        description="For each problem, take every candidate world (model and start-state completion, with its "
+        "weight) as the teacher, find its optimal plans and which candidates the model test keeps on them; rank the "
+        "problems by the expected weight kept (lower is better). Ties between a teacher's optimal plans count "
+        "against us (the worst one).",
+    )
+    p.add_argument("--candidates", required=True, metavar="DIR", help="a candidate directory written by learn")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--problems", nargs="+", metavar="P.pddl", help="projected problems (read against M~)")
+    source.add_argument(
+        "--generate",
+        metavar="BENCHMARK",
+        help="draw the problems from a benchmark's seeded generator (rovers, gold-miner, packing), projected onto M~",
+    )
+    p.add_argument("--count", type=int, default=50, metavar="N", help="with --generate: how many problems (50)")
+    p.add_argument("--seed", type=int, default=0, help="with --generate: the generator's seed (0)")
+    p.add_argument("--out", metavar="DIR", help="with --generate: write the problems (complete, for the teacher) here")
+    p.add_argument("--top", type=int, default=None, metavar="K", help="show only the K best problems")
+    p.add_argument("--json", action="store_true", help="print the ranking as JSON")
+    p.add_argument(
+        "--max-worlds",
+        type=int,
+        default=None,
+        metavar="N",
+        help="teacher worlds enumerated exactly up to N per problem (512), else sampled",
+    )
+    p.set_defaults(func=cmd_suggest)

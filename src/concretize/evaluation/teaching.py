@@ -1,0 +1,146 @@
+"""The teaching curve: candidates against traces, in a configuration's order and as `suggest` picks them.
+
+Both curves start from the configuration's first trace (with no trace at all the only
+candidate is M~ itself, so no problem can split anything and there is nothing to
+choose). Curve (a) then adds the configuration's own traces in their order. Curve (b)
+adds one trace at a time: `suggest` ranks a pool of generated problems (the
+benchmark's seeded generator, projected onto M~) against the current candidates, the
+teacher M* solves the top one optimally, and SS learns again from all traces so far.
+It stops when the candidate set is within the final set of (a) (the same models, or
+fewer of them), or after as many traces as the configuration has.
+
+Each curve counts the traces it needs to reach (a)'s final set: for (a) the first k
+with that set, for (b) the first k whose set is contained in it.
+"""
+
+from __future__ import annotations
+
+import time
+
+from concretize.errors import InputError
+from concretize.evaluation.configs import Configuration, instances
+from concretize.evaluation.generators import BENCHMARKS, complete_domain, problem_stream
+from concretize.strips.model import Domain, Problem
+from concretize.traces.projection import project_domain, project_problem
+
+POOL = 50
+
+
+def removed_from(benchmark: str, incomplete: Domain) -> frozenset[str]:
+    """The predicates of the benchmark's M* that M~ lacks; an error unless M~ is M* without them."""
+    complete = complete_domain(benchmark)
+    removed = frozenset(p.name for p in complete.predicates) - {p.name for p in incomplete.predicates}
+    if project_domain(complete, removed).operators != incomplete.operators:
+        raise InputError(
+            f"the candidates' incomplete model is not the {benchmark} domain with some predicates removed "
+            f"(--generate draws problems of that domain)"
+        )
+    return removed
+
+
+def generated_pool(
+    benchmark: str, incomplete: Domain, count: int, seed: int | str, exclude: set | None = None
+) -> list[tuple[str, Problem, Problem]]:
+    """`count` problems of the benchmark's generator (seeded) as (name, problem in M*, projection onto M~).
+
+    Problems equal to one in `exclude` (keys (objects, init, goal)) or drawn before are skipped.
+    """
+    if benchmark not in BENCHMARKS:
+        raise InputError(f"unknown benchmark '{benchmark}' (choose one of: {', '.join(BENCHMARKS)})")
+    if count < 1:
+        raise InputError(f"--count must be at least 1, got {count}")
+    removed = removed_from(benchmark, incomplete)
+    taken = set(exclude or ())
+    pool = []
+    for _, problem in problem_stream(benchmark, seed, prefix="p"):
+        key = (problem.objects, problem.init, problem.goal)
+        if key in taken:
+            continue
+        taken.add(key)
+        pool.append((problem.name, problem, project_problem(problem, removed)))
+        if len(pool) == count:
+            return pool
+    raise AssertionError("problem streams are endless")
+
+
+def teaching_curve(config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "") -> dict:
+    """The two curves of one configuration, as a results record (method `teach`)."""
+    from concretize.api import candidate_set
+    from concretize.learning.search import learn
+    from concretize.planning.backends import BuiltinPlanner
+    from concretize.robust.suggest import suggest
+    from concretize.traces.teacher import teacher_traces
+
+    started = time.time()
+    planner = BuiltinPlanner()
+    problems = instances(config, planner)
+    removed = frozenset(config.removed)
+    complete = config.complete
+    incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
+    settings = config.settings("ss", time_limit=time_limit)
+    record: dict = {
+        "config": config.name,
+        "domain": config.benchmark,
+        "removed": list(config.removed),
+        "n_removed": len(config.removed),
+        "method": "teach",
+        "traces": len(traces),
+        "pool": pool_size,
+        "suite_time_limit": time_limit,
+        "version": version,
+    }
+
+    def learned(ts):
+        r = learn(incomplete, ts, settings)
+        return r, (frozenset(c.model.key for c in r.candidates) if r.complete else None)
+
+    last = learned(traces)  # first, so that a configuration whose full run times out costs one limit
+    final = last[1]
+    if final is None:
+        record.update(status="timeout", seconds=round(time.time() - started, 3))
+        return record
+    own_sets = [learned(traces[: k + 1]) for k in range(len(traces) - 1)] + [last]
+    own = [keys for _, keys in own_sets]
+    record["curve_own"] = [None if k is None else len(k) for k in own]
+    record["final_candidates"] = len(final)
+    record["traces_to_final_own"] = next(k + 1 for k, keys in enumerate(own) if keys == final)
+
+    taken = {(p.objects, p.init, p.goal) for _, p in (*problems.traces, *problems.tests)}
+    pool = generated_pool(config.benchmark, incomplete, pool_size, f"{config.seed}/pool", taken)
+    chosen = [traces[0]]
+    result, keys = own_sets[0]
+    curve: list[int | None] = [None if keys is None else len(keys)]
+    picks = []
+    suggest_seconds = 0.0
+
+    def reached(keys) -> bool:
+        return bool(keys) and keys <= final
+
+    while keys is not None and not reached(keys) and len(chosen) < len(traces) and pool:
+        t = time.perf_counter()
+        ranking = suggest(candidate_set(result, chosen), [(name, projected) for name, _, projected in pool])
+        suggest_seconds += time.perf_counter() - t
+        top = ranking.ranked[0]
+        name, problem, _ = next(entry for entry in pool if entry[0] == top.name)
+        pool = [entry for entry in pool if entry[0] != name]
+        _, (trace,) = teacher_traces(complete, removed, [(f"suggested{len(chosen) + 1}-{name}", problem)], planner)
+        chosen.append(trace)
+        result, keys = learned(chosen)
+        picks.append(
+            {
+                "problem": name,
+                "score": float(top.score),
+                "verdict": top.verdict,
+                "predicted_survivors": float(top.expected_survivors),
+                "candidates_before": curve[-1],
+                "candidates_after": None if keys is None else len(keys),
+            }
+        )
+        curve.append(None if keys is None else len(keys))
+    record["curve_suggested"] = curve
+    record["picks"] = picks
+    record["traces_to_final_suggested"] = len(curve) if keys is not None and reached(keys) else None
+    record["suggest_seconds"] = round(suggest_seconds, 3)
+    record["status"] = "ok"
+    record["seconds"] = round(time.time() - started, 3)
+    return record
