@@ -10,6 +10,7 @@ from pathlib import Path
 from concretize.data import data_path
 from concretize.errors import InputError
 from concretize.evaluation.runner import read_results
+from concretize.evaluation.suites import TEACH
 
 COLUMNS = [
     "Doms", "#T",
@@ -219,11 +220,116 @@ def figure2(records: list[dict], out: Path) -> list[Path]:
     return paths
 
 
+def _teaching_rows(records: list[dict]) -> list[dict]:
+    rows = [r for r in records if r.get("method") == TEACH]
+    return sorted(rows, key=lambda r: (r.get("n_removed") or 0, list(DOMAIN_NAMES).index(r["domain"]), r["config"]))
+
+
+def _teaching_verdict(r: dict) -> str:
+    """Whether suggested traces reach the own order's final set with at most half as many traces, or why not."""
+    if r.get("status") != "ok":
+        return f"no curve ({r.get('status')}: {r.get('error', 'the time limit stopped the learning')})"
+    n, own, sug = r["traces"], r["traces_to_final_own"], r["traces_to_final_suggested"]
+    if own == 1:
+        return "moot: the first trace, shared by both curves, already gives the final set"
+    if sug is not None and sug <= n / 2:
+        return f"met: {sug} of {n} traces"
+    if sug is not None:
+        room = n // 2 - 1
+        leaves = f"leaves room for {room} suggested" if room else "leaves no suggested trace"
+        return f"reached with {sug} of {n} traces; at most {n / 2:g} (the target) {leaves} after the shared first"
+    verdicts = {p["verdict"] for p in r.get("picks", [])}
+    last = r["curve_suggested"][-1]
+    if verdicts == {"useless"}:
+        why = "every pool problem was useless: no demonstration on them tells the candidates apart"
+    else:
+        why = (
+            f"the pool's best problems split less than the own traces: {last} candidates left after "
+            f"{len(r['curve_suggested'])} traces, the final set has {r['final_candidates']}"
+        )
+    return f"not reached in {n} traces; {why}"
+
+
+def teaching(records: list[dict]) -> list[str]:
+    """Markdown table of the teaching curves: candidates per trace, in the own order and as suggested."""
+    rows = _teaching_rows(records)
+    if not rows:
+        return []
+    lines = [
+        "| configuration | #T | final | own order | suggested | traces to final (own) | (suggested) | target |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        ok = r.get("status") == "ok"
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    r["config"],
+                    str(r["traces"]),
+                    str(r.get("final_candidates", DASH)),
+                    " ".join(_fmt_int(v) for v in r.get("curve_own", [])) or DASH,
+                    " ".join(_fmt_int(v) for v in r.get("curve_suggested", [])) or DASH,
+                    _fmt_int(r.get("traces_to_final_own")) if ok else DASH,
+                    _fmt_int(r.get("traces_to_final_suggested")) if ok else DASH,
+                    _teaching_verdict(r),
+                ]
+            )
+            + " |"
+        )
+    return lines
+
+
+def teaching_figure(records: list[dict], out: Path) -> list[Path]:
+    """teaching.png: candidates against traces, own order (solid) and suggested (dashed), per domain."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
+
+    rows = [r for r in _teaching_rows(records) if r.get("status") == "ok"]
+    domains = [d for d in DOMAIN_NAMES if any(r["domain"] == d for r in rows)] or ["rovers"]
+    fig = Figure(figsize=(12, 5.5))
+    axes = fig.subplots(1, len(domains), squeeze=False)[0]
+    for ax, d in zip(axes, domains, strict=True):
+        here = [r for r in rows if r["domain"] == d]
+        top = 0
+        for r in here:
+            color = None
+            for key, style, label in (("curve_own", "-o", "own"), ("curve_suggested", "--x", "suggested")):
+                points = [(k + 1, v) for k, v in enumerate(r.get(key, [])) if v is not None]
+                if not points:
+                    continue
+                (line,) = ax.plot(*zip(*points, strict=True), style, color=color, label=f"{r['config']} ({label})")
+                color = line.get_color()
+                top = max(top, *(v for _, v in points))
+        ax.set_title(DOMAIN_NAMES[d])
+        ax.set_xlabel("number of traces")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if top > 20:
+            ax.set_yscale("symlog", linthresh=10)
+            ax.yaxis.set_major_formatter(ScalarFormatter())
+        else:
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_ylim(bottom=-0.3, top=top + 1)
+        ax.grid(True, alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+    axes[0].set_ylabel("candidate models")
+    fig.suptitle("Teaching curve: the configuration's own traces (solid) and suggested ones (dashed)")
+    fig.tight_layout()
+    path = out / "teaching.png"
+    fig.savefig(path, dpi=150)
+    return [path]
+
+
 def write_report(results: str | Path, out: str | Path) -> list[Path]:
-    """Write table1.md, table1.csv, fig2.png and fig2.svg; returns their paths."""
-    records = read_results(results)
-    if not records:
+    """Write table1.md, table1.csv, fig2.png and fig2.svg, and with teaching curves teaching.md and teaching.png."""
+    everything = read_results(results)
+    if not everything:
         raise InputError("no records (run `concretize bench` first)", file=str(results))
+    records = [r for r in everything if r.get("method") != TEACH]
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     lines, rows = table1(records)
@@ -242,4 +348,20 @@ def write_report(results: str | Path, out: str | Path) -> list[Path]:
     (d / "table1.md").write_text("\n".join(md))
     with (d / "table1.csv").open("w", newline="") as f:
         csv.writer(f).writerows(rows)
-    return [d / "table1.md", d / "table1.csv", *figure2(records, d)]
+    written = [d / "table1.md", d / "table1.csv", *figure2(records, d)]
+    lines = teaching(everything)
+    if lines:
+        md = [
+            "# Teaching curves: the configuration's own traces against suggested ones",
+            "",
+            "Candidate models after each trace: in the configuration's order, and with traces 2, 3, ... picked by "
+            "`concretize suggest` from a pool of generated problems and demonstrated by M*. Both start from the "
+            "configuration's first trace. The target: the suggested traces reach the own order's final set (or a "
+            "subset of it) with at most half as many traces as the configuration has.",
+            "",
+            *lines,
+            "",
+        ]
+        (d / "teaching.md").write_text("\n".join(md))
+        written += [d / "teaching.md", *teaching_figure(everything, d)]
+    return written

@@ -66,6 +66,8 @@ def generated_pool(
 def teaching_curve(config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "") -> dict:
     """The two curves of one configuration, as a results record (method `teach`)."""
     from concretize.api import candidate_set
+    from concretize.evaluation.configs import true_model_key
+    from concretize.learning.modelspace import ModelSpace
     from concretize.learning.search import learn
     from concretize.planning.backends import BuiltinPlanner
     from concretize.robust.suggest import suggest
@@ -116,11 +118,20 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
     def reached(keys) -> bool:
         return bool(keys) and keys <= final
 
+    truth = true_model_key(complete, removed, ModelSpace(incomplete, config.max_arity))
     while keys is not None and not reached(keys) and len(chosen) < len(traces) and pool:
         t = time.perf_counter()
-        ranking = suggest(candidate_set(result, chosen), [(name, projected) for name, _, projected in pool])
+        cs = candidate_set(result, chosen)
+        ranking = suggest(cs, [(name, projected) for name, _, projected in pool])
         suggest_seconds += time.perf_counter() - t
         top = ranking.ranked[0]
+        # What the score predicts for M* as the teacher, when M* is a candidate (without unknown start facts).
+        truth_file = next(
+            (s.file for s, c in zip(cs.candidates, result.candidates, strict=True) if c.model.key == truth), None
+        )
+        predicted = None
+        if config.init_facts == 0:
+            predicted = next((t for t in top.teachers if t.model == truth_file), None)
         name, problem, _ = next(entry for entry in pool if entry[0] == top.name)
         pool = [entry for entry in pool if entry[0] != name]
         _, (trace,) = teacher_traces(complete, removed, [(f"suggested{len(chosen) + 1}-{name}", problem)], planner)
@@ -132,6 +143,7 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
                 "score": float(top.score),
                 "verdict": top.verdict,
                 "predicted_survivors": float(top.expected_survivors),
+                "predicted_for_m_star": None if predicted is None else [len(predicted.best), len(predicted.worst)],
                 "candidates_before": curve[-1],
                 "candidates_after": None if keys is None else len(keys),
             }

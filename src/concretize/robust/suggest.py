@@ -61,6 +61,18 @@ class Branch:
     probability: Fraction
 
 
+@dataclass(frozen=True)
+class Teacher:
+    """One teacher world on a problem: what its optimal plans leave, ties against and for us."""
+
+    model: str  # candidate file
+    mu: tuple[str, ...]  # its start-state completion
+    probability: Fraction
+    cost: int | None  # its optimal cost (None: it cannot solve the problem)
+    worst: tuple[str, ...]  # the candidates left by its optimal plan that keeps the most weight
+    best: tuple[str, ...]  # ... and by the one that keeps the least
+
+
 @dataclass
 class ProblemScore:
     """How much a demonstration on one problem is expected to shrink the candidate set."""
@@ -76,6 +88,7 @@ class ProblemScore:
     unsolvable: Fraction  # teacher mass in which P has no plan
     tie_sensitive: Fraction  # teacher mass whose optimal plans leave different candidates
     branches: list[Branch] = field(default_factory=list)  # worst-case outcomes, likeliest first
+    teachers: list[Teacher] = field(default_factory=list)
     worlds: int = 0
     exact: bool = True  # False: worlds were sampled, or a teacher's ties were too many to search
 
@@ -112,6 +125,17 @@ class ProblemScore:
             "unsolvable": float(self.unsolvable),
             "tie_sensitive": float(self.tie_sensitive),
             "outcomes": [{"survivors": list(b.survivors), "probability": float(b.probability)} for b in self.branches],
+            "teachers": [
+                {
+                    "model": t.model,
+                    "mu": list(t.mu),
+                    "probability": float(t.probability),
+                    "cost": t.cost,
+                    "worst": list(t.worst),
+                    "best": list(t.best),
+                }
+                for t in self.teachers
+            ],
             "worlds": self.worlds,
             "exact": self.exact,
         }
@@ -212,6 +236,8 @@ def _score(
     cost = Fraction(0)
     worst_case = 0
     branches: dict[Outcome, Fraction] = {}
+    names = [m.name for m in ws.models]
+    teachers = []
     for w, plans, c in zip(ws.worlds, teacher_plans, optimum, strict=True):
         p = w.probability
         options = {survivors[pl] for pl in plans} or {everyone}
@@ -228,8 +254,17 @@ def _score(
         expected += p * len(worst)
         worst_case = max(worst_case, len(worst))
         branches[worst] = branches.get(worst, Fraction(0)) + p
+        teachers.append(
+            Teacher(
+                names[w.model],
+                tuple(str(a) for a in ws.mu_atoms(w)),
+                p,
+                c,
+                tuple(names[j] for j in sorted(worst)),
+                tuple(names[j] for j in sorted(good)),
+            )
+        )
     solvable = 1 - unsolvable
-    names = [m.name for m in ws.models]
     return ProblemScore(
         name=name,
         problem=problem,
@@ -245,6 +280,7 @@ def _score(
             Branch(tuple(names[j] for j in sorted(o)), p)
             for o, p in sorted(branches.items(), key=lambda kv: (-kv[1], sorted(kv[0])))
         ],
+        teachers=teachers,
         worlds=len(ws.worlds),
         exact=exact,
     )

@@ -1,0 +1,362 @@
+"""`concretize suggest`: exact scores on hand-made cases, ties, and a brute-force recomputation."""
+
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+from itertools import combinations
+
+import pytest
+
+from concretize.api import candidate_set, suggest
+from concretize.cli import main
+from concretize.evaluation.configs import configuration, instances, true_model_key
+from concretize.evaluation.teaching import generated_pool
+from concretize.learning.candidates import write_candidates
+from concretize.learning.modelspace import ModelSpace
+from concretize.learning.search import LearnSettings, learn
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.execution import applicable, execute, successor, unjustified_step
+from concretize.planning.grounding import ground
+from concretize.strips.pddl_io import parse_domain, parse_problem_text
+from concretize.strips.plans import Plan
+from concretize.traces.projection import project_problem
+from concretize.traces.teacher import demonstrated_traces, teacher_traces
+
+from helpers import DOMAINS, traces_for
+
+# Coffee (tests/domains/coffee.pddl) without `clean`: after coffee-1 (wash c1, pour c1) the
+# candidates are "a washed cup may be poured" (per cup, M*'s own) and "after any wash, any cup
+# may be poured" (0-ary), weight 1/2 each.
+TWO_CUPS = """(define (problem coffee-3) (:domain coffee) (:objects c1 c2 - cup)
+  (:init) (:goal (and (full c1))))"""
+THREE_CUPS = """(define (problem coffee-4) (:domain coffee) (:objects c1 c2 c3 - cup)
+  (:init) (:goal (and (full c1) (full c3))))"""
+
+
+def coffee(init_facts: int = 0):
+    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="bf", init_facts=init_facts))
+    return incomplete, traces, result
+
+
+def problems(incomplete):
+    """coffee-1 (one cup, as the trace), coffee-2 (fill two cups), coffee-3 (fill c1 of two), coffee-4."""
+    complete = parse_domain(DOMAINS / "coffee.pddl")
+    out = []
+    files = [(DOMAINS / f"coffee-{k}.pddl").read_text() for k in (1, 2)]
+    for text in (*files, TWO_CUPS, THREE_CUPS):
+        p = parse_problem_text(text, complete)
+        out.append(project_problem(p, frozenset({"clean"})))
+    return out
+
+
+def by_name(suggestions):
+    return {r.name: r for r in suggestions.ranked}
+
+
+# --- exact expectations ---------------------------------------------------------
+
+
+def test_a_splitting_problem_ranks_before_a_useless_one():
+    incomplete, traces, result = coffee()
+    cs = candidate_set(result, traces)
+    s = suggest(cs, problems(incomplete)[:2])
+    assert [r.name for r in s.ranked] == ["coffee-2", "coffee-1"]
+    split, useless = s.ranked
+    # coffee-2, fill both cups: the per-cup teacher washes both (cost 4), which the 0-ary model
+    # refutes (one wash is enough there: C2); the 0-ary teacher washes once (cost 3), and the per-cup
+    # model cannot pour the unwashed cup (C1). Each teacher keeps only itself.
+    assert (split.score, split.best, split.expected_survivors, split.worst_case) == (Fraction(1, 2),) * 2 + (1, 1)
+    assert split.verdict == "splits" and split.teacher_cost == Fraction(7, 2)
+    assert sorted((b.survivors, b.probability) for b in split.branches) == [
+        (("candidate_01.pddl",), Fraction(1, 2)),
+        (("candidate_02.pddl",), Fraction(1, 2)),
+    ]
+    # coffee-1 is the trace itself: both teachers wash c1 and pour it, both candidates keep.
+    assert (useless.score, useless.best, useless.expected_survivors, useless.worst_case) == (1, 1, 2, 2)
+    assert useless.verdict == "useless"
+    assert useless.why() == "useless: every candidate behaves the same on it"
+
+
+def test_ties_between_optimal_plans_count_against_us():
+    # coffee-3, fill c1 of two cups. The per-cup teacher must wash c1: both candidates keep. The
+    # 0-ary teacher has two optimal plans: "wash c1, pour c1" (both keep) and "wash c2, pour c1"
+    # (the per-cup model cannot pour c1): the score assumes the first, `best` the second.
+    incomplete, traces, result = coffee()
+    cs = candidate_set(result, traces)
+    [r] = suggest(cs, problems(incomplete)[2:3]).ranked
+    assert r.score == 1 and r.best == Fraction(3, 4) and r.tie_sensitive == Fraction(1, 2)
+    assert r.verdict == "splits on ties"
+    zero_ary = next(t for t in r.teachers if len(t.best) == 1)
+    assert zero_ary.worst == ("candidate_01.pddl", "candidate_02.pddl") and zero_ary.best == ("candidate_01.pddl",)
+    # Learning from each of the two plans, shown by the 0-ary teacher, gives exactly those sets.
+    files = {c.file: c for c in cs.candidates}
+    teacher = files[zero_ary.model].domain
+    complete_problem = r.problem.with_init(r.problem.init)
+    keys = {c.file: k for c, k in zip(cs.candidates, (c.model.key for c in result.candidates), strict=True)}
+    for steps, expected in (
+        ((("wash", ("c1",)), ("pour", ("c1",))), zero_ary.worst),
+        ((("wash", ("c2",)), ("pour", ("c1",))), zero_ary.best),
+    ):
+        _, extra = demonstrated_traces(
+            teacher, frozenset({"pred_1"}), [("shown", complete_problem, Plan(steps))], BuiltinPlanner()
+        )
+        again = learn(incomplete, traces + extra, LearnSettings(method="bf"))
+        assert {c.model.key for c in again.candidates} == {keys[f] for f in expected}
+
+
+def test_the_top_suggestion_solved_in_m_star_shrinks_the_set_as_predicted():
+    incomplete, traces, result = coffee()
+    cs = candidate_set(result, traces)
+    top = suggest(cs, problems(incomplete)).top
+    assert top.name == "coffee-2"
+    truth = true_model_key(parse_domain(DOMAINS / "coffee.pddl"), {"clean"}, ModelSpace(incomplete))
+    [truth_file] = [c.file for c, r in zip(cs.candidates, result.candidates, strict=True) if r.model.key == truth]
+    [predicted] = [t for t in top.teachers if t.model == truth_file]
+    assert predicted.worst == predicted.best == (truth_file,)
+    _, extra = traces_for("coffee.pddl", {"clean"}, ["coffee-2.pddl"])
+    again = learn(incomplete, traces + extra, LearnSettings(method="bf"))
+    assert [c.model.key for c in again.candidates] == [truth]
+
+
+def test_a_single_candidate_leaves_nothing_to_split():
+    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl", "coffee-2.pddl"])
+    cs = candidate_set(learn(incomplete, traces, LearnSettings(method="bf")), traces)
+    assert len(cs.candidates) == 1
+    s = suggest(cs, problems(incomplete))
+    assert {r.verdict for r in s.ranked} == {"useless"}
+    assert s.ranked[0].why() == "useless: a single candidate, nothing to tell apart"
+
+
+def test_a_problem_no_world_can_solve_is_useless():
+    # packing without not_fragile, learned with one unknown start fact: every world lets one item
+    # be stacked on, so a problem with three items and one box has no plan in any world.
+    from concretize.data import data_path
+
+    from helpers import packing_traces
+
+    incomplete, traces = packing_traces({"not_fragile"})
+    cs = candidate_set(learn(incomplete, traces, LearnSettings(method="ss", init_facts=1)), traces)
+    text = """(define (problem crowded) (:domain packing) (:objects a b c - item x - box)
+      (:init (handempty) (on_shelf a) (on_shelf b) (on_shelf c) (box_empty x))
+      (:goal (and (item_packed a) (item_packed b) (item_packed c))))"""
+    complete = parse_domain(data_path("packing", "domain.pddl"))
+    problem = project_problem(parse_problem_text(text, complete), frozenset({"not_fragile"}))
+    [r] = suggest(cs, [problem]).ranked
+    assert r.unsolvable == 1 and r.teacher_cost is None
+    assert r.why() == "useless: no candidate world can solve it"
+
+
+# --- brute force ------------------------------------------------------------------
+
+
+def brute_force(cs, problem):
+    """(score, best, expected survivors): every teacher world, every optimal plan, the model test by hand."""
+    base = ground(cs.incomplete, problem)  # M~'s ground actions: completions range over what they require
+    total = sum(c.support for c in cs.candidates)
+    weight = {c.file: Fraction(c.support, total) for c in cs.candidates}
+    bound = cs.init_facts_bound
+    planner = BuiltinPlanner()
+
+    def completions(c):
+        new = {p.name for p in c.new_predicates}
+        atoms = set()
+        for a in base.actions:
+            op = c.domain.operator(a.operator)
+            binding = dict(zip(op.parameter_names, a.args, strict=True))
+            atoms |= {x.substitute(binding) for x in op.pre if x.predicate in new}
+        atoms = sorted(atoms)
+        return [frozenset(m) for k in range(min(bound, len(atoms)) + 1) for m in combinations(atoms, k)]
+
+    def optimal_plans(domain, prob):
+        best = planner.solve(Instance(domain, prob))
+        if best is None:
+            return None, []
+        task = ground(domain, prob)
+        plans = []
+
+        def dfs(state, g, path):
+            if task.is_goal(state):
+                if g == best.cost:
+                    plans.append(tuple(path))
+                return
+            for a in task.actions:
+                if g + a.cost <= best.cost and applicable(state, a):
+                    path.append((a.operator, a.args))
+                    dfs(successor(state, a), g + a.cost, path)
+                    path.pop()
+
+        dfs(task.init, 0, [])
+        return best.cost, plans
+
+    def passes(c, plan, cost):
+        for mu in completions(c):
+            prob = problem.with_init(problem.init | mu)
+            task = ground(c.domain, prob)
+            steps = [task.action(op, args) for op, args in plan]
+            if not execute(task, steps).strictly_valid:  # C1 (a skipped step fails the trace)
+                continue
+            if unjustified_step(task, steps) is not None:  # C2
+                continue
+            if planner.solve(Instance(c.domain, prob), bound=cost) is None:  # C3
+                return True
+        return False
+
+    score = best_score = expected = Fraction(0)
+    for teacher in cs.candidates:
+        mus = completions(teacher)
+        for mu in mus:
+            p = weight[teacher.file] / len(mus)
+            cost, plans = optimal_plans(teacher.domain, problem.with_init(problem.init | mu))
+            if cost is None:
+                left = [frozenset(weight)]
+            else:
+                left = [frozenset(c.file for c in cs.candidates if passes(c, plan, cost)) for plan in plans]
+            ranked = sorted(left, key=lambda s: (sum(weight[f] for f in s), len(s)))
+            score += p * sum(weight[f] for f in ranked[-1])
+            best_score += p * sum(weight[f] for f in ranked[0])
+            expected += p * len(ranked[-1])
+    return score, best_score, expected
+
+
+@pytest.mark.parametrize("init_facts", [0, 1])
+def test_scores_equal_a_brute_force_over_all_teachers_and_plans(init_facts):
+    incomplete, traces, result = coffee(init_facts)
+    cs = candidate_set(result, traces)
+    assert len(cs.candidates) == 2
+    s = by_name(suggest(cs, problems(incomplete)))
+    for p in problems(incomplete):
+        r = s[p.name]
+        assert (r.score, r.best, r.expected_survivors) == brute_force(cs, p), p.name
+    if init_facts:  # the start facts make coffee-4 split even in the worst case
+        assert s["coffee-4"].verdict == "splits" and s["coffee-4"].worlds > 2
+
+
+def test_scores_equal_a_brute_force_on_robot_packing():
+    # Robot packing after two demonstrations, with two unknown start facts: 4 candidates, 25 teacher
+    # worlds on the scenario, action costs 1 and 2, and ties that matter (best < score).
+    from concretize.data import data_path, demonstrations
+    from concretize.strips.pddl_io import parse_problem
+
+    complete = parse_domain(data_path("robot_packing", "domain.pddl"))
+    removed = frozenset({"not_fragile"})
+    demos = demonstrations("robot_packing", ("train1", "train2"), complete)
+    incomplete, traces = demonstrated_traces(complete, removed, demos, BuiltinPlanner())
+    cs = candidate_set(learn(incomplete, traces, LearnSettings(method="ss", init_facts=2, max_arity=1)), traces)
+    assert len(cs.candidates) == 4
+    scenario = project_problem(parse_problem(data_path("robot_packing", "scenario.pddl"), complete), removed)
+    [r] = suggest(cs, [scenario]).ranked
+    assert r.worlds == 25 and r.verdict == "splits" and r.best < r.score < 1
+    assert (r.score, r.best, r.expected_survivors) == brute_force(cs, scenario)
+
+
+# --- a benchmark domain -------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def rovers_soil():
+    """Rovers without have_soil_analysis after the configuration's first trace (7 candidates), a pool of 6."""
+    config = configuration("rovers-soil")
+    planner = BuiltinPlanner()
+    removed = frozenset(config.removed)
+    incomplete, traces = teacher_traces(config.complete, removed, instances(config, planner).traces[:1], planner)
+    result = learn(incomplete, traces, config.settings("ss"))
+    pool = generated_pool("rovers", incomplete, 6, "test-pool")
+    return config, incomplete, traces, result, pool
+
+
+def test_on_rovers_the_top_suggestion_splits_and_m_star_leaves_what_was_predicted(rovers_soil):
+    config, incomplete, traces, result, pool = rovers_soil
+    cs = candidate_set(result, traces)
+    s = suggest(cs, [projected for _, _, projected in pool])
+    assert any(r.score < 1 for r in s.ranked)
+    top = s.top
+    assert top.verdict == "splits"  # where some problem splits the candidates, the top one does
+    truth = true_model_key(config.complete, config.removed, ModelSpace(incomplete, config.max_arity))
+    [truth_file] = [c.file for c, r in zip(cs.candidates, result.candidates, strict=True) if r.model.key == truth]
+    [predicted] = [t for t in top.teachers if t.model == truth_file]
+    name, problem, _ = next(entry for entry in pool if entry[0] == top.name)
+    _, extra = teacher_traces(config.complete, frozenset(config.removed), [(name, problem)], BuiltinPlanner())
+    again = learn(incomplete, traces + extra, config.settings("ss"))
+    file_of = {r.model.key: c.file for c, r in zip(cs.candidates, result.candidates, strict=True)}
+    left = {file_of.get(c.model.key, "new") for c in again.candidates}
+    assert set(predicted.best) <= left <= set(predicted.worst)
+
+
+# --- command line -------------------------------------------------------------------
+
+
+@pytest.fixture
+def coffee_dir(tmp_path):
+    incomplete, traces, result = coffee()
+    write_candidates(tmp_path / "candidates", candidate_set(result, traces))
+    from concretize.strips.pddl_io import problem_to_pddl
+
+    paths = []
+    for p in problems(incomplete):
+        path = tmp_path / f"{p.name}.pddl"
+        path.write_text(problem_to_pddl(p, incomplete))
+        paths.append(str(path))
+    return tmp_path, paths
+
+
+def test_cli_ranks_files_and_prints_json(coffee_dir, capsys):
+    d, paths = coffee_dir
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", *paths, "--top", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["problems"] == 4 and out["useless"] == 1
+    assert [r["problem"].rsplit("/", 1)[-1] for r in out["ranking"]] == ["coffee-2.pddl", "coffee-4.pddl"]
+    assert out["ranking"][0]["score"] == 0.5 and out["ranking"][0]["verdict"] == "splits"
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", *paths]) == 0
+    text = capsys.readouterr().out
+    assert "useless: every candidate behaves the same on it" in text
+    assert "splits on ties" in text
+
+
+def test_cli_generates_a_pool_and_writes_it(tmp_path, capsys):
+    config = configuration("rovers-soil")
+    planner = BuiltinPlanner()
+    incomplete, traces = teacher_traces(
+        config.complete, frozenset(config.removed), instances(config, planner).traces[:1], planner
+    )
+    write_candidates(tmp_path / "c", candidate_set(learn(incomplete, traces, config.settings("ss")), traces))
+    argv = ["suggest", "--candidates", str(tmp_path / "c"), "--generate", "rovers", "--count", "3", "--seed", "5"]
+    assert main([*argv, "--out", str(tmp_path / "pool")]) == 0
+    out = capsys.readouterr().out
+    assert "ranked 3 problem(s) against 7 candidate(s)" in out
+    assert sorted(p.name for p in (tmp_path / "pool").iterdir()) == ["p01.pddl", "p02.pddl", "p03.pddl"]
+    from concretize.strips.pddl_io import parse_problem
+
+    parse_problem(tmp_path / "pool" / "p01.pddl", config.complete)  # written for the teacher, in M*
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--top", "0"], "--top must be at least 1"),
+        (["--out", "x"], "--out writes the generated problems: it needs --generate"),
+    ],
+)
+def test_cli_bad_options_are_one_line_errors(coffee_dir, capsys, extra, message):
+    d, paths = coffee_dir
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", *paths, *extra]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_cli_generate_refuses_a_domain_that_is_not_the_benchmark(coffee_dir, capsys):
+    d, _ = coffee_dir
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--generate", "rovers", "--count", "2"]) == 2
+    assert "is not the rovers domain with some predicates removed" in capsys.readouterr().err
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--generate", "blocks"]) == 2
+    assert "unknown benchmark 'blocks'" in capsys.readouterr().err
+
+
+def test_cli_unprojected_problem_is_reported(coffee_dir, capsys):
+    d, _ = coffee_dir
+    bad = d / "bad.pddl"
+    bad.write_text("(define (problem bad) (:domain coffee) (:objects c1 - cup) (:init (clean c1)) (:goal (full c1)))")
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "bad.pddl" in err and "projected" in err

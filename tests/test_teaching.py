@@ -1,0 +1,78 @@
+"""The teaching curve in the benchmark harness: the record, and its table and figure in the report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from concretize.evaluation.configs import Configuration
+from concretize.evaluation.report import teaching, write_report
+from concretize.evaluation.runner import append_record
+from concretize.evaluation.teaching import teaching_curve
+
+# Rovers without `calibrated`, two traces like rovers-cal's first two: 18 candidates after the first.
+TINY = Configuration("tiny-cal", "rovers", ("calibrated",), seed=1, traces=2, tests=1, max_arity=2,
+                     max_changes=3, trace_kinds=("image2", "cameras"))  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def record():
+    return teaching_curve(TINY, time_limit=60, pool_size=4)
+
+
+def test_the_teaching_record(record):
+    r = record
+    assert r["method"] == "teach" and r["status"] == "ok" and r["traces"] == 2 and r["pool"] == 4
+    assert len(r["curve_own"]) == 2 and r["curve_own"][-1] == r["final_candidates"]
+    # Both curves start from the configuration's first trace.
+    assert r["curve_suggested"][0] == r["curve_own"][0] > r["final_candidates"]
+    assert r["traces_to_final_own"] == 2
+    # One suggested trace at most (as many traces as the configuration has), picked from the pool.
+    [pick] = r["picks"]
+    assert pick["candidates_before"] == r["curve_suggested"][0]
+    assert pick["candidates_after"] == r["curve_suggested"][1]
+    assert pick["verdict"] != "useless"
+    # M* is a candidate: learning from its demonstration leaves what the score predicted for it.
+    best, worst = pick["predicted_for_m_star"]
+    assert best <= pick["candidates_after"] <= worst
+    reached = r["traces_to_final_suggested"]
+    assert reached is None or reached == len(r["curve_suggested"])
+
+
+def test_report_writes_the_teaching_table_and_figure(record, tmp_path):
+    results = tmp_path / "r.jsonl"
+    fixture = Path(__file__).resolve().parent / "fixtures" / "bench_results.jsonl"
+    results.write_text(fixture.read_text())
+    append_record(results, {**record, "domain": "rovers"})
+    written = write_report(results, tmp_path / "out")
+    names = sorted(p.name for p in written)
+    assert "teaching.png" in names and "teaching.md" in names
+    assert (tmp_path / "out" / "teaching.png").stat().st_size > 10_000
+    md = (tmp_path / "out" / "teaching.md").read_text()
+    assert "| tiny-cal | 2 |" in md
+    # Table 1 is unchanged by the teaching record.
+    assert "tiny-cal" not in (tmp_path / "out" / "table1.md").read_text()
+
+
+@pytest.mark.parametrize(
+    ("fields", "verdict"),
+    [
+        ({"traces": 4, "traces_to_final_own": 3, "traces_to_final_suggested": 2}, "met: 2 of 4 traces"),
+        ({"traces": 2, "traces_to_final_own": 1, "traces_to_final_suggested": 1}, "already gives the final set"),
+        ({"traces": 3, "traces_to_final_own": 2, "traces_to_final_suggested": 2}, "leaves no suggested trace"),
+        (
+            {"traces": 3, "traces_to_final_own": 2, "traces_to_final_suggested": None, "picks": [{"verdict": "useless"}]},  # noqa: E501
+            "every pool problem was useless",
+        ),
+        ({"traces": 3, "traces_to_final_own": 2, "traces_to_final_suggested": None}, "split less than the own traces"),
+    ],
+)
+def test_teaching_verdicts(fields, verdict):
+    r = {
+        "config": "x", "domain": "rovers", "n_removed": 1, "method": "teach", "status": "ok", "final_candidates": 2,
+        "curve_own": [5, 2], "curve_suggested": [5, 3], "picks": [], **fields,
+    }  # fmt: skip
+    [_, _, row] = teaching([json.loads(json.dumps(r))])
+    assert verdict in row
