@@ -8,13 +8,13 @@ from itertools import combinations
 
 import pytest
 
-from concretize.api import candidate_set, suggest
+from concretize.api import learn, suggest
 from concretize.cli import main
 from concretize.evaluation.configs import configuration, instances, true_model_key
 from concretize.evaluation.teaching import generated_pool
 from concretize.learning.candidates import write_candidates
 from concretize.learning.modelspace import ModelSpace
-from concretize.learning.search import LearnSettings, learn
+from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import applicable, execute, successor, unjustified_step
 from concretize.planning.grounding import ground
@@ -36,8 +36,7 @@ THREE_CUPS = """(define (problem coffee-4) (:domain coffee) (:objects c1 c2 c3 -
 
 def coffee(init_facts: int = 0):
     incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl"])
-    result = learn(incomplete, traces, LearnSettings(method="bf", init_facts=init_facts))
-    return incomplete, traces, result
+    return incomplete, traces, learn(incomplete, traces, LearnSettings(method="bf", init_facts=init_facts))
 
 
 def problems(incomplete):
@@ -59,8 +58,7 @@ def by_name(suggestions):
 
 
 def test_a_splitting_problem_ranks_before_a_useless_one():
-    incomplete, traces, result = coffee()
-    cs = candidate_set(result, traces)
+    incomplete, _traces, cs = coffee()
     s = suggest(cs, problems(incomplete)[:2])
     assert [r.name for r in s.ranked] == ["coffee-2", "coffee-1"]
     split, useless = s.ranked
@@ -83,8 +81,7 @@ def test_ties_between_optimal_plans_count_against_us():
     # coffee-3, fill c1 of two cups. The per-cup teacher must wash c1: both candidates keep. The
     # 0-ary teacher has two optimal plans: "wash c1, pour c1" (both keep) and "wash c2, pour c1"
     # (the per-cup model cannot pour c1): the score assumes the first, `best` the second.
-    incomplete, traces, result = coffee()
-    cs = candidate_set(result, traces)
+    incomplete, traces, cs = coffee()
     [r] = suggest(cs, problems(incomplete)[2:3]).ranked
     assert r.score == 1 and r.best == Fraction(3, 4) and r.tie_sensitive == Fraction(1, 2)
     assert r.verdict == "splits on ties"
@@ -94,7 +91,7 @@ def test_ties_between_optimal_plans_count_against_us():
     files = {c.file: c for c in cs.candidates}
     teacher = files[zero_ary.model].domain
     complete_problem = r.problem.with_init(r.problem.init)
-    keys = {c.file: k for c, k in zip(cs.candidates, (c.model.key for c in result.candidates), strict=True)}
+    keys = {c.file: c.model.key for c in cs.candidates}
     for steps, expected in (
         ((("wash", ("c1",)), ("pour", ("c1",))), zero_ary.worst),
         ((("wash", ("c2",)), ("pour", ("c1",))), zero_ary.best),
@@ -107,12 +104,11 @@ def test_ties_between_optimal_plans_count_against_us():
 
 
 def test_the_top_suggestion_solved_in_m_star_shrinks_the_set_as_predicted():
-    incomplete, traces, result = coffee()
-    cs = candidate_set(result, traces)
+    incomplete, traces, cs = coffee()
     top = suggest(cs, problems(incomplete)).top
     assert top.name == "coffee-2"
     truth = true_model_key(parse_domain(DOMAINS / "coffee.pddl"), {"clean"}, ModelSpace(incomplete))
-    [truth_file] = [c.file for c, r in zip(cs.candidates, result.candidates, strict=True) if r.model.key == truth]
+    [truth_file] = [c.file for c in cs.candidates if c.model.key == truth]
     [predicted] = [t for t in top.teachers if t.model == truth_file]
     assert predicted.worst == predicted.best == (truth_file,)
     _, extra = traces_for("coffee.pddl", {"clean"}, ["coffee-2.pddl"])
@@ -122,7 +118,7 @@ def test_the_top_suggestion_solved_in_m_star_shrinks_the_set_as_predicted():
 
 def test_a_single_candidate_leaves_nothing_to_split():
     incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl", "coffee-2.pddl"])
-    cs = candidate_set(learn(incomplete, traces, LearnSettings(method="bf")), traces)
+    cs = learn(incomplete, traces, LearnSettings(method="bf"))
     assert len(cs.candidates) == 1
     s = suggest(cs, problems(incomplete))
     assert {r.verdict for r in s.ranked} == {"useless"}
@@ -137,7 +133,7 @@ def test_a_problem_no_world_can_solve_is_useless():
     from helpers import packing_traces
 
     incomplete, traces = packing_traces({"not_fragile"})
-    cs = candidate_set(learn(incomplete, traces, LearnSettings(method="ss", init_facts=1)), traces)
+    cs = learn(incomplete, traces, LearnSettings(method="ss", init_facts=1))
     text = """(define (problem crowded) (:domain packing) (:objects a b c - item x - box)
       (:init (handempty) (on_shelf a) (on_shelf b) (on_shelf c) (box_empty x))
       (:goal (and (item_packed a) (item_packed b) (item_packed c))))"""
@@ -222,8 +218,7 @@ def brute_force(cs, problem):
 
 @pytest.mark.parametrize("init_facts", [0, 1])
 def test_scores_equal_a_brute_force_over_all_teachers_and_plans(init_facts):
-    incomplete, traces, result = coffee(init_facts)
-    cs = candidate_set(result, traces)
+    incomplete, _traces, cs = coffee(init_facts)
     assert len(cs.candidates) == 2
     s = by_name(suggest(cs, problems(incomplete)))
     for p in problems(incomplete):
@@ -243,7 +238,7 @@ def test_scores_equal_a_brute_force_on_robot_packing():
     removed = frozenset({"not_fragile"})
     demos = demonstrations("robot_packing", ("train1", "train2"), complete)
     incomplete, traces = demonstrated_traces(complete, removed, demos, BuiltinPlanner())
-    cs = candidate_set(learn(incomplete, traces, LearnSettings(method="ss", init_facts=2, max_arity=1)), traces)
+    cs = learn(incomplete, traces, LearnSettings(method="ss", init_facts=2, max_arity=1))
     assert len(cs.candidates) == 4
     scenario = project_problem(parse_problem(data_path("robot_packing", "scenario.pddl"), complete), removed)
     [r] = suggest(cs, [scenario]).ranked
@@ -267,19 +262,18 @@ def rovers_soil():
 
 
 def test_on_rovers_the_top_suggestion_splits_and_m_star_leaves_what_was_predicted(rovers_soil):
-    config, incomplete, traces, result, pool = rovers_soil
-    cs = candidate_set(result, traces)
+    config, incomplete, traces, cs, pool = rovers_soil
     s = suggest(cs, [projected for _, _, projected in pool])
     assert any(r.score < 1 for r in s.ranked)
     top = s.top
     assert top.verdict == "splits"  # where some problem splits the candidates, the top one does
     truth = true_model_key(config.complete, config.removed, ModelSpace(incomplete, config.max_arity))
-    [truth_file] = [c.file for c, r in zip(cs.candidates, result.candidates, strict=True) if r.model.key == truth]
+    [truth_file] = [c.file for c in cs.candidates if c.model.key == truth]
     [predicted] = [t for t in top.teachers if t.model == truth_file]
     name, problem, _ = next(entry for entry in pool if entry[0] == top.name)
     _, extra = teacher_traces(config.complete, frozenset(config.removed), [(name, problem)], BuiltinPlanner())
     again = learn(incomplete, traces + extra, config.settings("ss"))
-    file_of = {r.model.key: c.file for c, r in zip(cs.candidates, result.candidates, strict=True)}
+    file_of = {c.model.key: c.file for c in cs.candidates}
     left = {file_of.get(c.model.key, "new") for c in again.candidates}
     assert set(predicted.best) <= left <= set(predicted.worst)
 
@@ -289,8 +283,8 @@ def test_on_rovers_the_top_suggestion_splits_and_m_star_leaves_what_was_predicte
 
 @pytest.fixture
 def coffee_dir(tmp_path):
-    incomplete, traces, result = coffee()
-    write_candidates(tmp_path / "candidates", candidate_set(result, traces))
+    incomplete, _traces, cs = coffee()
+    write_candidates(tmp_path / "candidates", cs)
     from concretize.strips.pddl_io import problem_to_pddl
 
     paths = []
@@ -320,7 +314,7 @@ def test_cli_generates_a_pool_and_writes_it(tmp_path, capsys):
     incomplete, traces = teacher_traces(
         config.complete, frozenset(config.removed), instances(config, planner).traces[:1], planner
     )
-    write_candidates(tmp_path / "c", candidate_set(learn(incomplete, traces, config.settings("ss")), traces))
+    write_candidates(tmp_path / "c", learn(incomplete, traces, config.settings("ss")))
     argv = ["suggest", "--candidates", str(tmp_path / "c"), "--generate", "rovers", "--count", "3", "--seed", "5"]
     assert main([*argv, "--out", str(tmp_path / "pool")]) == 0
     out = capsys.readouterr().out

@@ -1,12 +1,19 @@
-"""Errors that reach the user as one clear line, never as a traceback."""
+"""Errors that reach the user as one clear line, never as a traceback, and the command line's exit codes."""
 
 from __future__ import annotations
+
+EXIT_OK = 0
+EXIT_NEGATIVE = 1  # the answer is no: no candidate within the bounds, no plan, a plan that fails
+EXIT_BAD_INPUT = 2  # an InputError
+EXIT_PARTIAL = 3  # a budget stopped the search; the partial result is written
+EXIT_PLANNER = 4  # a PlannerError
+EXIT_INTERRUPTED = 130  # Ctrl-C; the partial result is written where there is one
 
 
 class ConcretizeError(Exception):
     """Base class of every error the command line reports and exits on."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
         super().__init__(message)
@@ -31,6 +38,23 @@ class InputError(ConcretizeError):
     """Malformed or inconsistent input: a PDDL file, a plan, a trace, a setting."""
 
 
+class SettingError(InputError):
+    """A setting out of range, named as the Python API names it (`max_arity`).
+
+    The command line names its option instead (`--max-arity`), by `as_option`.
+    """
+
+    def __init__(self, setting: str, requirement: str) -> None:
+        super().__init__(f"{setting} {requirement}")
+        self.setting = setting
+        self.requirement = requirement
+
+    def as_option(self, option: str | None = None) -> SettingError:
+        """This error naming the command-line option (default: `--` and the setting with dashes)."""
+        self.message = f"{option or '--' + self.setting.replace('_', '-')} {self.requirement}"
+        return self
+
+
 class UnsupportedFeatureError(InputError):
     """A PDDL feature outside typed STRIPS with the SPEC's extensions."""
 
@@ -38,7 +62,7 @@ class UnsupportedFeatureError(InputError):
 class PlannerError(ConcretizeError):
     """A planner backend failed for a reason other than the task itself."""
 
-    exit_code = 4
+    exit_code = EXIT_PLANNER
 
 
 def line_of(text: str, offset: int) -> int:

@@ -6,6 +6,10 @@ import argparse
 import sys
 import time
 
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK
+from concretize.evaluation.suites import TEACH
+from concretize.learning import METHODS
+
 
 class _SuiteProgress:
     """Configurations done / running / left and the elapsed time; one line per finished pair off a terminal."""
@@ -68,7 +72,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(f"{len(written)} record(s) written to {args.results}; {len(errors)} error(s)")
     for r in errors:
         print(f"  {r['config']} {r['method']}: {r['error']}")
-    return 1 if errors else 0
+    return EXIT_NEGATIVE if errors else EXIT_OK
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -76,7 +80,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     for path in write_report(args.results, args.out):
         print(f"wrote {path}")
-    return 0
+    return EXIT_OK
 
 
 def register(sub) -> None:
@@ -105,7 +109,7 @@ def register(sub) -> None:
     p.add_argument(
         "--methods",
         nargs="+",
-        choices=["bf", "ss", "os", "teach"],
+        choices=[*METHODS, TEACH],
         metavar="METHOD",
         help="run only these methods (bf ss os, and teach: the teaching curve)",
     )

@@ -15,14 +15,14 @@ from typing import TYPE_CHECKING
 from concretize.data import data_path, demonstrations
 from concretize.errors import InputError
 from concretize.planning.backends import Instance, Planner, make_planner
-from concretize.strips.model import Domain, Problem
+from concretize.strips.model import Domain, Part, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 from concretize.strips.plans import Plan
 from concretize.traces.judge import PlanEvaluation, evaluate_plan
 from concretize.traces.projection import project_problem
 
 if TYPE_CHECKING:
-    from concretize.learning.search import Candidate, LearnResult
+    from concretize.learning.candidates import Candidate, CandidateSet
     from concretize.traces.teacher import Trace
 
 DATA = "robot_packing"
@@ -133,7 +133,7 @@ def is_true_constraint(candidate: Candidate, complete: Domain) -> bool:
     if model.n_predicates != 1 or [p.types for p in model.predicate_defs[0].parameters] != [("item",)]:
         return False
     edits = {(op, part, atom.args) for op, part, atom in model.edit_atoms()}
-    truth = {(op.name, "pre", a.args) for op in complete.operators for a in op.pre if a.predicate in REMOVED}
+    truth = {(op.name, Part.PRE, a.args) for op in complete.operators for a in op.pre if a.predicate in REMOVED}
     return edits == truth
 
 
@@ -144,7 +144,7 @@ class Judged:
     plan: Plan
     cost: int
     in_true_model: PlanEvaluation
-    probability: float | None = None  # over the candidate worlds (robust plan only)
+    probability: float  # of reaching the goal over the candidate worlds
 
 
 @dataclass
@@ -155,7 +155,7 @@ class Scenario:
     incomplete: Domain
     problem: Problem  # the new problem, complete
     traces: list[Trace]
-    learned: LearnResult
+    learned: CandidateSet
     default: Judged
     robust: Judged
 
@@ -166,7 +166,8 @@ class Scenario:
 
 def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") -> Scenario:
     """Learn from the embedded teaching problems, then plan for `problem` (default: the standard scenario)."""
-    from concretize.api import candidate_set, learn, robust_plan
+    from concretize.api import learn, robust_plan
+    from concretize.robust.planner import evaluate_steps
     from concretize.traces.teacher import demonstrated_traces
 
     planner = make_planner(planner_name)
@@ -178,18 +179,18 @@ def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") 
     default = planner.solve(Instance(incomplete, projected))
     if default is None:
         raise InputError(f"problem '{problem.name}' has no plan even in the incomplete model")
-    robust = robust_plan(candidate_set(learned, traces), projected)
+    robust = robust_plan(learned, projected, planner=planner_name)
+    p_default, _ = evaluate_steps(robust.worlds, list(default.steps))
     return Scenario(
         complete=complete,
         incomplete=incomplete,
         problem=problem,
         traces=traces,
         learned=learned,
-        default=_judge(default.plan, default.cost, complete, problem, planner),
-        robust=_judge(robust.plan, robust.cost, complete, problem, planner, robust),
+        default=_judge(default.plan, default.cost, complete, problem, planner, float(p_default)),
+        robust=_judge(robust.plan, robust.cost, complete, problem, planner, robust.probability),
     )
 
 
-def _judge(plan: Plan, cost: int, complete: Domain, problem: Problem, planner: Planner, robust=None) -> Judged:
-    probability = None if robust is None else robust.probability
+def _judge(plan: Plan, cost: int, complete: Domain, problem: Problem, planner: Planner, probability: float) -> Judged:
     return Judged(plan, cost, evaluate_plan(complete, problem, plan, planner), probability)

@@ -65,10 +65,9 @@ def generated_pool(
 
 def teaching_curve(config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "") -> dict:
     """The two curves of one configuration, as a results record (method `teach`)."""
-    from concretize.api import candidate_set
+    from concretize.api import learn
     from concretize.evaluation.configs import true_model_key
     from concretize.learning.modelspace import ModelSpace
-    from concretize.learning.search import learn
     from concretize.planning.backends import BuiltinPlanner
     from concretize.robust.suggest import suggest
     from concretize.traces.teacher import teacher_traces
@@ -121,14 +120,11 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
     truth = true_model_key(complete, removed, ModelSpace(incomplete, config.max_arity))
     while keys is not None and not reached(keys) and len(chosen) < len(traces) and pool:
         t = time.perf_counter()
-        cs = candidate_set(result, chosen)
-        ranking = suggest(cs, [(name, projected) for name, _, projected in pool])
+        ranking = suggest(result, [(name, projected) for name, _, projected in pool])
         suggest_seconds += time.perf_counter() - t
         top = ranking.ranked[0]
         # What the score predicts for M* as the teacher, when M* is a candidate (without unknown start facts).
-        truth_file = next(
-            (s.file for s, c in zip(cs.candidates, result.candidates, strict=True) if c.model.key == truth), None
-        )
+        truth_file = next((c.file for c in result.candidates if c.model.key == truth), None)
         predicted = None
         if config.init_facts == 0:
             predicted = next((t for t in top.teachers if t.model == truth_file), None)

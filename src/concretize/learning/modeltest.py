@@ -20,16 +20,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
+from enum import Enum
 from functools import cached_property
 from itertools import combinations
 
-from concretize.learning.modelspace import ADD, PRE, CandidateModel, ModelSpace
+from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import DistanceOracle
-from concretize.planning.astar import SearchProblem
-from concretize.planning.backends import BuiltinPlanner, Instance, Planner
+from concretize.planning.backends import Instance, Planner, make_planner
 from concretize.planning.grounding import GroundAction
-from concretize.strips.model import Atom
+from concretize.planning.search_problem import SearchProblem
+from concretize.strips.model import Atom, Part
 from concretize.traces.teacher import Trace
 
 StepRef = tuple[int, tuple[str, ...]]  # (operator index, arguments)
@@ -38,12 +39,27 @@ PatchEdit = tuple[str, int, int, tuple[int, ...]]  # (predicate name, operator, 
 MAX_CACHED_PLANS = 64
 
 
+class FailureKind(Enum):
+    """How a model fails a trace: what the sample-based search repairs."""
+
+    SKIP = "skip"  # a step of the trace is not applicable
+    CHEAPER = "cheaper"  # a plan cheaper than the trace is strictly executable
+
+
+class Criterion(Enum):
+    """The paper's three tests of a model on a trace (III.E)."""
+
+    C1 = "validity"  # the trace reaches the goal under generous execution
+    C2 = "well-justification"  # no positive-cost step can be left out
+    C3 = "optimality"  # no cheaper plan
+
+
 @dataclass(frozen=True)
 class Failure:
     """Why a model fails one trace under one completion mu."""
 
-    kind: str  # "skip" or "cheaper"
-    test: str  # "C1", "C2" or "C3": which test of the paper failed
+    kind: FailureKind
+    test: Criterion  # which test of the paper failed
     trace: int
     mu: int  # completion as a bitset over the trace task's facts
     step: int = -1  # skip: index of the first inapplicable step
@@ -73,8 +89,7 @@ class TraceContext:
         self.space = space
         # A private copy: the new-predicate atoms of this search get their fact indices
         # here, and must not leak into the trace's task (another search may reuse it).
-        t = trace.task
-        self.task = replace(t, facts=list(t.facts), fact_index=dict(t.fact_index), _extra=dict(t._extra))
+        self.task = trace.task.private_copy()
         op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
         self.op_index = op_index
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
@@ -91,6 +106,25 @@ class TraceContext:
         self.new_bits = 0  # every new-predicate atom seen so far
         self.oracle_seconds = 0.0
         self.check = check  # called during long one-off work (the oracle); may raise to stop
+
+    def start(self, mu: int) -> int:
+        """The trace's start state completed by the new-predicate atoms `mu`."""
+        return self.task.init | mu
+
+    def fact(self, index: int) -> Atom:
+        """The atom of fact `index`."""
+        return self.task.facts[index]
+
+    def atoms_of(self, state: int) -> list[Atom]:
+        """The atoms of a state (or of a completion mu)."""
+        return self.task.atoms_of(state)
+
+    def atoms_of_predicates(self, names: list[str]) -> int:
+        """The mask of every atom of the new predicates `names` that some model has produced so far."""
+        mask = 0
+        for name in names:
+            mask |= self.new_facts.get(name, 0)
+        return mask
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -164,9 +198,9 @@ class ModelPatch:
             pre, add, dele = a.pre, a.add, a.delete
             for name, part, binding in self.by_op.get(ref[0], ()):
                 bit = ctx.atom_bit(name, ctx.ground_args(binding, ref[1]))
-                if part == PRE:
+                if part == Part.PRE:
                     pre |= bit
-                elif part == ADD:
+                elif part == Part.ADD:
                     add |= bit
                 else:
                     dele |= bit
@@ -187,7 +221,7 @@ class ModelPatch:
         base = self.ctx.base
         pre, add, dele = list(base.pre), list(base.add), list(base.delete)
         for name, op, part, binding in self.edits:
-            target = pre if part == PRE else add if part == ADD else dele
+            target = pre if part == Part.PRE else add if part == Part.ADD else dele
             for i, bit in zip(self.ctx.actions_by_op.get(op, ()), self.ctx.op_bits(name, op, binding), strict=True):
                 target[i] |= bit
         return SearchProblem(
@@ -198,7 +232,7 @@ class ModelPatch:
         """Every new-predicate atom some ground action of the trace task requires."""
         m = 0
         for name, op, part, binding in self.edits:
-            if part == PRE:
+            if part == Part.PRE:
                 for bit in self.ctx.op_bits(name, op, binding):
                     m |= bit
         return m
@@ -243,7 +277,7 @@ class ModelTester:
         self.space = space
         self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
         self.init_facts = init_facts
-        self.planner = planner or BuiltinPlanner()
+        self.planner = planner or make_planner("builtin")
         self.distances = distances
         self.c3_calls = 0
         self.c3_cache_hits = 0
@@ -298,7 +332,7 @@ class ModelTester:
         return outcome
 
     def _test_once(self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int) -> Failure | None:
-        init = ctx.task.init | mu
+        init = ctx.start(mu)
         states, skipped = patch.run(ctx.steps, init)
         task = ctx.task
         final = states[-1]
@@ -308,15 +342,15 @@ class ModelTester:
             pre = patch.masks(ctx.steps[i])[0]
             missing = pre & ~states[i]
             return Failure(
-                "skip",
-                "C1" if not goal_ok else "C2",
+                FailureKind.SKIP,
+                Criterion.C1 if not goal_ok else Criterion.C2,
                 ctx.index,
                 mu,
                 step=i,
                 missing=_lowest_bit_index(missing) if missing else -1,
             )
         if not goal_ok:  # cannot happen when M~ runs the trace strictly; kept as a plain failure
-            return Failure("skip", "C1", ctx.index, mu, step=len(ctx.steps), missing=-1)
+            return Failure(FailureKind.SKIP, Criterion.C1, ctx.index, mu, step=len(ctx.steps), missing=-1)
         unjust = self._unjustified(patch, ctx, states)
         if unjust is not None:
             # The trace without the step, minus what GE skips in it: a strictly
@@ -326,10 +360,14 @@ class ModelTester:
             skipped_set = set(skip)
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
             ctx.remember_cheaper(plan)
-            return Failure("cheaper", "C2", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+            return Failure(
+                FailureKind.CHEAPER, Criterion.C2, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
+            )
         plan = self._cheaper_plan(model, patch, ctx, mu)
         if plan is not None:
-            return Failure("cheaper", "C3", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+            return Failure(
+                FailureKind.CHEAPER, Criterion.C3, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
+            )
         return None
 
     def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:
@@ -351,7 +389,7 @@ class ModelTester:
         self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int
     ) -> tuple[StepRef, ...] | None:
         """C3: a plan cheaper than the trace, strictly executable in the model, or None."""
-        init = ctx.task.init | mu
+        init = ctx.start(mu)
         goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
         for k, plan in enumerate(ctx.cheaper_plans):
             states, skipped = patch.run(plan, init)
@@ -365,7 +403,7 @@ class ModelTester:
                         ctx.remember_cheaper(plan)
                     return applied
         self.c3_calls += 1
-        if self.distances and isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
+        if self.distances and self.planner.reads_ground_tasks and ctx.oracle.usable:
             search = patch.search_problem(mu)
             found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
             if found is None:
@@ -373,20 +411,15 @@ class ModelTester:
             acts = ctx.task.actions
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
-            if isinstance(self.planner, BuiltinPlanner):
-                instance = Instance(_unused, _unused, task=ctx.task, search=patch.search_problem(mu))
-            else:
-                instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task)
+            instance = Instance(
+                lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, lambda: patch.search_problem(mu)
+            )
             result = self.planner.solve(instance, bound=ctx.cost)
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
         ctx.remember_cheaper(plan)
         return plan
-
-
-def _unused():
-    raise AssertionError("the builtin planner reads the ground task only")
 
 
 def _problem_with(ctx: TraceContext, mu: int):

@@ -175,9 +175,10 @@ def suggest(
 ) -> Suggestions:
     """Rank the projected `problems` (name, problem) by the expected weight a demonstration leaves."""
     start = time.perf_counter()
-    space = ModelSpace(cs.incomplete, int(cs.settings.get("max_arity", 2)))
+    space = ModelSpace(cs.incomplete, cs.settings.max_arity)
     models = [
-        CandidateModel(space, model_key(space, c.domain, [p.name for p in c.new_predicates])) for c in cs.candidates
+        c.model or CandidateModel(space, model_key(space, c.domain, [p.name for p in c.new_predicates]))
+        for c in cs.candidates
     ]
     scores = [_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes) for name, p in problems]
     order = sorted(

@@ -30,12 +30,12 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from itertools import combinations
 
-from concretize.errors import InputError
-from concretize.learning.candidates import CandidateSet, StoredCandidate
+from concretize.errors import InputError, SettingError
+from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.planning.grounding import Task, ground
-from concretize.strips.model import Atom, Domain, Operator, Problem
+from concretize.robust import COMPLETIONS
+from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 
-COMPLETIONS = ("learned", "powerset")
 DEFAULT_MAX_WORLDS = 4096
 DEFAULT_SAMPLES = 2000
 Z95 = 1.959963984540054
@@ -171,9 +171,10 @@ def build_worlds(
 ) -> WorldSet:
     """The worlds of `cs` on the projected `problem` (exact up to `max_worlds`, else sampled)."""
     if completions not in COMPLETIONS:
-        raise InputError(f"unknown --init-completions '{completions}' (choose one of: {', '.join(COMPLETIONS)})")
-    if max_worlds < 1 or samples < 1:
-        raise InputError("--max-worlds and --samples must be at least 1")
+        raise SettingError("init_completions", f"must be one of {', '.join(COMPLETIONS)}, got '{completions}'")
+    for name, value in (("max_worlds", max_worlds), ("samples", samples)):
+        if value < 1:
+            raise SettingError(name, f"must be at least 1, got {value}")
     require_candidates(cs)
     task = ground(cs.incomplete, problem)
     # A model of weight 0 has only worlds of probability 0: it changes no plan's value.
@@ -200,7 +201,7 @@ def build_worlds(
     return ws
 
 
-def _world_model(task: Task, incomplete: Domain, c: StoredCandidate, index: int) -> WorldModel:
+def _world_model(task: Task, incomplete: Domain, c: Candidate, index: int) -> WorldModel:
     name = c.file or f"candidate {index + 1}"
     edits = _edits(incomplete, c.domain, name)
     pre, add, dele = [], [], []
@@ -234,7 +235,7 @@ def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tupl
     for base in incomplete.operators:
         op = model.operator(base.name)
         _check_extension(base, op, new, name)
-        lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in ("pre", "add", "del"))
+        lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in Part)
         if any(lists):
             edits[base.name] = lists
     return edits
@@ -247,7 +248,7 @@ def _check_extension(base: Operator, op: Operator, new: set[str], name: str) -> 
         and op.equalities == base.equalities
         and op.cost == base.cost
     )
-    for part in ("pre", "add", "del"):
+    for part in Part:
         ours = set(op.atoms(part))
         same &= set(base.atoms(part)) <= ours and all(a.predicate in new for a in ours - set(base.atoms(part)))
     if not same:

@@ -16,10 +16,15 @@ _STEP = re.compile(r"^\s*(?:\d+(?:\.\d+)?\s*:\s*)?\(\s*([^\s()]+)((?:\s+[^\s()]+
 
 @dataclass(frozen=True)
 class Plan:
-    """A sequence of ground steps `(operator, args)`; `line_numbers` are their lines in the file read."""
+    """A sequence of ground steps `(operator, args)`; `line_numbers` are their lines in `file`, the file read."""
 
     steps: tuple[Step, ...]
     line_numbers: tuple[int, ...] = field(default=(), compare=False)
+    file: str | None = field(default=None, compare=False)
+
+    def line_of(self, index: int) -> int | None:
+        """The line of step `index` (0-based) in the file read, if known."""
+        return self.line_numbers[index] if index < len(self.line_numbers) else None
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -38,6 +43,7 @@ def format_step(step: Step) -> str:
 
 def parse_plan_text(text: str, domain: Domain, problem: Problem, file: str = "<plan>") -> Plan:
     """Parse a plan and check every step against the domain and the problem's objects."""
+    text = text.removeprefix("\ufeff")  # a UTF-8 byte-order mark
     objects = {c.name: c.types for c in domain.constants}
     objects.update({o.name: o.types for o in problem.objects})
     steps: list[Step] = []
@@ -73,7 +79,7 @@ def parse_plan_text(text: str, domain: Domain, problem: Problem, file: str = "<p
                 )
         steps.append((name, args))
         lines.append(lineno)
-    return Plan(tuple(steps), tuple(lines))
+    return Plan(tuple(steps), tuple(lines), file)
 
 
 def _why_unreadable(line: str) -> str:

@@ -1,11 +1,12 @@
-; '- object' before other names, which the pddl package cannot read
+; type 'room' declared under two types, box and robot (one parent each here)
 (define (domain delivery)
   (:requirements :strips :typing)
-  (:types room box robot - object)
+  (:types room - box box robot - object
+          room - robot)
   (:constants hall - room)
   (:predicates (at ?r - robot ?x - room)
                (in ?b - box ?x - room)
-               (holding ?r - object ?b - box)
+               (holding ?r - robot ?b - box)
                (free ?r - robot)
                (door ?x ?y - room))
   (:action move
