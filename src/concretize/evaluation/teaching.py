@@ -140,6 +140,9 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
                 "verdict": top.verdict,
                 "predicted_survivors": float(top.expected_survivors),
                 "predicted_for_m_star": None if predicted is None else [len(predicted.best), len(predicted.worst)],
+                "m_star_candidate": truth_file is not None,
+                "pool_splitting": sum(1 for r in ranking.ranked if r.verdict != "useless"),
+                "pool": len(ranking.ranked),
                 "candidates_before": curve[-1],
                 "candidates_after": None if keys is None else len(keys),
             }
