@@ -28,7 +28,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
-LINKED = ("src",)  # the repository paths the blocks read, linked into the run directory
+LINKED = ("src", "tests")  # the repository paths the blocks read, linked into the run directory
 D = "src/concretize/data/robot_packing"
 
 
@@ -67,6 +67,8 @@ EXPECTATIONS = [
     Expectation("robot-packing-by-hand", "--out rp-traces/"),
     Expectation("robust-planning", "concretize plan --candidates"),
     Expectation("robust-python", "api.robust_plan("),
+    Expectation("suggest-coffee", "concretize suggest --candidates coffee-candidates/"),
+    Expectation("suggest-python", "concretize.suggest("),
     Expectation(
         "reproduce",
         "make bench-quick",
@@ -522,6 +524,90 @@ def test_stated_constants_are_the_programs():
     }
     assert ProgressLine(io.StringIO()).interval == 5.0
     assert PFF_LIMITS == {"operators": 50, "predicates": 50, "arity": 5, "plan length": 100}
+
+
+# --- Asking for the right demonstration -------------------------------------------------------
+
+
+def test_suggest_ranks_the_coffee_problems(session):
+    out = session.result("suggest-coffee").stdout
+    claims(
+        "one demonstration (`coffee-1`: wash c1, pour c1) leaves 2 candidates of weight 0.5",
+        "`suggest` ranks `coffee-2` (fill two cups) first, score 0.50",
+        "`coffee-3` (fill c1 of two cups) splits on ties only, score 1.00 and best 0.75",
+        "`coffee-1` is the demonstration already given, and useless.",
+        "After a demonstration of `coffee-2` (the last two commands) 1 candidate is left, M*'s.",
+    )
+    first, second = out.split("wrote coffee-candidates/manifest.json")
+    assert candidates_printed(first) == 2 and first.count("(weight 0.500,") == 2
+    rows = [line.split() for line in out.splitlines() if re.match(r"^ +\d+  coffee-pool/", line)]
+    assert [r[:7] for r in rows] == [
+        ["1", "coffee-pool/coffee-2.pddl", "0.50", "0.50", "1.00", "1", "3.5"],
+        ["2", "coffee-pool/coffee-3.pddl", "1.00", "0.75", "2.00", "2", "2.0"],
+        ["3", "coffee-pool/coffee-1.pddl", "1.00", "1.00", "2.00", "2", "2.0"],
+    ]
+    assert [" ".join(r[7:]) for r in rows] == [
+        "splits",
+        "splits on ties",
+        "useless: every candidate behaves the same on it",
+    ]
+    after = second.split("coffee-2: 4 steps")[1]
+    assert candidates_printed(after) == 1
+    assert "    + pre(pour): (pred_1 ?c)\n" in after and "    + add(wash): (pred_1 ?c)\n" in after
+
+
+def test_suggest_from_python(session):
+    session.result("suggest-coffee")
+    ran = session.result("suggest-python")
+    assert ran.stdout.splitlines() == [
+        "coffee-pool/coffee-2.pddl 1/2 1/2 splits",
+        "coffee-pool/coffee-3.pddl 1 3/4 splits on ties",
+    ]
+
+
+def test_suggest_cannot_see_beyond_the_candidates(session):
+    claims(
+        "In robot packing after `train1` and `train2` (`--init-facts 2 --max-arity 1`) `suggest` ranks "
+        "`train3` first, expecting 3.36 of the 4 candidates to be left; the teacher's `train3` refutes all four, "
+        "and learning finds 2 candidates with one edit more."
+    )
+    options = "--init-facts 2 --max-arity 1"
+    ran = session.sh(
+        f"concretize traces --domain {D}/domain.pddl --remove not_fragile --plans {D} {D}/train1.pddl "
+        f"{D}/train2.pddl --out sg-traces/\n"
+        f"concretize learn --traces sg-traces/ {options} --out sg-candidates/\n"
+        f"concretize remove --predicates not_fragile {D}/domain.pddl {D}/train3.pddl {D}/train4.pddl "
+        f"{D}/scenario.pddl --out sg-pool/\n"
+        "concretize suggest --candidates sg-candidates/ --json --top 1 --problems sg-pool/train3.pddl "
+        "sg-pool/train4.pddl sg-pool/scenario.pddl > sg.json\n"
+        f"concretize traces --domain {D}/domain.pddl --remove not_fragile --plans {D} {D}/train1.pddl "
+        f"{D}/train2.pddl {D}/train3.pddl --out sg-traces3/\n"
+        f"concretize learn --traces sg-traces3/ {options} --out sg-candidates3/\n"
+    )
+    assert ran.returncode == 0, ran.stderr
+    [top] = json.loads((session.dir / "sg.json").read_text())["ranking"]
+    assert top["problem"] == "sg-pool/train3.pddl" and round(top["expected_survivors"], 2) == 3.36
+    before = json.loads((session.dir / "sg-candidates" / "manifest.json").read_text())["candidates"]
+    after = json.loads((session.dir / "sg-candidates3" / "manifest.json").read_text())["candidates"]
+    assert len(before) == 4 and {c["cost"] for c in before} == {2}
+    assert len(after) == 2 and {c["cost"] for c in after} == {3}
+    assert not {tuple(c["diff"]) for c in after} & {tuple(c["diff"]) for c in before}
+
+
+def test_the_teaching_curve_is_what_the_readme_says():
+    from concretize.evaluation.configs import CONFIGS
+    from concretize.evaluation.suites import SUITES, TEACH
+    from concretize.evaluation.teaching import POOL
+
+    claims(
+        "`concretize bench --suite teaching` runs, for each 1- and 2-predicate configuration,",
+        "picked one at a time by `suggest` from 50 generated problems",
+        "The paper suite includes it (`--methods teach`); `report` writes `teaching.md` and `teaching.png`",
+    )
+    teaching = SUITES["teaching"]
+    assert teaching.methods == (TEACH,) and POOL == 50
+    assert set(teaching.configurations) == {c.name for c in CONFIGS if len(c.removed) <= 2}
+    assert TEACH in SUITES["paper"].methods
 
 
 # --- Reproducing the paper --------------------------------------------------------------------

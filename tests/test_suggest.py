@@ -18,7 +18,7 @@ from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import applicable, execute, successor, unjustified_step
 from concretize.planning.grounding import ground
-from concretize.strips.pddl_io import parse_domain, parse_problem_text
+from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 from concretize.strips.plans import Plan
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import demonstrated_traces, teacher_traces
@@ -28,10 +28,6 @@ from helpers import DOMAINS, traces_for
 # Coffee (tests/domains/coffee.pddl) without `clean`: after coffee-1 (wash c1, pour c1) the
 # candidates are "a washed cup may be poured" (per cup, M*'s own) and "after any wash, any cup
 # may be poured" (0-ary), weight 1/2 each.
-TWO_CUPS = """(define (problem coffee-3) (:domain coffee) (:objects c1 c2 - cup)
-  (:init) (:goal (and (full c1))))"""
-THREE_CUPS = """(define (problem coffee-4) (:domain coffee) (:objects c1 c2 c3 - cup)
-  (:init) (:goal (and (full c1) (full c3))))"""
 
 
 def coffee(init_facts: int = 0):
@@ -40,13 +36,12 @@ def coffee(init_facts: int = 0):
 
 
 def problems(incomplete):
-    """coffee-1 (one cup, as the trace), coffee-2 (fill two cups), coffee-3 (fill c1 of two), coffee-4."""
+    """coffee-1 (one cup, as the trace), coffee-2 (fill two cups), coffee-3 (fill c1 of two), coffee-4
+    (fill c1 and c3 of three), projected."""
     complete = parse_domain(DOMAINS / "coffee.pddl")
     out = []
-    files = [(DOMAINS / f"coffee-{k}.pddl").read_text() for k in (1, 2)]
-    for text in (*files, TWO_CUPS, THREE_CUPS):
-        p = parse_problem_text(text, complete)
-        out.append(project_problem(p, frozenset({"clean"})))
+    for k in (1, 2, 3, 4):
+        out.append(project_problem(parse_problem(DOMAINS / f"coffee-{k}.pddl", complete), frozenset({"clean"})))
     return out
 
 
@@ -232,7 +227,6 @@ def test_scores_equal_a_brute_force_on_robot_packing():
     # Robot packing after two demonstrations, with two unknown start facts: 4 candidates, 25 teacher
     # worlds on the scenario, action costs 1 and 2, and ties that matter (best < score).
     from concretize.data import data_path, demonstrations
-    from concretize.strips.pddl_io import parse_problem
 
     complete = parse_domain(data_path("robot_packing", "domain.pddl"))
     removed = frozenset({"not_fragile"})
@@ -320,8 +314,6 @@ def test_cli_generates_a_pool_and_writes_it(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "ranked 3 problem(s) against 7 candidate(s)" in out
     assert sorted(p.name for p in (tmp_path / "pool").iterdir()) == ["p01.pddl", "p02.pddl", "p03.pddl"]
-    from concretize.strips.pddl_io import parse_problem
-
     parse_problem(tmp_path / "pool" / "p01.pddl", config.complete)  # written for the teacher, in M*
 
 

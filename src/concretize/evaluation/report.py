@@ -324,6 +324,31 @@ def teaching_figure(records: list[dict], out: Path) -> list[Path]:
     return [path]
 
 
+def teaching_picks(records: list[dict]) -> list[str]:
+    """Markdown table of every suggested trace: what suggest predicted, and what learning then left."""
+    lines = [
+        "| configuration | trace | problem | score | verdict | predicted for M* (best-worst) | left | "
+        "M* a candidate | pool problems that split |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in _teaching_rows(records):
+        for k, p in enumerate(r.get("picks", []), start=2):
+            predicted = p.get("predicted_for_m_star")
+            cells = [
+                r["config"],
+                str(k),
+                p["problem"],
+                f"{p['score']:.2f}",
+                p["verdict"],
+                DASH if predicted is None else f"{predicted[0]}-{predicted[1]}",
+                f"{p['candidates_before']} -> {_fmt_int(p['candidates_after'])}",
+                "yes" if p.get("m_star_candidate") else "no",
+                f"{p.get('pool_splitting', DASH)}/{p.get('pool', DASH)}",
+            ]
+            lines.append("| " + " | ".join(cells) + " |")
+    return lines if len(lines) > 2 else []
+
+
 def write_report(results: str | Path, out: str | Path) -> list[Path]:
     """Write table1.md, table1.csv, fig2.png and fig2.svg, and with teaching curves teaching.md and teaching.png."""
     everything = read_results(results)
@@ -332,34 +357,43 @@ def write_report(results: str | Path, out: str | Path) -> list[Path]:
     records = [r for r in everything if r.get("method") != TEACH]
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
-    lines, rows = table1(records)
-    versions = sorted({r.get("version", "?") for r in records})
-    md = [
-        "# Table 1: ours beside the paper's",
-        "",
-        f"{len(records)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Times in seconds; "
-        "a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
-        "",
-        *lines,
-        "",
-        *summary(records),
-        "",
-    ]
-    (d / "table1.md").write_text("\n".join(md))
-    with (d / "table1.csv").open("w", newline="") as f:
-        csv.writer(f).writerows(rows)
-    written = [d / "table1.md", d / "table1.csv", *figure2(records, d)]
+    written: list[Path] = []
+    if records:
+        lines, rows = table1(records)
+        versions = sorted({r.get("version", "?") for r in records})
+        md = [
+            "# Table 1: ours beside the paper's",
+            "",
+            f"{len(records)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Times in "
+            "seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+            "",
+            *lines,
+            "",
+            *summary(records),
+            "",
+        ]
+        (d / "table1.md").write_text("\n".join(md))
+        with (d / "table1.csv").open("w", newline="") as f:
+            csv.writer(f).writerows(rows)
+        written += [d / "table1.md", d / "table1.csv", *figure2(records, d)]
     lines = teaching(everything)
     if lines:
+        teach = [r for r in everything if r.get("method") == TEACH]
+        versions = sorted({r.get("version") or "?" for r in teach})
         md = [
             "# Teaching curves: the configuration's own traces against suggested ones",
             "",
-            "Candidate models after each trace: in the configuration's order, and with traces 2, 3, ... picked by "
-            "`concretize suggest` from a pool of generated problems and demonstrated by M*. Both start from the "
-            "configuration's first trace. The target: the suggested traces reach the own order's final set (or a "
-            "subset of it) with at most half as many traces as the configuration has.",
+            f"{len(teach)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Candidate models "
+            "after each trace: in the configuration's order, and with traces 2, 3, ... picked by `concretize "
+            "suggest` from a pool of generated problems and demonstrated by M*. Both start from the configuration's "
+            "first trace. The target: the suggested traces reach the own order's final set (or a subset of it) with "
+            "at most half as many traces as the configuration has. Plot: teaching.png.",
             "",
             *lines,
+            "",
+            "## The suggested traces",
+            "",
+            *teaching_picks(everything),
             "",
         ]
         (d / "teaching.md").write_text("\n".join(md))

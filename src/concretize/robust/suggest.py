@@ -207,7 +207,7 @@ def _score(
     tie_nodes: int,
 ) -> ProblemScore:
     ws = build_worlds(cs, problem, "learned", max_worlds, samples, seed)
-    sps = _world_problems(ws)
+    sps = world_problems(ws)
     model_of = [w.model for w in ws.worlds]
     results = [astar(sp) for sp in sps]
     optimum = [r.cost if r.plan is not None else None for r in results]
@@ -287,7 +287,7 @@ def _score(
     )
 
 
-def _world_problems(ws: WorldSet) -> list[SearchProblem]:
+def world_problems(ws: WorldSet) -> list[SearchProblem]:
     """Each world as a search problem over M~'s ground actions."""
     task = ws.task
     neg = [a.pre_neg for a in task.actions]
