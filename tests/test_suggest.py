@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import random
 from fractions import Fraction
 from itertools import combinations
 
@@ -321,7 +322,8 @@ def test_cli_generates_a_pool_and_writes_it(tmp_path, capsys):
     ("extra", "message"),
     [
         (["--top", "0"], "--top must be at least 1"),
-        (["--out", "x"], "--out writes the generated problems: it needs --generate"),
+        (["--out", "x"], "--count, --seed and --out go with --generate"),
+        (["--count", "3"], "--count, --seed and --out go with --generate"),
     ],
 )
 def test_cli_bad_options_are_one_line_errors(coffee_dir, capsys, extra, message):
@@ -346,3 +348,49 @@ def test_cli_unprojected_problem_is_reported(coffee_dir, capsys):
     assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "bad.pddl" in err and "projected" in err
+
+
+def _random_case(seed: int):
+    """A random tiny domain (as test_random_domains.py draws them) with >= 2 candidates after one trace, and a pool."""
+    from concretize.errors import ConcretizeError
+    from concretize.strips.pddl_io import parse_domain_text
+    from test_random_domains import _domain, _problem
+
+    rng = random.Random(seed)
+    for _ in range(30):
+        text, types, preds = _domain(rng)
+        try:
+            domain = parse_domain_text(text)
+            problems = [parse_problem_text(_problem(rng, types, preds, i), domain) for i in range(4)]
+        except ConcretizeError:
+            continue
+        solved = [(p, BuiltinPlanner().solve(Instance(domain, p))) for p in problems]
+        solved = [(p, s) for p, s in solved if s is not None and s.cost <= 5]
+        in_goals = {a.predicate for p, _ in solved for a in p.goal}
+        removable = [p.name for p in domain.predicates if p.name not in in_goals]
+        if len(solved) < 2 or not removable:
+            continue
+        removed = frozenset(rng.sample(removable, min(len(removable), rng.randint(1, 2))))
+        try:
+            incomplete, traces = teacher_traces(domain, removed, [("t", solved[0][0])], BuiltinPlanner())
+        except ConcretizeError:
+            continue
+        settings = LearnSettings(
+            method="ss", max_arity=rng.randint(0, 2), max_changes=3, max_predicates=1, init_facts=rng.randint(0, 1)
+        )
+        cs = learn(incomplete, traces, settings)
+        if len(cs.candidates) < 2 or not cs.complete:
+            continue
+        return cs, [project_problem(p, removed) for p, _ in solved[1:]]
+    return None
+
+
+# Seeds with splitting problems (0, 5, 22), problems that split on ties only (1, 19, 33) and start facts (22, 33).
+@pytest.mark.parametrize("seed", [0, 1, 5, 19, 22, 33])
+def test_scores_equal_a_brute_force_on_random_domains(seed):
+    case = _random_case(seed)
+    if case is None:
+        pytest.skip("no random case with two candidates in 30 tries")
+    cs, pool = case
+    for r in suggest(cs, pool).ranked:
+        assert (r.score, r.best, r.expected_survivors) == brute_force(cs, r.problem), r.name

@@ -20,15 +20,16 @@ def cmd_suggest(args: argparse.Namespace) -> int:
 
     if args.top is not None and args.top < 1:
         raise InputError(f"--top must be at least 1, got {args.top}")
-    if args.out and not args.generate:
-        raise InputError("--out writes the generated problems: it needs --generate")
+    if not args.generate and (args.out or args.count is not None or args.seed is not None):
+        raise InputError("--count, --seed and --out go with --generate (they draw and write the generated problems)")
     cs = read_candidates(args.candidates)
     if args.generate:
         from concretize.evaluation.generators import complete_domain
         from concretize.evaluation.teaching import generated_pool
         from concretize.strips.pddl_io import problem_to_pddl
 
-        pool = generated_pool(args.generate, cs.incomplete, args.count, args.seed)
+        count = 50 if args.count is None else args.count
+        pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed)
         result = suggest(cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds)
         if args.out:
             out = Path(args.out)
@@ -88,8 +89,8 @@ def register(sub) -> None:
         metavar="BENCHMARK",
         help="draw the problems from a benchmark's seeded generator (rovers, gold-miner, packing), projected onto M~",
     )
-    p.add_argument("--count", type=int, default=50, metavar="N", help="with --generate: how many problems (50)")
-    p.add_argument("--seed", type=int, default=0, help="with --generate: the generator's seed (0)")
+    p.add_argument("--count", type=int, default=None, metavar="N", help="with --generate: how many problems (50)")
+    p.add_argument("--seed", type=int, default=None, help="with --generate: the generator's seed (0)")
     p.add_argument("--out", metavar="DIR", help="with --generate: write the problems (complete, for the teacher) here")
     p.add_argument("--top", type=int, default=None, metavar="K", help="show only the K best problems")
     p.add_argument("--json", action="store_true", help="print the ranking as JSON")
