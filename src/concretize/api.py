@@ -110,21 +110,15 @@ def robust_plan(
 
 
 def suggest(
-    candidates: CandidateSet | str | Path,
-    problems: list[Problem | str | Path] | None = None,
-    *,
-    generate: str | None = None,
-    count: int = 50,
-    seed: int = 0,
-    max_worlds: int | None = None,
+    candidates: CandidateSet | str | Path, problems: list[Problem | str | Path], *, max_worlds: int | None = None
 ) -> Suggestions:
     """Rank teaching problems by how much a demonstration on each is expected to shrink the candidates.
 
-    `problems` are projected problems (`Problem`s or PDDL paths, read against M~); or
-    `generate` names a benchmark (rovers, gold-miner, packing) whose seeded generator
-    draws `count` problems (`seed`), projected onto M~. The result's `ranked` list is
-    best first (lowest expected surviving weight; ties between a teacher's optimal plans
-    are broken against us, robust/suggest.py).
+    `problems` are projected problems (`Problem`s or PDDL paths, read against M~; for a
+    pool from a benchmark's seeded generator, `evaluation.teaching.generated_pool`). The
+    result's `ranked` list is best first: lowest expected surviving weight, ties between a
+    teacher's optimal plans broken against us (robust/suggest.py). Up to `max_worlds` (512)
+    teacher worlds per problem are enumerated, beyond that they are sampled.
     """
     from concretize.robust.suggest import DEFAULT_MAX_WORLDS
     from concretize.robust.suggest import suggest as _suggest
@@ -132,26 +126,14 @@ def suggest(
 
     cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
     require_candidates(cs)
-    if (problems is None) == (generate is None):
-        raise InputError("suggest needs either problems or generate (a benchmark to draw problems from)")
-    if generate is not None:
-        from concretize.evaluation.teaching import generated_pool
-
-        pool = [(name, projected) for name, _, projected in generated_pool(generate, cs.incomplete, count, seed)]
-    else:
-        if not problems:
-            raise InputError("no problems to rank")
-        pool = []
-        for p in problems:
-            if isinstance(p, Problem):
-                pool.append((p.name, p))
-            else:
-                pool.append((str(p), read_projected_problem(p, cs)))
-        names = [n for n, _ in pool]
-        for n in names:
-            if names.count(n) > 1:
-                raise InputError(f"problem '{n}' is given twice")
-    return _suggest(cs, pool, max_worlds=max_worlds or DEFAULT_MAX_WORLDS)
+    if not problems:
+        raise InputError("no problems to rank")
+    pool = [(p.name, p) if isinstance(p, Problem) else (str(p), read_projected_problem(p, cs)) for p in problems]
+    names = [n for n, _ in pool]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InputError(f"problem '{twice[0]}' is given twice")
+    return _suggest(cs, pool, max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds)
 
 
 def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:

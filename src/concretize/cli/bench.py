@@ -7,8 +7,9 @@ import sys
 import time
 
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK
-from concretize.evaluation.suites import TEACH
 from concretize.learning import METHODS
+
+TEACH = "teach"  # evaluation.suites.TEACH, the teaching curve (not imported: `concretize --help` stays light)
 
 
 class _SuiteProgress:
