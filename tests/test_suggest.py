@@ -224,6 +224,7 @@ def test_scores_equal_a_brute_force_over_all_teachers_and_plans(init_facts):
         assert s["coffee-4"].verdict == "splits" and s["coffee-4"].worlds > 2
 
 
+@pytest.mark.slow
 def test_scores_equal_a_brute_force_on_robot_packing():
     # Robot packing after two demonstrations, with two unknown start facts: 4 candidates, 25 teacher
     # worlds on the scenario, action costs 1 and 2, and ties that matter (best < score).
@@ -256,6 +257,7 @@ def rovers_soil():
     return config, incomplete, traces, result, pool
 
 
+@pytest.mark.slow
 def test_on_rovers_the_top_suggestion_splits_and_m_star_leaves_what_was_predicted(rovers_soil):
     config, incomplete, traces, cs, pool = rovers_soil
     s = suggest(cs, [projected for _, _, projected in pool])
@@ -303,6 +305,7 @@ def test_cli_ranks_files_and_prints_json(coffee_dir, capsys):
     assert "splits on ties" in text
 
 
+@pytest.mark.slow
 def test_cli_generates_a_pool_and_writes_it(tmp_path, capsys):
     config = configuration("rovers-soil")
     planner = BuiltinPlanner()
@@ -385,8 +388,12 @@ def _random_case(seed: int):
     return None
 
 
-# Seeds with splitting problems (0, 5, 22), problems that split on ties only (1, 19, 33) and start facts (22, 33).
-@pytest.mark.parametrize("seed", [0, 1, 5, 19, 22, 33])
+# Seeds with splitting problems (0, 5, 22), problems that split on ties only (1, 19, 33) and start facts (22, 33);
+# the ones of a second or more are marked slow.
+RANDOM_SEEDS = [pytest.param(s, marks=pytest.mark.slow) if s in (0, 1, 33) else s for s in (0, 1, 5, 19, 22, 33)]
+
+
+@pytest.mark.parametrize("seed", RANDOM_SEEDS)
 def test_scores_equal_a_brute_force_on_random_domains(seed):
     case = _random_case(seed)
     if case is None:

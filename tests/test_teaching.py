@@ -22,6 +22,7 @@ def record():
     return teaching_curve(TINY, time_limit=60, pool_size=4)
 
 
+@pytest.mark.slow
 def test_the_teaching_record(record):
     r = record
     assert r["method"] == "teach" and r["status"] == "ok" and r["traces"] == 2 and r["pool"] == 4
@@ -41,6 +42,7 @@ def test_the_teaching_record(record):
     assert reached is None or reached == len(r["curve_suggested"])
 
 
+@pytest.mark.slow
 def test_report_writes_the_teaching_table_and_figure(record, tmp_path):
     results = tmp_path / "r.jsonl"
     fixture = Path(__file__).resolve().parent / "fixtures" / "bench_results.jsonl"
