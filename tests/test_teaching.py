@@ -69,6 +69,11 @@ def test_report_writes_the_teaching_table_and_figure(record, tmp_path):
             "every pool problem was useless",
         ),
         ({"traces": 3, "traces_to_final_own": 2, "traces_to_final_suggested": None}, "split less than the own traces"),
+        (
+            {"traces": 3, "traces_to_final_own": 2, "traces_to_final_suggested": None,
+             "stopped": {"traces": 1, "candidates": 1, "m_star_candidate": False}},
+            "after 1 trace every pool problem was useless for the 1 candidate (M* not among them)",
+        ),
     ],
 )
 def test_teaching_verdicts(fields, verdict):

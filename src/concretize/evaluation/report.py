@@ -240,6 +240,14 @@ def _teaching_verdict(r: dict) -> str:
         return f"reached with {sug} of {n} traces; at most {n / 2:g} (the target) {leaves} after the shared first"
     verdicts = {p["verdict"] for p in r.get("picks", [])}
     last = r["curve_suggested"][-1]
+    stopped = r.get("stopped")
+    if stopped:
+        truth = "M* among them" if stopped["m_star_candidate"] else "M* not among them"
+        k, n_c = stopped["traces"], stopped["candidates"]
+        return (
+            f"not reached: after {k} trace{'s' * (k != 1)} every pool problem was useless for the {n_c} "
+            f"candidate{'s' * (n_c != 1)} ({truth}); the final set has {r['final_candidates']}"
+        )
     if verdicts == {"useless"}:
         why = "every pool problem was useless: no demonstration on them tells the candidates apart"
     else:

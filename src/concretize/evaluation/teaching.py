@@ -7,7 +7,9 @@ adds one trace at a time: `suggest` ranks a pool of generated problems (the
 benchmark's seeded generator, projected onto M~) against the current candidates, the
 teacher M* solves the top one optimally, and SS learns again from all traces so far.
 It stops when the candidate set is within the final set of (a) (the same models, or
-fewer of them), or after as many traces as the configuration has.
+fewer of them), when `suggest` finds every pool problem useless (a single candidate, or
+candidates no pool problem tells apart: it has nothing to ask for), or after as many
+traces as the configuration has.
 
 Each curve counts the traces it needs to reach (a)'s final set: for (a) the first k
 with that set, for (b) the first k whose set is contained in it.
@@ -123,8 +125,11 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
         ranking = suggest(result, [(name, projected) for name, _, projected in pool])
         suggest_seconds += time.perf_counter() - t
         top = ranking.ranked[0]
-        # What the score predicts for M* as the teacher, when M* is a candidate (without unknown start facts).
         truth_file = next((c.file for c in result.candidates if c.model.key == truth), None)
+        if top.verdict == "useless":
+            record["stopped"] = {"traces": len(chosen), "candidates": curve[-1], "m_star_candidate": bool(truth_file)}
+            break
+        # What the score predicts for M* as the teacher, when M* is a candidate (without unknown start facts).
         predicted = None
         if config.init_facts == 0:
             predicted = next((t for t in top.teachers if t.model == truth_file), None)

@@ -218,7 +218,7 @@ def _score(
     # Per solvable teacher world: the plans of its lightest and heaviest outcome.
     teacher_plans: list[list[tuple[int, ...]]] = []
     for t, r in enumerate(results):
-        if r.plan is None:
+        if r.plan is None or len(ws.models) == 1:  # no plan to show, or no other candidate to refute
             teacher_plans.append([])
             continue
         found = _TeacherPlans(t, sps, optimum, model_of, weight, tie_nodes, estimates[model_of[t]]).outcomes()
