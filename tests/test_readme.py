@@ -608,7 +608,8 @@ def test_the_teaching_curve_is_what_the_readme_says():
     claims(
         "`concretize bench --suite teaching` runs, for each 1- and 2-predicate configuration,",
         "picked one at a time by `suggest` from 50 generated problems",
-        "The paper suite includes it (`--methods teach`); `report` writes `teaching.md` and `teaching.png`",
+        "The paper suite includes it (`--methods teach`); `report` writes `teaching.png` beside Fig. 2, and its "
+        "table as teaching.md.",
     )
     teaching = SUITES["teaching"]
     assert teaching.methods == (TEACH,) and POOL == 50
