@@ -16,7 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "concretize"
-LAYERS = ["errors", "strips", "data", "planning", "traces", "learning", "robust", "api", "evaluation", "cli"]
+LAYERS = ["errors", "outputs", "strips", "data", "planning", "traces", "learning", "robust", "api", "evaluation", "cli"]
 
 
 def part_of(module: str) -> str | None:
@@ -95,5 +95,6 @@ def test_the_command_line_starts_without_the_heavy_parts():
     )
     ran = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     loaded = set(ran.stdout.split())
-    allowed = {"concretize", "concretize.errors", "concretize.learning", "concretize.planning", "concretize.robust"}
+    allowed = {"concretize", "concretize.errors", "concretize.evaluation", "concretize.learning", "concretize.planning"}
+    allowed |= {"concretize.robust"}
     assert loaded - allowed == {m for m in loaded if m.startswith("concretize.cli")}

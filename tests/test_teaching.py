@@ -9,7 +9,7 @@ import pytest
 
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.report import teaching, write_report
-from concretize.evaluation.runner import append_record
+from concretize.evaluation.results import append_record, record_problem
 from concretize.evaluation.teaching import teaching_curve
 
 # Rovers without `calibrated`, two traces like rovers-cal's first two: 18 candidates after the first.
@@ -40,6 +40,7 @@ def test_the_teaching_record(record):
     assert best <= pick["candidates_after"] <= worst
     reached = r["traces_to_final_suggested"]
     assert reached is None or reached == len(r["curve_suggested"])
+    assert record_problem(r) is None  # a complete results record: bench keeps it, report reads it
 
 
 @pytest.mark.slow
@@ -56,6 +57,10 @@ def test_report_writes_the_teaching_table_and_figure(record, tmp_path):
     assert "| tiny-cal | 2 |" in md
     # Table 1 is unchanged by the teaching record.
     assert "tiny-cal" not in (tmp_path / "out" / "table1.md").read_text()
+    # A results file of teaching curves only gives the teaching files only.
+    alone = tmp_path / "teach.jsonl"
+    append_record(alone, record)
+    assert sorted(p.name for p in write_report(alone, tmp_path / "alone")) == ["teaching.md", "teaching.png"]
 
 
 @pytest.mark.parametrize(

@@ -6,10 +6,9 @@ import argparse
 import sys
 import time
 
+from concretize.cli.options import finite_float
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK
-from concretize.learning import METHODS
-
-TEACH = "teach"  # evaluation.suites.TEACH, the teaching curve (not imported: `concretize --help` stays light)
+from concretize.evaluation import SUITE_METHODS
 
 
 class _SuiteProgress:
@@ -39,6 +38,10 @@ class _SuiteProgress:
             sys.stderr.write("\n")
 
 
+def _warn(message: str) -> None:
+    print(f"concretize: warning: {message}", file=sys.stderr)
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
@@ -66,7 +69,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(f"skipping {name}: {why}", file=sys.stderr)
     progress = _SuiteProgress()
     try:
-        written = run_suite(chosen, args.results, args.workers, progress)
+        written = run_suite(chosen, args.results, args.workers, progress, warn=_warn)
     finally:
         progress.done()
     errors = [r for r in written if r.get("status") == "error"]
@@ -79,7 +82,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from concretize.evaluation.report import write_report
 
-    for path in write_report(args.results, args.out):
+    for path in write_report(args.results, args.out, warn=_warn):
         print(f"wrote {path}")
     return EXIT_OK
 
@@ -101,7 +104,7 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (1)")
     p.add_argument(
         "--time-limit",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="T",
         help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",
@@ -110,9 +113,10 @@ def register(sub) -> None:
     p.add_argument(
         "--methods",
         nargs="+",
-        choices=[*METHODS, TEACH],
+        choices=SUITE_METHODS,
         metavar="METHOD",
-        help="run only these methods (bf ss os, and teach: the teaching curve)",
+        help="run only these methods (bf ss os os-paper: the paper's OS, without the restart; teach: the teaching "
+        "curve)",
     )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)

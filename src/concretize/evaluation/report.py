@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 from collections import defaultdict
 from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.evaluation.runner import read_results
-from concretize.evaluation.suites import TEACH
+from concretize.evaluation import TEACH
+from concretize.evaluation.results import load_results
+from concretize.outputs import Data, prepare_file
 
 COLUMNS = [
     "Doms", "#T",
@@ -20,6 +22,13 @@ COLUMNS = [
     "Success SS", "Success OS", "Success Default",
     "Cost inc SS", "Cost inc OS",
 ]  # fmt: skip
+# The online searches side by side: ours (restart on a dead end) and the paper's.
+ONLINE_COLUMNS = [
+    "Doms", "#T",
+    "Models OS", "Models OS (paper)", "Cand. OS", "Cand. OS (paper)", "Time OS", "Time OS (paper)",
+    "Restarts", "Success SS", "Success OS", "Success OS (paper)",
+]  # fmt: skip
+METHOD_NAMES = {"bf": "BF", "ss": "SS", "os": "OS", "os-paper": "OS (paper)"}
 GROUPS = {
     1: "One predicate missing at a time",
     2: "Two predicates missing at a time",
@@ -63,13 +72,15 @@ def _ours(records: list[dict]) -> list[dict]:
             "traces": any_record.get("traces"),
             "errors": {m: r["error"] for m, r in methods.items() if r.get("status") == "error"},
         }
-        for m in ("bf", "ss", "os"):
+        for m in ("bf", "ss", "os", "os-paper"):
             r = ok.get(m)
             row[f"models_{m}"] = r["models_searched"] if r else None
             row[f"candidates_{m}"] = r["candidates"] if r else None
             row[f"time_{m}"] = r["learn_seconds"] if r else None
             row[f"true_{m}"] = r["true_model_found"] if r else None
-        for m in ("ss", "os"):
+        row["restarts"] = ok["os"].get("os_restarts") if "os" in ok else None
+        row["online"] = "os" in methods or "os-paper" in methods
+        for m in ("ss", "os", "os-paper"):
             r = ok.get(m)
             row[f"success_{m}"] = f"{r['plan_success']}/{r['tests']}" if r and "plan_success" in r else None
             row[f"cost_inc_{m}"] = r.get("avg_cost_increase") if r else None
@@ -142,11 +153,29 @@ def table1(records: list[dict]) -> tuple[list[str], list[list[str]]]:
     return lines, csv_rows
 
 
+def online_table(records: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Markdown lines and CSV rows of our OS (restart on a dead end) beside the paper's (none)."""
+    lines = ["| " + " | ".join(ONLINE_COLUMNS) + " |", "|" + "---|" * len(ONLINE_COLUMNS)]
+    csv_rows = [["config", "removed", *ONLINE_COLUMNS]]
+    for r in (x for x in _ours(records) if x["online"]):
+        cells = [
+            f"{DOMAIN_NAMES.get(r['domain'], r['domain'])}: {r['removed']}",
+            _fmt_int(r["traces"]),
+            *(_fmt_int(r[f"{what}_{m}"]) for what in ("models", "candidates") for m in ("os", "os-paper")),
+            *(_fmt_time(r[f"time_{m}"]) for m in ("os", "os-paper")),
+            _fmt_int(r["restarts"]),
+            *((r[f"success_{m}"] or DASH) for m in ("ss", "os", "os-paper")),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+        csv_rows.append([r["config"], r["removed"], *cells])
+    return lines, csv_rows
+
+
 def summary(records: list[dict]) -> list[str]:
     """What the table does not show: rescues where the default fails, true model found, errors."""
     ours = _ours(records)
     out = []
-    for m in ("ss", "os"):
+    for m in ("ss", "os", "os-paper"):
         got = [r[f"rescued_{m}"] for r in ours if r[f"rescued_{m}"]]
         won, total = sum(a for a, _ in got), sum(b for _, b in got)
         if total:
@@ -156,24 +185,35 @@ def summary(records: list[dict]) -> list[str]:
                 if here:
                     by_domain.append(f"{DOMAIN_NAMES[d]} {sum(a for a, _ in here)}/{sum(b for _, b in here)}")
             out.append(
-                f"- {m.upper()} robust plans succeed in M* on {won} of {total} held-out problems where the "
+                f"- {METHOD_NAMES[m]} robust plans succeed in M* on {won} of {total} held-out problems where the "
                 f"default plan fails ({100 * won / total:.0f}%; {', '.join(by_domain)})."
             )
-    for m in ("bf", "ss", "os"):
+    for m in ("bf", "ss", "os", "os-paper"):
         found = [r for r in ours if r[f"true_{m}"] is not None]
         if found:
             yes = sum(1 for r in found if r[f"true_{m}"])
             out.append(
-                f"- {m.upper()}: the true model (M*'s edits, up to renaming) is a candidate in "
+                f"- {METHOD_NAMES[m]}: the true model (M*'s edits, up to renaming) is a candidate in "
                 f"{yes} of {len(found)} configurations."
             )
-    for m in ("ss", "os"):
+    restarted = [f"{r['config']} ({r['restarts']})" for r in ours if r["restarts"]]
+    if restarted:
+        out.append(
+            f"- OS restarted from M~ with every trace so far (iterations) in {', '.join(restarted)}: the "
+            "previous candidates could not be extended to explain the next trace within --max-changes."
+        )
+    for m in ("ss", "os", "os-paper"):
         empty = [r["config"] for r in ours if r[f"candidates_{m}"] == 0]
         if empty:
+            why = (
+                "OS as in the paper keeps only the previous iteration's candidates, so an early wrong one can "
+                "leave nothing that passes a later trace within --max-changes, the weakness the paper names"
+                if m == "os-paper"
+                else "no model within the bounds explains every trace"
+            )
             out.append(
-                f"- {m.upper()} finished without any candidate model in {', '.join(empty)}: its robust plans count "
-                "as failures (OS keeps only the previous iteration's candidates, so an early wrong one can leave "
-                "nothing that passes a later trace within --max-changes, the weakness the paper names)."
+                f"- {METHOD_NAMES[m]} finished without any candidate model in {', '.join(empty)}: its robust "
+                f"plans count as failures ({why})."
             )
     for r in ours:
         for m, err in r["errors"].items():
@@ -181,7 +221,7 @@ def summary(records: list[dict]) -> list[str]:
     return out
 
 
-def figure2(records: list[dict], out: Path) -> list[Path]:
+def figure2(records: list[dict]) -> dict[str, bytes]:
     """Fig. 2: candidate models against the number of traces, one line per configuration."""
     import matplotlib
 
@@ -214,10 +254,12 @@ def figure2(records: list[dict], out: Path) -> list[Path]:
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Candidate models vs number of traces (Fig. 2)")
     fig.tight_layout()
-    paths = [out / "fig2.png", out / "fig2.svg"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    return paths
+    images = {}
+    for kind in ("png", "svg"):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=kind, dpi=150)
+        images[f"fig2.{kind}"] = buffer.getvalue()
+    return images
 
 
 def _teaching_rows(records: list[dict]) -> list[dict]:
@@ -288,7 +330,7 @@ def teaching(records: list[dict]) -> list[str]:
     return lines
 
 
-def teaching_figure(records: list[dict], out: Path) -> list[Path]:
+def teaching_figure(records: list[dict]) -> bytes:
     """teaching.png: candidates against traces, own order (solid) and suggested (dashed), per domain."""
     import matplotlib
 
@@ -327,9 +369,9 @@ def teaching_figure(records: list[dict], out: Path) -> list[Path]:
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Teaching curve: the configuration's own traces (solid) and suggested ones (dashed)")
     fig.tight_layout()
-    path = out / "teaching.png"
-    fig.savefig(path, dpi=150)
-    return [path]
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=150)
+    return buffer.getvalue()
 
 
 def teaching_picks(records: list[dict]) -> list[str]:
@@ -357,53 +399,90 @@ def teaching_picks(records: list[dict]) -> list[str]:
     return lines if len(lines) > 2 else []
 
 
-def write_report(results: str | Path, out: str | Path) -> list[Path]:
-    """Write table1.md, table1.csv, fig2.png and fig2.svg, and with teaching curves teaching.md and teaching.png."""
-    everything = read_results(results)
+def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
+    """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+    With teaching-curve records (method `teach`) also teaching.md and teaching.png (only those, with no other).
+
+    `warn` is told of every line of the results file that is not a complete record (left out).
+    """
+    found = load_results(results)
+    everything = found.records
+    for problem in found.problems:
+        if warn:
+            warn(problem)
     if not everything:
-        raise InputError("no records (run `concretize bench` first)", file=str(results))
-    records = [r for r in everything if r.get("method") != TEACH]
+        raise InputError("no complete records (run `concretize bench` first)", file=str(results))
+    records = [r for r in everything if r["method"] != TEACH]
+    teach = [r for r in everything if r["method"] == TEACH]
     d = Path(out)
-    d.mkdir(parents=True, exist_ok=True)
-    written: list[Path] = []
+    names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg") if records else ()
+    names += ("teaching.md", "teaching.png") if teach else ()
+    targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
+    contents = teaching_files(teach, Path(results).name) if teach else {}
     if records:
-        lines, rows = table1(records)
-        versions = sorted({r.get("version", "?") for r in records})
-        md = [
-            "# Table 1: ours beside the paper's",
+        contents.update(_table_files(records, found, Path(results).name))
+    return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
+
+
+def _table_files(records: list[dict], found, source: str) -> dict[str, Data]:
+    """table1.md, table1.csv, online.csv, fig2.png and fig2.svg."""
+    lines, rows = table1(records)
+    online_lines, online_rows = online_table(records)
+    versions = sorted({r.get("version", "?") for r in records})
+    rejected = f" ({len(found.problems)} line(s) of it left out, see the warnings)" if found.problems else ""
+    md = [
+        "# Table 1: ours beside the paper's",
+        "",
+        f"{len(records)} records from `{source}`{rejected} (concretize {', '.join(versions)}). "
+        "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+        "",
+        *lines,
+        "",
+        *summary(records),
+        "",
+    ]
+    if len(online_rows) > 1:
+        md += [
+            "## Online search: ours beside the paper's",
             "",
-            f"{len(records)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Times in "
-            "seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+            "OS restarts an iteration from M~ with every trace so far when the previous candidates cannot be "
+            "extended to explain its trace within the bounds (docs/search.md); OS (paper) ends empty there. "
+            "Restarts: the iterations that restarted.",
             "",
-            *lines,
-            "",
-            *summary(records),
-            "",
-        ]
-        (d / "table1.md").write_text("\n".join(md))
-        with (d / "table1.csv").open("w", newline="") as f:
-            csv.writer(f).writerows(rows)
-        written += [d / "table1.md", d / "table1.csv", *figure2(records, d)]
-    lines = teaching(everything)
-    if lines:
-        teach = [r for r in everything if r.get("method") == TEACH]
-        versions = sorted({r.get("version") or "?" for r in teach})
-        md = [
-            "# Teaching curves: the configuration's own traces against suggested ones",
-            "",
-            f"{len(teach)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Candidate models "
-            "after each trace: in the configuration's order, and with traces 2, 3, ... picked by `concretize "
-            "suggest` from a pool of generated problems and demonstrated by M*. Both start from the configuration's "
-            "first trace. The target: the suggested traces reach the own order's final set (or a subset of it) with "
-            "at most half as many traces as the configuration has. Plot: teaching.png.",
-            "",
-            *lines,
-            "",
-            "## The suggested traces",
-            "",
-            *teaching_picks(everything),
+            *online_lines,
             "",
         ]
-        (d / "teaching.md").write_text("\n".join(md))
-        written += [d / "teaching.md", *teaching_figure(everything, d)]
-    return written
+    return {
+        "table1.md": "\n".join(md),
+        "table1.csv": _csv(rows),
+        "online.csv": _csv(online_rows),
+        **figure2(records),
+    }
+
+
+def teaching_files(teach: list[dict], source: str) -> dict[str, Data]:
+    """teaching.md (the curves, every suggested trace) and teaching.png."""
+    versions = sorted({r.get("version") or "?" for r in teach})
+    md = [
+        "# Teaching curves: the configuration's own traces against suggested ones",
+        "",
+        f"{len(teach)} records from `{source}` (concretize {', '.join(versions)}). Candidate models after each "
+        "trace: in the configuration's order, and with traces 2, 3, ... picked by `concretize suggest` from a pool "
+        "of generated problems and demonstrated by M*. Both start from the configuration's first trace. The "
+        "target: the suggested traces reach the own order's final set (or a subset of it) with at most half as "
+        "many traces as the configuration has. Plot: teaching.png.",
+        "",
+        *teaching(teach),
+        "",
+        "## The suggested traces",
+        "",
+        *teaching_picks(teach),
+        "",
+    ]
+    return {"teaching.md": "\n".join(md), "teaching.png": teaching_figure(teach)}
+
+
+def _csv(rows: list[list]) -> str:
+    text = io.StringIO()
+    csv.writer(text).writerows(rows)
+    return text.getvalue()

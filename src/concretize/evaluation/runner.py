@@ -7,16 +7,15 @@ from the learned candidates, and the default plan (optimal in M~) for comparison
 both judged in M*. A learning run stopped by the time limit is a timeout (a dash in
 Table 1) and gets no plans.
 
-The results file is append-only: each record is written and flushed (fsync) as soon
-as its pair finishes, so a killed run (kill -9 included) loses only the pairs in
-flight, and a restarted run skips every pair the file already holds. A line cut
-short by a kill is ignored on reading.
+The results file (`concretize.evaluation.results`) is append-only: each record is
+written and flushed (fsync) as soon as its pair finishes, so a killed run (kill -9
+included) loses only the pairs in flight, and a restarted run skips every pair the
+file already holds a complete record of. The file is checked and locked before the
+first pair runs.
 """
 
 from __future__ import annotations
 
-import json
-import os
 import platform
 import signal
 import subprocess
@@ -27,8 +26,10 @@ from pathlib import Path
 
 from concretize import __version__
 from concretize.errors import InputError
+from concretize.evaluation import TEACH
 from concretize.evaluation.configs import Configuration
-from concretize.evaluation.suites import TEACH, Suite
+from concretize.evaluation.results import append_record, open_results
+from concretize.evaluation.suites import Suite, method_settings
 
 Key = tuple[str, str]  # (configuration, method)
 
@@ -46,34 +47,6 @@ def software_version() -> str:
     except (OSError, subprocess.SubprocessError):
         commit = ""
     return f"{__version__}+{commit}" if commit else __version__
-
-
-def read_results(path: str | Path) -> list[dict]:
-    """The complete records of a results file (a trailing line cut by a kill is skipped)."""
-    p = Path(path)
-    if not p.exists():
-        return []
-    records = []
-    with p.open(encoding="utf-8") as f:
-        for line in f:
-            if not line.endswith("\n"):
-                break  # the last write was interrupted
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(record, dict) and "config" in record and "method" in record:
-                records.append(record)
-    return records
-
-
-def append_record(path: str | Path, record: dict) -> None:
-    """Append one record as a line and force it to disk."""
-    line = json.dumps(record, sort_keys=True) + "\n"
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(line)
-        f.flush()
-        os.fsync(f.fileno())
 
 
 def run_pair(config: Configuration | str, method: str, suite: Suite, version: str | None = None) -> dict:
@@ -103,7 +76,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    result = learn(incomplete, traces, config.settings(method, time_limit=suite.time_limit))
+    result = learn(incomplete, traces, method_settings(config, method, time_limit=suite.time_limit))
     s = result.stats
     space = ModelSpace(incomplete, config.max_arity)
     truth = true_model_key(complete, removed, space)
@@ -124,17 +97,18 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "learn_seconds": round(s.seconds, 4),
         "phases": s.phase_seconds(),
         "fail_earlier_trace": s.fail_earlier_trace,
+        "os_restarts": s.os_restarts if s.method == "os" else None,
         "settings": result.settings.to_json(),
         "suite": suite.name,
         "version": version or software_version(),
         "python": platform.python_version(),
     }
-    if method == "os":
+    if s.method == "os":
         record["candidates_by_traces"] = [it.candidates for it in s.iterations]
     elif method == "ss" and suite.fig2 and result.complete:
         record["candidates_by_traces"] = _prefix_counts(incomplete, traces, config, suite, len(result.candidates))
     tests = problems.tests[: suite.max_tests]
-    if result.complete and method in ("ss", "os") and result.candidates:
+    if result.complete and method != "bf" and result.candidates:
         record.update(_plans(config, tests, result, suite, planner))
     elif result.complete:  # BF: the default plans only
         record.update(_plans(config, tests, None, suite, planner))
@@ -245,21 +219,40 @@ def run_suite(
     results: str | Path,
     workers: int = 1,
     progress: Callable[[dict], None] | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> list[dict]:
-    """Run every pair of `suite` not yet in `results`; returns the records written now."""
+    """Run every pair of `suite` without a complete record in `results`; returns the records written now.
+
+    The results file is checked and locked before any pair runs; `warn` is told of each
+    line of it that is not a complete record (the pair of a rejected record runs again).
+    """
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
-    path = Path(results)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    done = {(r["config"], r["method"]) for r in read_results(path) if r.get("status") != "error"}
-    missing = {c: why for c in suite.configurations if (why := unavailable(c))}
-    # SS and OS of every configuration first, BF (the slowest, often a timeout) last.
+    out, found = open_results(results)
+    try:
+        for problem in found.problems:
+            if warn:
+                warn(problem)
+        return _run_pairs(suite, out, found.records, workers, progress)
+    finally:
+        out.release()
+
+
+def pairs_to_run(suite: Suite, records: list[dict], missing: dict[str, str] | None = None) -> list[Key]:
+    """The pairs of `suite` without a complete record that is not an error: SS and OS first, BF (the slowest) last."""
+    done = {(r["config"], r["method"]) for r in records if r["status"] != "error"}
     order = sorted(suite.methods, key=lambda m: m == "bf")
-    todo = [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in missing]
+    return [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in (missing or {})]
+
+
+def _run_pairs(suite: Suite, out, records: list[dict], workers: int, progress) -> list[dict]:
+    missing = {c: why for c in suite.configurations if (why := unavailable(c))}
+    todo = pairs_to_run(suite, records, missing)
+    done = len(suite.configurations) * len(suite.methods) - len(todo) - len(missing) * len(suite.methods)
     start = time.time()
     version = software_version()
     written: list[dict] = []
-    state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
+    state = {"done": done, "running": 0, "left": len(todo), "total": done + len(todo), "skipped": missing}
 
     def report(last: dict | None = None) -> None:
         if progress:
@@ -282,14 +275,16 @@ def run_suite(
                 for future in finished:
                     pending.pop(future)
                     record = future.result()
-                    append_record(path, record)
+                    append_record(out, record)
                     written.append(record)
                     state["done"] += 1
                     state.update(running=len(pending), left=len(queue))
                     report(record)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt:  # Ctrl-C, SIGTERM: the records written stay; the pairs in flight are dropped
             for future in pending:
                 future.cancel()
+            for worker in list(getattr(pool, "_processes", {}).values()):
+                worker.terminate()  # a SIGTERM reaches the runner only; without this the pool would wait for them
             pool.shutdown(wait=False, cancel_futures=True)
             raise
     return written

@@ -1,12 +1,15 @@
 """Model-space search for candidate models: brute force (BF, paper III.E), sample-based (SS, III.F),
 online (OS, III.G).
 
-All three are uniform-cost searches over canonical models (cost = number of edits),
-for sigma = 1, 2, ... new predicates up to `max_predicates`, each phase bounded by
-`max_changes`. When the first passing model of cost c appears, every queued model of
-cost c is tested and the passing ones are the candidates. BF expands a failing
-model by every single edit; SS only by the repairs of its failure (successors.py);
-OS runs SS one trace at a time, seeding each iteration with the previous candidates.
+All three search canonical models by cost (number of edits), for sigma = 1, 2, ...
+new predicates up to `max_predicates`, each phase bounded by `max_changes`. When the
+first passing model of cost c appears, every model of cost c (BF) or every queued one
+(SS, OS) is tested and the passing ones are the candidates. BF walks every canonical
+model, each once (enumeration.py); SS is a uniform-cost search that expands a failing
+model only by the repairs of a failure (successors.py); OS runs SS one trace at a time,
+seeding each iteration with the previous candidates, and when they cannot be extended
+to explain the new trace within the bounds it restarts that iteration from M~ with
+every trace so far (our extension; `pure_os` is the paper's OS, which ends empty there).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from collections.abc import Callable
 
 from concretize.errors import InputError
 from concretize.learning.candidates import Candidate
+from concretize.learning.enumeration import ModelEnumerator
 from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace
 from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
@@ -66,8 +70,9 @@ class ModelSearch:
         self.traces = traces
         self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
-        self.searched: set[ModelKey] = set()
+        self.searched: set[ModelKey] = set()  # SS and OS: every model tested, for the cache
         self.generated: set[ModelKey] = set()
+        self.enumerated = 0  # BF: models judged, each once by construction (enumeration.py), not kept
         self.current_cost = 0
         self.queue_size = 0
         self.last_report = 0.0
@@ -80,13 +85,20 @@ class ModelSearch:
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
 
+    @property
+    def models_searched(self) -> int:
+        return len(self.searched) + self.enumerated
+
     def _check_budget(self) -> None:
         self._check_time()
-        if self.settings.max_models is not None and len(self.searched) >= self.settings.max_models:
-            raise BudgetExceeded(f"model budget of {self.settings.max_models} reached")
+        if self.settings.max_models is not None and self.models_searched >= self.settings.max_models:
+            raise self._model_budget()
         limit = self.settings.memory_limit
-        if limit is not None and len(self.searched) % 256 == 0 and peak_memory_mib() > limit:
+        if limit is not None and peak_memory_mib() > limit:
             raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+
+    def _model_budget(self) -> BudgetExceeded:
+        return BudgetExceeded(f"model budget of {self.settings.max_models} reached")
 
     def _report(self, extra: dict | None = None, force: bool = False) -> None:
         if self.progress is None:
@@ -96,7 +108,7 @@ class ModelSearch:
             return
         self.last_report = now
         info = {
-            "models_searched": len(self.searched),
+            "models_searched": self.models_searched,
             "queue": self.queue_size,
             "cost": self.current_cost,
             "elapsed": now - self.start,
@@ -117,8 +129,57 @@ class ModelSearch:
         self.searched.add(key)
         return outcomes
 
-    def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], brute_force: bool, extra: dict) -> list[ModelKey]:
-        """Uniform-cost search from `seeds`; the passing models of the first passing cost."""
+    def brute_force(self) -> list[ModelKey]:
+        """BF: every canonical model by cost (enumeration.py), each judged once; the passing ones
+        of the first cost that has any.
+
+        Models are met depth first as children of their parent, which the walk tests first.
+        A child Q + e of a failing Q can pass only if e repairs every trace Q fails
+        (`SuccessorGenerator.final_repairs`, docs/search.md), so only those children go
+        through the model test; the others fail by that argument. Nothing grows with the
+        number of models: the walk holds its path, and a level is never stored.
+        """
+        s = self.settings
+        order = list(range(len(self.traces)))
+        self.found = []
+        self.enumerated += 1
+        if self._passes(self._test_once(()), order):
+            return [()]
+        for sigma in range(1, s.max_predicates + 1):
+            enum = ModelEnumerator(self.space, s.max_arity, sigma)
+            gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
+            new = None if sigma == 1 else sigma  # an earlier phase judged every model with fewer predicates
+            for cost in range(1, s.max_changes + 1):
+                self.current_cost = cost
+                for parent in enum.level(cost - 1, min_predicates=sigma - 1):
+                    self._check_budget()
+                    self._report({"sigma": sigma})
+                    outcomes = self._test_once(parent)  # judged already: tested again for its failures
+                    with self.stats.timing("successors"):
+                        live = enum.live_set(parent, gen.final_repairs(self.model(parent), outcomes, self.tester))
+                        left = None if s.max_models is None else s.max_models - self.models_searched
+                        count, chosen, more = enum.judge_children(parent, live, new, left)
+                    self.enumerated += count
+                    for child in chosen:
+                        self._check_time()
+                        if self._passes(self._test_once(child), order):
+                            self.found.append(child)
+                    if more:
+                        raise self._model_budget()
+                if self.found:
+                    return list(self.found)
+        return []
+
+    def _test_once(self, key: ModelKey) -> list[TraceOutcome]:
+        with self.stats.timing("model_tests"):
+            return self.tester.test(self.model(key))
+
+    @staticmethod
+    def _passes(outcomes: list[TraceOutcome], order) -> bool:
+        return bool(outcomes) and len(outcomes) == len(order) and all(o.passed for o in outcomes)
+
+    def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], extra: dict) -> list[ModelKey]:
+        """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost."""
         s = self.settings
         start_sigma = max([1, *(len(k) for k in seeds)])
         for sigma in range(start_sigma, s.max_predicates + 1):
@@ -146,7 +207,7 @@ class ModelSearch:
                     self.queue_size = len(queue) + len(level) - i - 1
                     self._report({**extra, "sigma": sigma})
                     outcomes = self.test(key, order)
-                    if outcomes and len(outcomes) == len(order) and all(o.passed for o in outcomes):
+                    if self._passes(outcomes, order):
                         self.found.append(key)
                     else:
                         failing.append((key, outcomes))
@@ -156,11 +217,7 @@ class ModelSearch:
                     for j, (key, outcomes) in enumerate(failing):
                         if j % 64 == 0:
                             self._check_budget()
-                        if brute_force:
-                            succ = gen.all_single_edits(key)
-                        else:
-                            failures = outcomes[-1].failures if outcomes else []
-                            succ = gen.repairs(self.model(key), failures, self.tester)
+                        succ = gen.repairs(self.model(key), outcomes, self.tester)
                         for k in sorted(succ):
                             if k not in seen:
                                 seen.add(k)
@@ -180,25 +237,34 @@ class ModelSearch:
             return self._online() if self.settings.method == "os" else self._offline()
         except BudgetExceeded as exc:
             stats.complete, stats.stop_reason = False, exc.reason
-        except KeyboardInterrupt:
-            stats.complete, stats.stop_reason, stats.interrupted = False, "interrupted", True
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP on the command line (errors.Interrupted)
+            stats.complete, stats.stop_reason, stats.interrupted = False, getattr(exc, "reason", "interrupted"), True
         finally:
             self._report(force=True)
         return list(self.found)
 
     def _offline(self) -> list[ModelKey]:
-        """BF or SS: one uniform-cost search from M~ on every trace."""
-        return self.ucs([()], tuple(range(len(self.traces))), self.settings.method == "bf", {})
+        """BF, or SS: one uniform-cost search from M~ on every trace."""
+        if self.settings.method == "bf":
+            return self.brute_force()
+        return self.ucs([()], tuple(range(len(self.traces))), {})
 
     def _online(self) -> list[ModelKey]:
-        """OS: SS on trace k (with --recheck: then traces 1..k-1), seeded with iteration k-1's candidates."""
+        """OS: SS on trace k (with --recheck: then traces 1..k-1), seeded with iteration k-1's candidates;
+        on a dead end (no candidate within the bounds) SS from M~ on traces 1..k, unless `pure_os`."""
         n = len(self.traces)
         keys: list[ModelKey] = [()]
         for k in range(n):
             order = (k, *range(k)) if self.settings.recheck else (k,)
-            before = len(self.searched)
-            keys = self.ucs(keys, order, False, {"trace": k + 1, "traces": n})
-            self.stats.iterations.append(Iteration(self.traces[k].name, len(keys), len(self.searched) - before))
+            before = self.models_searched
+            extra = {"trace": k + 1, "traces": n}
+            seeds, keys = keys, self.ucs(keys, order, extra)
+            restarted = not keys and not self.settings.pure_os and seeds != [()]
+            if restarted:  # docs/search.md, "Online search that does not end empty"
+                keys = self.ucs([()], (k, *range(k)), {**extra, "restart": True})
+            self.stats.iterations.append(
+                Iteration(self.traces[k].name, len(keys), self.models_searched - before, restarted)
+            )
             if not keys:
                 break
         return keys
@@ -236,8 +302,8 @@ class ModelSearch:
     def finish(self) -> None:
         """Fill in the counts, the total time and the peak memory."""
         stats, tester = self.stats, self.tester
-        stats.models_generated = len(self.generated)
-        stats.models_searched = len(self.searched)
+        stats.models_generated = len(self.generated) + self.enumerated
+        stats.models_searched = self.models_searched
         stats.c3_calls = tester.c3_calls
         stats.c3_cache_hits = tester.c3_cache_hits
         stats.tests = tester.tests

@@ -20,11 +20,13 @@ PHASES = ("grounding", "model_tests", "c3_oracle", "successors", "weights")
 
 @dataclass
 class Iteration:
-    """One iteration of online search: its trace, the candidates after it, the models it searched."""
+    """One iteration of online search: its trace, the candidates after it, the models it searched,
+    whether it restarted from M~ on a dead end."""
 
     trace: str
     candidates: int
     models_searched: int
+    restarted: bool = False
 
 
 @dataclass
@@ -47,6 +49,11 @@ class LearnStats:
     peak_memory_mib: float = 0.0
     iterations: list[Iteration] = field(default_factory=list)  # OS only
     fail_earlier_trace: int | None = None  # OS only: candidates that fail an earlier trace
+
+    @property
+    def os_restarts(self) -> int:
+        """OS: the iterations that restarted from M~ on a dead end."""
+        return sum(1 for it in self.iterations if it.restarted)
 
     @contextmanager
     def timing(self, phase: str) -> Iterator[None]:
@@ -91,6 +98,8 @@ class LearnStats:
         if self.method == "os":
             out["iterations"] = [asdict(it) for it in self.iterations]
             out["recheck"] = settings.recheck
+            out["pure_os"] = settings.pure_os
+            out["os_restarts"] = self.os_restarts
             out["fail_earlier_trace"] = self.fail_earlier_trace
         return out
 
