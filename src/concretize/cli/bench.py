@@ -114,7 +114,12 @@ def register(sub) -> None:
         "file are skipped, so an interrupted run continues where it stopped; a pair that failed or was lost "
         "runs again.",
     )
-    p.add_argument("--suite", choices=["paper", "quick"], default="quick", help="which configurations (quick)")
+    p.add_argument(
+        "--suite",
+        choices=["paper", "quick", "teaching"],
+        default="quick",
+        help="which configurations and methods (quick; teaching: the teaching curves of the 1- and 2-predicate rows)",
+    )
     p.add_argument(
         "--workers",
         type=int,
@@ -162,7 +167,8 @@ def register(sub) -> None:
         nargs="+",
         choices=SUITE_METHODS,
         metavar="METHOD",
-        help="run only these methods (bf ss os os-paper: the paper's OS, without the restart)",
+        help="run only these methods (bf ss os os-paper: the paper's OS, without the restart; teach: the teaching "
+        "curve)",
     )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)

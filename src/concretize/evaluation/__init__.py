@@ -8,7 +8,9 @@ or Ray tasks) and appends one JSON record per finished pair to a results file (`
 `robot_packing` and `visual` are the robot packing scenario (IV.B) and its drawings.
 """
 
-# The methods of a suite: the three searches, and the paper's OS (no restart on a dead end) beside ours.
-SUITE_METHODS = ("bf", "ss", "os", "os-paper")
+# The methods of a suite: the three searches, the paper's OS (no restart on a dead end) beside ours, and the
+# teaching curve (`teaching`: the configuration's own traces against those `concretize suggest` picks).
+TEACH = "teach"
+SUITE_METHODS = ("bf", "ss", "os", "os-paper", TEACH)
 # Where a suite's pairs run: the runner's own worker processes, or Ray tasks (the `ray` extra).
 EXECUTORS = ("local", "ray")

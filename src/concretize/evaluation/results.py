@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from concretize.errors import InputError, OutputError
-from concretize.evaluation import SUITE_METHODS
+from concretize.evaluation import SUITE_METHODS, TEACH
 from concretize.outputs import OutputFile, PathLike, prepare_file
 
 STATUSES = ("ok", "timeout", "error")
@@ -45,6 +45,22 @@ REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     },
 }
 REQUIRED["timeout"] = REQUIRED["ok"]
+# A teaching curve (method `teach`) has its own figures; a timed-out one has none.
+TEACHING_REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
+    "ok": {
+        "domain": (str,),
+        "n_removed": (int,),
+        "removed": (list,),
+        "traces": (int,),
+        "curve_own": (list,),
+        "curve_suggested": (list,),
+        "final_candidates": (int,),
+        "traces_to_final_own": (int,),
+        "picks": (list,),
+    },
+    "timeout": {"domain": (str,), "n_removed": (int,), "removed": (list,), "traces": (int,)},
+    "error": REQUIRED["error"],
+}
 # Fields a record may lack, of these types when present.
 OPTIONAL: dict[str, tuple[type, ...]] = {
     "tests": (int,),
@@ -85,10 +101,11 @@ def record_problem(record) -> str | None:
         value = record.get(key)
         if not isinstance(value, str) or (allowed and value not in allowed):
             return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"
-    missing = [k for k in REQUIRED[record["status"]] if k not in record]
+    required = (TEACHING_REQUIRED if record["method"] == TEACH else REQUIRED)[record["status"]]
+    missing = [k for k in required if k not in record]
     if missing:
         return f"the record (status '{record['status']}') lacks {', '.join(missing)}"
-    for key, kinds in (*REQUIRED[record["status"]].items(), *OPTIONAL.items()):
+    for key, kinds in (*required.items(), *OPTIONAL.items()):
         if key in record and not (record[key] is None and key in NULLABLE) and not _type_ok(record[key], kinds):
             return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
     if ("plan_success" in record or "default_success" in record) and "tests" not in record:

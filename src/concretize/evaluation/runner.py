@@ -27,6 +27,7 @@ from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
 from concretize import __version__
+from concretize.evaluation import TEACH
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.executors import Executor, LocalExecutor
 from concretize.evaluation.results import append_record, open_results
@@ -65,6 +66,13 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     started = time.time()
     if isinstance(config, str):
         config = configuration(config)
+    if method == TEACH:
+        from concretize.evaluation.teaching import teaching_curve
+
+        record = teaching_curve(config, suite.time_limit, version=version or software_version())
+        record["suite"] = suite.name
+        record["python"] = platform.python_version()
+        return record
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     removed = frozenset(config.removed)

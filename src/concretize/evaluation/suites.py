@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from concretize.errors import InputError
-from concretize.evaluation import SUITE_METHODS
+from concretize.evaluation import SUITE_METHODS, TEACH
 from concretize.evaluation.configs import CONFIGS, Configuration
 from concretize.learning.settings import LearnSettings
 
@@ -27,7 +27,7 @@ class Suite:
     shard: Shard | None = None  # run only this slice of the pairs
 
     def pairs(self) -> list[tuple[str, str]]:
-        """The (configuration, method) pairs in the order they run: SS and OS of every configuration first,
+        """The (configuration, method) pairs in the order they run: every configuration's other methods first,
         BF (the slowest, often a timeout) last; with a shard, only its slice."""
         order = sorted(self.methods, key=lambda m: m == "bf")
         every = [(c, m) for m in order for c in self.configurations]
@@ -66,7 +66,7 @@ def parse_shard(text: str) -> Shard:
 
 
 SUITES: dict[str, Suite] = {
-    # Every configuration of configs.py with the paper's 10-minute limit per method.
+    # Every configuration of configs.py with the paper's 10-minute limit per method, and its teaching curve.
     "paper": Suite("paper", tuple(c.name for c in CONFIGS)),
     # A few one-predicate rows with small budgets, for CI: under 3 minutes on 2 cores.
     "quick": Suite(
@@ -78,6 +78,8 @@ SUITES: dict[str, Suite] = {
         max_tests=3,
         fig2=False,
     ),
+    # The teaching curves (`suggest` against each configuration's own order) of the 1- and 2-predicate rows.
+    "teaching": Suite("teaching", tuple(c.name for c in CONFIGS if len(c.removed) <= 2), (TEACH,)),
 }
 
 
