@@ -16,7 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "concretize"
-LAYERS = ["errors", "strips", "data", "planning", "traces", "learning", "robust", "api", "evaluation", "cli"]
+LAYERS = ["errors", "outputs", "strips", "data", "planning", "traces", "learning", "robust", "api", "evaluation", "cli"]
 
 
 def part_of(module: str) -> str | None:

@@ -1,4 +1,4 @@
-"""Run (configuration, method) pairs in worker processes; one JSON line per finished pair.
+"""Run (configuration, method) pairs on an executor; one JSON line per finished pair.
 
 A run of a pair: generate the configuration's problems (deterministic in its seed),
 teacher traces with the optimal planner in M*, projection, learning with the method
@@ -7,27 +7,30 @@ from the learned candidates, and the default plan (optimal in M~) for comparison
 both judged in M*. A learning run stopped by the time limit is a timeout (a dash in
 Table 1) and gets no plans.
 
-The results file is append-only: each record is written and flushed (fsync) as soon
-as its pair finishes, so a killed run (kill -9 included) loses only the pairs in
-flight, and a restarted run skips every pair the file already holds. A line cut
-short by a kill is ignored on reading.
+The pairs run on an executor (`concretize.evaluation.executors`: local worker
+processes or Ray tasks); the runner alone writes the results file
+(`concretize.evaluation.results`). It is append-only: each record is written and
+flushed (fsync) as soon as its pair finishes, so a killed run (kill -9 included) loses
+only the pairs in flight, and a restarted run skips every pair the file already holds a
+complete record of. A pair that raised, or whose worker or task was lost, gets an error
+record and runs again on the next run. The file is checked and locked before the first
+pair runs.
 """
 
 from __future__ import annotations
 
-import json
-import os
 import platform
-import signal
 import subprocess
 import time
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
 from concretize import __version__
-from concretize.errors import InputError
+from concretize.evaluation import TEACH
 from concretize.evaluation.configs import Configuration
+from concretize.evaluation.executors import Executor, LocalExecutor
+from concretize.evaluation.results import append_record, open_results
 from concretize.evaluation.suites import Suite, method_settings
 
 Key = tuple[str, str]  # (configuration, method)
@@ -48,34 +51,6 @@ def software_version() -> str:
     return f"{__version__}+{commit}" if commit else __version__
 
 
-def read_results(path: str | Path) -> list[dict]:
-    """The complete records of a results file (a trailing line cut by a kill is skipped)."""
-    p = Path(path)
-    if not p.exists():
-        return []
-    records = []
-    with p.open(encoding="utf-8") as f:
-        for line in f:
-            if not line.endswith("\n"):
-                break  # the last write was interrupted
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(record, dict) and "config" in record and "method" in record:
-                records.append(record)
-    return records
-
-
-def append_record(path: str | Path, record: dict) -> None:
-    """Append one record as a line and force it to disk."""
-    line = json.dumps(record, sort_keys=True) + "\n"
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(line)
-        f.flush()
-        os.fsync(f.fileno())
-
-
 def run_pair(config: Configuration | str, method: str, suite: Suite, version: str | None = None) -> dict:
     """Everything Table 1 and Fig. 2 need about one configuration (or its name) and one method.
 
@@ -91,12 +66,20 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     started = time.time()
     if isinstance(config, str):
         config = configuration(config)
+    if method == TEACH:
+        from concretize.evaluation.teaching import teaching_curve
+
+        record = teaching_curve(config, suite.time_limit, version=version or software_version())
+        record["suite"] = suite.name
+        record["python"] = platform.python_version()
+        return record
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    result = learn(incomplete, traces, method_settings(config, method, time_limit=suite.time_limit))
+    settings = method_settings(config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit)
+    result = learn(incomplete, traces, settings)
     s = result.stats
     space = ModelSpace(incomplete, config.max_arity)
     truth = true_model_key(complete, removed, space)
@@ -109,12 +92,14 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "traces": len(traces),
         "trace_costs": [t.cost for t in traces],
         "status": "ok" if result.complete else "timeout",
+        "stop_reason": s.stop_reason,
         "models_searched": s.models_searched,
         "models_generated": s.models_generated,
         "c3_calls": s.c3_calls,
         "candidates": len(result.candidates),
         "true_model_found": any(c.model.key == truth for c in result.candidates),
         "learn_seconds": round(s.seconds, 4),
+        "peak_memory_mib": round(s.peak_memory_mib, 1),
         "phases": s.phase_seconds(),
         "fail_earlier_trace": s.fail_earlier_trace,
         "os_restarts": s.os_restarts if s.method == "os" else None,
@@ -122,6 +107,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "suite": suite.name,
         "version": version or software_version(),
         "python": platform.python_version(),
+        "host": platform.node(),
     }
     if s.method == "os":
         record["candidates_by_traces"] = [it.candidates for it in s.iterations]
@@ -142,9 +128,10 @@ def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[
     """Fig. 2: the number of SS candidates with the first k traces, k = 1..n."""
     from concretize.api import learn
 
+    settings = config.settings("ss", time_limit=suite.time_limit, memory_limit=suite.memory_limit)
     counts: list[int | None] = []
     for k in range(1, len(traces)):
-        r = learn(incomplete, traces[:k], config.settings("ss", time_limit=suite.time_limit))
+        r = learn(incomplete, traces[:k], settings)
         counts.append(len(r.candidates) if r.complete else None)
     return [*counts, full]
 
@@ -198,18 +185,17 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
 
 
 def _task(config_name: str, method: str, suite: Suite, version: str) -> dict:
-    """A worker's job: the record, or an error record (never an exception across processes)."""
+    """A worker's job: the record, or an error record (never an exception across processes).
+
+    A worker whose concretize is not the runner's (a cluster node installed apart) runs nothing.
+    """
+    if version.split("+")[0] != __version__:
+        why = f"the worker on {platform.node()} has concretize {__version__}, the runner {version}: install the same"
+        return lost_record(config_name, method, suite, version, why)
     try:
         return run_pair(config_name, method, suite, version)
     except Exception as exc:  # recorded, so the run goes on and the report shows it
-        return {
-            "config": config_name,
-            "method": method,
-            "status": "error",
-            "error": f"{type(exc).__name__}: {exc}",
-            "suite": suite.name,
-            "version": version,
-        }
+        return lost_record(config_name, method, suite, version, f"{type(exc).__name__}: {exc}")
 
 
 def unavailable(config_name: str) -> str | None:
@@ -224,66 +210,84 @@ def unavailable(config_name: str) -> str | None:
     return None
 
 
-def _die_with_parent() -> None:
-    """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included)."""
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass  # elsewhere an orphaned worker finishes its pair and exits
-
-
 def run_suite(
     suite: Suite,
     results: str | Path,
-    workers: int = 1,
+    workers: int | None = None,
     progress: Callable[[dict], None] | None = None,
+    warn: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> list[dict]:
-    """Run every pair of `suite` not yet in `results`; returns the records written now."""
-    if workers < 1:
-        raise InputError(f"--workers must be at least 1, got {workers}")
-    path = Path(results)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    done = {(r["config"], r["method"]) for r in read_results(path) if r.get("status") != "error"}
+    """Run every pair of `suite` without a complete record in `results`; returns the records written now.
+
+    The pairs run on `executor` (default: `workers` local worker processes, 1 if None);
+    this process alone writes the results file, which is checked and locked before any
+    pair runs. `warn` is told of each line of it that is not a complete record (the pair
+    of a rejected record runs again).
+    """
+    if executor is None:
+        executor = LocalExecutor(workers)
+    out, found = open_results(results)
+    try:
+        for problem in found.problems:
+            if warn:
+                warn(problem)
+        return _run_pairs(suite, out, found.records, executor, progress)
+    finally:
+        out.release()
+
+
+def pairs_to_run(suite: Suite, records: list[dict], missing: dict[str, str] | None = None) -> list[Key]:
+    """The pairs of `suite` (`Suite.pairs`: SS and OS first, BF last) without a complete record that is not an error."""
+    done = {(r["config"], r["method"]) for r in records if r["status"] != "error"}
+    return [(c, m) for c, m in suite.pairs() if (c, m) not in done and c not in (missing or {})]
+
+
+def lost_record(config_name: str, method: str, suite: Suite, version: str, why: str) -> dict:
+    """The error record of a pair that failed or whose worker was lost (it runs again on resume)."""
+    return {"config": config_name, "method": method, "status": "error", "error": why, "suite": suite.name,
+            "version": version}  # fmt: skip
+
+
+def _run_pairs(suite: Suite, out, records: list[dict], executor: Executor, progress) -> list[dict]:
     missing = {c: why for c in suite.configurations if (why := unavailable(c))}
-    # SS and OS of every configuration first, BF (the slowest, often a timeout) last.
-    order = sorted(suite.methods, key=lambda m: m == "bf")
-    todo = [(c, m) for m in order for c in suite.configurations if (c, m) not in done and c not in missing]
+    todo = pairs_to_run(suite, records, missing)
+    runnable = [(c, m) for c, m in suite.pairs() if c not in missing]
+    done = len(runnable) - len(todo)
     start = time.time()
     version = software_version()
     written: list[dict] = []
-    state = {"done": len(done), "running": 0, "left": len(todo), "total": len(done) + len(todo), "skipped": missing}
+    state = {"done": done, "running": 0, "left": len(todo), "total": len(runnable), "skipped": missing,
+             "executor": None}  # fmt: skip
 
     def report(last: dict | None = None) -> None:
         if progress:
             progress({**state, "elapsed": time.time() - start, "last": last})
 
-    report()
     if not todo:
+        report()
         return written
-    with ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent) as pool:
-        pending = {}
+    with executor:
+        state["executor"] = executor.describe()
+        report()
+        pending: dict = {}
         queue = list(todo)
-        try:
-            while queue or pending:
-                while queue and len(pending) < workers:
-                    c, m = queue.pop(0)
-                    pending[pool.submit(_task, c, m, suite, version)] = (c, m)
-                state.update(running=len(pending), left=len(queue))
-                report()
-                finished, _ = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    pending.pop(future)
+        while queue or pending:
+            while queue and len(pending) < executor.slots():
+                c, m = queue.pop(0)
+                pending[executor.submit(_task, c, m, suite, version)] = (c, m)
+            state.update(running=len(pending), left=len(queue))
+            report()
+            finished, _ = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
+            for future in finished:
+                c, m = pending.pop(future)
+                try:
                     record = future.result()
-                    append_record(path, record)
-                    written.append(record)
-                    state["done"] += 1
-                    state.update(running=len(pending), left=len(queue))
-                    report(record)
-        except KeyboardInterrupt:
-            for future in pending:
-                future.cancel()
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
+                except Exception as exc:  # the worker or the task was lost: an error, run again on resume
+                    record = lost_record(c, m, suite, version, executor.lost(exc))
+                append_record(out, record)
+                written.append(record)
+                state["done"] += 1
+                state.update(running=len(pending), left=len(queue))
+                report(record)
     return written

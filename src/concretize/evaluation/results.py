@@ -1,0 +1,279 @@
+"""The bench results file: one JSON record per finished (configuration, method) pair, appended.
+
+Each record is appended as one line and forced to disk before the runner says it is
+written, so a kill loses at most the line being written. Reading takes every line that is
+a complete record and reports the others, with their line numbers:
+
+- a last line cut short by a crash is ignored; `concretize bench` removes it before it
+  appends, so that the next record starts a line of its own (its pair runs again);
+- a torn line that an older runner appended a complete record onto is repaired: the
+  complete record is read;
+- a record that lacks a field Table 1 needs, or holds one of the wrong type, is rejected
+  (`report` leaves it out, `bench` runs its pair again).
+
+Several files (the shards of a suite, run as separate jobs) are read as one by
+`merge_results`: one record per pair, a conflict between two finished records of the
+same pair an error.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from concretize.errors import InputError, OutputError
+from concretize.evaluation import SUITE_METHODS, TEACH
+from concretize.outputs import OutputFile, PathLike, prepare_file
+
+STATUSES = ("ok", "timeout", "error")
+# The fields every record of a status must hold, with their JSON types.
+REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
+    "error": {"error": (str,)},
+    "ok": {
+        "domain": (str,),
+        "n_removed": (int,),
+        "removed": (list,),
+        "traces": (int,),
+        "models_searched": (int,),
+        "candidates": (int,),
+        "learn_seconds": (int, float),
+        "true_model_found": (bool,),
+    },
+}
+REQUIRED["timeout"] = REQUIRED["ok"]
+# A teaching curve (method `teach`) has its own figures; a timed-out one has none.
+TEACHING_REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
+    "ok": {
+        "domain": (str,),
+        "n_removed": (int,),
+        "removed": (list,),
+        "traces": (int,),
+        "curve_own": (list,),
+        "curve_suggested": (list,),
+        "final_candidates": (int,),
+        "traces_to_final_own": (int,),
+        "picks": (list,),
+    },
+    "timeout": {"domain": (str,), "n_removed": (int,), "removed": (list,), "traces": (int,)},
+    "error": REQUIRED["error"],
+}
+# Fields a record may lack, of these types when present.
+OPTIONAL: dict[str, tuple[type, ...]] = {
+    "tests": (int,),
+    "plan_success": (int,),
+    "default_success": (int,),
+    "avg_cost_increase": (int, float),
+    "per_test": (list,),
+    "candidates_by_traces": (list,),
+    "os_restarts": (int,),
+}
+NULLABLE = {"avg_cost_increase", "os_restarts"}  # null: no robust plan to compare; not OS
+
+
+@dataclass
+class Results:
+    """The records of a results file and what was wrong with its other lines (`FILE:LINE: message`)."""
+
+    records: list[dict] = field(default_factory=list)
+    where: list[str] = field(default_factory=list)  # `FILE:LINE` of each record
+    problems: list[str] = field(default_factory=list)
+    torn_end: str | None = None  # a last line without its newline: a write that was cut short
+    foreign: int | None = None  # the first line that is no record at all: not a results file
+
+
+def _type_ok(value, kinds: tuple[type, ...]) -> bool:
+    if isinstance(value, bool) and bool not in kinds:
+        return False
+    if isinstance(value, float) and not math.isfinite(value):
+        return False
+    return isinstance(value, kinds)
+
+
+def record_problem(record) -> str | None:
+    """Why `record` is not a complete results record, or None."""
+    if not isinstance(record, dict):
+        return "not a JSON object"
+    for key, allowed in (("config", None), ("method", SUITE_METHODS), ("status", STATUSES)):
+        value = record.get(key)
+        if not isinstance(value, str) or (allowed and value not in allowed):
+            return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"
+    required = (TEACHING_REQUIRED if record["method"] == TEACH else REQUIRED)[record["status"]]
+    missing = [k for k in required if k not in record]
+    if missing:
+        return f"the record (status '{record['status']}') lacks {', '.join(missing)}"
+    for key, kinds in (*required.items(), *OPTIONAL.items()):
+        if key in record and not (record[key] is None and key in NULLABLE) and not _type_ok(record[key], kinds):
+            return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
+    if ("plan_success" in record or "default_success" in record) and "tests" not in record:
+        return "it has plan figures but no 'tests'"
+    return None
+
+
+def _parse(line: str):
+    try:
+        return json.loads(line)
+    except ValueError:
+        return None
+
+
+def _repaired(line: str) -> dict | None:
+    """The complete record at the end of a line that begins with a torn one, if there is one."""
+    start = line.find('{"', 1)
+    while start > 0:
+        record = _parse(line[start:])
+        if record_problem(record) is None:
+            return record
+        start = line.find('{"', start + 1)
+    return None
+
+
+def load_results(path: PathLike) -> Results:
+    """Every complete record of the results file, and the problems of its other lines."""
+    p = Path(path)
+    out = Results()
+    if not p.exists():
+        return out
+    try:
+        if not (p.is_file() or p.is_dir()):
+            raise OSError(0, "not a regular file")
+        text = p.read_bytes().decode("utf-8", errors="replace")
+    except OSError as exc:
+        raise OutputError(f"cannot read: {exc.strerror}", file=str(p)) from None
+    lines = text.split("\n")
+    last = lines.pop()  # "" when the file ends with a newline
+    for number, line in enumerate(lines, start=1):
+        where = f"{p}:{number}"
+        if not line.strip():
+            continue
+        record = _parse(line)
+        if not (isinstance(record, dict) and "config" in record and "method" in record):
+            repaired = _repaired(line)
+            if repaired is None:
+                out.foreign = out.foreign or number
+                out.problems.append(f"{where}: not a record of `concretize bench`; ignored")
+            else:
+                out.problems.append(f"{where}: a record cut short by a crash, then a complete one: that one is read")
+                out.records.append(repaired)
+                out.where.append(where)
+            continue
+        why = record_problem(record)
+        if why is None:
+            out.records.append(record)
+            out.where.append(where)
+        else:
+            out.problems.append(f"{where}: {why}; the record is rejected")
+    if last.strip():
+        out.torn_end = last
+        out.problems.append(f"{p}:{len(lines) + 1}: a record cut short (a write that was interrupted); ignored")
+    return out
+
+
+def results_files(paths: PathLike | Sequence[PathLike]) -> list[Path]:
+    """The results files named: each file as given, each directory's `*.jsonl` files in name order."""
+    files: list[Path] = []
+    for given in [paths] if isinstance(paths, str | os.PathLike) else paths:
+        p = Path(given)
+        if p.is_dir():
+            inside = sorted(f for f in p.glob("*.jsonl") if f.is_file() and not f.name.startswith("."))
+            if not inside:
+                raise InputError("a directory without results files (*.jsonl)", file=str(p))
+            files += inside
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise InputError("no such results file or directory", file=str(p))
+    return files
+
+
+def merge_results(paths: PathLike | Sequence[PathLike]) -> Results:
+    """The records of several results files (shards of one suite, say) as one set: one record per pair.
+
+    The same record found twice (a file given twice, a shard copied) counts once; a pair's
+    error record gives way to a finished record of it (the pair ran again); two finished
+    records of one pair that differ in anything are a conflict, an InputError naming both
+    lines and the fields they differ in.
+    """
+    merged = Results()
+    chosen: dict[tuple[str, str], int] = {}  # pair -> index in merged.records
+    for path in results_files(paths):
+        found = load_results(path)
+        merged.problems += found.problems
+        for record, where in zip(found.records, found.where, strict=True):
+            key = (record["config"], record["method"])
+            if key not in chosen:
+                chosen[key] = len(merged.records)
+                merged.records.append(record)
+                merged.where.append(where)
+                continue
+            i = chosen[key]
+            kept = merged.records[i]
+            finished = kept["status"] != "error", record["status"] != "error"
+            if record == kept or finished == (True, False):
+                continue  # the same record again; an error after the pair finished
+            if finished == (True, True):
+                differ = sorted(k for k in kept.keys() | record.keys() if kept.get(k) != record.get(k))
+                raise InputError(
+                    f"conflicting records of {key[0]} {key[1]}: {merged.where[i]} and {where} differ in "
+                    f"{', '.join(differ)} (the pair ran twice; keep one of the two)"
+                )
+            merged.records[i], merged.where[i] = record, where  # the pair ran again after an error
+    return merged
+
+
+def read_results(path: PathLike) -> list[dict]:
+    """The complete records of a results file (see `load_results` for the others)."""
+    return load_results(path).records
+
+
+def open_results(path: PathLike | OutputFile) -> tuple[OutputFile, Results]:
+    """The results file, checked and locked for appending, and what it holds.
+
+    A file with a line that is no record of `concretize bench` is refused. A last line cut
+    short by a crash is removed (its pair has no record and runs again), so that the next
+    record starts a line of its own.
+    """
+    out = prepare_file(path)
+    try:
+        if out.special:
+            raise OutputError(
+                "is not a regular file; --results must be a file that a later run can read back", file=out.shown
+            )
+        found = load_results(out.path)
+        if found.foreign is not None:
+            raise OutputError(
+                f"is not a results file of `concretize bench` (line {found.foreign} is not a record); "
+                "choose another --results",
+                file=out.shown,
+            )
+        if found.torn_end is not None:
+            _drop_torn_end(out)
+    except BaseException:
+        out.release()
+        raise
+    return out, found
+
+
+def _drop_torn_end(out: OutputFile) -> None:
+    """Cut the file after its last newline (we hold its lock)."""
+    try:
+        data = out.path.read_bytes()
+        os.truncate(out.path, data.rfind(b"\n") + 1)
+    except OSError as exc:
+        raise OutputError(f"cannot write: {exc.strerror}", file=out.shown) from None
+
+
+def append_record(path: PathLike | OutputFile, record: dict) -> None:
+    """Append one record as a line and force it to disk (a path is opened, appended to and released)."""
+    line = json.dumps(record, sort_keys=True, allow_nan=False) + "\n"
+    if isinstance(path, OutputFile):
+        path.append(line)
+        return
+    out, _ = open_results(path)
+    try:
+        out.append(line)
+    finally:
+        out.release()
