@@ -36,35 +36,39 @@ PredicateKey = tuple[int, tuple[EditKey, ...]]  # (arity, sorted edits)
 ModelKey = tuple[PredicateKey, ...]  # sorted predicates
 
 
-def canonical_predicate(arity: int, edits) -> PredicateKey:
-    """The canonical (arity, edits) of a predicate: merged columns, best argument order."""
-    edits = list(dict.fromkeys(edits))
-    # (d): drop a column equal to an earlier one in every edit, or constant across edits.
-    kept: list[int] = []
-    for c in range(arity):
-        duplicate = any(all(e[2][c] == e[2][k] for e in edits) for k in kept)
-        first = edits[0][2][c]
-        constant = first < 0 and all(e[2][c] == first for e in edits)
-        if not duplicate and not constant:
-            kept.append(c)
-    if len(kept) < arity:
-        edits = list(dict.fromkeys((op, part, tuple(b[c] for c in kept)) for op, part, b in edits))
-        arity = len(kept)
+def canonical_predicate(arity: int, edits, genuine: bool = False) -> PredicateKey:
+    """The canonical (arity, edits) of a predicate: merged columns, best argument order.
+
+    `genuine`: the caller knows the edits are distinct and no column needs merging (an
+    edit added to a canonical predicate without widening it), so only the order is sought.
+    """
+    if not genuine:
+        edits = list(dict.fromkeys(edits))
+        # (d): drop a column equal to an earlier one in every edit, or constant across edits.
+        kept: list[int] = []
+        for c in range(arity):
+            duplicate = any(all(e[2][c] == e[2][k] for e in edits) for k in kept)
+            first = edits[0][2][c]
+            constant = first < 0 and all(e[2][c] == first for e in edits)
+            if not duplicate and not constant:
+                kept.append(c)
+        if len(kept) < arity:
+            edits = list(dict.fromkeys((op, part, tuple(b[c] for c in kept)) for op, part, b in edits))
+            arity = len(kept)
     if arity <= 1:
-        edits.sort()
-        return arity, tuple(edits)
+        return arity, tuple(sorted(edits))
     # (b): the argument order giving the smallest sorted edit list.
     if arity == 2:
         straight = sorted(edits)
         swapped = sorted([(op, part, (b[1], b[0])) for op, part, b in edits])
         return 2, tuple(min(straight, swapped))
-    best = None
-    for perm in permutations(range(arity)):
-        pick = itemgetter(*perm)
-        cand = sorted([(op, part, pick(b)) for op, part, b in edits])
-        if best is None or cand < best:
-            best = cand
-    return arity, tuple(best)  # type: ignore[arg-type]
+    # Only the orders whose smallest edit is the smallest of all can win: sort just those.
+    picked = [[(op, part, pick(b)) for op, part, b in edits] for pick in _PICKS[arity]]
+    least = min(min(p) for p in picked)
+    return arity, tuple(min(sorted(p) for p in picked if min(p) == least))
+
+
+_PICKS = {a: [itemgetter(*perm) for perm in permutations(range(a))] for a in range(2, 5)}
 
 
 def canonical_model(predicates) -> ModelKey:

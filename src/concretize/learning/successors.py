@@ -58,7 +58,8 @@ def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: Edi
     if edit in widened:
         return None
     preds = list(key)
-    preds[pred] = canonical_predicate(len(widen), [*widened, edit])
+    identity = widen == tuple(range(len(widen)))  # a canonical predicate's columns stay genuine
+    preds[pred] = canonical_predicate(len(widen), [*widened, edit], genuine=identity)
     return canonical_model(preds)
 
 
