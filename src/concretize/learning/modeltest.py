@@ -12,21 +12,21 @@ under each mu is returned with what the sample-based search needs to repair it:
   C3: a plan from the bounded optimal search or from the cache of cheaper plans).
 
 C3 first replays the cheaper plans found for the trace so far (any plan cheaper
-than the trace refutes optimality, so the verdict cannot change) and searches only
-when none of them still works.
+than the trace refutes optimality, so the verdict cannot change); when none of them
+still works, the trace's `OptimalityTest` (optimality.py) answers: by a proof that needs no
+search where it can, else by the planner's bounded search.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from functools import cached_property
 from itertools import combinations
 
 from concretize.learning.modelspace import ADD, PRE, CandidateModel, ModelSpace
-from concretize.learning.optimality import DistanceOracle
-from concretize.planning.astar import SearchProblem
+from concretize.learning.optimality import OptimalityTest
+from concretize.learning.stats import C3Stats
+from concretize.planning.astar import SearchProblem, astar
 from concretize.planning.backends import BuiltinPlanner, Instance, Planner
 from concretize.planning.grounding import GroundAction
 from concretize.strips.model import Atom
@@ -67,7 +67,14 @@ class TraceOutcome:
 class TraceContext:
     """One trace grounded once in M~, with caches shared by every model tested on it."""
 
-    def __init__(self, index: int, trace: Trace, space: ModelSpace, check: Callable[[], None] | None = None) -> None:
+    def __init__(
+        self,
+        index: int,
+        trace: Trace,
+        space: ModelSpace,
+        check: Callable[[], None] | None = None,
+        c3_stats: C3Stats | None = None,
+    ) -> None:
         self.index = index
         self.trace = trace
         self.space = space
@@ -89,8 +96,9 @@ class TraceContext:
         self._actions: dict[StepRef, GroundAction] = {}
         self.new_facts: dict[str, int] = {}  # predicate name -> mask of its atoms seen so far
         self.new_bits = 0  # every new-predicate atom seen so far
-        self.oracle_seconds = 0.0
-        self.check = check  # called during long one-off work (the oracle); may raise to stop
+        self.check = check  # called during long searches; may raise to stop (a budget)
+        self.c3_stats = c3_stats if c3_stats is not None else C3Stats()
+        self.c3 = OptimalityTest(self.base, self.cost, self.c3_stats, check)
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -105,14 +113,6 @@ class TraceContext:
             self.new_facts[name] = self.new_facts.get(name, 0) | bit
             self.new_bits |= bit
         return bit
-
-    @cached_property
-    def oracle(self) -> DistanceOracle:
-        """Exact M~ distances below the trace's cost (built on the first C3 search)."""
-        start = time.perf_counter()
-        oracle = DistanceOracle(self.base, self.cost, check=self.check)
-        self.oracle_seconds = time.perf_counter() - start
-        return oracle
 
     def known_bit(self, name: str, args: tuple[str, ...]) -> int:
         """The bit of a new-predicate atom, or 0 if no model has produced it (then it is false)."""
@@ -138,6 +138,7 @@ class TraceContext:
         return a
 
     def remember_cheaper(self, plan: tuple[StepRef, ...]) -> None:
+        self.c3.split.saw_plan(sum(self.action(ref).cost for ref in plan))
         if plan in self.cheaper_plans:
             self.cheaper_plans.remove(plan)
         self.cheaper_plans.insert(0, plan)
@@ -234,7 +235,8 @@ class ModelTester:
         check: Callable[[], None] | None = None,
     ) -> None:
         self.space = space
-        self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
+        self.c3_stats = C3Stats()
+        self.contexts = [TraceContext(i, t, space, check, self.c3_stats) for i, t in enumerate(traces)]
         self.init_facts = init_facts
         self.planner = planner or BuiltinPlanner()
         self.c3_calls = 0
@@ -357,28 +359,36 @@ class ModelTester:
                         ctx.remember_cheaper(plan)
                     return applied
         self.c3_calls += 1
-        if isinstance(self.planner, BuiltinPlanner) and ctx.oracle.usable:
-            search = patch.search_problem(mu)
-            found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
+        search = patch.search_problem(mu)
+        if isinstance(self.planner, BuiltinPlanner):
+            found = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self._builtin_search(ctx, p))
             if found is None:
                 return None
             acts = ctx.task.actions
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
-            if isinstance(self.planner, BuiltinPlanner):
-                instance = Instance(_unused, _unused, task=ctx.task, search=patch.search_problem(mu))
-            else:
-                instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task)
-            result = self.planner.solve(instance, bound=ctx.cost)
+            result = ctx.c3.cheaper_plan(
+                search,
+                ctx.new_bits,
+                lambda p: self.planner.solve(
+                    Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task), bound=ctx.cost
+                ),
+            )
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
         ctx.remember_cheaper(plan)
         return plan
 
-
-def _unused():
-    raise AssertionError("the builtin planner reads the ground task only")
+    def _builtin_search(self, ctx: TraceContext, p: SearchProblem) -> list[int] | None:
+        """The builtin bounded search: A* with the model's own LM-cut."""
+        result = astar(p, bound=ctx.cost, heuristic=self.planner.bounded_heuristic, check=ctx.check)
+        stats = self.c3_stats
+        stats.expanded += result.expanded
+        stats.max_expanded = max(stats.max_expanded, result.expanded)
+        if result.initial_h is None:
+            stats.root_pruned += 1
+        return result.plan
 
 
 def _problem_with(ctx: TraceContext, mu: int):

@@ -1,147 +1,244 @@
-"""The optimality test C3 for the builtin planner, with M~'s exact distances as heuristic.
+"""The optimality test C3: does a candidate model have a plan cheaper than the trace?
 
-Every plan that is strictly executable in a model M (M~ plus edits) is one in M~
-too, with the same M~ facts along the way, since edits only add new-predicate
-atoms. So the exact goal distance in M~ of a state's M~ part, h~*, is an
-admissible and consistent heuristic for every model of the search. It is computed
-once per trace by a forward exploration of the M~ states s with g(s) + LM-cut(s)
-below the trace's cost (every state on a cheaper plan of any model projects into
-that region) and a backward Dijkstra from its goal states; the exploration uses
-all of M~'s actions, since a model may need actions M~ finds useless. A bounded
-A* with h~* walks straight to a cheaper plan where the model still allows one,
-and prunes at once where the model blocks M~'s shortcuts.
+A model M is M~ plus edits on new predicates, so every plan that is strictly
+executable in M is one in M~ with the same M~ facts along the way, and under
+generous execution a cheaper plan exists iff a strictly executable one does (drop
+the skipped steps). A question (M, completion mu, bound B = the trace's cost) is
+answered by the first of these that decides it, cheapest first (docs/search.md,
+"The optimality test C3", proves each step):
 
-When M~'s region is larger than `max_states`, the oracle gives up and the
-generic planner is used instead.
+1. `ProvenTasks`: M's ground task allows no more than one already proved to have no
+   plan cheaper than B (more preconditions, fewer adds, more deletes on new atoms,
+   a smaller completion): then M has none either.
+2. `SplitBound`: a plan's cost splits into the actions M~ needs and those it never
+   needs (not relevant to M~'s goal). The first part costs at least M~'s optimum, the
+   second at least its optimum in a projection of M onto the new atoms and the facts
+   only they make; when the two reach B, there is no cheaper plan.
+3. The backend's bounded search: the builtin A* with M's own LM-cut (which stops at
+   the initial state if LM-cut reaches B), or Fast Downward.
+
+Only the search can find a cheaper plan; the first two steps only prove.
 """
 
 from __future__ import annotations
 
-import heapq
+import time
 from collections.abc import Callable
+from typing import TypeVar
 
-from concretize.planning.astar import SearchProblem
-from concretize.planning.heuristics import LMCut, hmax
+from concretize.learning.stats import C3Stats
+from concretize.planning.astar import SearchProblem, astar, relevant_actions
+from concretize.planning.heuristics import LMCut, projection_cost
+
+T = TypeVar("T")
+
+PATTERN_SIZE = 14  # facts of the projection in the split bound (at most 2**14 abstract states)
 
 
-class DistanceOracle:
-    """Exact goal distances in M~ for the states cheaper than a bound."""
+def _bits(mask: int) -> list[int]:
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
 
-    def __init__(
-        self, base: SearchProblem, bound: int, max_states: int = 100_000, check: Callable[[], None] | None = None
-    ) -> None:
+
+Delta = dict[int, tuple[int, int, int]]  # action index -> (pre, add, effective delete), where it differs from M~
+
+
+class ProvenTasks:
+    """Ground tasks of one trace proved to have no plan cheaper than its cost.
+
+    A task is stored as its initial state and the actions whose masks differ from
+    M~'s (`base`), as (pre, add, effective delete). A task T' is covered by a stored
+    T when T' starts in a subset of T's initial state and every action of T' has a
+    superset of T's precondition, a subset of its adds and a superset of its
+    effective deletes: then every plan of T' is one of T (docs/search.md). Each task is
+    compared as it is and with its new atoms renamed in the order they first occur,
+    so that models differing only in how they name the same atoms cover each other.
+    """
+
+    def __init__(self, base: SearchProblem) -> None:
+        self.base = base
+        self.tasks: list[tuple[int, Delta]] = []
+
+    def delta(self, p: SearchProblem) -> Delta:
+        """The actions of `p` whose masks differ from M~'s: (pre, add, effective delete)."""
+        b = self.base
+        out = {}
+        for i, (pre, add, dele) in enumerate(zip(p.pre, p.add, p.delete, strict=True)):
+            if pre != b.pre[i] or add != b.add[i] or dele != b.delete[i]:
+                out[i] = (pre, add, dele & ~add)
+        return out
+
+    def renamed(self, init: int, delta: Delta) -> tuple[int, Delta]:
+        """The task with its new atoms (bits from `base.n_facts` on) renumbered by first occurrence."""
+        first = self.base.n_facts
+        old = ~((1 << first) - 1)
+        rank: dict[int, int] = {}
+
+        def rename(mask: int) -> int:
+            out = mask & ~old
+            for f in _bits(mask & old):
+                r = rank.setdefault(f, len(rank))
+                out |= 1 << (first + r)
+            return out
+
+        init = rename(init)
+        return init, {i: (rename(pre), rename(add), rename(dele)) for i, (pre, add, dele) in sorted(delta.items())}
+
+    def covers(self, init: int, delta: Delta) -> bool:
+        """Whether a stored task is at least as permissive as this one (itself, or both renamed)."""
+        if self._covered(init, delta):
+            return True
+        return self._covered(*self.renamed(init, delta))
+
+    def _covered(self, init: int, delta: Delta) -> bool:
+        b = self.base
+        for t_init, t_delta in self.tasks:
+            if init & ~t_init:
+                continue
+            for i in delta.keys() | t_delta.keys():
+                pre, add, dele = delta.get(i) or (b.pre[i], b.add[i], b.delete[i] & ~b.add[i])
+                t_pre, t_add, t_dele = t_delta.get(i) or (b.pre[i], b.add[i], b.delete[i] & ~b.add[i])
+                if pre & t_pre != t_pre or add & ~t_add or t_dele & ~dele:
+                    break
+            else:
+                return True
+        return False
+
+    def add(self, init: int, delta: Delta) -> None:
+        self.tasks.append((init, delta))
+        self.tasks.append(self.renamed(init, delta))
+
+
+class SplitBound:
+    """The lower bound (M~'s optimum) + (cost of the actions M~ never needs) for one trace.
+
+    Actions outside `relevant_actions` of M~ can be dropped from any plan of M~
+    without breaking it; so in a plan of M the other actions form a plan of M~ and
+    cost at least M~'s optimum o~, and the dropped ones cost at least their optimum
+    in a projection of M (the other actions free). o~ is known as an interval,
+    narrowed by bounded searches in M~ only as far as a question needs.
+    """
+
+    def __init__(self, base: SearchProblem, bound: int, stats: C3Stats, check: Callable[[], None] | None) -> None:
+        self.base = base
         self.bound = bound
-        self.distance: dict[int, int] | None = self._explore(base, bound, max_states, check)
+        self.stats = stats
+        self.check = check
+        needed = relevant_actions(base) or []
+        needed_set = set(needed)
+        self.unneeded_cost = [0 if i in needed_set else c for i, c in enumerate(base.cost)]
+        self.active = any(self.unneeded_cost)
+        self.m_tilde_low: int | None = None  # every plan of M~ costs at least this
+        self.m_tilde_high = bound  # some plan of M~ costs this (the trace is one)
 
-    @property
-    def usable(self) -> bool:
-        return self.distance is not None
+    def saw_plan(self, cost: int) -> None:
+        """A plan of M~ (e.g. a cheaper plan of some model) costs `cost`."""
+        self.m_tilde_high = min(self.m_tilde_high, cost)
 
-    @staticmethod
-    def _explore(
-        p: SearchProblem, bound: int, max_states: int, check: Callable[[], None] | None
-    ) -> dict[int, int] | None:
-        """Distances of the region; `check` is called now and then and may raise to stop (a budget)."""
-        lmcut = LMCut(p)
-        cheap = hmax(p)  # h_max <= LM-cut: a cheap first filter
-        estimate: dict[int, int | None] = {}
-        acts = [
-            (pre, neg, add, dele, cost)
-            for pre, neg, add, dele, cost in zip(p.pre, p.neg, p.add, p.delete, p.cost, strict=True)
-        ]
-        g: dict[int, int] = {p.init: 0}
-        preds: dict[int, list[tuple[int, int]]] = {p.init: []}
-        heap = [(0, p.init)]
-        goals = []
-        popped = 0
-        while heap:
-            gs, s = heapq.heappop(heap)
-            if gs > g[s]:
-                continue
-            popped += 1
-            if check is not None and popped % 256 == 0:
-                check()
-            if s & p.goal == p.goal and not s & p.goal_neg:
-                goals.append(s)
-            for pre, neg, add, dele, cost in acts:
-                if s & pre != pre or s & neg:
-                    continue
-                t = (s & ~dele) | add
-                gt = gs + cost
-                if gt >= bound:
-                    continue
-                h = estimate.get(t, -1)
-                if h == -1:
-                    # Capped: once an estimate reaches bound - g the state is pruned; a capped
-                    # value is still a lower bound, so the cache stays admissible.
-                    h = cheap(t, bound - gt)
-                    if h is not None and gt + h < bound:
-                        h = lmcut(t, bound - gt)
-                    estimate[t] = h
-                if h is None or gt + h >= bound:
-                    continue
-                preds.setdefault(t, []).append((s, cost))
-                old = g.get(t)
-                if old is None or gt < old:
-                    if old is None and len(g) >= max_states:
-                        return None
-                    g[t] = gt
-                    heapq.heappush(heap, (gt, t))
-        dist: dict[int, int] = {s: 0 for s in goals}
-        heap = [(0, s) for s in goals]
-        heapq.heapify(heap)
-        while heap:
-            d, s = heapq.heappop(heap)
-            if d > dist[s]:
-                continue
-            for q, cost in preds.get(s, ()):
-                nd = d + cost
-                if nd < dist.get(q, bound):
-                    dist[q] = nd
-                    heapq.heappush(heap, (nd, q))
-        return dist
+    def proves(self, p: SearchProblem, new_facts: int) -> bool:
+        """Whether every plan of `p` (a model's patched task) costs at least the bound."""
+        if not self.active:
+            return False
+        keep = relevant_actions(p)
+        if keep is None:
+            return True  # the goal is unreachable in the model: no plan at all
+        r = p.restricted(keep)
+        costs = [self.unneeded_cost[i] for i in keep]
+        if not any(costs):
+            return False
+        pattern = counting_pattern(r, new_facts, PATTERN_SIZE)
+        extra = projection_cost(r, pattern, costs)
+        if extra is None:
+            return True
+        if not extra or self.bound - extra > self.m_tilde_high:
+            return False
+        return self.m_tilde_at_least(self.bound - extra)
 
-    def cheaper_plan(self, p: SearchProblem, new_facts: int) -> list[int] | None:
-        """Some plan of `p` (a model's patched task) cheaper than the bound, or None.
+    def m_tilde_at_least(self, x: int) -> bool:
+        """Whether every plan of M~ costs at least `x`, searching M~ only if the interval does not tell."""
+        if self.m_tilde_low is None:
+            keep = relevant_actions(self.base)
+            r = self.base.restricted(keep or [])
+            self.m_tilde_low = (LMCut(r)(r.init) or 0) if keep is not None else self.bound
+        if x <= self.m_tilde_low:
+            return True
+        if x > self.m_tilde_high:
+            return False
+        start = time.perf_counter()
+        result = astar(self.base, bound=x, check=self.check)
+        self.stats.m_tilde_searches += 1
+        self.stats.m_tilde_expanded += result.expanded
+        self.stats.m_tilde_seconds += time.perf_counter() - start
+        if result.plan is None:
+            self.m_tilde_low = x
+            return True
+        self.m_tilde_high = result.cost or 0
+        return False
 
-        `new_facts` masks the model's new-predicate atoms: the rest of a state is its M~ part.
-        """
-        assert self.distance is not None
-        dist, bound = self.distance, self.bound
-        mask = ~new_facts
-        init = p.init
-        h0 = dist.get(init & mask)
-        if h0 is None or h0 >= bound:
+
+def counting_pattern(p: SearchProblem, new_facts: int, limit: int) -> int:
+    """The new atoms `p`'s actions mention, then the facts that only actions touching the pattern make.
+
+    A fact joins when it has an achiever (an action adding it without requiring it)
+    and every achiever requires or deletes a fact of the pattern; so the projection
+    keeps the chain from the new atoms to the goal facts that depend on them (in
+    Rovers: calibrated -> have_image -> communicated_image_data), in which a new atom
+    deleted by each use must be made again for each use. At most `limit` facts, in
+    the order they join.
+    """
+    used = 0
+    for pre, add, dele in zip(p.pre, p.add, p.delete, strict=True):
+        used |= (pre | add | dele) & new_facts
+    order = _bits(used)[:limit]
+    pattern = sum(1 << f for f in order)
+    achievers: dict[int, list[int]] = {}
+    for i, (pre, add) in enumerate(zip(p.pre, p.add, strict=True)):
+        for f in _bits(add & ~pre & ~new_facts):
+            achievers.setdefault(f, []).append(i)
+    touches = [pre | dele | neg for pre, dele, neg in zip(p.pre, p.delete, p.neg, strict=True)]
+    while len(order) < limit:
+        joined = [f for f, acts in sorted(achievers.items()) if all(touches[i] & pattern for i in acts)]
+        joined = [f for f in joined if not pattern >> f & 1]
+        if not joined:
+            break
+        for f in joined[: limit - len(order)]:
+            order.append(f)
+            pattern |= 1 << f
+    return pattern
+
+
+class OptimalityTest:
+    """C3 for one trace: the proofs shared by every model tested on it."""
+
+    def __init__(self, base: SearchProblem, bound: int, stats: C3Stats, check: Callable[[], None] | None = None):
+        self.bound = bound
+        self.stats = stats
+        self.proven = ProvenTasks(base)
+        self.split = SplitBound(base, bound, stats, check)
+
+    def cheaper_plan(self, p: SearchProblem, new_facts: int, search: Callable[[SearchProblem], T | None]) -> T | None:
+        """A plan of `p` cheaper than the bound, by `search`, or None once some step proves there is none."""
+        stats = self.stats
+        delta = self.proven.delta(p)
+        if self.proven.covers(p.init, delta):
+            stats.proven_tasks += 1
             return None
-        acts = list(zip(p.pre, p.neg, p.add, p.delete, p.cost, range(len(p.pre)), strict=True))
-        goal, goal_neg = p.goal, p.goal_neg
-        best = {init: 0}
-        parent: dict[int, tuple[int, int]] = {}
-        counter = 0
-        heap = [(h0, 0, counter, init)]
-        while heap:
-            _, gs, _, s = heapq.heappop(heap)
-            if gs > best[s]:
-                continue
-            if s & goal == goal and not s & goal_neg:
-                plan = []
-                while s in parent:
-                    s, i = parent[s]
-                    plan.append(i)
-                return plan[::-1]
-            for pre, neg, add, dele, cost, i in acts:
-                if s & pre != pre or s & neg:
-                    continue
-                t = (s & ~dele) | add
-                gt = gs + cost
-                h = dist.get(t & mask)
-                if h is None or gt + h >= bound:
-                    continue
-                old = best.get(t)
-                if old is not None and old <= gt:
-                    continue
-                best[t] = gt
-                parent[t] = (s, i)
-                counter += 1
-                heapq.heappush(heap, (gt + h, gt, counter, t))
-        return None
+        if self.split.proves(p, new_facts):
+            stats.split_bound += 1
+            self.proven.add(p.init, delta)
+            return None
+        start = time.perf_counter()
+        plan = search(p)
+        seconds = time.perf_counter() - start
+        stats.searches += 1
+        stats.search_seconds += seconds
+        stats.max_search_seconds = max(stats.max_search_seconds, seconds)
+        if plan is None:
+            self.proven.add(p.init, delta)
+        else:
+            stats.refuted += 1
+        return plan

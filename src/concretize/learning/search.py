@@ -22,7 +22,8 @@ from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import Iteration, LearnStats
 from concretize.learning.successors import SuccessorGenerator
-from concretize.planning.backends import make_planner
+from concretize.planning.backends import FastDownwardPlanner, make_planner
+from concretize.planning.fd import PlannerLimit
 from concretize.strips.model import Atom, Domain
 from concretize.traces.teacher import Trace
 
@@ -60,8 +61,10 @@ class ModelSearch:
         self.planner = make_planner(settings.planner)
         self.start = time.perf_counter()
         self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
+        if isinstance(self.planner, FastDownwardPlanner):
+            self.planner.deadline, self.planner.memory_limit_mib = self.deadline, settings.memory_limit
         with stats.timing("grounding"):
-            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_time)
+            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_resources)
         self.traces = traces
         self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
@@ -79,13 +82,22 @@ class ModelSearch:
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
 
+    def _check_memory(self) -> None:
+        limit = self.settings.memory_limit
+        if limit is not None and peak_memory_mib() > limit:
+            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+
+    def _check_resources(self) -> None:
+        """The time and memory budgets, checked during long searches (C3)."""
+        self._check_time()
+        self._check_memory()
+
     def _check_budget(self) -> None:
         self._check_time()
         if self.settings.max_models is not None and len(self.searched) >= self.settings.max_models:
             raise BudgetExceeded(f"model budget of {self.settings.max_models} reached")
-        limit = self.settings.memory_limit
-        if limit is not None and len(self.searched) % 256 == 0 and peak_memory_mib() > limit:
-            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+        if len(self.searched) % 256 == 0:
+            self._check_memory()
 
     def _report(self, extra: dict | None = None, force: bool = False) -> None:
         if self.progress is None:
@@ -111,7 +123,10 @@ class ModelSearch:
             return cached
         self._check_budget()
         with self.stats.timing("model_tests"):
-            outcomes = self.tester.test(self.model(key), list(order))
+            try:
+                outcomes = self.tester.test(self.model(key), list(order))
+            except PlannerLimit as exc:
+                raise BudgetExceeded(f"{exc.reason} reached in Fast Downward") from None
         self.cache[(key, order)] = outcomes
         self.searched.add(key)
         return outcomes
@@ -240,7 +255,9 @@ class ModelSearch:
         stats.c3_calls = tester.c3_calls
         stats.c3_cache_hits = tester.c3_cache_hits
         stats.tests = tester.tests
-        stats.phases["c3_oracle"] = sum(c.oracle_seconds for c in tester.contexts)
+        stats.c3 = tester.c3_stats
+        stats.phases["c3_search"] = stats.c3.search_seconds
+        stats.phases["c3_m_tilde"] = stats.c3.m_tilde_seconds
         stats.seconds = time.perf_counter() - self.start
         stats.peak_memory_mib = peak_memory_mib()
 

@@ -14,8 +14,34 @@ from dataclasses import asdict, dataclass, field, fields
 
 from concretize.learning.settings import LearnSettings
 
-# In the order the manifest lists them; they overlap: model_tests includes c3_oracle.
-PHASES = ("grounding", "model_tests", "c3_oracle", "successors", "weights")
+# In the order the manifest lists them; they overlap: model_tests includes the c3_ phases.
+PHASES = ("grounding", "model_tests", "c3_search", "c3_m_tilde", "successors", "weights")
+
+
+@dataclass
+class C3Stats:
+    """How the optimality questions (C3 calls) were answered, and what the searches cost.
+
+    Every C3 call is answered by exactly one of: a proven task that covers it, the split
+    bound, or a search (which may stop at the initial state, `root_pruned`, or find a
+    cheaper plan, `refuted`). The M~ searches narrow M~'s optimum for the split bound.
+    """
+
+    proven_tasks: int = 0
+    split_bound: int = 0
+    searches: int = 0
+    refuted: int = 0
+    root_pruned: int = 0
+    expanded: int = 0
+    max_expanded: int = 0
+    search_seconds: float = 0.0
+    max_search_seconds: float = 0.0
+    m_tilde_searches: int = 0
+    m_tilde_expanded: int = 0
+    m_tilde_seconds: float = 0.0
+
+    def to_json(self) -> dict:
+        return {k: round(v, 4) if isinstance(v, float) else v for k, v in asdict(self).items()}
 
 
 @dataclass
@@ -45,6 +71,7 @@ class LearnStats:
     stop_reason: str | None = None
     interrupted: bool = False
     peak_memory_mib: float = 0.0
+    c3: C3Stats = field(default_factory=C3Stats)
     iterations: list[Iteration] = field(default_factory=list)  # OS only
     fail_earlier_trace: int | None = None  # OS only: candidates that fail an earlier trace
 
@@ -69,6 +96,7 @@ class LearnStats:
             "models_searched": self.models_searched,
             "c3_calls": self.c3_calls,
             "c3_cache_hits": self.c3_cache_hits,
+            "c3": self.c3.to_json(),
             "tests": self.tests,
             "seconds": round(self.seconds, 4),
             "phases": self.phase_seconds(),
@@ -97,7 +125,9 @@ class LearnStats:
     @classmethod
     def from_json(cls, data: dict) -> LearnStats:
         """Statistics read from a manifest: unknown keys are ignored, missing ones take the defaults."""
-        names = {f.name for f in fields(cls)} - {"iterations"}
+        names = {f.name for f in fields(cls)} - {"iterations", "c3"}
         stats = cls(**{k: v for k, v in data.items() if k in names})
         stats.iterations = [Iteration(**it) for it in data.get("iterations", [])]
+        known = {f.name for f in fields(C3Stats)}
+        stats.c3 = C3Stats(**{k: v for k, v in data.get("c3", {}).items() if k in known})
         return stats

@@ -12,6 +12,7 @@ Without a bound it returns an optimal plan. Ties are broken deterministically.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from heapq import heappop, heappush
 
@@ -71,6 +72,7 @@ class SearchResult:
     expanded: int = 0
     generated: int = 0
     pruned_actions: int = 0
+    initial_h: int | None = None  # the heuristic at the initial state (None: a dead end or past the bound)
 
     @property
     def solved(self) -> bool:
@@ -124,28 +126,42 @@ def relevant_actions(p: SearchProblem) -> list[int] | None:
     return relevant
 
 
+CHECK_INTERVAL = 512  # expansions between two calls of a search's budget check
 BOUNDED_WEIGHT = 3  # queue order g + 3h in bounded mode (chosen with benchmarks/planner.py)
 
 
 class _Estimates:
-    """Cached values of one heuristic: exact ones, and lower bounds cut short at a slack."""
+    """Cached values of one heuristic: exact ones, and lower bounds cut short at a slack.
+
+    For LM-cut, the landmarks of each state with an exact value are kept until the
+    state is expanded: (their total cost, action -> cost of the landmarks containing it).
+    """
 
     def __init__(self, h: heuristics.Heuristic) -> None:
         self.h = h
         self.exact: dict[int, int | None] = {}
         self.partial: dict[int, int] = {}
+        self.landmarks: dict[int, tuple[int, dict[int, int]]] | None = {} if isinstance(h, heuristics.LMCut) else None
+
+    def _evaluate(self, state: int, cap: int | None) -> int | None:
+        if self.landmarks is None:
+            return self.h(state, cap)
+        v, total, charge = self.h.with_landmarks(state, cap)
+        if v is not None and (cap is None or v < cap):
+            self.landmarks[state] = (total, charge)
+        return v
 
     def within(self, state: int, slack: int | None) -> int | None:
         """The estimate of `state` if it is below `slack` (None: no slack); None otherwise or at a dead end."""
         v = self.exact.get(state, -1)
         if v == -1:
             if slack is None:
-                v = self.exact[state] = self.h(state)
+                v = self.exact[state] = self._evaluate(state, None)
                 return v
             low = self.partial.get(state)
             if low is not None and low >= slack:
                 return None
-            v = self.h(state, slack)
+            v = self._evaluate(state, slack)
             if v is not None and v >= slack:
                 self.partial[state] = v
                 return None
@@ -161,14 +177,16 @@ def astar(
     bound: int | None = None,
     heuristic: str = "lmcut",
     max_expansions: int | None = None,
+    check: Callable[[], None] | None = None,
 ) -> SearchResult:
     """A* search; with `bound`, any plan of cost < bound is returned, else None (proved).
 
     `heuristic` is `blind`, `hmax` or `lmcut`. In bounded mode a state is
     pruned when g + h >= bound, and the heuristic is told the slack `bound - g` so
     that it may stop as soon as it proves the state useless. LM-cut is evaluated
-    lazily: a generated state is queued with its h_max (or its parent's estimate minus
-    the action cost, if larger) and gets its LM-cut value when it is first dequeued,
+    lazily: a generated state is queued with its h_max or, if larger, what its parent's
+    LM-cut implies (the parent's estimate minus the action cost, or the cost of the
+    parent's landmarks that do not contain the action) and gets its LM-cut value when it is first dequeued,
     going back into the queue if that raised its f; so LM-cut runs only on states that
     reach the front of the queue. Every value is admissible, so plans stay optimal.
 
@@ -176,6 +194,9 @@ def astar(
     ordered by g + BOUNDED_WEIGHT * h, which dives towards a goal instead of first
     settling every f below the optimum; pruning still uses g + h, so the answer is
     exact. A state reached again more cheaply is re-expanded.
+
+    `check` is called every CHECK_INTERVAL expansions and may raise to stop the
+    search (the learner's time and memory budgets).
     """
     n_actions = len(problem.pre)
     keep = relevant_actions(problem)
@@ -207,7 +228,7 @@ def astar(
         if key - w * hv != g:  # stale entry
             continue
         if state & goal == goal and not state & goal_neg:
-            return _result(state, g, parent, keep, expanded, generated, pruned)
+            return _result(state, g, parent, keep, expanded, generated, pruned, h0)
         if not final:
             hs = strong.within(state, None if limit is None else limit - g)
             if hs is None:
@@ -219,6 +240,9 @@ def astar(
         expanded += 1
         if max_expansions is not None and expanded > max_expansions:
             raise SearchLimit(expanded)
+        if check is not None and not expanded % CHECK_INTERVAL:
+            check()
+        landmarks = strong.landmarks.pop(state, None) if strong.landmarks is not None else None
         for pre, neg, add, dele, cost, idx in acts:
             if state & pre != pre or state & neg:
                 continue
@@ -237,15 +261,19 @@ def astar(
                     # Bounded mode: any plan cheaper than the bound answers the question.
                     best_g[succ] = ng
                     parent[succ] = (state, idx)
-                    return _result(succ, ng, parent, keep, expanded, generated + 1, pruned)
+                    return _result(succ, ng, parent, keep, expanded, generated + 1, pruned, h0)
             if cheap is None or succ in strong.exact:
                 sh = strong.within(succ, slack)
                 done = True
             else:
                 sh = cheap.within(succ, slack)
                 done = False
-                if sh is not None and hv - cost > sh:
-                    sh = hv - cost
+                inherited = hv - cost
+                if landmarks is not None:
+                    # The state's landmarks without this action are landmarks of its successor.
+                    inherited = max(inherited, landmarks[0] - landmarks[1].get(idx, 0))
+                if sh is not None and inherited > sh:
+                    sh = inherited
                     if slack is not None and sh >= slack:
                         continue
             if sh is None:
@@ -255,7 +283,7 @@ def astar(
             generated += 1
             counter -= 1
             heappush(open_list, (ng + w * sh, sh, counter, succ, done))
-    return SearchResult(None, None, expanded, generated, pruned)
+    return SearchResult(None, None, expanded, generated, pruned, h0)
 
 
 class SearchLimit(Exception):
@@ -266,11 +294,11 @@ class SearchLimit(Exception):
         self.expanded = expanded
 
 
-def _result(state, g, parent, keep, expanded, generated, pruned) -> SearchResult:
+def _result(state, g, parent, keep, expanded, generated, pruned, h0) -> SearchResult:
     plan = []
     while state in parent:
         prev, idx = parent[state]
         plan.append(keep[idx])
         state = prev
     plan.reverse()
-    return SearchResult(plan, g, expanded, generated, pruned)
+    return SearchResult(plan, g, expanded, generated, pruned, h0)

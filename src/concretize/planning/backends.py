@@ -8,6 +8,7 @@ hand a patched ground task to the builtin planner without writing any PDDL.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
@@ -96,7 +97,11 @@ class BuiltinPlanner:
 
 
 class FastDownwardPlanner:
-    """Fast Downward A* + LM-cut, reading the instance as PDDL."""
+    """Fast Downward A* + LM-cut, reading the instance as PDDL.
+
+    `deadline` (a `time.perf_counter()` value) and `memory_limit_mib` bound every search
+    it runs; a search stopped by either raises `fd.PlannerLimit`.
+    """
 
     name = "fd"
 
@@ -106,10 +111,13 @@ class FastDownwardPlanner:
         self._fd = FastDownward()
         self.calls = 0
         self.expanded = 0
+        self.deadline: float | None = None
+        self.memory_limit_mib: int | None = None
 
     def solve(self, instance: Instance, bound: int | None = None) -> PlanResult | None:
         self.calls += 1
-        result = self._fd.solve(instance.domain, instance.problem, bound)
+        time_limit = None if self.deadline is None else max(0.01, self.deadline - time.perf_counter())
+        result = self._fd.solve(instance.domain, instance.problem, bound, time_limit, self.memory_limit_mib)
         if result.steps is None:
             return None
         return PlanResult(result.steps, result.cost if result.cost is not None else len(result.steps))

@@ -5,6 +5,9 @@ the driver script's start-up cost; the search binary comes from the
 `up-fast-downward` wheel and is found without importing that package (whose
 `__init__` pulls in unified-planning). Bounded search uses `bound=B`: FD then only
 returns plans cheaper than B and exits with code 13 when it proves there are none.
+A search may be given a time limit (the subprocess is killed when it passes) and a
+memory limit (its address space, so that Fast Downward stops with "out of memory");
+either raises `PlannerLimit`.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import contextlib
 import importlib.util
 import io
 import os
+import resource
 import subprocess
 import tempfile
 from dataclasses import dataclass
@@ -27,7 +31,16 @@ EXIT_SUCCESS = 0
 EXIT_SEARCH_UNSOLVABLE = 11
 EXIT_SEARCH_UNSOLVED_INCOMPLETE = 12
 EXIT_BOUND_UNSOLVABLE = 13
+EXIT_OUT_OF_MEMORY = 22
 EXIT_UNSUPPORTED = 34
+
+
+class PlannerLimit(PlannerError):
+    """Fast Downward stopped at the time or memory limit it was given (`reason` says which)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(f"Fast Downward stopped: {reason}")
+        self.reason = reason
 
 
 def downward_binary() -> Path:
@@ -78,7 +91,15 @@ class FastDownward:
         self.dir = Path(self._tmp.name)
         self.calls = 0
 
-    def solve_text(self, domain_text: str, problem_text: str, bound: int | None = None) -> FDResult:
+    def solve_text(
+        self,
+        domain_text: str,
+        problem_text: str,
+        bound: int | None = None,
+        time_limit: float | None = None,
+        memory_limit_mib: int | None = None,
+    ) -> FDResult:
+        """Translate and search; `time_limit` (seconds) and `memory_limit_mib` bound the search process."""
         self.calls += 1
         dom = self.dir / "domain.pddl"
         prob = self.dir / "problem.pddl"
@@ -98,15 +119,22 @@ class FastDownward:
             bound_arg = f", bound={bound}" if bound is not None else ""
             search = f"astar({heuristic}{bound_arg})"
             with open(sas) as stdin:
-                proc = subprocess.run(
-                    [str(self.binary), "--search", search, "--internal-plan-file", str(plan_file)],
-                    stdin=stdin,
-                    capture_output=True,
-                    text=True,
-                    cwd=self.dir,
-                    env={**os.environ, "LC_ALL": "C"},
-                )
+                try:
+                    proc = subprocess.run(
+                        [str(self.binary), "--search", search, "--internal-plan-file", str(plan_file)],
+                        stdin=stdin,
+                        capture_output=True,
+                        text=True,
+                        cwd=self.dir,
+                        env={**os.environ, "LC_ALL": "C"},
+                        timeout=time_limit,
+                        preexec_fn=_address_space_limit(memory_limit_mib),
+                    )
+                except subprocess.TimeoutExpired:
+                    raise PlannerLimit(f"time limit of {time_limit:.1f} s") from None
             code = proc.returncode
+            if code == EXIT_OUT_OF_MEMORY and memory_limit_mib is not None:
+                raise PlannerLimit(f"memory limit of {memory_limit_mib} MiB")
             if code == EXIT_UNSUPPORTED and heuristic == "lmcut()":
                 continue  # e.g. conditional effects from an add-delete pair
             if code == EXIT_SUCCESS:
@@ -117,12 +145,33 @@ class FastDownward:
             raise PlannerError(f"Fast Downward's search failed with exit code {code}: {' | '.join(tail)}")
         raise PlannerError("Fast Downward supports neither LM-cut nor blind search on this task")
 
-    def solve(self, domain: Domain, problem: Problem, bound: int | None = None) -> FDResult:
+    def solve(
+        self,
+        domain: Domain,
+        problem: Problem,
+        bound: int | None = None,
+        time_limit: float | None = None,
+        memory_limit_mib: int | None = None,
+    ) -> FDResult:
         """An optimal plan (or, with `bound`, an optimal one among those cheaper than it)."""
-        return self.solve_text(domain_to_pddl(domain), problem_to_pddl(problem, domain), bound)
+        return self.solve_text(
+            domain_to_pddl(domain), problem_to_pddl(problem, domain), bound, time_limit, memory_limit_mib
+        )
 
     def close(self) -> None:
         self._tmp.cleanup()
+
+
+def _address_space_limit(mib: int | None):
+    """A `preexec_fn` capping the child's address space at `mib` MiB (None: no limit)."""
+    if mib is None:
+        return None
+    limit = mib * 1024 * 1024
+
+    def apply() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    return apply
 
 
 def _read_plan(path: Path, search: str) -> FDResult:

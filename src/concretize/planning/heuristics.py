@@ -1,4 +1,4 @@
-"""Admissible heuristics on bitset STRIPS tasks: blind, h_max and LM-cut.
+"""Admissible heuristics on bitset STRIPS tasks: blind, h_max, LM-cut, and projections.
 
 Each heuristic is built once per search problem and called on states (ints); it
 returns an int estimate or `None` for a state from which the goal is unreachable.
@@ -108,11 +108,13 @@ class _RelaxedGraph:
         self.pre: list[list[int]] = []
         self.add: list[list[int]] = []
         self.cost: list[int] = []
+        self.source: list[int] = []  # the problem's action index of each graph action (-1: the goal action)
         bits_of: dict[int, list[int]] = {}
-        for pre, add, cost in zip(problem.pre, problem.add, problem.cost, strict=True):
+        for index, (pre, add, cost) in enumerate(zip(problem.pre, problem.add, problem.cost, strict=True)):
             add &= keep
             if not add:
                 continue
+            self.source.append(index)
             pb = bits_of.get(pre)
             if pb is None:
                 pb = bits_of[pre] = _bits(pre) or true_pre
@@ -125,6 +127,7 @@ class _RelaxedGraph:
         self.pre.append(_bits(problem.goal) or true_pre)
         self.add.append([self.goal_fact])
         self.cost.append(0)
+        self.source.append(-1)
         self.n_pre = [len(p) for p in self.pre]
         self.pre_of: list[list[int]] = [[] for _ in range(self.n)]
         self.add_of: list[list[int]] = [[] for _ in range(self.n)]
@@ -217,24 +220,39 @@ class LMCut:
     incremental h_max update. After each round, the estimate so far plus h_max under
     the remaining costs is admissible too (a cost partition), so the largest such sum
     is returned; with `cap`, the computation stops as soon as that sum reaches it.
+
+    `with_landmarks` also returns the landmarks' cost partition: their total and, per
+    action, the cost of the landmarks it belongs to. Each cut is a disjunctive action
+    landmark of the state; one that does not contain action a is a landmark of the
+    state after a too, so total - charge[a] is a lower bound there (docs/search.md).
     """
 
     def __init__(self, problem: SearchProblem) -> None:
         self.graph = _RelaxedGraph(problem)
 
     def __call__(self, state: int, cap: int | None = None) -> int | None:
+        return self._run(state, cap, None)[0]
+
+    def with_landmarks(self, state: int, cap: int | None = None) -> tuple[int | None, int, dict[int, int]]:
+        """(estimate, total cost of the landmarks found, action -> cost of the landmarks containing it)."""
+        charge: dict[int, int] = {}
+        value, total = self._run(state, cap, charge)
+        return value, total, charge
+
+    def _run(self, state: int, cap: int | None, charge: dict[int, int] | None) -> tuple[int | None, int]:
         g = self.graph
         start = g.start(state)
         cost = g.cost[:]
         explored = g.explore(start, cost, INF if cap is None else cap)
         if explored is None:
-            return cap
+            return cap, 0
         hv, supporter = explored
         goal = g.goal_fact
         v = hv[goal]
         if v == INF:
-            return None
+            return None, 0
         best = v
+        source = g.source
         pre, add, pre_of, add_of, n = g.pre, g.add, g.pre_of, g.add_of, g.n
         supp_cost = [hv[s] if s >= 0 else INF for s in supporter]
         h = 0
@@ -272,6 +290,10 @@ class LMCut:
                                 stack.append(q)
             m = min([cost[a] for a in cut])
             h += m
+            if charge is not None and m:
+                for a in cut:
+                    i = source[a]
+                    charge[i] = charge.get(i, 0) + m
             heap = []
             for a in cut:
                 ca = cost[a] - m
@@ -309,7 +331,49 @@ class LMCut:
                 best = h + v
                 if cap is not None and best >= cap:
                     break
-        return int(best)
+        return int(best), h
+
+
+def projection_cost(problem: SearchProblem, pattern: int, cost: list[int], max_states: int = 50_000) -> int | None:
+    """The cheapest `cost` of a plan of the projection of `problem` onto the facts in `pattern`.
+
+    The projection keeps each action's preconditions (positive and negative) and
+    effects on `pattern` and its cost under `cost`; every plan of `problem` maps to a
+    plan of the projection with the same cost, so the result is a lower bound on the
+    `cost` of every plan (a pattern database value at the initial state). It is found
+    by Dijkstra over the abstract states; after `max_states` of them it returns the
+    cost reached so far, still a lower bound. None: the projection has no plan.
+    """
+    actions = {}
+    for pre, neg, add, dele, c in zip(problem.pre, problem.neg, problem.add, problem.delete, cost, strict=True):
+        add &= pattern
+        dele &= pattern & ~add
+        if not (add | dele):
+            continue  # no effect on the pattern: a self-loop of the projection
+        key = (pre & pattern, neg & pattern, add, dele)
+        if actions.get(key, c + 1) > c:
+            actions[key] = c
+    moves = [(*k, c) for k, c in actions.items()]
+    goal, goal_neg = problem.goal & pattern, problem.goal_neg & pattern
+    start = problem.init & pattern
+    dist = {start: 0}
+    heap = [(0, start)]
+    while heap:
+        d, s = heappop(heap)
+        if d > dist[s]:
+            continue
+        if s & goal == goal and not s & goal_neg:
+            return d
+        if len(dist) > max_states:
+            return d
+        for pre, neg, add, dele, c in moves:
+            if s & pre == pre and not s & neg:
+                t = (s & ~dele) | add
+                nd = d + c
+                if nd < dist.get(t, nd + 1):
+                    dist[t] = nd
+                    heappush(heap, (nd, t))
+    return None
 
 
 def make(name: str, problem: SearchProblem) -> Heuristic:

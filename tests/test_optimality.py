@@ -1,0 +1,256 @@
+"""The optimality test C3 (learning/optimality.py) against independent exhaustive checks.
+
+Random tiny domains (the generator of test_random_domains.py) and random models of
+their model space: each model's verdict on each trace is recomputed from scratch, the
+model written as PDDL, read back and grounded, C1 and C2 by execution and C3 by a
+plain uniform-cost search over all states. The model tester must agree on every
+(model, trace), whichever of C3's steps (a proven task, the split bound, a search)
+answered. Then the pieces on their own: coverage by a proven task (monotonicity),
+the split bound on Rovers without `calibrated`, the projection bound, and the
+landmark bound that A* passes from a state to its successors.
+"""
+
+from __future__ import annotations
+
+import heapq
+import random
+
+import pytest
+
+from concretize.learning.modelspace import (
+    ADD,
+    DEL,
+    PRE,
+    CandidateModel,
+    ModelSpace,
+    canonical_model,
+    canonical_predicate,
+)
+from concretize.learning.modeltest import ModelPatch, ModelTester
+from concretize.learning.optimality import ProvenTasks, counting_pattern
+from concretize.learning.successors import SuccessorGenerator
+from concretize.planning.astar import SearchProblem, relevant_actions
+from concretize.planning.backends import BuiltinPlanner
+from concretize.planning.execution import reaches_goal, unjustified_step
+from concretize.planning.grounding import Task, ground
+from concretize.planning.heuristics import LMCut, projection_cost
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
+from concretize.traces.teacher import teacher_traces
+from test_random_domains import _case
+
+from conftest import ipc
+
+
+def _cheapest(task: Task, init: int, below: int) -> int | None:
+    """The cost of a cheapest strict plan from `init` if it is below `below`, by plain Dijkstra."""
+    if below <= 0:
+        return None
+    best = {init: 0}
+    heap = [(0, init)]
+    while heap:
+        g, s = heapq.heappop(heap)
+        if g > best[s]:
+            continue
+        if task.is_goal(s):
+            return g
+        for a in task.actions:
+            if s & a.pre == a.pre and not s & a.pre_neg:
+                t = (s & ~a.delete) | a.add
+                if g + a.cost < min(below, best.get(t, below)):
+                    best[t] = g + a.cost
+                    heapq.heappush(heap, (g + a.cost, t))
+    return None
+
+
+def _independent_verdict(model: CandidateModel, trace) -> bool:
+    """C1, C2 and C3 of `trace` in `model` (no unknown start facts), from the model's PDDL."""
+    domain = parse_domain_text(domain_to_pddl(model.domain))
+    task = ground(domain, trace.problem)
+    plan = [task.action(op, args) for op, args in trace.plan.steps]
+    if not reaches_goal(task, plan) or unjustified_step(task, plan) is not None:
+        return False
+    return _cheapest(task, task.init, trace.cost) is None
+
+
+def _random_models(space: ModelSpace, rng: random.Random, count: int, max_edits: int) -> list[CandidateModel]:
+    """Random walks of single edits from M~; each walk's models in order, so that models
+    with more preconditions or deletes than an earlier one come up (ProvenTasks covers them)."""
+    gen = SuccessorGenerator(space, space.max_arity, 2, max_edits)
+    models: dict = {}
+    while len(models) < count:
+        key = ()
+        for _ in range(rng.randint(1, max_edits)):
+            succ = sorted(gen.all_single_edits(key))
+            if not succ:
+                break
+            key = rng.choice(succ)
+            models.setdefault(key, None)
+    return [CandidateModel(space, k) for k in models]
+
+
+SEEDS = range(40)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_model_test_agrees_with_an_exhaustive_search_on_random_models(seed):
+    case = _case(seed)
+    if case is None:
+        pytest.skip("no case in 20 tries where the removal makes M~ fail")
+    incomplete, traces, settings = case
+    space = ModelSpace(incomplete, settings["max_arity"])
+    tester = ModelTester(space, traces)
+    rng = random.Random(seed)
+    for model in _random_models(space, rng, 30, 3):
+        edits = tester.patch_edits(model)
+        for ctx in tester.contexts:
+            ours = tester.test_trace(model, edits, ctx).passed
+            assert ours == _independent_verdict(model, ctx.trace), (model.key, ctx.trace.name)
+
+
+def test_proven_tasks_and_searches_both_answer_questions_of_the_random_cases():
+    """The agreement above is not vacuous: C3 questions are answered both ways, with proofs and plans."""
+    proven = searches = refuted = 0
+    for seed in SEEDS:
+        case = _case(seed)
+        if case is None:
+            continue
+        incomplete, traces, settings = case
+        space = ModelSpace(incomplete, settings["max_arity"])
+        tester = ModelTester(space, traces)
+        for model in _random_models(space, random.Random(seed), 30, 3):
+            edits = tester.patch_edits(model)
+            for ctx in tester.contexts:
+                tester.test_trace(model, edits, ctx)
+        proven += tester.c3_stats.proven_tasks
+        searches += tester.c3_stats.searches
+        refuted += tester.c3_stats.refuted
+    assert proven > 0
+    assert searches > refuted > 0
+
+
+@pytest.fixture(scope="module")
+def rovers():
+    """Rovers without `calibrated`, teacher traces of the corpus problems p01-p04."""
+    complete = parse_domain(ipc("rovers"))
+    problems = [(p, parse_problem(ipc("rovers", f"{p}.pddl"), complete)) for p in ("p01", "p02", "p03", "p04")]
+    incomplete, traces = teacher_traces(complete, frozenset({"calibrated"}), problems, BuiltinPlanner())
+    return complete, incomplete, traces
+
+
+def _calibrated_models(space: ModelSpace) -> dict[str, CandidateModel]:
+    """Two ways to require a calibration per image: a 0-ary token and the true (camera, rover) predicate."""
+    ops = {op.name: i for i, op in enumerate(space.domain.operators)}
+    cal, take = ops["calibrate"], ops["take_image"]
+    token = canonical_predicate(0, [(cal, ADD, ()), (take, PRE, ()), (take, DEL, ())])
+    # calibrate(?r ?i ?t ?w), take_image(?r ?p ?o ?i ?m): the atom (?i ?r)
+    true = canonical_predicate(2, [(cal, ADD, (1, 0)), (take, PRE, (3, 0)), (take, DEL, (3, 0))])
+    return {name: CandidateModel(space, canonical_model([k])) for name, k in (("token", token), ("true", true))}
+
+
+def test_split_bound_proves_the_calibrated_models_optimal_without_search(rovers):
+    _, incomplete, traces = rovers
+    space = ModelSpace(incomplete, 2)
+    tester = ModelTester(space, traces)
+    for name, model in _calibrated_models(space).items():
+        edits = tester.patch_edits(model)
+        verdicts = [tester.test_trace(model, edits, ctx).passed for ctx in tester.contexts]
+        assert verdicts == [_independent_verdict(model, t) for t in traces], name
+    assert all(_independent_verdict(_calibrated_models(space)["true"], t) for t in traces)
+    stats = tester.c3_stats
+    # Traces whose images need a calibration each are proved by the split bound alone.
+    assert stats.split_bound >= 2
+    assert stats.split_bound + stats.proven_tasks + stats.searches == tester.c3_calls
+
+
+def test_counting_pattern_follows_the_new_atom_to_the_goals_that_need_it(rovers):
+    _, incomplete, traces = rovers
+    space = ModelSpace(incomplete, 2)
+    tester = ModelTester(space, traces)
+    model = _calibrated_models(space)["token"]
+    ctx = tester.contexts[2]
+    patch = ModelPatch(ctx, tester.patch_edits(model))
+    p = patch.search_problem(0)
+    r = p.restricted(relevant_actions(p))
+    pattern = counting_pattern(r, ctx.new_bits, 14)
+    names = {ctx.task.facts[i].predicate for i in range(len(ctx.task.facts)) if pattern >> i & 1}
+    assert names == {"pred_1", "have_image", "communicated_image_data"}
+
+
+def test_a_task_with_more_preconditions_fewer_adds_and_more_deletes_is_covered():
+    # facts: 0 = goal, 1 = new atom; actions: a0 makes the goal and needs 1, a1 adds 1
+    base = SearchProblem(2, 0, 1, 0, [0, 0], [0, 0], [1, 0], [0, 0], [1, 1])
+    proven = ProvenTasks(base)
+    stored = SearchProblem(2, 0, 1, 0, [2, 0], [0, 0], [1, 2], [0, 0], [1, 1])
+    proven.add(stored.init, proven.delta(stored))
+    tighter = [
+        SearchProblem(2, 0, 1, 0, [2, 2], [0, 0], [1, 2], [0, 0], [1, 1]),  # another precondition
+        SearchProblem(2, 0, 1, 0, [2, 0], [0, 0], [1, 0], [0, 0], [1, 1]),  # an add removed
+        SearchProblem(2, 0, 1, 0, [2, 0], [0, 0], [1, 2], [2, 0], [1, 1]),  # a delete
+    ]
+    for p in tighter:
+        assert proven.covers(p.init, proven.delta(p))
+    looser = [
+        SearchProblem(2, 2, 1, 0, [2, 0], [0, 0], [1, 2], [0, 0], [1, 1]),  # the atom true at the start
+        SearchProblem(2, 0, 1, 0, [0, 0], [0, 0], [1, 2], [0, 0], [1, 1]),  # a precondition dropped
+        SearchProblem(2, 0, 1, 0, [2, 0], [0, 0], [3, 2], [0, 0], [1, 1]),  # an add more
+    ]
+    for p in looser:
+        assert not proven.covers(p.init, proven.delta(p))
+
+
+def _state_space(p: SearchProblem) -> tuple[list[int], dict[int, int]]:
+    """Reachable states and their exact goal distances (backward Dijkstra)."""
+    acts = list(zip(p.pre, p.neg, p.add, p.delete, p.cost, strict=True))
+    states, edges, stack = {p.init}, [], [p.init]
+    while stack:
+        s = stack.pop()
+        for pre, neg, add, dele, cost in acts:
+            if s & pre == pre and not s & neg:
+                t = (s & ~dele) | add
+                edges.append((s, t, cost))
+                if t not in states:
+                    states.add(t)
+                    stack.append(t)
+    into: dict[int, list[tuple[int, int]]] = {}
+    for s, t, c in edges:
+        into.setdefault(t, []).append((s, c))
+    dist = {s: 0 for s in states if s & p.goal == p.goal and not s & p.goal_neg}
+    heap = [(0, s) for s in dist]
+    while heap:
+        d, t = heapq.heappop(heap)
+        if d > dist[t]:
+            continue
+        for s, c in into.get(t, ()):
+            if d + c < dist.get(s, d + c + 1):
+                dist[s] = d + c
+                heapq.heappush(heap, (d + c, s))
+    return sorted(states), dist
+
+
+@pytest.mark.parametrize("problem", ["p01.pddl", "p02.pddl"])
+def test_landmark_and_projection_bounds_never_exceed_the_exact_distance(problem):
+    domain = parse_domain(ipc("rovers"))
+    task = ground(domain, parse_problem(ipc("rovers", problem), domain))
+    full = SearchProblem.from_task(task)
+    p = full.restricted(relevant_actions(full))
+    states, dist = _state_space(p)
+    lmcut = LMCut(p)
+    acts = list(zip(p.pre, p.neg, p.add, p.delete, strict=True))
+    rng = random.Random(3)
+    patterns = [sum(1 << f for f in rng.sample(range(p.n_facts), 6)) for _ in range(4)]
+    checked = 0
+    for s in states[:: max(1, len(states) // 300)]:
+        if s not in dist:
+            continue
+        value, total, charge = lmcut.with_landmarks(s)
+        assert total <= value <= dist[s]
+        for i, (pre, neg, add, dele) in enumerate(acts):
+            if s & pre == pre and not s & neg:
+                t = (s & ~dele) | add
+                if t in dist:
+                    assert total - charge.get(i, 0) <= dist[t]
+                    checked += 1
+        here = SearchProblem(p.n_facts, s, p.goal, p.goal_neg, p.pre, p.neg, p.add, p.delete, p.cost)
+        for pattern in patterns:
+            assert projection_cost(here, pattern, p.cost) <= dist[s]
+    assert checked > 100
