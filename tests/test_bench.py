@@ -14,10 +14,12 @@ import pytest
 
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.report import write_report
-from concretize.evaluation.runner import append_record, read_results, run_pair
+from concretize.evaluation.results import append_record, load_results, read_results
+from concretize.evaluation.runner import pairs_to_run, run_pair
 from concretize.evaluation.suites import Suite
 from concretize.learning.modelspace import ModelSpace
-from concretize.learning.successors import SuccessorGenerator
+
+from helpers import single_edits
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 TINY = Configuration("tiny-box", "packing", ("box_open",), seed=1, traces=2, tests=2, max_arity=2,
@@ -30,6 +32,7 @@ def records():
     return {m: run_pair(TINY, m, SUITE) for m in ("bf", "ss", "os")}
 
 
+@pytest.mark.slow
 def test_a_configuration_end_to_end(records):
     bf, ss, os_ = records["bf"], records["ss"], records["os"]
     for r in (bf, ss, os_):
@@ -42,10 +45,9 @@ def test_a_configuration_end_to_end(records):
     assert not ss["true_model_found"]
     # BF tests every model of cost <= 2 (the candidate's cost): count them independently.
     space = ModelSpace(TINY.incomplete, TINY.max_arity)
-    gen = SuccessorGenerator(space, TINY.max_arity, 1, 2)
     level, total = {()}, 1
     for _ in range(2):
-        level = set().union(*(gen.all_single_edits(k) for k in level))
+        level = set().union(*(single_edits(space, k, TINY.max_arity, 1) for k in level))
         total += len(level)
     assert bf["models_searched"] == total
     assert ss["models_searched"] < bf["models_searched"]
@@ -59,23 +61,33 @@ def test_a_configuration_end_to_end(records):
     assert "plan_success" not in bf  # BF records carry only the default plans
 
 
-def test_an_online_search_that_dead_ends_is_recorded_with_its_figures(tmp_path):
-    """Gold-miner without holds-laser: OS keeps the one candidate of traces 1-2, which no edit
-    within max_changes = 4 repairs for trace 3, so OS ends with none (SS finds 2): a result, not an error."""
+@pytest.mark.slow
+def test_the_papers_online_search_dead_ends_where_ours_restarts(tmp_path):
+    """Gold-miner without holds-laser: the paper's OS keeps the one candidate of traces 1-2, which no
+    edit within max_changes = 4 repairs for trace 3, so it ends with none (a result, not an error);
+    ours restarts that iteration from M~ with traces 1-3 and ends with SS's candidates."""
     suite = Suite("test", ("miner-laser",), time_limit=60, plan_time_limit=10, max_tests=2, fig2=False)
-    r = run_pair("miner-laser", "os", suite)
-    assert r["status"] == "ok"
-    assert r["candidates"] == 0 and r["candidates_by_traces"] == [1, 1, 0]
-    assert r["models_searched"] > 0
-    assert r["tests"] == 2 and r["plan_success"] == 0 and r["avg_cost_increase"] is None
-    append_record(tmp_path / "r.jsonl", r)
+    paper, ours, ss = (run_pair("miner-laser", m, suite) for m in ("os-paper", "os", "ss"))
+    assert paper["status"] == ours["status"] == "ok"
+    assert paper["candidates"] == 0 and paper["candidates_by_traces"] == [1, 1, 0]
+    assert paper["models_searched"] > 0 and paper["os_restarts"] == 0
+    assert paper["tests"] == 2 and paper["plan_success"] == 0 and paper["avg_cost_increase"] is None
+    assert ours["os_restarts"] == 1 and ours["candidates_by_traces"][:3] == [1, 1, ss["candidates"]]
+    assert ours["candidates"] == ss["candidates"] == 2
+    assert ours["plan_success"] == ss["plan_success"] == 2
+    for r in (paper, ours):
+        append_record(tmp_path / "r.jsonl", r)
     write_report(tmp_path / "r.jsonl", tmp_path / "report")
     md = (tmp_path / "report" / "table1.md").read_text()
-    assert "| Miner: holds-laser | 4 | - | - | " + str(r["models_searched"]) + " | - | - | 0 |" in md
-    assert "OS finished without any candidate model in miner-laser" in md
-    assert "OS robust plans succeed in M* on 0 of 2 held-out problems where the default plan fails" in md
+    assert "| Miner: holds-laser | 4 | - | - | " + str(ours["models_searched"]) + " | - | - | 2 |" in md
+    assert "OS (paper) finished without any candidate model in miner-laser" in md
+    assert "OS (paper) robust plans succeed in M* on 0 of 2 held-out problems where the default plan fails" in md
+    assert "OS restarted from M~ with every trace so far (iterations) in miner-laser (1)" in md
+    online = f"| Miner: holds-laser | 4 | {ours['models_searched']} | {paper['models_searched']} | 2 | 0 |"
+    assert online in md
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_and_writes_each_record_once(tmp_path):
     results = tmp_path / "results.jsonl"
     cmd = [sys.executable, "-m", "concretize.cli", "bench", "--suite", "quick", "--only", "packing-box",
@@ -120,6 +132,7 @@ def _state(pid: int) -> str | None:
         return None
 
 
+@pytest.mark.slow
 def test_bench_runs_only_the_methods_asked_for(tmp_path, capsys):
     from concretize.cli import main
 
@@ -130,17 +143,94 @@ def test_bench_runs_only_the_methods_asked_for(tmp_path, capsys):
     assert "1 record(s) written" in capsys.readouterr().out
 
 
-def test_a_line_cut_short_by_a_kill_is_ignored(tmp_path):
+def test_a_line_cut_short_by_a_kill_is_ignored_and_the_next_record_gets_its_own_line(tmp_path):
+    """The issue's case: the next record was appended onto the torn line and silently lost."""
     results = tmp_path / "r.jsonl"
-    append_record(results, {"config": "a", "method": "ss", "status": "ok"})
+    first, second, third = _fixture_records()
+    append_record(results, first)
     with results.open("a") as f:
         f.write('{"config": "b", "method": "ss", "sta')  # the write a kill interrupted
-    assert [r["config"] for r in read_results(results)] == ["a"]
+    found = load_results(results)
+    assert found.records == [first]
+    assert found.problems == [f"{results}:2: a record cut short (a write that was interrupted); ignored"]
+    append_record(results, second)  # as the runner does: the torn end is removed first
+    append_record(results, third)
+    assert read_results(results) == [first, second, third]
+    assert results.read_text().count("\n") == 3
 
 
+def test_a_record_appended_onto_a_torn_line_by_an_older_runner_is_repaired(tmp_path):
+    results = tmp_path / "r.jsonl"
+    first, second, _ = _fixture_records()
+    results.write_text(json.dumps(first) + "\n" + '{"config": "b", "meth' + json.dumps(second) + "\n")
+    found = load_results(results)
+    assert found.records == [first, second]
+    assert found.problems == [f"{results}:2: a record cut short by a crash, then a complete one: that one is read"]
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda r: r.pop("models_searched"), "a 'ok' record lacks models_searched; the record is rejected"),
+        (lambda r: r.pop("status"), "'status' is missing or not one of ok, timeout, error"),
+        (lambda r: r.update(learn_seconds="3.1"), "'learn_seconds' has the wrong type"),
+        (lambda r: r.update(plan_success=None, tests=None), "'tests' has the wrong type"),
+        (lambda r: r.pop("tests"), "it has plan figures but no 'tests'"),
+    ],
+)
+def test_a_record_lacking_result_fields_is_rejected_by_report_and_run_again_by_bench(tmp_path, damage, message):
+    from concretize.cli import main
+
+    results = tmp_path / "r.jsonl"
+    records = _fixture_records()
+    damage(records[1])
+    results.write_text("".join(json.dumps(r) + "\n" for r in records))
+    found = load_results(results)
+    assert found.records == [records[0], records[2]]
+    assert found.problems == [f"{results}:2: {message}"] or message in found.problems[0]
+    # report: the record is left out, with a warning naming the line (no KeyError)
+    out = tmp_path / "report"
+    warnings: list[str] = []
+    paths = write_report(results, out, warn=warnings.append)
+    assert len(paths) == 5 and warnings == found.problems
+    assert "2 records from `r.jsonl` (1 line(s) of it left out, see the warnings)" in (out / "table1.md").read_text()
+    # bench: the pair of the rejected record is not done, it runs again
+    suite = Suite("test", ("rovers-cal",), time_limit=1, plan_time_limit=1, methods=("bf", "ss", "os"))
+    assert pairs_to_run(suite, found.records) == [("rovers-cal", "ss")]
+    assert main(["report", str(results), "--out", str(tmp_path / "again")]) == 0
+
+
+def test_bench_refuses_a_file_that_is_not_a_results_file(tmp_path, capsys):
+    from concretize.cli import main
+
+    notes = tmp_path / "notes.txt"
+    notes.write_text("my notes\n")
+    argv = ["bench", "--suite", "quick", "--only", "packing-box", "--methods", "os", "--results", str(notes)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"concretize: error: {notes}: is not a results file of `concretize bench` (line 1 is not a record); "
+        "choose another --results\n"
+    )
+    assert notes.read_text() == "my notes\n"
+
+
+@pytest.mark.parametrize("where", ["directory", "parent is a file"])
+def test_bench_checks_the_results_file_before_any_pair_runs(tmp_path, capsys, where):
+    from concretize.cli import main
+
+    results = tmp_path / "dir.jsonl" if where == "directory" else tmp_path / "file" / "r.jsonl"
+    (tmp_path / "dir.jsonl").mkdir()
+    (tmp_path / "file").write_text("x")
+    assert main(["bench", "--suite", "quick", "--only", "packing-box", "--results", str(results)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"concretize: error: {results}: ") and len(err.splitlines()) == 1  # no progress: no pair ran
+
+
+@pytest.mark.slow
 def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     paths = write_report(FIXTURES / "bench_results.jsonl", tmp_path)
-    assert [p.name for p in paths] == ["table1.md", "table1.csv", "fig2.png", "fig2.svg"]
+    assert [p.name for p in paths] == ["table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg"]
     md = (tmp_path / "table1.md").read_text()
     # Our row: BF timed out (dashes), SS and OS finished; the paper's rows follow it.
     row = "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |"
@@ -160,7 +250,7 @@ def test_report_of_an_empty_file_is_a_clear_error(tmp_path, capsys):
 
     (tmp_path / "empty.jsonl").write_text("")
     assert main(["report", str(tmp_path / "empty.jsonl"), "--out", str(tmp_path / "out")]) == 2
-    assert "no records" in capsys.readouterr().err
+    assert "no complete records" in capsys.readouterr().err
 
 
 def _fixture_records() -> list[dict]:

@@ -9,10 +9,9 @@ from concretize.data import data_path
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.modeltest import ModelTester
 from concretize.learning.settings import LearnSettings
-from concretize.learning.successors import SuccessorGenerator
 from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner
 
-from helpers import check_candidate, keys, packing_traces, traces_for
+from helpers import check_candidate, keys, packing_traces, reference_bf, single_edits, traces_for
 
 PACKING = data_path("packing", "domain.pddl")
 
@@ -136,7 +135,14 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("domain,removed,problems,settings", CASES)
+# The cases of a second or more each are left out of make test-fast.
+SLOW = {5, 8, 15}
+
+
+@pytest.mark.parametrize(
+    "domain,removed,problems,settings",
+    [pytest.param(*c, marks=pytest.mark.slow) if i in SLOW else c for i, c in enumerate(CASES)],
+)
 def test_ss_finds_exactly_the_models_bf_finds(domain, removed, problems, settings, fd):
     # Theorem 4 (completeness) with Theorem 3 (soundness): same candidates, same weights.
     incomplete, traces = traces_for(domain, removed, problems)
@@ -152,6 +158,19 @@ def test_ss_finds_exactly_the_models_bf_finds(domain, removed, problems, setting
         check_candidate(c.model, c.init_facts, traces, [BuiltinPlanner(), fd])
 
 
+@pytest.mark.parametrize(
+    "domain,removed,problems,settings",
+    [pytest.param(*c, marks=pytest.mark.slow) if i in SLOW else c for i, c in enumerate(CASES)],
+)
+def test_bf_returns_what_whole_levels_of_single_edits_return(domain, removed, problems, settings):
+    # The independent check of BF's enumeration and of its judging children by their
+    # parent's repairs: levels of single-edit successors, every model fully tested.
+    incomplete, traces = traces_for(domain, removed, problems)
+    s = LearnSettings(method="bf", **settings)
+    bf = learn(incomplete, traces, s)
+    assert (keys(bf), bf.stats.models_searched) == reference_bf(incomplete, traces, s)
+
+
 @pytest.mark.parametrize("domain,removed,problems,settings", CASES[:6])
 def test_no_model_with_fewer_edits_passes(domain, removed, problems, settings):
     # Minimality, checked by enumerating every model below the candidates' cost
@@ -161,14 +180,13 @@ def test_no_model_with_fewer_edits_passes(domain, removed, problems, settings):
     result = learn(incomplete, traces, s)
     cost = min(c.model.cost for c in result.candidates)
     space = ModelSpace(incomplete, s.max_arity)
-    gen = SuccessorGenerator(space, s.max_arity, s.max_predicates, cost - 1 if cost > 1 else 0)
     tester = ModelTester(space, traces, s.init_facts, BuiltinPlanner())
     level = {()}
     for _ in range(cost):
         for key in level:
             outcomes = tester.test(CandidateModel(space, key))
             assert not all(o.passed for o in outcomes) or len(outcomes) < len(traces)
-        level = set().union(*(gen.all_single_edits(k) for k in level)) if gen.max_changes else set()
+        level = set().union(*(single_edits(space, k, s.max_arity, s.max_predicates) for k in level))
 
 
 @pytest.mark.parametrize("domain,removed,problems,settings", [c for c in CASES if len(c[2]) == 1])
@@ -181,16 +199,23 @@ def test_os_equals_ss_on_a_single_trace(domain, removed, problems, settings):
 
 
 def test_os_reports_candidates_failing_an_earlier_trace_and_recheck_removes_them():
-    # Trace 1 (one cup) admits the 0-ary flag; trace 2 (two cups) seeded with it finds
-    # a model passing trace 2 only. Without --recheck that is reported; with it, not.
-    incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl", "coffee-2.pddl"])
-    plain = learn(incomplete, traces, LearnSettings(method="os", max_arity=1))
-    recheck = learn(incomplete, traces, LearnSettings(method="os", max_arity=1, recheck=True))
-    ss = learn(incomplete, traces, LearnSettings(method="ss", max_arity=1))
-    assert keys(recheck) <= keys(ss) | keys(recheck)
-    for c in recheck.candidates:
-        assert not c.failed_traces
-    assert plain.stats.fail_earlier_trace == sum(1 for c in plain.candidates if c.failed_traces)
+    # The printer without `printed`, 0-ary predicates: trace printer-3 delivers m1, which is cool
+    # from the start, so both "print sets a flag that apply_coolant consumes" and "... that deliver
+    # consumes" explain it. OS's second iteration tests printer-2 alone and keeps both, but the
+    # second fails printer-3 (deliver m1 finds no flag); --recheck also tests printer-3 and drops
+    # it, leaving SS's candidate.
+    incomplete, traces = traces_for("printer.pddl", {"printed"}, ["printer-3.pddl", "printer-2.pddl"])
+    bounds = {"max_arity": 0, "max_changes": 4}
+    plain = learn(incomplete, traces, LearnSettings(method="os", **bounds))
+    recheck = learn(incomplete, traces, LearnSettings(method="os", recheck=True, **bounds))
+    ss = learn(incomplete, traces, LearnSettings(method="ss", **bounds))
+    failing = {c.model.key: c.failed_traces for c in plain.candidates if c.failed_traces}
+    assert list(failing.values()) == [["printer-3"]]
+    assert plain.stats.fail_earlier_trace == 1
+    assert [it.candidates for it in plain.stats.iterations] == [2, 2]
+    assert [it.candidates for it in recheck.stats.iterations] == [2, 1]
+    assert recheck.stats.fail_earlier_trace == 0 and not any(c.failed_traces for c in recheck.candidates)
+    assert keys(recheck) == keys(plain) - set(failing) == keys(ss)
 
 
 def test_budget_stops_the_search_and_says_so():
@@ -199,6 +224,13 @@ def test_budget_stops_the_search_and_says_so():
     assert not result.complete
     assert result.stats.models_searched == 50
     assert "model budget" in result.stats.stop_reason
+
+
+def test_bf_honours_the_memory_limit_while_it_enumerates():
+    incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
+    result = learn(incomplete, traces, LearnSettings(method="bf", max_arity=1, max_changes=4, memory_limit=1))
+    assert not result.complete
+    assert "memory limit" in result.stats.stop_reason
 
 
 def test_c3_with_fast_downward_gives_the_same_candidates(fd):

@@ -17,28 +17,22 @@ import random
 
 import pytest
 
-from concretize.learning.modelspace import (
-    ADD,
-    DEL,
-    PRE,
-    CandidateModel,
-    ModelSpace,
-    canonical_model,
-    canonical_predicate,
-)
+from concretize.learning.modelspace import CandidateModel, ModelSpace, canonical_model, canonical_predicate
 from concretize.learning.modeltest import ModelPatch, ModelTester
 from concretize.learning.optimality import ProvenTasks, counting_pattern
-from concretize.learning.successors import SuccessorGenerator
-from concretize.planning.astar import SearchProblem, relevant_actions
+from concretize.planning.astar import relevant_actions
 from concretize.planning.backends import BuiltinPlanner
 from concretize.planning.execution import reaches_goal, unjustified_step
 from concretize.planning.grounding import Task, ground
 from concretize.planning.heuristics import LMCut, projection_cost
+from concretize.planning.search_problem import SearchProblem
+from concretize.strips.model import Part
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
 from concretize.traces.teacher import teacher_traces
-from test_random_domains import _case
+from test_random_domains import _attempt
 
 from conftest import ipc
+from helpers import single_edits
 
 
 def _cheapest(task: Task, init: int, below: int) -> int | None:
@@ -72,15 +66,24 @@ def _independent_verdict(model: CandidateModel, trace) -> bool:
     return _cheapest(task, task.init, trace.cost) is None
 
 
+def _case(seed: int):
+    """(M~, traces, settings) of the first draw of test_random_domains' generator where M~ fails."""
+    rng = random.Random(seed)
+    for _ in range(100):
+        case = _attempt(rng)
+        if case is not None:
+            return case
+    return None
+
+
 def _random_models(space: ModelSpace, rng: random.Random, count: int, max_edits: int) -> list[CandidateModel]:
     """Random walks of single edits from M~; each walk's models in order, so that models
     with more preconditions or deletes than an earlier one come up (ProvenTasks covers them)."""
-    gen = SuccessorGenerator(space, space.max_arity, 2, max_edits)
     models: dict = {}
     while len(models) < count:
         key = ()
         for _ in range(rng.randint(1, max_edits)):
-            succ = sorted(gen.all_single_edits(key))
+            succ = sorted(single_edits(space, key, space.max_arity, 2))
             if not succ:
                 break
             key = rng.choice(succ)
@@ -91,11 +94,12 @@ def _random_models(space: ModelSpace, rng: random.Random, count: int, max_edits:
 SEEDS = range(40)
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+# make test-fast runs the first 6 seeds.
+@pytest.mark.parametrize("seed", [s if s < 6 else pytest.param(s, marks=pytest.mark.slow) for s in SEEDS])
 def test_model_test_agrees_with_an_exhaustive_search_on_random_models(seed):
     case = _case(seed)
     if case is None:
-        pytest.skip("no case in 20 tries where the removal makes M~ fail")
+        pytest.skip("no draw in 100 where the removal makes M~ fail")
     incomplete, traces, settings = case
     space = ModelSpace(incomplete, settings["max_arity"])
     tester = ModelTester(space, traces)
@@ -107,6 +111,7 @@ def test_model_test_agrees_with_an_exhaustive_search_on_random_models(seed):
             assert ours == _independent_verdict(model, ctx.trace), (model.key, ctx.trace.name)
 
 
+@pytest.mark.slow
 def test_proven_tasks_and_searches_both_answer_questions_of_the_random_cases():
     """The agreement above is not vacuous: C3 questions are answered both ways, with proofs and plans."""
     proven = searches = refuted = 0
@@ -141,12 +146,13 @@ def _calibrated_models(space: ModelSpace) -> dict[str, CandidateModel]:
     """Two ways to require a calibration per image: a 0-ary token and the true (camera, rover) predicate."""
     ops = {op.name: i for i, op in enumerate(space.domain.operators)}
     cal, take = ops["calibrate"], ops["take_image"]
-    token = canonical_predicate(0, [(cal, ADD, ()), (take, PRE, ()), (take, DEL, ())])
+    token = canonical_predicate(0, [(cal, Part.ADD, ()), (take, Part.PRE, ()), (take, Part.DEL, ())])
     # calibrate(?r ?i ?t ?w), take_image(?r ?p ?o ?i ?m): the atom (?i ?r)
-    true = canonical_predicate(2, [(cal, ADD, (1, 0)), (take, PRE, (3, 0)), (take, DEL, (3, 0))])
+    true = canonical_predicate(2, [(cal, Part.ADD, (1, 0)), (take, Part.PRE, (3, 0)), (take, Part.DEL, (3, 0))])
     return {name: CandidateModel(space, canonical_model([k])) for name, k in (("token", token), ("true", true))}
 
 
+@pytest.mark.slow
 def test_split_bound_proves_the_calibrated_models_optimal_without_search(rovers):
     _, incomplete, traces = rovers
     space = ModelSpace(incomplete, 2)
@@ -254,3 +260,14 @@ def test_landmark_and_projection_bounds_never_exceed_the_exact_distance(problem)
         for pattern in patterns:
             assert projection_cost(here, pattern, p.cost) <= dist[s]
     assert checked > 100
+
+
+def test_the_c3_breakdown_is_written_to_the_manifest_and_read_back(rovers, tmp_path):
+    from concretize.api import learn
+    from concretize.learning.candidates import read_candidates
+
+    _, incomplete, traces = rovers
+    result = learn(incomplete, traces[:2], max_changes=3, out=tmp_path / "out")
+    c3 = result.stats.c3
+    assert c3.split_bound + c3.proven_tasks + c3.searches == result.stats.c3_calls > 0
+    assert read_candidates(tmp_path / "out").stats.c3.to_json() == c3.to_json()  # seconds rounded as written

@@ -18,10 +18,11 @@ import pytest
 
 from concretize.errors import PlannerError
 from concretize.planning import heuristics
-from concretize.planning.astar import SearchProblem, astar, relevant_actions
+from concretize.planning.astar import astar, relevant_actions
 from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
 from concretize.planning.execution import execute
 from concretize.planning.grounding import ground
+from concretize.planning.search_problem import SearchProblem
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 
 from conftest import IPC, ipc
@@ -48,6 +49,12 @@ CASES = [(d, p["file"]) for d in DOMAINS if d in INDEX for p in INDEX[d]["proble
 
 def _ids(case: tuple[str, str]) -> str:
     return f"{case[0]}/{case[1].removesuffix('.pddl')}"
+
+
+# make test-fast runs the first problem of each domain but elevators (seconds each; the others take tenths).
+FAST = {(d, problems[0]["file"]) for d, problems in ((d, INDEX[d]["problems"]) for d in DOMAINS if d in INDEX)}
+FAST -= {c for c in FAST if c[0] == "elevators"}
+MARKED = [c if c in FAST else pytest.param(c, marks=pytest.mark.slow) for c in CASES]
 
 
 @cache
@@ -89,7 +96,7 @@ def test_the_selection_covers_unit_and_action_costs():
         assert _domain(name).has_action_costs == (name in ACTION_COSTS)
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
+@pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_optimal_cost_equals_fast_downward_and_the_ipc_optimum(case, fd):
     inst = _instance(*case)
     ours = BuiltinPlanner().solve(inst)
@@ -100,7 +107,7 @@ def test_optimal_cost_equals_fast_downward_and_the_ipc_optimum(case, fd):
     _check_plan(inst, theirs)
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
+@pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_bounded_mode_agrees_with_fast_downward(case, fd):
     inst = _instance(*case)
     opt = _optimum(*case)
@@ -112,7 +119,7 @@ def test_bounded_mode_agrees_with_fast_downward(case, fd):
         _check_plan(inst, result)
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
+@pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_heuristics_are_ordered_and_agree_on_the_optimum(case):
     inst = _instance(*case)
     search = inst.search

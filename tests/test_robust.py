@@ -17,7 +17,7 @@ from concretize.planning.execution import step_ge
 from concretize.planning.grounding import ground
 from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
-from concretize.strips.model import Atom, Domain, PredicateDef, TypedName
+from concretize.strips.model import Atom, Domain, Part, PredicateDef, TypedName
 from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
 from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
@@ -59,11 +59,11 @@ REMOVED = frozenset({"not_fragile"})
 
 
 def model(incomplete: Domain, edits, arity_types=(), name: str = "pred_1") -> Domain:
-    """M~ plus one new predicate `name` and edits (operator, list, argument names)."""
+    """M~ plus one new predicate `name` and edits (operator, list label, argument names)."""
     pred = PredicateDef(name, tuple(TypedName(f"?a{i + 1}", (t,)) for i, t in enumerate(arity_types)))
     d = incomplete.with_predicate(pred)
     for op, part, args in edits:
-        d = d.with_atom(op, part, Atom(name, tuple(args)))
+        d = d.with_atom(op, Part[part.upper()], Atom(name, tuple(args)))
     return d
 
 
@@ -230,6 +230,7 @@ def test_random_instances_match_enumeration_of_all_plans(domain, problem, comple
     assert equal >= 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_random_instances_with_action_costs_match_all_plans(completions):
     incomplete = parse_domain_text(TRIP_COSTS)
@@ -305,6 +306,7 @@ PACKING_3_BOXES = """
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_packing_with_room_never_stacks(packing_candidates, completions):
     complete, cs = packing_candidates
@@ -317,6 +319,7 @@ def test_packing_with_room_never_stacks(packing_candidates, completions):
     assert evaluate_plan(complete, problem, result.plan).success_strict
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("completions", ["learned", "powerset"])
 def test_packing_stacks_only_where_it_pays(packing_candidates, completions):
     complete, cs = packing_candidates

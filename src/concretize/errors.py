@@ -1,12 +1,19 @@
-"""Errors that reach the user as one clear line, never as a traceback."""
+"""Errors that reach the user as one clear line, never as a traceback, and the command line's exit codes."""
 
 from __future__ import annotations
+
+EXIT_OK = 0
+EXIT_NEGATIVE = 1  # the answer is no: no candidate within the bounds, no plan, a plan that fails
+EXIT_BAD_INPUT = 2  # an InputError
+EXIT_PARTIAL = 3  # a budget stopped the search; the partial result is written
+EXIT_PLANNER = 4  # a PlannerError
+EXIT_INTERRUPTED = 130  # Ctrl-C (128 + the signal's number: SIGTERM 143); the partial result is written
 
 
 class ConcretizeError(Exception):
     """Base class of every error the command line reports and exits on."""
 
-    exit_code = 2
+    exit_code = EXIT_BAD_INPUT
 
     def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
         super().__init__(message)
@@ -52,10 +59,33 @@ class UnsupportedFeatureError(InputError):
     """A PDDL feature outside typed STRIPS with the SPEC's extensions."""
 
 
+class OutputError(ConcretizeError):
+    """An output that cannot be written where asked, or must not be (it is an input, or not ours)."""
+
+
 class PlannerError(ConcretizeError):
     """A planner backend failed for a reason other than the task itself."""
 
-    exit_code = 4
+    exit_code = EXIT_PLANNER
+
+
+class Interrupted(KeyboardInterrupt):
+    """A termination signal the command line turns into Ctrl-C's behaviour: stop, write the partial result."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+    @property
+    def reason(self) -> str:
+        """The stop reason recorded with a partial result."""
+        import signal
+
+        return "interrupted" if self.signum == signal.SIGINT else f"interrupted by {signal.Signals(self.signum).name}"
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
 
 
 def line_of(text: str, offset: int) -> int:

@@ -6,6 +6,10 @@ import argparse
 import sys
 import time
 
+from concretize.cli.options import finite_float
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK
+from concretize.evaluation import SUITE_METHODS
+
 
 class _SuiteProgress:
     """Configurations done / running / left and the elapsed time; one line per finished pair off a terminal."""
@@ -32,6 +36,10 @@ class _SuiteProgress:
     def done(self) -> None:
         if self.tty:
             sys.stderr.write("\n")
+
+
+def _warn(message: str) -> None:
+    print(f"concretize: warning: {message}", file=sys.stderr)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -61,22 +69,22 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(f"skipping {name}: {why}", file=sys.stderr)
     progress = _SuiteProgress()
     try:
-        written = run_suite(chosen, args.results, args.workers, progress)
+        written = run_suite(chosen, args.results, args.workers, progress, warn=_warn)
     finally:
         progress.done()
     errors = [r for r in written if r.get("status") == "error"]
     print(f"{len(written)} record(s) written to {args.results}; {len(errors)} error(s)")
     for r in errors:
         print(f"  {r['config']} {r['method']}: {r['error']}")
-    return 1 if errors else 0
+    return EXIT_NEGATIVE if errors else EXIT_OK
 
 
 def cmd_report(args: argparse.Namespace) -> int:
     from concretize.evaluation.report import write_report
 
-    for path in write_report(args.results, args.out):
+    for path in write_report(args.results, args.out, warn=_warn):
         print(f"wrote {path}")
-    return 0
+    return EXIT_OK
 
 
 def register(sub) -> None:
@@ -91,14 +99,18 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (1)")
     p.add_argument(
         "--time-limit",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="T",
         help="seconds per method (paper: 600, quick: 20); a timeout is a dash in Table 1",
     )
     p.add_argument("--only", nargs="+", metavar="CONFIG", help="run only these configurations of the suite")
     p.add_argument(
-        "--methods", nargs="+", choices=["bf", "ss", "os"], metavar="METHOD", help="run only these methods (bf ss os)"
+        "--methods",
+        nargs="+",
+        choices=SUITE_METHODS,
+        metavar="METHOD",
+        help="run only these methods (bf ss os os-paper: the paper's OS, without the restart)",
     )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     p.set_defaults(func=cmd_bench)

@@ -5,12 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from concretize.learning.settings import METHODS, LearnSettings
-
-EXIT_NO_CANDIDATE = 1
-EXIT_PARTIAL = 3
-EXIT_INTERRUPTED = 130
-DEFAULTS = LearnSettings()
+from concretize.cli.options import finite_float, force_option, planner_option
+from concretize.cli.signals import interrupted_exit_code
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
+from concretize.learning import DEFAULTS, METHODS
 
 
 def add_learn_options(p: argparse.ArgumentParser) -> None:
@@ -18,38 +16,40 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--method",
         choices=METHODS,
-        default=DEFAULTS.method,
+        default=DEFAULTS["method"],
         help="brute force, sample-based search (default) or online search",
     )
     p.add_argument(
         "--max-arity",
         type=int,
-        default=DEFAULTS.max_arity,
+        default=DEFAULTS["max_arity"],
         metavar="K",
-        help=f"arity bound of new predicates (default {DEFAULTS.max_arity})",
+        help=f"arity bound of new predicates (default {DEFAULTS['max_arity']})",
     )
     p.add_argument(
         "--max-predicates",
         type=int,
-        default=DEFAULTS.max_predicates,
+        default=DEFAULTS["max_predicates"],
         metavar="S",
-        help=f"at most S new predicates (sigma grows from 1 to S; default {DEFAULTS.max_predicates})",
+        help=f"at most S new predicates (sigma grows from 1 to S; default {DEFAULTS['max_predicates']})",
     )
     p.add_argument(
         "--max-changes",
         type=int,
-        default=DEFAULTS.max_changes,
+        default=DEFAULTS["max_changes"],
         metavar="C",
-        help=f"at most C edits per model (default {DEFAULTS.max_changes})",
+        help=f"at most C edits per model (default {DEFAULTS['max_changes']})",
     )
     p.add_argument(
         "--init-facts",
         type=int,
-        default=DEFAULTS.init_facts,
+        default=DEFAULTS["init_facts"],
         metavar="N",
-        help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS.init_facts}, as in the paper's IPC runs)",
+        help=f"unknown start facts per trace, |mu| <= N (default {DEFAULTS['init_facts']}, as in the paper's IPC runs)",
     )
-    p.add_argument("--time-limit", type=float, default=None, metavar="T", help="stop after T seconds (partial result)")
+    p.add_argument(
+        "--time-limit", type=finite_float, default=None, metavar="T", help="stop after T seconds (partial result)"
+    )
     p.add_argument(
         "--max-models", type=int, default=None, metavar="N", help="stop after N models searched (partial result)"
     )
@@ -62,15 +62,17 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--recheck", action="store_true", help="OS: test every trace seen so far, not only the current one")
     p.add_argument(
-        "--planner",
-        choices=["builtin", "fd"],
-        default="builtin",
-        help="planner of the optimality test C3 (default: builtin)",
+        "--pure-os",
+        action="store_true",
+        help="OS as in the paper: end empty when the previous candidates cannot be extended, no restart from M~",
     )
+    planner_option(p, "planner of the optimality test C3")
 
 
-def settings_from(args: argparse.Namespace) -> LearnSettings:
-    """The search settings of `learn` and `run`."""
+def settings_from(args: argparse.Namespace):
+    """The search settings (`LearnSettings`) of `learn` and `run`."""
+    from concretize.learning.settings import LearnSettings
+
     return LearnSettings(
         method=args.method,
         max_arity=args.max_arity,
@@ -82,6 +84,7 @@ def settings_from(args: argparse.Namespace) -> LearnSettings:
         memory_limit=args.memory_limit,
         planner=args.planner,
         recheck=args.recheck,
+        pure_os=args.pure_os,
     )
 
 
@@ -102,6 +105,7 @@ def summary_lines(result) -> list[str]:
     ]
     if s.method == "os":
         rows.append(("fail an earlier trace", s.fail_earlier_trace))
+        rows.append(("restarts from M~", s.os_restarts))
     width = max(len(k) for k, _ in rows)
     return [f"  {k:<{width}}  {v}" for k, v in rows]
 
@@ -113,7 +117,7 @@ def learn_from_args(args: argparse.Namespace, out: str | None = None):
 
     progress = ProgressLine()
     try:
-        return learn(args.domain, args.traces, settings_from(args), out=out, progress=progress)
+        return learn(args.domain, args.traces, settings_from(args), out=out, force=args.force, progress=progress)
     finally:
         progress.done()
 
@@ -132,23 +136,24 @@ def cmd_learn(args: argparse.Namespace) -> int:
         print(line)
     print(f"wrote {Path(args.out) / MANIFEST}")
     if result.stats.interrupted:
-        return EXIT_INTERRUPTED
+        return interrupted_exit_code()
     if not result.complete:
         return EXIT_PARTIAL
-    return 0 if result.candidates else EXIT_NO_CANDIDATE
+    return EXIT_OK if result.candidates else EXIT_NEGATIVE
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "learn",
         help="search candidate models that explain teacher traces",
-        description="Model-space search (paper III.D-F): add new predicates to the incomplete domain's "
+        description="Model-space search (paper III.E-G): add new predicates to the incomplete domain's "
         "operators, fewest changes first, until every trace is valid (C1), well-justified (C2) and optimal (C3). "
         "Exit codes: 0 candidates found, 1 none within the bounds, 3 a budget stopped the search "
-        "(partial result written), 130 interrupted (partial result written).",
+        "(partial result written), 130 interrupted (143 by SIGTERM; partial result written).",
     )
     p.add_argument("--domain", metavar="INCOMPLETE.pddl", help="M~ (default: the trace directory's domain.pddl)")
     p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")
     p.add_argument("--out", required=True, metavar="DIR", help="candidate directory to write")
+    force_option(p)
     add_learn_options(p)
     p.set_defaults(func=cmd_learn)

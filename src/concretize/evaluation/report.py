@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 from collections import defaultdict
 from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.evaluation.runner import read_results
+from concretize.evaluation.results import load_results
+from concretize.outputs import prepare_file
 
 COLUMNS = [
     "Doms", "#T",
@@ -19,6 +21,13 @@ COLUMNS = [
     "Success SS", "Success OS", "Success Default",
     "Cost inc SS", "Cost inc OS",
 ]  # fmt: skip
+# The online searches side by side: ours (restart on a dead end) and the paper's.
+ONLINE_COLUMNS = [
+    "Doms", "#T",
+    "Models OS", "Models OS (paper)", "Cand. OS", "Cand. OS (paper)", "Time OS", "Time OS (paper)",
+    "Restarts", "Success SS", "Success OS", "Success OS (paper)",
+]  # fmt: skip
+METHOD_NAMES = {"bf": "BF", "ss": "SS", "os": "OS", "os-paper": "OS (paper)"}
 GROUPS = {
     1: "One predicate missing at a time",
     2: "Two predicates missing at a time",
@@ -62,13 +71,15 @@ def _ours(records: list[dict]) -> list[dict]:
             "traces": any_record.get("traces"),
             "errors": {m: r["error"] for m, r in methods.items() if r.get("status") == "error"},
         }
-        for m in ("bf", "ss", "os"):
+        for m in ("bf", "ss", "os", "os-paper"):
             r = ok.get(m)
             row[f"models_{m}"] = r["models_searched"] if r else None
             row[f"candidates_{m}"] = r["candidates"] if r else None
             row[f"time_{m}"] = r["learn_seconds"] if r else None
             row[f"true_{m}"] = r["true_model_found"] if r else None
-        for m in ("ss", "os"):
+        row["restarts"] = ok["os"].get("os_restarts") if "os" in ok else None
+        row["online"] = "os" in methods or "os-paper" in methods
+        for m in ("ss", "os", "os-paper"):
             r = ok.get(m)
             row[f"success_{m}"] = f"{r['plan_success']}/{r['tests']}" if r and "plan_success" in r else None
             row[f"cost_inc_{m}"] = r.get("avg_cost_increase") if r else None
@@ -141,11 +152,29 @@ def table1(records: list[dict]) -> tuple[list[str], list[list[str]]]:
     return lines, csv_rows
 
 
+def online_table(records: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Markdown lines and CSV rows of our OS (restart on a dead end) beside the paper's (none)."""
+    lines = ["| " + " | ".join(ONLINE_COLUMNS) + " |", "|" + "---|" * len(ONLINE_COLUMNS)]
+    csv_rows = [["config", "removed", *ONLINE_COLUMNS]]
+    for r in (x for x in _ours(records) if x["online"]):
+        cells = [
+            f"{DOMAIN_NAMES.get(r['domain'], r['domain'])}: {r['removed']}",
+            _fmt_int(r["traces"]),
+            *(_fmt_int(r[f"{what}_{m}"]) for what in ("models", "candidates") for m in ("os", "os-paper")),
+            *(_fmt_time(r[f"time_{m}"]) for m in ("os", "os-paper")),
+            _fmt_int(r["restarts"]),
+            *((r[f"success_{m}"] or DASH) for m in ("ss", "os", "os-paper")),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+        csv_rows.append([r["config"], r["removed"], *cells])
+    return lines, csv_rows
+
+
 def summary(records: list[dict]) -> list[str]:
     """What the table does not show: rescues where the default fails, true model found, errors."""
     ours = _ours(records)
     out = []
-    for m in ("ss", "os"):
+    for m in ("ss", "os", "os-paper"):
         got = [r[f"rescued_{m}"] for r in ours if r[f"rescued_{m}"]]
         won, total = sum(a for a, _ in got), sum(b for _, b in got)
         if total:
@@ -155,24 +184,35 @@ def summary(records: list[dict]) -> list[str]:
                 if here:
                     by_domain.append(f"{DOMAIN_NAMES[d]} {sum(a for a, _ in here)}/{sum(b for _, b in here)}")
             out.append(
-                f"- {m.upper()} robust plans succeed in M* on {won} of {total} held-out problems where the "
+                f"- {METHOD_NAMES[m]} robust plans succeed in M* on {won} of {total} held-out problems where the "
                 f"default plan fails ({100 * won / total:.0f}%; {', '.join(by_domain)})."
             )
-    for m in ("bf", "ss", "os"):
+    for m in ("bf", "ss", "os", "os-paper"):
         found = [r for r in ours if r[f"true_{m}"] is not None]
         if found:
             yes = sum(1 for r in found if r[f"true_{m}"])
             out.append(
-                f"- {m.upper()}: the true model (M*'s edits, up to renaming) is a candidate in "
+                f"- {METHOD_NAMES[m]}: the true model (M*'s edits, up to renaming) is a candidate in "
                 f"{yes} of {len(found)} configurations."
             )
-    for m in ("ss", "os"):
+    restarted = [f"{r['config']} ({r['restarts']})" for r in ours if r["restarts"]]
+    if restarted:
+        out.append(
+            f"- OS restarted from M~ with every trace so far (iterations) in {', '.join(restarted)}: the "
+            "previous candidates could not be extended to explain the next trace within --max-changes."
+        )
+    for m in ("ss", "os", "os-paper"):
         empty = [r["config"] for r in ours if r[f"candidates_{m}"] == 0]
         if empty:
+            why = (
+                "OS as in the paper keeps only the previous iteration's candidates, so an early wrong one can "
+                "leave nothing that passes a later trace within --max-changes, the weakness the paper names"
+                if m == "os-paper"
+                else "no model within the bounds explains every trace"
+            )
             out.append(
-                f"- {m.upper()} finished without any candidate model in {', '.join(empty)}: its robust plans count "
-                "as failures (OS keeps only the previous iteration's candidates, so an early wrong one can leave "
-                "nothing that passes a later trace within --max-changes, the weakness the paper names)."
+                f"- {METHOD_NAMES[m]} finished without any candidate model in {', '.join(empty)}: its robust "
+                f"plans count as failures ({why})."
             )
     for r in ours:
         for m, err in r["errors"].items():
@@ -180,7 +220,7 @@ def summary(records: list[dict]) -> list[str]:
     return out
 
 
-def figure2(records: list[dict], out: Path) -> list[Path]:
+def figure2(records: list[dict]) -> dict[str, bytes]:
     """Fig. 2: candidate models against the number of traces, one line per configuration."""
     import matplotlib
 
@@ -213,33 +253,65 @@ def figure2(records: list[dict], out: Path) -> list[Path]:
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Candidate models vs number of traces (Fig. 2)")
     fig.tight_layout()
-    paths = [out / "fig2.png", out / "fig2.svg"]
-    for p in paths:
-        fig.savefig(p, dpi=150)
-    return paths
+    images = {}
+    for kind in ("png", "svg"):
+        buffer = io.BytesIO()
+        fig.savefig(buffer, format=kind, dpi=150)
+        images[f"fig2.{kind}"] = buffer.getvalue()
+    return images
 
 
-def write_report(results: str | Path, out: str | Path) -> list[Path]:
-    """Write table1.md, table1.csv, fig2.png and fig2.svg; returns their paths."""
-    records = read_results(results)
+def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
+    """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+
+    `warn` is told of every line of the results file that is not a complete record (left out).
+    """
+    found = load_results(results)
+    records = found.records
+    for problem in found.problems:
+        if warn:
+            warn(problem)
     if not records:
-        raise InputError("no records (run `concretize bench` first)", file=str(results))
+        raise InputError("no complete records (run `concretize bench` first)", file=str(results))
     d = Path(out)
-    d.mkdir(parents=True, exist_ok=True)
+    names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg")
+    targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
     lines, rows = table1(records)
+    online_lines, online_rows = online_table(records)
     versions = sorted({r.get("version", "?") for r in records})
+    rejected = f" ({len(found.problems)} line(s) of it left out, see the warnings)" if found.problems else ""
     md = [
         "# Table 1: ours beside the paper's",
         "",
-        f"{len(records)} records from `{Path(results).name}` (concretize {', '.join(versions)}). Times in seconds; "
-        "a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+        f"{len(records)} records from `{Path(results).name}`{rejected} (concretize {', '.join(versions)}). "
+        "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
         "",
         *lines,
         "",
         *summary(records),
         "",
     ]
-    (d / "table1.md").write_text("\n".join(md))
-    with (d / "table1.csv").open("w", newline="") as f:
-        csv.writer(f).writerows(rows)
-    return [d / "table1.md", d / "table1.csv", *figure2(records, d)]
+    if len(online_rows) > 1:
+        md += [
+            "## Online search: ours beside the paper's",
+            "",
+            "OS restarts an iteration from M~ with every trace so far when the previous candidates cannot be "
+            "extended to explain its trace within the bounds (docs/search.md); OS (paper) ends empty there. "
+            "Restarts: the iterations that restarted.",
+            "",
+            *online_lines,
+            "",
+        ]
+    contents = {
+        "table1.md": "\n".join(md),
+        "table1.csv": _csv(rows),
+        "online.csv": _csv(online_rows),
+        **figure2(records),
+    }
+    return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
+
+
+def _csv(rows: list[list]) -> str:
+    text = io.StringIO()
+    csv.writer(text).writerows(rows)
+    return text.getvalue()

@@ -1,4 +1,4 @@
-"""The model test of the paper (III.D): C1 validity, C2 well-justification, C3 optimality.
+"""The model test of the paper (III.E): C1 validity, C2 well-justification, C3 optimality.
 
 Each trace is grounded once in M~ (`TraceContext`); a candidate model's edits are
 a small patch of extra bits on that grounding (`ModelPatch`). For every trace the
@@ -13,23 +13,25 @@ under each mu is returned with what the sample-based search needs to repair it:
 
 C3 first replays the cheaper plans found for the trace so far (any plan cheaper
 than the trace refutes optimality, so the verdict cannot change); when none of them
-still works, the trace's `OptimalityTest` (optimality.py) answers: by a proof that needs no
-search where it can, else by the planner's bounded search.
+still works, the trace's `OptimalityTest` (optimality.py) answers: by a proof that
+needs no search where it can, else by the planner's bounded search.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
+from enum import Enum
 from itertools import combinations
 
-from concretize.learning.modelspace import ADD, PRE, CandidateModel, ModelSpace
+from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import OptimalityTest
 from concretize.learning.stats import C3Stats
-from concretize.planning.astar import SearchProblem, astar
-from concretize.planning.backends import BuiltinPlanner, Instance, Planner
+from concretize.planning.astar import astar
+from concretize.planning.backends import Instance, Planner, make_planner
 from concretize.planning.grounding import GroundAction
-from concretize.strips.model import Atom
+from concretize.planning.search_problem import SearchProblem
+from concretize.strips.model import Atom, Part
 from concretize.traces.teacher import Trace
 
 StepRef = tuple[int, tuple[str, ...]]  # (operator index, arguments)
@@ -38,12 +40,27 @@ PatchEdit = tuple[str, int, int, tuple[int, ...]]  # (predicate name, operator, 
 MAX_CACHED_PLANS = 64
 
 
+class FailureKind(Enum):
+    """How a model fails a trace: what the sample-based search repairs."""
+
+    SKIP = "skip"  # a step of the trace is not applicable
+    CHEAPER = "cheaper"  # a plan cheaper than the trace is strictly executable
+
+
+class Criterion(Enum):
+    """The paper's three tests of a model on a trace (III.E)."""
+
+    C1 = "validity"  # the trace reaches the goal under generous execution
+    C2 = "well-justification"  # no positive-cost step can be left out
+    C3 = "optimality"  # no cheaper plan
+
+
 @dataclass(frozen=True)
 class Failure:
     """Why a model fails one trace under one completion mu."""
 
-    kind: str  # "skip" or "cheaper"
-    test: str  # "C1", "C2" or "C3": which test of the paper failed
+    kind: FailureKind
+    test: Criterion  # which test of the paper failed
     trace: int
     mu: int  # completion as a bitset over the trace task's facts
     step: int = -1  # skip: index of the first inapplicable step
@@ -80,8 +97,7 @@ class TraceContext:
         self.space = space
         # A private copy: the new-predicate atoms of this search get their fact indices
         # here, and must not leak into the trace's task (another search may reuse it).
-        t = trace.task
-        self.task = replace(t, facts=list(t.facts), fact_index=dict(t.fact_index), _extra=dict(t._extra))
+        self.task = trace.task.private_copy()
         op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
         self.op_index = op_index
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
@@ -99,6 +115,25 @@ class TraceContext:
         self.check = check  # called during long searches; may raise to stop (a budget)
         self.c3_stats = c3_stats if c3_stats is not None else C3Stats()
         self.c3 = OptimalityTest(self.base, self.cost, self.c3_stats, check)
+
+    def start(self, mu: int) -> int:
+        """The trace's start state completed by the new-predicate atoms `mu`."""
+        return self.task.init | mu
+
+    def fact(self, index: int) -> Atom:
+        """The atom of fact `index`."""
+        return self.task.facts[index]
+
+    def atoms_of(self, state: int) -> list[Atom]:
+        """The atoms of a state (or of a completion mu)."""
+        return self.task.atoms_of(state)
+
+    def atoms_of_predicates(self, names: list[str]) -> int:
+        """The mask of every atom of the new predicates `names` that some model has produced so far."""
+        mask = 0
+        for name in names:
+            mask |= self.new_facts.get(name, 0)
+        return mask
 
     def ground_args(self, binding: tuple[int, ...], args: tuple[str, ...]) -> tuple[str, ...]:
         consts = self.space.constants
@@ -165,9 +200,9 @@ class ModelPatch:
             pre, add, dele = a.pre, a.add, a.delete
             for name, part, binding in self.by_op.get(ref[0], ()):
                 bit = ctx.atom_bit(name, ctx.ground_args(binding, ref[1]))
-                if part == PRE:
+                if part == Part.PRE:
                     pre |= bit
-                elif part == ADD:
+                elif part == Part.ADD:
                     add |= bit
                 else:
                     dele |= bit
@@ -188,7 +223,7 @@ class ModelPatch:
         base = self.ctx.base
         pre, add, dele = list(base.pre), list(base.add), list(base.delete)
         for name, op, part, binding in self.edits:
-            target = pre if part == PRE else add if part == ADD else dele
+            target = pre if part == Part.PRE else add if part == Part.ADD else dele
             for i, bit in zip(self.ctx.actions_by_op.get(op, ()), self.ctx.op_bits(name, op, binding), strict=True):
                 target[i] |= bit
         return SearchProblem(
@@ -199,7 +234,7 @@ class ModelPatch:
         """Every new-predicate atom some ground action of the trace task requires."""
         m = 0
         for name, op, part, binding in self.edits:
-            if part == PRE:
+            if part == Part.PRE:
                 for bit in self.ctx.op_bits(name, op, binding):
                     m |= bit
         return m
@@ -238,7 +273,7 @@ class ModelTester:
         self.c3_stats = C3Stats()
         self.contexts = [TraceContext(i, t, space, check, self.c3_stats) for i, t in enumerate(traces)]
         self.init_facts = init_facts
-        self.planner = planner or BuiltinPlanner()
+        self.planner = planner or make_planner("builtin")
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -252,16 +287,43 @@ class ModelTester:
         return edits
 
     def test(self, model: CandidateModel, trace_order: list[int] | None = None) -> list[TraceOutcome]:
-        """Outcomes on the traces in `trace_order` (default: all), stopping at the first failing trace."""
+        """The outcomes on the traces in `trace_order` (default: all) if the model passes them all,
+        else the failing outcomes found (at least one).
+
+        C1 and C2 (simulation) run on every trace before C3 (a search) runs on any: the
+        verdict is the same, a model failing C1 or C2 somewhere costs no search, and every
+        trace failing C1 or C2 is reported, so that SS can repair the one with the fewest
+        repairs (docs/search.md, "Which failure SS repairs"). Only when all pass C1 and C2
+        does C3 run, trace by trace, up to the first failing one.
+        """
         self.tests += 1
         edits = self.patch_edits(model)
+        order = trace_order if trace_order is not None else range(len(self.contexts))
+        patches = [ModelPatch(self.contexts[t], edits) for t in order]
+        invalid = [o for o in (self._screen(model, p) for p in patches) if o is not None]
+        if invalid:
+            return invalid
         outcomes = []
-        for t in trace_order if trace_order is not None else range(len(self.contexts)):
-            outcome = self.test_trace(model, edits, self.contexts[t])
-            outcomes.append(outcome)
+        for patch in patches:
+            outcome = self._test_patch(model, patch)
             if not outcome.passed:
-                break
+                return [outcome]
+            outcomes.append(outcome)
         return outcomes
+
+    def _screen(self, model: CandidateModel, patch: ModelPatch) -> TraceOutcome | None:
+        """The failing outcome of a trace that fails C1 or C2 under every completion, or None."""
+        outcome = TraceOutcome()
+        for size in range(self._max_size(model) + 1):
+            for mu in self.completions(patch, size):
+                failure = self._validity(patch, mu)
+                if failure is None:
+                    return None
+                outcome.failures.append(failure)
+        return outcome
+
+    def _max_size(self, model: CandidateModel) -> int:
+        return self.init_facts if model.n_predicates else 0
 
     def completions(self, patch: ModelPatch, size: int) -> list[int]:
         """Completions of `size` atoms, restricted to atoms some action requires (others change nothing)."""
@@ -276,12 +338,14 @@ class ModelTester:
         return [sum(c) for c in combinations(bits, size)]
 
     def test_trace(self, model: CandidateModel, edits: list[PatchEdit], ctx: TraceContext) -> TraceOutcome:
-        patch = ModelPatch(ctx, edits)
+        """The model's outcome on one trace: C1, C2, C3 under each completion, smallest first."""
+        return self._test_patch(model, ModelPatch(ctx, edits))
+
+    def _test_patch(self, model: CandidateModel, patch: ModelPatch) -> TraceOutcome:
         outcome = TraceOutcome()
-        max_size = self.init_facts if model.n_predicates else 0
-        for size in range(max_size + 1):
+        for size in range(self._max_size(model) + 1):
             for mu in self.completions(patch, size):
-                failure = self._test_once(model, patch, ctx, mu)
+                failure = self._validity(patch, mu) or self._optimality(model, patch, mu)
                 if failure is None:
                     outcome.passing.append(mu)
                 else:
@@ -291,8 +355,10 @@ class ModelTester:
                 break
         return outcome
 
-    def _test_once(self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int) -> Failure | None:
-        init = ctx.task.init | mu
+    def _validity(self, patch: ModelPatch, mu: int) -> Failure | None:
+        """The first failure of C1 (validity) or C2 (well-justification) under completion `mu`, or None."""
+        ctx = patch.ctx
+        init = ctx.start(mu)
         states, skipped = patch.run(ctx.steps, init)
         task = ctx.task
         final = states[-1]
@@ -302,15 +368,15 @@ class ModelTester:
             pre = patch.masks(ctx.steps[i])[0]
             missing = pre & ~states[i]
             return Failure(
-                "skip",
-                "C1" if not goal_ok else "C2",
+                FailureKind.SKIP,
+                Criterion.C1 if not goal_ok else Criterion.C2,
                 ctx.index,
                 mu,
                 step=i,
                 missing=_lowest_bit_index(missing) if missing else -1,
             )
         if not goal_ok:  # cannot happen when M~ runs the trace strictly; kept as a plain failure
-            return Failure("skip", "C1", ctx.index, mu, step=len(ctx.steps), missing=-1)
+            return Failure(FailureKind.SKIP, Criterion.C1, ctx.index, mu, step=len(ctx.steps), missing=-1)
         unjust = self._unjustified(patch, ctx, states)
         if unjust is not None:
             # The trace without the step, minus what GE skips in it: a strictly
@@ -320,11 +386,20 @@ class ModelTester:
             skipped_set = set(skip)
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
             ctx.remember_cheaper(plan)
-            return Failure("cheaper", "C2", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
-        plan = self._cheaper_plan(model, patch, ctx, mu)
-        if plan is not None:
-            return Failure("cheaper", "C3", ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps))
+            return Failure(
+                FailureKind.CHEAPER, Criterion.C2, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
+            )
         return None
+
+    def _optimality(self, model: CandidateModel, patch: ModelPatch, mu: int) -> Failure | None:
+        """The failure of C3 (a cheaper plan exists) under completion `mu`, or None."""
+        plan = self._cheaper_plan(model, patch, patch.ctx, mu)
+        if plan is None:
+            return None
+        ctx = patch.ctx
+        return Failure(
+            FailureKind.CHEAPER, Criterion.C3, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
+        )
 
     def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:
         """C2: the first positive-cost step whose removal still reaches the goal."""
@@ -345,7 +420,7 @@ class ModelTester:
         self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int
     ) -> tuple[StepRef, ...] | None:
         """C3: a plan cheaper than the trace, strictly executable in the model, or None."""
-        init = ctx.task.init | mu
+        init = ctx.start(mu)
         goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
         for k, plan in enumerate(ctx.cheaper_plans):
             states, skipped = patch.run(plan, init)
@@ -360,20 +435,15 @@ class ModelTester:
                     return applied
         self.c3_calls += 1
         search = patch.search_problem(mu)
-        if isinstance(self.planner, BuiltinPlanner):
+        if self.planner.reads_ground_tasks:
             found = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self._builtin_search(ctx, p))
             if found is None:
                 return None
             acts = ctx.task.actions
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
-            result = ctx.c3.cheaper_plan(
-                search,
-                ctx.new_bits,
-                lambda p: self.planner.solve(
-                    Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), task=ctx.task), bound=ctx.cost
-                ),
-            )
+            instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, search)
+            result = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self.planner.solve(instance, bound=ctx.cost))
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
@@ -382,7 +452,8 @@ class ModelTester:
 
     def _builtin_search(self, ctx: TraceContext, p: SearchProblem) -> list[int] | None:
         """The builtin bounded search: A* with the model's own LM-cut."""
-        result = astar(p, bound=ctx.cost, heuristic=self.planner.bounded_heuristic, check=ctx.check)
+        heuristic = getattr(self.planner, "bounded_heuristic", "lmcut")
+        result = astar(p, bound=ctx.cost, heuristic=heuristic, check=ctx.check)
         stats = self.c3_stats
         stats.expanded += result.expanded
         stats.max_expanded = max(stats.max_expanded, result.expanded)

@@ -27,8 +27,9 @@ from collections.abc import Callable
 from typing import TypeVar
 
 from concretize.learning.stats import C3Stats
-from concretize.planning.astar import SearchProblem, astar, relevant_actions
+from concretize.planning.astar import astar, relevant_actions
 from concretize.planning.heuristics import LMCut, projection_cost
+from concretize.planning.search_problem import SearchProblem
 
 T = TypeVar("T")
 

@@ -2,27 +2,28 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 
 from concretize.errors import SettingError
-
-METHODS = ("bf", "ss", "os")
+from concretize.learning import DEFAULTS, METHODS
 
 
 @dataclass(frozen=True)
 class LearnSettings:
     """What to search (method and bounds) and the budgets that may stop it."""
 
-    method: str = "ss"
-    max_arity: int = 2
-    max_predicates: int = 2
-    max_changes: int = 6
-    init_facts: int = 0  # unknown start facts per trace, |mu| <= init_facts
+    method: str = DEFAULTS["method"]
+    max_arity: int = DEFAULTS["max_arity"]
+    max_predicates: int = DEFAULTS["max_predicates"]
+    max_changes: int = DEFAULTS["max_changes"]
+    init_facts: int = DEFAULTS["init_facts"]  # unknown start facts per trace, |mu| <= init_facts
     time_limit: float | None = None
     max_models: int | None = None
     memory_limit: int | None = None  # MiB of peak resident memory
     planner: str = "builtin"  # of the optimality test C3
     recheck: bool = False  # OS: test every trace seen so far
+    pure_os: bool = False  # OS as in the paper: no restart from M~ when an iteration ends empty
 
     def check(self) -> None:
         """Raise `SettingError` on settings out of range."""
@@ -34,8 +35,8 @@ class LearnSettings:
                 raise SettingError(name, f"must be at least {low}, got {value}")
         if self.max_arity > 4:
             raise SettingError("max_arity", f"must be at most 4, got {self.max_arity}")
-        if self.time_limit is not None and self.time_limit <= 0:
-            raise SettingError("time_limit", f"must be positive, got {self.time_limit:g}")
+        if self.time_limit is not None and not (math.isfinite(self.time_limit) and self.time_limit > 0):
+            raise SettingError("time_limit", f"must be positive and finite, got {self.time_limit:g}")
         if self.max_models is not None and self.max_models < 1:
             raise SettingError("max_models", f"must be at least 1, got {self.max_models}")
         if self.memory_limit is not None and self.memory_limit < 1:

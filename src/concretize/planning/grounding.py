@@ -11,7 +11,7 @@ fixpoint did not produce (e.g. a step of a plan file) are made on demand by
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import product
 
 from concretize.errors import InputError
@@ -55,6 +55,10 @@ class Task:
     objects_by_type: dict[str, tuple[str, ...]]
     cost_table: dict[Atom, int] | None = None
     _extra: dict[tuple[str, tuple[str, ...]], GroundAction] = field(default_factory=dict)
+
+    def private_copy(self) -> Task:
+        """A copy whose new facts (and actions grounded on demand) do not leak into this task."""
+        return replace(self, facts=list(self.facts), fact_index=dict(self.fact_index), _extra=dict(self._extra))
 
     def fact_id(self, atom: Atom) -> int:
         """Index of `atom`, allocating a new fact if the task has not seen it."""
@@ -100,10 +104,10 @@ class Task:
 def _cost_table(domain: Domain, problem: Problem) -> dict[Atom, int] | None:
     if not (domain.has_action_costs and problem.metric):
         return None
-    return {atom: int(value) for atom, value in problem.numeric_init}
+    return dict(problem.numeric_init)
 
 
-def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] | None) -> int:
+def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] | None, problem: Problem) -> int:
     if costs is None:
         return 1
     if isinstance(op.cost, int):
@@ -112,7 +116,8 @@ def _ground_cost(op: Operator, binding: dict[str, str], costs: dict[Atom, int] |
     if atom not in costs:
         raise InputError(
             f"the cost {atom} of action ({op.name} {' '.join(binding.values())}) "
-            "is not defined in the problem's initial state"
+            "is not defined in the problem's initial state",
+            file=problem.file,
         )
     return costs[atom]
 
@@ -145,7 +150,7 @@ def _instantiate(task: Task, op: Operator, args: tuple[str, ...]) -> GroundActio
         pre_neg=task.mask(neg_atoms),
         add=task.mask(a.substitute(binding) for a in op.add),
         delete=task.mask(a.substitute(binding) for a in op.delete),
-        cost=_ground_cost(op, binding, task.cost_table),
+        cost=_ground_cost(op, binding, task.cost_table, task.problem),
     )
 
 
