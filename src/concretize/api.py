@@ -20,6 +20,7 @@ from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
     from concretize.robust.planner import RobustResult
+    from concretize.robust.suggest import Suggestions
 
 
 def learn(
@@ -128,6 +129,33 @@ def robust_plan(
         for t in targets:
             t.release()
     return result
+
+
+def suggest(
+    candidates: CandidateSet | str | Path, problems: list[Problem | str | Path], *, max_worlds: int | None = None
+) -> Suggestions:
+    """Rank teaching problems by how much a demonstration on each is expected to shrink the candidates.
+
+    `problems` are projected problems (`Problem`s or PDDL paths, read against M~; for a
+    pool from a benchmark's seeded generator, `evaluation.teaching.generated_pool`). The
+    result's `ranked` list is best first: lowest expected surviving weight, ties between a
+    teacher's optimal plans broken against us (robust/suggest.py). Up to `max_worlds` (512)
+    teacher worlds per problem are enumerated, beyond that they are sampled.
+    """
+    from concretize.robust.suggest import DEFAULT_MAX_WORLDS
+    from concretize.robust.suggest import suggest as _suggest
+    from concretize.robust.worlds import require_candidates
+
+    cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
+    require_candidates(cs)
+    if not problems:
+        raise InputError("no problems to rank")
+    pool = [(p.name, p) if isinstance(p, Problem) else (str(p), read_projected_problem(p, cs)) for p in problems]
+    names = [n for n, _ in pool]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InputError(f"problem '{twice[0]}' is given twice")
+    return _suggest(cs, pool, max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds)
 
 
 def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:

@@ -7,5 +7,7 @@ record per finished pair, `report` turns a results file into Table 1 and Fig. 2.
 `robot_packing` and `visual` are the robot packing scenario (IV.B) and its drawings.
 """
 
-# The methods of a suite: the three searches, and the paper's OS (no restart on a dead end) beside ours.
-SUITE_METHODS = ("bf", "ss", "os", "os-paper")
+# The methods of a suite: the three searches, the paper's OS (no restart on a dead end) beside ours, and the
+# teaching curve (`teaching`: the configuration's own traces against those `concretize suggest` picks).
+TEACH = "teach"
+SUITE_METHODS = ("bf", "ss", "os", "os-paper", TEACH)

@@ -10,8 +10,9 @@ from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
+from concretize.evaluation import TEACH
 from concretize.evaluation.results import load_results
-from concretize.outputs import prepare_file
+from concretize.outputs import Data, prepare_file
 
 COLUMNS = [
     "Doms", "#T",
@@ -261,21 +262,170 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
     return images
 
 
+def _teaching_rows(records: list[dict]) -> list[dict]:
+    rows = [r for r in records if r.get("method") == TEACH]
+    return sorted(rows, key=lambda r: (r.get("n_removed") or 0, list(DOMAIN_NAMES).index(r["domain"]), r["config"]))
+
+
+def _teaching_verdict(r: dict) -> str:
+    """Whether suggested traces reach the own order's final set with at most half as many traces, or why not."""
+    if r.get("status") != "ok":
+        return f"no curve ({r.get('status')}: {r.get('error', 'the time limit stopped the learning')})"
+    n, own, sug = r["traces"], r["traces_to_final_own"], r["traces_to_final_suggested"]
+    if own == 1:
+        return "moot: the first trace, shared by both curves, already gives the final set"
+    if sug is not None and sug <= n / 2:
+        return f"met: {sug} of {n} traces"
+    if sug is not None:
+        room = n // 2 - 1
+        leaves = f"leaves room for {room} suggested" if room else "leaves no suggested trace"
+        return f"reached with {sug} of {n} traces; at most {n / 2:g} (the target) {leaves} after the shared first"
+    verdicts = {p["verdict"] for p in r.get("picks", [])}
+    last = r["curve_suggested"][-1]
+    stopped = r.get("stopped")
+    if stopped:
+        truth = "M* among them" if stopped["m_star_candidate"] else "M* not among them"
+        k, n_c = stopped["traces"], stopped["candidates"]
+        return (
+            f"not reached: after {k} trace{'s' * (k != 1)} every pool problem was useless for the {n_c} "
+            f"candidate{'s' * (n_c != 1)} ({truth}); the final set has {r['final_candidates']}"
+        )
+    if verdicts == {"useless"}:
+        why = "every pool problem was useless: no demonstration on them tells the candidates apart"
+    else:
+        why = (
+            f"the pool's best problems split less than the own traces: {last} candidates left after "
+            f"{len(r['curve_suggested'])} traces, the final set has {r['final_candidates']}"
+        )
+    return f"not reached in {n} traces; {why}"
+
+
+def teaching(records: list[dict]) -> list[str]:
+    """Markdown table of the teaching curves: candidates per trace, in the own order and as suggested."""
+    rows = _teaching_rows(records)
+    if not rows:
+        return []
+    lines = [
+        "| configuration | #T | final | own order | suggested | traces to final (own) | (suggested) | target |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        ok = r.get("status") == "ok"
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    r["config"],
+                    str(r["traces"]),
+                    str(r.get("final_candidates", DASH)),
+                    " ".join(_fmt_int(v) for v in r.get("curve_own", [])) or DASH,
+                    " ".join(_fmt_int(v) for v in r.get("curve_suggested", [])) or DASH,
+                    _fmt_int(r.get("traces_to_final_own")) if ok else DASH,
+                    _fmt_int(r.get("traces_to_final_suggested")) if ok else DASH,
+                    _teaching_verdict(r),
+                ]
+            )
+            + " |"
+        )
+    return lines
+
+
+def teaching_figure(records: list[dict]) -> bytes:
+    """teaching.png: candidates against traces, own order (solid) and suggested (dashed), per domain."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
+
+    rows = [r for r in _teaching_rows(records) if r.get("status") == "ok"]
+    domains = [d for d in DOMAIN_NAMES if any(r["domain"] == d for r in rows)] or ["rovers"]
+    fig = Figure(figsize=(12, 5.5))
+    axes = fig.subplots(1, len(domains), squeeze=False)[0]
+    for ax, d in zip(axes, domains, strict=True):
+        here = [r for r in rows if r["domain"] == d]
+        top = 0
+        for r in here:
+            color = None
+            for key, style, label in (("curve_own", "-o", "own"), ("curve_suggested", "--x", "suggested")):
+                points = [(k + 1, v) for k, v in enumerate(r.get(key, [])) if v is not None]
+                if not points:
+                    continue
+                (line,) = ax.plot(*zip(*points, strict=True), style, color=color, label=f"{r['config']} ({label})")
+                color = line.get_color()
+                top = max(top, *(v for _, v in points))
+        ax.set_title(DOMAIN_NAMES[d])
+        ax.set_xlabel("number of traces")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if top > 20:
+            ax.set_yscale("symlog", linthresh=10)
+            ax.yaxis.set_major_formatter(ScalarFormatter())
+        else:
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_ylim(bottom=-0.3, top=top + 1)
+        ax.grid(True, alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+    axes[0].set_ylabel("candidate models")
+    fig.suptitle("Teaching curve: the configuration's own traces (solid) and suggested ones (dashed)")
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=150)
+    return buffer.getvalue()
+
+
+def teaching_picks(records: list[dict]) -> list[str]:
+    """Markdown table of every suggested trace: what suggest predicted, and what learning then left."""
+    lines = [
+        "| configuration | trace | problem | score | verdict | predicted for M* (best-worst) | left | "
+        "M* a candidate | pool problems that split |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in _teaching_rows(records):
+        for k, p in enumerate(r.get("picks", []), start=2):
+            predicted = p.get("predicted_for_m_star")
+            cells = [
+                r["config"],
+                str(k),
+                p["problem"],
+                f"{p['score']:.2f}",
+                p["verdict"],
+                DASH if predicted is None else f"{predicted[0]}-{predicted[1]}",
+                f"{p['candidates_before']} -> {_fmt_int(p['candidates_after'])}",
+                "yes" if p.get("m_star_candidate") else "no",
+                f"{p.get('pool_splitting', DASH)}/{p.get('pool', DASH)}",
+            ]
+            lines.append("| " + " | ".join(cells) + " |")
+    return lines if len(lines) > 2 else []
+
+
 def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
     """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+    With teaching-curve records (method `teach`) also teaching.md and teaching.png (only those, with no other).
 
     `warn` is told of every line of the results file that is not a complete record (left out).
     """
     found = load_results(results)
-    records = found.records
+    everything = found.records
     for problem in found.problems:
         if warn:
             warn(problem)
-    if not records:
+    if not everything:
         raise InputError("no complete records (run `concretize bench` first)", file=str(results))
+    records = [r for r in everything if r["method"] != TEACH]
+    teach = [r for r in everything if r["method"] == TEACH]
     d = Path(out)
-    names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg")
+    names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg") if records else ()
+    names += ("teaching.md", "teaching.png") if teach else ()
     targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
+    contents = teaching_files(teach, Path(results).name) if teach else {}
+    if records:
+        contents.update(_table_files(records, found, Path(results).name))
+    return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
+
+
+def _table_files(records: list[dict], found, source: str) -> dict[str, Data]:
+    """table1.md, table1.csv, online.csv, fig2.png and fig2.svg."""
     lines, rows = table1(records)
     online_lines, online_rows = online_table(records)
     versions = sorted({r.get("version", "?") for r in records})
@@ -283,7 +433,7 @@ def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
     md = [
         "# Table 1: ours beside the paper's",
         "",
-        f"{len(records)} records from `{Path(results).name}`{rejected} (concretize {', '.join(versions)}). "
+        f"{len(records)} records from `{source}`{rejected} (concretize {', '.join(versions)}). "
         "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
         "",
         *lines,
@@ -302,13 +452,34 @@ def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
             *online_lines,
             "",
         ]
-    contents = {
+    return {
         "table1.md": "\n".join(md),
         "table1.csv": _csv(rows),
         "online.csv": _csv(online_rows),
         **figure2(records),
     }
-    return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
+
+
+def teaching_files(teach: list[dict], source: str) -> dict[str, Data]:
+    """teaching.md (the curves, every suggested trace) and teaching.png."""
+    versions = sorted({r.get("version") or "?" for r in teach})
+    md = [
+        "# Teaching curves: the configuration's own traces against suggested ones",
+        "",
+        f"{len(teach)} records from `{source}` (concretize {', '.join(versions)}). Candidate models after each "
+        "trace: in the configuration's order, and with traces 2, 3, ... picked by `concretize suggest` from a pool "
+        "of generated problems and demonstrated by M*. Both start from the configuration's first trace. The "
+        "target: the suggested traces reach the own order's final set (or a subset of it) with at most half as "
+        "many traces as the configuration has. Plot: teaching.png.",
+        "",
+        *teaching(teach),
+        "",
+        "## The suggested traces",
+        "",
+        *teaching_picks(teach),
+        "",
+    ]
+    return {"teaching.md": "\n".join(md), "teaching.png": teaching_figure(teach)}
 
 
 def _csv(rows: list[list]) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from concretize.errors import InputError
-from concretize.evaluation import SUITE_METHODS
+from concretize.evaluation import SUITE_METHODS, TEACH
 from concretize.evaluation.configs import CONFIGS, Configuration
 from concretize.learning.settings import LearnSettings
 
@@ -26,7 +26,7 @@ class Suite:
 
 
 SUITES: dict[str, Suite] = {
-    # Every configuration of configs.py with the paper's 10-minute limit per method.
+    # Every configuration of configs.py with the paper's 10-minute limit per method, and its teaching curve.
     "paper": Suite("paper", tuple(c.name for c in CONFIGS)),
     # A few one-predicate rows with small budgets, for CI: under 3 minutes on 2 cores.
     "quick": Suite(
@@ -38,6 +38,8 @@ SUITES: dict[str, Suite] = {
         max_tests=3,
         fig2=False,
     ),
+    # The teaching curves (`suggest` against each configuration's own order) of the 1- and 2-predicate rows.
+    "teaching": Suite("teaching", tuple(c.name for c in CONFIGS if len(c.removed) <= 2), (TEACH,)),
 }
 
 
