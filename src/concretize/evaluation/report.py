@@ -1,4 +1,4 @@
-"""Table 1 and Fig. 2 from a results file, with the paper's own figures beside ours."""
+"""Table 1 and Fig. 2 from results files (one, or a suite's shards merged), with the paper's figures beside ours."""
 
 from __future__ import annotations
 
@@ -6,12 +6,13 @@ import csv
 import io
 import json
 from collections import defaultdict
+from collections.abc import Sequence
 from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
 from concretize.evaluation import TEACH
-from concretize.evaluation.results import load_results
+from concretize.evaluation.results import merge_results, results_files
 from concretize.outputs import Data, prepare_file
 
 COLUMNS = [
@@ -399,41 +400,46 @@ def teaching_picks(records: list[dict]) -> list[str]:
     return lines if len(lines) > 2 else []
 
 
-def write_report(results: str | Path, out: str | Path, warn=None) -> list[Path]:
+def write_report(results: str | Path | Sequence[str | Path], out: str | Path, warn=None) -> list[Path]:
     """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
     With teaching-curve records (method `teach`) also teaching.md and teaching.png (only those, with no other).
 
-    `warn` is told of every line of the results file that is not a complete record (left out).
+    `results` is a results file, or several files and directories (`merge_results`: the
+    shards of a suite, say). `warn` is told of every line that is not a complete record (left out).
     """
-    found = load_results(results)
+    files = results_files(results)
+    found = merge_results(files)
     everything = found.records
     for problem in found.problems:
         if warn:
             warn(problem)
     if not everything:
-        raise InputError("no complete records (run `concretize bench` first)", file=str(results))
+        raise InputError("no complete records (run `concretize bench` first)", file=", ".join(map(str, files)))
     records = [r for r in everything if r["method"] != TEACH]
     teach = [r for r in everything if r["method"] == TEACH]
     d = Path(out)
     names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg") if records else ()
     names += ("teaching.md", "teaching.png") if teach else ()
-    targets = [prepare_file(d / name, [results]) for name in names]  # checked and locked before the drawing
-    contents = teaching_files(teach, Path(results).name) if teach else {}
+    targets = [prepare_file(d / name, files) for name in names]  # checked and locked before the drawing
+    listed = ", ".join(f"`{f.name}`" for f in files)
+    source = listed if len(files) == 1 else f"{len(files)} files ({listed})"
+    contents = teaching_files(teach, source) if teach else {}
     if records:
-        contents.update(_table_files(records, found, Path(results).name))
+        contents.update(_table_files(records, found, source, len(files)))
     return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
 
 
-def _table_files(records: list[dict], found, source: str) -> dict[str, Data]:
-    """table1.md, table1.csv, online.csv, fig2.png and fig2.svg."""
+def _table_files(records: list[dict], found, source: str, files: int = 1) -> dict[str, Data]:
+    """table1.md, table1.csv, online.csv, fig2.png and fig2.svg; `source` names the `files` results files read."""
     lines, rows = table1(records)
     online_lines, online_rows = online_table(records)
     versions = sorted({r.get("version", "?") for r in records})
-    rejected = f" ({len(found.problems)} line(s) of it left out, see the warnings)" if found.problems else ""
+    them = "it" if files == 1 else "them"
+    rejected = f" ({len(found.problems)} line(s) of {them} left out, see the warnings)" if found.problems else ""
     md = [
         "# Table 1: ours beside the paper's",
         "",
-        f"{len(records)} records from `{source}`{rejected} (concretize {', '.join(versions)}). "
+        f"{len(records)} records from {source}{rejected} (concretize {', '.join(versions)}). "
         "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
         "",
         *lines,
@@ -466,7 +472,7 @@ def teaching_files(teach: list[dict], source: str) -> dict[str, Data]:
     md = [
         "# Teaching curves: the configuration's own traces against suggested ones",
         "",
-        f"{len(teach)} records from `{source}` (concretize {', '.join(versions)}). Candidate models after each "
+        f"{len(teach)} records from {source} (concretize {', '.join(versions)}). Candidate models after each "
         "trace: in the configuration's order, and with traces 2, 3, ... picked by `concretize suggest` from a pool "
         "of generated problems and demonstrated by M*. Both start from the configuration's first trace. The "
         "target: the suggested traces reach the own order's final set (or a subset of it) with at most half as "
