@@ -82,6 +82,19 @@ EXPECTATIONS = [
         "concretize report results/paper.jsonl",
         not_run="hours (the full paper suite); checked to be `make bench-paper`'s recipe",
     ),
+    Expectation(
+        "ray-cluster",
+        "--executor ray --address auto",
+        not_run="needs a Ray cluster (and hours); tests/test_executors.py runs the Ray executor on a local "
+        "instance, killed and resumed, and compares its records with the local executor's",
+    ),
+    Expectation(
+        "job-array",
+        "#SBATCH --array",
+        not_run="needs a SLURM cluster (and hours); the block after it runs --shard and the merging report here, "
+        "and tests/test_executors.py checks that three shards make the unsharded report",
+    ),
+    Expectation("shards", "--shard 1/2 --results shards/1.jsonl"),
 ]
 
 
@@ -643,6 +656,35 @@ def test_reproducing_the_paper_commands():
     recipe = [line.replace(".venv/bin/", "") for line in make_dry_run("bench-paper").splitlines()]
     assert block_of("bench-paper-recipe").text.splitlines() == recipe[-2:]
     claims("`make bench-paper` is")
+
+
+def test_shards_on_one_machine(session):
+    ran = session.result("shards")
+    claims(
+        "The first prints `2 record(s) written to shards/1.jsonl; 0 error(s)`, the second `1 record(s) written to "
+        "shards/2.jsonl; 0 error(s)`, and the `table1.md` that `report` writes counts `3 records from 2 files`.",
+        "--shard 1/2 --results shards/1.jsonl    # ss and bf",
+        "--shard 2/2 --results shards/2.jsonl    # os",
+        "The paper suite is 140 pairs (28 configurations, 5 methods)",
+        "With SLURM, one job per slice (7 pairs each)",
+    )
+    assert ran.stdout.splitlines()[:2] == [
+        "2 record(s) written to shards/1.jsonl; 0 error(s)",
+        "1 record(s) written to shards/2.jsonl; 0 error(s)",
+    ]
+    methods = [[json.loads(line)["method"] for line in (session.dir / "shards" / f"{i}.jsonl").open()] for i in (1, 2)]
+    assert sorted(methods[0]) == ["bf", "ss"] and methods[1] == ["os"]
+    table = (session.dir / "shards-report" / "table1.md").read_text()
+    assert "3 records from 2 files (`1.jsonl`, `2.jsonl`)" in table
+    from concretize.evaluation.suites import Shard, suite
+
+    paper = suite("paper")
+    assert (len(paper.configurations), len(paper.methods), len(paper.pairs())) == (28, 5, 140)
+    array = block_of("job-array").text
+    assert "#SBATCH --array=1-20 " in array and '--shard "$SLURM_ARRAY_TASK_ID/20"' in array
+    from dataclasses import replace
+
+    assert {len(replace(paper, shard=Shard(i, 20)).pairs()) for i in range(1, 21)} == {7}
 
 
 def test_results_summary_is_the_table_in_docs_results():

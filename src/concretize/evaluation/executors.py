@@ -168,7 +168,10 @@ class RayExecutor:
         ray = self.ray
         if ray.is_initialized():
             return
-        options: dict = {"logging_level": "warning", "include_dashboard": False}
+        # The pairs print nothing, and what Ray's workers print on the way out is not the user's business: a
+        # task that fails or is lost is reported by its error record (Ray 2.61's workers, made to exit after
+        # their one task, now and then abort on the way out, after their result is delivered).
+        options: dict = {"logging_level": "warning", "include_dashboard": False, "log_to_driver": False}
         if self.address is None:
             self.local = True
             options.update(
