@@ -151,6 +151,21 @@ def test_without_ray_the_ray_executor_is_a_clear_error(tmp_path, capsys, monkeyp
     assert not (tmp_path / "r.jsonl").exists()
 
 
+def test_an_unreachable_cluster_is_a_clear_error_at_once(tmp_path, capsys):
+    ray_or_skip()
+    import socket
+
+    with socket.socket() as closed:  # a port nothing listens on
+        closed.bind(("127.0.0.1", 0))
+        address = f"127.0.0.1:{closed.getsockname()[1]}"
+    argv = ["bench", "--only", "packing-box", "--executor", "ray", "--address", address, "--results",
+            str(tmp_path / "r.jsonl")]  # fmt: skip
+    assert main(argv) == 2
+    assert capsys.readouterr().err == (
+        f"concretize: error: cannot reach the Ray cluster at {address}: Connection refused (is Ray running there?)\n"
+    )
+
+
 def test_address_without_the_ray_executor_is_a_clear_error(tmp_path, capsys):
     assert main(["bench", "--address", "auto", "--results", str(tmp_path / "r.jsonl")]) == 2
     assert capsys.readouterr().err == "concretize: error: --address names a Ray cluster: it needs --executor ray\n"

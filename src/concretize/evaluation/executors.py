@@ -20,6 +20,7 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import socket
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -180,6 +181,7 @@ class RayExecutor:
                 object_store_memory=LOCAL_OBJECT_STORE_MIB * 2**20,
             )
         else:
+            _check_reachable(self.address)
             options["address"] = self.address
         previous = signal.getsignal(signal.SIGTERM)
         try:
@@ -227,6 +229,19 @@ class RayExecutor:
         if self.started:
             self.ray.shutdown()
             self.started = False
+
+
+def _check_reachable(address: str, timeout: float = 5.0) -> None:
+    """A HOST:PORT (or ray://HOST:PORT) address must accept a connection within `timeout` seconds: Ray itself
+    keeps trying for minutes, printing warnings, before it gives up."""
+    host, colon, port = address.removeprefix("ray://").rpartition(":")
+    if not colon or not port.isdigit():
+        return  # `auto`, or a form Ray parses itself
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        raise InputError(f"cannot reach the Ray cluster at {address}: {why} (is Ray running there?)") from None
 
 
 def make_executor(
