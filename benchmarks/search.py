@@ -3,9 +3,10 @@
 Each (configuration, method) runs in a fresh process, so that its peak resident memory
 is its own, and prints the models searched (went through the model test), the C3
 calls (optimal searches), the candidates, the time, the time per model searched, the
-peak memory and the phase times (model tests, of which the C3 distance oracle, and
-successor generation). A search stopped by its time limit shows its time as a dash
-(as in the paper's Table 1) and its model count with a `+`.
+peak memory and the phase times (model tests, of which C3's searches and M~ bounds, or
+the C3 distance oracle in a reference older than issue 16, and successor generation).
+A search stopped by its time limit shows its time as a dash (as in the paper's Table 1)
+and its model count with a `+`.
 
 With `--reference SRC` every run is repeated, in the same session, with the package
 found in the directory SRC (e.g. an export of an earlier commit: `git archive COMMIT
@@ -59,7 +60,7 @@ HEADER = (
     "ms/model",
     "peak MiB",
     "tests s",
-    "oracle s",
+    "C3 s",
     "succ s",
     "restarts",
 )
@@ -142,7 +143,7 @@ def row(config: str, method: str, code: str, r: dict) -> tuple[str, ...]:
         f"{1000 * r['seconds'] / max(r['searched'], 1):.3f}",
         f"{r['peak_mib']:.0f}",
         f"{phases.get('model_tests', 0):.1f}",
-        f"{phases.get('c3_oracle', 0):.1f}",
+        f"{sum(phases.get(p, 0) for p in ('c3_oracle', 'c3_search', 'c3_m_tilde')):.1f}",
         f"{phases.get('successors', 0):.1f}",
         "" if r.get("restarts") is None else str(r["restarts"]),
     )

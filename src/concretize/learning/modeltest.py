@@ -12,21 +12,22 @@ under each mu is returned with what the sample-based search needs to repair it:
   C3: a plan from the bounded optimal search or from the cache of cheaper plans).
 
 C3 first replays the cheaper plans found for the trace so far (any plan cheaper
-than the trace refutes optimality, so the verdict cannot change) and searches only
-when none of them still works.
+than the trace refutes optimality, so the verdict cannot change); when none of them
+still works, the trace's `OptimalityTest` (optimality.py) answers: by a proof that
+needs no search where it can, else by the planner's bounded search.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from functools import cached_property
 from itertools import combinations
 
 from concretize.learning.modelspace import CandidateModel, ModelSpace
-from concretize.learning.optimality import DistanceOracle
+from concretize.learning.optimality import OptimalityTest
+from concretize.learning.stats import C3Stats
+from concretize.planning.astar import astar
 from concretize.planning.backends import Instance, Planner, make_planner
 from concretize.planning.grounding import GroundAction
 from concretize.planning.search_problem import SearchProblem
@@ -83,7 +84,14 @@ class TraceOutcome:
 class TraceContext:
     """One trace grounded once in M~, with caches shared by every model tested on it."""
 
-    def __init__(self, index: int, trace: Trace, space: ModelSpace, check: Callable[[], None] | None = None) -> None:
+    def __init__(
+        self,
+        index: int,
+        trace: Trace,
+        space: ModelSpace,
+        check: Callable[[], None] | None = None,
+        c3_stats: C3Stats | None = None,
+    ) -> None:
         self.index = index
         self.trace = trace
         self.space = space
@@ -104,8 +112,9 @@ class TraceContext:
         self._actions: dict[StepRef, GroundAction] = {}
         self.new_facts: dict[str, int] = {}  # predicate name -> mask of its atoms seen so far
         self.new_bits = 0  # every new-predicate atom seen so far
-        self.oracle_seconds = 0.0
-        self.check = check  # called during long one-off work (the oracle); may raise to stop
+        self.check = check  # called during long searches; may raise to stop (a budget)
+        self.c3_stats = c3_stats if c3_stats is not None else C3Stats()
+        self.c3 = OptimalityTest(self.base, self.cost, self.c3_stats, check)
 
     def start(self, mu: int) -> int:
         """The trace's start state completed by the new-predicate atoms `mu`."""
@@ -140,14 +149,6 @@ class TraceContext:
             self.new_bits |= bit
         return bit
 
-    @cached_property
-    def oracle(self) -> DistanceOracle:
-        """Exact M~ distances below the trace's cost (built on the first C3 search)."""
-        start = time.perf_counter()
-        oracle = DistanceOracle(self.base, self.cost, check=self.check)
-        self.oracle_seconds = time.perf_counter() - start
-        return oracle
-
     def known_bit(self, name: str, args: tuple[str, ...]) -> int:
         """The bit of a new-predicate atom, or 0 if no model has produced it (then it is false)."""
         return self._atom_bits.get((name, args), 0)
@@ -172,6 +173,7 @@ class TraceContext:
         return a
 
     def remember_cheaper(self, plan: tuple[StepRef, ...]) -> None:
+        self.c3.split.saw_plan(sum(self.action(ref).cost for ref in plan))
         if plan in self.cheaper_plans:
             self.cheaper_plans.remove(plan)
         self.cheaper_plans.insert(0, plan)
@@ -257,13 +259,7 @@ def _lowest_bit_index(mask: int) -> int:
 
 
 class ModelTester:
-    """Runs the model test for many models over a fixed set of traces.
-
-    With the builtin planner, C3 uses M~'s exact distances below each trace's cost
-    (`distances`): one exploration per trace, which pays off when many models are
-    tested on it, as in learning; with `distances=False` each C3 is a bounded search of
-    its own, cheaper when only a few models meet each trace (`concretize suggest`).
-    """
+    """Runs the model test for many models over a fixed set of traces."""
 
     def __init__(
         self,
@@ -272,13 +268,12 @@ class ModelTester:
         init_facts: int = 0,
         planner: Planner | None = None,
         check: Callable[[], None] | None = None,
-        distances: bool = True,
     ) -> None:
         self.space = space
-        self.contexts = [TraceContext(i, t, space, check) for i, t in enumerate(traces)]
+        self.c3_stats = C3Stats()
+        self.contexts = [TraceContext(i, t, space, check, self.c3_stats) for i, t in enumerate(traces)]
         self.init_facts = init_facts
         self.planner = planner or make_planner("builtin")
-        self.distances = distances
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -440,23 +435,32 @@ class ModelTester:
                         ctx.remember_cheaper(plan)
                     return applied
         self.c3_calls += 1
-        if self.distances and self.planner.reads_ground_tasks and ctx.oracle.usable:
-            search = patch.search_problem(mu)
-            found = ctx.oracle.cheaper_plan(search, ctx.new_bits)
+        search = patch.search_problem(mu)
+        if self.planner.reads_ground_tasks:
+            found = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self._builtin_search(ctx, p))
             if found is None:
                 return None
             acts = ctx.task.actions
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
-            instance = Instance(
-                lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, lambda: patch.search_problem(mu)
-            )
-            result = self.planner.solve(instance, bound=ctx.cost)
+            instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, search)
+            result = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self.planner.solve(instance, bound=ctx.cost))
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
         ctx.remember_cheaper(plan)
         return plan
+
+    def _builtin_search(self, ctx: TraceContext, p: SearchProblem) -> list[int] | None:
+        """The builtin bounded search: A* with the model's own LM-cut."""
+        heuristic = getattr(self.planner, "bounded_heuristic", "lmcut")
+        result = astar(p, bound=ctx.cost, heuristic=heuristic, check=ctx.check)
+        stats = self.c3_stats
+        stats.expanded += result.expanded
+        stats.max_expanded = max(stats.max_expanded, result.expanded)
+        if result.initial_h is None:
+            stats.root_pruned += 1
+        return result.plan
 
 
 def _problem_with(ctx: TraceContext, mu: int):

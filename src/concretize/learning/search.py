@@ -26,7 +26,8 @@ from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import Iteration, LearnStats
 from concretize.learning.successors import SuccessorGenerator
-from concretize.planning.backends import make_planner
+from concretize.planning.backends import FastDownwardPlanner, make_planner
+from concretize.planning.fd import PlannerLimit
 from concretize.strips.model import Atom, Domain
 from concretize.traces.teacher import Trace
 
@@ -64,8 +65,10 @@ class ModelSearch:
         self.planner = make_planner(settings.planner)
         self.start = time.perf_counter()
         self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
+        if isinstance(self.planner, FastDownwardPlanner):
+            self.planner.deadline, self.planner.memory_limit_mib = self.deadline, settings.memory_limit
         with stats.timing("grounding"):
-            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_time)
+            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_resources)
         self.traces = traces
         self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
@@ -88,13 +91,21 @@ class ModelSearch:
     def models_searched(self) -> int:
         return len(self.searched) + self.enumerated
 
+    def _check_memory(self) -> None:
+        limit = self.settings.memory_limit
+        if limit is not None and peak_memory_mib() > limit:
+            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+
+    def _check_resources(self) -> None:
+        """The time and memory budgets, checked during long searches (C3)."""
+        self._check_time()
+        self._check_memory()
+
     def _check_budget(self) -> None:
         self._check_time()
         if self.settings.max_models is not None and self.models_searched >= self.settings.max_models:
             raise self._model_budget()
-        limit = self.settings.memory_limit
-        if limit is not None and peak_memory_mib() > limit:
-            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+        self._check_memory()
 
     def _model_budget(self) -> BudgetExceeded:
         return BudgetExceeded(f"model budget of {self.settings.max_models} reached")
@@ -122,8 +133,7 @@ class ModelSearch:
         if cached is not None:
             return cached
         self._check_budget()
-        with self.stats.timing("model_tests"):
-            outcomes = self.tester.test(self.model(key), list(order))
+        outcomes = self._model_test(key, list(order))
         self.cache[(key, order)] = outcomes
         self.searched.add(key)
         return outcomes
@@ -170,8 +180,15 @@ class ModelSearch:
         return []
 
     def _test_once(self, key: ModelKey) -> list[TraceOutcome]:
+        return self._model_test(key, None)
+
+    def _model_test(self, key: ModelKey, order: list[int] | None) -> list[TraceOutcome]:
+        """The model test, timed; Fast Downward stopped by a budget stops the search."""
         with self.stats.timing("model_tests"):
-            return self.tester.test(self.model(key))
+            try:
+                return self.tester.test(self.model(key), order)
+            except PlannerLimit as exc:
+                raise BudgetExceeded(f"{exc.reason} reached in Fast Downward") from None
 
     @staticmethod
     def _passes(outcomes: list[TraceOutcome], order) -> bool:
@@ -305,7 +322,9 @@ class ModelSearch:
         stats.c3_calls = tester.c3_calls
         stats.c3_cache_hits = tester.c3_cache_hits
         stats.tests = tester.tests
-        stats.phases["c3_oracle"] = sum(c.oracle_seconds for c in tester.contexts)
+        stats.c3 = tester.c3_stats
+        stats.phases["c3_search"] = stats.c3.search_seconds
+        stats.phases["c3_m_tilde"] = stats.c3.m_tilde_seconds
         stats.seconds = time.perf_counter() - self.start
         stats.peak_memory_mib = peak_memory_mib()
 

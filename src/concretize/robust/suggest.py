@@ -324,7 +324,7 @@ def _model_test(
         )
         for k, pl in enumerate(plans)
     ]
-    tester = ModelTester(space, traces, init_facts, BuiltinPlanner(), distances=False)
+    tester = ModelTester(space, traces, init_facts, BuiltinPlanner())
     chosen = [models[m.index] for m in ws.models]
     edits = [tester.patch_edits(m) for m in chosen]
     result = {}
