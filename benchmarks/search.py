@@ -225,8 +225,9 @@ def main() -> None:
     print(table(rows))
     print(
         "\n`+` / `-`: stopped by the time limit. ms/model = wall time / models searched. peak MiB: the "
-        "process's peak resident memory. tests s: model tests, of which oracle s builds the C3 distance "
-        "oracles; succ s: successor generation. restarts: OS iterations that restarted from M~ on a dead end."
+        "process's peak resident memory. tests s: model tests, of which C3 s answers the optimality test "
+        "(its searches and M~ bounds, or the distance oracles in an older reference); succ s: successor "
+        "generation. restarts: OS iterations that restarted from M~ on a dead end."
     )
     if paired:
         print("\nNew against the reference, in this run:")
