@@ -271,3 +271,24 @@ def test_the_c3_breakdown_is_written_to_the_manifest_and_read_back(rovers, tmp_p
     c3 = result.stats.c3
     assert c3.split_bound + c3.proven_tasks + c3.searches == result.stats.c3_calls > 0
     assert read_candidates(tmp_path / "out").stats.c3.to_json() == c3.to_json()  # seconds rounded as written
+
+
+@pytest.mark.slow
+def test_fast_downward_as_c3_planner_gives_the_same_verdicts_and_bounds_m_tilde_itself(rovers):
+    from concretize.planning.backends import FastDownwardPlanner
+
+    _, incomplete, traces = rovers
+    space = ModelSpace(incomplete, 2)
+    planner = FastDownwardPlanner()
+    try:
+        ours = ModelTester(space, traces, planner=planner)
+        builtin = ModelTester(space, traces)
+        for name, model in _calibrated_models(space).items():
+            edits = ours.patch_edits(model)
+            for a, b in zip(ours.contexts, builtin.contexts, strict=True):
+                assert ours.test_trace(model, edits, a).passed == builtin.test_trace(model, edits, b).passed, name
+        assert ours.c3_stats.split_bound == builtin.c3_stats.split_bound >= 2
+        assert ours.c3_stats.m_tilde_searches == builtin.c3_stats.m_tilde_searches > 0
+        assert planner.calls >= ours.c3_stats.m_tilde_searches
+    finally:
+        planner.close()

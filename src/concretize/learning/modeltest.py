@@ -274,6 +274,9 @@ class ModelTester:
         self.contexts = [TraceContext(i, t, space, check, self.c3_stats) for i, t in enumerate(traces)]
         self.init_facts = init_facts
         self.planner = planner or make_planner("builtin")
+        if not self.planner.reads_ground_tasks:
+            for ctx in self.contexts:  # the split bound's searches of M~ by the same planner
+                ctx.c3.split.m_tilde_search = lambda x, ctx=ctx: self._planner_m_tilde(ctx, x)
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -444,12 +447,28 @@ class ModelTester:
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
             instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, search)
-            result = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self.planner.solve(instance, bound=ctx.cost))
+            result = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self._planner_search(ctx, instance))
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
         ctx.remember_cheaper(plan)
         return plan
+
+    def _planner_m_tilde(self, ctx: TraceContext, x: int) -> tuple[int | None, int]:
+        """A plan of M~ cheaper than `x` by a planner that reads PDDL: (its cost or None, states expanded)."""
+        before = self.planner.expanded
+        instance = Instance(self.space.domain, ctx.trace.problem, ctx.task, ctx.base)
+        result = self.planner.solve(instance, bound=x)
+        return (None if result is None else result.cost), self.planner.expanded - before
+
+    def _planner_search(self, ctx: TraceContext, instance: Instance):
+        """The bounded search of a planner that reads PDDL (Fast Downward), with its expansions counted."""
+        before = self.planner.expanded
+        result = self.planner.solve(instance, bound=ctx.cost)
+        expanded = self.planner.expanded - before
+        self.c3_stats.expanded += expanded
+        self.c3_stats.max_expanded = max(self.c3_stats.max_expanded, expanded)
+        return result
 
     def _builtin_search(self, ctx: TraceContext, p: SearchProblem) -> list[int] | None:
         """The builtin bounded search: A* with the model's own LM-cut."""

@@ -170,15 +170,23 @@ class SplitBound:
         if x > self.m_tilde_high:
             return False
         start = time.perf_counter()
-        result = astar(self.base, bound=x, check=self.check)
+        cost, expanded = self.m_tilde_search(x)
         self.stats.m_tilde_searches += 1
-        self.stats.m_tilde_expanded += result.expanded
+        self.stats.m_tilde_expanded += expanded
         self.stats.m_tilde_seconds += time.perf_counter() - start
-        if result.plan is None:
+        if cost is None:
             self.m_tilde_low = x
             return True
-        self.m_tilde_high = result.cost or 0
+        self.m_tilde_high = cost
         return False
+
+    def m_tilde_search(self, x: int) -> tuple[int | None, int]:
+        """The cost of some plan of M~ cheaper than `x` (None: there is none) and the states expanded.
+
+        The builtin A*; the model tester puts Fast Downward here when it is C3's planner.
+        """
+        result = astar(self.base, bound=x, check=self.check)
+        return result.cost, result.expanded
 
 
 def counting_pattern(p: SearchProblem, new_facts: int, limit: int) -> int:

@@ -123,6 +123,7 @@ class FastDownwardPlanner:
         self.calls += 1
         time_limit = None if self.deadline is None else max(0.01, self.deadline - time.perf_counter())
         result = self._fd.solve(instance.domain, instance.problem, bound, time_limit, self.memory_limit_mib)
+        self.expanded += result.expanded
         if result.steps is None:
             return None
         return PlanResult(result.steps, result.cost if result.cost is not None else len(result.steps))

@@ -16,6 +16,7 @@ import contextlib
 import importlib.util
 import io
 import os
+import re
 import resource
 import subprocess
 import tempfile
@@ -60,6 +61,7 @@ class FDResult:
     steps: tuple[Step, ...] | None
     cost: int | None
     search: str
+    expanded: int = 0  # states the search expanded (its "Expanded N state(s)" line)
 
 
 def translate(domain_file: Path, problem_file: Path, sas_file: Path) -> None:
@@ -138,9 +140,9 @@ class FastDownward:
             if code == EXIT_UNSUPPORTED and heuristic == "lmcut()":
                 continue  # e.g. conditional effects from an add-delete pair
             if code == EXIT_SUCCESS:
-                return _read_plan(plan_file, search)
+                return _read_plan(plan_file, search, _expanded(proc.stdout))
             if code in (EXIT_SEARCH_UNSOLVABLE, EXIT_BOUND_UNSOLVABLE, EXIT_SEARCH_UNSOLVED_INCOMPLETE):
-                return FDResult(None, None, search)
+                return FDResult(None, None, search, _expanded(proc.stdout))
             tail = (proc.stdout + proc.stderr).strip().splitlines()[-3:]
             raise PlannerError(f"Fast Downward's search failed with exit code {code}: {' | '.join(tail)}")
         raise PlannerError("Fast Downward supports neither LM-cut nor blind search on this task")
@@ -174,7 +176,13 @@ def _address_space_limit(mib: int | None):
     return apply
 
 
-def _read_plan(path: Path, search: str) -> FDResult:
+def _expanded(output: str) -> int:
+    """The last "Expanded N state(s)" count of a search's output (0 if none)."""
+    found = re.findall(r"Expanded (\d+) state", output)
+    return int(found[-1]) if found else 0
+
+
+def _read_plan(path: Path, search: str, expanded: int = 0) -> FDResult:
     steps: list[Step] = []
     cost = None
     for line in path.read_text().splitlines():
@@ -186,4 +194,4 @@ def _read_plan(path: Path, search: str) -> FDResult:
         if line:
             parts = line.strip("()").split()
             steps.append((parts[0].lower(), tuple(p.lower() for p in parts[1:])))
-    return FDResult(tuple(steps), cost, search)
+    return FDResult(tuple(steps), cost, search, expanded)

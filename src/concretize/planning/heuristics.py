@@ -257,17 +257,21 @@ class LMCut:
             return None, 0
         best = goal_hmax
         supporter_hmax = [hmax[s] if s >= 0 else INF for s in supporter]
+        supported: list[list[int]] = [[] for _ in range(g.n)]  # fact -> the actions it supports
+        for a, s in enumerate(supporter):
+            if s >= 0:
+                supported[s].append(a)
         h = 0
         while goal_hmax:
             marks = self._goal_zone(supporter, cost)
-            cut = self._cut(start, supporter, marks)
+            cut = self._cut(start, supported, marks)
             m = min([cost[a] for a in cut])
             h += m
             if charge is not None and m:
                 for a in cut:
                     i = g.source[a]
                     charge[i] = charge.get(i, 0) + m
-            self._lower_costs(cut, m, cost, hmax, supporter, supporter_hmax)
+            self._lower_costs(cut, m, cost, hmax, supporter, supporter_hmax, supported)
             goal_hmax = hmax[g.goal_fact]
             if h + goal_hmax > best:
                 best = h + goal_hmax
@@ -292,18 +296,16 @@ class LMCut:
                         stack.append(s)
         return marks
 
-    def _cut(self, start: list[int], supporter: list[int], marks: list[int]) -> list[int]:
+    def _cut(self, start: list[int], supported: list[list[int]], marks: list[int]) -> list[int]:
         """The actions, reached from the state outside the zone through supporters, that add a zone fact."""
-        pre_of, add = self.graph.pre_of, self.graph.add
+        add = self.graph.add
         for f in start:
             marks[f] = BEFORE_ZONE
         stack = start[:]
         cut = []
         while stack:
             f = stack.pop()
-            for a in pre_of[f]:
-                if supporter[a] != f:
-                    continue
+            for a in supported[f]:
                 effects = add[a]
                 for q in effects:
                     if marks[q] == GOAL_ZONE:
@@ -324,9 +326,10 @@ class LMCut:
         hmax: list,
         supporter: list[int],
         supporter_hmax: list,
+        supported: list[list[int]],
     ) -> None:
         """Subtract `m` from the cut's costs and update h_max (and the supporters) incrementally."""
-        pre, add, pre_of = self.graph.pre, self.graph.add, self.graph.pre_of
+        pre, add = self.graph.pre, self.graph.add
         heap = []
         for a in cut:
             cost_a = cost[a] - m
@@ -342,14 +345,17 @@ class LMCut:
             c, f = heappop(heap)
             if c > hmax[f]:
                 continue
-            for a in pre_of[f]:
-                if supporter[a] != f or supporter_hmax[a] <= c:
+            for a in supported[f][:]:
+                if supporter_hmax[a] <= c:
                     continue
                 s, sc = f, c  # the new supporter: the costliest precondition (ties to the larger fact id)
                 for p in pre[a]:
                     hp = hmax[p]
                     if hp > sc or (hp == sc and p > s):
                         s, sc = p, hp
+                if s != f:
+                    supported[f].remove(a)
+                    supported[s].append(a)
                 supporter[a] = s
                 old = supporter_hmax[a]
                 supporter_hmax[a] = sc

@@ -1,0 +1,6 @@
+(define (problem strips-sat-x-1)
+    (:domain satellite)
+    (:objects groundstation1 groundstation2 phenomenon3 phenomenon4 phenomenon6 star0 star5 - direction instrument0 - instrument image1 spectrograph2 thermograph0 - mode satellite0 - satellite)
+    (:init (calibration_target instrument0 groundstation2) (on_board instrument0 satellite0) (pointing satellite0 phenomenon6) (power_avail satellite0) (supports instrument0 thermograph0))
+    (:goal (and (have_image phenomenon4 thermograph0) (have_image star5 thermograph0) (have_image phenomenon6 thermograph0)))
+)

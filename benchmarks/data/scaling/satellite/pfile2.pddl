@@ -1,0 +1,6 @@
+(define (problem strips-sat-x-1)
+    (:domain satellite)
+    (:objects groundstation1 groundstation2 phenomenon5 phenomenon6 planet3 planet4 star0 star7 - direction instrument0 instrument1 - instrument image2 infrared0 infrared1 - mode satellite0 - satellite)
+    (:init (calibration_target instrument0 star0) (calibration_target instrument1 groundstation2) (on_board instrument0 satellite0) (on_board instrument1 satellite0) (pointing satellite0 planet4) (power_avail satellite0) (supports instrument0 infrared0) (supports instrument0 infrared1) (supports instrument1 image2) (supports instrument1 infrared0) (supports instrument1 infrared1))
+    (:goal (and (have_image planet3 infrared0) (have_image planet4 infrared0) (have_image phenomenon5 image2) (have_image phenomenon6 infrared0) (have_image star7 infrared0)))
+)

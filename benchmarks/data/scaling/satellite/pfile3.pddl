@@ -1,0 +1,6 @@
+(define (problem strips-sat-x-1)
+    (:domain satellite)
+    (:objects phenomenon5 phenomenon6 phenomenon7 star0 star1 star2 star3 star4 - direction instrument0 instrument1 instrument2 instrument3 - instrument image1 infrared0 spectrograph2 - mode satellite0 satellite1 - satellite)
+    (:init (calibration_target instrument0 star1) (calibration_target instrument1 star2) (calibration_target instrument2 star0) (calibration_target instrument3 star0) (on_board instrument0 satellite0) (on_board instrument1 satellite0) (on_board instrument2 satellite0) (on_board instrument3 satellite1) (pointing satellite0 star4) (pointing satellite1 star0) (power_avail satellite0) (power_avail satellite1) (supports instrument0 infrared0) (supports instrument0 spectrograph2) (supports instrument1 image1) (supports instrument2 image1) (supports instrument2 infrared0) (supports instrument3 image1) (supports instrument3 infrared0) (supports instrument3 spectrograph2))
+    (:goal (and (pointing satellite0 phenomenon5) (have_image star3 infrared0) (have_image star4 spectrograph2) (have_image phenomenon5 spectrograph2) (have_image phenomenon7 spectrograph2)))
+)

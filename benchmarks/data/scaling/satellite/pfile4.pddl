@@ -1,0 +1,6 @@
+(define (problem strips-sat-x-1)
+    (:domain satellite)
+    (:objects groundstation1 phenomenon8 phenomenon9 planet3 planet5 star0 star2 star4 star6 star7 - direction instrument0 instrument1 instrument2 - instrument infrared0 infrared1 thermograph2 - mode satellite0 satellite1 - satellite)
+    (:init (calibration_target instrument0 star0) (calibration_target instrument1 star2) (calibration_target instrument2 star2) (on_board instrument0 satellite0) (on_board instrument1 satellite1) (on_board instrument2 satellite1) (pointing satellite0 star6) (pointing satellite1 star0) (power_avail satellite0) (power_avail satellite1) (supports instrument0 infrared0) (supports instrument0 thermograph2) (supports instrument1 infrared0) (supports instrument1 infrared1) (supports instrument1 thermograph2) (supports instrument2 infrared1) (supports instrument2 thermograph2))
+    (:goal (and (pointing satellite1 planet5) (have_image planet3 infrared1) (have_image star4 infrared1) (have_image planet5 thermograph2) (have_image star6 infrared1) (have_image star7 infrared0) (have_image phenomenon8 thermograph2) (have_image phenomenon9 infrared0)))
+)
