@@ -292,3 +292,51 @@ def test_fast_downward_as_c3_planner_gives_the_same_verdicts_and_bounds_m_tilde_
         assert planner.calls >= ours.c3_stats.m_tilde_searches
     finally:
         planner.close()
+
+
+def test_a_long_search_calls_its_budget_check_and_stops_when_it_raises():
+    from concretize.planning.astar import CHECK_INTERVAL, astar
+
+    domain = parse_domain(ipc("rovers"))
+    p = SearchProblem.from_task(ground(domain, parse_problem(ipc("rovers", "p03.pddl"), domain)))
+    calls = []
+
+    def check():
+        calls.append(1)
+        if len(calls) == 2:
+            raise TimeoutError
+
+    with pytest.raises(TimeoutError):
+        astar(p, bound=11, heuristic="blind", check=check)  # the optimum: a proof over every cheaper state
+    assert len(calls) == 2
+    assert astar(p, bound=11, heuristic="blind").expanded > 2 * CHECK_INTERVAL
+
+
+def test_fast_downward_stops_at_its_time_and_memory_limits():
+    from concretize.planning.fd import FastDownward, PlannerLimit
+
+    domain = parse_domain(ipc("rovers"))
+    problem = parse_problem(ipc("rovers", "p03.pddl"), domain)
+    fd = FastDownward()
+    try:
+        assert fd.solve(domain, problem, time_limit=60, memory_limit_mib=2000).cost == 11
+        with pytest.raises(PlannerLimit, match="time limit"):
+            fd.solve(domain, problem, time_limit=0.001)
+        with pytest.raises(PlannerLimit, match="memory limit of 8 MiB"):
+            fd.solve(domain, problem, memory_limit_mib=8)
+    finally:
+        fd.close()
+
+
+def test_a_budget_reached_inside_fast_downward_stops_learning_with_a_partial_result(rovers):
+    from concretize.learning.search import ModelSearch
+    from concretize.learning.settings import LearnSettings
+    from concretize.learning.stats import LearnStats
+
+    _, incomplete, traces = rovers
+    stats = LearnStats()
+    search = ModelSearch(incomplete, traces, LearnSettings(planner="fd", max_changes=3), stats)
+    search.planner.memory_limit_mib = 8  # below what Fast Downward needs; this process is not limited
+    search.run()
+    assert not stats.complete
+    assert stats.stop_reason == "memory limit of 8 MiB reached in Fast Downward"

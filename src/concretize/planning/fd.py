@@ -135,7 +135,9 @@ class FastDownward:
                 except subprocess.TimeoutExpired:
                     raise PlannerLimit(f"time limit of {time_limit:.1f} s") from None
             code = proc.returncode
-            if code == EXIT_OUT_OF_MEMORY and memory_limit_mib is not None:
+            if memory_limit_mib is not None and (
+                code == EXIT_OUT_OF_MEMORY or "error while loading shared libraries" in proc.stderr
+            ):
                 raise PlannerLimit(f"memory limit of {memory_limit_mib} MiB")
             if code == EXIT_UNSUPPORTED and heuristic == "lmcut()":
                 continue  # e.g. conditional effects from an add-delete pair
