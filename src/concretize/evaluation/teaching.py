@@ -121,11 +121,14 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
 
     truth = true_model_key(complete, removed, ModelSpace(incomplete, config.max_arity))
     while keys is not None and not reached(keys) and len(chosen) < len(traces) and pool:
+        truth_file = next((c.file for c in result.candidates if c.model.key == truth), None)
+        if len(result.candidates) == 1:  # every problem is useless for a single candidate: nothing to rank
+            record["stopped"] = {"traces": len(chosen), "candidates": 1, "m_star_candidate": bool(truth_file)}
+            break
         t = time.perf_counter()
         ranking = suggest(result, [(name, projected) for name, _, projected in pool])
         suggest_seconds += time.perf_counter() - t
         top = ranking.ranked[0]
-        truth_file = next((c.file for c in result.candidates if c.model.key == truth), None)
         if top.verdict == "useless":
             record["stopped"] = {"traces": len(chosen), "candidates": curve[-1], "m_star_candidate": bool(truth_file)}
             break
