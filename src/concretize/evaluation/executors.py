@@ -2,9 +2,9 @@
 
 An executor runs a function call in a process of its own and hands back a
 `concurrent.futures.Future` of its result; the runner alone writes the results file.
-Each call gets a fresh process (a local worker is replaced after every pair, a Ray
-worker runs one task), so the peak memory a pair's budget is measured by is that
-pair's own, and no state is carried from one pair to the next.
+Each call gets a fresh process (a local worker is forked for it, a Ray worker runs one
+task and exits), so the peak memory a pair's budget is measured by is that pair's own,
+and no state is carried from one pair to the next.
 
 - `LocalExecutor`: `workers` processes on this machine, killed with the runner (on
   Linux a worker asks the kernel for SIGKILL when its parent dies).
@@ -21,6 +21,7 @@ import multiprocessing
 import os
 import signal
 import socket
+import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -30,14 +31,13 @@ from concretize.errors import InputError
 from concretize.evaluation import EXECUTORS
 
 RAY_MISSING = "--executor ray needs Ray, which is not installed: pip install 'concretize[ray]'"
-_FORK = multiprocessing.get_context("fork")  # a worker starts as a copy of the runner: no imports, no helper process
+# A worker starts as a copy of the runner: no imports, no helper process (where there is fork).
+_FORK = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
 LOCAL_OBJECT_STORE_MIB = 128  # a local instance's object store: the records are a few kilobytes each
 
 
 class Executor(Protocol):
     """What the runner asks of an executor (used as a context manager around a run)."""
-
-    name: str
 
     def __enter__(self) -> Executor: ...
     def __exit__(self, kind, exc, tb) -> None: ...
@@ -75,8 +75,6 @@ class LocalExecutor:
     A call runs in a one-worker process pool made for it, so a worker that dies (killed,
     out of memory) fails its own call only.
     """
-
-    name = "local"
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = 1 if workers is None else workers
@@ -137,8 +135,6 @@ class RayExecutor:
     (default: the cluster's CPUs, read anew as it grows or shrinks).
     """
 
-    name = "ray"
-
     def __init__(self, address: str | None = None, workers: int | None = None, memory_mib: int | None = None) -> None:
         try:
             import ray
@@ -190,14 +186,17 @@ class RayExecutor:
             where = f"the Ray cluster at {self.address}" if self.address else "a local Ray instance"
             raise InputError(f"cannot start or reach {where}: {first_line(exc)}") from None
         finally:
-            if previous is not None:  # ray.init replaces the SIGTERM handler with sys.exit
-                signal.signal(signal.SIGTERM, previous)
+            if previous is not None and threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGTERM, previous)  # ray.init replaced our handler with sys.exit
         self.started = True
 
     def describe(self) -> str:
         resources = self.ray.cluster_resources()
         nodes = sum(1 for n in self.ray.nodes() if n.get("Alive"))
-        where = "a local Ray instance" if self.local else f"the Ray cluster at {self.address or 'this process'}"
+        if self.local:
+            where = "a local Ray instance"
+        else:
+            where = f"the Ray cluster at {self.address}" if self.address else "the Ray instance of this process"
         return f"{where}: {int(resources.get('CPU', 0))} CPU(s) on {nodes} node(s)"
 
     def slots(self) -> int:
