@@ -27,7 +27,7 @@ from concretize import __version__
 from concretize.errors import InputError
 from concretize.learning.modelspace import CandidateModel
 from concretize.learning.settings import LearnSettings
-from concretize.learning.stats import Iteration, LearnStats
+from concretize.learning.stats import C3Stats, Iteration, LearnStats
 from concretize.outputs import OutputDir, PathLike, prepare_dir, sha256
 from concretize.strips.model import Atom, Domain, Part, PredicateDef
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
@@ -298,9 +298,11 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     iterations = m.get(stats, "iterations", list, "stats", [])
     if not all(isinstance(it, dict) for it in iterations):
         raise m.error("'stats.iterations' must be a list of objects")
+    c3 = m.get(stats, "c3", dict, "stats", {})
     try:
         learn_stats = LearnStats(**m.dataclass(LearnStats, stats, "stats"))
         learn_stats.iterations = [Iteration(**m.dataclass(Iteration, it, "stats.iterations")) for it in iterations]
+        learn_stats.c3 = C3Stats(**m.dataclass(C3Stats, c3, "stats.c3"))
         learn_settings = LearnSettings(**m.dataclass(LearnSettings, settings, "settings"))
     except TypeError as exc:
         raise m.error(f"the manifest's 'stats' or 'settings' cannot be read ({exc})") from None
