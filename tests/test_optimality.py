@@ -271,3 +271,72 @@ def test_the_c3_breakdown_is_written_to_the_manifest_and_read_back(rovers, tmp_p
     c3 = result.stats.c3
     assert c3.split_bound + c3.proven_tasks + c3.searches == result.stats.c3_calls > 0
     assert read_candidates(tmp_path / "out").stats.c3.to_json() == c3.to_json()  # seconds rounded as written
+
+
+@pytest.mark.slow
+def test_fast_downward_as_c3_planner_gives_the_same_verdicts_and_bounds_m_tilde_itself(rovers):
+    from concretize.planning.backends import FastDownwardPlanner
+
+    _, incomplete, traces = rovers
+    space = ModelSpace(incomplete, 2)
+    planner = FastDownwardPlanner()
+    try:
+        ours = ModelTester(space, traces, planner=planner)
+        builtin = ModelTester(space, traces)
+        for name, model in _calibrated_models(space).items():
+            edits = ours.patch_edits(model)
+            for a, b in zip(ours.contexts, builtin.contexts, strict=True):
+                assert ours.test_trace(model, edits, a).passed == builtin.test_trace(model, edits, b).passed, name
+        assert ours.c3_stats.split_bound == builtin.c3_stats.split_bound >= 2
+        assert ours.c3_stats.m_tilde_searches == builtin.c3_stats.m_tilde_searches > 0
+        assert planner.calls >= ours.c3_stats.m_tilde_searches
+    finally:
+        planner.close()
+
+
+def test_a_long_search_calls_its_budget_check_and_stops_when_it_raises():
+    from concretize.planning.astar import CHECK_INTERVAL, astar
+
+    domain = parse_domain(ipc("rovers"))
+    p = SearchProblem.from_task(ground(domain, parse_problem(ipc("rovers", "p03.pddl"), domain)))
+    calls = []
+
+    def check():
+        calls.append(1)
+        if len(calls) == 2:
+            raise TimeoutError
+
+    with pytest.raises(TimeoutError):
+        astar(p, bound=11, heuristic="blind", check=check)  # the optimum: a proof over every cheaper state
+    assert len(calls) == 2
+    assert astar(p, bound=11, heuristic="blind").expanded > 2 * CHECK_INTERVAL
+
+
+def test_fast_downward_stops_at_its_time_and_memory_limits():
+    from concretize.planning.fd import FastDownward, PlannerLimit
+
+    domain = parse_domain(ipc("rovers"))
+    problem = parse_problem(ipc("rovers", "p03.pddl"), domain)
+    fd = FastDownward()
+    try:
+        assert fd.solve(domain, problem, time_limit=60, memory_limit_mib=2000).cost == 11
+        with pytest.raises(PlannerLimit, match="time limit"):
+            fd.solve(domain, problem, time_limit=0.001)
+        with pytest.raises(PlannerLimit, match="memory limit of 8 MiB"):
+            fd.solve(domain, problem, memory_limit_mib=8)
+    finally:
+        fd.close()
+
+
+def test_a_budget_reached_inside_fast_downward_stops_learning_with_a_partial_result(rovers):
+    from concretize.learning.search import ModelSearch
+    from concretize.learning.settings import LearnSettings
+    from concretize.learning.stats import LearnStats
+
+    _, incomplete, traces = rovers
+    stats = LearnStats()
+    search = ModelSearch(incomplete, traces, LearnSettings(planner="fd", max_changes=3), stats)
+    search.planner.memory_limit_mib = 8  # below what Fast Downward needs; this process is not limited
+    search.run()
+    assert not stats.complete
+    assert stats.stop_reason == "memory limit of 8 MiB reached in Fast Downward"
