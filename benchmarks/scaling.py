@@ -22,7 +22,9 @@ the states C3's searches expanded (total, and the largest single call); peak mem
 the run and its Fast Downward processes (MiB); the candidates, and whether they are the
 same as in the case's first run (with `--compare FILE`: as in the run that `--save FILE`
 recorded, e.g. with `--src`). A run stopped by its budget shows its time with a `+`
-and its candidate count with a `?`.
+and its candidate count with a `?`, and a line below the table says where it stopped
+(the C3 call and its step, how long that step had run, the states it had expanded).
+`--keep DIR` keeps each run's output (CASE-PLANNER/manifest.json) there.
 
 The reference, measured in the same run before the cases and again after them, is Fast
 Downward's `astar(lmcut())` solving IPC Rovers instance 5 in the complete model (the
@@ -220,6 +222,23 @@ def row(case: str, planner: str, steps: list[int], manifest: dict, peak: float, 
     return cells, cands
 
 
+def stop_note(case: str, planner: str, manifest: dict) -> str | None:
+    """Where a run stopped by its budget stopped, or None for a complete run."""
+    s = manifest["stats"]
+    if s.get("complete", False):
+        return None
+    note = f"{case}/{planner} stopped: {s.get('stop_reason')}"
+    c3 = s.get("c3") or {}
+    if c3.get("stopped_in"):
+        note += f"; in C3 call {c3['stopped_call']}, {c3['stopped_in']}, after {c3['stopped_seconds']:.0f} s"
+        if c3.get("stopped_expanded") is not None:
+            note += f" and at least {c3['stopped_expanded']} expansions"
+    elif c3:
+        note += "; outside a C3 call"
+    models = s.get("models_searched")
+    return note + f" ({models} models searched, peak {s.get('peak_memory_mib', 0):.0f} MiB)"
+
+
 def table(rows: list[tuple[str, ...]]) -> str:
     widths = [max(len(r[i]) for r in (HEADER, *rows)) for i in range(len(HEADER))]
 
@@ -229,10 +248,18 @@ def table(rows: list[tuple[str, ...]]) -> str:
     return "\n".join([line(HEADER), "|" + "|".join("-" * (w + 2) for w in widths) + "|", *map(line, rows)])
 
 
-def run(cases: list[str], planners: list[str], limit: float, src: Path | None, save: Path | None, compare: Path | None):
+def run(
+    cases: list[str],
+    planners: list[str],
+    limit: float,
+    src: Path | None,
+    save: Path | None,
+    compare: Path | None,
+    keep: Path | None = None,
+):
     ref_before = reference_seconds()
     print(f"reference (FD astar(lmcut()) on Rovers instance 5 in M*): {ref_before:.2f} s", file=sys.stderr)
-    rows, skipped, found = [], [], {}
+    rows, skipped, found, stops = [], [], {}, []
     earlier = json.loads(compare.read_text()) if compare is not None else {}
     with tempfile.TemporaryDirectory(prefix="concretize-scaling-") as tmp:
         for case in cases:
@@ -254,12 +281,20 @@ def run(cases: list[str], planners: list[str], limit: float, src: Path | None, s
                 found[f"{case}/{planner}"] = sorted(sorted(c) for c in cands)
                 rows.append(cells)
                 print("  " + " | ".join(cells), file=sys.stderr, flush=True)
+                note = stop_note(case, planner, manifest)
+                if note is not None:
+                    stops.append(note)
+                    print("  " + note, file=sys.stderr, flush=True)
+                if keep is not None:
+                    shutil.copytree(out, keep / out.name, dirs_exist_ok=True)
     ref_after = reference_seconds()
     if save is not None:
         save.write_text(json.dumps(found, indent=1) + "\n")
     print(table(rows))
     print()
     print(f"reference: {ref_before:.2f} s before the cases, {ref_after:.2f} s after; `x ref` uses the first")
+    for line in stops:
+        print(line)
     for line in skipped:
         print(f"not run: {line}")
 
@@ -373,13 +408,16 @@ def main() -> None:
     parser.add_argument(
         "--compare", type=Path, help="`same` compares with the candidate sets a `--save` file holds for the run"
     )
+    parser.add_argument("--keep", type=Path, help="keep each run's output directory (CASE-PLANNER) in this directory")
     parser.add_argument("--make-traces", action="store_true", help="rebuild the trace pools, then stop")
     args = parser.parse_args()
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     if args.make_traces:
         make_traces()
         return
-    run(args.cases or CASES, args.planners.split(","), args.limit, args.src, args.save, args.compare)
+    if args.keep is not None:
+        args.keep.mkdir(parents=True, exist_ok=True)
+    run(args.cases or CASES, args.planners.split(","), args.limit, args.src, args.save, args.compare, args.keep)
 
 
 if __name__ == "__main__":

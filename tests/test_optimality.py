@@ -312,6 +312,31 @@ def test_a_long_search_calls_its_budget_check_and_stops_when_it_raises():
     assert astar(p, bound=11, heuristic="blind").expanded > 2 * CHECK_INTERVAL
 
 
+def test_a_budget_stop_inside_a_c3_call_records_where_it_stopped():
+    from concretize.learning.optimality import OptimalityTest
+    from concretize.learning.stats import C3Stats
+    from concretize.planning.astar import CHECK_INTERVAL, astar
+
+    domain = parse_domain(ipc("rovers"))
+    p = SearchProblem.from_task(ground(domain, parse_problem(ipc("rovers", "p03.pddl"), domain)))
+    calls = []
+
+    def check():
+        calls.append(1)
+        if len(calls) == 2:
+            raise TimeoutError
+
+    stats = C3Stats()
+    test = OptimalityTest(p, 11, stats, check)
+    test.split.active = False  # straight to the search: a blind proof over every state cheaper than 11
+    with pytest.raises(TimeoutError):
+        test.cheaper_plan(p, 0, lambda q: astar(q, bound=11, heuristic="blind", check=test.progress).plan)
+    assert stats.stopped_call == 1
+    assert stats.stopped_in == "the search in the model for a plan cheaper than 11"
+    assert stats.stopped_expanded == 2 * CHECK_INTERVAL
+    assert stats.stopped_seconds > 0 and stats.searches == 0
+
+
 def test_fast_downward_stops_at_its_time_and_memory_limits():
     from concretize.planning.fd import FastDownward, PlannerLimit
 
@@ -340,3 +365,6 @@ def test_a_budget_reached_inside_fast_downward_stops_learning_with_a_partial_res
     search.run()
     assert not stats.complete
     assert stats.stop_reason == "memory limit of 8 MiB reached in Fast Downward"
+    c3 = search.tester.c3_stats
+    assert c3.stopped_call >= 1 and "search" in c3.stopped_in
+    assert c3.stopped_expanded is None  # Fast Downward's expansions are not counted as it runs

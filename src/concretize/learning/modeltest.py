@@ -277,6 +277,7 @@ class ModelTester:
         if not self.planner.reads_ground_tasks:
             for ctx in self.contexts:  # the split bound's searches of M~ by the same planner
                 ctx.c3.split.m_tilde_search = lambda x, ctx=ctx: self._planner_m_tilde(ctx, x)
+                ctx.c3.split.m_tilde_counts = False
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -447,7 +448,9 @@ class ModelTester:
             plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
         else:
             instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, search)
-            result = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self._planner_search(ctx, instance))
+            result = ctx.c3.cheaper_plan(
+                search, ctx.new_bits, lambda p: self._planner_search(ctx, instance), counts=False
+            )
             if result is None:
                 return None
             plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
@@ -473,7 +476,7 @@ class ModelTester:
     def _builtin_search(self, ctx: TraceContext, p: SearchProblem) -> list[int] | None:
         """The builtin bounded search: A* with the model's own LM-cut."""
         heuristic = getattr(self.planner, "bounded_heuristic", "lmcut")
-        result = astar(p, bound=ctx.cost, heuristic=heuristic, check=ctx.check)
+        result = astar(p, bound=ctx.cost, heuristic=heuristic, check=ctx.c3.progress)
         stats = self.c3_stats
         stats.expanded += result.expanded
         stats.max_expanded = max(stats.max_expanded, result.expanded)

@@ -27,7 +27,7 @@ from collections.abc import Callable
 from typing import TypeVar
 
 from concretize.learning.stats import C3Stats
-from concretize.planning.astar import astar, relevant_actions
+from concretize.planning.astar import CHECK_INTERVAL, astar, relevant_actions
 from concretize.planning.heuristics import LMCut, projection_cost
 from concretize.planning.search_problem import SearchProblem
 
@@ -43,6 +43,38 @@ def _bits(mask: int) -> list[int]:
         out.append(low.bit_length() - 1)
         mask ^= low
     return out
+
+
+class Progress:
+    """The budget check of C3's searches, which also knows the step under way.
+
+    Calling it calls the learner's check (every CHECK_INTERVAL expansions of a builtin
+    search) and counts the calls; `enter` names the step a call is in, so that a budget
+    stop can be recorded with where it happened (`C3Stats.stopped_*`).
+    """
+
+    def __init__(self, check: Callable[[], None] | None) -> None:
+        self.check = check
+        self.calls = 0
+        self.step = ""
+        self.since = 0.0
+        self.calls_at = 0
+        self.counts = True  # whether the step's searches call this check (the builtin A*)
+
+    def __call__(self) -> None:
+        self.calls += 1
+        if self.check is not None:
+            self.check()
+
+    def enter(self, step: str, counts: bool = True) -> None:
+        self.step, self.since, self.calls_at, self.counts = step, time.perf_counter(), self.calls, counts
+
+    def record(self, stats: C3Stats) -> None:
+        """Where a C3 call stopped: the call's number, the step, its seconds and expansions."""
+        stats.stopped_call = stats.proven_tasks + stats.split_bound + stats.searches + 1
+        stats.stopped_in = self.step
+        stats.stopped_seconds = time.perf_counter() - self.since
+        stats.stopped_expanded = (self.calls - self.calls_at) * CHECK_INTERVAL if self.counts else None
 
 
 Delta = dict[int, tuple[int, int, int]]  # action index -> (pre, add, effective delete), where it differs from M~
@@ -128,13 +160,14 @@ class SplitBound:
         self.base = base
         self.bound = bound
         self.stats = stats
-        self.check = check
+        self.check = check if isinstance(check, Progress) else Progress(check)
         needed = relevant_actions(base) or []
         needed_set = set(needed)
         self.unneeded_cost = [0 if i in needed_set else c for i, c in enumerate(base.cost)]
         self.active = any(self.unneeded_cost)
         self.m_tilde_low: int | None = None  # every plan of M~ costs at least this
         self.m_tilde_high = bound  # some plan of M~ costs this (the trace is one)
+        self.m_tilde_counts = True  # whether `m_tilde_search` calls `check` (the builtin A* does)
 
     def saw_plan(self, cost: int) -> None:
         """A plan of M~ (e.g. a cheaper plan of some model) costs `cost`."""
@@ -151,6 +184,7 @@ class SplitBound:
         costs = [self.unneeded_cost[i] for i in keep]
         if not any(costs):
             return False
+        self.check.enter("the split bound's projection", counts=False)
         pattern = counting_pattern(r, new_facts, PATTERN_SIZE)
         extra = projection_cost(r, pattern, costs)
         if extra is None:
@@ -162,6 +196,7 @@ class SplitBound:
     def m_tilde_at_least(self, x: int) -> bool:
         """Whether every plan of M~ costs at least `x`, searching M~ only if the interval does not tell."""
         if self.m_tilde_low is None:
+            self.check.enter("the split bound's LM-cut of M~", counts=False)
             keep = relevant_actions(self.base)
             r = self.base.restricted(keep or [])
             self.m_tilde_low = (LMCut(r)(r.init) or 0) if keep is not None else self.bound
@@ -169,6 +204,7 @@ class SplitBound:
             return True
         if x > self.m_tilde_high:
             return False
+        self.check.enter(f"the split bound's M~ search for a plan cheaper than {x}", self.m_tilde_counts)
         start = time.perf_counter()
         cost, expanded = self.m_tilde_search(x)
         self.stats.m_tilde_searches += 1
@@ -226,12 +262,28 @@ class OptimalityTest:
     def __init__(self, base: SearchProblem, bound: int, stats: C3Stats, check: Callable[[], None] | None = None):
         self.bound = bound
         self.stats = stats
+        self.progress = Progress(check)  # the check to give C3's searches
         self.proven = ProvenTasks(base)
-        self.split = SplitBound(base, bound, stats, check)
+        self.split = SplitBound(base, bound, stats, self.progress)
 
-    def cheaper_plan(self, p: SearchProblem, new_facts: int, search: Callable[[SearchProblem], T | None]) -> T | None:
-        """A plan of `p` cheaper than the bound, by `search`, or None once some step proves there is none."""
+    def cheaper_plan(
+        self, p: SearchProblem, new_facts: int, search: Callable[[SearchProblem], T | None], counts: bool = True
+    ) -> T | None:
+        """A plan of `p` cheaper than the bound, by `search`, or None once some step proves there is none.
+
+        `search` should give its searches `progress` as their check (`counts`: it does, so
+        a stop inside it knows the states expanded). A budget stop (any exception) inside
+        the call is recorded in the stats (`C3Stats.stopped_*`) and raised again.
+        """
+        try:
+            return self._cheaper_plan(p, new_facts, search, counts)
+        except BaseException:
+            self.progress.record(self.stats)
+            raise
+
+    def _cheaper_plan(self, p: SearchProblem, new_facts: int, search: Callable[[SearchProblem], T | None], counts):
         stats = self.stats
+        self.progress.enter("the proven tasks", counts=False)
         delta = self.proven.delta(p)
         if self.proven.covers(p.init, delta):
             stats.proven_tasks += 1
@@ -240,6 +292,7 @@ class OptimalityTest:
             stats.split_bound += 1
             self.proven.add(p.init, delta)
             return None
+        self.progress.enter(f"the search in the model for a plan cheaper than {self.bound}", counts)
         start = time.perf_counter()
         plan = search(p)
         seconds = time.perf_counter() - start

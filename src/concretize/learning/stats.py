@@ -25,6 +25,9 @@ class C3Stats:
     Every C3 call is answered by exactly one of: a proven task that covers it, the split
     bound, or a search (which may stop at the initial state, `root_pruned`, or find a
     cheaper plan, `refuted`). The M~ searches narrow M~'s optimum for the split bound.
+    A budget stop inside a C3 call records where it stopped: the call (numbered from 1),
+    the step under way, how long that step had run and, for a builtin search, the
+    states it had expanded (counted in steps of the budget check's interval).
     """
 
     proven_tasks: int = 0
@@ -39,6 +42,10 @@ class C3Stats:
     m_tilde_searches: int = 0
     m_tilde_expanded: int = 0
     m_tilde_seconds: float = 0.0
+    stopped_call: int | None = None
+    stopped_in: str | None = None
+    stopped_seconds: float = 0.0
+    stopped_expanded: int | None = None
 
     def to_json(self) -> dict:
         return {k: round(v, 4) if isinstance(v, float) else v for k, v in asdict(self).items()}
