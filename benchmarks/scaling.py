@@ -6,6 +6,8 @@ under benchmarks/data/scaling (teacher plans optimal in M*, made by `--make-trac
 - `goals-K`: IPC Rovers instance 5 (pfile5) with its last K goals, one trace (K = 3..7:
   9, 12, 15, 19 and 22 steps), Rovers without `calibrated`;
 - `traces-N`: N generated Rovers problems whose teacher plans have 9-10 steps (N = 1, 2, 4, 8);
+- `btraces-N`: the same problems with the builtin planner's optimal plans as the teacher's
+  (the issue's 8 traces were these; 5 of the 8 plans differ from Fast Downward's);
 - `rovers-I`: IPC Rovers instance I, one trace (the series): with all its goals, or, when
   Fast Downward found no optimal plan for them within TEACHER_LIMIT while the pool was
   made, with its last K goals for the largest K it solved within SUFFIX_LIMIT
@@ -70,8 +72,9 @@ SUFFIX_LIMIT = 120.0  # ... and for one with its last K goals, when all of them 
 
 GOALS = [f"goals-{k}" for k in range(3, 8)]
 TRACES = [f"traces-{n}" for n in (1, 2, 4, 8)]
+BTRACES = [f"btraces-{n}" for n in (1, 2, 4, 8)]
 SERIES = [f"rovers-{i}" for i in range(1, 11)] + [f"satellite-{i}" for i in range(1, 11)]
-CASES = GOALS + TRACES + SERIES
+CASES = GOALS + TRACES + BTRACES + SERIES
 
 HEADER = (
     "case",
@@ -98,9 +101,9 @@ def pool_of(case: str) -> tuple[Path, list[str]]:
     n = int(number)
     if kind == "goals":
         return POOLS / "rovers", [f"pfile5-last{n}"]
-    if kind == "traces":
+    if kind in ("traces", "btraces"):
         index = json.loads((POOLS / "rovers" / "generated.json").read_text())
-        return POOLS / "rovers", index["names"][:n]
+        return POOLS / ("rovers" if kind == "traces" else "rovers-builtin"), index["names"][:n]
     if kind in ("rovers", "satellite"):
         series = json.loads((POOLS / kind / "series.json").read_text())
         return POOLS / kind, [series.get(f"pfile{n}", f"pfile{n}")]
@@ -396,6 +399,26 @@ def make_traces() -> None:
                 break
         pool.write(used | set(generated), series=series, generated={"names": generated})
     fd.close()
+    builtin_teacher_pool()
+
+
+def builtin_teacher_pool() -> None:
+    """rovers-builtin/: the generated problems of rovers/ with the builtin planner's optimal plans as the teacher's."""
+    from concretize.planning.backends import BuiltinPlanner
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+    from concretize.traces.teacher import teacher_traces, write_trace_dir
+
+    domain = parse_domain(CORPUS / "rovers" / "domain.pddl")
+    names = json.loads((POOLS / "rovers" / "generated.json").read_text())["names"]
+    problems = [(name, parse_problem(POOLS / "rovers" / f"{name}.pddl", domain)) for name in names]
+    incomplete, traces = teacher_traces(domain, frozenset({"calibrated"}), problems, BuiltinPlanner())
+    target = POOLS / "rovers-builtin"
+    if target.exists():
+        shutil.rmtree(target)
+    write_trace_dir(target, incomplete, traces)
+    (target / ".concretize.json").unlink()  # data of the repository, like the other pools: no output marker
+    notes = {t.name: {"status": "ok", "cost": t.cost, "teacher": "builtin"} for t in traces}
+    (target / "teacher.json").write_text(json.dumps(notes, indent=1) + "\n")
 
 
 def main() -> None:
