@@ -225,8 +225,8 @@ def row(case: str, planner: str, steps: list[int], manifest: dict, peak: float, 
     return cells, cands
 
 
-def stop_note(case: str, planner: str, manifest: dict) -> str | None:
-    """Where a run stopped by its budget stopped, or None for a complete run."""
+def stop_note(case: str, planner: str, manifest: dict, peak: float = 0.0) -> str | None:
+    """Where a run stopped by its budget, or None for a complete run (`peak`: the run's MiB, with its children)."""
     s = manifest["stats"]
     if s.get("complete", False):
         return None
@@ -239,7 +239,7 @@ def stop_note(case: str, planner: str, manifest: dict) -> str | None:
     elif c3:
         note += "; outside a C3 call"
     models = s.get("models_searched")
-    return note + f" ({models} models searched, peak {s.get('peak_memory_mib', 0):.0f} MiB)"
+    return note + f" ({models} models searched, peak {max(peak, s.get('peak_memory_mib', 0)):.0f} MiB)"
 
 
 def table(rows: list[tuple[str, ...]]) -> str:
@@ -284,7 +284,7 @@ def run(
                 found[f"{case}/{planner}"] = sorted(sorted(c) for c in cands)
                 rows.append(cells)
                 print("  " + " | ".join(cells), file=sys.stderr, flush=True)
-                note = stop_note(case, planner, manifest)
+                note = stop_note(case, planner, manifest, peak)
                 if note is not None:
                     stops.append(note)
                     print("  " + note, file=sys.stderr, flush=True)
