@@ -40,6 +40,12 @@ HARD = (
     ("rovers-cal", ("bf", "ss", "os")),
     ("rovers-img", ("bf",)),
     ("miner-laser", ("bf", "ss", "os", "os-paper")),
+    # the six two-predicate IPC rows: BF timed out on all six before issue 12
+    ("rovers-cal-soil", ("bf",)),
+    ("rovers-soil-rock", ("bf",)),
+    ("rovers-cal-rock", ("bf",)),
+    ("miner-laser-bomb", ("bf",)),
+    ("miner-laser-gold", ("bf",)),
     ("miner-bomb-gold", ("bf", "ss")),
     ("rovers-cal-soil-rock", ("ss", "os")),
     ("rovers-cal-img-soil", ("ss", "os")),
@@ -56,6 +62,7 @@ HEADER = (
     "searched",
     "C3",
     "cands",
+    "cand set",
     "time s",
     "ms/model",
     "peak MiB",
@@ -70,8 +77,11 @@ def _child(config_name: str, method: str, limit: float, planner: str) -> dict:
     """One measurement, in this (fresh) process; works with this package and with earlier versions
     (before the subpackages: the modules sat at the top, and the stats were a dict)."""
     import dataclasses
+    import hashlib
     import resource
     import time
+
+    import concretize
 
     try:
         from concretize.api import learn
@@ -101,11 +111,14 @@ def _child(config_name: str, method: str, limit: float, planner: str) -> dict:
     start = time.perf_counter()
     result = learn(incomplete, traces, settings)
     seconds = time.perf_counter() - start
+    keys = result.candidates  # a key in JSON: the same in every version (Part was a plain int once)
     s = result.stats if isinstance(result.stats, dict) else result.stats.to_json(settings)
     return {
         "searched": s["models_searched"],
         "c3": s["c3_calls"],
         "candidates": len(result.candidates),
+        "candidate_set": hashlib.md5(json.dumps(sorted(json.dumps(c.model.key) for c in keys)).encode()).hexdigest(),
+        "package": str(Path(concretize.__file__).parent),
         "complete": s["complete"],
         "seconds": seconds,
         "phases": s["phases"],
@@ -124,7 +137,11 @@ def measure(config: str, method: str, limit: float, planner: str, src: str | Non
     done = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         return {"error": done.stderr.strip().splitlines()[-1] if done.stderr.strip() else f"exit {done.returncode}"}
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    r = json.loads(done.stdout.strip().splitlines()[-1])
+    want = Path(src).resolve() if src is not None else Path(__file__).resolve().parent.parent / "src"
+    if "package" in r and not Path(r["package"]).resolve().is_relative_to(want):
+        raise SystemExit(f"the run imported {r['package']}, not the package under {want}")
+    return r
 
 
 def row(config: str, method: str, code: str, r: dict) -> tuple[str, ...]:
@@ -139,6 +156,7 @@ def row(config: str, method: str, code: str, r: dict) -> tuple[str, ...]:
         f"{r['searched']}" if done else f"{r['searched']}+",
         str(r["c3"]),
         str(r["candidates"]) if done else "-",
+        r["candidate_set"][:8] if done else "-",
         f"{r['seconds']:.2f}" if done else "-",
         f"{1000 * r['seconds'] / max(r['searched'], 1):.3f}",
         f"{r['peak_mib']:.0f}",
@@ -152,7 +170,7 @@ def row(config: str, method: str, code: str, r: dict) -> tuple[str, ...]:
 def table(rows: list[tuple[str, ...]]) -> str:
     """A Markdown table with aligned columns."""
     widths = [max(len(r[i]) for r in (HEADER, *rows)) for i in range(len(HEADER))]
-    right = set(range(3, len(HEADER)))
+    right = set(range(3, len(HEADER))) - {HEADER.index("cand set")}
 
     def line(cells: tuple[str, ...]) -> str:
         parts = [c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in enumerate(zip(cells, widths, strict=True))]
@@ -169,9 +187,12 @@ def ratios(results: list[tuple[str, str, dict, dict]]) -> list[str]:
         if new.get("complete") and ref.get("complete"):
             t = new["seconds"] / ref["seconds"] if ref["seconds"] else float("nan")
             m = new["searched"] / ref["searched"] if ref["searched"] else float("nan")
+            same = "same candidate set" if new["candidate_set"] == ref["candidate_set"] else "CANDIDATE SETS DIFFER"
+            if method == "bf" and new["searched"] != ref["searched"]:
+                same += ", BF MODEL COUNTS DIFFER"
             out.append(
-                f"- {config} {method}: time x{t:.2f}, models searched x{m:.2f}, "
-                f"peak memory {ref['peak_mib']:.0f} -> {new['peak_mib']:.0f} MiB"
+                f"- {config} {method}: time x{t:.2f}, models searched x{m:.2f} ({ref['searched']} -> "
+                f"{new['searched']}), peak memory {ref['peak_mib']:.0f} -> {new['peak_mib']:.0f} MiB; {same}"
             )
         elif new.get("complete") and "searched" in ref:
             out.append(
@@ -224,7 +245,8 @@ def main() -> None:
                 paired.append((config, method, got["new"], got["ref"]))
     print(table(rows))
     print(
-        "\n`+` / `-`: stopped by the time limit. ms/model = wall time / models searched. peak MiB: the "
+        "\n`+` / `-`: stopped by the time limit. cand set: the first digits of a hash of the "
+        "candidates' keys (equal sets, equal digits). ms/model = wall time / models searched. peak MiB: the "
         "process's peak resident memory. tests s: model tests, of which C3 s answers the optimality test "
         "(its searches and M~ bounds, or the distance oracles in an older reference); succ s: successor "
         "generation. restarts: OS iterations that restarted from M~ on a dead end."
