@@ -233,6 +233,32 @@ def test_bf_honours_the_memory_limit_while_it_enumerates():
     assert "memory limit" in result.stats.stop_reason
 
 
+def test_bf_stops_at_the_memory_limit_before_its_next_expansion(monkeypatch):
+    # The peak memory crosses the limit in the middle of the enumeration (after the fifth
+    # parent's children were judged): BF stops before it expands another parent, with a
+    # partial result that says why (issue 12: the limit was not honoured during expansion).
+    from concretize.learning import enumeration, search
+
+    incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
+    settings = LearnSettings(method="bf", max_arity=1, max_changes=4, memory_limit=100)
+    calls = []
+    judge = enumeration.ModelEnumerator.judge_children
+
+    def counted(self, *args, **kwargs):
+        calls.append(1)
+        return judge(self, *args, **kwargs)
+
+    monkeypatch.setattr(enumeration.ModelEnumerator, "judge_children", counted)
+    full = learn(incomplete, traces, settings)
+    assert full.complete and len(calls) > 10  # unlimited, the walk expands many more parents
+    calls.clear()
+    monkeypatch.setattr(search, "peak_memory_mib", lambda: 50.0 if len(calls) < 5 else 500.0)
+    result = learn(incomplete, traces, settings)
+    assert not result.complete and result.stats.stop_reason == "memory limit of 100 MiB reached"
+    assert len(calls) == 5
+    assert 0 < result.stats.models_searched < full.stats.models_searched
+
+
 def test_c3_with_fast_downward_gives_the_same_candidates(fd):
     incomplete, traces = traces_for("printer.pddl", {"cool"}, ["printer-1.pddl", "printer-2.pddl"])
     builtin = learn(incomplete, traces, LearnSettings(method="ss"))
