@@ -241,7 +241,7 @@ def test_bf_stops_at_the_memory_limit_before_its_next_expansion(monkeypatch):
 
     incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
     settings = LearnSettings(method="bf", max_arity=1, max_changes=4, memory_limit=100)
-    calls = []
+    calls, crossing = [], []  # the expansions so far; after how many the peak is above the limit
     judge = enumeration.ModelEnumerator.judge_children
 
     def counted(self, *args, **kwargs):
@@ -249,10 +249,12 @@ def test_bf_stops_at_the_memory_limit_before_its_next_expansion(monkeypatch):
         return judge(self, *args, **kwargs)
 
     monkeypatch.setattr(enumeration.ModelEnumerator, "judge_children", counted)
+    # this process's real peak (the whole test session's) plays no part
+    monkeypatch.setattr(search, "peak_memory_mib", lambda: 500.0 if crossing and len(calls) >= crossing[0] else 50.0)
     full = learn(incomplete, traces, settings)
-    assert full.complete and len(calls) > 10  # unlimited, the walk expands many more parents
+    assert full.complete and len(calls) > 10  # below the limit, the walk expands many more parents
     calls.clear()
-    monkeypatch.setattr(search, "peak_memory_mib", lambda: 50.0 if len(calls) < 5 else 500.0)
+    crossing.append(5)
     result = learn(incomplete, traces, settings)
     assert not result.complete and result.stats.stop_reason == "memory limit of 100 MiB reached"
     assert len(calls) == 5
