@@ -6,6 +6,7 @@ import json
 import random
 from fractions import Fraction
 from itertools import combinations
+from types import SimpleNamespace
 
 import pytest
 
@@ -401,3 +402,45 @@ def test_scores_equal_a_brute_force_on_random_domains(seed):
     cs, pool = case
     for r in suggest(cs, pool).ranked:
         assert (r.score, r.best, r.expected_survivors) == brute_force(cs, r.problem), r.name
+
+
+# --- the time limit ---------------------------------------------------------------
+
+
+def test_a_time_limit_ranks_the_problems_scored_and_names_the_others(monkeypatch):
+    """Each problem costs 10 s of a fake clock: with 15 s, two are scored, the last two are named unscored."""
+    import concretize.robust.suggest as module
+
+    incomplete, _traces, cs = coffee()
+    pool = problems(incomplete)
+    full = suggest(cs, pool)
+    clock = [0.0]
+    real_score = module._score
+
+    def ten_seconds_each(*args):
+        score = real_score(*args)
+        clock[0] += 10.0
+        return score
+
+    monkeypatch.setattr(module, "time", SimpleNamespace(perf_counter=lambda: clock[0]))
+    monkeypatch.setattr(module, "_score", ten_seconds_each)
+    partial = suggest(cs, pool, time_limit=15)
+    assert not partial.complete and partial.unscored == ["coffee-3", "coffee-4"]
+    assert sorted(r.name for r in partial.ranked) == ["coffee-1", "coffee-2"]
+    assert [by_name(partial)[n].score for n in ("coffee-1", "coffee-2")] == [
+        by_name(full)[n].score for n in ("coffee-1", "coffee-2")
+    ]
+    assert full.complete and full.unscored == [] and suggest(cs, pool, time_limit=600).ranked == full.ranked
+
+
+def test_cli_time_limit_gives_a_partial_ranking_and_exit_code_3(coffee_dir, capsys):
+    d, paths = coffee_dir
+    args = ["suggest", "--candidates", str(d / "candidates"), "--problems", *paths, "--time-limit", "1e-9"]
+    assert main(args) == 3
+    out = capsys.readouterr().out
+    assert out.startswith("partial: the time limit of 1e-09 s was reached; 4 problem(s) not scored")
+    assert main([*args, "--json"]) == 3
+    report = json.loads(capsys.readouterr().out)
+    assert report["complete"] is False and len(report["unscored"]) == 4 and report["ranking"] == []
+    assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", *paths, "--time-limit", "0"]) == 2
+    assert "time limit must be a positive number of seconds" in capsys.readouterr().err

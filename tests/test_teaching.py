@@ -88,3 +88,20 @@ def test_teaching_verdicts(fields, verdict):
     }  # fmt: skip
     [_, _, row] = teaching([json.loads(json.dumps(r))])
     assert verdict in row
+
+
+@pytest.mark.slow
+def test_the_time_limit_bounds_the_whole_curve_and_keeps_what_was_done(monkeypatch):
+    """A ranking that runs out of time ends the curve as a timeout record, with the own curve already learned."""
+    import concretize.robust.suggest as module
+
+    real_suggest = module.suggest
+    monkeypatch.setattr(module, "suggest", lambda cs, pool, **kw: real_suggest(cs, pool, **{**kw, "time_limit": 1e-9}))
+    r = teaching_curve(TINY, time_limit=60, pool_size=4)
+    assert r["status"] == "timeout"
+    assert r["reason"] == "the time limit of 60 s ran out ranking the pool for trace 2 (4 of 4 problems unscored)"
+    assert r["curve_own"][-1] == r["final_candidates"] and r["curve_suggested"] == r["curve_own"][:1]
+    assert r["picks"] == []
+    assert record_problem(r) is None  # a valid timeout record
+    [_, _, row] = teaching([r])
+    assert "no curve (timeout: the time limit of 60 s ran out ranking the pool for trace 2" in row

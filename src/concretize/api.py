@@ -132,7 +132,11 @@ def robust_plan(
 
 
 def suggest(
-    candidates: CandidateSet | str | Path, problems: list[Problem | str | Path], *, max_worlds: int | None = None
+    candidates: CandidateSet | str | Path,
+    problems: list[Problem | str | Path],
+    *,
+    max_worlds: int | None = None,
+    time_limit: float | None = None,
 ) -> Suggestions:
     """Rank teaching problems by how much a demonstration on each is expected to shrink the candidates.
 
@@ -140,7 +144,9 @@ def suggest(
     pool from a benchmark's seeded generator, `evaluation.teaching.generated_pool`). The
     result's `ranked` list is best first: lowest expected surviving weight, ties between a
     teacher's optimal plans broken against us (robust/suggest.py). Up to `max_worlds` (512)
-    teacher worlds per problem are enumerated, beyond that they are sampled.
+    teacher worlds per problem are enumerated, beyond that they are sampled. With
+    `time_limit` (seconds) the problems left unscored when it runs out are named in
+    `unscored` and the ranking covers the others (`complete` is False).
     """
     from concretize.robust.suggest import DEFAULT_MAX_WORLDS
     from concretize.robust.suggest import suggest as _suggest
@@ -155,7 +161,11 @@ def suggest(
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise InputError(f"problem '{twice[0]}' is given twice")
-    return _suggest(cs, pool, max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds)
+    if time_limit is not None and not time_limit > 0:
+        raise InputError(f"the time limit must be a positive number of seconds, got {time_limit}")
+    return _suggest(
+        cs, pool, max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds, time_limit=time_limit
+    )
 
 
 def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:

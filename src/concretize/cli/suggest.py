@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from concretize.cli.options import finite_float
+
 LEGEND = (
     "score: expected weight of the candidates a demonstration keeps, ties between the teacher's optimal plans\n"
     "against us; best: ties in our favour; left: expected number kept; worst: most kept by any teacher world;\n"
@@ -15,7 +17,7 @@ LEGEND = (
 
 def cmd_suggest(args: argparse.Namespace) -> int:
     from concretize.api import suggest
-    from concretize.errors import InputError
+    from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
     from concretize.learning.candidates import read_candidates
 
     if args.top is not None and args.top < 1:
@@ -30,7 +32,9 @@ def cmd_suggest(args: argparse.Namespace) -> int:
 
         count = 50 if args.count is None else args.count
         pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed)
-        result = suggest(cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds)
+        result = suggest(
+            cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds, time_limit=args.time_limit
+        )
         if args.out:
             out = Path(args.out)
             out.mkdir(parents=True, exist_ok=True)
@@ -38,13 +42,19 @@ def cmd_suggest(args: argparse.Namespace) -> int:
             for name, problem, _ in pool:
                 (out / f"{name}.pddl").write_text(problem_to_pddl(problem, complete))
     else:
-        result = suggest(cs, args.problems, max_worlds=args.max_worlds)
+        result = suggest(cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit)
+    code = EXIT_OK if result.complete else EXIT_PARTIAL
     shown = result.ranked if args.top is None else result.ranked[: args.top]
     if args.json:
         print(json.dumps(result.to_json(args.top), indent=2))
-        return 0
-    worlds = sorted({r.worlds for r in result.ranked})
+        return code
+    worlds = sorted({r.worlds for r in result.ranked}) or [0]
     span = str(worlds[0]) if len(worlds) == 1 else f"{worlds[0]}-{worlds[-1]}"
+    if not result.complete:
+        print(
+            f"partial: the time limit of {args.time_limit:g} s was reached; {len(result.unscored)} problem(s) not "
+            f"scored and left out of the ranking: {' '.join(result.unscored)}"
+        )
     print(
         f"ranked {len(result.ranked)} problem(s) against {len(result.candidates)} candidate(s) "
         f"({span} teacher worlds each) in {result.seconds:.2f} s"
@@ -68,8 +78,8 @@ def cmd_suggest(args: argparse.Namespace) -> int:
         for b in top.branches:
             print(f"  p = {float(b.probability):.2f}: keeps {' '.join(b.survivors)}")
     elif top is not None:
-        print("\nno problem of the pool can tell the candidates apart")
-    return 0
+        print(f"\nno {'scored ' if not result.complete else ''}problem of the pool can tell the candidates apart")
+    return code
 
 
 def register(sub) -> None:
@@ -100,5 +110,12 @@ def register(sub) -> None:
         default=None,
         metavar="N",
         help="teacher worlds enumerated exactly up to N per problem (512), else sampled",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=finite_float,
+        default=None,
+        metavar="T",
+        help="stop after T seconds: the problems scored so far are ranked, the others named (exit code 3)",
     )
     p.set_defaults(func=cmd_suggest)

@@ -271,7 +271,8 @@ def _teaching_rows(records: list[dict]) -> list[dict]:
 def _teaching_verdict(r: dict) -> str:
     """Whether suggested traces reach the own order's final set with at most half as many traces, or why not."""
     if r.get("status") != "ok":
-        return f"no curve ({r.get('status')}: {r.get('error', 'the time limit stopped the learning')})"
+        why = r.get("error") or r.get("reason") or "the time limit stopped the learning"
+        return f"no curve ({r.get('status')}: {why})"
     n, own, sug = r["traces"], r["traces_to_final_own"], r["traces_to_final_suggested"]
     if own == 1:
         return "moot: the first trace, shared by both curves, already gives the final set"

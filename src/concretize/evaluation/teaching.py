@@ -66,7 +66,11 @@ def generated_pool(
 
 
 def teaching_curve(config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "") -> dict:
-    """The two curves of one configuration, as a results record (method `teach`)."""
+    """The two curves of one configuration, as a results record (method `teach`).
+
+    `time_limit` bounds the whole curve (every learning run and every ranking of the pool):
+    when it runs out the record is a timeout holding the curves as far as they got.
+    """
     from concretize.api import learn
     from concretize.evaluation.configs import true_model_key
     from concretize.learning.modelspace import ModelSpace
@@ -75,12 +79,12 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
     from concretize.traces.teacher import teacher_traces
 
     started = time.time()
+    deadline = time.monotonic() + time_limit
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    settings = config.settings("ss", time_limit=time_limit)
     record: dict = {
         "config": config.name,
         "domain": config.benchmark,
@@ -93,41 +97,62 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
         "version": version,
     }
 
+    def timeout(where: str) -> dict:
+        record.update(
+            status="timeout",
+            reason=f"the time limit of {time_limit:g} s ran out {where}",
+            seconds=round(time.time() - started, 3),
+        )
+        return record
+
     def learned(ts):
-        r = learn(incomplete, ts, settings)
+        """The learning result on traces `ts` and its candidate keys; None for the keys when the limit ran out."""
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None, None
+        r = learn(incomplete, ts, config.settings("ss", time_limit=left))
         return r, (frozenset(c.model.key for c in r.candidates) if r.complete else None)
 
     last = learned(traces)  # first, so that a configuration whose full run times out costs one limit
     final = last[1]
     if final is None:
-        record.update(status="timeout", seconds=round(time.time() - started, 3))
-        return record
+        return timeout("learning from every trace")
     own_sets = [learned(traces[: k + 1]) for k in range(len(traces) - 1)] + [last]
     own = [keys for _, keys in own_sets]
     record["curve_own"] = [None if k is None else len(k) for k in own]
     record["final_candidates"] = len(final)
+    if any(k is None for k in own):
+        return timeout("learning the own order's curve")
     record["traces_to_final_own"] = next(k + 1 for k, keys in enumerate(own) if keys == final)
 
     taken = {(p.objects, p.init, p.goal) for _, p in (*problems.traces, *problems.tests)}
     pool = generated_pool(config.benchmark, incomplete, pool_size, f"{config.seed}/pool", taken)
     chosen = [traces[0]]
     result, keys = own_sets[0]
-    curve: list[int | None] = [None if keys is None else len(keys)]
-    picks = []
+    curve: list[int | None] = [len(keys)]
+    picks: list[dict] = []
+    record.update(curve_suggested=curve, picks=picks)
     suggest_seconds = 0.0
 
     def reached(keys) -> bool:
         return bool(keys) and keys <= final
 
     truth = true_model_key(complete, removed, ModelSpace(incomplete, config.max_arity))
-    while keys is not None and not reached(keys) and len(chosen) < len(traces) and pool:
+    while not reached(keys) and len(chosen) < len(traces) and pool:
         truth_file = next((c.file for c in result.candidates if c.model.key == truth), None)
         if len(result.candidates) == 1:  # every problem is useless for a single candidate: nothing to rank
             record["stopped"] = {"traces": len(chosen), "candidates": 1, "m_star_candidate": bool(truth_file)}
             break
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return timeout(f"before ranking the pool for trace {len(chosen) + 1}")
         t = time.perf_counter()
-        ranking = suggest(result, [(name, projected) for name, _, projected in pool])
+        ranking = suggest(result, [(name, projected) for name, _, projected in pool], time_limit=left)
         suggest_seconds += time.perf_counter() - t
+        record["suggest_seconds"] = round(suggest_seconds, 3)
+        if not ranking.complete:
+            unscored = f"{len(ranking.unscored)} of {len(pool)} problems unscored"
+            return timeout(f"ranking the pool for trace {len(chosen) + 1} ({unscored})")
         top = ranking.ranked[0]
         if top.verdict == "useless":
             record["stopped"] = {"traces": len(chosen), "candidates": curve[-1], "m_star_candidate": bool(truth_file)}
@@ -141,6 +166,8 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
         _, (trace,) = teacher_traces(complete, removed, [(f"suggested{len(chosen) + 1}-{name}", problem)], planner)
         chosen.append(trace)
         result, keys = learned(chosen)
+        if keys is None:
+            return timeout(f"learning with suggested trace {len(chosen)}")
         picks.append(
             {
                 "problem": name,
@@ -152,13 +179,11 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
                 "pool_splitting": sum(1 for r in ranking.ranked if r.verdict != "useless"),
                 "pool": len(ranking.ranked),
                 "candidates_before": curve[-1],
-                "candidates_after": None if keys is None else len(keys),
+                "candidates_after": len(keys),
             }
         )
-        curve.append(None if keys is None else len(keys))
-    record["curve_suggested"] = curve
-    record["picks"] = picks
-    record["traces_to_final_suggested"] = len(curve) if keys is not None and reached(keys) else None
+        curve.append(len(keys))
+    record["traces_to_final_suggested"] = len(curve) if reached(keys) else None
     record["suggest_seconds"] = round(suggest_seconds, 3)
     record["status"] = "ok"
     record["seconds"] = round(time.time() - started, 3)

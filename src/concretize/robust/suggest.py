@@ -32,6 +32,7 @@ A problem on which no teacher and no tie-break removes a candidate is useless.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -148,6 +149,11 @@ class Suggestions:
     ranked: list[ProblemScore]
     candidates: list[str]
     seconds: float
+    unscored: list[str] = field(default_factory=list)  # problems the time limit left unscored, in the given order
+
+    @property
+    def complete(self) -> bool:
+        return not self.unscored
 
     @property
     def top(self) -> ProblemScore | None:
@@ -160,6 +166,8 @@ class Suggestions:
             "problems": len(self.ranked),
             "useless": sum(1 for r in self.ranked if r.verdict == "useless"),
             "seconds": round(self.seconds, 3),
+            "complete": self.complete,
+            "unscored": self.unscored,
             "ranking": [r.to_json() for r in shown],
         }
 
@@ -172,15 +180,33 @@ def suggest(
     samples: int = DEFAULT_SAMPLES,
     seed: int = 0,
     tie_nodes: int = DEFAULT_TIE_NODES,
+    time_limit: float | None = None,
 ) -> Suggestions:
-    """Rank the projected `problems` (name, problem) by the expected weight a demonstration leaves."""
+    """Rank the projected `problems` (name, problem) by the expected weight a demonstration leaves.
+
+    With `time_limit` (seconds), the problems not scored when it runs out are left out of the
+    ranking and named in `unscored` (a partial ranking: `complete` is False).
+    """
     start = time.perf_counter()
+    deadline = None if time_limit is None else start + time_limit
+
+    def check() -> None:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise _TimeUp
+
     space = ModelSpace(cs.incomplete, cs.settings.max_arity)
     models = [
         c.model or CandidateModel(space, model_key(space, c.domain, [p.name for p in c.new_predicates]))
         for c in cs.candidates
     ]
-    scores = [_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes) for name, p in problems]
+    scores: list[ProblemScore] = []
+    try:
+        for name, p in problems:
+            check()
+            scores.append(_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes, check))
+    except _TimeUp:
+        pass
+    unscored = [name for name, _ in problems[len(scores) :]]
     order = sorted(
         range(len(scores)),
         key=lambda i: (
@@ -192,7 +218,11 @@ def suggest(
         ),
     )
     names = [c.file or f"candidate {i + 1}" for i, c in enumerate(cs.candidates) if c.weight > 0]
-    return Suggestions([scores[i] for i in order], names, time.perf_counter() - start)
+    return Suggestions([scores[i] for i in order], names, time.perf_counter() - start, unscored)
+
+
+class _TimeUp(Exception):
+    """The ranking's time limit ran out."""
 
 
 def _score(
@@ -205,11 +235,12 @@ def _score(
     samples: int,
     seed: int,
     tie_nodes: int,
+    check: Callable[[], None],
 ) -> ProblemScore:
     ws = build_worlds(cs, problem, "learned", max_worlds, samples, seed)
     sps = world_problems(ws)
     model_of = [w.model for w in ws.worlds]
-    results = [astar(sp) for sp in sps]
+    results = [astar(sp, check=check) for sp in sps]
     optimum = [r.cost if r.plan is not None else None for r in results]
     exact = ws.exact
     weight = [m.weight for m in ws.models]
@@ -218,6 +249,7 @@ def _score(
     # Per solvable teacher world: the plans of its lightest and heaviest outcome.
     teacher_plans: list[list[tuple[int, ...]]] = []
     for t, r in enumerate(results):
+        check()
         if r.plan is None or len(ws.models) == 1:  # no plan to show, or no other candidate to refute
             teacher_plans.append([])
             continue
@@ -227,7 +259,7 @@ def _score(
             teacher_plans.append([tuple(r.plan)])
         else:
             teacher_plans.append(list(found.values()))
-    survivors = _model_test(ws, space, models, problem, name, teacher_plans, cs.init_facts_bound)
+    survivors = _model_test(ws, space, models, problem, name, teacher_plans, cs.init_facts_bound, check)
     everyone: Outcome = frozenset(range(len(ws.models)))
 
     def mass(o: Outcome) -> Fraction:
@@ -308,6 +340,7 @@ def _model_test(
     name: str,
     teacher_plans: list[list[tuple[int, ...]]],
     init_facts: int,
+    check: Callable[[], None],
 ) -> dict[tuple[int, ...], Outcome]:
     """The models (WorldSet indices) whose model test passes each distinct plan, as a trace of `problem`."""
     plans = list(dict.fromkeys(pl for plans in teacher_plans for pl in plans))
@@ -329,9 +362,12 @@ def _model_test(
     edits = [tester.patch_edits(m) for m in chosen]
     result = {}
     for pl, ctx in zip(plans, tester.contexts, strict=True):
-        result[pl] = frozenset(
-            j for j, (m, e) in enumerate(zip(chosen, edits, strict=True)) if tester.test_trace(m, e, ctx).passed
-        )
+        kept = []
+        for j, (m, e) in enumerate(zip(chosen, edits, strict=True)):
+            check()
+            if tester.test_trace(m, e, ctx).passed:
+                kept.append(j)
+        result[pl] = frozenset(kept)
     return result
 
 
