@@ -54,8 +54,9 @@ def test_a_401_digit_action_cost_is_an_exact_integer(tmp_path, capsys):
         ["plan", "--candidates", "{cand}", "--problem", P1, "--out", "{out}", "--time-limit", "{x}"],
         ["compile", "--candidates", "{cand}", "--problem", P1, "--out", "{out}", "--threshold", "{x}"],
         ["bench", "--suite", "quick", "--results", "{out}", "--time-limit", "{x}"],
+        ["suggest", "--candidates", "{out}", "--problems", P1, "--time-limit", "{x}"],
     ],
-    ids=["learn", "run", "run-plan", "plan", "compile", "bench"],
+    ids=["learn", "run", "run-plan", "plan", "compile", "bench", "suggest"],
 )
 @pytest.mark.parametrize("x", ["nan", "inf", "-inf", "NaN", "Infinity"])
 def test_non_finite_numbers_are_refused_in_every_numeric_option(tmp_path, capsys, argv, x):
@@ -87,7 +88,8 @@ def test_the_float_options_are_all_finite():
         for n, o in floats
     )
     assert floats == {("learn", "--time-limit"), ("run", "--time-limit"), ("run", "--plan-time-limit"),
-                      ("plan", "--time-limit"), ("compile", "--threshold"), ("bench", "--time-limit")}  # fmt: skip
+                      ("plan", "--time-limit"), ("compile", "--threshold"), ("bench", "--time-limit"),
+                      ("suggest", "--time-limit")}  # fmt: skip
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf])
