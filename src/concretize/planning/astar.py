@@ -82,7 +82,7 @@ def relevant_actions(p: SearchProblem) -> list[int] | None:
     return relevant
 
 
-CHECK_INTERVAL = 512  # expansions between two calls of a search's budget check
+CHECK_INTERVAL = 32  # expansions between two calls of a search's budget check (an LM-cut expansion can take 80 ms)
 BOUNDED_WEIGHT = 3  # queue order g + 3h in bounded mode (chosen with benchmarks/planner.py)
 
 
