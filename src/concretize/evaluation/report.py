@@ -222,13 +222,31 @@ def summary(records: list[dict]) -> list[str]:
     return out
 
 
+def _count_axes(ax, title: str, top: int, legend_size: int) -> None:
+    """One domain's panel of candidate counts against traces: integer ticks, and a symlog scale
+    (linear up to 10, logarithmic above) when the counts reach past 20."""
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
+
+    ax.set_title(title)
+    ax.set_xlabel("number of traces")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if top > 20:
+        ax.set_yscale("symlog", linthresh=10)
+        ax.yaxis.set_major_formatter(ScalarFormatter())
+    else:
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_ylim(bottom=-0.3, top=top + 1)
+    ax.grid(True, alpha=0.3)
+    if ax.lines:
+        ax.legend(fontsize=legend_size, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+
+
 def figure2(records: list[dict]) -> dict[str, bytes]:
     """Fig. 2: candidate models against the number of traces, one line per configuration."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
     rows = [r for r in _ours(records) if r["curve"]]
     fig = Figure(figsize=(12, 5.5))
@@ -239,19 +257,8 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
             xs = [k + 1 for k, v in enumerate(r["curve"]) if v is not None]
             ys = [v for v in r["curve"] if v is not None]
             ax.plot(xs, ys, marker="o", label=r["config"])
-        ax.set_title(DOMAIN_NAMES[d])
-        ax.set_xlabel("number of traces")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         top = max((max(v for v in r["curve"] if v is not None) for r in rows if r["domain"] == d), default=0)
-        if top > 20:  # counts from 0 to hundreds: linear up to 10, logarithmic above
-            ax.set_yscale("symlog", linthresh=10)
-            ax.yaxis.set_major_formatter(ScalarFormatter())
-        else:
-            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-            ax.set_ylim(bottom=-0.3, top=top + 1)
-        ax.grid(True, alpha=0.3)
-        if ax.lines:
-            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+        _count_axes(ax, DOMAIN_NAMES[d], top, legend_size=7)
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Candidate models vs number of traces (Fig. 2)")
     fig.tight_layout()
@@ -338,7 +345,6 @@ def teaching_figure(records: list[dict]) -> bytes:
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
     rows = [r for r in _teaching_rows(records) if r.get("status") == "ok"]
     domains = [d for d in DOMAIN_NAMES if any(r["domain"] == d for r in rows)] or ["rovers"]
@@ -356,18 +362,7 @@ def teaching_figure(records: list[dict]) -> bytes:
                 (line,) = ax.plot(*zip(*points, strict=True), style, color=color, label=f"{r['config']} ({label})")
                 color = line.get_color()
                 top = max(top, *(v for _, v in points))
-        ax.set_title(DOMAIN_NAMES[d])
-        ax.set_xlabel("number of traces")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        if top > 20:
-            ax.set_yscale("symlog", linthresh=10)
-            ax.yaxis.set_major_formatter(ScalarFormatter())
-        else:
-            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-            ax.set_ylim(bottom=-0.3, top=top + 1)
-        ax.grid(True, alpha=0.3)
-        if ax.lines:
-            ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
+        _count_axes(ax, DOMAIN_NAMES[d], top, legend_size=6)
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Teaching curve: the configuration's own traces (solid) and suggested ones (dashed)")
     fig.tight_layout()

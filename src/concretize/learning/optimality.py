@@ -29,20 +29,12 @@ from typing import TypeVar
 from concretize.learning.stats import C3Stats
 from concretize.planning.astar import CHECK_INTERVAL, astar, relevant_actions
 from concretize.planning.heuristics import LMCut, projection_cost
-from concretize.planning.search_problem import SearchProblem
+from concretize.planning.search_problem import SearchProblem, bit_indices
 
 T = TypeVar("T")
 
 PATTERN_SIZE = 14  # facts of the projection in the split bound (at most 2**14 abstract states)
 
-
-def _bits(mask: int) -> list[int]:
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
-    return out
 
 
 class Progress:
@@ -113,7 +105,7 @@ class ProvenTasks:
 
         def rename(mask: int) -> int:
             out = mask & ~old
-            for f in _bits(mask & old):
+            for f in bit_indices(mask & old):
                 r = rank.setdefault(f, len(rank))
                 out |= 1 << (first + r)
             return out
@@ -238,11 +230,11 @@ def counting_pattern(p: SearchProblem, new_facts: int, limit: int) -> int:
     used = 0
     for pre, add, dele in zip(p.pre, p.add, p.delete, strict=True):
         used |= (pre | add | dele) & new_facts
-    order = _bits(used)[:limit]
+    order = bit_indices(used)[:limit]
     pattern = sum(1 << f for f in order)
     achievers: dict[int, list[int]] = {}
     for i, (pre, add) in enumerate(zip(p.pre, p.add, strict=True)):
-        for f in _bits(add & ~pre & ~new_facts):
+        for f in bit_indices(add & ~pre & ~new_facts):
             achievers.setdefault(f, []).append(i)
     touches = [pre | dele | neg for pre, dele, neg in zip(p.pre, p.delete, p.neg, strict=True)]
     while len(order) < limit:

@@ -34,19 +34,11 @@ from concretize.learning.modelspace import (
     expansions,
 )
 from concretize.learning.modeltest import Failure, FailureKind, ModelPatch, ModelTester, TraceContext, TraceOutcome
+from concretize.planning.search_problem import bit_indices
 from concretize.strips.model import Part
 
 Successor = tuple[int | None, tuple[int, ...], EditKey]  # (predicate or None for a new one, widening, edit)
 
-
-def _bits(mask: int) -> list[int]:
-    """The indices of the set bits of `mask`."""
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
-    return out
 
 
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
@@ -298,12 +290,12 @@ class SuccessorGenerator:
                 continue
             for p, (arity, _) in enumerate(key):
                 atoms_p = ctx.atoms_of_predicates([model.names[p]])
-                true_atoms = [ctx.fact(i).args for i in _bits(states[k] & atoms_p)]
+                true_atoms = [ctx.fact(i).args for i in bit_indices(states[k] & atoms_p)]
                 for widen in self._widen[arity]:
                     holding = self._true_bindings(ctx, op, args, true_atoms, widen)
                     bindings = self._bindings[(op, len(widen))]
                     for t in uses.get(op, ()):
-                        met = [ctx.fact(i).args for i in _bits(trace_states[t] & atoms_p)]
+                        met = [ctx.fact(i).args for i in bit_indices(trace_states[t] & atoms_p)]
                         met_here = self._true_bindings(ctx, op, ctx.steps[t][1], met, widen)
                         bindings = [b for b in bindings if b in met_here]
                     for b in bindings:

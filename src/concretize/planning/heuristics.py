@@ -15,19 +15,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from heapq import heapify, heappop, heappush
 
-from concretize.planning.search_problem import SearchProblem
+from concretize.planning.search_problem import SearchProblem, bit_indices
 
 Heuristic = Callable[..., "int | None"]  # h(state) or h(state, cap)
 INF = float("inf")
 
-
-def _bits(mask: int) -> list[int]:
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
-    return out
 
 
 def blind(problem: SearchProblem) -> Heuristic:
@@ -115,14 +107,14 @@ class _RelaxedGraph:
             self.source.append(index)
             pb = bits_of.get(pre)
             if pb is None:
-                pb = bits_of[pre] = _bits(pre) or true_pre
+                pb = bits_of[pre] = bit_indices(pre) or true_pre
             ab = bits_of.get(add)
             if ab is None:
-                ab = bits_of[add] = _bits(add)
+                ab = bits_of[add] = bit_indices(add)
             self.pre.append(pb)
             self.add.append(ab)
             self.cost.append(cost)
-        self.pre.append(_bits(problem.goal) or true_pre)
+        self.pre.append(bit_indices(problem.goal) or true_pre)
         self.add.append([self.goal_fact])
         self.cost.append(0)
         self.source.append(-1)
@@ -137,7 +129,7 @@ class _RelaxedGraph:
 
     def start(self, state: int) -> list[int]:
         """The facts of `state` the exploration needs, and the always-true fact."""
-        facts = _bits(state & self.keep)
+        facts = bit_indices(state & self.keep)
         facts.append(self.true_fact)
         return facts
 

@@ -2,7 +2,8 @@
 
 `SearchProblem` holds parallel lists of masks and costs, one entry per action, cheap
 to copy and patch (model-space edits add bits to them); heuristics are built on it.
-`path_to` reads a plan back from the parent pointers a search keeps.
+`path_to` reads a plan back from the parent pointers a search keeps; `bit_indices`
+lists the facts of a mask.
 """
 
 from __future__ import annotations
@@ -11,6 +12,16 @@ from collections.abc import Hashable
 from dataclasses import dataclass
 
 from concretize.planning.grounding import Task
+
+
+def bit_indices(mask: int) -> list[int]:
+    """The indices of the set bits of `mask`, lowest first."""
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
 
 
 @dataclass
