@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import json
+from itertools import islice
 from pathlib import Path
 
 import pytest
 
-from concretize.evaluation.configs import Configuration
+from concretize.errors import InputError
+from concretize.evaluation.configs import Configuration, configuration
+from concretize.evaluation.generators import problem_stream
 from concretize.evaluation.report import teaching, write_report
 from concretize.evaluation.results import append_record, record_problem
-from concretize.evaluation.teaching import teaching_curve
+from concretize.evaluation.teaching import MAX_REPEATS, generated_pool, teaching_curve
+from concretize.traces.projection import project_domain
 
 # Rovers without `calibrated`, two traces like rovers-cal's first two: 18 candidates after the first.
 TINY = Configuration("tiny-cal", "rovers", ("calibrated",), seed=1, traces=2, tests=1, max_arity=2,
@@ -105,3 +109,19 @@ def test_the_time_limit_bounds_the_whole_curve_and_keeps_what_was_done(monkeypat
     assert record_problem(r) is None  # a valid timeout record
     [_, _, row] = teaching([r])
     assert "no curve (timeout: the time limit of 60 s ran out ranking the pool for trace 2" in row
+
+
+def test_a_generator_with_fewer_distinct_problems_than_asked_gives_them_all():
+    """Packing has a few dozen distinct problems: a pool of 500 stops at all of them (it used to loop forever)."""
+
+    config = configuration("packing-fragile")
+    incomplete = project_domain(config.complete, frozenset(config.removed))
+    everything = generated_pool("packing", incomplete, 500, 0)
+    keys = {(p.objects, p.init, p.goal) for _, p, _ in everything}
+    assert len(keys) == len(everything) < 500
+    # Every distinct problem the stream makes in many more draws than MAX_REPEATS is in the pool.
+    drawn = {(p.objects, p.init, p.goal) for _, p in islice(problem_stream("packing", 0), 20 * MAX_REPEATS)}
+    assert drawn == keys
+    # Excluding them all leaves nothing to draw: a clear error, not a hang.
+    with pytest.raises(InputError, match="drew no problem that is not already a trace or a test problem"):
+        generated_pool("packing", incomplete, 5, 0, exclude=keys)

@@ -32,6 +32,8 @@ def cmd_suggest(args: argparse.Namespace) -> int:
 
         count = 50 if args.count is None else args.count
         pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed)
+        if len(pool) < count:
+            print(f"note: the {args.generate} generator has only {len(pool)} distinct problems; ranking those")
         result = suggest(
             cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds, time_limit=args.time_limit
         )

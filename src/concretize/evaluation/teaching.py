@@ -26,6 +26,7 @@ from concretize.strips.model import Domain, Problem
 from concretize.traces.projection import project_domain, project_problem
 
 POOL = 50
+MAX_REPEATS = 1000  # draws in a row that bring no new problem before a pool is taken as all there is
 
 
 def removed_from(benchmark: str, incomplete: Domain) -> frozenset[str]:
@@ -43,9 +44,11 @@ def removed_from(benchmark: str, incomplete: Domain) -> frozenset[str]:
 def generated_pool(
     benchmark: str, incomplete: Domain, count: int, seed: int | str, exclude: set | None = None
 ) -> list[tuple[str, Problem, Problem]]:
-    """`count` problems of the benchmark's generator (seeded) as (name, problem in M*, projection onto M~).
+    """Up to `count` problems of the benchmark's generator (seeded) as (name, problem in M*, projection onto M~).
 
     Problems equal to one in `exclude` (keys (objects, init, goal)) or drawn before are skipped.
+    A generator with fewer distinct problems than asked for (packing has a few dozen) gives
+    them all: the draw stops after MAX_REPEATS draws in a row bring nothing new.
     """
     if benchmark not in BENCHMARKS:
         raise InputError(f"unknown benchmark '{benchmark}' (choose one of: {', '.join(BENCHMARKS)})")
@@ -54,15 +57,22 @@ def generated_pool(
     removed = removed_from(benchmark, incomplete)
     taken = set(exclude or ())
     pool = []
+    repeats = 0
     for _, problem in problem_stream(benchmark, seed, prefix="p"):
         key = (problem.objects, problem.init, problem.goal)
         if key in taken:
+            repeats += 1
+            if repeats == MAX_REPEATS:
+                break
             continue
+        repeats = 0
         taken.add(key)
         pool.append((problem.name, problem, project_problem(problem, removed)))
         if len(pool) == count:
-            return pool
-    raise AssertionError("problem streams are endless")
+            break
+    if not pool:
+        raise InputError(f"the {benchmark} generator drew no problem that is not already a trace or a test problem")
+    return pool
 
 
 def teaching_curve(config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "") -> dict:
@@ -127,6 +137,7 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
 
     taken = {(p.objects, p.init, p.goal) for _, p in (*problems.traces, *problems.tests)}
     pool = generated_pool(config.benchmark, incomplete, pool_size, f"{config.seed}/pool", taken)
+    record["pool"] = len(pool)  # fewer than asked when the generator has no more distinct problems
     chosen = [traces[0]]
     result, keys = own_sets[0]
     curve: list[int | None] = [len(keys)]
