@@ -414,3 +414,22 @@ def _state(pid: int) -> str | None:
         return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
     except (OSError, IndexError):
         return None
+
+
+def _terminate_self() -> None:
+    os.kill(os.getpid(), signal.SIGTERM)
+    time.sleep(30)
+
+
+def test_a_local_worker_ends_quietly_on_sigterm(capfd):
+    """SIGTERM to a worker (the runner's cancel, or to the whole process group) ends it without a traceback."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from concretize.cli.signals import stop_on_signals
+
+    with stop_on_signals(), LocalExecutor(1) as executor:  # the handlers `concretize bench` runs under
+        future = executor.submit(_terminate_self)
+        with pytest.raises(BrokenProcessPool):
+            future.result(timeout=60)
+        assert executor.lost(future.exception()) == "lost: its worker process died (killed, or out of memory)"
+    assert "Traceback" not in capfd.readouterr().err

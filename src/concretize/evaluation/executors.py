@@ -47,12 +47,18 @@ class Executor(Protocol):
     def lost(self, exc: BaseException) -> str: ...
 
 
-def _die_with_parent(runner: int) -> None:
-    """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included).
+def _init_worker(runner: int) -> None:
+    """Worker initializer: on Linux, ask to be killed when the runner dies (kill -9 included),
+    and end quietly on SIGTERM or SIGHUP (the runner's cancel, or a signal to the whole process
+    group), instead of raising the runner's `Interrupted` in the middle of the pool's code.
 
     A worker still starting when the runner died exits at once (the kernel's request
-    covers only a parent that dies after it is made).
+    covers only a parent that dies after it is made). Its pair needs no partial result:
+    an unfinished pair runs again on resume.
     """
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(sig) is not signal.SIG_IGN:
+            signal.signal(sig, lambda signum, frame: os._exit(128 + signum))
     try:
         import ctypes
 
@@ -96,7 +102,7 @@ class LocalExecutor:
         return self.workers
 
     def submit(self, fn: Callable, *args) -> Future:
-        pool = ProcessPoolExecutor(1, mp_context=_FORK, initializer=_die_with_parent, initargs=(os.getpid(),))
+        pool = ProcessPoolExecutor(1, mp_context=_FORK, initializer=_init_worker, initargs=(os.getpid(),))
         future = pool.submit(fn, *args)
         self._pools[future] = pool
         future.add_done_callback(self._retire)
