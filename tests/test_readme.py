@@ -690,24 +690,29 @@ def test_shards_on_one_machine(session):
 def test_results_summary_is_the_table_in_docs_results():
     """The README's summary of the full run agrees with docs/results/table1.csv, which that run wrote."""
     claims(
-        "every 1- and 2-predicate configuration finishes for SS and OS within the 10-minute limit "
-        "(the slowest, SS, in 95 s)",
-        "SS robust plans succeed in M* on 92% of the test problems where the default plan fails "
-        "(Rovers 64/64, Gold-miner 59/60), OS on 80%",
+        "every configuration finishes for SS and OS within the 10-minute limit, every 1- and "
+        "2-predicate one in under 20 s (the slowest, OS, in 18 s), all 9 three-predicate ones "
+        "included (the slowest, SS, in 282 s)",
+        "SS robust plans succeed in M* on 93% of the test problems where the default plan fails "
+        "(Rovers 80/80, Gold-miner 89/90), OS on 95%",
     )
     with (ROOT / "docs" / "results" / "table1.csv").open() as f:
         rows = [r for r in csv.DictReader(f) if r["source"] == "ours"]
     small = [r for r in rows if len(r["removed"].split()) <= 2]
-    times = [float(r[f"Time {m}"]) for r in small for m in ("SS", "OS")]  # a dash (timeout) fails here
-    assert max(times) <= 95 and round(max(times)) == 95
+    large = [r for r in rows if len(r["removed"].split()) == 3]
+    assert len(large) == 9
+    times = {m: [float(r[f"Time {m}"]) for r in small] for m in ("SS", "OS")}  # a dash (timeout) fails here
+    assert max(times["OS"]) > max(times["SS"]) and round(max(times["OS"])) == 18
+    three = {m: [float(r[f"Time {m}"]) for r in large] for m in ("SS", "OS")}
+    assert max(three["SS"]) > max(three["OS"]) and round(max(three["SS"])) == 282
 
     def success(method, domain=None):
         picked = [r for r in rows if domain is None or r["config"].startswith(domain)]
         pairs = [tuple(map(int, r[f"Success {method}"].split("/"))) for r in picked if r[f"Success {method}"] != "-"]
         return sum(p[0] for p in pairs), sum(p[1] for p in pairs)
 
-    assert success("SS", "rovers") == (64, 64) and success("SS", "miner") == (59, 60)
-    for method, percent in (("SS", 92), ("OS", 80)):
+    assert success("SS", "rovers") == (80, 80) and success("SS", "miner") == (89, 90)
+    for method, percent in (("SS", 93), ("OS", 95)):
         won, total = success(method)
         assert round(100 * won / total) == percent, method
 
