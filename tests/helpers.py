@@ -107,3 +107,11 @@ def reference_bf(incomplete, traces: list[Trace], settings) -> tuple[set[ModelKe
             if cost < settings.max_changes:
                 level = set().union(*(single_edits(space, k, settings.max_arity, sigma) for k in level))
     return set(), len(verdicts)
+
+
+def process_state(pid: int) -> str | None:
+    """The process's state letter from /proc (R, S, Z, ...); None if it is gone."""
+    try:
+        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
+    except (OSError, IndexError):
+        return None

@@ -19,7 +19,7 @@ from concretize.evaluation.runner import pairs_to_run, run_pair
 from concretize.evaluation.suites import Suite
 from concretize.learning.modelspace import ModelSpace
 
-from helpers import single_edits
+from helpers import process_state, single_edits
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 TINY = Configuration("tiny-box", "packing", ("box_open",), seed=1, traces=2, tests=2, max_arity=2,
@@ -116,20 +116,13 @@ def _living_in_session(sid: int, wait: float = 5.0) -> list[int]:
     while True:
         listed = subprocess.run(["pgrep", "-s", str(sid)], capture_output=True, text=True).stdout
         pids = [int(p) for p in listed.split()]
-        alive = [p for p in pids if _state(p) not in ("Z", "X", None)]
+        alive = [p for p in pids if process_state(p) not in ("Z", "X", None)]
         if not alive or time.time() > deadline:
             break
         time.sleep(0.1)
     for pid in alive:
         os.kill(pid, signal.SIGKILL)
     return alive
-
-
-def _state(pid: int) -> str | None:
-    try:
-        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
-    except (OSError, IndexError):
-        return None
 
 
 @pytest.mark.slow

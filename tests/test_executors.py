@@ -32,6 +32,8 @@ from concretize.evaluation.results import append_record, merge_results, read_res
 from concretize.evaluation.runner import run_suite
 from concretize.evaluation.suites import Shard, parse_shard, suite
 
+from helpers import process_state
+
 ONLY = ("miner-gold", "packing-box")
 SMALL = replace(suite("quick"), configurations=ONLY)
 PAIRS = {(c, m) for c in ONLY for m in ("bf", "ss", "os")}
@@ -399,7 +401,7 @@ def living(sid: int, wait: float, only: tuple[str, ...] = ("",), spare: tuple[st
     deadline = time.time() + wait
     while True:
         listed = subprocess.run(["pgrep", "-s", str(sid)], capture_output=True, text=True).stdout
-        alive = [p for p in map(int, listed.split()) if _state(p) not in ("Z", "X", None)]
+        alive = [p for p in map(int, listed.split()) if process_state(p) not in ("Z", "X", None)]
         alive = [p for p in alive if command_line(p).startswith(only) and not command_line(p).startswith(spare)]
         if not alive or time.time() > deadline:
             break
@@ -407,13 +409,6 @@ def living(sid: int, wait: float, only: tuple[str, ...] = ("",), spare: tuple[st
     for pid in alive:
         os.kill(pid, signal.SIGKILL)
     return alive
-
-
-def _state(pid: int) -> str | None:
-    try:
-        return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
-    except (OSError, IndexError):
-        return None
 
 
 def _terminate_self() -> None:

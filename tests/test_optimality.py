@@ -294,17 +294,29 @@ def test_fast_downward_as_c3_planner_gives_the_same_verdicts_and_bounds_m_tilde_
         planner.close()
 
 
-def test_a_long_search_calls_its_budget_check_and_stops_when_it_raises():
-    from concretize.planning.astar import CHECK_INTERVAL, astar
-
+def _rovers_p03() -> SearchProblem:
+    """Rovers p03 in M*, whose optimum is 11."""
     domain = parse_domain(ipc("rovers"))
-    p = SearchProblem.from_task(ground(domain, parse_problem(ipc("rovers", "p03.pddl"), domain)))
-    calls = []
+    return SearchProblem.from_task(ground(domain, parse_problem(ipc("rovers", "p03.pddl"), domain)))
+
+
+def _raise_on_second_call(calls: list):
+    """A budget check that counts its calls in `calls` and raises TimeoutError on the second."""
 
     def check():
         calls.append(1)
         if len(calls) == 2:
             raise TimeoutError
+
+    return check
+
+
+def test_a_long_search_calls_its_budget_check_and_stops_when_it_raises():
+    from concretize.planning.astar import CHECK_INTERVAL, astar
+
+    p = _rovers_p03()
+    calls = []
+    check = _raise_on_second_call(calls)
 
     with pytest.raises(TimeoutError):
         astar(p, bound=11, heuristic="blind", check=check)  # the optimum: a proof over every cheaper state
@@ -317,14 +329,9 @@ def test_a_budget_stop_inside_a_c3_call_records_where_it_stopped():
     from concretize.learning.stats import C3Stats
     from concretize.planning.astar import CHECK_INTERVAL, astar
 
-    domain = parse_domain(ipc("rovers"))
-    p = SearchProblem.from_task(ground(domain, parse_problem(ipc("rovers", "p03.pddl"), domain)))
+    p = _rovers_p03()
     calls = []
-
-    def check():
-        calls.append(1)
-        if len(calls) == 2:
-            raise TimeoutError
+    check = _raise_on_second_call(calls)
 
     stats = C3Stats()
     test = OptimalityTest(p, 11, stats, check)
