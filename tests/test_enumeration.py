@@ -44,18 +44,21 @@ def test_children_are_the_models_whose_parent_it_is(path, max_arity, max_predica
             assert child == canonical_model(canonical_predicate(a, e) for a, e in child)
 
 
-def test_judge_children_counts_and_picks_out_the_live_ones():
+def test_extensions_are_the_children_with_the_list_of_their_new_edit():
     space = ModelSpace(parse_domain(DOMAINS / "keys.pddl"), 2)
     enum = ModelEnumerator(space, 2, 2)
     model = next(iter(enum.level(1)))
     children = list(enum.children(model))
-    picked = children[::7]
-    count, chosen, more = enum.judge_children(model, enum.live_set(model, picked), None)
-    assert (count, chosen, more) == (len(children), picked, False)
-    count, chosen, more = enum.judge_children(model, enum.live_set(model, picked), None, limit=10)
-    assert (count, chosen, more) == (10, [c for c in picked if children.index(c) < 10], True)
+    listed = list(enum.extensions(model))
+    assert [c for c, _ in listed] == children
+    for child, pair in listed:
+        assert pair.bit_count() == 1
+        added = set(e for _, es in child for e in es) - set(e for _, es in model for e in es)
+        # the new edit's operator and list (widening may rewrite the old edits' bindings, never their lists)
+        assert {1 << (3 * op + part) for op, part, _ in added} >= {pair} or not added
     two = [c for c in children if len(c) == 2]
-    assert enum.judge_children(model, set(), 2)[0] == len(two)
+    assert [c for c, _ in enum.extensions(model, 2)] == two
+    assert [c for c, _ in enum.extensions(model, 1)] == [c for c in children if len(c) == 1]
 
 
 CONSTANTS = """(define (domain k) (:requirements :strips :typing) (:types t)

@@ -6,6 +6,7 @@ import pytest
 
 from concretize.api import learn
 from concretize.data import data_path
+from concretize.learning.enumeration import ModelEnumerator
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.modeltest import ModelTester
 from concretize.learning.settings import LearnSettings
@@ -222,8 +223,15 @@ def test_budget_stops_the_search_and_says_so():
     incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
     result = learn(incomplete, traces, LearnSettings(method="bf", max_arity=1, max_changes=4, max_models=50))
     assert not result.complete
-    assert result.stats.models_searched == 50
-    assert "model budget" in result.stats.stop_reason
+    # BF judges whole cost levels: M~ and the 30 models of cost 1 (one predicate of arity <= 1);
+    # the 246 of cost 2 do not fit in the budget
+    assert result.stats.models_searched == 31
+    reason = "model budget of 50 reached: BF judges whole cost levels, and the next one has 246 models"
+    assert result.stats.stop_reason == reason
+    # what was left: the model space within the bounds, listed here, against the 31 judged
+    space = ModelSpace(incomplete, 1)
+    enum = ModelEnumerator(space, 1, 1)
+    assert result.stats.model_space == sum(1 for cost in range(5) for _ in enum.level(cost)) == 31 + 246 + 1414 + 6111
 
 
 def test_bf_honours_the_memory_limit_while_it_enumerates():
@@ -234,21 +242,21 @@ def test_bf_honours_the_memory_limit_while_it_enumerates():
 
 
 def test_bf_stops_at_the_memory_limit_before_its_next_expansion(monkeypatch):
-    # The peak memory crosses the limit in the middle of the enumeration (after the fifth
-    # parent's children were judged): BF stops before it expands another parent, with a
+    # The peak memory crosses the limit in the middle of the walk (after the fifth model's
+    # children were listed): BF stops before it judges another model, with a
     # partial result that says why (issue 12: the limit was not honoured during expansion).
     from concretize.learning import enumeration, search
 
     incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
     settings = LearnSettings(method="bf", max_arity=1, max_changes=4, memory_limit=100)
     calls, crossing = [], []  # the expansions so far; after how many the peak is above the limit
-    judge = enumeration.ModelEnumerator.judge_children
+    judge = enumeration.ModelEnumerator.extensions
 
     def counted(self, *args, **kwargs):
         calls.append(1)
         return judge(self, *args, **kwargs)
 
-    monkeypatch.setattr(enumeration.ModelEnumerator, "judge_children", counted)
+    monkeypatch.setattr(enumeration.ModelEnumerator, "extensions", counted)
     # this process's real peak (the whole test session's) plays no part
     monkeypatch.setattr(search, "peak_memory_mib", lambda: 500.0 if crossing and len(calls) >= crossing[0] else 50.0)
     full = learn(incomplete, traces, settings)

@@ -103,6 +103,8 @@ def summary_lines(result) -> list[str]:
         ("time", f"{s.seconds:.2f} s ({per:.2f} ms per model searched)"),
         ("complete", "yes" if s.complete else f"no: {s.stop_reason} (candidates not proven minimal)"),
     ]
+    if s.method == "bf" and s.model_space is not None:
+        rows.append(("model space", f"{s.model_space} models within --max-changes and --max-predicates"))
     if s.method == "os":
         rows.append(("fail an earlier trace", s.fail_earlier_trace))
         rows.append(("restarts from M~", s.os_restarts))

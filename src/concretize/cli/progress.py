@@ -27,6 +27,8 @@ class ProgressLine:
             f"queue {info.get('queue', 0)}",
             f"cost {info.get('cost', 0)}",
         ]
+        if "tested" in info:  # BF counts a level when it is judged; meanwhile, the models it tested
+            parts.append(f"tested {info['tested']}")
         if "sigma" in info:
             parts.append(f"sigma {info['sigma']}")
         if "trace" in info:

@@ -70,8 +70,9 @@ OPTIONAL: dict[str, tuple[type, ...]] = {
     "per_test": (list,),
     "candidates_by_traces": (list,),
     "os_restarts": (int,),
+    "model_space": (int,),
 }
-NULLABLE = {"avg_cost_increase", "os_restarts"}  # null: no robust plan to compare; not OS
+NULLABLE = {"avg_cost_increase", "os_restarts", "model_space"}  # null: no robust plan to compare; not OS; not BF
 
 
 @dataclass

@@ -103,6 +103,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "phases": s.phase_seconds(),
         "fail_earlier_trace": s.fail_earlier_trace,
         "os_restarts": s.os_restarts if s.method == "os" else None,
+        "model_space": s.model_space,
         "settings": result.settings.to_json(),
         "suite": suite.name,
         "version": version or software_version(),

@@ -112,6 +112,16 @@ class ModelEnumerator:
         for a, raw, rest in self._extensions(model):
             yield (*rest, self.key(a, raw))
 
+    def extensions(self, model: ModelKey, predicates: int | None = None) -> Iterator[tuple[ModelKey, int]]:
+        """The children of `model` (with `predicates` predicates if given), each with the
+        (operator, list) pair of the edit it adds as a one-bit mask (bit 3 * operator + list)."""
+        extend = predicates is None or predicates == len(model)
+        add = predicates is None or predicates == len(model) + 1
+        u = self.universe
+        for a, raw, rest in self._extensions(model, extend, add):
+            op, part, _ = u[a][raw[-1]]
+            yield (*rest, self.key(a, raw)), 1 << (3 * op + part)
+
     def _extensions(
         self, model: ModelKey, extend: bool = True, add: bool = True
     ) -> Iterator[tuple[int, Raw, ModelKey]]:
@@ -183,24 +193,6 @@ class ModelEnumerator:
             else:
                 yield e
 
-    def judge_children(
-        self, model: ModelKey, live: set[tuple[int, Raw]], predicates: int | None, limit: int | None = None
-    ) -> tuple[int, list[ModelKey], bool]:
-        """Count the children of `model` that have `predicates` predicates (None: any), at most
-        `limit` of them: (the count, the counted children whose (arity, raw form) is in `live`,
-        whether a child was left uncounted)."""
-        count = 0
-        chosen = []
-        extend = predicates is None or predicates == len(model)
-        add = predicates is None or predicates == len(model) + 1
-        for a, raw, rest in self._extensions(model, extend, add):
-            if count == limit:
-                return count, chosen, True
-            count += 1
-            if (a, raw) in live:
-                chosen.append((*rest, self.key(a, raw)))
-        return count, chosen, False
-
     def level(self, cost: int, min_predicates: int = 0) -> Iterator[ModelKey]:
         """Every canonical model of `cost` edits with at least `min_predicates` predicates, each once."""
         yield from self._walk((), cost, min_predicates)
@@ -213,15 +205,6 @@ class ModelEnumerator:
             return
         for child in self.children(model):
             yield from self._walk(child, left - 1, min_predicates)
-
-    def live_set(self, model: ModelKey, candidates) -> set[tuple[int, Raw]]:
-        """How `judge_children` names those of `candidates` that are children of `model`: (arity, raw form)."""
-        live = set()
-        for c in candidates:
-            if c and parent(c) == model:
-                a, edits = c[-1]
-                live.add((a, tuple(self.index[a][e] for e in edits)))
-        return live
 
 
 def parent(model: ModelKey) -> ModelKey:

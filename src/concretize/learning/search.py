@@ -20,7 +20,8 @@ from collections.abc import Callable
 
 from concretize.errors import InputError
 from concretize.learning.candidates import Candidate
-from concretize.learning.enumeration import ModelEnumerator
+from concretize.learning.counting import level_sizes
+from concretize.learning.enumeration import ModelEnumerator, parent
 from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace
 from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
@@ -139,45 +140,93 @@ class ModelSearch:
         return outcomes
 
     def brute_force(self) -> list[ModelKey]:
-        """BF: every canonical model by cost (enumeration.py), each judged once; the passing ones
-        of the first cost that has any.
+        """BF: every canonical model by cost, each judged once; the passing ones of the first cost
+        that has any.
 
-        Models are met depth first as children of their parent, which the walk tests first.
-        A child Q + e of a failing Q can pass only if e repairs every trace Q fails
-        (`SuccessorGenerator.final_repairs`, docs/search.md), so only those children go
-        through the model test; the others fail by that argument. Nothing grows with the
-        number of models: the walk holds its path, and a level is never stored.
+        A level of cost c is judged by a walk down the tree of `enumeration.py` to depth c,
+        testing the models on the way for their failures. Every model containing a failing
+        model Q passes only if the edits it adds to Q repair each trace Q fails, and those
+        lie on known (operator, list) pairs (docs/search.md, "Brute force by refutation"):
+        a subtree whose every model misses some of them within the edits left is refuted
+        whole, without being walked, and at depth c only the children of Q that repair every
+        trace it fails (`SuccessorGenerator.final_repairs`) go through the model test. The
+        level's size is counted (`counting.py`), not listed, and nothing grows with it: the
+        walk holds its path.
         """
         s = self.settings
-        order = list(range(len(self.traces)))
         self.found = []
         self.enumerated += 1
-        if self._passes(self._test_once(()), order):
+        root = self._test_once(())
+        if self._passes(root, self.traces):
             return [()]
+        enum = ModelEnumerator(self.space, s.max_arity, s.max_predicates)
+        self.stats.model_space = sum(sum(counts) for counts in level_sizes(enum, s.max_changes))
         for sigma in range(1, s.max_predicates + 1):
             enum = ModelEnumerator(self.space, s.max_arity, sigma)
             gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
-            new = None if sigma == 1 else sigma  # an earlier phase judged every model with fewer predicates
+            sizes = level_sizes(enum, s.max_changes)
             for cost in range(1, s.max_changes + 1):
                 self.current_cost = cost
-                for parent in enum.level(cost - 1, min_predicates=sigma - 1):
-                    self._check_budget()
-                    self._report({"sigma": sigma})
-                    outcomes = self._test_once(parent)  # judged already: tested again for its failures
-                    with self.stats.timing("successors"):
-                        live = enum.live_set(parent, gen.final_repairs(self.model(parent), outcomes, self.tester))
-                        left = None if s.max_models is None else s.max_models - self.models_searched
-                        count, chosen, more = enum.judge_children(parent, live, new, left)
-                    self.enumerated += count
-                    for child in chosen:
-                        self._check_time()
-                        if self._passes(self._test_once(child), order):
-                            self.found.append(child)
-                    if more:
-                        raise self._model_budget()
+                # an earlier phase judged every model with fewer predicates
+                size = sum(sizes[n][cost] for n in range(sigma + 1)) if sigma == 1 else sizes[sigma][cost]
+                if s.max_models is not None and self.models_searched + size > s.max_models:
+                    raise BudgetExceeded(
+                        f"model budget of {s.max_models} reached: BF judges whole cost levels, "
+                        f"and the next one has {size} models"
+                    )
+                self._judge(enum, gen, (), root, (), cost, sigma)
+                self.enumerated += size
                 if self.found:
                     return list(self.found)
         return []
+
+    def _judge(
+        self,
+        enum: ModelEnumerator,
+        gen: SuccessorGenerator,
+        key: ModelKey,
+        outcomes: list[TraceOutcome],
+        open_: tuple[int, ...],
+        left: int,
+        sigma: int,
+    ) -> None:
+        """Judge the descendants of the failing model `key` with `left` edits more and, in phase
+        `sigma` > 1, exactly `sigma` predicates; the passing ones go to `self.found`.
+
+        `open_`: the repairs the ancestors still need, each a mask of (operator, list) pairs
+        one of the edits added from here on must lie on.
+        """
+        self._check_budget()
+        self._report({"sigma": sigma, "tested": self.tester.tests})
+        model = self.model(key)
+        with self.stats.timing("successors"):
+            needs = (*open_, *(self._pairs(gen.repair_lists(model, o, self.tester)) for o in outcomes))
+            if not _hittable(needs, left):
+                return
+            exact = None if sigma == 1 else sigma
+            if left == 1:
+                final = gen.final_repairs(model, outcomes, self.tester)
+                live = {c for c in final if parent(c) == key and (exact is None or len(c) == exact)}
+                if not live:
+                    return
+                chosen = [c for c, pair in enum.extensions(key, exact) if c in live and _hits_all(needs, pair)]
+        if left == 1:
+            for child in chosen:
+                self._check_time()
+                if self._passes(self._test_once(child), self.traces):
+                    self.found.append(child)
+            return
+        for child, pair in enum.extensions(key):
+            if len(child) + left - 1 < sigma:
+                continue  # each edit adds at most one predicate
+            rest = tuple(n for n in needs if not n & pair)
+            if not _hittable(rest, left - 1):
+                continue
+            self._judge(enum, gen, child, self._test_once(child), rest, left - 1, sigma)
+
+    def _pairs(self, lists) -> int:
+        """(operator, list) pairs as a bit mask (`ModelEnumerator.extensions`' numbering)."""
+        return sum(1 << (3 * op + part) for op, part in lists)
 
     def _test_once(self, key: ModelKey) -> list[TraceOutcome]:
         return self._model_test(key, None)
@@ -327,6 +376,34 @@ class ModelSearch:
         stats.phases["c3_m_tilde"] = stats.c3.m_tilde_seconds
         stats.seconds = time.perf_counter() - self.start
         stats.peak_memory_mib = peak_memory_mib()
+
+
+def _hits_all(needs: tuple[int, ...], pair: int) -> bool:
+    return all(n & pair for n in needs)
+
+
+def _hittable(needs: tuple[int, ...], edits: int) -> bool:
+    """Whether `edits` edits can lie on a pair of every mask in `needs`: exactly up to two edits,
+    by the pairwise disjoint masks (each needs an edit of its own) beyond."""
+    if not needs:
+        return True
+    if edits == 0 or 0 in needs:
+        return False
+    if edits <= 2:
+        smallest = min(needs, key=int.bit_count)
+        rest = smallest
+        while rest:
+            bit = rest & -rest
+            rest ^= bit
+            if _hittable(tuple(n for n in needs if not n & bit), edits - 1):
+                return True
+        return False
+    taken, disjoint = 0, 0
+    for n in sorted(needs, key=int.bit_count):
+        if not n & taken:
+            taken |= n
+            disjoint += 1
+    return disjoint <= edits
 
 
 def _add(levels: dict[int, dict[ModelKey, bool]], key: ModelKey, cost: int, hopeful: bool) -> None:

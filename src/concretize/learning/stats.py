@@ -83,6 +83,7 @@ class LearnStats:
     c3: C3Stats = field(default_factory=C3Stats)
     iterations: list[Iteration] = field(default_factory=list)  # OS only
     fail_earlier_trace: int | None = None  # OS only: candidates that fail an earlier trace
+    model_space: int | None = None  # BF only: the canonical models within the bounds, M~ included
 
     @property
     def os_restarts(self) -> int:
@@ -136,6 +137,8 @@ class LearnStats:
             out["pure_os"] = settings.pure_os
             out["os_restarts"] = self.os_restarts
             out["fail_earlier_trace"] = self.fail_earlier_trace
+        if self.method == "bf":
+            out["model_space"] = self.model_space
         return out
 
     @classmethod

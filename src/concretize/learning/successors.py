@@ -40,7 +40,6 @@ from concretize.strips.model import Part
 Successor = tuple[int | None, tuple[int, ...], EditKey]  # (predicate or None for a new one, widening, edit)
 
 
-
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
     """`key` plus one edit: on a new predicate (`pred` None) or on predicate `pred` widened by `widen`."""
     if pred is None:
@@ -127,13 +126,13 @@ class SuccessorGenerator:
         """
         taken: set = set()
         count = 0
-        for lists in sorted((self._lists(model, o, tester) for o in outcomes), key=len):
+        for lists in sorted((self.repair_lists(model, o, tester) for o in outcomes), key=len):
             if not lists & taken:
                 taken |= lists
                 count += 1
         return max(count, 1)
 
-    def _lists(self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester) -> frozenset:
+    def repair_lists(self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester) -> frozenset:
         """The (operator, list) pairs a trace's repairs can lie on: add lists of the steps before a
         skip, the preconditions of a cheaper plan's steps from its divergence, the delete lists of
         its steps."""
