@@ -228,10 +228,9 @@ def test_budget_stops_the_search_and_says_so():
     assert result.stats.models_searched == 31
     reason = "model budget of 50 reached: BF judges whole cost levels, and the next one has 246 models"
     assert result.stats.stop_reason == reason
-    # what was left: the model space within the bounds, listed here, against the 31 judged
-    space = ModelSpace(incomplete, 1)
-    enum = ModelEnumerator(space, 1, 1)
-    assert result.stats.model_space == sum(1 for cost in range(5) for _ in enum.level(cost)) == 31 + 246 + 1414 + 6111
+    # what was left: the model space within the bounds (listed here), against the 31 judged
+    enum = ModelEnumerator(ModelSpace(incomplete, 1), 1, result.settings.max_predicates)
+    assert result.stats.model_space == sum(1 for cost in range(5) for _ in enum.level(cost)) == 88_448
 
 
 def test_bf_honours_the_memory_limit_while_it_enumerates():
