@@ -62,7 +62,8 @@ def test_a_budget_gives_a_partial_result_and_exit_code_3(trace_dir, tmp_path):
     assert code == 3
     stats = json.loads((out / "manifest.json").read_text())["stats"]
     assert stats["complete"] is False and "budget" in stats["stop_reason"]
-    assert stats["models_searched"] == 3
+    # BF judges whole cost levels: M~ fits in the budget, the first level does not
+    assert stats["models_searched"] == 1 < 3 < stats["model_space"]
 
 
 def test_no_candidate_within_the_bounds_exits_1(trace_dir, tmp_path):
