@@ -1,7 +1,7 @@
 """How many canonical models a model space has at each cost, without listing them (BF's count).
 
 BF judges every canonical model of a cost level; most are refuted in bulk by the repair
-argument (docs/search.md, "Brute force in bounded memory"), so the level's size is counted
+argument (docs/search.md, "Brute force by refutation"), so the level's size is counted
 here rather than by walking it. The count depends on the model space alone, not on the
 traces.
 

@@ -4,8 +4,9 @@ online (OS, III.G).
 All three search canonical models by cost (number of edits), for sigma = 1, 2, ...
 new predicates up to `max_predicates`, each phase bounded by `max_changes`. When the
 first passing model of cost c appears, every model of cost c (BF) or every queued one
-(SS, OS) is tested and the passing ones are the candidates. BF walks every canonical
-model, each once (enumeration.py); SS is a uniform-cost search that expands a failing
+(SS, OS) is judged and the passing ones are the candidates. BF judges every canonical
+model, testing those its walk (enumeration.py) cannot refute by their ancestors'
+failures and counting the rest (counting.py); SS is a uniform-cost search that expands a failing
 model only by the repairs of a failure (successors.py); OS runs SS one trace at a time,
 seeding each iteration with the previous candidates, and when they cannot be extended
 to explain the new trace within the bounds it restarts that iteration from M~ with
