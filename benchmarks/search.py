@@ -1,12 +1,13 @@
 """Model-space search on the hard rows of Table 1: BF, SS and the online searches, before and after.
 
 Each (configuration, method) runs in a fresh process, so that its peak resident memory
-is its own, and prints the models searched (went through the model test), the C3
-calls (optimal searches), the candidates, the time, the time per model searched, the
-peak memory and the phase times (model tests, of which C3's searches and M~ bounds, or
-the C3 distance oracle in a reference older than issue 16, and successor generation).
-A search stopped by its time limit shows its time as a dash (as in the paper's Table 1)
-and its model count with a `+`.
+is its own, and prints the models searched (went through the model test, or for BF were
+judged: tested or refuted), the C3 calls (optimal searches), the candidates, the time,
+the time per model searched, the peak memory, the phase times (model tests, of which
+C3's searches and M~ bounds, or the C3 distance oracle in a reference older than issue
+16, and successor generation) and, for BF, the size of the model space within the
+bounds. A search stopped by its time limit shows its time as a dash (as in the paper's
+Table 1) and its model count with a `+`.
 
 With `--reference SRC` every run is repeated, in the same session, with the package
 found in the directory SRC (e.g. an export of an earlier commit: `git archive COMMIT
@@ -70,6 +71,7 @@ HEADER = (
     "C3 s",
     "succ s",
     "restarts",
+    "BF space",
 )
 
 
@@ -125,6 +127,7 @@ def _child(config_name: str, method: str, limit: float, planner: str) -> dict:
         "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "restarts": s.get("os_restarts"),
         "fail_earlier": s.get("fail_earlier_trace"),
+        "space": s.get("model_space"),
     }
 
 
@@ -164,6 +167,7 @@ def row(config: str, method: str, code: str, r: dict) -> tuple[str, ...]:
         f"{sum(phases.get(p, 0) for p in ('c3_oracle', 'c3_search', 'c3_m_tilde')):.1f}",
         f"{phases.get('successors', 0):.1f}",
         "" if r.get("restarts") is None else str(r["restarts"]),
+        "" if r.get("space") is None else str(r["space"]),
     )
 
 
@@ -249,7 +253,8 @@ def main() -> None:
         "candidates' keys (equal sets, equal digits). ms/model = wall time / models searched. peak MiB: the "
         "process's peak resident memory. tests s: model tests, of which C3 s answers the optimality test "
         "(its searches and M~ bounds, or the distance oracles in an older reference); succ s: successor "
-        "generation. restarts: OS iterations that restarted from M~ on a dead end."
+        "generation. restarts: OS iterations that restarted from M~ on a dead end. BF space: the canonical "
+        "models within the bounds (M~ included), which a stopped BF had not all judged."
     )
     if paired:
         print("\nNew against the reference, in this run:")
