@@ -80,6 +80,9 @@ def _ours(records: list[dict]) -> list[dict]:
             row[f"time_{m}"] = r["learn_seconds"] if r else None
             row[f"true_{m}"] = r["true_model_found"] if r else None
         row["restarts"] = ok["os"].get("os_restarts") if "os" in ok else None
+        bf = methods.get("bf")
+        stopped = bf is not None and bf.get("status") == "timeout" and bf.get("model_space") is not None
+        row["bf_stopped"] = (bf["models_searched"], bf["model_space"]) if stopped else None
         row["online"] = "os" in methods or "os-paper" in methods
         for m in ("ss", "os", "os-paper"):
             r = ok.get(m)
@@ -197,6 +200,13 @@ def summary(records: list[dict]) -> list[str]:
                 f"- {METHOD_NAMES[m]}: the true model (M*'s edits, up to renaming) is a candidate in "
                 f"{yes} of {len(found)} configurations."
             )
+    stopped = [r for r in ours if r["bf_stopped"]]
+    if stopped:
+        judged = ", ".join(f"{r['config']} {r['bf_stopped'][0]:,} of {r['bf_stopped'][1]:,}" for r in stopped)
+        out.append(
+            f"- BF stopped at the time limit in {judged} canonical models within the bounds judged (tested, or "
+            "refuted by a failing ancestor's repairs, in whole cost levels)."
+        )
     restarted = [f"{r['config']} ({r['restarts']})" for r in ours if r["restarts"]]
     if restarted:
         out.append(
