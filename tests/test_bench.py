@@ -260,7 +260,8 @@ def _fixture_records() -> list[dict]:
     base = {"config": "rovers-cal", "domain": "rovers", "removed": ["calibrated"], "n_removed": 1, "traces": 3,
             "true_model_found": True, "version": "fixture"}  # fmt: skip
     return [
-        {**base, "method": "bf", "status": "timeout", "models_searched": 90000, "candidates": 0, "learn_seconds": 600},
+        {**base, "method": "bf", "status": "timeout", "models_searched": 90000, "model_space": 8993198, "candidates": 0,
+         "learn_seconds": 600},
         {**base, "method": "ss", "status": "ok", "models_searched": 412, "candidates": 2, "learn_seconds": 3.1,
          "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.25, "per_test": tests,
          "candidates_by_traces": [6, 3, 2]},
