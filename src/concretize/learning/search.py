@@ -201,7 +201,7 @@ class ModelSearch:
         self._report({"sigma": sigma, "tested": self.tester.tests})
         model = self.model(key)
         with self.stats.timing("successors"):
-            needs = (*open_, *(self._pairs(gen.repair_lists(model, o, self.tester)) for o in outcomes))
+            needs = (*open_, *(_mask(gen.repair_lists(model, o, self.tester)) for o in outcomes))
             if not _hittable(needs, left):
                 return
             exact = None if sigma == 1 else sigma
@@ -224,10 +224,6 @@ class ModelSearch:
             if not _hittable(rest, left - 1):
                 continue
             self._judge(enum, gen, child, self._test_once(child), rest, left - 1, sigma)
-
-    def _pairs(self, lists) -> int:
-        """(operator, list) pairs as a bit mask (`ModelEnumerator.extensions`' numbering)."""
-        return sum(1 << (3 * op + part) for op, part in lists)
 
     def _test_once(self, key: ModelKey) -> list[TraceOutcome]:
         return self._model_test(key, None)
@@ -377,6 +373,11 @@ class ModelSearch:
         stats.phases["c3_m_tilde"] = stats.c3.m_tilde_seconds
         stats.seconds = time.perf_counter() - self.start
         stats.peak_memory_mib = peak_memory_mib()
+
+
+def _mask(lists) -> int:
+    """(operator, list) pairs as a bit mask, numbered as `ModelEnumerator.extensions` numbers them."""
+    return sum(1 << (3 * op + part) for op, part in lists)
 
 
 def _hits_all(needs: tuple[int, ...], pair: int) -> bool:
