@@ -239,7 +239,8 @@ def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     assert "**Two predicates missing at a time**" in md
     rescued = "SS robust plans succeed in M* on 8 of 8 held-out problems where the default plan fails"
     assert rescued + " (100%; Rovers 8/8)." in md
-    assert "- BF stopped at the time limit in rovers-cal 90,000 of 8,993,198 canonical models within" in md
+    assert "- BF stopped at the time limit in 1 configuration; the models it had judged" in md
+    assert "of the canonical models within the bounds: rovers-cal 90,000 of 8,993,198." in md
     csv_text = (tmp_path / "table1.csv").read_text()
     assert csv_text.splitlines()[0].startswith("source,config,removed,Doms,#T")
     assert (tmp_path / "fig2.png").stat().st_size > 1000

@@ -202,10 +202,11 @@ def summary(records: list[dict]) -> list[str]:
             )
     stopped = [r for r in ours if r["bf_stopped"]]
     if stopped:
-        judged = ", ".join(f"{r['config']} {r['bf_stopped'][0]:,} of {r['bf_stopped'][1]:,}" for r in stopped)
+        judged = "; ".join(f"{r['config']} {r['bf_stopped'][0]:,} of {r['bf_stopped'][1]:,}" for r in stopped)
+        where = "1 configuration" if len(stopped) == 1 else f"{len(stopped)} configurations"
         out.append(
-            f"- BF stopped at the time limit in {judged} canonical models within the bounds judged (tested, or "
-            "refuted by a failing ancestor's repairs, in whole cost levels)."
+            f"- BF stopped at the time limit in {where}; the models it had judged (tested, or refuted by a failing "
+            f"ancestor's repairs, in whole cost levels) of the canonical models within the bounds: {judged}."
         )
     restarted = [f"{r['config']} ({r['restarts']})" for r in ours if r["restarts"]]
     if restarted:
