@@ -109,8 +109,8 @@ class ModelEnumerator:
 
     def children(self, model: ModelKey) -> Iterator[ModelKey]:
         """The models whose parent is `model`, in a fixed order."""
-        for a, raw, rest in self._extensions(model):
-            yield (*rest, self.key(a, raw))
+        for child, _ in self.extensions(model):
+            yield child
 
     def extensions(self, model: ModelKey, predicates: int | None = None) -> Iterator[tuple[ModelKey, int]]:
         """The children of `model` (with `predicates` predicates if given), each with the
