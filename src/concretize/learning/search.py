@@ -27,7 +27,7 @@ from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace
 from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import Iteration, LearnStats
-from concretize.learning.successors import SuccessorGenerator
+from concretize.learning.successors import SuccessorGenerator, disjoint_count
 from concretize.planning.backends import FastDownwardPlanner, make_planner
 from concretize.planning.fd import PlannerLimit
 from concretize.strips.model import Atom, Domain
@@ -201,7 +201,7 @@ class ModelSearch:
         self._report({"sigma": sigma, "tested": self.tester.tests})
         model = self.model(key)
         with self.stats.timing("successors"):
-            needs = (*open_, *(_mask(gen.repair_lists(model, o, self.tester)) for o in outcomes))
+            needs = (*open_, *(gen.repair_lists(model, o, self.tester) for o in outcomes))
             if not _hittable(needs, left):
                 return
             exact = None if sigma == 1 else sigma
@@ -375,11 +375,6 @@ class ModelSearch:
         stats.peak_memory_mib = peak_memory_mib()
 
 
-def _mask(lists) -> int:
-    """(operator, list) pairs as a bit mask, numbered as `ModelEnumerator.extensions` numbers them."""
-    return sum(1 << (3 * op + part) for op, part in lists)
-
-
 def _hits_all(needs: tuple[int, ...], pair: int) -> bool:
     return all(n & pair for n in needs)
 
@@ -400,12 +395,7 @@ def _hittable(needs: tuple[int, ...], edits: int) -> bool:
             if _hittable(tuple(n for n in needs if not n & bit), edits - 1):
                 return True
         return False
-    taken, disjoint = 0, 0
-    for n in sorted(needs, key=int.bit_count):
-        if not n & taken:
-            taken |= n
-            disjoint += 1
-    return disjoint <= edits
+    return disjoint_count(needs) <= edits
 
 
 def _add(levels: dict[int, dict[ModelKey, bool]], key: ModelKey, cost: int, hopeful: bool) -> None:

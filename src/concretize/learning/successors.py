@@ -40,6 +40,17 @@ from concretize.strips.model import Part
 Successor = tuple[int | None, tuple[int, ...], EditKey]  # (predicate or None for a new one, widening, edit)
 
 
+def disjoint_count(masks) -> int:
+    """How many of the bit masks are pairwise disjoint, taken greedily, fewest bits first: a lower
+    bound on the edits that meet them all when each edit sets one bit."""
+    taken, count = 0, 0
+    for m in sorted(masks, key=int.bit_count):
+        if not m & taken:
+            taken |= m
+            count += 1
+    return count
+
+
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
     """`key` plus one edit: on a new predicate (`pred` None) or on predicate `pred` widened by `widen`."""
     if pred is None:
@@ -124,27 +135,24 @@ class SuccessorGenerator:
         of pairs need as many edits as there are of them (docs/search.md); greedily, smallest
         sets first.
         """
-        taken: set = set()
-        count = 0
-        for lists in sorted((self.repair_lists(model, o, tester) for o in outcomes), key=len):
-            if not lists & taken:
-                taken |= lists
-                count += 1
-        return max(count, 1)
+        return max(disjoint_count([self.repair_lists(model, o, tester) for o in outcomes]), 1)
 
-    def repair_lists(self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester) -> frozenset:
-        """The (operator, list) pairs a trace's repairs can lie on: add lists of the steps before a
-        skip, the preconditions of a cheaper plan's steps from its divergence, the delete lists of
-        its steps."""
-        out = set()
+    def repair_lists(self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester) -> int:
+        """The (operator, list) pairs a trace's repairs can lie on, as a bit mask (bit 3 * operator +
+        list): add lists of the steps before a skip, the preconditions of a cheaper plan's steps
+        from its divergence, the delete lists of its steps."""
+        out = 0
         for f in outcome.failures:
             steps = tester.contexts[f.trace].steps
             if f.kind is FailureKind.SKIP:
-                out.update((op, Part.ADD) for op, _ in steps[: f.step])
+                for op, _ in steps[: f.step]:
+                    out |= 1 << (3 * op + Part.ADD)
             elif f.divergence < len(f.plan):
-                out.update((op, Part.PRE) for op, _ in f.plan[f.divergence :])
-                out.update((op, Part.DEL) for op, _ in f.plan[:-1])
-        return frozenset(out)
+                for op, _ in f.plan[f.divergence :]:
+                    out |= 1 << (3 * op + Part.PRE)
+                for op, _ in f.plan[:-1]:
+                    out |= 1 << (3 * op + Part.DEL)
+        return out
 
     def _estimate(self, model: CandidateModel, outcome: TraceOutcome) -> int:
         """About how many repairs a trace's failures have: a skip's add edits lie on the steps
