@@ -68,7 +68,7 @@ def test_packing_without_start_facts_has_no_one_edit_explanation():
 
 
 def test_coffee_is_two_candidates_not_seven():
-    # SPEC 3's example: (pred_1 ?c ?c), (pred_1 ?x - object) bound to ?c and
+    # docs/spec.md §3's example: (pred_1 ?c ?c), (pred_1 ?x - object) bound to ?c and
     # (pred_1 ?c - cup) are one model; the 0-ary (pred_1) is the other.
     incomplete, traces = traces_for("coffee.pddl", {"clean"}, ["coffee-1.pddl"])
     result = learn(incomplete, traces, LearnSettings(method="bf"))

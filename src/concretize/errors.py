@@ -56,7 +56,7 @@ class SettingError(InputError):
 
 
 class UnsupportedFeatureError(InputError):
-    """A PDDL feature outside typed STRIPS with the SPEC's extensions."""
+    """A PDDL feature outside typed STRIPS with the extensions of docs/spec.md §1."""
 
 
 class OutputError(ConcretizeError):

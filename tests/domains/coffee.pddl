@@ -1,4 +1,4 @@
-; Coffee: a cup must be clean before coffee is poured into it (SPEC 3's example).
+; Coffee: a cup must be clean before coffee is poured into it (docs/spec.md §3's example).
 (define (domain coffee)
   (:requirements :strips :typing)
   (:types cup)

@@ -92,7 +92,7 @@ def register(sub) -> None:
     p = sub.add_parser(
         "remove",
         help="write M~: a domain (and problems) without some predicates",
-        description="Project a domain and problems onto fewer predicates (SPEC 1).",
+        description="Project a domain and problems onto fewer predicates (docs/spec.md §1).",
     )
     p.add_argument("--predicates", required=True, metavar="P,Q", help="comma-separated predicates to remove")
     p.add_argument("domain", metavar="DOMAIN", help="the complete domain M*")

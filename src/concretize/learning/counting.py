@@ -7,7 +7,7 @@ traces.
 
 A canonical predicate of arity a with j edits is an orbit, under the permutations of
 its a columns, of *genuine* j-sets of edits of arity a (no two columns equal in every
-edit, no column the same constant in every edit: SPEC 3(b, d), `enumeration.py`).
+edit, no column the same constant in every edit: docs/spec.md §3(b, d), `enumeration.py`).
 Burnside's lemma counts orbits as the average number of sets a permutation fixes; a
 fixed set is a union of the permutation's cycles on the edits, so those of each size
 are the coefficients of a product of (1 + x^len(cycle)). Genuine sets are counted by

@@ -3,7 +3,7 @@
 Brute force tests every model of a cost level before the next. Materialising a level
 (and a set of every model seen, to drop the copies) takes memory that grows with the
 level: six million models at cost 3 in Rovers. This module generates the children of
-a model instead, in the style of orderly generation: every canonical model (SPEC 3)
+a model instead, in the style of orderly generation: every canonical model (docs/spec.md §3)
 has exactly one *parent*, and a model's children are the models whose parent it is,
 so a depth-first walk meets every model of a cost exactly once, holding only its path.
 
@@ -11,10 +11,10 @@ Raw edits. For each arity a, the *universe* U_a is the sorted list of every edit
 (operator, list, binding) whose binding has a terms of the operator (parameters or
 constants); an edit is named by its index in U_a, so index order is tuple order. A
 set of edits of arity a is *genuine* when no two columns are equal in every edit and
-no column is the same constant in every edit (otherwise SPEC 3(d) merges it into a
+no column is the same constant in every edit (otherwise docs/spec.md §3(d) merges it into a
 lower arity). A genuine set S is the *representative* of its predicate when no column
 permutation gives a smaller sorted index tuple: then (a, S) is exactly the canonical
-key `modelspace.canonical_predicate` computes (SPEC 3(b)).
+key `modelspace.canonical_predicate` computes (docs/spec.md §3(b)).
 
 The parent. A model's predicates are sorted (`canonical_model`); its parent drops the
 last edit of the representative of its largest predicate (dropping the predicate if

@@ -3,7 +3,7 @@
 An edit puts a new predicate into the precondition, add or delete list of one
 operator, binding each of its arguments to a parameter of that operator (or a
 domain constant). A model is a multiset of new predicates, each given by the set
-of its edits; its cost is the number of edits. SPEC 3's equivalences are built in,
+of its edits; its cost is the number of edits. docs/spec.md §3's equivalences are built in,
 so that only canonical forms exist:
 
 (a) predicates carry no names here; they are numbered pred_1, pred_2, ... in
@@ -141,7 +141,7 @@ class ModelSpace:
         return list(product(self.terms[op], repeat=arity))
 
     def argument_types(self, pred: PredicateKey) -> tuple[str, ...]:
-        """SPEC 3(c): per argument, the most specific type covering every bound term."""
+        """docs/spec.md §3(c): per argument, the most specific type covering every bound term."""
         arity, edits = pred
         result = []
         for c in range(arity):

@@ -2,7 +2,7 @@
 
 Each trace is grounded once in M~ (`TraceContext`); a candidate model's edits are
 a small patch of extra bits on that grounding (`ModelPatch`). For every trace the
-start-state completions mu are tried smallest first (SPEC 3); the first failure
+start-state completions mu are tried smallest first (docs/spec.md §3); the first failure
 under each mu is returned with what the sample-based search needs to repair it:
 
 * `skip`: the first step of the trace that is not applicable, and one missing atom

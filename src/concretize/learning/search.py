@@ -331,7 +331,7 @@ class ModelSearch:
         return keys
 
     def weigh(self, keys: list[ModelKey]) -> list[Candidate]:
-        """Weights (SPEC 3): per trace, the number of minimal passing completions; normalised."""
+        """Weights (docs/spec.md §3): per trace, the number of minimal passing completions; normalised."""
         tester = self.tester
         everything = tuple(range(len(tester.contexts)))
         raw = []

@@ -2,7 +2,7 @@
 
 A successor adds one edit, either to a new predicate or to an existing one; an
 existing predicate may first be widened by duplicating columns (the inverse of
-SPEC 3(d)), since a wider predicate restricted to fewer edits can be the narrower
+docs/spec.md §3(d)), since a wider predicate restricted to fewer edits can be the narrower
 canonical one. Single-edit successors keep the search uniform-cost by edit count.
 
 Sample-based repairs (paper III.F, with the refinements of docs/search.md). For a

@@ -3,7 +3,7 @@
 On the parse tree of the `pddl` grammar (which keeps lines), before the package's
 transformer runs, `check_domain_tree` / `check_problem_tree` check requirements,
 declared types, constants and names, and reject everything outside typed STRIPS
-(SPEC 1); `syntax_error` explains what the grammar refused (unbalanced parentheses,
+(docs/spec.md §1); `syntax_error` explains what the grammar refused (unbalanced parentheses,
 sections out of order, unknown requirements) from the parser's state. After
 conversion, `check_domain` / `check_problem` check the model: predicates, arities,
 variables, objects and their types. Every failure is an `InputError` naming the file,

@@ -1,4 +1,4 @@
-"""Incompleteness by projection: M~ = M* without some predicates (paper III.D, SPEC 1)."""
+"""Incompleteness by projection: M~ = M* without some predicates (paper III.D, docs/spec.md §1)."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def check_removable(
             if atom.predicate in names:
                 raise InputError(
                     f"cannot remove '{atom.predicate}': it occurs in the goal of problem '{problem.name}' ({atom}); "
-                    "unknown features never appear in goals (SPEC 1)",
+                    "unknown features never appear in goals (docs/spec.md §1)",
                     file=file,
                 )
 

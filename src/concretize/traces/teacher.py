@@ -1,4 +1,4 @@
-"""Teacher traces: projected problems with the teacher's optimal plans (SPEC 2).
+"""Teacher traces: projected problems with the teacher's optimal plans (docs/spec.md §2).
 
 A trace directory holds `domain.pddl` (the incomplete model M~) and, per trace
 NAME, the projected problem `NAME.pddl` and the teacher's plan `NAME.plan` in
@@ -74,7 +74,7 @@ def _goal_not_reached(name: str, task: Task, plan: Plan, run: Execution, file: s
     if run.skipped:
         message += f"; {_first_skipped(task, plan, run)}"
         line = plan.line_of(run.first_skipped)
-    message += "; a teacher's plan, optimal in M*, always reaches the goal in M~ (SPEC 2)"
+    message += "; a teacher's plan, optimal in M*, always reaches the goal in M~ (docs/spec.md §2)"
     return InputError(message, file=file, line=line)
 
 
