@@ -110,3 +110,30 @@ def test_memory_limit_is_a_budget(trace_dir, tmp_path):
     assert code == 3
     stats = json.loads((tmp_path / "c" / "manifest.json").read_text())["stats"]
     assert "memory limit" in stats["stop_reason"]
+
+
+def test_learn_prints_the_candidates_of_highest_weight_and_where_the_rest_are(trace_dir, tmp_path, capsys):
+    out = tmp_path / "cand"
+    argv = ["learn", "--traces", str(trace_dir), "--init-facts", "1", "--out", str(out)]
+    assert main([*argv, "--show", "2"]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("\ncandidate ") + printed.startswith("candidate ") == 2
+    assert printed.startswith("candidate 1 (weight 0.200, 1 edits, candidate_01.pddl):\n")
+    assert "candidate 2 (weight 0.200, 1 edits, candidate_02.pddl):\n" in printed
+    assert (
+        f"... 3 more candidate(s), each of weight <= 0.200: {out}/candidate_*.pddl and {out}/manifest.json "
+        "(--show all prints every one)\n" in printed
+    )
+    assert main([*argv, "--show", "all", "--force"]) == 0
+    printed = capsys.readouterr().out
+    assert [line.split(" (")[0] for line in printed.splitlines() if line.startswith("candidate ")] == [
+        f"candidate {k}" for k in range(1, 6)
+    ]
+    assert "more candidate(s)" not in printed
+
+
+def test_show_takes_a_number_or_all(trace_dir, tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["learn", "--traces", str(trace_dir), "--show", "some", "--out", str(tmp_path / "c")])
+    assert info.value.code == 2
+    assert "expected a number or 'all', got 'some'" in capsys.readouterr().err

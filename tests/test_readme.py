@@ -65,6 +65,7 @@ EXPECTATIONS = [
     Expectation("trace-directory", "DIR/NAME.plan", not_run="a listing of files, not commands"),
     Expectation("learn-packing", "concretize learn --traces traces/"),
     Expectation("learn-python", "concretize.learn(None"),
+    Expectation("compare-packing", "concretize compare --true-domain"),
     Expectation("demo-visual", "concretize demo --visual"),
     Expectation("robot-packing-by-hand", "--out rp-traces/"),
     Expectation("robust-planning", "concretize plan --candidates"),
@@ -244,9 +245,16 @@ def test_learning_candidate_models(session):
     ran = session.result("learn-packing")
     claims(
         "On the demo problem the 5 candidates learned above give 32 worlds",
-        "It prints each candidate as a diff against M~ (`+ pre(stack): (pred_1 ?i2)`)",
+        "It prints the candidates of highest weight (10, or `--show N`; `--show all` prints every one) "
+        "as diffs against M~ (`+ pre(stack): (pred_1 ?i2)`)",
+        "`traces` prints `the plan needs 1 (step 5 (stack i2 i1 b2) needs (not_fragile i1))` and "
+        "`--init-facts 1 covers the ones the plans need`, the value the `learn` command below uses.",
     )
     assert "paper: 8 steps, cost 8 (solved in M*)" in ran.stdout
+    assert "the plan needs 1 (step 5 (stack i2 i1 b2) needs (not_fragile i1))" in ran.stdout
+    assert "--init-facts 1 covers the ones the plans need" in ran.stdout
+    marker = json.loads((session.dir / "traces" / ".concretize.json").read_text())
+    assert marker["start_facts_dropped"]["train2"]["facts"] == ["(not_fragile cup)"]
     assert candidates_printed(ran.stdout) == 5
     assert "    + pre(stack): (pred_1 ?i2)\n" in ran.stdout
     assert re.search(r"^  candidates +5$", ran.stdout, re.MULTILINE)
@@ -292,6 +300,20 @@ def test_learning_from_python_gives_the_same_candidates(session):
     assert [d.strip() for d in diffs] == [d for line in lines[:5] for d in ast.literal_eval(line.split(" ", 1)[1])]
     searched = re.search(r"^  models searched +(\d+)$", cli, re.MULTILINE).group(1)
     assert lines[5] == f"{searched} True"
+
+
+def test_comparing_with_the_true_model(session):
+    ran = session.result("compare-packing")
+    claims(
+        "Of the 5 candidates above, 1 is equal to M* (`+ pre(stack): (pred_1 ?i2)`) and 4 are other "
+        "(`5 candidate(s): 1 equal, 0 sub-model, 0 super-model, 4 other`).",
+        "`concretize.learning.compare.compare_models(true_domain, incomplete, candidate)`",
+    )
+    assert ran.stdout.endswith("5 candidate(s): 1 equal, 0 sub-model, 0 super-model, 4 other\n")
+    learned = session.result("learn-packing").stdout
+    equal = re.search(r"^candidate (\d+) \(candidate_\d+\.pddl, weight [0-9.]+\): equal$", ran.stdout, re.MULTILINE)
+    block = learned.split(f"candidate {equal.group(1)} (weight", 1)[1].split("\ncandidate ", 1)[0]
+    assert "+ pre(stack): (pred_1 ?i2)" in block
 
 
 # --- The robot packing scenario ---------------------------------------------------------------
@@ -405,7 +427,8 @@ def test_robot_packing_needs_two_start_facts_and_unary_predicates(session):
     assert one.returncode == 1, one.stderr
     assert re.search(r"^  candidates +0$", one.stdout, re.MULTILINE)
     assert re.search(r"^  complete +yes$", one.stdout, re.MULTILINE)
-    binary = session.sh("concretize learn --traces rp-traces/ --init-facts 2 --out rp-binary/")
+    assert "why: trace 'train4' needs 2 start fact(s) of removed predicates that projection dropped" in one.stdout
+    binary = session.sh("concretize learn --traces rp-traces/ --init-facts 2 --show all --out rp-binary/")
     assert binary.returncode == 0, binary.stderr
     assert candidates_printed(binary.stdout) == 41
     manifest = json.loads((session.dir / "rp-binary" / "manifest.json").read_text())

@@ -184,10 +184,11 @@ class OutputDir(_Output):
             self.release()
             raise
 
-    def write(self, files: Mapping[str, Data]) -> Path:
+    def write(self, files: Mapping[str, Data], record: Mapping | None = None) -> Path:
         """Replace the directory with exactly `files` (flat names) and the marker; returns the path as given.
 
-        Releases the output."""
+        `record`: more entries of the marker, what the command wants later commands to know
+        (`read_marker` returns them). Releases the output."""
         staging = self._temp()
         old: Path | None = None
         try:
@@ -201,7 +202,8 @@ class OutputDir(_Output):
                 _write_new(staging / name, data)
                 digests[name] = sha256(data)
                 _step()
-            marker = {"written_by": f"concretize {self.command}", "version": __version__, "sha256": digests}
+            marker = {**(record or {}), "written_by": f"concretize {self.command}", "version": __version__}
+            marker["sha256"] = digests
             _write_new(staging / MARKER, json.dumps(marker, indent=2, sort_keys=True).encode() + b"\n")
             _fsync_dir(staging)
             _step()
@@ -232,6 +234,15 @@ class OutputDir(_Output):
                 f"changed while concretize ran and now {detail}; it is left as it is, and the new result is in {kept}",
                 file=self.shown,
             )
+
+
+def read_marker(directory: PathLike) -> dict:
+    """The `.concretize.json` of a directory concretize wrote, or {} when it has none that can be read."""
+    try:
+        marker = json.loads((Path(directory) / MARKER).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return marker if isinstance(marker, dict) else {}
 
 
 def prepare_file(path: PathLike | OutputFile, inputs: Iterable[PathLike] = ()) -> OutputFile:

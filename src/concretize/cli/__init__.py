@@ -19,6 +19,7 @@ COMMAND_MODULES: list[str] = [
     "concretize.cli.solve",
     "concretize.cli.learn",
     "concretize.cli.plan",
+    "concretize.cli.compare",
     "concretize.cli.show",
     "concretize.cli.bench",
     "concretize.cli.suggest",

@@ -104,7 +104,7 @@ def summary_lines(result) -> list[str]:
         ("complete", "yes" if s.complete else f"no: {s.stop_reason} (candidates not proven minimal)"),
     ]
     if s.method == "bf" and s.model_space is not None:
-        rows.append(("model space", f"{s.model_space} models within --max-changes and --max-predicates"))
+        rows.append(("model space", f"{s.model_space:,} models within --max-changes and --max-predicates"))
     if s.method == "os":
         rows.append(("fail an earlier trace", s.fail_earlier_trace))
         rows.append(("restarts from M~", s.os_restarts))
@@ -124,19 +124,78 @@ def learn_from_args(args: argparse.Namespace, out: str | None = None):
         progress.done()
 
 
-def cmd_learn(args: argparse.Namespace) -> int:
+SHOWN = 10  # candidates printed in full by default (`--show`)
+
+
+def show_count(text: str) -> int | None:
+    """An argparse type for `--show`: a number of candidates, or `all` (None)."""
+    if text == "all":
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'all', got '{text}'") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value}")
+    return value
+
+
+def shown_candidates(result, show: int | None) -> list[tuple[int, object]]:
+    """(number, candidate) of the candidates to print in full: the `show` of highest weight, in file order."""
+    numbered = list(enumerate(result.candidates, start=1))
+    if show is None or show >= len(numbered):
+        return numbered
+    top = sorted(numbered, key=lambda nc: -nc[1].weight)[:show]
+    return sorted(top, key=lambda nc: nc[0])
+
+
+def candidate_lines(number: int, c) -> list[str]:
+    """One candidate in full: its weight, edit count, diff against M~, the traces it fails."""
+    lines = [f"candidate {number} (weight {c.weight:.3f}, {c.cost} edits, {c.file}):"]
+    lines += [f"    {line}" for line in c.diff]
+    if c.failed_traces:
+        lines.append(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
+    return lines
+
+
+def result_lines(result, show: int | None, out: Path) -> list[str]:
+    """What `learn` prints: the candidates shown in full, where the rest are, the summary, the manifest."""
     from concretize.learning.candidates import MANIFEST
 
+    shown = shown_candidates(result, show)
+    lines = [line for number, c in shown for line in candidate_lines(number, c)]
+    rest = len(result.candidates) - len(shown)
+    if rest:
+        weights = [c.weight for _, c in shown]
+        lines.append(
+            f"... {rest} more candidate(s), each of weight <= {min(weights):.3f}: "
+            f"{out}/candidate_*.pddl and {out / MANIFEST} (--show all prints every one)"
+            if weights
+            else f"... {len(result.candidates)} candidate(s): {out}/candidate_*.pddl and {out / MANIFEST} "
+            "(--show all prints every one)"
+        )
+    lines += summary_lines(result)
+    lines.append(f"wrote {out / MANIFEST}")
+    return lines
+
+
+def why_none(args: argparse.Namespace, result) -> list[str]:
+    """Why a complete search found no candidate (learning/diagnosis.py), read from the trace directory again."""
+    from concretize.api import read_traces
+    from concretize.learning.diagnosis import why_no_candidate
+    from concretize.traces.dropped import read_record
+
+    domain, traces = read_traces(args.domain, args.traces)
+    return why_no_candidate(domain, traces, result.settings, result.stats, read_record(args.traces))
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
     result = learn_from_args(args, out=args.out)
-    for i, c in enumerate(result.candidates, start=1):
-        print(f"candidate {i} (weight {c.weight:.3f}, {c.cost} edits):")
-        for line in c.diff:
-            print(f"    {line}")
-        if c.failed_traces:
-            print(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
-    for line in summary_lines(result):
+    for line in result_lines(result, args.show, Path(args.out)):
         print(line)
-    print(f"wrote {Path(args.out) / MANIFEST}")
+    if result.complete and not result.candidates:
+        for line in why_none(args, result):
+            print(f"why: {line}")
     if result.stats.interrupted:
         return interrupted_exit_code()
     if not result.complete:
@@ -157,5 +216,12 @@ def register(sub) -> None:
     p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")
     p.add_argument("--out", required=True, metavar="DIR", help="candidate directory to write")
     force_option(p)
+    p.add_argument(
+        "--show",
+        type=show_count,
+        default=SHOWN,
+        metavar="N|all",
+        help=f"print the N candidates of highest weight in full (default {SHOWN}), or all of them",
+    )
     add_learn_options(p)
     p.set_defaults(func=cmd_learn)

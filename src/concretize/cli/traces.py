@@ -44,10 +44,11 @@ def cmd_remove(args: argparse.Namespace) -> int:
 
 
 def cmd_traces(args: argparse.Namespace) -> int:
-    from concretize.outputs import prepare_dir
+    from concretize.outputs import MARKER, prepare_dir
     from concretize.planning.backends import make_planner
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
+    from concretize.traces.dropped import init_facts_needed
     from concretize.traces.projection import check_removable, parse_predicate_list
     from concretize.traces.teacher import demonstrated_traces, teacher_traces, write_trace_dir
 
@@ -81,11 +82,35 @@ def cmd_traces(args: argparse.Namespace) -> int:
             demos.append((name, problem, read_plan(plan_file, domain, problem)))
         incomplete, traces = demonstrated_traces(domain, names, demos, planner)
         origin = "given, optimal in M*"
-    write_trace_dir(out, incomplete, traces)
+    write_trace_dir(out, incomplete, traces, removed=names)
     for t in traces:
         print(f"{t.name}: {len(t.plan)} steps, cost {t.cost} ({origin})")
+        if t.dropped.facts:
+            print(f"    {dropped_line(t.dropped)}")
     print(f"wrote {len(traces)} trace(s) and domain.pddl (M~ without {', '.join(sorted(names))}) to {args.out}")
+    needed = init_facts_needed({t.name: t.dropped for t in traces})
+    if any(t.dropped.facts for t in traces):
+        print(
+            f"start facts of removed predicates dropped: learning guesses them back, --init-facts N per trace; "
+            f"--init-facts {needed} covers the ones the plans need (recorded in {Path(args.out) / MARKER})"
+        )
     return EXIT_OK
+
+
+SHOWN_FACTS = 8  # dropped facts listed per trace; .concretize.json has them all
+
+
+def dropped_line(dropped) -> str:
+    """What projection dropped from one trace's start state, and which of it the plan needs."""
+    facts = list(dropped.facts)
+    shown = " ".join(facts[:SHOWN_FACTS])
+    if len(facts) > SHOWN_FACTS:
+        shown += f" ... ({len(facts) - SHOWN_FACTS} more)"
+    line = f"dropped {len(facts)} start fact(s) of removed predicates: {shown}; "
+    if not dropped.needed:
+        return line + "the plan needs none of them"
+    uses = ", ".join(f"step {n.step} {n.action} needs {n.fact}" for n in dropped.needed[:SHOWN_FACTS])
+    return line + f"the plan needs {len(dropped.needed)} ({uses})"
 
 
 def register(sub) -> None:

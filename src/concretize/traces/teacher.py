@@ -8,7 +8,7 @@ IPC format, optimal in the complete model M* for the unprojected problem.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from concretize.errors import InputError
@@ -19,18 +19,21 @@ from concretize.planning.grounding import Task, ground
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
 from concretize.strips.plans import Plan, format_step, plan_to_text, read_plan
+from concretize.traces.dropped import DroppedFacts, dropped_facts, record
 from concretize.traces.projection import check_removable, project_domain, project_problem
 
 
 @dataclass
 class Trace:
-    """One demonstration: a projected problem, the teacher's plan, its ground task in M~."""
+    """One demonstration: a projected problem, the teacher's plan, its ground task in M~, and the
+    start facts projection dropped (known when the trace was made from M*)."""
 
     name: str
     problem: Problem
     plan: Plan
     task: Task
     cost: int
+    dropped: DroppedFacts = field(default_factory=DroppedFacts)
 
     @property
     def ground_plan(self):
@@ -112,16 +115,23 @@ def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple
 
 
 def write_trace_dir(
-    directory: PathLike | OutputDir, domain: Domain, traces: list[Trace], force: bool = False
+    directory: PathLike | OutputDir,
+    domain: Domain,
+    traces: list[Trace],
+    force: bool = False,
+    removed: frozenset[str] | None = None,
 ) -> list[Path]:
-    """Write the trace directory whole: `domain.pddl` and NAME.pddl / NAME.plan per trace; returns their paths."""
+    """Write the trace directory whole: `domain.pddl` and NAME.pddl / NAME.plan per trace; returns their paths.
+
+    Its `.concretize.json` records, per trace, the start facts projection dropped (dropped.py)
+    and, when given, the `removed` predicates."""
     out = prepare_dir(directory, "traces", force=force)
     files = {"domain.pddl": domain_to_pddl(domain)}
     unit = not (domain.has_action_costs and any(t.problem.metric for t in traces))
     for t in traces:
         files[f"{t.name}.pddl"] = problem_to_pddl(t.problem, domain)
         files[f"{t.name}.plan"] = plan_to_text(t.plan, t.cost, unit)
-    d = out.write(files)
+    d = out.write(files, record({t.name: t.dropped for t in traces}, removed))
     return [d / name for name in files]
 
 
@@ -140,7 +150,8 @@ def teacher_traces(
         if result is None:
             raise InputError(f"problem '{name}' has no plan in the complete model", file=problem.file or name)
         projected = project_problem(problem, removed)
-        traces.append(make_trace(name, incomplete, projected, result.plan))
+        trace = make_trace(name, incomplete, projected, result.plan)
+        traces.append(replace(trace, dropped=dropped_facts(complete, removed, problem, result.plan)))
     return incomplete, traces
 
 
@@ -161,7 +172,8 @@ def demonstrated_traces(
     traces = []
     for name, problem, plan in demonstrations:
         check_demonstration(complete, name, problem, plan, planner)
-        traces.append(make_trace(name, incomplete, project_problem(problem, removed), plan))
+        trace = make_trace(name, incomplete, project_problem(problem, removed), plan)
+        traces.append(replace(trace, dropped=dropped_facts(complete, removed, problem, plan)))
     return incomplete, traces
 
 

@@ -1,0 +1,157 @@
+"""Why a complete search found no candidate: the trace and step that no model within the bounds
+explains, and the options that would widen the search.
+
+Three reasons, checked in this order:
+
+1. a trace's plan needs start facts of the removed predicates that projection dropped,
+   more than `--init-facts` lets a model assume (the trace directory's record, dropped.py);
+2. one trace on its own has no model within the bounds (each trace that M~ fails is
+   searched alone, SS, in a small time budget), and then M~'s failure on it is the step no
+   model repairs;
+3. every trace alone has a model but no model explains them together.
+
+OS names the trace its online search ended at.
+"""
+
+from __future__ import annotations
+
+import time
+
+from concretize.learning.modelspace import CandidateModel, ModelSpace
+from concretize.learning.modeltest import Criterion, Failure, FailureKind, ModelTester, TraceContext
+from concretize.learning.search import search_models
+from concretize.learning.settings import LearnSettings
+from concretize.learning.stats import LearnStats
+from concretize.planning.backends import make_planner
+from concretize.strips.model import Domain
+from concretize.strips.plans import format_step
+from concretize.traces.dropped import DroppedFacts
+from concretize.traces.teacher import Trace
+
+MAX_ARITY = 4  # LearnSettings.check's bound
+ALONE_SECONDS = 30.0  # the budget of every single-trace search together
+
+
+def why_no_candidate(
+    domain: Domain,
+    traces: list[Trace],
+    settings: LearnSettings,
+    stats: LearnStats,
+    dropped: dict[str, DroppedFacts] | None = None,
+) -> list[str]:
+    """Lines that say why the search over `traces` in `domain` (M~) found no candidate, and what to widen."""
+    lines = _dropped_lines(traces, settings, dropped or {})
+    if lines:
+        return lines
+    space = ModelSpace(domain, settings.max_arity)
+    tester = ModelTester(space, traces, settings.init_facts, make_planner(settings.planner))
+    root = CandidateModel(space, ())
+    failing = []
+    for ctx in tester.contexts:
+        outcome = tester.test_trace(root, [], ctx)
+        if not outcome.passed:
+            failing.append((ctx, outcome.failures[0]))
+    if stats.method == "os" and stats.iterations:
+        last = stats.iterations[-1]
+        lines.append(f"online search ended at trace '{last.trace}': no candidate of the earlier traces extends to it")
+    bounds = _bounds(settings)
+    deadline = time.monotonic() + ALONE_SECONDS
+    alone_ok = True
+    for ctx, failure in failing:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            alone_ok = False
+            break
+        explained = _explained_alone(domain, ctx.trace, settings, left)
+        if explained is False:
+            lines.append(
+                f"no model {bounds} explains trace '{ctx.trace.name}' even alone: in M~ {_describe(ctx, failure)}"
+            )
+            break
+        if explained is None:
+            alone_ok = False
+    else:
+        if failing and alone_ok:
+            names = ", ".join(f"'{ctx.trace.name}'" for ctx, _ in failing)
+            lines.append(f"each trace alone has a model {bounds}, but none explains {names} together")
+        for ctx, failure in failing[:3]:
+            lines.append(f"in M~, trace '{ctx.trace.name}': {_describe(ctx, failure)}")
+    lines.append(f"to widen the search: {_widen(settings)}")
+    return lines
+
+
+def _dropped_lines(traces: list[Trace], settings: LearnSettings, dropped: dict[str, DroppedFacts]) -> list[str]:
+    """The traces whose plans need more dropped start facts than --init-facts allows."""
+    lines = []
+    need = 0
+    for t in traces:
+        d = dropped.get(t.name)
+        if d is None or len(d.needed) <= settings.init_facts:
+            continue
+        first = d.needed[settings.init_facts]
+        need = max(need, len(d.needed))
+        lines.append(
+            f"trace '{t.name}' needs {len(d.needed)} start fact(s) of removed predicates that projection dropped "
+            f"(step {first.step}, {first.action}, needs {first.fact}; the trace directory's record), "
+            f"and --init-facts {settings.init_facts} lets a model assume {settings.init_facts} per trace"
+        )
+    if lines:
+        lines.append(f"to widen the search: --init-facts {need} (what the teacher's plans need in M*)")
+    return lines
+
+
+def _explained_alone(domain: Domain, trace: Trace, settings: LearnSettings, seconds: float) -> bool | None:
+    """Whether some model within the bounds explains `trace` on its own (None: the budget ran out first)."""
+    alone = LearnSettings(
+        method="ss",
+        max_arity=settings.max_arity,
+        max_predicates=settings.max_predicates,
+        max_changes=settings.max_changes,
+        init_facts=settings.init_facts,
+        time_limit=seconds,
+        planner=settings.planner,
+    )
+    candidates, stats = search_models(domain, [trace], alone)
+    if candidates:
+        return True
+    return False if stats.complete else None
+
+
+def _describe(ctx: TraceContext, failure: Failure) -> str:
+    """M~'s failure on a trace, in the trace's steps."""
+    steps = ctx.trace.plan.steps
+    if failure.kind == FailureKind.SKIP:
+        k = failure.step
+        return f"step {k + 1}, {format_step(steps[k])}, is not applicable ({failure.test.name}, {failure.test.value})"
+    k = failure.divergence
+    if failure.test == Criterion.C2:
+        return (
+            f"step {k + 1}, {format_step(steps[k])}, is not needed to reach the goal (C2, well-justification): "
+            "a model must make some later step need it"
+        )
+    cost = sum(ctx.action(ref).cost for ref in failure.plan)
+    where = f"it leaves the trace at step {k + 1}"
+    if k < len(failure.plan):
+        op, args = failure.plan[k]
+        where += f" with {format_step((ctx.space.domain.operators[op].name, args))}"
+    if k < len(steps):
+        where += f" instead of {format_step(steps[k])}"
+    return (
+        f"a plan of cost {cost} is cheaper than the trace's {ctx.cost} (C3, optimality); {where}: "
+        "a model must rule it out"
+    )
+
+
+def _bounds(settings: LearnSettings) -> str:
+    return (
+        f"within the bounds (at most {settings.max_changes} edits, {settings.max_predicates} new predicate(s) "
+        f"of arity <= {settings.max_arity}, {settings.init_facts} unknown start fact(s) per trace)"
+    )
+
+
+def _widen(settings: LearnSettings) -> str:
+    options = [f"--max-changes {settings.max_changes + 2}"]
+    if settings.max_arity < MAX_ARITY:
+        options.append(f"--max-arity {settings.max_arity + 1}")
+    options.append(f"--max-predicates {settings.max_predicates + 1}")
+    return ", ".join(options) + f" or --init-facts {settings.init_facts + 1}"
