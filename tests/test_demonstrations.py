@@ -61,7 +61,7 @@ def test_traces_with_plans_writes_the_given_plans(tmp_path, capsys):
     names = ("train1", "train2", "train3", "train4")
     argv = ["traces", "--domain", str(d / "domain.pddl"), "--remove", "not_fragile", "--plans", str(d)]
     assert main([*argv, *(str(d / f"{n}.pddl") for n in names), "--out", str(tmp_path)]) == 0
-    printed = capsys.readouterr().out.splitlines()
+    printed = [line for line in capsys.readouterr().out.splitlines() if not line.startswith("    dropped ")]
     assert printed[:4] == [
         "train1: 3 steps, cost 5 (given, optimal in M*)",
         "train2: 5 steps, cost 7 (given, optimal in M*)",
