@@ -116,9 +116,10 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--suite",
-        choices=["paper", "quick", "teaching"],
+        choices=["paper", "quick", "teaching", "foreign"],
         default="quick",
-        help="which configurations and methods (quick; teaching: the teaching curves of the 1- and 2-predicate rows)",
+        help="which configurations and methods (quick; teaching: the teaching curves of the 1- and 2-predicate rows; "
+        "foreign: public domains the paper never used)",
     )
     p.add_argument(
         "--workers",

@@ -31,6 +31,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
+from concretize.evaluation import foreign
 from concretize.evaluation.generators import complete_domain, problem_stream
 from concretize.learning.modelspace import ModelKey, ModelSpace, model_key
 from concretize.learning.settings import LearnSettings
@@ -38,7 +39,7 @@ from concretize.planning.backends import BuiltinPlanner, Instance, Planner
 from concretize.strips.model import Domain, Problem
 from concretize.traces.projection import project_domain, project_problem
 
-MAX_COST = {"rovers": 12, "gold-miner": 18, "packing": 14}
+MAX_COST = {"rovers": 12, "gold-miner": 18, "packing": 14, **dict.fromkeys(foreign.BENCHMARKS, 14)}
 MAX_DRAWS = 400
 
 
@@ -178,9 +179,12 @@ def check_configuration(config: Configuration, problems: Iterable[Problem]) -> N
         raise ValueError(f"{config.name}: max_changes {config.max_changes} is below the true model's edits")
 
 
+FOREIGN_NAMES = {**{b: b for b in foreign.BENCHMARKS}, "blocks": "blocksworld", "rescue": "searchandrescue"}
+
+
 def _c(name: str, removed: str, seed: int, traces: int, tests: int, arity: int, changes: int, kinds: str, **kw):
     """A configuration written compactly: removed predicates and trace kinds as words."""
-    benchmark = {"rovers": "rovers", "miner": "gold-miner", "packing": "packing"}[name.split("-")[0]]
+    benchmark = {"rovers": "rovers", "miner": "gold-miner", "packing": "packing", **FOREIGN_NAMES}[name.split("-")[0]]
     tests_kinds = tuple(kw.pop("test_kinds", "").split())
     return Configuration(
         name, benchmark, tuple(removed.split()), seed, traces, tests, arity, changes,
@@ -244,9 +248,55 @@ CONFIGS: tuple[Configuration, ...] = (
 )  # fmt: skip
 
 
+FOREIGN: tuple[Configuration, ...] = (
+    # The foreign suite (`foreign`): public domains the paper never used, one or two removed predicates.
+    # Blocks: holding (added by pick-up and unstack, required and deleted by put-down and stack).
+    _c("blocks-hold", "holding", 1, 4, 8, 1, 6, "tower restack"),
+    _c("blocks-hold-few", "holding", 2, 2, 8, 1, 6, "tower"),
+    # Gripper: carry (ball, gripper), added by pick, required and deleted by drop.
+    _c("gripper-carry", "carry", 1, 3, 8, 2, 3, "one two"),
+    _c("gripper-carry-one", "carry", 2, 3, 8, 2, 3, "one", test_kinds="two one"),
+    # Ferry (declares :negative-preconditions): on (car), added by board, required and deleted by debark.
+    _c("ferry-on", "on", 1, 3, 8, 1, 3, "one many"),
+    _c("ferry-on-few", "on", 2, 2, 8, 1, 3, "one"),
+    # Logistics: in (package, vehicle), added by the loads, required and deleted by the unloads.
+    _c("logistics-in", "in", 1, 4, 8, 2, 6, "truck air"),
+    _c("logistics-in-truck", "in", 2, 3, 8, 2, 6, "truck", test_kinds="air truck"),
+    # Miconic: boarded (passenger), added by board, required and deleted by depart.
+    _c("miconic-board", "boarded", 1, 3, 8, 1, 3, "up down"),
+    _c("miconic-board-up", "boarded", 2, 3, 8, 1, 3, "up", test_kinds="down up"),
+    # Driverlog: driving (driver, truck), added by board-truck, required by drive-truck and by
+    # disembark-truck, which deletes it; in (obj, truck), as in logistics.
+    _c("driverlog-driving", "driving", 1, 3, 8, 2, 4, "drive deliver"),
+    _c("driverlog-in", "in", 2, 3, 8, 2, 3, "deliver"),
+    _c("driverlog-driving-in", "driving in", 3, 4, 8, 2, 7, "drive deliver"),
+    # Satellite: calibrated (instrument), added by calibrate, required by take_image, deleted by switch_on;
+    # power_on (instrument), added by switch_on, required by calibrate and take_image, deleted by switch_off.
+    _c("satellite-cal", "calibrated", 1, 3, 8, 1, 3, "one two"),
+    _c("satellite-power", "power_on", 2, 3, 8, 1, 5, "two one"),
+    _c("satellite-cal-power", "calibrated power_on", 3, 4, 8, 1, 8, "two one"),
+    # Spanner: carrying (man, spanner), added by pickup_spanner, required by tighten_nut, never deleted.
+    _c("spanner-carry", "carrying", 1, 3, 8, 2, 2, "one two"),
+    _c("spanner-carry-one", "carrying", 2, 2, 8, 2, 2, "one", test_kinds="two"),
+    # Childsnack (declares :negative-preconditions): ontray (sandwich, tray), added by put_on_tray,
+    # required and deleted by the serves; at_kitchen_sandwich (sandwich), added by the makes, required
+    # and deleted by put_on_tray.
+    _c("childsnack-tray", "ontray", 1, 3, 8, 2, 5, "plain gluten"),
+    _c("childsnack-kitchen", "at_kitchen_sandwich", 2, 3, 8, 1, 4, "plain gluten"),
+    _c("childsnack-tray-kitchen", "ontray at_kitchen_sandwich", 3, 4, 8, 2, 9, "plain gluten"),
+    # Doors (PDDLGym): unlocked (room), added by pick, required by moveto.
+    _c("doors-unlock", "unlocked", 1, 3, 8, 1, 2, "long short"),
+    _c("doors-unlock-short", "unlocked", 2, 2, 8, 1, 2, "short", test_kinds="long"),
+    # Search and rescue (PDDLGym): carrying (robot, person), added by pickup-person, required and
+    # deleted by dropoff-person.
+    _c("rescue-carry", "carrying", 1, 3, 8, 2, 3, "open walls"),
+    _c("rescue-carry-few", "carrying", 2, 2, 8, 2, 3, "walls"),
+)  # fmt: skip
+
+
 def configuration(name: str) -> Configuration:
-    """The configuration called `name`."""
-    for c in CONFIGS:
+    """The configuration called `name` (of the paper's CONFIGS or of FOREIGN)."""
+    for c in (*CONFIGS, *FOREIGN):
         if c.name == name:
             return c
-    raise KeyError(f"no configuration '{name}' (known: {', '.join(c.name for c in CONFIGS)})")
+    raise KeyError(f"no configuration '{name}' (known: {', '.join(c.name for c in (*CONFIGS, *FOREIGN))})")

@@ -26,6 +26,7 @@ from itertools import cycle
 from pathlib import Path
 
 from concretize.data import data_path
+from concretize.evaluation import foreign
 from concretize.strips.model import Atom, Domain, Operator, PredicateDef, Problem, TypedName
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text
 
@@ -73,7 +74,9 @@ def complete_domain(benchmark: str) -> Domain:
         return _gold_miner_deposit(parse_domain(ipc_dir() / "gold-miner" / "domain.pddl"))
     if benchmark == "packing":
         return parse_domain(data_path("packing", "domain.pddl"))
-    raise ValueError(f"unknown benchmark '{benchmark}' (choose one of: {', '.join(BENCHMARKS)})")
+    if benchmark in foreign.GENERATORS:
+        return foreign.domain(benchmark)
+    raise ValueError(f"unknown benchmark '{benchmark}' (choose one of: {', '.join(BENCHMARKS + foreign.BENCHMARKS)})")
 
 
 def _problem(name: str, domain: str, objects: dict[str, list[str]], init: set[Atom], goal: list[Atom]) -> Problem:
@@ -285,6 +288,7 @@ GENERATORS: dict[str, tuple[Callable[[random.Random, str, str], Problem], tuple[
     "rovers": (rovers, ROVER_KINDS),
     "gold-miner": (gold_miner, GOLD_KINDS),
     "packing": (packing, PACKING_KINDS),
+    **foreign.GENERATORS,  # the foreign suite's domains
 }
 
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from concretize.errors import InputError
 from concretize.evaluation import SUITE_METHODS, TEACH
-from concretize.evaluation.configs import CONFIGS, Configuration
+from concretize.evaluation.configs import CONFIGS, FOREIGN, Configuration
 from concretize.learning.settings import LearnSettings
 
 METHODS = SUITE_METHODS
@@ -76,6 +76,11 @@ SUITES: dict[str, Suite] = {
         plan_time_limit=10.0,
         methods=("bf", "ss", "os"),
         max_tests=3,
+        fig2=False,
+    ),
+    # Public domains the paper never used (issue 21): SS and OS, 2 minutes per method, no Fig. 2.
+    "foreign": Suite(
+        "foreign", tuple(c.name for c in FOREIGN), methods=("ss", "os"), time_limit=120.0, plan_time_limit=60.0,
         fig2=False,
     ),
     # The teaching curves (`suggest` against each configuration's own order) of the 1- and 2-predicate rows.
