@@ -248,17 +248,21 @@ CONFIGS: tuple[Configuration, ...] = (
 )  # fmt: skip
 
 
+HAND = "the free hand (handempty, empty-ferry, handsfree) holds in every initial state"
+
 FOREIGN: tuple[Configuration, ...] = (
     # The foreign suite (`foreign`): public domains the paper never used, one or two removed predicates.
     # Blocks: holding (added by pick-up and unstack, required and deleted by put-down and stack).
     _c("blocks-hold", "holding", 1, 4, 8, 1, 6, "tower restack"),
     _c("blocks-hold-few", "holding", 2, 2, 8, 1, 6, "tower"),
+    _c("blocks-hold-hand", "holding handempty", 3, 4, 8, 1, 12, "restack tower", init_facts=1, waiver=HAND),
     # Gripper: carry (ball, gripper), added by pick, required and deleted by drop.
     _c("gripper-carry", "carry", 1, 3, 8, 2, 3, "one two"),
     _c("gripper-carry-one", "carry", 2, 3, 8, 2, 3, "one", test_kinds="two one"),
     # Ferry (declares :negative-preconditions): on (car), added by board, required and deleted by debark.
     _c("ferry-on", "on", 1, 3, 8, 1, 3, "one many"),
     _c("ferry-on-few", "on", 2, 2, 8, 1, 3, "one"),
+    _c("ferry-on-empty", "on empty-ferry", 3, 4, 8, 1, 6, "many one", init_facts=1, waiver=HAND),
     # Logistics: in (package, vehicle), added by the loads, required and deleted by the unloads.
     _c("logistics-in", "in", 1, 4, 8, 2, 6, "truck air"),
     _c("logistics-in-truck", "in", 2, 3, 8, 2, 6, "truck", test_kinds="air truck"),
@@ -291,6 +295,8 @@ FOREIGN: tuple[Configuration, ...] = (
     # deleted by dropoff-person.
     _c("rescue-carry", "carrying", 1, 3, 8, 2, 3, "open walls"),
     _c("rescue-carry-few", "carrying", 2, 2, 8, 2, 3, "walls"),
+    _c("rescue-carry-hands", "carrying handsfree", 3, 4, 8, 2, 6, "open walls", init_facts=1, waiver=HAND,
+       trace_gaps=(1, 0)),
 )  # fmt: skip
 
 

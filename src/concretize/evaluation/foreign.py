@@ -330,3 +330,16 @@ GENERATORS: dict[str, tuple[Callable[[random.Random, str, str], Problem], tuple[
     "searchandrescue": (searchandrescue, ("open", "walls")),
 }
 BENCHMARKS = tuple(GENERATORS)
+DISPLAY_NAMES = {  # as the report names them
+    "blocksworld": "Blocks",
+    "gripper": "Gripper",
+    "ferry": "Ferry",
+    "logistics": "Logistics",
+    "miconic": "Miconic",
+    "driverlog": "Driverlog",
+    "satellite": "Satellite",
+    "spanner": "Spanner",
+    "childsnack": "Childsnack",
+    "doors": "Doors",
+    "searchandrescue": "Rescue",
+}

@@ -12,6 +12,7 @@ from pathlib import Path
 from concretize.data import data_path
 from concretize.errors import InputError
 from concretize.evaluation import TEACH
+from concretize.evaluation.foreign import DISPLAY_NAMES
 from concretize.evaluation.results import merge_results, results_files
 from concretize.outputs import Data, prepare_file
 
@@ -35,7 +36,7 @@ GROUPS = {
     2: "Two predicates missing at a time",
     3: "Three predicates missing at a time",
 }
-DOMAIN_NAMES = {"rovers": "Rovers", "gold-miner": "Miner", "packing": "Packing"}
+DOMAIN_NAMES = {"rovers": "Rovers", "gold-miner": "Miner", "packing": "Packing", **DISPLAY_NAMES}
 DASH = "-"
 
 
