@@ -96,6 +96,7 @@ EXPECTATIONS = [
         "and tests/test_executors.py checks that three shards make the unsharded report",
     ),
     Expectation("shards", "--shard 1/2 --results shards/1.jsonl"),
+    Expectation("foreign", "--suite foreign --only ferry-on satellite-power"),
 ]
 
 
@@ -708,6 +709,40 @@ def test_shards_on_one_machine(session):
     from dataclasses import replace
 
     assert {len(replace(paper, shard=Shard(i, 20)).pairs()) for i in range(1, 21)} == {7}
+
+
+def test_the_foreign_suite_is_what_the_readme_says(session):
+    from collections import Counter
+
+    from concretize.evaluation import foreign
+    from concretize.evaluation.configs import FOREIGN
+    from concretize.evaluation.suites import SUITES
+
+    ran = session.result("foreign")
+    claims(
+        "11 domains, 9 from the IPC (Blocks, Gripper, Ferry, Logistics, Miconic, Driverlog, Satellite, Spanner, "
+        "Childsnack) and 2 robot-style domains of PDDLGym (Doors, Search and rescue), in 28 configurations, 2-3 "
+        "per domain, each with 1-2 removed predicates",
+        "3-4 teacher traces and 8-10 held-out test problems",
+        "The suite runs SS and OS with 2 minutes per method and 60 s per robust plan, without Fig. 2's prefix runs",
+        "The first prints `2 record(s) written to foreign.jsonl; 0 error(s)`; in both, learning finds candidates "
+        "and the default plan fails in M* on every test problem.",
+    )
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.splitlines()[0] == "2 record(s) written to foreign.jsonl; 0 error(s)"
+    records = [json.loads(line) for line in (session.dir / "foreign.jsonl").open()]
+    assert [r["config"] for r in records] == ["ferry-on", "satellite-power"]
+    assert all(r["status"] == "ok" and r["candidates"] >= 1 and r["default_success"] == 0 for r in records)
+    assert (session.dir / "foreign-report" / "table1.md").exists()
+    sources = {"ipc": 0, "pddlgym": 0}
+    for b in foreign.BENCHMARKS:
+        sources["pddlgym" if b in foreign.PDDLGYM else "ipc"] += 1
+    assert (len(foreign.BENCHMARKS), sources) == (11, {"ipc": 9, "pddlgym": 2}) and len(FOREIGN) == 28
+    assert set(Counter(c.benchmark for c in FOREIGN).values()) == {2, 3}
+    assert {len(c.removed) for c in FOREIGN} == {1, 2}
+    assert {c.traces for c in FOREIGN} == {3, 4} and {c.tests for c in FOREIGN} == {8, 10}
+    suite = SUITES["foreign"]
+    assert (suite.methods, suite.time_limit, suite.plan_time_limit, suite.fig2) == (("ss", "os"), 120, 60, False)
 
 
 def test_results_summary_is_the_table_in_docs_results():

@@ -24,6 +24,9 @@ those are box_open, holding and on_top; the paper's own motivating predicate
 not_fragile is static and true in initial states, so its configuration waives the
 property (`waiver`) and lets learning add one start fact per trace (`init_facts=1`),
 with traces whose teacher stacks on a single sturdy item.
+
+`CONFIGS` are the paper's rows (the suite `paper`); `FOREIGN` are the rows of the foreign
+suite, on the public domains of `foreign` (issue 21), written the same way.
 """
 
 from __future__ import annotations
@@ -252,23 +255,25 @@ HAND = "the free hand (handempty, empty-ferry, handsfree) holds in every initial
 
 FOREIGN: tuple[Configuration, ...] = (
     # The foreign suite (`foreign`): public domains the paper never used, one or two removed predicates.
+    # A second configuration of a domain often has traces of one kind only (`blocks-hold-tower`,
+    # `logistics-in-truck`, ...) and tests of every kind: the traces then do not show every constraint.
     # Blocks: holding (added by pick-up and unstack, required and deleted by put-down and stack).
     _c("blocks-hold", "holding", 1, 4, 8, 1, 6, "tower restack"),
-    _c("blocks-hold-few", "holding", 2, 2, 8, 1, 6, "tower"),
+    _c("blocks-hold-tower", "holding", 2, 3, 8, 1, 6, "tower"),
     _c("blocks-hold-hand", "holding handempty", 3, 4, 8, 1, 12, "restack tower", init_facts=1, waiver=HAND),
     # Gripper: carry (ball, gripper), added by pick, required and deleted by drop.
     _c("gripper-carry", "carry", 1, 3, 8, 2, 3, "one two"),
-    _c("gripper-carry-one", "carry", 2, 3, 8, 2, 3, "one", test_kinds="two one"),
+    _c("gripper-carry-one", "carry", 2, 3, 10, 2, 3, "one", test_kinds="two one"),
     # Ferry (declares :negative-preconditions): on (car), added by board, required and deleted by debark.
     _c("ferry-on", "on", 1, 3, 8, 1, 3, "one many"),
-    _c("ferry-on-few", "on", 2, 2, 8, 1, 3, "one"),
+    _c("ferry-on-one", "on", 2, 3, 8, 1, 3, "one"),
     _c("ferry-on-empty", "on empty-ferry", 3, 4, 8, 1, 6, "many one", init_facts=1, waiver=HAND),
     # Logistics: in (package, vehicle), added by the loads, required and deleted by the unloads.
     _c("logistics-in", "in", 1, 4, 8, 2, 6, "truck air"),
-    _c("logistics-in-truck", "in", 2, 3, 8, 2, 6, "truck", test_kinds="air truck"),
+    _c("logistics-in-truck", "in", 2, 3, 10, 2, 6, "truck", test_kinds="air truck"),
     # Miconic: boarded (passenger), added by board, required and deleted by depart.
     _c("miconic-board", "boarded", 1, 3, 8, 1, 3, "up down"),
-    _c("miconic-board-up", "boarded", 2, 3, 8, 1, 3, "up", test_kinds="down up"),
+    _c("miconic-board-up", "boarded", 2, 3, 10, 1, 3, "up", test_kinds="down up"),
     # Driverlog: driving (driver, truck), added by board-truck, required by drive-truck and by
     # disembark-truck, which deletes it; in (obj, truck), as in logistics.
     _c("driverlog-driving", "driving", 1, 3, 8, 2, 4, "drive deliver"),
@@ -281,7 +286,7 @@ FOREIGN: tuple[Configuration, ...] = (
     _c("satellite-cal-power", "calibrated power_on", 3, 4, 8, 1, 8, "two one"),
     # Spanner: carrying (man, spanner), added by pickup_spanner, required by tighten_nut, never deleted.
     _c("spanner-carry", "carrying", 1, 3, 8, 2, 2, "one two"),
-    _c("spanner-carry-one", "carrying", 2, 2, 8, 2, 2, "one", test_kinds="two"),
+    _c("spanner-carry-one", "carrying", 2, 3, 10, 2, 2, "one", test_kinds="two"),
     # Childsnack (declares :negative-preconditions): ontray (sandwich, tray), added by put_on_tray,
     # required and deleted by the serves; at_kitchen_sandwich (sandwich), added by the makes, required
     # and deleted by put_on_tray.
@@ -290,11 +295,11 @@ FOREIGN: tuple[Configuration, ...] = (
     _c("childsnack-tray-kitchen", "ontray at_kitchen_sandwich", 3, 4, 8, 2, 9, "plain gluten"),
     # Doors (PDDLGym): unlocked (room), added by pick, required by moveto.
     _c("doors-unlock", "unlocked", 1, 3, 8, 1, 2, "long short"),
-    _c("doors-unlock-short", "unlocked", 2, 2, 8, 1, 2, "short", test_kinds="long"),
+    _c("doors-unlock-short", "unlocked", 2, 3, 10, 1, 2, "short", test_kinds="long"),
     # Search and rescue (PDDLGym): carrying (robot, person), added by pickup-person, required and
     # deleted by dropoff-person.
     _c("rescue-carry", "carrying", 1, 3, 8, 2, 3, "open walls"),
-    _c("rescue-carry-few", "carrying", 2, 2, 8, 2, 3, "walls"),
+    _c("rescue-carry-walls", "carrying", 2, 3, 8, 2, 3, "walls"),
     _c("rescue-carry-hands", "carrying handsfree", 3, 4, 8, 2, 6, "open walls", init_facts=1, waiver=HAND,
        trace_gaps=(1, 0)),
 )  # fmt: skip

@@ -3,9 +3,8 @@
 Each domain file is copied byte for byte into `concretize/data/foreign/<benchmark>/domain.pddl`
 (provenance and licence per file in `data/foreign/SOURCES.md`): nine IPC domains and two
 robot-style domains of PDDLGym. PDDLGym writes its actions as predicates too (the
-`; (:actions ...)` line lists them) and puts them in the preconditions, so that an
-environment can offer them; as for PDDLGym's own planner calls, those action literals are
-dropped when the domain is read (`domain`).
+`; (:actions ...)` line lists them) and requires them in the preconditions: they stand for
+the agent's choice, not for facts of the world, so `domain` drops them when it reads the file.
 
 Every generator is seeded and deterministic like those of `generators`: small problems of a
 few kinds, solvable in M* by construction, with optimal plans of about 4-14 steps. The
@@ -28,20 +27,18 @@ from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain
 PDDLGYM = ("doors", "searchandrescue")
 
 
+@cache
 def domain(benchmark: str) -> Domain:
     """The complete model M* of a foreign benchmark (PDDLGym's action literals dropped)."""
-    return _domain(benchmark)
-
-
-@cache
-def _domain(benchmark: str) -> Domain:
     path = data_path("foreign", benchmark, "domain.pddl")
     parsed = parse_domain(path)
     if benchmark not in PDDLGYM:
         return parsed
     listed = re.search(r";\s*\(:actions([^)]*)\)", path.read_text())
     literals = set(listed.group(1).split()) if listed else set()
-    operators = tuple(replace(op, pre=tuple(a for a in op.pre if a.predicate not in literals)) for op in parsed.operators)
+    operators = tuple(
+        replace(op, pre=tuple(a for a in op.pre if a.predicate not in literals)) for op in parsed.operators
+    )
     stripped = replace(
         parsed, predicates=tuple(p for p in parsed.predicates if p.name not in literals), operators=operators
     )
@@ -66,7 +63,7 @@ def _towers(rng: random.Random, blocks: list[str], most: int) -> list[list[str]]
 
 
 def blocksworld(rng: random.Random, name: str, kind: str) -> Problem:
-    """IPC Blocks (4 operators): 3-4 blocks; `tower`: build one tower of 3; `restack`: random towers to random towers."""
+    """IPC Blocks (4 operators), 3-4 blocks: `tower`: build one tower of 3; `restack`: towers to other towers."""
     blocks = [f"b{i}" for i in range(1, rng.randint(3, 4) + 1)]
     while True:
         start = _towers(rng, blocks, 2 if kind == "tower" else 3)

@@ -13,6 +13,7 @@ construction (and the tests check it with the planner): small (1-2 rovers and 3-
 waypoints; 3x3 and 3x4 grids; 2-4 items in 2-4 boxes), of several kinds, so that the
 optimal plans take well under a second. The same (benchmark, seed, count, kinds)
 always gives the same problems: all randomness comes from one `random.Random(seed)`.
+The foreign suite's domains and generators (`foreign`) are registered here too.
 """
 
 from __future__ import annotations

@@ -80,7 +80,11 @@ SUITES: dict[str, Suite] = {
     ),
     # Public domains the paper never used (issue 21): SS and OS, 2 minutes per method, no Fig. 2.
     "foreign": Suite(
-        "foreign", tuple(c.name for c in FOREIGN), methods=("ss", "os"), time_limit=120.0, plan_time_limit=60.0,
+        "foreign",
+        tuple(c.name for c in FOREIGN),
+        methods=("ss", "os"),
+        time_limit=120.0,
+        plan_time_limit=60.0,
         fig2=False,
     ),
     # The teaching curves (`suggest` against each configuration's own order) of the 1- and 2-predicate rows.
