@@ -720,9 +720,9 @@ def test_the_foreign_suite_is_what_the_readme_says(session):
 
     ran = session.result("foreign")
     claims(
-        "11 domains, 9 from the IPC (Blocks, Gripper, Ferry, Logistics, Miconic, Driverlog, Satellite, Spanner, "
-        "Childsnack) and 2 robot-style domains of PDDLGym (Doors, Search and rescue), in 28 configurations, 2-3 "
-        "per domain, each with 1-2 removed predicates",
+        "12 domains, 10 from the IPC (Blocks, Gripper, Ferry, Logistics, Miconic, Driverlog, Satellite, Spanner, "
+        "Childsnack, Grid) and 2 robot-style domains of PDDLGym (Doors, Search and rescue), in 30 configurations, "
+        "2-3 per domain, each with 1-2 removed predicates",
         "3-4 teacher traces and 8-10 held-out test problems",
         "The suite runs SS and OS with 2 minutes per method and 60 s per robust plan, without Fig. 2's prefix runs",
         "The first prints `2 record(s) written to foreign.jsonl; 0 error(s)`; in both, learning finds candidates "
@@ -737,7 +737,7 @@ def test_the_foreign_suite_is_what_the_readme_says(session):
     sources = {"ipc": 0, "pddlgym": 0}
     for b in foreign.BENCHMARKS:
         sources["pddlgym" if b in foreign.PDDLGYM else "ipc"] += 1
-    assert (len(foreign.BENCHMARKS), sources) == (11, {"ipc": 9, "pddlgym": 2}) and len(FOREIGN) == 28
+    assert (len(foreign.BENCHMARKS), sources) == (12, {"ipc": 10, "pddlgym": 2}) and len(FOREIGN) == 30
     assert set(Counter(c.benchmark for c in FOREIGN).values()) == {2, 3}
     assert {len(c.removed) for c in FOREIGN} == {1, 2}
     assert {c.traces for c in FOREIGN} == {3, 4} and {c.tests for c in FOREIGN} == {8, 10}

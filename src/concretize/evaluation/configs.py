@@ -293,6 +293,10 @@ FOREIGN: tuple[Configuration, ...] = (
     _c("childsnack-tray", "ontray", 1, 3, 8, 2, 5, "plain gluten"),
     _c("childsnack-kitchen", "at_kitchen_sandwich", 2, 3, 8, 1, 4, "plain gluten"),
     _c("childsnack-tray-kitchen", "ontray at_kitchen_sandwich", 3, 4, 8, 2, 9, "plain gluten"),
+    # Grid (IPC 1998, a key held and a door unlocked): holding (key), added by pickup and
+    # pickup-and-loose, required by unlock and putdown, deleted by putdown and pickup-and-loose.
+    _c("grid-hold", "holding", 1, 3, 8, 1, 7, "door deliver"),
+    _c("grid-hold-door", "holding", 2, 3, 8, 1, 7, "door", test_kinds="deliver door"),
     # Doors (PDDLGym): unlocked (room), added by pick, required by moveto.
     _c("doors-unlock", "unlocked", 1, 3, 8, 1, 2, "long short"),
     _c("doors-unlock-short", "unlocked", 2, 3, 10, 1, 2, "short", test_kinds="long"),

@@ -1,13 +1,13 @@
 """The foreign suite's domains: public PDDL domains the paper never used, and their problem generators.
 
 Each domain file is copied byte for byte into `concretize/data/foreign/<benchmark>/domain.pddl`
-(provenance and licence per file in `data/foreign/SOURCES.md`): nine IPC domains and two
+(provenance and licence per file in `data/foreign/SOURCES.md`): ten IPC domains and two
 robot-style domains of PDDLGym. PDDLGym writes its actions as predicates too (the
 `; (:actions ...)` line lists them) and requires them in the preconditions: they stand for
 the agent's choice, not for facts of the world, so `domain` drops them when it reads the file.
 
 Every generator is seeded and deterministic like those of `generators`: small problems of a
-few kinds, solvable in M* by construction, with optimal plans of about 4-14 steps. The
+few kinds, solvable in M* by construction, with optimal plans of 2-14 steps. The
 generators are registered in `generators.GENERATORS`; the configurations are
 `configs.FOREIGN`, the suite `foreign` of `suites`.
 """
@@ -265,6 +265,30 @@ def doors(rng: random.Random, name: str, kind: str) -> Problem:
     return _problem("doors", name, objects, init, goal)
 
 
+def grid(rng: random.Random, name: str, kind: str) -> Problem:
+    """IPC Grid (untyped): a corridor of 4-5 places, one of them locked; the key of its shape lies on the
+    robot's side, a key of another shape too. `door`: the robot to a place behind the lock; `deliver`:
+    the lock's key to another place (behind the lock or not)."""
+    n = rng.randint(4, 5)
+    places = [f"node{i}" for i in range(n)]
+    door = rng.randint(2, n - 2)
+    shapes = rng.sample(["circle", "square", "triangle"], 2)
+    init = {Atom("arm-empty"), Atom("at-robot", (places[rng.randrange(door)],))}
+    init |= {Atom("place", (p,)) for p in places} | {Atom("shape", (s,)) for s in shapes}
+    init |= {Atom("conn", (places[i], places[j])) for i in range(n) for j in (i - 1, i + 1) if 0 <= j < n}
+    init |= {Atom("open", (p,)) for i, p in enumerate(places) if i != door}
+    init |= {Atom("locked", (places[door],)), Atom("lock-shape", (places[door], shapes[0]))}
+    keys = {"key0": shapes[0], "key1": shapes[1]}
+    where = {k: rng.randrange(door) for k in keys}
+    for k, shape in keys.items():
+        init |= {Atom("key", (k,)), Atom("key-shape", (k, shape)), Atom("at", (k, places[where[k]]))}
+    if kind == "door":
+        goal = [Atom("at-robot", (places[rng.randint(door, n - 1)],))]
+    else:
+        goal = [Atom("at", ("key0", places[rng.choice([i for i in range(n) if i != where["key0"]])]))]
+    return _problem("grid", name, {"object": places + shapes + list(keys)}, init, goal)
+
+
 DIRECTIONS = {"up": (-1, 0), "down": (1, 0), "left": (0, -1), "right": (0, 1)}
 
 
@@ -323,6 +347,7 @@ GENERATORS: dict[str, tuple[Callable[[random.Random, str, str], Problem], tuple[
     "satellite": (satellite, ("one", "two")),
     "spanner": (spanner, ("one", "two")),
     "childsnack": (childsnack, ("plain", "gluten")),
+    "grid": (grid, ("door", "deliver")),
     "doors": (doors, ("long", "short")),
     "searchandrescue": (searchandrescue, ("open", "walls")),
 }
@@ -337,6 +362,7 @@ DISPLAY_NAMES = {  # as the report names them
     "satellite": "Satellite",
     "spanner": "Spanner",
     "childsnack": "Childsnack",
+    "grid": "Grid",
     "doors": "Doors",
     "searchandrescue": "Rescue",
 }
