@@ -56,7 +56,7 @@ def check_candidate(model: CandidateModel, init_facts: dict, traces: list[Trace]
             assert reaches_goal(task, plan), f"C1 fails on {t.name} with {mu}"
             assert unjustified_step(task, plan) is None, f"C2 fails on {t.name} with {mu}"
             for planner in planners:
-                cheaper = planner.solve(Instance(domain, problem), bound=t.cost)
+                cheaper = planner.solve(Instance(domain, problem), bound=t.cost).answer()
                 assert cheaper is None, f"C3 fails on {t.name} with {mu} ({planner.name}: {cheaper})"
 
 

@@ -50,8 +50,8 @@ def test_embedded_demonstration_is_optimal_in_the_complete_model(folder, name, f
     stated = re.search(r"^; cost = (\d+)", data_path(folder, f"{name}.plan").read_text(), re.MULTILINE)
     assert stated and int(stated.group(1)) == cost
     for planner in (BuiltinPlanner(), fd):
-        assert planner.solve(Instance(complete, problem)).cost == cost, planner.name
-        assert planner.solve(Instance(complete, problem), bound=cost) is None, planner.name
+        assert planner.solve(Instance(complete, problem)).answer().cost == cost, planner.name
+        assert planner.solve(Instance(complete, problem), bound=cost).answer() is None, planner.name
 
 
 def test_traces_with_plans_writes_the_given_plans(tmp_path, capsys):

@@ -73,7 +73,7 @@ def test_problems_read_back_and_are_solvable(benchmark):
     domain = complete_domain(benchmark)
     for problem in two_of_each_kind(benchmark):
         assert parse_problem_text(problem_to_pddl(problem, domain), domain) == problem
-        plan = PLANNER.solve(Instance(domain, problem))
+        plan = PLANNER.solve(Instance(domain, problem)).answer()
         assert plan is not None, f"{problem.name} has no plan in M*"
         assert evaluate_plan(domain, problem, plan.plan).success_strict
 
@@ -167,7 +167,7 @@ def test_configuration_learns_the_removed_predicate(name, tmp_path):
     assert [t.plan for t in loaded] == [t.plan for t in traces]
     # Every test problem defeats the default plan: optimal in M~, it fails in M*.
     for _, problem in chosen.tests:
-        default = PLANNER.solve(Instance(incomplete, project_problem(problem, removed)))
+        default = PLANNER.solve(Instance(incomplete, project_problem(problem, removed))).answer()
         assert not evaluate_plan(config.complete, problem, default.plan).success_ge
     result = learn(loaded_domain, loaded, config.settings("ss", time_limit=30))
     assert result.complete and 1 <= len(result.candidates) <= 3

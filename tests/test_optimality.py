@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import heapq
 import random
+import time
 
 import pytest
 
@@ -21,10 +22,11 @@ from concretize.learning.modelspace import CandidateModel, ModelSpace, canonical
 from concretize.learning.modeltest import ModelPatch, ModelTester
 from concretize.learning.optimality import ProvenTasks, counting_pattern
 from concretize.planning.astar import relevant_actions
-from concretize.planning.backends import BuiltinPlanner
+from concretize.planning.backends import BuiltinPlanner, Instance, make_planner
 from concretize.planning.execution import reaches_goal, unjustified_step
 from concretize.planning.grounding import Task, ground
 from concretize.planning.heuristics import LMCut, projection_cost
+from concretize.planning.outcome import Budget, PlannerLimit, Status
 from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Part
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
@@ -344,20 +346,36 @@ def test_a_budget_stop_inside_a_c3_call_records_where_it_stopped():
     assert stats.stopped_seconds > 0 and stats.searches == 0
 
 
-def test_fast_downward_stops_at_its_time_and_memory_limits():
-    from concretize.planning.fd import FastDownward, PlannerLimit
-
+@pytest.mark.parametrize("name", ["fd", "symk"])
+def test_a_compiled_engine_stops_at_its_time_and_memory_limits_and_a_stop_is_no_proof(name):
     domain = parse_domain(ipc("rovers"))
-    problem = parse_problem(ipc("rovers", "p03.pddl"), domain)
-    fd = FastDownward()
+    inst = Instance(domain, parse_problem(ipc("rovers", "p03.pddl"), domain))
+    planner = make_planner(name)
     try:
-        assert fd.solve(domain, problem, time_limit=60, memory_limit_mib=2000).cost == 11
+        assert planner.solve(inst, budget=Budget.within(60, 2000)).answer().cost == 11
+        assert planner.solve(inst, bound=11, budget=Budget.within(60, 2000)).status is Status.NONE
+        stopped = planner.solve(inst, bound=11, budget=Budget.within(0.001))
+        assert stopped.status is Status.TIME and stopped.found is None
         with pytest.raises(PlannerLimit, match="time limit"):
-            fd.solve(domain, problem, time_limit=0.001)
+            stopped.answer()
+        starved = planner.solve(inst, bound=11, budget=Budget(memory_mib=8))
+        assert starved.status is Status.MEMORY
         with pytest.raises(PlannerLimit, match="memory limit of 8 MiB"):
-            fd.solve(domain, problem, memory_limit_mib=8)
+            starved.answer()
     finally:
-        fd.close()
+        planner.close()
+
+
+def test_the_builtin_planner_stops_at_its_budget_and_a_stop_is_no_proof():
+    domain = parse_domain(ipc("rovers"))
+    inst = Instance(domain, parse_problem(ipc("rovers", "p03.pddl"), domain))
+    planner = BuiltinPlanner("blind", "blind")  # a proof over every state cheaper than 11: many budget checks
+    stopped = planner.solve(inst, bound=11, budget=Budget(time.perf_counter() - 1))
+    assert stopped.status is Status.TIME and stopped.found is None
+    with pytest.raises(PlannerLimit):
+        stopped.answer()
+    assert planner.solve(inst, bound=11, budget=Budget(memory_mib=1)).status is Status.MEMORY
+    assert planner.solve(inst, bound=11).status is Status.NONE
 
 
 def test_a_budget_reached_inside_fast_downward_stops_learning_with_a_partial_result(rovers):
@@ -368,7 +386,7 @@ def test_a_budget_reached_inside_fast_downward_stops_learning_with_a_partial_res
     _, incomplete, traces = rovers
     stats = LearnStats()
     search = ModelSearch(incomplete, traces, LearnSettings(planner="fd", max_changes=3), stats)
-    search.planner.memory_limit_mib = 8  # below what Fast Downward needs; this process is not limited
+    search.tester.budget = Budget(memory_mib=8)  # below what Fast Downward needs; this process is not limited
     search.run()
     assert not stats.complete
     assert stats.stop_reason == "memory limit of 8 MiB reached in Fast Downward"

@@ -99,8 +99,8 @@ def test_the_selection_covers_unit_and_action_costs():
 @pytest.mark.parametrize("case", MARKED, ids=_ids)
 def test_optimal_cost_equals_fast_downward_and_the_ipc_optimum(case, fd):
     inst = _instance(*case)
-    ours = BuiltinPlanner().solve(inst)
-    theirs = fd.solve(inst)
+    ours = BuiltinPlanner().solve(inst).answer()
+    theirs = fd.solve(inst).answer()
     assert ours is not None and theirs is not None
     assert ours.cost == theirs.cost == _optimum(*case)
     _check_plan(inst, ours)
@@ -112,9 +112,9 @@ def test_bounded_mode_agrees_with_fast_downward(case, fd):
     inst = _instance(*case)
     opt = _optimum(*case)
     builtin = BuiltinPlanner()
-    assert builtin.solve(inst, bound=opt) is None
-    assert fd.solve(inst, bound=opt) is None
-    for result in (builtin.solve(inst, bound=opt + 1), fd.solve(inst, bound=opt + 1)):
+    assert builtin.solve(inst, bound=opt).answer() is None
+    assert fd.solve(inst, bound=opt).answer() is None
+    for result in (builtin.solve(inst, bound=opt + 1).answer(), fd.solve(inst, bound=opt + 1).answer()):
         assert result is not None and result.cost < opt + 1
         _check_plan(inst, result)
 
@@ -151,8 +151,8 @@ def test_unsolvable_task_gives_none_from_both_planners(name, fd):
     domain = _domain("blocksworld")
     inst = Instance(domain, parse_problem_text(UNSOLVABLE[name], domain))
     for planner in (BuiltinPlanner(), fd):
-        assert planner.solve(inst) is None
-        assert planner.solve(inst, bound=100) is None
+        assert planner.solve(inst).answer() is None
+        assert planner.solve(inst, bound=100).answer() is None
     for h in HEURISTICS:
         assert astar(inst.search, heuristic=h).plan is None
 
@@ -308,7 +308,7 @@ def test_relevance_pruning_keeps_an_optimal_plan_and_drops_useless_actions():
 def test_packing_example_agrees_with_fast_downward(packing, fd):
     domain, problem = packing
     inst = Instance(domain, problem, task=ground(domain, problem))
-    ours, theirs = BuiltinPlanner().solve(inst), fd.solve(inst)
+    ours, theirs = BuiltinPlanner().solve(inst).answer(), fd.solve(inst).answer()
     assert ours is not None and theirs is not None and ours.cost == theirs.cost
     _check_plan(inst, ours)
-    assert BuiltinPlanner().solve(inst, bound=ours.cost) is None
+    assert BuiltinPlanner().solve(inst, bound=ours.cost).answer() is None

@@ -89,7 +89,7 @@ def _attempt(rng: random.Random):
             problem = parse_problem_text(_problem(rng, types, preds, i), domain)
         except ConcretizeError:
             continue
-        if BuiltinPlanner().solve(Instance(domain, problem)) is not None:
+        if BuiltinPlanner().solve(Instance(domain, problem)).answer() is not None:
             problems.append((f"q{i}", problem))
     if not problems:
         return None

@@ -366,7 +366,7 @@ def test_robot_packing_default_plans_of_both_planners():
     problem = embedded_problem("scenario", complete)
     first_dropped = {}
     for name in ("builtin", "fd"):
-        found = make_planner(name).solve(Instance(incomplete_domain(), project_problem(problem, REMOVED)))
+        found = make_planner(name).solve(Instance(incomplete_domain(), project_problem(problem, REMOVED))).answer()
         assert found.cost == 5
         first_dropped[name] = next(args[0] for op, args in found.steps if op in ("drop", "drop_on"))
         judged = evaluate_plan(complete, problem, found.plan)

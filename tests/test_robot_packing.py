@@ -93,7 +93,7 @@ def test_generator_is_deterministic_and_follows_its_arguments():
 def test_generated_problems_are_solvable_without_harming_fragile_items(seed):
     domain = complete_domain()
     problem = generate_problem(seed, items=3, fragile=1, in_containers=1, cluttered=1)
-    found = BuiltinPlanner().solve(Instance(domain, problem))
+    found = BuiltinPlanner().solve(Instance(domain, problem)).answer()
     assert found is not None
     assert evaluate_plan(domain, problem, found.plan).success_strict
     fragile = set(fragile_items(problem))
@@ -114,4 +114,4 @@ def test_generator_rejects_impossible_requests():
 def test_embedded_teaching_problems_are_solvable_in_the_true_model():
     domain = complete_domain()
     for name in ("train1", "train2", "train3", "train4", "scenario"):
-        assert BuiltinPlanner().solve(Instance(domain, embedded_problem(name, domain))) is not None
+        assert BuiltinPlanner().solve(Instance(domain, embedded_problem(name, domain))).answer() is not None

@@ -163,7 +163,7 @@ def brute_force(cs, problem):
         return [frozenset(m) for k in range(min(bound, len(atoms)) + 1) for m in combinations(atoms, k)]
 
     def optimal_plans(domain, prob):
-        best = planner.solve(Instance(domain, prob))
+        best = planner.solve(Instance(domain, prob)).answer()
         if best is None:
             return None, []
         task = ground(domain, prob)
@@ -192,7 +192,7 @@ def brute_force(cs, problem):
                 continue
             if unjustified_step(task, steps) is not None:  # C2
                 continue
-            if planner.solve(Instance(c.domain, prob), bound=cost) is None:  # C3
+            if planner.solve(Instance(c.domain, prob), bound=cost).answer() is None:  # C3
                 return True
         return False
 
@@ -368,7 +368,7 @@ def _random_case(seed: int):
             problems = [parse_problem_text(_problem(rng, types, preds, i), domain) for i in range(4)]
         except ConcretizeError:
             continue
-        solved = [(p, BuiltinPlanner().solve(Instance(domain, p))) for p in problems]
+        solved = [(p, BuiltinPlanner().solve(Instance(domain, p)).answer()) for p in problems]
         solved = [(p, s) for p, s in solved if s is not None and s.cost <= 5]
         in_goals = {a.predicate for p, _ in solved for a in p.goal}
         removable = [p.name for p in domain.predicates if p.name not in in_goals]

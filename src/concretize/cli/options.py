@@ -9,12 +9,13 @@ from concretize.planning import PLANNERS
 
 
 def planner_option(parser: argparse.ArgumentParser, what: str = "optimal planner") -> None:
-    """`--planner builtin|fd`: `what` it plans."""
+    """`--planner builtin|fd|symk|auto`: `what` it plans."""
     parser.add_argument(
         "--planner",
         choices=PLANNERS,
         default=PLANNERS[0],
-        help=f"{what}: the in-process A* (builtin, default) or Fast Downward (fd)",
+        help=f"{what}: the in-process A* (builtin, default), Fast Downward's A* (fd), SymK's symbolic search "
+        "(symk), or auto: the in-process A* for a few hundred expansions, then SymK",
     )
 
 

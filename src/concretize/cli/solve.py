@@ -19,7 +19,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     domain = parse_domain(args.domain)
     problem = parse_problem(args.problem, domain)
     planner = make_planner(args.planner)
-    result = planner.solve(Instance(domain, problem), bound=args.bound)
+    result = planner.solve(Instance(domain, problem), bound=args.bound).answer()
     if result is None:
         what = f"no plan cheaper than {args.bound}" if args.bound is not None else "the problem is unsolvable"
         print(what)

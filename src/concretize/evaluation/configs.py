@@ -125,7 +125,7 @@ class _Selector:
     def matters(self, problem: Problem, removed: frozenset[str], gap: int, used: bool) -> bool:
         """Whether M* solves `problem` within MAX_COST, if `used` by a plan with a step that
         requires a predicate of `removed`, and the optimum without them is `gap` cheaper."""
-        teacher = self.planner.solve(Instance(self.complete, problem))
+        teacher = self.planner.solve(Instance(self.complete, problem)).answer()
         if teacher is None or teacher.cost > MAX_COST[self.config.benchmark]:
             return False
         required = {a.predicate for op, _ in teacher.steps for a in self.complete.operator(op).pre}
@@ -135,7 +135,7 @@ class _Selector:
             return True
         projected = self.planner.solve(
             Instance(project_domain(self.complete, removed), project_problem(problem, removed))
-        )
+        ).answer()
         return projected is not None and projected.cost <= teacher.cost - gap
 
     def pick(self, stream: Iterator[tuple[str, Problem]], removed: frozenset[str], taken: set, **filters) -> Problem:

@@ -40,7 +40,7 @@ def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") 
         )
     )
     out("")
-    default = planner.solve(Instance(incomplete, projected))
+    default = planner.solve(Instance(incomplete, projected)).answer()
     if default is None:
         out("The incomplete model has no plan for the demo problem.")
         return 1
@@ -56,7 +56,7 @@ def run_demo(out: Callable[[str], None] = print, planner_name: str = "builtin") 
     else:
         out(f"  strict execution: step {judged.failed_step} {judged.failed_action} is not applicable,")
         out(f"  unmet precondition: {' '.join(judged.unmet)}")
-    truth = planner.solve(Instance(complete, problem))
+    truth = planner.solve(Instance(complete, problem)).answer()
     if truth is not None:
         out("")
         out(f"What the teacher would do (optimal in M*, cost {truth.cost}):")

@@ -176,7 +176,7 @@ def run_scenario(problem: Problem | None = None, planner_name: str = "builtin") 
     incomplete, traces = demonstrated_traces(complete, REMOVED, demonstrations(DATA, TEACHING, complete), planner)
     learned = learn(incomplete, traces, planner=planner_name, **LEARN_SETTINGS)
     projected = project_problem(problem, REMOVED)
-    default = planner.solve(Instance(incomplete, projected))
+    default = planner.solve(Instance(incomplete, projected)).answer()
     if default is None:
         raise InputError(f"problem '{problem.name}' has no plan even in the incomplete model")
     robust = robust_plan(learned, projected, planner=planner_name)

@@ -152,7 +152,7 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
     per_test = []
     for name, problem in tests:
         projected = project_problem(problem, removed)
-        default = planner.solve(Instance(incomplete, projected))
+        default = planner.solve(Instance(incomplete, projected)).answer()
         default_eval = evaluate_plan(complete, problem, default.plan, planner) if default else None
         default_ok += bool(default_eval and default_eval.success_ge)
         entry = {"test": name, "default_success": bool(default_eval and default_eval.success_ge)}

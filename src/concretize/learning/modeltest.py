@@ -27,9 +27,10 @@ from itertools import combinations
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import OptimalityTest
 from concretize.learning.stats import C3Stats
-from concretize.planning.astar import astar
+from concretize.planning.astar import SearchLimit, astar
 from concretize.planning.backends import Instance, Planner, make_planner
 from concretize.planning.grounding import GroundAction
+from concretize.planning.outcome import UNLIMITED, Budget, PlanResult
 from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Atom, Part
 from concretize.traces.teacher import Trace
@@ -268,16 +269,18 @@ class ModelTester:
         init_facts: int = 0,
         planner: Planner | None = None,
         check: Callable[[], None] | None = None,
+        budget: Budget = UNLIMITED,
     ) -> None:
         self.space = space
         self.c3_stats = C3Stats()
         self.contexts = [TraceContext(i, t, space, check, self.c3_stats) for i, t in enumerate(traces)]
         self.init_facts = init_facts
         self.planner = planner or make_planner("builtin")
-        if not self.planner.reads_ground_tasks:
+        self.budget = budget  # what a compiled engine may use (the builtin A* has `check`)
+        if self.planner.name != "builtin":
             for ctx in self.contexts:  # the split bound's searches of M~ by the same planner
-                ctx.c3.split.m_tilde_search = lambda x, ctx=ctx: self._planner_m_tilde(ctx, x)
-                ctx.c3.split.m_tilde_counts = False
+                ctx.c3.split.m_tilde_search = lambda x, ctx=ctx: self._m_tilde(ctx, x)
+                ctx.c3.split.m_tilde_counts = self.planner.reads_ground_tasks
         self.c3_calls = 0
         self.c3_cache_hits = 0
         self.tests = 0
@@ -440,49 +443,65 @@ class ModelTester:
                     return applied
         self.c3_calls += 1
         search = patch.search_problem(mu)
-        if self.planner.reads_ground_tasks:
-            found = ctx.c3.cheaper_plan(search, ctx.new_bits, lambda p: self._builtin_search(ctx, p))
-            if found is None:
-                return None
-            acts = ctx.task.actions
-            plan = tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in found)
-        else:
-            instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, search)
-            result = ctx.c3.cheaper_plan(
-                search, ctx.new_bits, lambda p: self._planner_search(ctx, instance), counts=False
-            )
-            if result is None:
-                return None
-            plan = tuple((ctx.op_index[op], args) for op, args in result.steps)
+        instance = Instance(lambda: model.domain, lambda: _problem_with(ctx, mu), ctx.task, search)
+        plan = ctx.c3.cheaper_plan(
+            search, ctx.new_bits, lambda p: self._search(ctx, instance), counts=self.planner.reads_ground_tasks
+        )
+        if plan is None:
+            return None
         ctx.remember_cheaper(plan)
         return plan
 
-    def _planner_m_tilde(self, ctx: TraceContext, x: int) -> tuple[int | None, int]:
-        """A plan of M~ cheaper than `x` by a planner that reads PDDL: (its cost or None, states expanded)."""
-        before = self.planner.expanded
-        instance = Instance(self.space.domain, ctx.trace.problem, ctx.task, ctx.base)
-        result = self.planner.solve(instance, bound=x)
-        return (None if result is None else result.cost), self.planner.expanded - before
-
-    def _planner_search(self, ctx: TraceContext, instance: Instance):
-        """The bounded search of a planner that reads PDDL (Fast Downward), with its expansions counted."""
-        before = self.planner.expanded
-        result = self.planner.solve(instance, bound=ctx.cost)
-        expanded = self.planner.expanded - before
-        self.c3_stats.expanded += expanded
-        self.c3_stats.max_expanded = max(self.c3_stats.max_expanded, expanded)
-        return result
-
-    def _builtin_search(self, ctx: TraceContext, p: SearchProblem) -> list[int] | None:
-        """The builtin bounded search: A* with the model's own LM-cut."""
-        heuristic = getattr(self.planner, "bounded_heuristic", "lmcut")
-        result = astar(p, bound=ctx.cost, heuristic=heuristic, check=ctx.c3.progress)
+    def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
+        """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the planner's
+        `expansions` (auto), then the planner's engine; a stopped engine raises `PlannerLimit`."""
         stats = self.c3_stats
-        stats.expanded += result.expanded
-        stats.max_expanded = max(stats.max_expanded, result.expanded)
-        if result.initial_h is None:
-            stats.root_pruned += 1
-        return result.plan
+        planner = self.planner
+        if planner.reads_ground_tasks:
+            heuristic = getattr(planner, "bounded_heuristic", "lmcut")
+            try:
+                result = astar(instance.search, ctx.cost, heuristic, planner.expansions, check=ctx.c3.progress)
+            except SearchLimit as exc:
+                stats.expanded += exc.expanded
+                stats.handed_over += 1
+                found = self._engine_search(planner.engine, instance, ctx.cost, exc.expanded)
+                return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
+            stats.expanded += result.expanded
+            stats.max_expanded = max(stats.max_expanded, result.expanded)
+            if result.initial_h is None:
+                stats.root_pruned += 1
+            if result.plan is None:
+                return None
+            acts = ctx.task.actions
+            return tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in result.plan)
+        found = self._engine_search(planner, instance, ctx.cost)
+        return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
+
+    def _engine_search(self, engine: Planner, instance: Instance, bound: int, before: int = 0) -> PlanResult | None:
+        """A bounded search by a planner that reads PDDL, within the learner's budget, its expansions counted."""
+        outcome = engine.solve(instance, bound, self.budget)
+        stats = self.c3_stats
+        stats.engine_seconds += outcome.seconds
+        stats.expanded += outcome.expanded
+        stats.max_expanded = max(stats.max_expanded, before + outcome.expanded)
+        return outcome.answer()
+
+    def _m_tilde(self, ctx: TraceContext, x: int) -> tuple[int | None, int]:
+        """The split bound's search of M~ for a plan cheaper than `x`, by C3's planner: (its cost or None,
+        states expanded)."""
+        planner = self.planner
+        instance = Instance(self.space.domain, ctx.trace.problem, ctx.task, ctx.base)
+        before = 0
+        if planner.reads_ground_tasks:
+            try:
+                result = astar(ctx.base, x, "lmcut", planner.expansions, check=ctx.c3.progress)
+                return result.cost, result.expanded
+            except SearchLimit as exc:
+                before = exc.expanded
+                planner = planner.engine
+        outcome = planner.solve(instance, x, self.budget)
+        found = outcome.answer()
+        return (None if found is None else found.cost), before + outcome.expanded
 
 
 def _problem_with(ctx: TraceContext, mu: int):

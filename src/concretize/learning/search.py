@@ -28,8 +28,8 @@ from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import Iteration, LearnStats
 from concretize.learning.successors import SuccessorGenerator, disjoint_count
-from concretize.planning.backends import FastDownwardPlanner, make_planner
-from concretize.planning.fd import PlannerLimit
+from concretize.planning.backends import make_planner
+from concretize.planning.outcome import Budget, PlannerLimit
 from concretize.strips.model import Atom, Domain
 from concretize.traces.teacher import Trace
 
@@ -67,10 +67,11 @@ class ModelSearch:
         self.planner = make_planner(settings.planner)
         self.start = time.perf_counter()
         self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
-        if isinstance(self.planner, FastDownwardPlanner):
-            self.planner.deadline, self.planner.memory_limit_mib = self.deadline, settings.memory_limit
+        budget = Budget(self.deadline, settings.memory_limit)  # every planner call's (the builtin's by the check)
         with stats.timing("grounding"):
-            self.tester = ModelTester(self.space, traces, settings.init_facts, self.planner, self._check_resources)
+            self.tester = ModelTester(
+                self.space, traces, settings.init_facts, self.planner, self._check_resources, budget
+            )
         self.traces = traces
         self.progress = progress
         self.cache: dict[tuple[ModelKey, tuple[int, ...]], list[TraceOutcome]] = {}
@@ -234,7 +235,7 @@ class ModelSearch:
             try:
                 return self.tester.test(self.model(key), order)
             except PlannerLimit as exc:
-                raise BudgetExceeded(f"{exc.reason} reached in Fast Downward") from None
+                raise BudgetExceeded(f"{exc.reason} reached in {exc.planner}") from None
 
     @staticmethod
     def _passes(outcomes: list[TraceOutcome], order) -> bool:

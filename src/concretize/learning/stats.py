@@ -27,7 +27,9 @@ class C3Stats:
     cheaper plan, `refuted`). The M~ searches narrow M~'s optimum for the split bound.
     A budget stop inside a C3 call records where it stopped: the call (numbered from 1),
     the step under way, how long that step had run and, for a builtin search, the
-    states it had expanded (counted in steps of the budget check's interval).
+    states it had expanded (counted in steps of the budget check's interval). With the
+    portfolio (`auto`), `handed_over` counts the searches the builtin A* left to the
+    compiled engine after its expansions, and `engine_seconds` their time in the engine.
     """
 
     proven_tasks: int = 0
@@ -42,6 +44,8 @@ class C3Stats:
     m_tilde_searches: int = 0
     m_tilde_expanded: int = 0
     m_tilde_seconds: float = 0.0
+    handed_over: int = 0
+    engine_seconds: float = 0.0
     stopped_call: int | None = None
     stopped_in: str | None = None
     stopped_seconds: float = 0.0

@@ -2,4 +2,4 @@
 heuristics, the builtin A* and Fast Downward, behind one planner interface.
 """
 
-PLANNERS = ("builtin", "fd")  # the optimal planners (planning/backends.py)
+PLANNERS = ("builtin", "fd", "symk", "auto")  # the optimal planners (planning/backends.py)

@@ -1,38 +1,37 @@
-"""One interface over the two optimal planners: the in-process A* and Fast Downward.
+"""One interface over the optimal planners: the in-process A*, Fast Downward, SymK and the portfolio.
 
-A planning question is an `Instance`: a lifted model and problem (what Fast
-Downward reads, as PDDL) and the ground task with its search masks (what the
-builtin planner reads). Every side may be given lazily, so the model search can
-hand a patched ground task to the builtin planner without writing any PDDL, and
-the same instance to Fast Downward without building the masks.
+A planning question is an `Instance`: a lifted model and problem (what the compiled
+engines read, as PDDL) and the ground task with its search masks (what the builtin
+planner reads). Every side may be given lazily, so the model search can hand a
+patched ground task to the builtin planner without writing any PDDL, and the same
+instance to an engine without building the masks.
+
+Every planner has `solve(instance, bound=None, budget=UNLIMITED) -> Outcome`
+(`Planner`): an optimal plan, or with `bound` an optimal one among those cheaper
+than it; the outcome's status says whether it found one, proved there is none, or
+stopped (planning/outcome.py). `auto` is the portfolio: the builtin A* for a small
+number of expansions, then the compiled engine (`AUTO_ENGINE`) for what it left open.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from functools import cached_property
+from typing import Protocol
 
 from concretize.errors import InputError
 from concretize.planning import PLANNERS
-from concretize.planning.astar import astar
+from concretize.planning.astar import SearchLimit, SearchResult, astar
 from concretize.planning.grounding import Task, ground
+from concretize.planning.outcome import UNLIMITED, Budget, Outcome, PlannerLimit, PlanResult, Status
 from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Domain, Problem
-from concretize.strips.plans import Plan, Step
 
+__all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 
-@dataclass(frozen=True)
-class PlanResult:
-    """A plan with its cost (in the instance's cost model)."""
-
-    steps: tuple[Step, ...]
-    cost: int
-
-    @property
-    def plan(self) -> Plan:
-        return Plan(self.steps)
+AUTO_EXPANSIONS = 256  # the builtin A*'s expansions in `auto` before the engine takes the call over
+AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
 
 
 class Instance:
@@ -69,6 +68,39 @@ class Instance:
         return self._search() if callable(self._search) else self._search
 
 
+class Planner(Protocol):
+    """An optimal planner: `solve` answers with an `Outcome`, within the `Budget` it is given."""
+
+    name: str
+    calls: int
+    expanded: int
+
+    def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome: ...
+
+    def close(self) -> None: ...
+
+
+class _Stop(Exception):
+    def __init__(self, status: Status, detail: str) -> None:
+        super().__init__(detail)
+        self.status, self.detail = status, detail
+
+
+def budget_check(budget: Budget, then: Callable[[], None] | None = None) -> Callable[[], None] | None:
+    """A search's check that stops it (`_Stop`) once `budget` is exceeded, after calling `then`."""
+    if budget.deadline is None and budget.memory_mib is None:
+        return then
+
+    def check() -> None:
+        if then is not None:
+            then()
+        over = budget.exceeded()
+        if over is not None:
+            raise _Stop(*over)
+
+    return check
+
+
 class BuiltinPlanner:
     """A* in this process, with (lazily evaluated) LM-cut by default for optimal and bounded calls.
 
@@ -80,6 +112,7 @@ class BuiltinPlanner:
 
     name = "builtin"
     reads_ground_tasks = True  # it searches `instance.search`, never the PDDL sides
+    expansions: int | None = None  # no expansion limit: it searches until it answers or the budget stops it
 
     def __init__(self, heuristic: str = "lmcut", bounded_heuristic: str = "lmcut") -> None:
         self.heuristic = heuristic
@@ -87,63 +120,136 @@ class BuiltinPlanner:
         self.calls = 0
         self.expanded = 0
 
-    def solve(self, instance: Instance, bound: int | None = None) -> PlanResult | None:
-        """An optimal plan, or with `bound` some plan cheaper than it; None if there is none."""
+    def search(
+        self,
+        instance: Instance,
+        bound: int | None,
+        check: Callable[[], None] | None = None,
+        max_expansions: int | None = None,
+    ) -> SearchResult:
+        """The A* search itself (raises `SearchLimit` past `max_expansions`, and whatever `check` raises)."""
         self.calls += 1
         h = self.heuristic if bound is None else self.bounded_heuristic
-        result = astar(instance.search, bound=bound, heuristic=h)
+        try:
+            result = astar(instance.search, bound=bound, heuristic=h, check=check, max_expansions=max_expansions)
+        except SearchLimit as exc:
+            self.expanded += exc.expanded
+            raise
         self.expanded += result.expanded
+        return result
+
+    def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
+        start = time.perf_counter()
+        try:
+            result = self.search(instance, bound, budget_check(budget))
+        except _Stop as stop:
+            return Outcome(stop.status, None, self.name, detail=stop.detail, seconds=time.perf_counter() - start)
+        return self.outcome(instance, result, time.perf_counter() - start)
+
+    def outcome(self, instance: Instance, result: SearchResult, seconds: float) -> Outcome:
         if result.plan is None:
-            return None
+            return Outcome(Status.NONE, None, self.name, result.expanded, seconds)
         acts = instance.task.actions
         steps = tuple((acts[i].operator, acts[i].args) for i in result.plan)
-        return PlanResult(steps, result.cost or 0)
+        return Outcome(Status.PLAN, PlanResult(steps, result.cost or 0), self.name, result.expanded, seconds)
+
+    def close(self) -> None:
+        pass
 
 
-class FastDownwardPlanner:
-    """Fast Downward A* + LM-cut, reading the instance as PDDL.
+class EnginePlanner:
+    """A compiled engine (Fast Downward or SymK, planning/fd.py) reading the instance as PDDL."""
 
-    `deadline` (a `time.perf_counter()` value) and `memory_limit_mib` bound every search
-    it runs; a search stopped by either raises `fd.PlannerLimit`.
-    """
-
-    name = "fd"
     reads_ground_tasks = False  # it reads `instance.domain` and `instance.problem` as PDDL
+    expansions: int | None = None
+
+    def __init__(self, engine) -> None:
+        self._engine = engine
+        self.name = engine.name
+        self.title = engine.title
+        self.calls = 0
+        self.expanded = 0
+
+    def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
+        self.calls += 1
+        result = self._engine.solve(instance.domain, instance.problem, bound, budget)
+        self.expanded += result.expanded
+        return Outcome(result.status, result.found, self.title, result.expanded, result.seconds, result.detail)
+
+    def close(self) -> None:
+        self._engine.close()
+
+
+class FastDownwardPlanner(EnginePlanner):
+    """Fast Downward's A* + LM-cut."""
 
     def __init__(self) -> None:
         from concretize.planning.fd import FastDownward
 
-        self._fd = FastDownward()
-        self.calls = 0
-        self.expanded = 0
-        self.deadline: float | None = None
-        self.memory_limit_mib: int | None = None
+        super().__init__(FastDownward())
 
-    def solve(self, instance: Instance, bound: int | None = None) -> PlanResult | None:
-        self.calls += 1
-        time_limit = None if self.deadline is None else max(0.01, self.deadline - time.perf_counter())
-        result = self._fd.solve(instance.domain, instance.problem, bound, time_limit, self.memory_limit_mib)
-        self.expanded += result.expanded
-        if result.steps is None:
-            return None
-        return PlanResult(result.steps, result.cost if result.cost is not None else len(result.steps))
+
+class SymkPlanner(EnginePlanner):
+    """SymK's bidirectional symbolic uniform-cost search (`sym_bd`)."""
+
+    def __init__(self) -> None:
+        from concretize.planning.fd import SymK
+
+        super().__init__(SymK())
+
+
+class AutoPlanner(BuiltinPlanner):
+    """The portfolio: the builtin A* for `expansions` expansions, then the engine for the rest of the call.
+
+    The engine is started only when a call first needs it.
+    """
+
+    name = "auto"
+
+    def __init__(self, engine: str = AUTO_ENGINE, expansions: int = AUTO_EXPANSIONS) -> None:
+        super().__init__()
+        self.engine_name = engine
+        self.expansions = expansions
+        self.handed_over = 0  # calls the engine answered
+        self._engine: EnginePlanner | None = None
+
+    @property
+    def engine(self) -> EnginePlanner:
+        if self._engine is None:
+            self._engine = make_planner(self.engine_name)
+        return self._engine
+
+    def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
+        start = time.perf_counter()
+        try:
+            result = self.search(instance, bound, budget_check(budget), self.expansions)
+        except _Stop as stop:
+            return Outcome(stop.status, None, self.name, detail=stop.detail, seconds=time.perf_counter() - start)
+        except SearchLimit:
+            self.handed_over += 1
+            return self.engine.solve(instance, bound, budget)
+        return self.outcome(instance, result, time.perf_counter() - start)
 
     def close(self) -> None:
-        self._fd.close()
-
-
-Planner = BuiltinPlanner | FastDownwardPlanner
+        if self._engine is not None:
+            self._engine.close()
 
 
 def make_planner(name: str) -> Planner:
-    """The planner backend called `name` (`builtin` or `fd`)."""
+    """The planner backend called `name` (`builtin`, `fd`, `symk` or `auto`)."""
     if name == "builtin":
         return BuiltinPlanner()
     if name == "fd":
         return FastDownwardPlanner()
+    if name == "symk":
+        return SymkPlanner()
+    if name == "auto":
+        return AutoPlanner()
     raise InputError(f"unknown planner '{name}' (choose one of: {', '.join(PLANNERS)})")
 
 
-def optimal_plan(domain: Domain, problem: Problem, planner: Planner | None = None) -> PlanResult | None:
-    """An optimal plan for `problem` in `domain`, or None if it is unsolvable."""
-    return (planner or BuiltinPlanner()).solve(Instance(domain, problem))
+def optimal_plan(
+    domain: Domain, problem: Problem, planner: Planner | None = None, budget: Budget = UNLIMITED
+) -> PlanResult | None:
+    """An optimal plan for `problem` in `domain`, or None if it is unsolvable (raises if the planner stopped)."""
+    return (planner or BuiltinPlanner()).solve(Instance(domain, problem), budget=budget).answer()

@@ -1,13 +1,17 @@
-"""Fast Downward as a planner backend: translator in-process, `downward` as a subprocess.
+"""Fast Downward and SymK as planner backends: translator in-process, the search binary as a subprocess.
 
 The translator (`fast-downward-translate`) runs inside this process, which avoids
-the driver script's start-up cost; the search binary comes from the
-`up-fast-downward` wheel and is found without importing that package (whose
-`__init__` pulls in unified-planning). Bounded search uses `bound=B`: FD then only
-returns plans cheaper than B and exits with code 13 when it proves there are none.
-A search may be given a time limit (the subprocess is killed when it passes) and a
-memory limit (its address space, so that Fast Downward stops with "out of memory");
-either raises `PlannerLimit`.
+the driver script's start-up cost; the search binaries come from the wheels
+`up-fast-downward` (A* with LM-cut) and `up-symk` (symbolic bidirectional uniform-cost
+search, SymK being a fork of Fast Downward that reads the same translated task), each
+found without importing its package (whose `__init__` pulls in unified-planning).
+Bounded search uses `bound=B` in both: they only return plans cheaper than B.
+
+Each exit code the project relies on is mapped explicitly to a `Status` (the codes are
+those of each wheel's `driver/returncodes.py`); any other code is an error. A search
+is given the budget's time (the subprocess is killed when it passes) and memory (its
+address space, so that the engine stops with "out of memory"); a stop is reported as
+such, never as "no plan".
 """
 
 from __future__ import annotations
@@ -20,48 +24,90 @@ import re
 import resource
 import subprocess
 import tempfile
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import ClassVar
 
 from concretize.errors import PlannerError
+from concretize.planning.outcome import UNLIMITED, Budget, PlannerLimit, PlanResult, Status
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
 from concretize.strips.plans import Step
 
+__all__ = ["PlannerLimit"]
+
+# driver/returncodes.py of both wheels (SymK's lacks 13: its bounded search ends with 12)
 EXIT_SUCCESS = 0
 EXIT_SEARCH_UNSOLVABLE = 11
 EXIT_SEARCH_UNSOLVED_INCOMPLETE = 12
-EXIT_BOUND_UNSOLVABLE = 13
-EXIT_OUT_OF_MEMORY = 22
-EXIT_UNSUPPORTED = 34
+EXIT_SEARCH_UNSOLVABLE_WITHIN_BOUND = 13  # Fast Downward only
+EXIT_SEARCH_OUT_OF_MEMORY = 22
+EXIT_SEARCH_OUT_OF_TIME = 23
+EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME = 24
+EXIT_SEARCH_UNSUPPORTED = 34
+
+# Fast Downward's A*: complete, so it ends with 11 (unsolvable) or, when the bound pruned, 13.
+FD_CODES = {
+    EXIT_SUCCESS: Status.PLAN,
+    EXIT_SEARCH_UNSOLVABLE: Status.NONE,
+    EXIT_SEARCH_UNSOLVABLE_WITHIN_BOUND: Status.NONE,
+    EXIT_SEARCH_OUT_OF_MEMORY: Status.MEMORY,
+    EXIT_SEARCH_OUT_OF_TIME: Status.TIME,
+    EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME: Status.MEMORY,
+    EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
+}
+# SymK's sym_bd: it ends with 12 when its frontiers pass the bound without a plan ("Search
+# stopped without finding a solution"), and with 11 when they close below it. We never give
+# it `max_time` (the one option that makes it stop early with 12), so 12 is a proof.
+SYMK_CODES = {
+    EXIT_SUCCESS: Status.PLAN,
+    EXIT_SEARCH_UNSOLVABLE: Status.NONE,
+    EXIT_SEARCH_UNSOLVED_INCOMPLETE: Status.NONE,
+    EXIT_SEARCH_OUT_OF_MEMORY: Status.MEMORY,
+    EXIT_SEARCH_OUT_OF_TIME: Status.TIME,
+    EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME: Status.MEMORY,
+    EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
+}
 
 
-class PlannerLimit(PlannerError):
-    """Fast Downward stopped at the time or memory limit it was given (`reason` says which)."""
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(f"Fast Downward stopped: {reason}")
-        self.reason = reason
+def _wheel_binary(package: str, inner: str, wheel: str) -> Path:
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        raise PlannerError(f"{wheel} is not installed (pip install {wheel})")
+    binary = Path(next(iter(spec.submodule_search_locations))) / inner / "builds" / "release" / "bin" / "downward"
+    if not binary.exists():
+        raise PlannerError(f"the search binary of {wheel} is missing at {binary}")
+    return binary
 
 
 def downward_binary() -> Path:
     """Path of the `downward` search binary shipped in the up-fast-downward wheel."""
-    spec = importlib.util.find_spec("up_fast_downward")
-    if spec is None or not spec.submodule_search_locations:
-        raise PlannerError("Fast Downward is not installed (pip install up-fast-downward)")
-    base = Path(next(iter(spec.submodule_search_locations)))
-    binary = base / "downward" / "builds" / "release" / "bin" / "downward"
-    if not binary.exists():
-        raise PlannerError(f"Fast Downward's search binary is missing at {binary}")
-    return binary
+    return _wheel_binary("up_fast_downward", "downward", "up-fast-downward")
+
+
+def symk_binary() -> Path:
+    """Path of SymK's `downward` search binary shipped in the up-symk wheel."""
+    return _wheel_binary("up_symk", "symk", "up-symk")
 
 
 @dataclass
-class FDResult:
+class EngineResult:
+    """One engine call: its status, the plan when found, the search string, the states expanded."""
+
+    status: Status
     steps: tuple[Step, ...] | None
     cost: int | None
     search: str
-    expanded: int = 0  # states the search expanded (its "Expanded N state(s)" line)
+    expanded: int = 0  # the last "Expanded N state(s)" line (Fast Downward; SymK reports none)
+    detail: str = ""
+    seconds: float = 0.0
+
+    @property
+    def found(self) -> PlanResult | None:
+        if self.steps is None:
+            return None
+        return PlanResult(self.steps, self.cost if self.cost is not None else len(self.steps))
 
 
 def translate(domain_file: Path, problem_file: Path, sas_file: Path) -> None:
@@ -82,88 +128,143 @@ def translate(domain_file: Path, problem_file: Path, sas_file: Path) -> None:
             sas_task.output(out)
 
 
-class FastDownward:
-    """Optimal planning with Fast Downward's A* + LM-cut (blind when LM-cut is unsupported)."""
+def problem_text(problem: Problem, domain: Domain) -> str:
+    """The problem as PDDL without the objects that are the domain's constants.
 
-    name = "fd"
+    A problem may list a constant of its domain among its objects (the builtin planner
+    reads both as one object); Fast Downward's translator refuses the repeated name.
+    """
+    constants = {c.name for c in domain.constants}
+    if any(o.name in constants for o in problem.objects):
+        problem = replace(problem, objects=tuple(o for o in problem.objects if o.name not in constants))
+    return problem_to_pddl(problem, domain)
 
-    def __init__(self, workdir: str | None = None) -> None:
-        self.binary = downward_binary()
-        self._tmp = tempfile.TemporaryDirectory(prefix="concretize-fd-", dir=workdir)
+
+class Engine:
+    """A compiled optimal planner: translate, then run its search binary under a budget."""
+
+    name = "engine"
+    title = "the engine"
+    codes: ClassVar[dict[int, Status]] = {}
+
+    def __init__(self, binary: Path, workdir: str | None = None) -> None:
+        self.binary = binary
+        self._tmp = tempfile.TemporaryDirectory(prefix=f"concretize-{self.name}-", dir=workdir)
         self.dir = Path(self._tmp.name)
         self.calls = 0
 
+    def searches(self, bound: int | None) -> list[str]:
+        """The search strings to try in order (the next one only if the previous is unsupported)."""
+        raise NotImplementedError
+
+    def solve(self, domain: Domain, problem: Problem, bound: int | None = None, budget: Budget = UNLIMITED):
+        """An optimal plan (or, with `bound`, an optimal one among those cheaper than it)."""
+        return self.solve_text(domain_to_pddl(domain), problem_text(problem, domain), bound, budget)
+
     def solve_text(
-        self,
-        domain_text: str,
-        problem_text: str,
-        bound: int | None = None,
-        time_limit: float | None = None,
-        memory_limit_mib: int | None = None,
-    ) -> FDResult:
-        """Translate and search; `time_limit` (seconds) and `memory_limit_mib` bound the search process."""
+        self, domain_text: str, problem_text: str, bound: int | None = None, budget: Budget = UNLIMITED
+    ) -> EngineResult:
+        """Translate and search within `budget`."""
         self.calls += 1
+        start = time.perf_counter()
+        sas = self.dir / "output.sas"
+        self._translate(domain_text, problem_text, sas)
+        result = None
+        for search in self.searches(bound):
+            result = self._search(sas, search, budget)
+            if result.status is not Status.UNSUPPORTED:
+                break
+        assert result is not None
+        result.seconds = time.perf_counter() - start
+        return result
+
+    def _translate(self, domain_text: str, problem_text: str, sas: Path) -> None:
         dom = self.dir / "domain.pddl"
         prob = self.dir / "problem.pddl"
-        sas = self.dir / "output.sas"
-        plan_file = self.dir / "plan"
         dom.write_text(domain_text)
         prob.write_text(problem_text)
-        with contextlib.suppress(FileNotFoundError):
-            plan_file.unlink()
         try:
             translate(dom, prob, sas)
         except SystemExit as exc:
             raise PlannerError(f"Fast Downward's translator stopped (exit {exc.code})") from None
         except Exception as exc:  # the translator's own errors, e.g. on exotic input
             raise PlannerError(f"Fast Downward's translator failed: {exc}") from None
-        for heuristic in ("lmcut()", "blind()"):
-            bound_arg = f", bound={bound}" if bound is not None else ""
-            search = f"astar({heuristic}{bound_arg})"
-            with open(sas) as stdin:
-                try:
-                    proc = subprocess.run(
-                        [str(self.binary), "--search", search, "--internal-plan-file", str(plan_file)],
-                        stdin=stdin,
-                        capture_output=True,
-                        text=True,
-                        cwd=self.dir,
-                        env={**os.environ, "LC_ALL": "C"},
-                        timeout=time_limit,
-                        preexec_fn=_address_space_limit(memory_limit_mib),
-                    )
-                except subprocess.TimeoutExpired:
-                    raise PlannerLimit(f"time limit of {time_limit:.1f} s") from None
-            code = proc.returncode
-            if memory_limit_mib is not None and (
-                code == EXIT_OUT_OF_MEMORY or "error while loading shared libraries" in proc.stderr
-            ):
-                raise PlannerLimit(f"memory limit of {memory_limit_mib} MiB")
-            if code == EXIT_UNSUPPORTED and heuristic == "lmcut()":
-                continue  # e.g. conditional effects from an add-delete pair
-            if code == EXIT_SUCCESS:
-                return _read_plan(plan_file, search, _expanded(proc.stdout))
-            if code in (EXIT_SEARCH_UNSOLVABLE, EXIT_BOUND_UNSOLVABLE, EXIT_SEARCH_UNSOLVED_INCOMPLETE):
-                return FDResult(None, None, search, _expanded(proc.stdout))
-            tail = (proc.stdout + proc.stderr).strip().splitlines()[-3:]
-            raise PlannerError(f"Fast Downward's search failed with exit code {code}: {' | '.join(tail)}")
-        raise PlannerError("Fast Downward supports neither LM-cut nor blind search on this task")
 
-    def solve(
-        self,
-        domain: Domain,
-        problem: Problem,
-        bound: int | None = None,
-        time_limit: float | None = None,
-        memory_limit_mib: int | None = None,
-    ) -> FDResult:
-        """An optimal plan (or, with `bound`, an optimal one among those cheaper than it)."""
-        return self.solve_text(
-            domain_to_pddl(domain), problem_to_pddl(problem, domain), bound, time_limit, memory_limit_mib
-        )
+    def _search(self, sas: Path, search: str, budget: Budget) -> EngineResult:
+        plan_file = self.dir / "plan"
+        with contextlib.suppress(FileNotFoundError):
+            plan_file.unlink()
+        time_limit = budget.seconds_left()
+        memory = budget.memory_mib
+        with open(sas) as stdin:
+            try:
+                proc = subprocess.run(
+                    [str(self.binary), "--search", search, "--internal-plan-file", str(plan_file)],
+                    stdin=stdin,
+                    capture_output=True,
+                    text=True,
+                    cwd=self.dir,
+                    env={**os.environ, "LC_ALL": "C"},
+                    timeout=time_limit,
+                    preexec_fn=_address_space_limit(memory),
+                )
+            except subprocess.TimeoutExpired:
+                return EngineResult(Status.TIME, None, None, search, detail=f"time limit of {time_limit:.1f} s")
+        code = proc.returncode
+        expanded = _expanded(proc.stdout)
+        if memory is not None and "error while loading shared libraries" in proc.stderr:
+            code = EXIT_SEARCH_OUT_OF_MEMORY  # the address space was too small to even load the binary
+        status = self.codes.get(code)
+        if status is None:
+            tail = (proc.stdout + proc.stderr).strip().splitlines()[-3:]
+            raise PlannerError(f"{self.title}'s search failed with exit code {code}: {' | '.join(tail)}")
+        if status is Status.PLAN:
+            steps, cost = _read_plan(plan_file)
+            return EngineResult(status, steps, cost, search, expanded)
+        detail = ""
+        if status is Status.MEMORY:
+            detail = f"memory limit of {memory} MiB" if memory is not None else "out of memory"
+        elif status is Status.TIME:
+            detail = "out of time"
+        elif status is Status.UNSUPPORTED:
+            detail = (proc.stdout + proc.stderr).strip().splitlines()[-1:][0] if proc.stdout or proc.stderr else ""
+        return EngineResult(status, None, None, search, expanded, detail)
 
     def close(self) -> None:
         self._tmp.cleanup()
+
+
+class FastDownward(Engine):
+    """Optimal planning with Fast Downward's A* + LM-cut (blind when LM-cut is unsupported)."""
+
+    name = "fd"
+    title = "Fast Downward"
+    codes = FD_CODES
+
+    def __init__(self, workdir: str | None = None) -> None:
+        super().__init__(downward_binary(), workdir)
+
+    def searches(self, bound: int | None) -> list[str]:
+        bound_arg = f", bound={bound}" if bound is not None else ""
+        return [f"astar({h}{bound_arg})" for h in ("lmcut()", "blind()")]  # blind: e.g. conditional effects
+
+
+class SymK(Engine):
+    """Optimal planning with SymK's symbolic bidirectional uniform-cost search `sym_bd`.
+
+    Each call starts CUDD with its default tables (about 520 MB resident, 0.25 s),
+    whatever the task's size.
+    """
+
+    name = "symk"
+    title = "SymK"
+    codes = SYMK_CODES
+
+    def __init__(self, workdir: str | None = None) -> None:
+        super().__init__(symk_binary(), workdir)
+
+    def searches(self, bound: int | None) -> list[str]:
+        return ["sym_bd(silent=true)" if bound is None else f"sym_bd(bound={bound},silent=true)"]
 
 
 def _address_space_limit(mib: int | None):
@@ -184,7 +285,7 @@ def _expanded(output: str) -> int:
     return int(found[-1]) if found else 0
 
 
-def _read_plan(path: Path, search: str, expanded: int = 0) -> FDResult:
+def _read_plan(path: Path) -> tuple[tuple[Step, ...], int | None]:
     steps: list[Step] = []
     cost = None
     for line in path.read_text().splitlines():
@@ -196,4 +297,4 @@ def _read_plan(path: Path, search: str, expanded: int = 0) -> FDResult:
         if line:
             parts = line.strip("()").split()
             steps.append((parts[0].lower(), tuple(p.lower() for p in parts[1:])))
-    return FDResult(tuple(steps), cost, search, expanded)
+    return tuple(steps), cost

@@ -434,7 +434,7 @@ def plan_over_worlds(
 def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
     """The optimal plan in M~ (SPEC 5's baseline) with its success probability over the worlds."""
     task = ws.task
-    found = planner.solve(Instance(task.domain, task.problem, task=task))
+    found = planner.solve(Instance(task.domain, task.problem, task=task)).answer()
     if found is None:
         return None
     probability, _ = evaluate_steps(ws, list(found.steps))

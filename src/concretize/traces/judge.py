@@ -36,7 +36,7 @@ def evaluate_plan(domain: Domain, problem: Problem, plan: Plan, planner: Planner
     run = execute(task, steps)
     optimal = None
     if planner is not None:
-        best = planner.solve(Instance(domain, problem, task=task))
+        best = planner.solve(Instance(domain, problem, task=task)).answer()
         optimal = best.cost if best is not None else None
     failed = run.first_skipped
     return PlanEvaluation(

@@ -146,7 +146,7 @@ def teacher_traces(
     incomplete = project_domain(complete, removed)
     traces = []
     for name, problem in problems:
-        result = planner.solve(Instance(complete, problem))
+        result = planner.solve(Instance(complete, problem)).answer()
         if result is None:
             raise InputError(f"problem '{name}' has no plan in the complete model", file=problem.file or name)
         projected = project_problem(problem, removed)
@@ -196,9 +196,9 @@ def check_demonstration(complete: Domain, name: str, problem: Problem, plan: Pla
             file=file,
         )
     cost = plan_cost(steps)
-    cheaper = planner.solve(Instance(complete, problem, task=task), bound=cost)
+    cheaper = planner.solve(Instance(complete, problem, task=task), bound=cost).answer()
     if cheaper is not None:
-        optimum = planner.solve(Instance(complete, problem, task=task))
+        optimum = planner.solve(Instance(complete, problem, task=task)).answer()
         raise InputError(
             f"the demonstration '{name}' costs {cost}, but the complete model's optimum is "
             f"{optimum.cost if optimum else cheaper.cost}: a teacher's plan must be optimal in M*",

@@ -1,0 +1,116 @@
+"""What a planner call answers (`Outcome`, its `Status`) and the resources it may use (`Budget`).
+
+Every planner (builtin A*, Fast Downward, SymK, the portfolio) answers a call with an
+`Outcome`: a plan, a proof that there is none (below the bound, if one was given), or
+a stop (time, memory, an unsupported task). Only `PLAN` and `NONE` are answers; a
+stopped search proves nothing, and `Outcome.answer()` raises on it rather than
+returning "no plan".
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from dataclasses import dataclass
+from enum import Enum
+
+from concretize.errors import PlannerError
+from concretize.strips.plans import Plan, Step
+
+
+class Status(Enum):
+    """How a planner call ended."""
+
+    PLAN = "plan found"
+    NONE = "proven none below the bound"  # without a bound: the task is unsolvable
+    TIME = "stopped by time"
+    MEMORY = "stopped by memory"
+    UNSUPPORTED = "unsupported"
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A plan with its cost (in the instance's cost model)."""
+
+    steps: tuple[Step, ...]
+    cost: int
+
+    @property
+    def plan(self) -> Plan:
+        return Plan(self.steps)
+
+
+class PlannerLimit(PlannerError):
+    """A planner stopped at its time or memory limit (`reason` says which): no answer."""
+
+    def __init__(self, reason: str, planner: str = "the planner") -> None:
+        super().__init__(f"{planner} stopped: {reason}")
+        self.reason = reason
+        self.planner = planner
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A planner call's result: its status, the plan when one was found, and what it cost."""
+
+    status: Status
+    found: PlanResult | None = None
+    planner: str = ""
+    expanded: int = 0  # states expanded (0 where the engine does not report them, e.g. SymK)
+    seconds: float = 0.0
+    detail: str = ""  # why it stopped, in words (a stop or an unsupported task)
+
+    def __post_init__(self) -> None:
+        if (self.status is Status.PLAN) != (self.found is not None):
+            raise ValueError(f"an outcome {self.status.value!r} with plan {self.found!r}")
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the call gave no answer (a limit or an unsupported task)."""
+        return self.status not in (Status.PLAN, Status.NONE)
+
+    def answer(self) -> PlanResult | None:
+        """The plan, or None when it is proved that there is none; raises when the call stopped."""
+        if self.status in (Status.TIME, Status.MEMORY):
+            raise PlannerLimit(self.detail or self.status.value, self.planner or "the planner")
+        if self.status is Status.UNSUPPORTED:
+            raise PlannerError(f"{self.planner or 'the planner'} cannot solve this task: {self.detail}")
+        return self.found
+
+
+def peak_memory_mib() -> float:
+    """Peak resident memory of this process in MiB."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+@dataclass(frozen=True)
+class Budget:
+    """The time and memory a planner call may use: one object for every backend.
+
+    `deadline` is a `time.perf_counter()` value; `memory_mib` bounds the in-process
+    search by this process's peak resident memory and a compiled engine by its
+    address space (so that it stops with "out of memory" instead of swapping).
+    """
+
+    deadline: float | None = None
+    memory_mib: int | None = None
+
+    @classmethod
+    def within(cls, seconds: float | None = None, memory_mib: int | None = None) -> Budget:
+        """A budget of `seconds` from now (None: no limit)."""
+        return cls(None if seconds is None else time.perf_counter() + seconds, memory_mib)
+
+    def seconds_left(self) -> float | None:
+        """Seconds until the deadline (never below 0.01), None without one."""
+        return None if self.deadline is None else max(0.01, self.deadline - time.perf_counter())
+
+    def exceeded(self) -> tuple[Status, str] | None:
+        """(TIME or MEMORY, why) if this process is past the budget, else None."""
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            return Status.TIME, "its deadline passed"
+        if self.memory_mib is not None and peak_memory_mib() > self.memory_mib:
+            return Status.MEMORY, f"memory limit of {self.memory_mib} MiB"
+        return None
+
+
+UNLIMITED = Budget()

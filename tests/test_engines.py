@@ -1,0 +1,153 @@
+"""The compiled engines (Fast Downward, SymK) and the portfolio behind the one planner interface.
+
+Each exit code the project relies on is checked twice: produced by the real binary where a
+task makes it so, and mapped through a stand-in binary that exits with the code, so that the
+table of each wheel's `driver/returncodes.py` codes is tested whole.
+"""
+
+from __future__ import annotations
+
+import stat
+
+import pytest
+
+from concretize.errors import PlannerError
+from concretize.planning import fd as engines
+from concretize.planning.backends import AutoPlanner, BuiltinPlanner, Instance, make_planner
+from concretize.planning.outcome import Budget, PlannerLimit, Status
+from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
+
+from conftest import ipc
+
+CYCLE = (
+    "(define (problem cycle) (:domain BLOCKS) (:objects a b c - block)"
+    " (:init (clear a) (clear b) (clear c) (ontable a) (ontable b) (ontable c) (handempty))"
+    " (:goal (and (on a b) (on b a))))"
+)
+
+# A problem that lists the domain's constant among its objects: Fast Downward's translator
+# refuses "duplicate objects", the builtin planner reads both as one (issue 23).
+DUP_DOMAIN = """(define (domain dup) (:requirements :strips :typing) (:types place) (:constants home - place)
+  (:predicates (at ?p - place) (road ?a ?b - place))
+  (:action go :parameters (?a ?b - place) :precondition (and (at ?a) (road ?a ?b))
+    :effect (and (at ?b) (not (at ?a)))))"""
+DUP_PROBLEM = """(define (problem dup1) (:domain dup) (:objects home shop - place)
+  (:init (at shop) (road shop home)) (:goal (at home)))"""
+
+
+@pytest.fixture(scope="module", params=["fd", "symk"])
+def engine(request):
+    planner = make_planner(request.param)
+    yield planner
+    planner.close()
+
+
+@pytest.fixture(scope="module")
+def rovers_p03() -> Instance:
+    domain = parse_domain(ipc("rovers"))
+    return Instance(domain, parse_problem(ipc("rovers", "p03.pddl"), domain))
+
+
+def test_a_plan_exits_0_and_the_bound_is_exclusive(engine, rovers_p03):
+    found = engine.solve(rovers_p03, bound=12)
+    assert found.status is Status.PLAN and found.answer().cost == 11
+    assert engine.solve(rovers_p03).answer().cost == 11
+    # Fast Downward proves "none within the bound" with 13, SymK's sym_bd with 12
+    assert engine.solve(rovers_p03, bound=11).status is Status.NONE
+
+
+def test_an_unsolvable_task_is_proven_unsolvable(engine):
+    domain = parse_domain(ipc("blocksworld"))
+    inst = Instance(domain, parse_problem_text(CYCLE, domain))
+    for bound in (None, 100):
+        outcome = engine.solve(inst, bound=bound)
+        assert outcome.status is Status.NONE and outcome.answer() is None
+
+
+def test_duplicate_objects_are_normalised_before_the_translator(engine):
+    domain = parse_domain_text(DUP_DOMAIN)
+    inst = Instance(domain, parse_problem_text(DUP_PROBLEM, domain))
+    assert engine.solve(inst).answer().steps == (("go", ("shop", "home")),)
+    assert BuiltinPlanner().solve(inst).answer().steps == (("go", ("shop", "home")),)
+
+
+def test_symk_runs_out_of_memory_with_exit_22_below_its_cudd_tables(rovers_p03):
+    planner = make_planner("symk")
+    try:
+        outcome = planner.solve(rovers_p03, bound=11, budget=Budget(memory_mib=200))
+    finally:
+        planner.close()
+    assert outcome.status is Status.MEMORY
+    with pytest.raises(PlannerLimit, match="memory limit of 200 MiB"):
+        outcome.answer()
+
+
+def _stand_in(tmp_path, code: int):
+    """A binary that reads its input and exits with `code`, as every search of the engine."""
+    path = tmp_path / f"exit{code}"
+    path.write_text(f"#!/bin/sh\ncat > /dev/null\nexit {code}\n")
+    path.chmod(path.stat().st_mode | stat.S_IEXEC)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("kind", "code", "status"),
+    [
+        ("fd", 11, Status.NONE),
+        ("fd", 12, None),  # A* is complete: "unsolved, incomplete" would be no proof, so it is an error
+        ("fd", 13, Status.NONE),
+        ("fd", 22, Status.MEMORY),
+        ("fd", 23, Status.TIME),
+        ("fd", 24, Status.MEMORY),
+        ("fd", 34, Status.UNSUPPORTED),
+        ("fd", 35, None),
+        ("symk", 11, Status.NONE),
+        ("symk", 12, Status.NONE),
+        ("symk", 13, None),  # not a code of SymK's returncodes.py
+        ("symk", 22, Status.MEMORY),
+        ("symk", 23, Status.TIME),
+        ("symk", 34, Status.UNSUPPORTED),
+        ("symk", 1, None),  # a plan and out of memory: only a portfolio or an anytime search says so
+    ],
+)
+def test_every_exit_code_is_mapped_explicitly(tmp_path, rovers_p03, kind, code, status):
+    engine = engines.FastDownward() if kind == "fd" else engines.SymK()
+    engine.binary = _stand_in(tmp_path, code)
+    try:
+        if status is None:
+            with pytest.raises(PlannerError, match=f"exit code {code}"):
+                engine.solve(rovers_p03.domain, rovers_p03.problem, 11)
+            return
+        result = engine.solve(rovers_p03.domain, rovers_p03.problem, 11)
+    finally:
+        engine.close()
+    assert result.status is status and result.steps is None
+    if status is Status.UNSUPPORTED and kind == "fd":
+        assert result.search == "astar(blind(), bound=11)"  # LM-cut unsupported: blind search tried next
+
+
+def test_a_timed_out_engine_is_a_stop_not_a_proof(tmp_path, rovers_p03):
+    path = tmp_path / "slow"
+    path.write_text("#!/bin/sh\nsleep 5\nexit 12\n")
+    path.chmod(path.stat().st_mode | stat.S_IEXEC)
+    engine = engines.SymK()
+    engine.binary = path
+    try:
+        result = engine.solve(rovers_p03.domain, rovers_p03.problem, 11, Budget.within(0.2))
+    finally:
+        engine.close()
+    assert result.status is Status.TIME
+
+
+def test_the_portfolio_answers_in_process_within_its_expansions_and_hands_over_the_rest(rovers_p03):
+    small = AutoPlanner(expansions=100_000)
+    assert small.solve(rovers_p03, bound=11).status is Status.NONE
+    assert small.handed_over == 0 and small._engine is None  # the engine was never started
+    tiny = AutoPlanner(expansions=1)
+    try:
+        outcome = tiny.solve(rovers_p03, bound=11)
+        assert outcome.status is Status.NONE and outcome.planner == "SymK"
+        assert tiny.handed_over == 1
+        assert tiny.solve(rovers_p03).answer().cost == 11
+    finally:
+        tiny.close()
