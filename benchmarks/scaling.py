@@ -56,6 +56,10 @@ import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from concretize.planning.fd import FastDownward
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).resolve().parent / "data"
@@ -74,17 +78,22 @@ GOALS = [f"goals-{k}" for k in range(3, 8)]
 TRACES = [f"traces-{n}" for n in (1, 2, 4, 8)]
 BTRACES = [f"btraces-{n}" for n in (1, 2, 4, 8)]
 SERIES = [f"rovers-{i}" for i in range(1, 11)] + [f"satellite-{i}" for i in range(1, 11)]
-CASES = GOALS + TRACES + BTRACES + SERIES
+GRIPPER = [f"gripper-{i}" for i in range(1, 4)]
+CASES = GOALS + TRACES + BTRACES + SERIES + GRIPPER
+REMOVED = {"rovers": "calibrated", "satellite": "calibrated", "gripper": "carry"}
+REFERENCE_LIMIT = 60.0  # seconds each reference engine gets per teacher problem
 
 HEADER = (
     "case",
     "planner",
     "steps",
     "s",
+    "ref fd/symk s",
     "x ref",
     "models",
     "C3",
     "cache/proven/split/search(refuted)",
+    "to engine (s)",
     "C3 s",
     "M~ s",
     "max call s",
@@ -107,6 +116,8 @@ def pool_of(case: str) -> tuple[Path, list[str]]:
     if kind in ("rovers", "satellite"):
         series = json.loads((POOLS / kind / "series.json").read_text())
         return POOLS / kind, [series.get(f"pfile{n}", f"pfile{n}")]
+    if kind == "gripper":
+        return POOLS / kind, [f"p0{n}"]
     raise SystemExit(f"unknown case '{case}' (choose from: {', '.join(CASES)})")
 
 
@@ -156,6 +167,39 @@ def run_learn(traces: Path, out: Path, planner: str, limit: float, src: Path | N
     return json.loads(manifest.read_text()), seconds, peak
 
 
+def case_reference(case: str) -> tuple[float | None, float | None]:
+    """Fast Downward's and SymK's seconds (translation included) solving the case's teacher problems
+    optimally in M*, each problem within REFERENCE_LIMIT (None: some problem was not solved).
+
+    The pools' problems are M*'s: the removed predicates have no atom in their initial states.
+    """
+    from concretize.planning.backends import Instance, make_planner
+    from concretize.planning.outcome import Budget
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+
+    pool, names = pool_of(case)
+    domain = parse_domain(CORPUS / pool.name.split("-")[0] / "domain.pddl")
+    removed = REMOVED[pool.name.split("-")[0]]
+    problems = [parse_problem(pool / f"{name}.pddl", domain) for name in names]
+    assert not any(a.predicate == removed for p in problems for a in p.init)
+    times: list[float | None] = []
+    for engine in ("fd", "symk"):
+        planner = make_planner(engine)
+        try:
+            total: float | None = 0.0
+            for problem in problems:
+                start = time.perf_counter()
+                outcome = planner.solve(Instance(domain, problem), budget=Budget.within(REFERENCE_LIMIT))
+                if outcome.stopped or total is None:
+                    total = None
+                    continue
+                total += time.perf_counter() - start
+            times.append(total)
+        finally:
+            planner.close()
+    return times[0], times[1]
+
+
 def reference_seconds() -> float:
     """Fast Downward solving IPC Rovers instance 5 in M* (translate + search), best of 2."""
     from concretize.planning.fd import FastDownward
@@ -183,8 +227,11 @@ def _get(d: dict, *path, default="-"):
     return d
 
 
-def row(case: str, planner: str, steps: list[int], manifest: dict, peak: float, ref: float, first):
+def row(case: str, planner: str, steps: list[int], manifest: dict, peak: float, refs: tuple, first):
     """One table row, and the run's candidate set (to compare with the case's first run).
+
+    `refs` is the case's reference, (Fast Downward's, SymK's) seconds for the teacher's problems
+    in M*; `x ref` is the run's time over the better of the two (the issue's target: at most 10).
 
     `C3 s` is all the time C3 took beyond replaying cached plans (searches, M~ bounds, the
     old distance oracle); `M~ s` the part spent on M~ alone (the split bound's M~ searches,
@@ -205,15 +252,21 @@ def row(case: str, planner: str, steps: list[int], manifest: dict, peak: float, 
         how, c3_seconds, max_call, expanded = f"{s['c3_cache_hits']}/-/-/-", "-", "-", "-"
         m_tilde = f"{phases['c3_oracle']:.1f}" if "c3_oracle" in phases else "-"
     seconds = s["seconds"]
+    known = [r for r in refs if r is not None]
+    ref = min(known) if known else None
+    ratio = "-" if ref is None else f"{seconds / ref:.1f}{'' if complete else '+'}"
+    engine = f"{c3.get('handed_over', 0)} ({c3.get('engine_seconds', 0.0):.1f})" if c3 else "-"
     cells = (
         case,
         planner,
         "+".join(map(str, steps)) if len(steps) <= 2 else f"{len(steps)}x{min(steps)}-{max(steps)}",
         f"{seconds:.1f}" if complete else f"{seconds:.0f}+",
-        f"{seconds / ref:.2f}" if complete else f"{seconds / ref:.0f}+",
+        "/".join("-" if r is None else f"{r:.2f}" for r in refs),
+        ratio,
         str(s["models_searched"]),
         str(s["c3_calls"]),
         how,
+        engine,
         c3_seconds,
         m_tilde,
         max_call,
@@ -273,13 +326,14 @@ def run(
             traces = Path(tmp) / case
             traces.mkdir()
             steps = trace_dir(case, traces)
+            refs = case_reference(case)
             first = None
             for planner in planners:
                 out = Path(tmp) / f"{case}-{planner}"
                 manifest, _, peak = run_learn(traces, out, planner, limit, src)
                 if f"{case}/{planner}" in earlier:
                     first = frozenset(frozenset(c) for c in earlier[f"{case}/{planner}"])
-                cells, cands = row(case, planner, steps, manifest, peak, ref_before, first)
+                cells, cands = row(case, planner, steps, manifest, peak, refs, first)
                 first = cands if first is None else first
                 found[f"{case}/{planner}"] = sorted(sorted(c) for c in cands)
                 rows.append(cells)
@@ -295,7 +349,7 @@ def run(
         save.write_text(json.dumps(found, indent=1) + "\n")
     print(table(rows))
     print()
-    print(f"reference: {ref_before:.2f} s before the cases, {ref_after:.2f} s after; `x ref` uses the first")
+    print(f"load reference (FD on Rovers 5 in M*): {ref_before:.2f} s before the cases, {ref_after:.2f} s after")
     for line in stops:
         print(line)
     for line in skipped:
@@ -308,7 +362,7 @@ def run(
 class _Pool:
     """A trace pool being made: teacher plans by Fast Downward, projected onto M~."""
 
-    def __init__(self, name: str, removed: frozenset[str], fd) -> None:
+    def __init__(self, name: str, removed: frozenset[str], fd: FastDownward) -> None:
         from concretize.strips.pddl_io import parse_domain
         from concretize.traces.projection import project_domain
 
@@ -320,16 +374,15 @@ class _Pool:
 
     def add(self, name: str, problem, limit: float) -> bool:
         """Solve `problem` in M* within `limit` seconds; on success add its trace."""
-        from concretize.planning.fd import PlannerLimit
+        from concretize.planning.outcome import Budget
         from concretize.strips.plans import Plan
         from concretize.traces.projection import project_problem
         from concretize.traces.teacher import make_trace
 
         start = time.perf_counter()
-        try:
-            result = self.fd.solve(self.domain, problem, time_limit=limit)
-        except PlannerLimit as exc:
-            note = {"status": f"no optimal plan from Fast Downward ({exc.reason})"}
+        result = self.fd.solve(self.domain, problem, budget=Budget.within(limit))
+        if result.steps is None:
+            note = {"status": f"no optimal plan from Fast Downward ({result.detail or result.status.value})"}
         else:
             note = {"status": "ok", "cost": result.cost, "fd_seconds": round(time.perf_counter() - start, 1)}
             projected = project_problem(problem, self.removed)
@@ -346,6 +399,7 @@ class _Pool:
         if target.exists():
             shutil.rmtree(target)
         write_trace_dir(target, self.incomplete, [t for t in self.traces if t.name in used])
+        (target / ".concretize.json").unlink()  # data of the repository: no output marker
         (target / "teacher.json").write_text(json.dumps(self.notes, indent=1) + "\n")
         for file, value in extra.items():
             (target / f"{file}.json").write_text(json.dumps(value, indent=1) + "\n")
@@ -387,10 +441,10 @@ def make_traces() -> None:
         generated = []
         planner = BuiltinPlanner()
         for _, p in problem_stream("rovers", GENERATED_SEED):
-            plan = planner.solve(Instance(pool.domain, p))
+            plan = planner.solve(Instance(pool.domain, p)).answer()
             if plan is None or len(plan.steps) not in GENERATED_STEPS:
                 continue
-            tilde = planner.solve(Instance(pool.incomplete, project_problem(p, pool.removed)))
+            tilde = planner.solve(Instance(pool.incomplete, project_problem(p, pool.removed))).answer()
             if tilde is None or tilde.cost >= plan.cost:
                 continue  # M~ explains it already: no information about the removed predicate
             if pool.add(f"gen-{p.name}", p, TEACHER_LIMIT):
@@ -398,8 +452,19 @@ def make_traces() -> None:
             if len(generated) == 8:
                 break
         pool.write(used | set(generated), series=series, generated={"names": generated})
-    fd.close()
     builtin_teacher_pool()
+    gripper_pool(fd)
+    fd.close()
+
+
+def gripper_pool(fd: FastDownward) -> None:
+    """gripper/: the corpus's IPC Gripper instances 1-3 (4, 6, 8 balls) without `carry`."""
+    from concretize.strips.pddl_io import parse_problem
+
+    pool = _Pool("gripper", frozenset({"carry"}), fd)
+    for i in range(1, 4):
+        pool.add(f"p0{i}", parse_problem(CORPUS / "gripper" / f"p0{i}.pddl", pool.domain), TEACHER_LIMIT)
+    pool.write({f"p0{i}" for i in range(1, 4)})
 
 
 def builtin_teacher_pool() -> None:
@@ -424,7 +489,11 @@ def builtin_teacher_pool() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("cases", nargs="*", help=f"cases to run (default all: {', '.join(CASES)})")
-    parser.add_argument("--planners", default="builtin,fd", help="comma-separated C3 planners (default builtin,fd)")
+    parser.add_argument(
+        "--planners",
+        default="builtin,auto",
+        help="comma-separated C3 planners: builtin, fd, symk, auto (default builtin,auto)",
+    )
     parser.add_argument("--limit", type=float, default=600.0, help="time limit of each run in seconds (default 600)")
     parser.add_argument("--src", type=Path, help="run the learner of this source tree (its src/ on PYTHONPATH)")
     parser.add_argument("--save", type=Path, help="write each run's candidate set to this JSON file")

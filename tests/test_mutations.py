@@ -11,6 +11,7 @@ HYPOTHESIS_EXAMPLES=N runs more of them.
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import re
@@ -103,7 +104,7 @@ def mutate_json(value, changes: list[tuple[int, int | str]]):
         if change == "delete":
             del parent[key]
         else:
-            parent[key] = ODD_VALUES[change]
+            parent[key] = copy.deepcopy(ODD_VALUES[change])  # never one shared list or dict in two places
     return value
 
 

@@ -206,10 +206,10 @@ class AutoPlanner(BuiltinPlanner):
 
     name = "auto"
 
-    def __init__(self, engine: str = AUTO_ENGINE, expansions: int = AUTO_EXPANSIONS) -> None:
+    def __init__(self, engine: str | None = None, expansions: int | None = None) -> None:
         super().__init__()
-        self.engine_name = engine
-        self.expansions = expansions
+        self.engine_name = AUTO_ENGINE if engine is None else engine
+        self.expansions = AUTO_EXPANSIONS if expansions is None else expansions
         self.handed_over = 0  # calls the engine answered
         self._engine: EnginePlanner | None = None
 
