@@ -12,34 +12,42 @@ under benchmarks/data/scaling (teacher plans optimal in M*, made by `--make-trac
   Fast Downward found no optimal plan for them within TEACHER_LIMIT while the pool was
   made, with its last K goals for the largest K it solved within SUFFIX_LIMIT
   (`series.json` in the pool says which);
-- `satellite-I`: the same for IPC Satellite without `calibrated` (the other domain).
+- `satellite-I`: the same for IPC Satellite without `calibrated` (the other domain);
+- `gripper-I`: IPC Gripper instance I (I = 1..3: 4, 6, 8 balls; the corpus's files) without
+  `carry`, one trace (11, 17, 23 steps).
 
 Each run is a fresh process (`python -m concretize.cli learn`, `--time-limit`, default
-600 s), once with the builtin planner and once with Fast Downward as C3's planner. The
-table has per run: trace lengths, seconds, and that time over the reference; models
+600 s), once per C3 planner of `--planners` (builtin, fd, symk, auto; default builtin and
+auto). Before a case's runs, its reference is measured: Fast Downward's `astar(lmcut())`
+and SymK's `sym_bd()` each solving the case's teacher problems optimally in M* (translation
+included, REFERENCE_LIMIT seconds per problem), shown as `ref fd/symk s`; `x ref` is a
+run's time over the better of the two. The
+table has per run: trace lengths, seconds, the reference and that time over it; models
 searched; C3 calls and how they were answered (replayed cached plan / proven task /
-split bound / search, of which refutations); the seconds of C3 beyond the replays, of
+split bound / search, of which refutations); the searches the portfolio handed to its
+engine (and their seconds in it); the seconds of C3 beyond the replays, of
 which on M~ alone (the split bound's M~ searches); the largest single search (seconds);
 the states C3's searches expanded (total, and the largest single call); peak memory of
-the run and its Fast Downward processes (MiB); the candidates, and whether they are the
+the run and its engine processes (MiB); the candidates, and whether they are the
 same as in the case's first run (with `--compare FILE`: as in the run that `--save FILE`
 recorded, e.g. with `--src`). A run stopped by its budget shows its time with a `+`
 and its candidate count with a `?`, and a line below the table says where it stopped
 (the C3 call and its step, how long that step had run, the states it had expanded).
 `--keep DIR` keeps each run's output (CASE-PLANNER/manifest.json) there.
 
-The reference, measured in the same run before the cases and again after them, is Fast
+The load reference, measured in the same run before the cases and again after them, is Fast
 Downward's `astar(lmcut())` solving IPC Rovers instance 5 in the complete model (the
-teacher's task for `goals-7`); ratios to it compare runs made under different loads.
+teacher's task for `goals-7`): it tells how loaded the machine was.
 `--src DIR` runs the learner of another source tree (e.g. an export of an older commit)
 with this script's cases, for before/after figures from one session; fields that tree's
 manifest lacks print as `-`.
 
 Run from the repository root, in the project's virtualenv:
 
-    python benchmarks/scaling.py                       # every case, both planners
+    python benchmarks/scaling.py                       # every case, builtin and auto
     python benchmarks/scaling.py goals-7 traces-8      # some cases
     python benchmarks/scaling.py --planners builtin --limit 120
+    python benchmarks/scaling.py gripper-3 satellite-7 --planners builtin,fd,symk,auto
     python benchmarks/scaling.py --make-traces         # rebuild the pools (Fast Downward, minutes)
 """
 

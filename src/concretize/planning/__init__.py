@@ -1,5 +1,5 @@
 """Classical planning on ground tasks: grounding, generous and strict execution, the admissible
-heuristics, the builtin A* and Fast Downward, behind one planner interface.
+heuristics, the builtin A*, Fast Downward and SymK, behind one planner interface.
 """
 
 PLANNERS = ("builtin", "fd", "symk", "auto")  # the optimal planners (planning/backends.py)
