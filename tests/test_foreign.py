@@ -76,7 +76,7 @@ def test_generators_are_deterministic_and_valid(benchmark):
     for problem in first:
         # The domain's validation reads the problem back as it was generated.
         assert parse_problem_text(problem_to_pddl(problem, domain), domain) == problem
-        plan = PLANNER.solve(Instance(domain, problem))
+        plan = PLANNER.solve(Instance(domain, problem)).answer()
         assert plan is not None and 2 <= plan.cost <= 14, problem.name
         assert evaluate_plan(domain, problem, plan.plan).success_strict
     assert len(kinds(benchmark)) == 2
