@@ -2,7 +2,9 @@
 
 Each file is a small edit of the bad-input corpus's valid base (`bad_inputs/ok/`): `- object`
 before other names, `(either ... object)`, types without :typing (IPC miconic), a type
-declared under object and under another type (IPC storage), a UTF-8 byte-order mark. The
+declared under object and under another type (IPC storage), a UTF-8 byte-order mark; and, as
+Fast Downward's translator reads them, each with a warning (LENIENT): a goal before the init,
+requirements and constants a domain uses without declaring them. The
 command line accepts each; the model read is the one the file means; and `learn` on a trace
 directory whose domain says `- object` on every argument finds what it finds without them.
 """
@@ -12,11 +14,13 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import warnings
 from pathlib import Path
 
 import pytest
 
 from concretize import cli
+from concretize.errors import InputWarning
 from concretize.learning.candidates import read_candidates
 from concretize.strips.model import OBJECT, TypedName
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
@@ -35,19 +39,44 @@ CHECKS = {
     "domain/byte-order-mark.pddl": ["problem/byte-order-mark.pddl", "--plan", "plan/byte-order-mark.plan"],
     "domain/gripper-object.pddl": ["problem/gripper-1.pddl"],
     "../bad_inputs/ok/domain.pddl": ["problem/object-before-names.pddl", "--plan", "plan/byte-order-mark.plan"],
+    "../bad_inputs/ok/domain.pddl ": ["problem/goal-before-init.pddl", "--plan", "plan/byte-order-mark.plan"],
+}
+
+
+# Read as Fast Downward's translator reads them, each assumption with a warning naming its line.
+LENIENT = {
+    "domain/not-without-requirement.pddl": [
+        "domain/not-without-requirement.pddl:21: the negative literal (not (free ?r)) in the precondition of action "
+        "'drop' needs the requirement :negative-preconditions, which the domain does not declare; read as declared"
+    ],
+    "domain/equality-without-requirement.pddl": [
+        "domain/equality-without-requirement.pddl:13: the equality (= ?from ?to) in the precondition of action "
+        "'move' needs the requirement :equality, which the domain does not declare; read as declared"
+    ],
+    "domain/constant-not-declared.pddl": [
+        "domain/constant-not-declared.pddl:13: constant 'garage' in the precondition of action 'move' is not "
+        "declared in (:constants ...); read as a constant of type room"
+    ],
+    "domain/constants-without-section.pddl": [
+        "domain/constants-without-section.pddl:12: constant 'hall' in the precondition of action 'move' is not "
+        "declared in (:constants ...); read as a constant of type room",
+        "domain/constants-without-section.pddl:12: the negative literal (not (door ?to hall)) in the precondition of "
+        "action 'move' needs the requirement :negative-preconditions, which the domain does not declare; read as "
+        "declared",
+    ],
 }
 
 
 def test_every_valid_input_is_checked():
     files = {str(p.relative_to(VALID)) for sub in ("domain", "problem", "plan") for p in (VALID / sub).iterdir()}
-    used = set(CHECKS) | {a for args in CHECKS.values() for a in args if not a.startswith("--")}
+    used = set(CHECKS) | set(LENIENT) | {a for args in CHECKS.values() for a in args if not a.startswith("--")}
     assert files - used == {"problem/gripper-2.pddl"}  # read by the learn test below
 
 
 @pytest.mark.parametrize("domain", sorted(CHECKS))
 def test_check_accepts_it(domain, monkeypatch, capsys):
     monkeypatch.chdir(VALID)
-    code = cli.main(["check", domain, *CHECKS[domain]])
+    code = cli.main(["check", domain.strip(), *CHECKS[domain]])
     out = capsys.readouterr()
     assert code == 0, out.err
     assert out.err == ""
@@ -153,3 +182,41 @@ def test_learn_with_object_annotations_finds_the_candidates_found_without(tmp_pa
         (TypedName("?a1"),),
         (TypedName("?a1"), TypedName("?a2")),
     ]
+
+
+@pytest.mark.parametrize("domain", sorted(LENIENT))
+def test_check_accepts_what_planners_accept_and_warns_of_each_assumption(domain, monkeypatch, capsys):
+    monkeypatch.chdir(VALID)
+    code = cli.main(["check", domain, "../bad_inputs/ok/problem.pddl"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    assert out.err.splitlines() == [f"concretize: warning: {w}" for w in LENIENT[domain]]
+
+
+def test_what_a_domain_uses_without_declaring_it_is_in_the_model_read():
+    base = parse_domain(OK / "domain.pddl")
+    with pytest.warns(InputWarning):
+        negative = _domain("not-without-requirement.pddl")
+    assert negative.requirements == base.requirements | {":negative-preconditions"}
+    assert [str(a) for a in negative.operator("drop").pre_neg] == ["(free ?r)"]
+    with pytest.warns(InputWarning):
+        equality = _domain("equality-without-requirement.pddl")
+    assert ":equality" in equality.requirements
+    assert equality.operator("move").equalities == (("?from", "?to", False),)
+    with pytest.warns(InputWarning):
+        constant = _domain("constant-not-declared.pddl")
+    assert {c.name: c.types for c in constant.constants} == {"garage": ("room",), "hall": ("room",)}
+    with pytest.warns(InputWarning):
+        no_section = _domain("constants-without-section.pddl")
+    assert no_section.constants == (TypedName("hall", ("room",)),)
+    for domain in (negative, equality, constant, no_section):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # the model as written declares all of it
+            _round_trips(domain)
+
+
+def test_a_problem_with_its_goal_before_its_init_is_the_same_problem():
+    domain = parse_domain(OK / "domain.pddl")
+    assert parse_problem(VALID / "problem" / "goal-before-init.pddl", domain) == parse_problem(
+        OK / "problem.pddl", domain
+    )

@@ -91,3 +91,16 @@ class Interrupted(KeyboardInterrupt):
 def line_of(text: str, offset: int) -> int:
     """1-based line number of character `offset` in `text`."""
     return text.count("\n", 0, max(offset, 0)) + 1
+
+
+class InputWarning(UserWarning):
+    """Input read as planners read it rather than refused: what was assumed, `FILE:LINE: ...`."""
+
+
+def warn_input(message: str, file: str | None = None, line: int | None = None) -> None:
+    """Warn of an assumption made on reading `file` (at `line`); the command line prints it as
+    `concretize: warning: FILE:LINE: message`, once per message."""
+    import warnings
+
+    where = f"{file}:{line}: " if file and line else f"{file}: " if file else ""
+    warnings.warn(InputWarning(where + message), stacklevel=2)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 from collections.abc import Sequence
 
 from concretize import __version__
-from concretize.errors import EXIT_OK, ConcretizeError, SettingError
+from concretize.errors import EXIT_OK, ConcretizeError, InputWarning, SettingError
 
 # Modules that add subcommands, in the order of `concretize --help`: each defines
 # `register(subparsers)`, which adds its parsers with `set_defaults(func=...)`; imports
@@ -41,11 +42,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """`concretize: warning: ...` on stderr for an `InputWarning`; Python's form for any other warning."""
+    if issubclass(category, InputWarning):
+        print(f"concretize: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `concretize` script."""
     from concretize.cli.signals import interrupted_exit_code, stop_on_signals
     from concretize.outputs import release_all
 
+    warnings.showwarning = _show_warning
     parser = build_parser()
     args = parser.parse_args(argv)
     with stop_on_signals():

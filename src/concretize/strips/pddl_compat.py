@@ -17,6 +17,10 @@ across lines), and is undone when `pddl_io` converts the package's objects:
   cost function; it is added, and dropped again on conversion.
 - an action without :precondition or :effect (both optional in PDDL): the package
   cannot build it; an empty `()` one is added.
+- requirements and constants a domain uses without declaring them, as Fast Downward's
+  translator reads them (`validation.Lenient`, found on a first parse): the requirements
+  are declared, the constants added to (:constants ...) (a new one after (:types ...)),
+  and they stay in the model, as if the file had declared them.
 
 The text given is already lower-cased with comments blanked out (`pddl_io`). Each
 rewrite is one linear pass; none moves a line, so the parser's lines are the file's.
@@ -58,8 +62,11 @@ class ReadableDomain:
     added: frozenset[str]
 
 
-def readable_domain(text: str) -> ReadableDomain:
-    """Rewrite a lower-cased, comment-free domain into text the `pddl` package reads (see the module)."""
+def readable_domain(
+    text: str, implied: tuple[str, ...] = (), constants: dict[str, str] | None = None
+) -> ReadableDomain:
+    """Rewrite a lower-cased, comment-free domain into text the `pddl` package reads (see the module);
+    `implied` requirements and `constants` (name -> type) are declared as if the file did."""
     unchanged = ReadableDomain(text, text, None, frozenset())  # for what the parser will refuse anyway
     define = _DOMAIN_DEF.search(text)
     if define is None:  # not a domain: the parser says what it is
@@ -87,22 +94,38 @@ def readable_domain(text: str) -> ReadableDomain:
     added = [":typing"] if ":typing" not in declared else []
     if ":action-costs" in declared and ":numeric-fluents" not in declared:
         added.append(":numeric-fluents")
+    declare = [*added, *(r for r in implied if r not in declared)]
     if requirements:
-        if added:
-            edits.append((requirements.end(), requirements.end(), " " + " ".join(added)))
+        if declare:
+            edits.append((requirements.end(), requirements.end(), " " + " ".join(declare)))
         declaration_at = requirements_end + 1
     else:
-        edits.append((define.end(), define.end(), f" (:requirements {' '.join(added)})"))
+        edits.append((define.end(), define.end(), f" (:requirements {' '.join(declare)})"))
         declaration_at = define.end()
     if placeholder:
         if types:
             edits.append((types_end, types_end, f" {placeholder}"))
         else:
             edits.append((declaration_at, declaration_at, f" (:types {placeholder})"))
+    if constants:
+        edits.append(_constants_edit(text, constants, types_end + 1 if types else declaration_at))
     edits += _empty_action_parts(text, define.end())
     rewritten = _apply(text, edits)
     shown = rewritten.replace(placeholder, OBJECT) if placeholder else rewritten
     return ReadableDomain(rewritten, shown, placeholder, frozenset(added))
+
+
+_CONSTANTS = re.compile(r"\(\s*:constants" + _END)
+
+
+def _constants_edit(text: str, constants: dict[str, str], after_types: int) -> tuple[int, int, str]:
+    """`constants` (name -> type; `object` untyped) into (:constants ...), or a new section after (:types ...)."""
+    entries = " ".join(name if t == OBJECT else f"{name} - {t}" for name, t in constants.items())
+    section = _CONSTANTS.search(text)
+    if section:
+        close = text.find(")", section.end())
+        return (close, close, f" {entries}")
+    return (after_types, after_types, f" (:constants {entries})")
 
 
 def _placeholder(text: str) -> str:

@@ -3,10 +3,13 @@
 Reading: the text is lower-cased (PDDL is case-insensitive; the `pddl` grammar
 is not), a byte-order mark dropped, a domain rewritten where the package refuses
 valid PDDL (`concretize.strips.pddl_compat`, which keeps every line), and parsed
-with the `pddl` package's grammar into a parse tree that keeps lines, on which
+with the `pddl` package's grammar (a problem's last sections in any order) into a parse
+tree that keeps lines, on which
 `concretize.strips.validation` checks what the package leaves out; the package's
 own transformer then builds its objects, which are converted into
-`concretize.strips.model` objects (the rewrite undone) and validated again.
+`concretize.strips.model` objects (the rewrite undone) and validated again. A domain that
+uses requirements or constants it does not declare is read a second time with them declared
+(`validation.Lenient`), with a warning per assumption (`errors.warn_input`).
 Writing goes back through `pddl` objects and its formatter, so a written model
 re-reads as the same model.
 """
@@ -23,7 +26,7 @@ from pathlib import Path
 from lark import Lark, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
-from concretize.errors import InputError, UnsupportedFeatureError, line_of
+from concretize.errors import InputError, UnsupportedFeatureError, line_of, warn_input
 from concretize.strips import validation
 from concretize.strips.model import (
     OBJECT,
@@ -37,14 +40,27 @@ from concretize.strips.model import (
 )
 from concretize.strips.pddl_compat import ReadableDomain, readable_domain
 
+# The one change to the package's grammar: a problem's (:init ...), (:goal ...) and (:metric ...)
+# in any order, as planners read them (the package's transformer takes them by name).
+_PROBLEM_RULE = (
+    "problem:           LPAR DEFINE problem_def problem_domain [requirements] [objects] init goal [metric_spec] RPAR"
+)
+_PROBLEM_ANY_ORDER = """problem: LPAR DEFINE problem_def problem_domain [requirements] [objects] _problem_body RPAR
+_problem_body: init goal [metric_spec] | goal init [metric_spec] | init metric_spec goal | goal metric_spec init
+             | metric_spec init goal | metric_spec goal init"""
+
 
 @cache
 def _grammar() -> Lark:
-    """The `pddl` package's grammar as one parser, built once: positions kept, no transformer."""
+    """The `pddl` package's grammar as one parser, built once: positions kept, no transformer; a problem's
+    last sections in any order (`_PROBLEM_RULE`)."""
     from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
 
+    grammar = GRAMMAR_FILE.read_text()
+    if _PROBLEM_RULE not in grammar:
+        raise RuntimeError("the `pddl` package's grammar has changed: its problem rule is not the one expected")
     return Lark(
-        GRAMMAR_FILE.read_text(),
+        grammar.replace(_PROBLEM_RULE, _PROBLEM_ANY_ORDER),
         parser="lalr",
         import_paths=[PARSERS_DIRECTORY],
         start=["domain", "problem"],
@@ -307,7 +323,14 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
     readable = readable_domain(text)
     with _nesting_guard(file):
         tree = _tree("domain", readable.text, file, readable.shown)
-        validation.check_domain_tree(tree, readable.shown, file)
+        lenient = validation.check_domain_tree(tree, readable.shown, file)
+        if lenient:  # read again with what the file uses declared, as planners read it
+            for message, line in lenient.warnings():
+                warn_input(message, file, line)
+            constants = {name: t for name, (t, _, _) in lenient.constants.items()}
+            readable = readable_domain(text, tuple(lenient.requirements), constants)
+            tree = _tree("domain", readable.text, file, readable.shown)
+            validation.check_domain_tree(tree, readable.shown, file)
         domain = _convert_domain(_transform("domain", tree, file), readable, file)
     validation.check_domain(domain, readable.shown, file)
     return domain

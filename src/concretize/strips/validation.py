@@ -8,11 +8,18 @@ sections out of order, unknown requirements) from the parser's state. After
 conversion, `check_domain` / `check_problem` check the model: predicates, arities,
 variables, objects and their types. Every failure is an `InputError` naming the file,
 the line and the problem.
+
+Where a domain evidently uses a requirement it does not declare (a negative precondition
+without :negative-preconditions, an equality without :equality) or a constant it does not
+declare in (:constants ...), the tree check does not refuse it: `check_domain_tree` returns
+what it assumed (`Lenient`), which `pddl_io` declares (`pddl_compat`) and warns of, naming
+the line, as Fast Downward's translator reads such files.
 """
 
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass, field
 
 from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, UnexpectedToken
@@ -390,8 +397,10 @@ class _Stop:
             if later is None:
                 return self.error(f"the {kind} has no ({missing[0]} ...) section", None)
             head, paren = missing[0], line_of(self.text, later.start())
+        listed = ", ".join(order) if kind == "domain" else ", ".join(order[:3]) + ", then " + ", ".join(order[3:])
+        any_order = "" if kind == "domain" else " in any order"
         return self.error(
-            f"({head} ...) is out of place: the sections of a {kind} come in the order {', '.join(order)}", paren
+            f"({head} ...) is out of place: the sections of a {kind} come in the order {listed}{any_order}", paren
         )
 
     def in_section(self, terminals: dict[str, str]) -> InputError:
@@ -444,11 +453,41 @@ def _typed(items: list) -> list[tuple[Token, list[Token]]]:
     return result + [(name, []) for name in pending]
 
 
+@dataclass
+class Lenient:
+    """What a domain's tree check assumed rather than refused: requirements the domain uses without
+    declaring them, and constants it uses without declaring them (name -> type), each with the first
+    line that uses it."""
+
+    requirements: dict[str, tuple[int | None, str]] = field(default_factory=dict)  # -> (line, the use)
+    constants: dict[str, tuple[str, int | None, str]] = field(default_factory=dict)  # -> (type, line, where)
+
+    def __bool__(self) -> bool:
+        return bool(self.requirements or self.constants)
+
+    def warnings(self) -> list[tuple[str, int | None]]:
+        """(message, line) per assumption, in the order of the lines."""
+        found = [
+            (f"{use} needs the requirement {r}, which the domain does not declare; read as declared", line)
+            for r, (line, use) in self.requirements.items()
+        ]
+        found += [
+            (
+                f"constant '{name}' in {where} is not declared in (:constants ...); read as a constant of type {t}",
+                line,
+            )
+            for name, (t, line, where) in self.constants.items()
+        ]
+        return sorted(found, key=lambda w: (w[1] or 0, w[0]))
+
+
 class _TreeChecks:
     """The checks shared by domains and problems, on one file's parse tree."""
 
     def __init__(self, tree: Tree, text: str, file: str, kind: str, inherited: frozenset[str] = frozenset()) -> None:
         self.text, self.file, self.kind = text, file, kind
+        self.lenient = Lenient()
+        self.signatures: dict[str, list[str]] = {}  # a domain's predicates: the first type of each argument
         self.sections = [c for c in tree.children if isinstance(c, Tree)]
         self.requirements = self.check_requirements() | inherited
         self.check_names()
@@ -540,10 +579,7 @@ class _TreeChecks:
                     f"a negation of a compound formula (not ({kids[2].children[1]} ...))", where, node
                 )
             if inner.children[1] != "=" and not self.requirements & {":negative-preconditions", ":adl"}:
-                raise self.error(
-                    f"the negative literal {self.show(node)} in {where} needs the requirement :negative-preconditions",
-                    node,
-                )
+                self.imply(":negative-preconditions", f"the negative literal {self.show(node)} in {where}", node)
             self.atom(inner, where)
         elif head in _CONDITION_FEATURES:
             raise self.unsupported(_CONDITION_FEATURES[head], where, node)
@@ -563,15 +599,23 @@ class _TreeChecks:
             if self.constants is None:
                 raise self.unsupported(f"the equality {self.show(node)}", where, node)
             if not self.requirements & {":equality", ":adl"}:
-                raise self.error(f"the equality {self.show(node)} in {where} needs the requirement :equality", node)
-        self.terms(node.children[2:-1], where)
+                self.imply(":equality", f"the equality {self.show(node)} in {where}", node)
+        self.terms(node.children[2:-1], where, self.signatures.get(str(head), []))
 
-    def terms(self, terms: list, where: str) -> None:
-        for term in terms:
+    def imply(self, requirement: str, use: str, node: Tree) -> None:
+        """A domain uses `requirement` without declaring it: assumed (`Lenient`); in a problem, an error."""
+        if self.kind != "domain":
+            raise self.error(f"{use} needs the requirement {requirement}", node)
+        self.lenient.requirements.setdefault(requirement, (_line(node), use))
+
+    def terms(self, terms: list, where: str, types: list[str] = ()) -> None:
+        """Constants among `terms` are declared; in a domain, an undeclared one is assumed, of the type of its
+        place in `types` (a predicate's argument types)."""
+        for i, term in enumerate(terms):
             if isinstance(term, Tree) and self.constants is not None and term.children[0] not in self.constants:
-                raise self.error(
-                    f"unknown constant '{term.children[0]}' in {where} (not a parameter or a domain constant)", term
-                )
+                name = str(term.children[0])
+                t = types[i] if i < len(types) else OBJECT
+                self.lenient.constants.setdefault(name, (t, _line(term), where))
 
 
 class _DomainChecks(_TreeChecks):
@@ -583,6 +627,11 @@ class _DomainChecks(_TreeChecks):
         entries = self.typed(constants.children[2], "constant", "(:constants ...)") if constants else []
         self.constants = frozenset(str(name) for name, _ in entries)
         self.check_declarations("predicates", "predicate")
+        predicates = self.section("predicates")
+        for item in (i for i in (predicates.children[2:-1] if predicates else []) if isinstance(i, Tree)):
+            self.signatures[str(item.children[1])] = [
+                str(types[0]) if types else OBJECT for _, types in _typed(item.children[2].children)
+            ]
         self.check_declarations("functions", "function")
         actions: dict[str, Tree] = {}
         for section in self.sections:
@@ -701,9 +750,12 @@ class _DomainChecks(_TreeChecks):
             )
 
 
-def check_domain_tree(tree: Tree, text: str, file: str) -> None:
-    """Check a domain's parse tree (the `pddl` grammar's, with positions) before the `pddl` transformer runs."""
-    _DomainChecks(tree, text, file, "domain").check()
+def check_domain_tree(tree: Tree, text: str, file: str) -> Lenient:
+    """Check a domain's parse tree (the `pddl` grammar's, with positions) before the `pddl` transformer runs;
+    returns what it assumed rather than refused (requirements and constants used, not declared)."""
+    checks = _DomainChecks(tree, text, file, "domain")
+    checks.check()
+    return checks.lenient
 
 
 def check_problem_tree(tree: Tree, text: str, domain: Domain, file: str) -> None:

@@ -1,4 +1,4 @@
-; (= ...) without :equality
+; 'garage' is used as a constant and not declared: read as a domain constant of type room, with a warning
 (define (domain delivery)
   (:requirements :strips :typing)
   (:types room box robot - object)
@@ -10,7 +10,7 @@
                (door ?x ?y - room))
   (:action move
     :parameters (?r - robot ?from ?to - room)
-    :precondition (and (at ?r ?from) (door ?from ?to) (not (= ?from ?to)))
+    :precondition (and (at ?r ?from) (door ?from garage))
     :effect (and (at ?r ?to) (not (at ?r ?from))))
   (:action pick
     :parameters (?r - robot ?b - box ?x - room)

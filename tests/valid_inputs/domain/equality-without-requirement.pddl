@@ -1,4 +1,4 @@
-; negative precondition without :negative-preconditions
+; (= ...) without :equality: read as declared, with a warning
 (define (domain delivery)
   (:requirements :strips :typing)
   (:types room box robot - object)
@@ -10,7 +10,7 @@
                (door ?x ?y - room))
   (:action move
     :parameters (?r - robot ?from ?to - room)
-    :precondition (and (at ?r ?from) (door ?from ?to))
+    :precondition (and (at ?r ?from) (door ?from ?to) (not (= ?from ?to)))
     :effect (and (at ?r ?to) (not (at ?r ?from))))
   (:action pick
     :parameters (?r - robot ?b - box ?x - room)
@@ -18,5 +18,5 @@
     :effect (and (holding ?r ?b) (not (in ?b ?x)) (not (free ?r))))
   (:action drop
     :parameters (?r - robot ?b - box ?x - room)
-    :precondition (and (at ?r ?x) (holding ?r ?b) (not (free ?r)))
+    :precondition (and (at ?r ?x) (holding ?r ?b))
     :effect (and (in ?b ?x) (free ?r) (not (holding ?r ?b)))))

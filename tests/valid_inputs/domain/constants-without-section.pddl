@@ -1,8 +1,7 @@
-; 'garage' is neither a parameter nor a domain constant
+; a constant used without a (:constants ...) section and :negative-preconditions undeclared: both with a warning
 (define (domain delivery)
   (:requirements :strips :typing)
   (:types room box robot - object)
-  (:constants hall - room)
   (:predicates (at ?r - robot ?x - room)
                (in ?b - box ?x - room)
                (holding ?r - robot ?b - box)
@@ -10,7 +9,7 @@
                (door ?x ?y - room))
   (:action move
     :parameters (?r - robot ?from ?to - room)
-    :precondition (and (at ?r ?from) (door ?from garage))
+    :precondition (and (at ?r ?from) (door ?from ?to) (not (door ?to hall)))
     :effect (and (at ?r ?to) (not (at ?r ?from))))
   (:action pick
     :parameters (?r - robot ?b - box ?x - room)

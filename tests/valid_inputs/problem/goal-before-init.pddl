@@ -1,4 +1,4 @@
-; (:init ...) after (:goal ...)
+; (:goal ...) before (:init ...): as planners read it
 (define (problem deliver-one)
   (:domain delivery)
   (:objects kitchen - room
