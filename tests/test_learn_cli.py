@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -137,3 +138,28 @@ def test_show_takes_a_number_or_all(trace_dir, tmp_path, capsys):
         main(["learn", "--traces", str(trace_dir), "--show", "some", "--out", str(tmp_path / "c")])
     assert info.value.code == 2
     assert "expected a number or 'all', got 'some'" in capsys.readouterr().err
+
+
+def test_os_shows_the_candidates_that_fail_an_earlier_trace_with_less_weight(tmp_path, capsys):
+    """What the README says beside the options table: OS can keep candidates that fail an earlier trace
+    (the printer without `printed`, tests/test_learning.py), shows them, weighs them less, counts them."""
+    from helpers import DOMAINS
+
+    traces = tmp_path / "printer"
+    problems = []
+    for k, n in ((1, 3), (2, 2)):  # traces are read in the order of their names: printer-3 first, as t1
+        problems.append(tmp_path / f"t{k}.pddl")
+        problems[-1].write_text((DOMAINS / f"printer-{n}.pddl").read_text())
+    argv = ["traces", "--domain", str(DOMAINS / "printer.pddl"), "--remove", "printed", *map(str, problems)]
+    assert main([*argv, "--out", str(traces)]) == 0
+    capsys.readouterr()
+    argv = ["learn", "--traces", str(traces), "--method", "os", "--max-arity", "0", "--max-changes", "4"]
+    assert main([*argv, "--out", str(tmp_path / "c")]) == 0
+    out = capsys.readouterr().out
+    blocks = out.split("candidate ")[1:]
+    failing = [b for b in blocks if "    fails earlier trace(s): t1\n" in b]
+    passing = [b for b in blocks if "fails earlier" not in b]
+    assert len(failing) == 1 and len(passing) == 1
+    weight = {b: float(b.split("weight ")[1].split(",")[0]) for b in blocks}
+    assert weight[failing[0]] < weight[passing[0]]
+    assert re.search(r"^  fail an earlier trace +1$", out, re.MULTILINE)

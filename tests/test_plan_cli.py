@@ -104,7 +104,23 @@ def test_evaluate_judges_plans_in_the_true_model(setup, capsys):
     assert "generous execution: goal NOT reached" in out
     # Which fragile item the default plan stacks on is a planner tie; that it does is not.
     assert re.search(r"step \d+ \(stack \w+ (vase|glass) box\d\) fails, unmet \(not_fragile (vase|glass)\)", out)
-    assert "optimal cost 8: cost increase -1" in out
+    assert "optimal cost 8: no cost increase, the plan does not reach the goal" in out  # not -1
+
+
+def test_evaluate_on_an_empty_plan_reports_no_cost_increase(setup, tmp_path, capsys):
+    empty = tmp_path / "empty.plan"
+    empty.write_text("; no steps\n")
+    argv = ["evaluate", "--true-domain", DOMAIN, "--problem", DEMO, "--plan", str(empty)]
+    assert main(argv) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out[1:] == [
+        "  generous execution: goal NOT reached",
+        "  strict execution: no steps, goal NOT reached",
+        "  optimal cost 8: no cost increase, the plan does not reach the goal",
+    ]
+    assert main([*argv, "--json"]) == 1
+    result = json.loads(capsys.readouterr().out)
+    assert (result["cost"], result["optimal_cost"], result["cost_increase"]) == (0, 8, None)
 
 
 @pytest.mark.slow

@@ -299,7 +299,7 @@ def test_learning_from_python_gives_the_same_candidates(session):
     assert len(lines) == 6
     assert all(line.startswith("0.2 ['+ predicate ") for line in lines[:5])
     assert [d.strip() for d in diffs] == [d for line in lines[:5] for d in ast.literal_eval(line.split(" ", 1)[1])]
-    searched = re.search(r"^  models searched +(\d+)$", cli, re.MULTILINE).group(1)
+    searched = re.search(r"^  models searched +([\d,]+)$", cli, re.MULTILINE).group(1).replace(",", "")
     assert lines[5] == f"{searched} True"
 
 
@@ -552,7 +552,7 @@ def test_stated_option_defaults_are_the_parsers():
 
 def test_stated_constants_are_the_programs():
     """Figures of the prose that are constants of the program, not output of a block."""
-    from concretize.cli.progress import ProgressLine
+    from concretize.cli.progress import ProgressLine, Ticker
     from concretize.evaluation.robot_packing import complete_domain
     from concretize.robust.compile_pff import PFF_LIMITS
 
@@ -567,6 +567,14 @@ def test_stated_constants_are_the_programs():
         **dict.fromkeys(("vertical_grasp", "place", "place_on"), 2),
     }
     assert ProgressLine(io.StringIO()).interval == 5.0
+    claims(
+        "on a terminal it is rewritten in place, otherwise it is one line every 5 seconds (`solve`, `traces` and "
+        "`suggest` write none in their first 5 seconds).",
+        "OS judges iteration k's models on trace k only, so it can keep candidates that fail an earlier trace: "
+        "`learn` prints them with `fails earlier trace(s): NAME`, their weight counts only the traces they pass "
+        "(so they weigh less), and the summary counts them (`fail an earlier trace`).",  # tests/test_learn_cli.py
+    )
+    assert Ticker(lambda: "", io.StringIO()).interval == 5.0
     assert PFF_LIMITS == {"operators": 50, "predicates": 50, "arity": 5, "plan length": 100}
 
 

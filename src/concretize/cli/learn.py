@@ -96,9 +96,13 @@ def summary_lines(result) -> list[str]:
     rows = [
         ("method", s.method),
         ("traces", s.traces),
-        ("models searched", n),
-        ("models generated", s.models_generated),
-        ("C3 searches", f"{s.c3_calls} (+{s.c3_cache_hits} refuted by a cached cheaper plan)"),
+        ("models searched", f"{n:,}"),
+    ]
+    if s.method == "bf":  # BF judges most models by the failures of the models they extend (docs/search.md)
+        rows.append(("of them tested", f"{s.tests:,} (the others refuted by a failing model they extend)"))
+    rows += [
+        ("models generated", f"{s.models_generated:,}"),
+        ("C3 searches", f"{s.c3_calls:,} (+{s.c3_cache_hits:,} refuted by a cached cheaper plan)"),
         ("candidates", len(result.candidates)),
         ("time", f"{s.seconds:.2f} s ({per:.2f} ms per model searched)"),
         ("complete", "yes" if s.complete else f"no: {s.stop_reason} (candidates not proven minimal)"),

@@ -191,14 +191,18 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         print(f"  generous execution: {'goal reached' if ev.success_ge else 'goal NOT reached'}")
         if ev.success_strict:
             print("  strict execution: every step applicable, goal reached")
+        elif not len(plan):
+            print("  strict execution: no steps, goal NOT reached")
         elif ev.failed_step is None:
             print("  strict execution: every step applicable, goal NOT reached")
         else:
             print(f"  strict execution: step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}")
         if ev.optimal_cost is None:
             print("  the problem has no plan in this model")
+        elif ev.cost_increase is None:
+            print(f"  optimal cost {ev.optimal_cost}: no cost increase, the plan does not reach the goal")
         else:
-            print(f"  optimal cost {ev.optimal_cost}: cost increase {ev.cost - ev.optimal_cost:+d}")
+            print(f"  optimal cost {ev.optimal_cost}: cost increase {ev.cost_increase:+d}")
     return EXIT_OK if ev.success_ge else EXIT_NEGATIVE
 
 

@@ -10,6 +10,7 @@ from concretize.errors import EXIT_NEGATIVE, EXIT_OK, InputError
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    from concretize.cli.progress import Ticker
     from concretize.outputs import prepare_file
     from concretize.planning.backends import Instance, make_planner
     from concretize.strips.pddl_io import parse_domain, parse_problem
@@ -19,7 +20,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
     domain = parse_domain(args.domain)
     problem = parse_problem(args.problem, domain)
     planner = make_planner(args.planner)
-    result = planner.solve(Instance(domain, problem), bound=args.bound).answer()
+    what = f"a plan cheaper than {args.bound}" if args.bound is not None else "an optimal plan"
+    with Ticker(lambda: f"solve: searching {what} ({args.planner})"):
+        result = planner.solve(Instance(domain, problem), bound=args.bound).answer()
     if result is None:
         what = f"no plan cheaper than {args.bound}" if args.bound is not None else "the problem is unsolvable"
         print(what)

@@ -17,6 +17,7 @@ LEGEND = (
 
 def cmd_suggest(args: argparse.Namespace) -> int:
     from concretize.api import suggest
+    from concretize.cli.progress import Ticker
     from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
     from concretize.learning.candidates import read_candidates
 
@@ -34,9 +35,10 @@ def cmd_suggest(args: argparse.Namespace) -> int:
         pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed)
         if len(pool) < count:
             print(f"note: the {args.generate} generator has only {len(pool)} distinct problems; ranking those")
-        result = suggest(
-            cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds, time_limit=args.time_limit
-        )
+        with Ticker(lambda: f"suggest: ranking {len(pool)} problems"):
+            result = suggest(
+                cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds, time_limit=args.time_limit
+            )
         if args.out:
             out = Path(args.out)
             out.mkdir(parents=True, exist_ok=True)
@@ -44,7 +46,8 @@ def cmd_suggest(args: argparse.Namespace) -> int:
             for name, problem, _ in pool:
                 (out / f"{name}.pddl").write_text(problem_to_pddl(problem, complete))
     else:
-        result = suggest(cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit)
+        with Ticker(lambda: f"suggest: ranking {len(args.problems)} problems"):
+            result = suggest(cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit)
     code = EXIT_OK if result.complete else EXIT_PARTIAL
     shown = result.ranked if args.top is None else result.ranked[: args.top]
     if args.json:

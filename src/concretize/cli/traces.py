@@ -44,6 +44,7 @@ def cmd_remove(args: argparse.Namespace) -> int:
 
 
 def cmd_traces(args: argparse.Namespace) -> int:
+    from concretize.cli.progress import Ticker
     from concretize.outputs import MARKER, prepare_dir
     from concretize.planning.backends import make_planner
     from concretize.strips.pddl_io import parse_domain, parse_problem
@@ -70,8 +71,16 @@ def cmd_traces(args: argparse.Namespace) -> int:
     check_removable(domain, names, problems, domain_file=args.domain)
     named = [(Path(p).stem, problem) for p, problem in problems]
     planner = make_planner(args.planner)
+    at = {"name": "", "k": 0}
+
+    def working_on(name: str) -> None:
+        at["name"], at["k"] = name, at["k"] + 1
+
+    verb = "solving" if args.plans is None else "checking that the plan is optimal:"
+    ticker = Ticker(lambda: f"traces: {verb} '{at['name']}' in M* ({at['k']} of {len(named)})")
     if args.plans is None:
-        incomplete, traces = teacher_traces(domain, names, named, planner)
+        with ticker:
+            incomplete, traces = teacher_traces(domain, names, named, planner, working_on)
         origin = "solved in M*"
     else:
         demos = []
@@ -80,7 +89,8 @@ def cmd_traces(args: argparse.Namespace) -> int:
             if not plan_file.exists():
                 raise InputError(f"no teacher's plan for problem '{name}' (--plans {args.plans})", file=str(plan_file))
             demos.append((name, problem, read_plan(plan_file, domain, problem)))
-        incomplete, traces = demonstrated_traces(domain, names, demos, planner)
+        with ticker:
+            incomplete, traces = demonstrated_traces(domain, names, demos, planner, working_on)
         origin = "given, optimal in M*"
     write_trace_dir(out, incomplete, traces, removed=names)
     for t in traces:

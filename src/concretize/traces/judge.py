@@ -23,9 +23,18 @@ class PlanEvaluation:
     failed_action: str | None = None
     unmet: tuple[str, ...] = ()
 
+    @property
+    def cost_increase(self) -> int | None:
+        """The cost above the optimum, for a plan that reaches the goal (GE); None otherwise: a plan
+        that does not reach it is no cheaper for having fewer steps."""
+        if not self.success_ge or self.optimal_cost is None:
+            return None
+        return self.cost - self.optimal_cost
+
     def to_json(self) -> dict:
         d = asdict(self)
         d["unmet"] = list(self.unmet)
+        d["cost_increase"] = self.cost_increase
         return d
 
 

@@ -8,6 +8,7 @@ IPC format, optimal in the complete model M* for the unprojected problem.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -140,12 +141,16 @@ def teacher_traces(
     removed: frozenset[str],
     problems: list[tuple[str, Problem]],
     planner: Planner,
+    working_on: Callable[[str], None] | None = None,
 ) -> tuple[Domain, list[Trace]]:
-    """Optimal plans in M* for `problems` (name, problem), projected onto M~."""
+    """Optimal plans in M* for `problems` (name, problem), projected onto M~; `working_on` is told
+    the name of each problem before it is solved (a progress line)."""
     check_removable(complete, removed, [(n, p) for n, p in problems])
     incomplete = project_domain(complete, removed)
     traces = []
     for name, problem in problems:
+        if working_on is not None:
+            working_on(name)
         result = planner.solve(Instance(complete, problem)).answer()
         if result is None:
             raise InputError(f"problem '{name}' has no plan in the complete model", file=problem.file or name)
@@ -160,17 +165,21 @@ def demonstrated_traces(
     removed: frozenset[str],
     demonstrations: list[tuple[str, Problem, Plan]],
     planner: Planner,
+    working_on: Callable[[str], None] | None = None,
 ) -> tuple[Domain, list[Trace]]:
     """Traces from given teacher plans (name, problem, plan), projected onto M~.
 
     Each plan must be strictly executable and optimal in M* (the paper's assumption 1):
     `planner` proves that no cheaper plan exists. Fixed demonstrations keep a run
-    independent of how a planner breaks ties between optimal plans.
+    independent of how a planner breaks ties between optimal plans. `working_on` is told the name
+    of each before its check.
     """
     check_removable(complete, removed, [(n, p) for n, p, _ in demonstrations])
     incomplete = project_domain(complete, removed)
     traces = []
     for name, problem, plan in demonstrations:
+        if working_on is not None:
+            working_on(name)
         check_demonstration(complete, name, problem, plan, planner)
         trace = make_trace(name, incomplete, project_problem(problem, removed), plan)
         traces.append(replace(trace, dropped=dropped_facts(complete, removed, problem, plan)))
