@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import threading
+import time
 
 from concretize.cli.learn import summary_lines
 from concretize.cli.progress import ProgressLine, Ticker, progress_text
@@ -86,3 +87,21 @@ def test_traces_are_announced_one_by_one():
     problems = [(n, parse_problem(DOMAINS / f"{n}.pddl", complete)) for n in ("coffee-1", "coffee-2")]
     teacher_traces(complete, frozenset({"clean"}), problems, BuiltinPlanner(), names.append)
     assert names == ["coffee-1", "coffee-2"]
+
+
+def test_while_the_search_reports_nothing_the_last_counters_come_again_with_the_time_since():
+    stream = io.StringIO()
+    line = ProgressLine(stream, interval=0.02)
+    line({"models_searched": 3, "queue": 1, "cost": 1, "elapsed": 100.0})
+    deadline = time.monotonic() + 10
+    while stream.getvalue().count("\n") < 3 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    line.done()
+    lines = stream.getvalue().splitlines()
+    assert len(lines) >= 3 and lines[0] == "models 3  queue 1  cost 1  C3 0  100.0 s"
+    assert all(x.startswith("models 3  queue 1  cost 1  C3 0  ") for x in lines)
+    seconds = [float(x.split()[-2]) for x in lines]
+    assert seconds == sorted(seconds)  # one call, several lines: the thread wrote the others
+    after = stream.getvalue()
+    time.sleep(0.1)
+    assert stream.getvalue() == after  # done() stopped the thread

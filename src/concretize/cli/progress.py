@@ -42,19 +42,48 @@ class _Line:
 
 
 class ProgressLine(_Line):
-    """Shows a dict of counters; on a terminal in place, elsewhere every `interval` seconds."""
+    """Shows a dict of counters; on a terminal in place, elsewhere every `interval` seconds.
+
+    While the search reports nothing (a long C3 search), a thread shows the last counters again
+    with the time since, so that a line still comes every `interval` seconds; `done` stops it."""
 
     def __init__(self, stream: TextIO | None = None, interval: float = INTERVAL) -> None:
         super().__init__(stream)
         self.interval = interval
         self.last = 0.0
+        self._info: dict | None = None
+        self._at = 0.0  # when the last counters came
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
 
     def __call__(self, info: dict) -> None:
         now = time.monotonic()
-        if not self.tty and now - self.last < self.interval:
-            return
-        self.last = now
-        self.show(progress_text(info))
+        with self._lock:
+            self._info, self._at = info, now
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="concretize-progress", daemon=True)
+                self._thread.start()
+            if not self.tty and now - self.last < self.interval:
+                return
+            self.last = now
+            self.show(progress_text(info))
+
+    def _run(self) -> None:
+        wait = TTY_INTERVAL if self.tty else self.interval
+        while not self._stop.wait(wait):
+            with self._lock:
+                now = time.monotonic()
+                if self._info is None or now - self.last < self.interval:
+                    continue
+                self.last = now
+                self.show(progress_text({**self._info, "elapsed": self._info.get("elapsed", 0.0) + now - self._at}))
+
+    def done(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        super().done()
 
 
 def progress_text(info: dict) -> str:
