@@ -3,8 +3,9 @@
 Each file is a small edit of the bad-input corpus's valid base (`bad_inputs/ok/`): `- object`
 before other names, `(either ... object)`, types without :typing (IPC miconic), a type
 declared under object and under another type (IPC storage), a UTF-8 byte-order mark; and, as
-Fast Downward's translator reads them, each with a warning (LENIENT): a goal before the init,
-requirements and constants a domain uses without declaring them. The
+Fast Downward's translator reads them: sections out of order (a problem's silently, a domain's
+with a warning), requirements and constants a domain uses without declaring them (each with a
+warning, LENIENT). The
 command line accepts each; the model read is the one the file means; and `learn` on a trace
 directory whose domain says `- object` on every argument finds what it finds without them.
 """
@@ -40,6 +41,7 @@ CHECKS = {
     "domain/gripper-object.pddl": ["problem/gripper-1.pddl"],
     "../bad_inputs/ok/domain.pddl": ["problem/object-before-names.pddl", "--plan", "plan/byte-order-mark.plan"],
     "../bad_inputs/ok/domain.pddl ": ["problem/goal-before-init.pddl", "--plan", "plan/byte-order-mark.plan"],
+    "../bad_inputs/ok/domain.pddl  ": ["problem/objects-last.pddl", "--plan", "plan/byte-order-mark.plan"],
 }
 
 
@@ -56,6 +58,9 @@ LENIENT = {
     "domain/constant-not-declared.pddl": [
         "domain/constant-not-declared.pddl:13: constant 'garage' in the precondition of action 'move' is not "
         "declared in (:constants ...); read as a constant of type room"
+    ],
+    "domain/types-after-predicates.pddl": [
+        "domain/types-after-predicates.pddl:10: (:types ...) comes after (:predicates ...); read in PDDL's order"
     ],
     "domain/constants-without-section.pddl": [
         "domain/constants-without-section.pddl:12: constant 'hall' in the precondition of action 'move' is not "
@@ -215,8 +220,9 @@ def test_what_a_domain_uses_without_declaring_it_is_in_the_model_read():
             _round_trips(domain)
 
 
-def test_a_problem_with_its_goal_before_its_init_is_the_same_problem():
+def test_sections_out_of_order_are_the_same_domain_and_problem():
     domain = parse_domain(OK / "domain.pddl")
-    assert parse_problem(VALID / "problem" / "goal-before-init.pddl", domain) == parse_problem(
-        OK / "problem.pddl", domain
-    )
+    with pytest.warns(InputWarning, match=r"\(:types \.\.\.\) comes after \(:predicates \.\.\.\)"):
+        assert _domain("types-after-predicates.pddl") == domain
+    for name in ("goal-before-init.pddl", "objects-last.pddl"):
+        assert parse_problem(VALID / "problem" / name, domain) == parse_problem(OK / "problem.pddl", domain)

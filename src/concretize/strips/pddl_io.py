@@ -3,8 +3,8 @@
 Reading: the text is lower-cased (PDDL is case-insensitive; the `pddl` grammar
 is not), a byte-order mark dropped, a domain rewritten where the package refuses
 valid PDDL (`concretize.strips.pddl_compat`, which keeps every line), and parsed
-with the `pddl` package's grammar (a problem's last sections in any order) into a parse
-tree that keeps lines, on which
+with the `pddl` package's grammar (sections in any order, put back in the grammar's order
+by `validation.sections_in_order`) into a parse tree that keeps lines, on which
 `concretize.strips.validation` checks what the package leaves out; the package's
 own transformer then builds its objects, which are converted into
 `concretize.strips.model` objects (the rewrite undone) and validated again. A domain that
@@ -40,27 +40,32 @@ from concretize.strips.model import (
 )
 from concretize.strips.pddl_compat import ReadableDomain, readable_domain
 
-# The one change to the package's grammar: a problem's (:init ...), (:goal ...) and (:metric ...)
-# in any order, as planners read them (the package's transformer takes them by name).
-_PROBLEM_RULE = (
-    "problem:           LPAR DEFINE problem_def problem_domain [requirements] [objects] init goal [metric_spec] RPAR"
-)
-_PROBLEM_ANY_ORDER = """problem: LPAR DEFINE problem_def problem_domain [requirements] [objects] _problem_body RPAR
-_problem_body: init goal [metric_spec] | goal init [metric_spec] | init metric_spec goal | goal metric_spec init
-             | metric_spec init goal | metric_spec goal init"""
+# The one change to the package's grammar: the sections of a domain or a problem in any order, as
+# planners read them; `validation.sections_in_order` puts the tree back in the grammar's order (the
+# package's transformer reads them in that order) and refuses a section given twice.
+_RULES = {
+    "domain:        LPAR DEFINE domain_def [requirements] [types] [constants] [predicates] [functions] "
+    "structure_def* RPAR": "domain: LPAR DEFINE domain_def _domain_section* RPAR\n"
+    "_domain_section: requirements | types | constants | predicates | functions | structure_def",
+    "problem:           LPAR DEFINE problem_def problem_domain [requirements] [objects] init goal [metric_spec] "
+    "RPAR": "problem: LPAR DEFINE problem_def problem_domain _problem_section* RPAR\n"
+    "_problem_section: requirements | objects | init | goal | metric_spec",
+}
 
 
 @cache
 def _grammar() -> Lark:
-    """The `pddl` package's grammar as one parser, built once: positions kept, no transformer; a problem's
-    last sections in any order (`_PROBLEM_RULE`)."""
+    """The `pddl` package's grammar as one parser, built once: positions kept, no transformer; sections in
+    any order (`_RULES`)."""
     from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
 
     grammar = GRAMMAR_FILE.read_text()
-    if _PROBLEM_RULE not in grammar:
-        raise RuntimeError("the `pddl` package's grammar has changed: its problem rule is not the one expected")
+    for rule, any_order in _RULES.items():
+        if rule not in grammar:
+            raise RuntimeError(f"the `pddl` package's grammar has changed: no rule `{rule.split(':')[0]}` as expected")
+        grammar = grammar.replace(rule, any_order)
     return Lark(
-        grammar.replace(_PROBLEM_RULE, _PROBLEM_ANY_ORDER),
+        grammar,
         parser="lalr",
         import_paths=[PARSERS_DIRECTORY],
         start=["domain", "problem"],
@@ -323,6 +328,8 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
     readable = readable_domain(text)
     with _nesting_guard(file):
         tree = _tree("domain", readable.text, file, readable.shown)
+        for message, line in validation.sections_in_order(tree, "domain", file):
+            warn_input(message, file, line)
         lenient = validation.check_domain_tree(tree, readable.shown, file)
         if lenient:  # read again with what the file uses declared, as planners read it
             for message, line in lenient.warnings():
@@ -330,6 +337,7 @@ def parse_domain_text(raw: str, file: str = "<domain>") -> Domain:
             constants = {name: t for name, (t, _, _) in lenient.constants.items()}
             readable = readable_domain(text, tuple(lenient.requirements), constants)
             tree = _tree("domain", readable.text, file, readable.shown)
+            validation.sections_in_order(tree, "domain", file)
             validation.check_domain_tree(tree, readable.shown, file)
         domain = _convert_domain(_transform("domain", tree, file), readable, file)
     validation.check_domain(domain, readable.shown, file)
@@ -430,6 +438,7 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
         raise InputError("empty file, expected a PDDL problem", file=file)
     with _nesting_guard(file):
         tree = _tree("problem", text, file)
+        validation.sections_in_order(tree, "problem", file)  # a problem's order is anyone's: no warning
         validation.check_problem_tree(tree, text, domain, file)
         problem = _convert_problem(_transform("problem", tree, file), text, file)
     validation.check_problem(problem, domain, text, file)

@@ -4,7 +4,7 @@ On the parse tree of the `pddl` grammar (which keeps lines), before the package'
 transformer runs, `check_domain_tree` / `check_problem_tree` check requirements,
 declared types, constants and names, and reject everything outside typed STRIPS
 (docs/spec.md §1); `syntax_error` explains what the grammar refused (unbalanced parentheses,
-sections out of order, unknown requirements) from the parser's state. After
+unknown sections, unknown requirements) from the parser's state. After
 conversion, `check_domain` / `check_problem` check the model: predicates, arities,
 variables, objects and their types. Every failure is an `InputError` naming the file,
 the line and the problem.
@@ -748,6 +748,61 @@ class _DomainChecks(_TreeChecks):
                 f"the action cost '{self.show(amount)}' in {where} is not a non-negative integer or a cost function",
                 amount,
             )
+
+
+# The grammar's order of the sections that have one; the others (a domain's actions) follow in theirs.
+_GRAMMAR_ORDER = {
+    "domain": ("requirements", "types", "constants", "predicates", "functions"),
+    "problem": ("requirements", "objects", "init", "goal", "metric_spec"),
+}
+_HEAD = {"domain": 3, "problem": 4}  # `( define (domain NAME)` / `( define (problem NAME) (:domain NAME)`
+
+
+def sections_in_order(tree: Tree, kind: str, file: str) -> list[tuple[str, int | None]]:
+    """Put the sections of a parsed domain or problem in the grammar's order, in place (the package's
+    transformer reads them in that order); returns (message, line) for each section that came out of
+    that order. A section given twice, or a problem without (:init ...) or (:goal ...), is an error."""
+    order = _GRAMMAR_ORDER[kind]
+    head, body, tail = tree.children[: _HEAD[kind]], tree.children[_HEAD[kind] : -1], tree.children[-1:]
+    found: dict[str, Tree] = {}
+    moved: list[tuple[str, int | None]] = []
+    latest: Tree | None = None  # the section of the highest rank so far, or an action
+    for item in body:
+        if not isinstance(item, Tree):
+            continue
+        rank = _rank(order, item)
+        if item.data in found:
+            raise InputError(
+                f"a second {_shown(found[item.data])} section (the first at line {_line(found[item.data])}); "
+                f"a PDDL {kind} has at most one",
+                file=file,
+                line=_line(item),
+            )
+        if item.data in order:
+            found[item.data] = item
+            if latest is not None and rank < _rank(order, latest):
+                moved.append((f"{_shown(item)} comes after {_shown(latest)}; read in PDDL's order", _line(item)))
+        if latest is None or rank > _rank(order, latest):
+            latest = item
+    if kind == "problem":
+        for required in ("init", "goal"):
+            if required not in found:
+                raise InputError(f"the problem has no (:{required} ...) section", file=file)
+    actions = [item for item in body if not (isinstance(item, Tree) and item.data in order)]
+    tree.children = [*head, *(found[s] for s in order if s in found), *actions, *tail]
+    return moved
+
+
+def _rank(order: tuple[str, ...], section: Tree) -> int:
+    return order.index(section.data) if section.data in order else len(order)
+
+
+def _shown(section: Tree) -> str:
+    """`(:types ...)`, `(:action NAME ...)`: how a message names a section."""
+    word = section.children[1]
+    if section.data == "action_def":
+        return f"(:action {section.children[2]} ...)"
+    return f"({word} ...)"
 
 
 def check_domain_tree(tree: Tree, text: str, file: str) -> Lenient:

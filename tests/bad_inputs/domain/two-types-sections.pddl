@@ -1,13 +1,14 @@
-; (:types ...) after (:predicates ...)
+; (:types ...) twice
 (define (domain delivery)
   (:requirements :strips :typing)
+  (:types room box robot - object)
+  (:types crate - box)
   (:constants hall - room)
   (:predicates (at ?r - robot ?x - room)
                (in ?b - box ?x - room)
                (holding ?r - robot ?b - box)
                (free ?r - robot)
                (door ?x ?y - room))
-  (:types room box robot - object)
   (:action move
     :parameters (?r - robot ?from ?to - room)
     :precondition (and (at ?r ?from) (door ?from ?to))
