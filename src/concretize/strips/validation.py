@@ -397,11 +397,8 @@ class _Stop:
             if later is None:
                 return self.error(f"the {kind} has no ({missing[0]} ...) section", None)
             head, paren = missing[0], line_of(self.text, later.start())
-        listed = ", ".join(order) if kind == "domain" else ", ".join(order[:3]) + ", then " + ", ".join(order[3:])
-        any_order = "" if kind == "domain" else " in any order"
-        return self.error(
-            f"({head} ...) is out of place: the sections of a {kind} come in the order {listed}{any_order}", paren
-        )
+        first = "(define (domain NAME)" if kind == "domain" else "(define (problem NAME) (:domain NAME)"
+        return self.error(f"({head} ...) is out of place: a {kind} starts {first}, its other sections follow", paren)
 
     def in_section(self, terminals: dict[str, str]) -> InputError:
         """What went wrong inside a section: requirements, action keys, goal, costs, keywords, or the grammar's view."""
