@@ -6,11 +6,13 @@ robust_plan:  read the candidates -> build the worlds -> search the robust plan 
 
 from __future__ import annotations
 
+from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from concretize.errors import InputError
 from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
+from concretize.learning.completion import complete_candidates
 from concretize.learning.search import Progress, search_models
 from concretize.learning.settings import LearnSettings
 from concretize.outputs import OutputDir, OutputFile, prepare_dir, prepare_file
@@ -52,7 +54,9 @@ def learn(
     try:
         domain, traces = read_traces(domain, traces)
         candidates, stats = search_models(domain, traces, settings, progress)
-        result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces])
+        complete_candidates(domain, candidates, traces, stats)
+        demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})
+        result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated)
         if target is not None:
             write_candidates(target, result)
     finally:
@@ -82,6 +86,7 @@ def robust_plan(
     max_worlds: int | None = None,
     samples: int | None = None,
     seed: int = 0,
+    caution: float | Fraction | None = None,
     planner: str | None = "builtin",
     out: str | Path | OutputFile | None = None,
     report: str | Path | OutputFile | None = None,
@@ -91,14 +96,17 @@ def robust_plan(
     `candidates` is a `CandidateSet` or a candidate directory written by `learn`;
     `problem` the projected problem (a `Problem` or a PDDL path, read against M~).
     The result carries the probability re-checked in every world, the proven upper
-    bound (equal to it unless `time_limit` / `max_expansions` stopped the search)
-    and the default plan (optimal in M~, found by `planner`; none if None) for comparison. With
+    bound (equal to it unless `time_limit` / `max_expansions` stopped the search),
+    the bets it makes (robust/bets.py) and the default plan (optimal in M~, found by `planner`; none if None) for comparison. With
     `out`, the plan is written there in IPC format and the JSON report beside it as
     `out.json` (or to `report`); both are checked before the search and written whole.
+    `caution` (default 0.5) is the share of each candidate's weight given to its safe
+    completion (robust/worlds.py); 0 plans over the minimal candidates alone, as the paper.
     """
     from concretize.planning.backends import make_planner
     from concretize.robust.planner import default_plan, plan_over_worlds, report_file
-    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
+    from concretize.robust.bets import find_bets
+    from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
     inputs = [p for p in (candidates, problem) if isinstance(p, str | Path)]
     targets = []
@@ -116,11 +124,13 @@ def robust_plan(
             DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
             DEFAULT_SAMPLES if samples is None else samples,
             seed,
+            DEFAULT_CAUTION if caution is None else caution,
         )
         try:
             result = plan_over_worlds(worlds, time_limit, max_expansions)
         except InputError as exc:  # e.g. no world can solve the problem: name its file
             raise (exc.located(problem.file) if problem.file else exc) from None
+        result.bets = find_bets(cs, worlds, result.plan)
         if planner is not None and not result.interrupted:
             result.default = default_plan(worlds, make_planner(planner))
         if targets:

@@ -10,6 +10,8 @@ from concretize.cli.signals import interrupted_exit_code
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
 from concretize.robust import COMPLETIONS
 
+MAX_BETS_SHOWN = 8
+
 
 def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-limit") -> None:
     """The world and search options shared by `plan` and `run`."""
@@ -46,21 +48,34 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--samples", type=int, default=None, metavar="N", help="worlds drawn beyond --max-worlds (2000)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the sampling (default 0)")
+    p.add_argument(
+        "--caution",
+        type=finite_float,
+        default=None,
+        metavar="C",
+        help="share of each candidate's weight moved to its safe completion, the candidate with every constraint "
+        "the traces never tested (0..1; default 0.5; 0 is the paper's worlds: the minimal candidates alone)",
+    )
 
 
 def _worlds(cs, args: argparse.Namespace):
     """The worlds of the candidate set on `--problem`, as the world options say."""
     from concretize.api import read_projected_problem
-    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
+    from concretize.errors import SettingError
+    from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
-    return build_worlds(
-        cs,
-        read_projected_problem(args.problem, cs),
-        args.init_completions,
-        DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
-        DEFAULT_SAMPLES if args.samples is None else args.samples,
-        args.seed,
-    )
+    try:
+        return build_worlds(
+            cs,
+            read_projected_problem(args.problem, cs),
+            args.init_completions,
+            DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
+            DEFAULT_SAMPLES if args.samples is None else args.samples,
+            args.seed,
+            DEFAULT_CAUTION if args.caution is None else args.caution,
+        )
+    except SettingError as exc:
+        raise exc.as_option(f"--{exc.setting.replace('_', '-')}") from None
 
 
 def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
@@ -87,6 +102,7 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
             max_worlds=args.max_worlds,
             samples=args.samples,
             seed=args.seed,
+            caution=args.caution,
             planner=args.planner,
             out=plan_out,
             report=report_out,
@@ -94,6 +110,8 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
     except SettingError as exc:
         if exc.setting == "time_limit":
             raise exc.as_option(args.plan_time_limit_option) from None
+        if exc.setting == "caution":
+            raise exc.as_option("--caution") from None
         raise
     if not cs.complete:
         print("note: the learning was stopped by a budget; the candidates are not proven minimal")
@@ -110,7 +128,11 @@ def summary_lines(result) -> list[str]:
     ws = result.worlds
     bound = f"|mu| <= {ws.families[0].max_size}" if ws.completions == "learned" else "any subset of the new atoms"
     kind = f"{len(ws.worlds)}" if ws.exact else f"{len(ws.worlds)} distinct in {ws.samples} draws of {ws.population}"
-    lines = [f"worlds: {kind} ({len(ws.models)} candidate models; {ws.completions} start-state completions, {bound})"]
+    safe = ws.safe_models
+    models = f"{len(ws.models) - safe} candidate models"
+    if safe:
+        models += f" and {safe} safe completions, caution {float(ws.caution):g}"
+    lines = [f"worlds: {kind} ({models}; {ws.completions} start-state completions, {bound})"]
     if result.complete:
         status = "optimal"
     elif result.interrupted:
@@ -135,6 +157,13 @@ def summary_lines(result) -> list[str]:
         lines.append(
             f"default plan (optimal in M~): {len(d.plan)} steps, cost {d.cost}, success probability {d.probability:.4f}"
         )
+    if result.bets:
+        lines.append(f"bets: the plan relies on {len(result.bets)} thing(s) no demonstration showed")
+        lines += [f"  - {b.describe()}" for b in result.bets[:MAX_BETS_SHOWN]]
+        if len(result.bets) > MAX_BETS_SHOWN:
+            lines.append(f"  ... and {len(result.bets) - MAX_BETS_SHOWN} more in the report")
+    else:
+        lines.append("bets: none (the plan relies on nothing the demonstrations left untested)")
     failing = [(w, r) for w, r in zip(ws.worlds, result.runs, strict=True) if not r.success]
     if failing:
         w, r = max(failing, key=lambda wr: wr[0].probability)

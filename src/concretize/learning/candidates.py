@@ -4,10 +4,14 @@
     DIR/candidate_NN.pddl   each candidate model (M~ plus new predicates and edits)
     DIR/manifest.json       weights, edits, completions, diffs and search statistics
 
+    DIR/candidate_NN.safe.pddl   its safe completion, where it has unobserved edits
+
 `manifest.json` holds `candidates` (each: `domain`, `weight`, `support` (the number
 of (trace, mu) pairs it passes under, the weight before normalising), `cost`,
 `new_predicates`, `edits`, `init_facts` (per trace, the minimal completions mu
-under which it passes), `diff`, `failed_traces`), `stats` (learning/stats.py),
+under which it passes), `diff`, `failed_traces`, and `safe`: its safe completion
+(learning/completion.py) as `domain` (a file, null when it equals the candidate),
+`unobserved` (the edits it adds) and `diff`), `stats` (learning/stats.py),
 `settings`, `traces`, and `sha256`: the digest of every file it names. The directory
 is written whole by `concretize.outputs` (a kill leaves the old one or the new one), and
 reading it checks every digest and every field: a mismatch is an error naming the file.
@@ -57,6 +61,9 @@ class Edit:
     def from_json(cls, entry: dict) -> Edit:
         return cls(entry["operator"], Part[entry["list"].upper()], Atom(entry["predicate"], tuple(entry["args"])))
 
+    def __str__(self) -> str:
+        return self.part.describe(self.operator, self.atom)
+
 
 @dataclass
 class Candidate:
@@ -73,6 +80,13 @@ class Candidate:
     support: int = 0  # (trace, mu) pairs passed: the exact weight before normalising (0: unknown)
     file: str = ""  # its file in the candidate directory
     model: CandidateModel | None = None  # its canonical form, when it was learned in this process
+    safe: Domain | None = None  # its safe completion (learning/completion.py); None: not computed
+    unobserved: tuple[Edit, ...] = ()  # the edits the safe completion adds
+
+    @property
+    def safe_file(self) -> str:
+        """The file of its safe completion in the candidate directory ('' when it has no unobserved edit)."""
+        return self.file.removesuffix(".pddl") + ".safe.pddl" if self.unobserved else ""
 
     @classmethod
     def learned(
@@ -108,6 +122,7 @@ class CandidateSet:
     stats: LearnStats = field(default_factory=LearnStats)
     settings: LearnSettings = field(default_factory=LearnSettings)
     traces: list[str] = field(default_factory=list)  # the names of the traces learned from
+    demonstrated: list[str] | None = None  # the operators the traces use (None: not recorded)
 
     def __post_init__(self) -> None:
         width = max(2, len(str(len(self.candidates))))
@@ -134,6 +149,8 @@ def write_candidates(
     entries = []
     for c in cs.candidates:
         files[c.file] = domain_to_pddl(c.domain)
+        if c.unobserved and c.safe is not None:
+            files[c.safe_file] = domain_to_pddl(c.safe)
         entries.append(
             {
                 "domain": c.file,
@@ -147,12 +164,20 @@ def write_candidates(
                 "init_facts": {t: [[str(a) for a in mu] for mu in mus] for t, mus in c.init_facts.items()},
                 "diff": c.diff,
                 "failed_traces": c.failed_traces,
+                "safe": None
+                if c.safe is None
+                else {
+                    "domain": c.safe_file or None,
+                    "unobserved": [e.to_json() for e in c.unobserved],
+                    "diff": [f"+ {e}" for e in c.unobserved],
+                },
             }
         )
     manifest = {
         "concretize_version": __version__,
         "incomplete": INCOMPLETE,
         "traces": cs.traces,
+        "demonstrated": cs.demonstrated,
         "settings": cs.settings.to_json(),
         "candidates": entries,
         "stats": cs.stats.to_json(cs.settings),
@@ -236,7 +261,7 @@ def _is(value, kind) -> bool:
 def _kind_name(kind) -> str:
     kinds = kind if isinstance(kind, tuple) else (kind,)
     names = {dict: "an object", list: "a list", str: "a string", int: "an integer", float: "a number"}
-    return "a number" if float in kinds else " or ".join(names[k] for k in kinds)
+    return "a number" if float in kinds else " or ".join(names.get(k, "null") for k in kinds)
 
 
 def _fits(value, hint) -> bool:
@@ -311,7 +336,8 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     except InputError as exc:
         raise m.error(f"'settings': {exc.message}") from None
     traces = m.strings(manifest, "traces", "the manifest")
-    return CandidateSet(incomplete, candidates, learn_stats, learn_settings, traces)
+    demonstrated = m.strings(manifest, "demonstrated", "the manifest") if manifest.get("demonstrated") is not None else None
+    return CandidateSet(incomplete, candidates, learn_stats, learn_settings, traces, demonstrated)
 
 
 def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -> Candidate:
@@ -340,6 +366,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         if not isinstance(mus, list) or not all(isinstance(mu, list) for mu in mus):
             raise m.error(f"{where}: 'init_facts' of trace {trace} must be a list of lists of atoms")
         init_facts[trace] = [tuple(_atom(a, m, f"{where}: init_facts") for a in mu) for mu in mus]
+    safe, unobserved = _safe(entry, where, m, digests, domain, file)
     return Candidate(
         domain=domain,
         weight=weight,
@@ -351,7 +378,26 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         failed_traces=m.strings(entry, "failed_traces", where),
         file=file,
         support=m.get(entry, "support", int, where, 0),
+        safe=safe,
+        unobserved=unobserved,
     )
+
+
+def _safe(entry: dict, where: str, m: _Manifest, digests: dict, domain: Domain, file: str):
+    """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits)."""
+    safe = m.get(entry, "safe", (dict, type(None)), where, None)
+    if safe is None:
+        return None, ()
+    unobserved = _edits(m.get(safe, "unobserved", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
+    name = m.get(safe, "domain", (str, type(None)), f"{where}: 'safe'", None)
+    if name is None:
+        if unobserved:
+            raise m.error(f"{where}: 'safe' lists unobserved edits but names no completion file")
+        return domain, ()
+    completion = parse_domain_text(m.file_text(name, digests), str(m.dir / name))
+    if {p.name for p in completion.predicates} != {p.name for p in domain.predicates}:
+        raise InputError(f"is not a completion of {file}: its predicates differ", file=str(m.dir / name))
+    return completion, unobserved
 
 
 def _edits(entries: list, where: str, m: _Manifest) -> tuple[Edit, ...]:

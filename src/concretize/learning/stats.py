@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass, field, fields
 from concretize.learning.settings import LearnSettings
 
 # In the order the manifest lists them; they overlap: model_tests includes the c3_ phases.
-PHASES = ("grounding", "model_tests", "c3_search", "c3_m_tilde", "successors", "weights")
+PHASES = ("grounding", "model_tests", "c3_search", "c3_m_tilde", "successors", "weights", "completions")
 
 
 @dataclass

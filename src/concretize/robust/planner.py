@@ -41,6 +41,7 @@ from concretize.outputs import OutputFile, PathLike, prepare_file
 from concretize.planning import heuristics
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.search_problem import SearchProblem, path_to
+from concretize.robust.bets import Bet
 from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate
 from concretize.strips.plans import Plan, Step, format_step, plan_to_text
 
@@ -94,6 +95,7 @@ class RobustResult:
     estimate: Estimate | None = None  # sampled worlds: P(success) re-estimated on fresh draws
     default: PlanValue | None = field(default=None)  # the optimal plan in M~, for comparison
     interrupted: bool = False  # a signal (Ctrl-C, SIGTERM) stopped the search
+    bets: list[Bet] = field(default_factory=list)  # what the plan relies on that no trace showed
 
     @property
     def partial(self) -> bool:
@@ -133,15 +135,22 @@ class RobustResult:
             "stop_reason": self.stop_reason,
             "estimate": self.estimate.to_json() if self.estimate else None,
             "default": self.default.to_json() if self.default else None,
+            "bets": [b.to_json() for b in self.bets],
             "worlds": {
                 "count": len(ws.worlds),
+                "caution": float(ws.caution),
                 "completions": ws.completions,
                 "population": ws.population,
                 "exact": ws.exact,
                 "samples": ws.samples,
                 "seed": ws.seed,
                 "models": [
-                    {"file": m.name, "weight": float(m.weight), "worlds": sum(w.model == k for w in ws.worlds)}
+                    {
+                        "file": m.name,
+                        "weight": float(m.weight),
+                        "safe": m.safe,
+                        "worlds": sum(w.model == k for w in ws.worlds),
+                    }
                     for k, m in enumerate(ws.models)
                 ],
             },
@@ -180,14 +189,13 @@ class _Joint:
         self.model_of = [w.model for w in ws.worlds]
         self.prob = [w.probability for w in ws.worlds]
         acts = task.actions
-        neg = [a.pre_neg for a in acts]
         cost = [a.cost for a in acts]
         self.actions = [
-            (acts[i].pre, neg[i], cost[i], [(m.pre[i], m.add[i], m.delete[i]) for m in ws.models])
+            (acts[i].pre, cost[i], [(m.pre[i], m.pre_neg[i], m.add[i], m.delete[i]) for m in ws.models])
             for i in range(len(acts))
         ]
         problems = [
-            SearchProblem(len(task.facts), task.init, task.goal, task.goal_neg, m.pre, neg, m.add, m.delete, cost)
+            SearchProblem(len(task.facts), task.init, task.goal, task.goal_neg, m.pre, m.pre_neg, m.add, m.delete, cost)
             for m in ws.models
         ]
         self.cheap = [heuristics.make("hmax", p) for p in problems]
@@ -251,13 +259,13 @@ class _Joint:
         for s in joint:
             union |= s
         model_of = self.model_of
-        for idx, (base_pre, neg, cost, masks) in enumerate(self.actions):
+        for idx, (base_pre, cost, masks) in enumerate(self.actions):
             if base_pre & union != base_pre:
                 continue
             changed = False
             new = []
             for s, m in zip(joint, model_of, strict=True):
-                pre, add, dele = masks[m]
+                pre, neg, add, dele = masks[m]
                 if s & pre == pre and not s & neg:
                     t = (s & ~dele) | add
                     changed |= t != s
@@ -378,7 +386,7 @@ def search(
     bound = bb.best_p if stop is None else max(bb.best_p, top)
     plan = path_to(bb.best_s, bb.parent)
     # The path can be cheaper than recorded when an ancestor was reached more cheaply later.
-    cost = sum(joint.actions[i][2] for i in plan)
+    cost = sum(joint.actions[i][1] for i in plan)
     seconds = time.perf_counter() - t0
     return SearchOutcome(
         plan, bb.best_p, cost, bound, stop is None, stop, bb.expanded, bb.generated, seconds, interrupted
@@ -443,10 +451,9 @@ def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
 
 def _succeeds(ws: WorldSet, model: int, init: int, actions: list[int]) -> bool:
     m = ws.models[model]
-    acts = ws.actions
     s = init
     for i in actions:
-        pre, neg = m.pre[i], acts[i].pre_neg
+        pre, neg = m.pre[i], m.pre_neg[i]
         if s & pre == pre and not s & neg:
             s = (s & ~m.delete[i]) | m.add[i]
     return ws.task.is_goal(s)

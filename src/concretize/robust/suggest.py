@@ -322,13 +322,12 @@ def _score(
 def world_problems(ws: WorldSet) -> list[SearchProblem]:
     """Each world as a search problem over M~'s ground actions."""
     task = ws.task
-    neg = [a.pre_neg for a in task.actions]
     cost = [a.cost for a in task.actions]
     n = len(task.facts)
     result = []
     for w in ws.worlds:
         m = ws.models[w.model]
-        result.append(SearchProblem(n, w.init, task.goal, task.goal_neg, m.pre, neg, m.add, m.delete, cost))
+        result.append(SearchProblem(n, w.init, task.goal, task.goal_neg, m.pre, m.pre_neg, m.add, m.delete, cost))
     return result
 
 

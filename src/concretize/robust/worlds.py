@@ -16,6 +16,11 @@ predicates, so its edits are extra precondition / add / delete bits on M~'s grou
 actions. Ground actions of M~ that are not relaxed-reachable in M~ can never apply
 in any world (every world's state, restricted to M~'s facts, is reachable in M~).
 
+With `caution` C > 0, each candidate that has unobserved edits (learning/completion.py)
+stands for two models: itself with the share 1 - C of its weight, and its safe
+completion with the share C. A plan that works in both does not depend on whether the
+constraints the traces never tested exist.
+
 When the number of worlds exceeds a cap, `samples` worlds are drawn instead, each
 with probability count / samples, and `estimate` re-estimates a plan's success on
 a fresh sample with a 95% (Wilson) confidence interval.
@@ -37,6 +42,7 @@ from concretize.robust import COMPLETIONS
 from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 
 DEFAULT_MAX_WORLDS = 4096
+DEFAULT_CAUTION = Fraction(1, 2)
 DEFAULT_SAMPLES = 2000
 Z95 = 1.959963984540054
 
@@ -53,6 +59,8 @@ class WorldModel:
     add: list[int]
     delete: list[int]
     relevant: list[int]  # single-bit masks: the new atoms some ground action requires
+    pre_neg: list[int]  # M~'s negative preconditions and the model's own
+    safe: bool = False  # the candidate's safe completion rather than the candidate itself
 
 
 @dataclass(frozen=True)
@@ -119,6 +127,12 @@ class WorldSet:
     samples: int = 0
     seed: int = 0
     families: list[Family] = field(default_factory=list)
+    caution: Fraction = Fraction(0)  # the share of each candidate's weight on its safe completion
+
+    @property
+    def safe_models(self) -> int:
+        """How many of the models are safe completions."""
+        return sum(m.safe for m in self.models)
 
     @property
     def actions(self):
@@ -168,17 +182,33 @@ def build_worlds(
     max_worlds: int = DEFAULT_MAX_WORLDS,
     samples: int = DEFAULT_SAMPLES,
     seed: int = 0,
+    caution: Fraction | float = 0,
 ) -> WorldSet:
-    """The worlds of `cs` on the projected `problem` (exact up to `max_worlds`, else sampled)."""
+    """The worlds of `cs` on the projected `problem` (exact up to `max_worlds`, else sampled).
+
+    `caution` is the share of each candidate's weight given to its safe completion (0: the
+    paper's worlds, the candidates alone).
+    """
     if completions not in COMPLETIONS:
         raise SettingError("init_completions", f"must be one of {', '.join(COMPLETIONS)}, got '{completions}'")
     for name, value in (("max_worlds", max_worlds), ("samples", samples)):
         if value < 1:
             raise SettingError(name, f"must be at least 1, got {value}")
+    caution = _fraction(caution)
     require_candidates(cs)
     task = ground(cs.incomplete, problem)
     # A model of weight 0 has only worlds of probability 0: it changes no plan's value.
-    models = [_world_model(task, cs.incomplete, c, i) for i, c in enumerate(cs.candidates) if c.weight > 0]
+    models = []
+    for i, c in enumerate(cs.candidates):
+        if c.weight <= 0:
+            continue
+        weight = _weight(c)
+        if caution and c.unobserved and c.safe is not None:
+            if caution < 1:
+                models.append(_world_model(task, cs.incomplete, c.domain, c.file, i, weight * (1 - caution)))
+            models.append(_world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, safe=True))
+        else:
+            models.append(_world_model(task, cs.incomplete, c.domain, c.file, i, weight))
     if not models:
         raise InputError("every candidate has weight 0: there is nothing to plan on")
     # Weights are normalised counts written as floats: recover the fractions, so that
@@ -189,7 +219,7 @@ def build_worlds(
     bound = cs.init_facts_bound if completions == "learned" else None
     families = [Family(tuple(m.relevant), bound) for m in models]
     population = sum(len(f) for f in families)
-    ws = WorldSet(task, models, [], completions, population, population <= max_worlds, 0, seed, families)
+    ws = WorldSet(task, models, [], completions, population, population <= max_worlds, 0, seed, families, caution)
     if ws.exact:
         for mi, (m, fam) in enumerate(zip(models, families, strict=True)):
             p = m.weight / len(fam)
@@ -201,17 +231,36 @@ def build_worlds(
     return ws
 
 
-def _world_model(task: Task, incomplete: Domain, c: Candidate, index: int) -> WorldModel:
-    name = c.file or f"candidate {index + 1}"
-    edits = _edits(incomplete, c.domain, name)
-    pre, add, dele = [], [], []
+def _fraction(caution: Fraction | float) -> Fraction:
+    """The caution as an exact fraction in [0, 1] (a float is read as the decimal it was written as)."""
+    if isinstance(caution, float) and not math.isfinite(caution):
+        raise SettingError("caution", f"must be between 0 and 1, got {caution}")
+    value = caution if isinstance(caution, Fraction) else Fraction(str(caution))
+    if not 0 <= value <= 1:
+        raise SettingError("caution", f"must be between 0 and 1, got {float(value):g}")
+    return value
+
+
+def _weight(c: Candidate) -> Fraction:
+    """The candidate's weight before normalising: the support count; older manifests only have floats."""
+    return Fraction(c.support) if c.support > 0 else Fraction(c.weight).limit_denominator(10**9) or Fraction(c.weight)
+
+
+def _world_model(
+    task: Task, incomplete: Domain, domain: Domain, file: str, index: int, weight: Fraction, safe: bool = False
+) -> WorldModel:
+    name = file or f"candidate {index + 1}{' (safe)' if safe else ''}"
+    edits = _edits(incomplete, domain, name)
+    pre, add, dele, neg = [], [], [], []
     relevant = 0
     for a in task.actions:
-        extra_pre, extra_add, extra_del = edits.get(a.operator, ((), (), ()))
+        extra_pre, extra_add, extra_del, extra_neg = edits.get(a.operator, ((), (), (), ()))
         binding = dict(zip(incomplete.operator(a.operator).parameter_names, a.args, strict=True))
         p = task.mask(x.substitute(binding) for x in extra_pre)
-        relevant |= p
+        n = task.mask(x.substitute(binding) for x in extra_neg)
+        relevant |= p | n
         pre.append(a.pre | p)
+        neg.append(a.pre_neg | n)
         add.append(a.add | task.mask(x.substitute(binding) for x in extra_add))
         dele.append(a.delete | task.mask(x.substitute(binding) for x in extra_del))
     bits = []
@@ -219,9 +268,7 @@ def _world_model(task: Task, incomplete: Domain, c: Candidate, index: int) -> Wo
         low = relevant & -relevant
         bits.append(low)
         relevant ^= low
-    # The support count is the exact weight before normalising; older manifests only have floats.
-    weight = Fraction(c.support) if c.support > 0 else Fraction(c.weight).limit_denominator(10**9) or Fraction(c.weight)
-    return WorldModel(index, name, c.domain, weight, pre, add, dele, bits)
+    return WorldModel(index, name, domain, weight, pre, add, dele, bits, neg, safe)
 
 
 def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tuple[Atom, ...], ...]]:
@@ -242,12 +289,7 @@ def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tupl
 
 
 def _check_extension(base: Operator, op: Operator, new: set[str], name: str) -> None:
-    same = (
-        op.parameters == base.parameters
-        and op.pre_neg == base.pre_neg
-        and op.equalities == base.equalities
-        and op.cost == base.cost
-    )
+    same = op.parameters == base.parameters and op.equalities == base.equalities and op.cost == base.cost
     for part in Part:
         ours = set(op.atoms(part))
         same &= set(base.atoms(part)) <= ours and all(a.predicate in new for a in ours - set(base.atoms(part)))
@@ -282,9 +324,12 @@ def simulate(ws: WorldSet, world: World, steps) -> WorldRun:
     This reads the candidate's PDDL operators directly, not the shared masks, so it
     is an independent check of what the robust search computes.
     """
-    domain = ws.models[world.model].domain
-    problem = ws.task.problem
-    state = set(problem.init) | set(ws.mu_atoms(world))
+    return simulate_in(ws.models[world.model].domain, ws.task.problem, ws.mu_atoms(world), steps)
+
+
+def simulate_in(domain: Domain, problem: Problem, mu, steps) -> WorldRun:
+    """Run `steps` under GE in `domain` from the problem's start state completed by the atoms `mu`."""
+    state = set(problem.init) | set(mu)
     skipped = []
     for i, (name, args) in enumerate(steps):
         op = domain.operator(name)

@@ -16,19 +16,28 @@ OBJECT = "object"
 
 
 class Part(IntEnum):
-    """One list of an operator: its precondition, add or delete list.
+    """One list of an operator: its precondition, add or delete list, or its negative precondition.
 
     As an int it is the list's place in model-space keys; `label` is its name in text
-    (diffs, manifests): `pre`, `add`, `del`.
+    (diffs, manifests): `pre`, `add`, `del`, `neg`. The model space of the search edits
+    the first three (`EDITED`); safe completions (learning/completion.py) also add
+    negative preconditions.
     """
 
     PRE = 0
     ADD = 1
     DEL = 2
+    NEG = 3
 
     @property
     def label(self) -> str:
-        return ("pre", "add", "del")[self]
+        return ("pre", "add", "del", "neg")[self]
+
+    def describe(self, operator: str, atom: Atom) -> str:
+        """The edit in a diff's words, e.g. `pre(stack): (pred_1 ?i2)`, `pre(pick): (not (pred_1 ?b))`."""
+        if self == Part.NEG:
+            return f"pre({operator}): (not {atom})"
+        return f"{self.label}({operator}): {atom}"
 
 
 @dataclass(frozen=True, slots=True, order=True)
@@ -145,17 +154,19 @@ class Operator:
     cost: int | Atom = 1
 
     def atoms(self, part: Part) -> tuple[Atom, ...]:
-        """The positive precondition, add or delete list."""
-        return (self.pre, self.add, self.delete)[part]
+        """The positive precondition, add, delete or negative precondition list."""
+        return (self.pre, self.add, self.delete, self.pre_neg)[part]
 
     def with_atom(self, part: Part, atom: Atom) -> Operator:
-        """This operator with `atom` added to its precondition / add / delete list."""
+        """This operator with `atom` added to its precondition / add / delete / negative precondition list."""
         if atom in self.atoms(part):
             return self
         if part == Part.PRE:
             return replace(self, pre=(*self.pre, atom))
         if part == Part.ADD:
             return replace(self, add=(*self.add, atom))
+        if part == Part.NEG:
+            return replace(self, pre_neg=(*self.pre_neg, atom))
         return replace(self, delete=(*self.delete, atom))
 
     def without_predicates(self, names: frozenset[str]) -> Operator:

@@ -1,0 +1,255 @@
+"""The safe end of the candidate space: each candidate's most constrained consistent completion.
+
+A minimal candidate (paper III.E) is the most permissive explanation of the traces:
+the fewest preconditions and deletes that make every trace valid, well-justified and
+optimal. A plan chosen over such models bets on every permission the demonstrations
+never tested. The completion keeps the candidate's new predicates and adds, on them,
+every constraint the traces cannot refute (the idea of SAM-style learners, which keep
+every precondition that held whenever an action was observed):
+
+1. preconditions: `p(b)` for an operator that occurs in the traces, when the atom held
+   before every occurrence of it, in every (trace, mu) run the candidate passes with a
+   minimal start completion mu (its weight's runs, SPEC 3);
+2. deletes: `p(b)` in the delete list of any operator (one that never occurs too), when
+   every step of every run stays applicable with it;
+3. negative preconditions `(not p(b))`, when the domain declares
+   `:negative-preconditions`: the atom was false before every occurrence (after the
+   deletes of 2).
+
+Why the completion still passes C1-C3 on those runs: every step stays applicable (the
+preconditions of 1 and 3 held where they are added, a delete of 2 is kept only if no
+precondition loses its atom, and such deletes can be combined: a needed atom is lost
+only if one of them removes it), so C1 holds and the trajectory of M~'s facts is the
+candidate's. The candidate has no negative precondition on a new predicate, so a
+plan strictly executable in the completion is strictly executable in the candidate
+(its new atoms are a subset of the candidate's at every step) and reaches the same
+state of M~'s facts: the completion's optimum is at least the candidate's, which is
+the trace's cost (C3). C2 (no step can be left out under generous execution) is
+checked by simulation; if the whole completion breaks it, the edits are added one by
+one in order, each kept only if C2 still holds.
+
+An edit of the completion that the candidate lacks is *unobserved*: the traces neither
+needed nor refuted it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from itertools import product
+
+from concretize.learning.candidates import Candidate, Edit
+from concretize.learning.stats import LearnStats
+from concretize.strips.model import Atom, Domain, Operator, Part
+from concretize.traces.teacher import Trace
+
+NEGATIVE = ":negative-preconditions"
+
+
+@dataclass(frozen=True)
+class Completion:
+    """A candidate's safe completion: its domain and the edits the candidate lacks."""
+
+    domain: Domain
+    unobserved: tuple[Edit, ...]
+
+    def diff(self) -> list[str]:
+        """Readable unobserved edits, e.g. `+ del(drop): (pred_1 ?b ?g)`."""
+        return [f"+ {e.part.describe(e.operator, e.atom)}" for e in self.unobserved]
+
+
+@dataclass
+class _Step:
+    operator: str
+    binding: dict[str, str]
+    m_pre: int
+    m_neg: int
+    m_add: int
+    m_del: int
+    cost: int
+
+
+@dataclass
+class _Run:
+    """One (trace, mu) run the candidate passes: its steps with M~'s masks, the start state."""
+
+    steps: list[_Step]
+    m_init: int
+    new_init: frozenset[Atom]
+    goal: int
+    goal_neg: int
+
+
+def complete_candidates(incomplete: Domain, candidates: list[Candidate], traces: list[Trace], stats: LearnStats) -> None:
+    """Give every candidate its safe completion (`safe`, `unobserved`), timed as the phase `completions`."""
+    start = time.perf_counter()
+    with stats.timing("completions"):
+        for c in candidates:
+            completion = safe_completion(incomplete, c, traces)
+            c.safe, c.unobserved = completion.domain, completion.unobserved
+    stats.seconds += time.perf_counter() - start
+
+
+def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[Trace]) -> Completion:
+    """The candidate's most constrained completion consistent with the traces it passes (module docstring)."""
+    new = {p.name: p for p in candidate.new_predicates}
+    if not new:
+        return Completion(candidate.domain, ())
+    runs = _runs(candidate, traces)
+    domain = candidate.domain
+    occurring = {s.operator for r in runs for s in r.steps}
+    edits: list[tuple[str, Part, Atom]] = []
+    # 1. Preconditions that held before every occurrence.
+    states = _trajectories(domain, runs, new)
+    for op in domain.operators:
+        if op.name not in occurring:
+            continue
+        for atom in _atoms(domain, op, new):
+            if atom in op.pre:
+                continue
+            if _always(states, op.name, atom, present=True):
+                edits.append((op.name, Part.PRE, atom))
+    domain = _with(domain, edits)
+    # 2. Deletes that leave every step applicable.
+    deletes = []
+    for op in domain.operators:
+        for atom in _atoms(domain, op, new):
+            if atom in op.add or atom in op.delete:
+                continue
+            trial = _with(domain, [(op.name, Part.DEL, atom)])
+            if all(_strict(trial, r, new) for r in runs):
+                deletes.append((op.name, Part.DEL, atom))
+    edits += deletes
+    domain = _with(domain, deletes)
+    # 3. Negative preconditions that held (the atom false) before every occurrence.
+    if NEGATIVE in incomplete.requirements:
+        states = _trajectories(domain, runs, new)
+        negatives = []
+        for op in domain.operators:
+            if op.name not in occurring:
+                continue
+            for atom in _atoms(domain, op, new):
+                if atom in op.pre_neg or atom in op.pre:
+                    continue
+                if _always(states, op.name, atom, present=False):
+                    negatives.append((op.name, Part.NEG, atom))
+        edits += negatives
+        domain = _with(domain, negatives)
+    if not all(_justified(domain, r, new) for r in runs):
+        domain, edits = _greedy(candidate.domain, edits, runs, new)
+    return Completion(domain, tuple(Edit(op, part, atom) for op, part, atom in edits))
+
+
+def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
+    """The runs the candidate's weight counts: each passed trace with each of its minimal completions."""
+    runs = []
+    for trace in traces:
+        if trace.name in candidate.failed_traces:
+            continue
+        task = trace.task
+        steps = []
+        for op_name, args in trace.plan.steps:
+            a = task.action(op_name, args)
+            op = candidate.domain.operator(op_name)
+            steps.append(_Step(op_name, dict(zip(op.parameter_names, args, strict=True)), a.pre, a.pre_neg,
+                               a.add, a.delete, a.cost))  # fmt: skip
+        for mu in candidate.init_facts.get(trace.name, [()]):
+            runs.append(_Run(steps, task.init, frozenset(mu), task.goal, task.goal_neg))
+    return runs
+
+
+def _atoms(domain: Domain, op: Operator, new: dict) -> list[Atom]:
+    """Every atom of a new predicate over the operator's parameters and the domain's constants, types fitting."""
+    terms = [(p.name, p.types) for p in op.parameters] + [(c.name, c.types) for c in domain.constants]
+    result = []
+    for name, pred in new.items():
+        choices = [[t for t, types in terms if domain.types.fits(types, arg.types)] for arg in pred.parameters]
+        result += [Atom(name, args) for args in product(*choices)]
+    return result
+
+
+def _new_lists(op: Operator, new: dict) -> tuple[tuple[Atom, ...], ...]:
+    """The operator's atoms of new predicates: (pre, neg, add, delete)."""
+    return tuple(tuple(a for a in op.atoms(part) if a.predicate in new) for part in (Part.PRE, Part.NEG, Part.ADD,
+                                                                                        Part.DEL))  # fmt: skip
+
+
+def _ground(atoms: tuple[Atom, ...], binding: dict[str, str]) -> set[Atom]:
+    return {a.substitute(binding) for a in atoms}
+
+
+def _trajectories(domain: Domain, runs: list[_Run], new: dict) -> list[list[tuple[str, dict, frozenset[Atom]]]]:
+    """Per run, per step: (operator, binding, the new atoms true before it), all steps applied."""
+    result = []
+    for run in runs:
+        state = set(run.new_init)
+        seen = []
+        for step in run.steps:
+            seen.append((step.operator, step.binding, frozenset(state)))
+            _, _, add, dele = _new_lists(domain.operator(step.operator), new)
+            state -= _ground(dele, step.binding)
+            state |= _ground(add, step.binding)
+        result.append(seen)
+    return result
+
+
+def _always(states, operator: str, atom: Atom, present: bool) -> bool:
+    """Whether the atom (lifted over the operator's parameters) was true (or false) before every occurrence."""
+    return all(
+        (atom.substitute(binding) in state) == present
+        for run in states
+        for name, binding, state in run
+        if name == operator
+    )
+
+
+def _strict(domain: Domain, run: _Run, new: dict) -> bool:
+    """Whether every step of the run is applicable in `domain` (M~'s part is: the trace runs strictly in M~)."""
+    state = set(run.new_init)
+    for step in run.steps:
+        pre, neg, add, dele = _new_lists(domain.operator(step.operator), new)
+        if not _ground(pre, step.binding) <= state or _ground(neg, step.binding) & state:
+            return False
+        state -= _ground(dele, step.binding)
+        state |= _ground(add, step.binding)
+    return True
+
+
+def _justified(domain: Domain, run: _Run, new: dict) -> bool:
+    """C2 under generous execution: leaving out any single positive-cost step makes the goal fail.
+
+    (Zero-cost steps are exempt, as in the model test.) The run's steps are applicable in
+    `domain`, so only the reduced runs are simulated.
+    """
+    lists = [_new_lists(domain.operator(s.operator), new) for s in run.steps]
+    grounded = [tuple(_ground(part, s.binding) for part in parts) for s, parts in zip(run.steps, lists, strict=True)]
+    for skip in range(len(run.steps)):
+        m, state = run.m_init, set(run.new_init)
+        if run.steps[skip].cost <= 0:
+            continue
+        for i, (step, (pre, neg, add, dele)) in enumerate(zip(run.steps, grounded, strict=True)):
+            if i == skip:
+                continue
+            if m & step.m_pre == step.m_pre and not m & step.m_neg and pre <= state and not neg & state:
+                m = (m & ~step.m_del) | step.m_add
+                state = (state - dele) | add
+        if m & run.goal == run.goal and not m & run.goal_neg:
+            return False
+    return True
+
+
+def _greedy(candidate: Domain, edits, runs: list[_Run], new: dict):
+    """The edits added one by one in order, each kept if every run stays strictly valid and justified."""
+    domain, kept = candidate, []
+    for edit in edits:
+        trial = _with(domain, [edit])
+        if all(_strict(trial, r, new) and _justified(trial, r, new) for r in runs):
+            domain, kept = trial, [*kept, edit]
+    return domain, kept
+
+
+def _with(domain: Domain, edits) -> Domain:
+    for op, part, atom in edits:
+        domain = domain.with_atom(op, part, atom)
+    return domain

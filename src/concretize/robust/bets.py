@@ -1,0 +1,96 @@
+"""The bets of a robust plan: what it relies on that no demonstration showed.
+
+A plan's success probability is over the worlds, and the worlds are only what the
+traces could not tell apart. Three kinds of reliance stay outside what the traces
+tested, and the report names each:
+
+* `unobserved`: the plan reaches the goal in a candidate's world, but not once one of
+  the candidate's unobserved edits (learning/completion.py: a precondition that held
+  whenever the action was shown, a delete no trace refutes) is added; named with the
+  first step that the edit makes inapplicable;
+* `undemonstrated`: a step uses an action that no trace showed: whether it needs or
+  destroys a fact M~ lacks was never tested;
+* `m-tilde`: M~ itself explains every trace (a candidate with no edit), so the
+  demonstrations never needed knowledge M~ lacks and the plan trusts M~ there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from concretize.learning.candidates import CandidateSet
+from concretize.robust.worlds import WorldSet, simulate_in
+from concretize.strips.plans import Plan, format_step
+
+UNOBSERVED = "unobserved"
+UNDEMONSTRATED = "undemonstrated"
+M_TILDE = "m-tilde"
+
+
+@dataclass(frozen=True)
+class Bet:
+    """One thing the plan relies on that the demonstrations never showed."""
+
+    kind: str  # UNOBSERVED, UNDEMONSTRATED or M_TILDE
+    step: int | None  # 1-based step of the plan, None for M_TILDE
+    action: str  # the step, e.g. `(drop b1 g1)`
+    edit: str  # the unobserved edit (UNOBSERVED), else ''
+    models: tuple[str, ...]  # the candidates (files) whose worlds it concerns
+
+    def describe(self) -> str:
+        if self.kind == M_TILDE:
+            return "M~ itself explains every trace: no demonstration needed knowledge M~ lacks, the plan trusts M~"
+        if self.kind == UNDEMONSTRATED:
+            return f"step {self.step} {self.action}: no trace shows this action (its use of facts M~ lacks is untested)"
+        where = ", ".join(self.models[:3]) + (f" and {len(self.models) - 3} more" if len(self.models) > 3 else "")
+        return f"step {self.step} {self.action}: fails if {self.edit} (unobserved in {where})"
+
+    def to_json(self) -> dict:
+        return {"kind": self.kind, "step": self.step, "action": self.action, "edit": self.edit,
+                "models": list(self.models)}  # fmt: skip
+
+
+def find_bets(cs: CandidateSet, ws: WorldSet, plan: Plan) -> list[Bet]:
+    """Every bet of `plan` over the worlds `ws` of the candidate set `cs` (module docstring)."""
+    bets: list[Bet] = []
+    if any(not c.new_predicates and not c.edits for c in cs.candidates):
+        bets.append(Bet(M_TILDE, None, "", "", tuple(c.file for c in cs.candidates if not c.edits)))
+    steps = list(plan.steps)
+    if cs.demonstrated is not None and any(c.new_predicates for c in cs.candidates):
+        shown = set(cs.demonstrated)
+        first: dict[str, int] = {}
+        for k, (op, _) in enumerate(steps):
+            if op not in shown:
+                first.setdefault(op, k)
+        bets += [Bet(UNDEMONSTRATED, k + 1, format_step(steps[k]), "", ()) for k in sorted(first.values())]
+    bets += _unobserved(cs, ws, steps)
+    return bets
+
+
+def _unobserved(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
+    """The unobserved edits whose presence would make the plan fail where it succeeds in a candidate's world."""
+    if not steps:
+        return []
+    problem = ws.task.problem
+    mus: dict[int, set[tuple]] = {}
+    for w in ws.worlds:
+        mus.setdefault(ws.models[w.model].index, set()).add(tuple(ws.mu_atoms(w)))
+    found: dict[tuple[int, str, str], list[str]] = {}
+    for index, c in enumerate(cs.candidates):
+        if not c.unobserved or index not in mus:
+            continue
+        for mu in sorted(mus[index]):
+            base = simulate_in(c.domain, problem, mu, steps)
+            if not base.success:
+                continue
+            skipped = {k for k, _ in base.skipped}
+            for edit in c.unobserved:
+                run = simulate_in(c.domain.with_atom(edit.operator, edit.part, edit.atom), problem, mu, steps)
+                if run.success:
+                    continue
+                new = [k for k, _ in run.skipped if k not in skipped]
+                step = new[0] if new else len(steps) - 1
+                models = found.setdefault((step, format_step(steps[step]), str(edit)), [])
+                if c.file not in models:
+                    models.append(c.file)
+    return [Bet(UNOBSERVED, k + 1, action, edit, tuple(models)) for (k, action, edit), models in sorted(found.items())]
