@@ -12,7 +12,7 @@ from concretize.learning.successors import with_edit
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import reaches_goal, unjustified_step
 from concretize.planning.grounding import ground
-from concretize.strips.model import Part
+from concretize.strips.model import EDITED
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
 from concretize.traces.teacher import Trace, demonstrated_traces, teacher_traces
 
@@ -75,7 +75,7 @@ def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicate
     for p, (arity, _) in enumerate(key):
         for widen in expansions(arity, max_arity):
             for op in range(len(ops)):
-                for part in Part:
+                for part in EDITED:
                     for b in space.bindings(op, len(widen)):
                         m = with_edit(key, p, widen, (op, part, b))
                         if m is not None:
@@ -84,7 +84,7 @@ def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicate
         for op, o in enumerate(ops):
             for w in range(max_arity + 1):
                 for b in combinations(range(len(o.parameters)), w):
-                    for part in Part:
+                    for part in EDITED:
                         out.add(with_edit(key, None, (), (op, part, b)))  # type: ignore[arg-type]
     return out
 

@@ -97,15 +97,16 @@ def robust_plan(
     `problem` the projected problem (a `Problem` or a PDDL path, read against M~).
     The result carries the probability re-checked in every world, the proven upper
     bound (equal to it unless `time_limit` / `max_expansions` stopped the search),
-    the bets it makes (robust/bets.py) and the default plan (optimal in M~, found by `planner`; none if None) for comparison. With
+    the bets it makes (robust/bets.py) and the default plan (optimal in M~, found by
+    `planner`; none if None) for comparison. With
     `out`, the plan is written there in IPC format and the JSON report beside it as
     `out.json` (or to `report`); both are checked before the search and written whole.
     `caution` (default 0.5) is the share of each candidate's weight given to its safe
     completion (robust/worlds.py); 0 plans over the minimal candidates alone, as the paper.
     """
     from concretize.planning.backends import make_planner
-    from concretize.robust.planner import default_plan, plan_over_worlds, report_file
     from concretize.robust.bets import find_bets
+    from concretize.robust.planner import default_plan, plan_over_worlds, report_file
     from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
     inputs = [p for p in (candidates, problem) if isinstance(p, str | Path)]

@@ -112,8 +112,33 @@ def summary_lines(result) -> list[str]:
     if s.method == "os":
         rows.append(("fail an earlier trace", s.fail_earlier_trace))
         rows.append(("restarts from M~", s.os_restarts))
+    unobserved = sum(bool(c.unobserved) for c in result.candidates)
+    if result.candidates:
+        rows.append(("unobserved edits", f"{unobserved} of {len(result.candidates)} candidates have some"))
     width = max(len(k) for k, _ in rows)
     return [f"  {k:<{width}}  {v}" for k, v in rows]
+
+
+UNOBSERVED_SHOWN = 4
+
+
+def unobserved_lines(c) -> list[str]:
+    """A candidate's unobserved edits: constraints its safe completion adds that no trace tested."""
+    if not c.unobserved:
+        return []
+    shown = ", ".join(str(e) for e in c.unobserved[:UNOBSERVED_SHOWN])
+    more = f" and {len(c.unobserved) - UNOBSERVED_SHOWN} more" if len(c.unobserved) > UNOBSERVED_SHOWN else ""
+    return [f"unobserved ({len(c.unobserved)}, in {c.safe_file}): {shown}{more}"]
+
+
+def explains_lines(result) -> list[str]:
+    """A plain note when M~ itself is a candidate: the traces never needed the missing knowledge."""
+    if not any(not c.edits for c in result.candidates):
+        return []
+    return [
+        "note: M~ itself explains every trace (a candidate with 0 edits): no demonstration needed knowledge M~ "
+        "lacks, so nothing was learned; plans over it trust M~ (demonstrate a problem where M~'s plan fails)"
+    ]
 
 
 def learn_from_args(args: argparse.Namespace, out: str | None = None):
@@ -159,6 +184,7 @@ def candidate_lines(number: int, c) -> list[str]:
     lines += [f"    {line}" for line in c.diff]
     if c.failed_traces:
         lines.append(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
+    lines += [f"    {line}" for line in unobserved_lines(c)]
     return lines
 
 
@@ -179,6 +205,7 @@ def result_lines(result, show: int | None, out: Path) -> list[str]:
             "(--show all prints every one)"
         )
     lines += summary_lines(result)
+    lines += explains_lines(result)
     lines.append(f"wrote {out / MANIFEST}")
     return lines
 

@@ -336,7 +336,9 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     except InputError as exc:
         raise m.error(f"'settings': {exc.message}") from None
     traces = m.strings(manifest, "traces", "the manifest")
-    demonstrated = m.strings(manifest, "demonstrated", "the manifest") if manifest.get("demonstrated") is not None else None
+    demonstrated = None
+    if manifest.get("demonstrated") is not None:
+        demonstrated = m.strings(manifest, "demonstrated", "the manifest")
     return CandidateSet(incomplete, candidates, learn_stats, learn_settings, traces, demonstrated)
 
 

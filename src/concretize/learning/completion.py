@@ -11,7 +11,9 @@ every precondition that held whenever an action was observed):
    before every occurrence of it, in every (trace, mu) run the candidate passes with a
    minimal start completion mu (its weight's runs, SPEC 3);
 2. deletes: `p(b)` in the delete list of any operator (one that never occurs too), when
-   every step of every run stays applicable with it;
+   every step of every run stays applicable with it, for a predicate that some action
+   adds (a fact only start states hold could never be made true again: deleting it
+   would not be caution but a guess that the problem cannot be solved);
 3. negative preconditions `(not p(b))`, when the domain declares
    `:negative-preconditions`: the atom was false before every occurrence (after the
    deletes of 2).
@@ -81,7 +83,9 @@ class _Run:
     goal_neg: int
 
 
-def complete_candidates(incomplete: Domain, candidates: list[Candidate], traces: list[Trace], stats: LearnStats) -> None:
+def complete_candidates(
+    incomplete: Domain, candidates: list[Candidate], traces: list[Trace], stats: LearnStats
+) -> None:
     """Give every candidate its safe completion (`safe`, `unobserved`), timed as the phase `completions`."""
     start = time.perf_counter()
     with stats.timing("completions"):
@@ -111,11 +115,12 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
             if _always(states, op.name, atom, present=True):
                 edits.append((op.name, Part.PRE, atom))
     domain = _with(domain, edits)
-    # 2. Deletes that leave every step applicable.
+    # 2. Deletes that leave every step applicable, of predicates some action adds.
+    added = {a.predicate for op in domain.operators for a in op.add if a.predicate in new}
     deletes = []
     for op in domain.operators:
         for atom in _atoms(domain, op, new):
-            if atom in op.add or atom in op.delete:
+            if atom.predicate not in added or atom in op.add or atom in op.delete:
                 continue
             trial = _with(domain, [(op.name, Part.DEL, atom)])
             if all(_strict(trial, r, new) for r in runs):

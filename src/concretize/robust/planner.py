@@ -42,10 +42,11 @@ from concretize.planning import heuristics
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.search_problem import SearchProblem, path_to
 from concretize.robust.bets import Bet
-from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate
+from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate_all
 from concretize.strips.plans import Plan, Step, format_step, plan_to_text
 
 CHECK_EVERY = 64  # expansions between budget checks
+DEAD = -1  # the state of a safe completion's world that skipped a step its twin applied, or applied one it skipped
 SHARPEN = 16  # worlds per node that get the strong cost heuristic
 
 
@@ -188,6 +189,7 @@ class _Joint:
         task = ws.task
         self.model_of = [w.model for w in ws.worlds]
         self.prob = [w.probability for w in ws.worlds]
+        self.twins = [(i, w.twin) for i, w in enumerate(ws.worlds) if w.twin is not None]
         acts = task.actions
         cost = [a.cost for a in acts]
         self.actions = [
@@ -218,6 +220,8 @@ class _Joint:
         in_goal = alive = 0
         worst = 0
         for i, (s, m) in enumerate(zip(joint, self.model_of, strict=True)):
+            if s == DEAD or not self.prob[i]:  # a completion's world that left its twin, or a mere twin
+                continue
             if s & goal == goal and not s & goal_neg:
                 in_goal |= 1 << i
                 alive |= 1 << i
@@ -242,7 +246,11 @@ class _Joint:
         if self.strong is None:
             return None
         cheap, cache, h = self._cheap, self._strong, self.strong
-        live = {(m, s) for s, m in zip(joint, self.model_of, strict=True) if cheap.get((m, s), 0) is not None}
+        live = {
+            (m, s)
+            for i, (s, m) in enumerate(zip(joint, self.model_of, strict=True))
+            if s != DEAD and self.prob[i] and cheap.get((m, s), 0) is not None
+        }
         worst = 0
         for key in sorted(live, key=lambda k: -(cheap.get(k) or 0))[:SHARPEN]:
             if key in cache:
@@ -257,22 +265,29 @@ class _Joint:
         """(action index, cost, joint state) for every action that changes some world."""
         union = 0
         for s in joint:
-            union |= s
-        model_of = self.model_of
+            if s != DEAD:
+                union |= s
+        model_of, twins = self.model_of, self.twins
         for idx, (base_pre, cost, masks) in enumerate(self.actions):
             if base_pre & union != base_pre:
                 continue
             changed = False
             new = []
+            applied = []
             for s, m in zip(joint, model_of, strict=True):
                 pre, neg, add, dele = masks[m]
-                if s & pre == pre and not s & neg:
+                if s != DEAD and s & pre == pre and not s & neg:
                     t = (s & ~dele) | add
                     changed |= t != s
                     new.append(t)
+                    applied.append(True)
                 else:
                     new.append(s)
+                    applied.append(False)
             if changed:
+                for i, t in twins:  # a completion's world that applies the action where its twin skips it, or back
+                    if new[i] != DEAD and applied[i] != applied[t]:
+                        new[i] = DEAD
                 yield idx, cost, tuple(new)
 
 
@@ -395,7 +410,7 @@ def search(
 
 def evaluate_steps(ws: WorldSet, steps: list[Step]) -> tuple[Fraction, list[WorldRun]]:
     """The probability over the worlds that `steps` reaches the goal, and the run in each world."""
-    runs = [simulate(ws, w, steps) for w in ws.worlds]
+    runs = simulate_all(ws, steps)
     return sum((w.probability for w, r in zip(ws.worlds, runs, strict=True) if r.success), Fraction(0)), runs
 
 
@@ -421,7 +436,7 @@ def plan_over_worlds(
         raise AssertionError(f"re-check failed: search {out.probability}, simulation {probability}")
     estimate = None
     if not ws.exact:
-        estimate = ws.estimate(lambda m, init: _succeeds(ws, m, init, out.actions))
+        estimate = ws.estimate(lambda m, mu: _succeeds(ws, m, mu, out.actions))
     return RobustResult(
         plan=Plan(tuple(steps)),
         cost=out.cost,
@@ -449,11 +464,20 @@ def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
     return PlanValue(found.plan, found.cost, float(probability))
 
 
-def _succeeds(ws: WorldSet, model: int, init: int, actions: list[int]) -> bool:
+def _succeeds(ws: WorldSet, model: int, mu: int, actions: list[int]) -> bool:
+    """Whether the plan reaches the goal in the world (model, mu); a completion's world as its twin skips."""
+    final, skipped = _run(ws, model, ws.task.init | mu, actions)
+    twin = ws.models[model].twin
+    return ws.task.is_goal(final) and (twin is None or skipped == _run(ws, twin, ws.task.init | mu, actions)[1])
+
+
+def _run(ws: WorldSet, model: int, init: int, actions: list[int]) -> tuple[int, list[int]]:
     m = ws.models[model]
-    s = init
-    for i in actions:
+    s, skipped = init, []
+    for k, i in enumerate(actions):
         pre, neg = m.pre[i], m.pre_neg[i]
         if s & pre == pre and not s & neg:
             s = (s & ~m.delete[i]) | m.add[i]
-    return ws.task.is_goal(s)
+        else:
+            skipped.append(k)
+    return s, skipped

@@ -18,8 +18,15 @@ in any world (every world's state, restricted to M~'s facts, is reachable in M~)
 
 With `caution` C > 0, each candidate that has unobserved edits (learning/completion.py)
 stands for two models: itself with the share 1 - C of its weight, and its safe
-completion with the share C. A plan that works in both does not depend on whether the
-constraints the traces never tested exist.
+completion with the share C, over one family of completions mu (the atoms either
+model requires). Each world of the completion has a *twin*, the candidate's world
+with the same mu, and it counts as a success only if the plan reaches the goal in it
+skipping exactly the steps it skips in the twin. Then the plan's run is the same in
+every model between the candidate and its completion (any subset of the unobserved
+preconditions and deletes): each step the completion applies, all of them apply
+(their preconditions are fewer, their new atoms more), each step the candidate skips,
+all of them skip, so the state of M~'s facts, and the goal, are the same. A plan that
+succeeds in a completion world works whether or not each untested constraint exists.
 
 When the number of worlds exceeds a cap, `samples` worlds are drawn instead, each
 with probability count / samples, and `estimate` re-estimates a plan's success on
@@ -61,6 +68,7 @@ class WorldModel:
     relevant: list[int]  # single-bit masks: the new atoms some ground action requires
     pre_neg: list[int]  # M~'s negative preconditions and the model's own
     safe: bool = False  # the candidate's safe completion rather than the candidate itself
+    twin: int | None = None  # safe: the index (in WorldSet.models) of the candidate it completes
 
 
 @dataclass(frozen=True)
@@ -71,6 +79,7 @@ class World:
     mu: int  # bitset of the new atoms true at the start
     probability: Fraction
     init: int
+    twin: int | None = None  # a safe completion's world: the index of the candidate's world with the same mu
 
 
 @dataclass(frozen=True)
@@ -153,11 +162,24 @@ class WorldSet:
         return Counter((m, self.families[m].sample(rng)) for m in picks)
 
     def estimate(self, succeeds, n: int | None = None, seed: int | None = None) -> Estimate:
-        """Estimate P(success) on `n` fresh draws; `succeeds(model, init)` runs the plan in one world."""
+        """Estimate P(success) on `n` fresh draws; `succeeds(model, mu)` runs the plan in one world."""
         n = n or self.samples or DEFAULT_SAMPLES
         rng = random.Random(self.seed + 1 if seed is None else seed)
-        hits = sum(count for (m, mu), count in self.draw(n, rng).items() if succeeds(m, self.task.init | mu))
+        hits = sum(count for (m, mu), count in self.draw(n, rng).items() if succeeds(m, mu))
         return wilson(hits, n)
+
+    def _pair(self) -> None:
+        """Give every world of a safe completion its twin, adding the twin (probability 0) if it is missing."""
+        index = {(w.model, w.mu): i for i, w in enumerate(self.worlds)}
+        for i, w in enumerate(list(self.worlds)):
+            twin_model = self.models[w.model].twin
+            if twin_model is None:
+                continue
+            t = index.get((twin_model, w.mu))
+            if t is None:
+                t = index[(twin_model, w.mu)] = len(self.worlds)
+                self.worlds.append(World(twin_model, w.mu, Fraction(0), w.init))
+            self.worlds[i] = World(w.model, w.mu, w.probability, w.init, t)
 
 
 def wilson(hits: int, n: int) -> Estimate:
@@ -204,12 +226,13 @@ def build_worlds(
             continue
         weight = _weight(c)
         if caution and c.unobserved and c.safe is not None:
-            if caution < 1:
-                models.append(_world_model(task, cs.incomplete, c.domain, c.file, i, weight * (1 - caution)))
-            models.append(_world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, safe=True))
+            own = _world_model(task, cs.incomplete, c.domain, c.file, i, weight * (1 - caution))
+            safe = _world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, True, len(models))
+            own.relevant = safe.relevant = sorted(set(own.relevant) | set(safe.relevant))
+            models += [own, safe]
         else:
             models.append(_world_model(task, cs.incomplete, c.domain, c.file, i, weight))
-    if not models:
+    if not any(m.weight for m in models):
         raise InputError("every candidate has weight 0: there is nothing to plan on")
     # Weights are normalised counts written as floats: recover the fractions, so that
     # world masses are exact (and sum to exactly 1).
@@ -228,6 +251,7 @@ def build_worlds(
         ws.samples = samples
         counts = ws.draw(samples, random.Random(seed))
         ws.worlds = [World(m, mu, Fraction(c, samples), task.init | mu) for (m, mu), c in sorted(counts.items())]
+    ws._pair()
     return ws
 
 
@@ -247,7 +271,14 @@ def _weight(c: Candidate) -> Fraction:
 
 
 def _world_model(
-    task: Task, incomplete: Domain, domain: Domain, file: str, index: int, weight: Fraction, safe: bool = False
+    task: Task,
+    incomplete: Domain,
+    domain: Domain,
+    file: str,
+    index: int,
+    weight: Fraction,
+    safe: bool = False,
+    twin: int | None = None,
 ) -> WorldModel:
     name = file or f"candidate {index + 1}{' (safe)' if safe else ''}"
     edits = _edits(incomplete, domain, name)
@@ -268,7 +299,7 @@ def _world_model(
         low = relevant & -relevant
         bits.append(low)
         relevant ^= low
-    return WorldModel(index, name, domain, weight, pre, add, dele, bits, neg, safe)
+    return WorldModel(index, name, domain, weight, pre, add, dele, bits, neg, safe, twin)
 
 
 def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tuple[Atom, ...], ...]]:
@@ -306,16 +337,39 @@ class WorldRun:
     success: bool
     skipped: tuple[tuple[int, tuple[str, ...]], ...] = ()  # (0-based step, unmet literals)
     missing: tuple[str, ...] = ()  # goal literals false at the end
+    diverged: int | None = None  # a safe completion's world: the first step skipped here or in the twin only
 
     def why(self) -> str:
         """One line: the goal literals that fail and the first skipped step."""
         if self.success:
             return "reaches the goal"
+        if self.diverged is not None:
+            return (
+                f"step {self.diverged + 1} is skipped in the candidate or in its safe completion but not in both: "
+                "the plan depends on whether an unobserved edit exists"
+            )
         text = f"goal not reached ({' '.join(self.missing)} false at the end)"
         if self.skipped:
             step, unmet = self.skipped[0]
             text += f"; first skipped step {step + 1} (unmet {' '.join(unmet)})"
         return text
+
+
+def simulate_all(ws: WorldSet, steps) -> list[WorldRun]:
+    """The run of `steps` in every world; a safe completion's world succeeds only where it skips as its twin."""
+    runs = [simulate(ws, w, steps) for w in ws.worlds]
+    for i, w in enumerate(ws.worlds):
+        if w.twin is not None:
+            runs[i] = paired(runs[i], runs[w.twin])
+    return runs
+
+
+def paired(run: WorldRun, twin: WorldRun) -> WorldRun:
+    """A safe completion's run judged against its twin's: a success only with the same skipped steps."""
+    mine, theirs = {k for k, _ in run.skipped}, {k for k, _ in twin.skipped}
+    if mine == theirs:
+        return run
+    return WorldRun(False, run.skipped, run.missing, min(mine ^ theirs))
 
 
 def simulate(ws: WorldSet, world: World, steps) -> WorldRun:

@@ -40,6 +40,9 @@ class Part(IntEnum):
         return f"{self.label}({operator}): {atom}"
 
 
+EDITED = (Part.PRE, Part.ADD, Part.DEL)  # the lists the model space edits
+
+
 @dataclass(frozen=True, slots=True, order=True)
 class Atom:
     """A predicate applied to terms: variables (`?x`) or object / constant names."""
