@@ -30,6 +30,12 @@ ONLINE_COLUMNS = [
     "Models OS", "Models OS (paper)", "Cand. OS", "Cand. OS (paper)", "Time OS", "Time OS (paper)",
     "Restarts", "Success SS", "Success OS", "Success OS (paper)",
 ]  # fmt: skip
+SAFE_COLUMNS = [
+    "Doms", "#T", "Default",
+    "Paper SS", "Safe SS", "Paper OS", "Safe OS",
+    "Cost inc paper SS", "Cost inc safe SS", "Cost inc paper OS", "Cost inc safe OS",
+    "True/sub SS", "True/sub OS", "P=1 fails paper (unnamed)", "P=1 fails safe (unnamed)",
+]  # fmt: skip
 METHOD_NAMES = {"bf": "BF", "ss": "SS", "os": "OS", "os-paper": "OS (paper)"}
 GROUPS = {
     1: "One predicate missing at a time",
@@ -100,10 +106,97 @@ def _ours(records: list[dict]) -> list[dict]:
     return sorted(rows, key=lambda r: (r["n_removed"] or 0, r["domain"] or "", r["config"]))
 
 
-def _rescued(record: dict) -> tuple[int, int]:
+def _rescued(record: dict, key: str = "robust_success") -> tuple[int, int]:
     """(robust successes, tests) over the held-out problems where the default plan fails."""
     failing = [t for t in record.get("per_test", []) if not t.get("default_success")]
-    return sum(1 for t in failing if t.get("robust_success")), len(failing)
+    return sum(1 for t in failing if t.get(key)), len(failing)
+
+
+def safe_table(records: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Markdown lines and CSV rows: the paper's robust plans (minimal candidates) beside the safe ones."""
+    lines = ["| " + " | ".join(SAFE_COLUMNS) + " |", "|" + "---|" * len(SAFE_COLUMNS)]
+    csv_rows = [["config", "removed", *SAFE_COLUMNS]]
+    by_config: dict[str, dict[str, dict]] = defaultdict(dict)
+    for r in records:
+        if r.get("status") == "ok" and r["method"] in ("ss", "os") and "safe_success" in r:
+            by_config[r["config"]][r["method"]] = r
+    for name, methods in sorted(by_config.items(), key=lambda kv: (next(iter(kv[1].values()))["n_removed"], kv[0])):
+        any_record = next(iter(methods.values()))
+        cells = _safe_cells(methods)
+        lines.append("| " + " | ".join(cells) + " |")
+        csv_rows.append([name, " ".join(any_record["removed"]), *cells])
+    return lines, csv_rows
+
+
+def _safe_cells(methods: dict[str, dict]) -> list[str]:
+    """One configuration's row of the safe table, from its SS and OS records."""
+    any_record = next(iter(methods.values()))
+
+    def frac(m: str, key: str) -> str:
+        r = methods.get(m)
+        return f"{r[key]}/{r['tests']}" if r and key in r else DASH
+
+    def inc(m: str, key: str) -> str:
+        r = methods.get(m)
+        return _fmt_inc(r.get(key)) if r else DASH
+
+    def truth(m: str) -> str:
+        r = methods.get(m)
+        if not r:
+            return DASH
+        return "true" if r["true_model_found"] else "sub" if r.get("sub_model_found") else "no"
+
+    def fails(prefix: str) -> str:
+        total = sum(r.get(f"{prefix}certain_failures", 0) for r in methods.values())
+        unnamed = sum(r.get(f"{prefix}unnamed_certain_failures", 0) for r in methods.values())
+        return f"{total} ({unnamed})"
+
+    return [
+        f"{DOMAIN_NAMES.get(any_record['domain'], any_record['domain'])}: {' '.join(any_record['removed'])}",
+        _fmt_int(any_record["traces"]),
+        f"{any_record.get('default_success', DASH)}/{any_record.get('tests', DASH)}",
+        frac("ss", "plan_success"),
+        frac("ss", "safe_success"),
+        frac("os", "plan_success"),
+        frac("os", "safe_success"),
+        inc("ss", "avg_cost_increase"),
+        inc("ss", "safe_avg_cost_increase"),
+        inc("os", "avg_cost_increase"),
+        inc("os", "safe_avg_cost_increase"),
+        truth("ss"),
+        truth("os"),
+        fails(""),
+        fails("safe_"),
+    ]
+
+
+def safe_summary(records: list[dict]) -> list[str]:
+    """Per method: rescues where the default fails, paper's robust plans against the safe ones."""
+    out = []
+    for m in ("ss", "os"):
+        rs = [r for r in records if r.get("status") == "ok" and r["method"] == m and "safe_success" in r]
+        if not rs:
+            continue
+        paper = [_rescued(r) for r in rs]
+        safe = [_rescued(r, "safe_success") for r in rs]
+        total = sum(b for _, b in paper)
+        if not total:
+            continue
+        won_paper, won_safe = sum(a for a, _ in paper), sum(a for a, _ in safe)
+        incs = [t["safe_cost"] - t["optimal_cost"] for r in rs for t in r["per_test"] if "safe_cost" in t]
+
+        def count(key: str) -> int:
+            return sum(r.get(key, 0) for r in rs)  # noqa: B023 (used at once)
+
+        out.append(
+            f"- {METHOD_NAMES[m]}: where the default plan fails, the paper's robust plans succeed in M* on "
+            f"{won_paper} of {total} ({100 * won_paper / total:.0f}%), the safe ones on {won_safe} "
+            f"({100 * won_safe / total:.0f}%); safe average cost increase {sum(incs) / len(incs):+.2f}; plans "
+            f"failing in M* at P = 1: paper {count('certain_failures')} ({count('unnamed_certain_failures')} "
+            f"without a named bet), safe {count('safe_certain_failures')} "
+            f"({count('safe_unnamed_certain_failures')} without a named bet)."
+        )
+    return out
 
 
 def _cells(row: dict, paper: bool) -> list[str]:
@@ -455,6 +548,21 @@ def _table_files(records: list[dict], found, source: str, files: int = 1) -> dic
         *summary(records),
         "",
     ]
+    safe_lines, safe_rows = safe_table(records)
+    if len(safe_rows) > 1:
+        md += [
+            "## Safe robust plans beside the paper's",
+            "",
+            "Paper: the robust plan over the minimal candidates (caution 0). Safe: over the candidates and their safe "
+            "completions (learning/completion.py, the default caution of `concretize plan`). True/sub: the true model, "
+            "or a sub-model of it (M* minus some edits), is a candidate. P=1 fails: plans that fail in M* although "
+            "reported at probability 1, in brackets those whose report names no bet.",
+            "",
+            *safe_lines,
+            "",
+            *safe_summary(records),
+            "",
+        ]
     if len(online_rows) > 1:
         md += [
             "## Online search: ours beside the paper's",
@@ -470,6 +578,7 @@ def _table_files(records: list[dict], found, source: str, files: int = 1) -> dic
         "table1.md": "\n".join(md),
         "table1.csv": _csv(rows),
         "online.csv": _csv(online_rows),
+        "safe.csv": _csv(safe_rows),
         **figure2(records),
     }
 

@@ -71,8 +71,16 @@ OPTIONAL: dict[str, tuple[type, ...]] = {
     "candidates_by_traces": (list,),
     "os_restarts": (int,),
     "model_space": (int,),
+    "sub_model_found": (bool,),
+    "safe_success": (int,),
+    "safe_avg_cost_increase": (int, float),
+    "certain_failures": (int,),
+    "unnamed_certain_failures": (int,),
+    "safe_certain_failures": (int,),
+    "safe_unnamed_certain_failures": (int,),
 }
-NULLABLE = {"avg_cost_increase", "os_restarts", "model_space"}  # null: no robust plan to compare; not OS; not BF
+# null: no robust plan to compare; not OS; not BF
+NULLABLE = {"avg_cost_increase", "safe_avg_cost_increase", "os_restarts", "model_space"}
 
 
 @dataclass

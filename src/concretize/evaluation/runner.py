@@ -98,6 +98,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "c3_calls": s.c3_calls,
         "candidates": len(result.candidates),
         "true_model_found": any(c.model.key == truth for c in result.candidates),
+        "sub_model_found": any(_sub_model(c.model.key, truth) for c in result.candidates),
         "learn_seconds": round(s.seconds, 4),
         "peak_memory_mib": round(s.peak_memory_mib, 1),
         "phases": s.phase_seconds(),
@@ -120,9 +121,33 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     elif result.complete:  # BF: the default plans only
         record.update(_plans(config, tests, None, suite, planner))
         if method != "bf":  # no candidate model (OS can dead-end): nothing to plan on, no test solved
-            record.update(plan_success=0, avg_cost_increase=None, partial_plans=0)
+            record.update(
+                plan_success=0, avg_cost_increase=None, partial_plans=0, safe_success=0, safe_avg_cost_increase=None
+            )
     record["seconds"] = round(time.time() - started, 3)
     return record
+
+
+def _sub_model(key, truth) -> bool:
+    """Whether a candidate is M* minus some of its edits: each of its predicates, under some argument order,
+    has its edits among those of a distinct predicate of M* (the argument types then follow)."""
+    from itertools import permutations
+
+    def within(pred, true_pred) -> bool:
+        (arity, edits), (t_arity, t_edits) = pred, true_pred
+        if arity != t_arity:
+            return False
+        return any(
+            {(op, part, tuple(b[i] for i in order)) for op, part, b in edits} <= set(t_edits)
+            for order in permutations(range(arity))
+        )
+
+    def match(preds, pool) -> bool:
+        if not preds:
+            return True
+        return any(within(preds[0], t) and match(preds[1:], pool[:k] + pool[k + 1 :]) for k, t in enumerate(pool))
+
+    return match(list(key), list(truth))
 
 
 def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[int | None]:
@@ -146,8 +171,9 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
 
     removed = frozenset(config.removed)
     complete, incomplete = config.complete, config.incomplete
-    robust_ok = default_ok = 0
+    robust_ok = default_ok = safe_ok = 0
     increases: list[int] = []
+    safe_increases: list[int] = []
     partial = 0
     per_test = []
     for name, problem in tests:
@@ -157,7 +183,8 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
         default_ok += bool(default_eval and default_eval.success_ge)
         entry = {"test": name, "default_success": bool(default_eval and default_eval.success_ge)}
         if candidates is not None:
-            rr = robust_plan(candidates, projected, time_limit=suite.plan_time_limit)
+            # The paper's robust plan: over the minimal candidates alone (caution 0).
+            rr = robust_plan(candidates, projected, time_limit=suite.plan_time_limit, caution=0)
             ev = evaluate_plan(complete, problem, rr.plan, planner)
             robust_ok += ev.success_ge
             partial += rr.partial
@@ -169,6 +196,19 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
                 optimal_cost=ev.optimal_cost,
                 probability=rr.probability,
                 plan_complete=rr.complete,
+                unnamed_certain_failure=_unnamed_certain_failure(rr, ev),
+            )
+            # The safe robust plan: the candidates and their safe completions (the default caution).
+            sr = robust_plan(candidates, projected, time_limit=suite.plan_time_limit)
+            sev = evaluate_plan(complete, problem, sr.plan, planner)
+            safe_ok += sev.success_ge
+            safe_increases.append(sr.cost - sev.optimal_cost)
+            entry.update(
+                safe_success=sev.success_ge,
+                safe_cost=sr.cost,
+                safe_probability=sr.probability,
+                safe_bets=len(sr.bets),
+                safe_unnamed_certain_failure=_unnamed_certain_failure(sr, sev),
             )
         per_test.append(entry)
     out = {
@@ -181,8 +221,19 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
             plan_success=robust_ok,
             avg_cost_increase=round(sum(increases) / len(increases), 3) if increases else None,
             partial_plans=partial,
+            safe_success=safe_ok,
+            safe_avg_cost_increase=round(sum(safe_increases) / len(safe_increases), 3) if safe_increases else None,
+            certain_failures=sum(e["robust_success"] is False and e["probability"] == 1.0 for e in per_test),
+            unnamed_certain_failures=sum(e["unnamed_certain_failure"] for e in per_test),
+            safe_certain_failures=sum(e["safe_success"] is False and e["safe_probability"] == 1.0 for e in per_test),
+            safe_unnamed_certain_failures=sum(e["safe_unnamed_certain_failure"] for e in per_test),
         )
     return out
+
+
+def _unnamed_certain_failure(result, judged) -> bool:
+    """A plan that fails in M* although reported at probability 1 without naming a bet."""
+    return not judged.success_ge and result.probability == 1.0 and not result.bets
 
 
 def _task(config_name: str, method: str, suite: Suite, version: str) -> dict:
