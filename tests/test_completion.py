@@ -1,0 +1,246 @@
+"""Safe completions (learning/completion.py), the twin worlds of robust planning and the plan's bets."""
+
+from __future__ import annotations
+
+import heapq
+import random
+from fractions import Fraction
+
+import pytest
+
+from concretize.api import learn, robust_plan
+from concretize.errors import SettingError
+from concretize.learning.candidates import Edit
+from concretize.learning.completion import safe_completion
+from concretize.learning.settings import LearnSettings
+from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.execution import execute
+from concretize.planning.grounding import ground
+from concretize.robust.bets import UNDEMONSTRATED, UNOBSERVED
+from concretize.robust.planner import evaluate_steps, plan_over_worlds
+from concretize.robust.worlds import build_worlds
+from concretize.strips.model import Part
+from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
+from concretize.traces.judge import evaluate_plan
+from concretize.traces.projection import project_problem
+from concretize.traces.teacher import teacher_traces
+from test_random_domains import MAX_DRAWS, _attempt
+from test_robust import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, random_model
+
+# Keys that are used up: unlocking a door uses the key. Each trace uses every key once, so no
+# trace shows that a key cannot open a second door: the minimal candidate omits the delete.
+KEYS = """(define (domain keys-used)
+  (:requirements :strips :typing{neg})
+  (:types key door room)
+  (:predicates (at ?r - room) (key_at ?k - key ?r - room) (has ?k - key) (unlocked ?d - door)
+               (opens ?k - key ?d - door) (connects ?d - door ?r1 - room ?r2 - room))
+  (:action pick :parameters (?k - key ?r - room) :precondition (and (at ?r) (key_at ?k ?r))
+     :effect (and (has ?k) (not (key_at ?k ?r))))
+  (:action unlock :parameters (?k - key ?d - door) :precondition (and (has ?k) (opens ?k ?d))
+     :effect (and (unlocked ?d) (not (has ?k))))
+  (:action go :parameters (?d - door ?r1 - room ?r2 - room)
+     :precondition (and (at ?r1) (connects ?d ?r1 ?r2) (unlocked ?d))
+     :effect (and (at ?r2) (not (at ?r1)))))"""
+ONE_DOOR = """(define (problem t1) (:domain keys-used) (:objects k1 - key d1 - door r1 r2 - room)
+  (:init (at r1) (key_at k1 r1) (opens k1 d1) (connects d1 r1 r2)) (:goal (and (at r2))))"""
+TWO_DOORS = """(define (problem t2) (:domain keys-used) (:objects k1 k2 - key d1 d2 - door r1 r2 r3 - room)
+  (:init (at r1) (key_at k1 r1) (key_at k2 r1) (opens k1 d1) (opens k2 d2) (connects d1 r1 r2) (connects d2 r2 r3))
+  (:goal (and (at r3))))"""
+# k1 opens both doors; in M* it is used up by the first one, so k2 is needed as well.
+MASTER_KEY = TWO_DOORS.replace("t2)", "test)").replace("(opens k2 d2)", "(opens k1 d2) (opens k2 d2)")
+REMOVED = frozenset({"has"})
+
+
+def keys(negative: bool = False):
+    """M*, M~, the two traces and the candidate set learned from them (SS)."""
+    complete = parse_domain_text(KEYS.format(neg=" :negative-preconditions" if negative else ""))
+    problems = [(n, parse_problem_text(t, complete)) for n, t in (("t1", ONE_DOOR), ("t2", TWO_DOORS))]
+    incomplete, traces = teacher_traces(complete, REMOVED, problems, BuiltinPlanner())
+    return complete, incomplete, traces, learn(incomplete, traces, LearnSettings())
+
+
+def test_the_completion_adds_the_delete_no_trace_refutes():
+    _, _, _, cs = keys()
+    [c] = cs.candidates
+    assert c.diff == ["+ predicate (pred_1 ?a1 - key)", "+ add(pick): (pred_1 ?k)", "+ pre(unlock): (pred_1 ?k)"]
+    assert [str(e) for e in c.unobserved] == ["del(unlock): (pred_1 ?k)"]
+    assert c.safe.operator("unlock").delete[-1].predicate == "pred_1"
+
+
+def test_negative_preconditions_join_where_the_domain_allows_them():
+    _, _, _, cs = keys(negative=True)
+    [c] = cs.candidates
+    # Before every pick the key was not yet held; after the delete, every unlock found it held.
+    assert [str(e) for e in c.unobserved] == ["del(unlock): (pred_1 ?k)", "pre(pick): (not (pred_1 ?k))"]
+
+
+def test_the_safe_plan_works_where_the_papers_bets_on_the_missing_delete():
+    complete, _, _, cs = keys()
+    test = parse_problem_text(MASTER_KEY, complete)
+    projected = project_problem(test, REMOVED)
+    paper = robust_plan(cs, projected, caution=0)
+    safe = robust_plan(cs, projected)
+    planner = BuiltinPlanner()
+    # The paper's plan uses k1 twice: P = 1 over the minimal candidate, and it fails in M*; it names its bet.
+    assert (paper.cost, paper.probability) == (5, 1.0)
+    assert not evaluate_plan(complete, test, paper.plan, planner).success_ge
+    assert [(b.kind, b.step, b.action, b.edit) for b in paper.bets] == [
+        (UNOBSERVED, 3, "(unlock k1 d1)", "del(unlock): (pred_1 ?k)")
+    ]
+    # The safe plan picks both keys: it works in the candidate and in its completion, and in M*.
+    assert (safe.cost, safe.probability, safe.bets) == (6, 1.0, [])
+    assert evaluate_plan(complete, test, safe.plan, planner).success_ge
+    assert safe.worlds.safe_models == 1
+
+
+def test_an_action_no_trace_shows_is_named_as_a_bet():
+    complete, incomplete, traces, _ = keys()
+    only_one = learn(incomplete, traces[:1], LearnSettings())
+    assert only_one.demonstrated == ["go", "pick", "unlock"]
+    only_one.demonstrated = ["pick", "unlock"]  # as if no trace had gone through a door
+    result = robust_plan(only_one, project_problem(parse_problem_text(ONE_DOOR, complete), REMOVED))
+    assert [(b.kind, b.step) for b in result.bets] == [(UNDEMONSTRATED, 3)]
+
+
+def test_caution_outside_zero_to_one_is_refused():
+    _, incomplete, _, cs = keys()
+    problem = parse_problem_text(ONE_DOOR, incomplete)
+    with pytest.raises(SettingError, match="caution"):
+        build_worlds(cs, problem, caution=1.5)
+
+
+def test_the_paper_scenario_is_unchanged_by_caution():
+    """Robot packing: the completion's coincidental precondition on horizontal_grasp must not buy a hedge."""
+    from concretize.evaluation.robot_packing import run_scenario
+
+    assert run_scenario().robust.plan.lines() == [
+        "(open_box box1)",
+        "(horizontal_grasp tin)",
+        "(drop tin box1)",
+        "(vertical_grasp cup)",
+        "(place_on cup tin box1)",
+    ]
+
+
+def _check_completion_passes_the_model_test(incomplete, traces, candidate):
+    """Each (trace, mu) run the candidate's weight counts is strictly valid, justified and optimal in the completion."""
+    completion = safe_completion(incomplete, candidate, traces).domain
+    planner = BuiltinPlanner()
+    for trace in traces:
+        if trace.name in candidate.failed_traces:
+            continue
+        for mu in candidate.init_facts[trace.name]:
+            problem = trace.problem.with_init(trace.problem.init | frozenset(mu))
+            task = ground(completion, problem)
+            steps = [task.action(op, args) for op, args in trace.plan.steps]
+            assert execute(task, steps).strictly_valid, (trace.name, mu)
+            for k in range(len(steps)):
+                if steps[k].cost > 0:
+                    assert not execute(task, steps[:k] + steps[k + 1 :]).reaches_goal, (trace.name, mu, k)
+            best = planner.solve(Instance(completion, problem))
+            assert best is not None and best.cost == trace.cost, (trace.name, mu)
+
+
+@pytest.mark.parametrize("seed", [s if s < 4 else pytest.param(s, marks=pytest.mark.slow) for s in range(30)])
+def test_every_completion_still_passes_c1_c2_c3_on_random_domains(seed):
+    rng = random.Random(1000 + seed)
+    for _ in range(MAX_DRAWS):
+        case = _attempt(rng)
+        if case is None:
+            continue
+        incomplete, traces, settings = case
+        cs = learn(incomplete, traces, LearnSettings(**settings))
+        if cs.candidates:
+            break
+    else:
+        pytest.fail("no random draw with candidates")
+    for c in cs.candidates:
+        _check_completion_passes_the_model_test(incomplete, traces, c)
+
+
+def _twin_brute_force(ws, max_len: int) -> Fraction:
+    """The best probability of any plan of at most `max_len` steps, each world run on its own grounding,
+    a safe completion's world a success only with the same skipped steps as its twin (independent of the planner)."""
+    problem = ws.task.problem
+    tasks = [
+        ground(ws.models[w.model].domain, problem.with_init(problem.init | frozenset(ws.mu_atoms(w))))
+        for w in ws.worlds
+    ]
+    labels = [(a.operator, a.args) for a in ws.task.actions]
+    acts = [[t.action(op, args) for op, args in labels] for t in tasks]
+
+    def value(joint) -> Fraction:
+        states, same = joint
+        return sum(
+            (
+                w.probability
+                for i, (w, t, s) in enumerate(zip(ws.worlds, tasks, states, strict=True))
+                if t.is_goal(s) and same[i]
+            ),
+            Fraction(0),
+        )
+
+    start = (tuple(t.init for t in tasks), tuple(True for _ in tasks))
+    best, seen, queue = value(start), {start}, [(0, start)]
+    while queue:
+        depth, (states, same) = heapq.heappop(queue)
+        best = max(best, value((states, same)))
+        if depth == max_len:
+            continue
+        for k in range(len(labels)):
+            applied = [
+                s & acts[i][k].pre == acts[i][k].pre and not s & acts[i][k].pre_neg for i, s in enumerate(states)
+            ]
+            new = tuple((s & ~acts[i][k].delete) | acts[i][k].add if applied[i] else s for i, s in enumerate(states))
+            twins = tuple(
+                same[i] and (w.twin is None or applied[i] == applied[w.twin]) for i, w in enumerate(ws.worlds)
+            )
+            node = (new, twins)
+            if node not in seen:
+                seen.add(node)
+                heapq.heappush(queue, (depth + 1, node))
+    return best
+
+
+@pytest.mark.parametrize(("domain", "problem"), [(TOY, TOY_PROBLEM), (TRIP, TRIP_3)], ids=["toy", "trip"])
+def test_twin_worlds_match_enumeration_of_all_plans(domain, problem):
+    """Random candidates with hand-set unobserved edits: the robust plan is the best of all short plans."""
+    incomplete = parse_domain_text(domain)
+    problem = parse_problem_text(problem, incomplete)
+    rng = random.Random(11)
+    checked = paired = 0
+    for _ in range(30):
+        models = [(random_model(rng, incomplete), 1.0) for _ in range(rng.randint(1, 3))]
+        cs = candidate_set(incomplete, models)
+        for c in cs.candidates:  # a stricter twin: one more random edit on the same predicate
+            extra = random_model(rng, incomplete)
+            stricter = c.domain
+            for op in extra.operators:
+                for part_atoms, part in ((op.pre, "PRE"), (op.delete, "DEL")):
+                    for a in part_atoms:
+                        arity = c.new_predicates[0].arity if c.new_predicates else -1
+                        if (
+                            a.predicate == "pred_1"
+                            and len(a.args) == arity
+                            and a not in c.domain.operator(op.name).atoms(Part[part])
+                        ):
+                            edit = Edit(op.name, Part[part], a)
+                            stricter = stricter.with_atom(edit.operator, edit.part, edit.atom)
+                            c.unobserved = (*c.unobserved, edit)
+            c.safe = stricter
+        caution = rng.choice([Fraction(1, 4), Fraction(1, 2), Fraction(1)])
+        ws = build_worlds(cs, problem, caution=caution)
+        try:
+            result = plan_over_worlds(ws)
+        except Exception:  # no world solvable
+            assert _twin_brute_force(ws, 6) == 0
+            continue
+        probability, _ = evaluate_steps(ws, list(result.plan.steps))
+        assert float(probability) == result.probability
+        best = _twin_brute_force(ws, 6)
+        assert best <= probability
+        if len(result.plan) <= 6:
+            assert best == probability
+            checked += 1
+            paired += ws.safe_models > 0
+    assert checked >= 10 and paired >= 5
