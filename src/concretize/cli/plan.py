@@ -131,7 +131,7 @@ def summary_lines(result) -> list[str]:
     safe = ws.safe_models
     models = f"{len(ws.models) - safe} candidate models"
     if safe:
-        models += f" and {safe} safe completions, caution {float(ws.caution):g}"
+        models += f"; {safe} safe completions, caution {float(ws.caution):g}"
     lines = [f"worlds: {kind} ({models}; {ws.completions} start-state completions, {bound})"]
     if result.complete:
         status = "optimal"

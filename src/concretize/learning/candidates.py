@@ -4,7 +4,7 @@
     DIR/candidate_NN.pddl   each candidate model (M~ plus new predicates and edits)
     DIR/manifest.json       weights, edits, completions, diffs and search statistics
 
-    DIR/candidate_NN.safe.pddl   its safe completion, where it has unobserved edits
+    DIR/safe_candidate_NN.pddl   its safe completion, where it has unobserved edits
 
 `manifest.json` holds `candidates` (each: `domain`, `weight`, `support` (the number
 of (trace, mu) pairs it passes under, the weight before normalising), `cost`,
@@ -86,7 +86,7 @@ class Candidate:
     @property
     def safe_file(self) -> str:
         """The file of its safe completion in the candidate directory ('' when it has no unobserved edit)."""
-        return self.file.removesuffix(".pddl") + ".safe.pddl" if self.unobserved else ""
+        return f"safe_{self.file}" if self.unobserved else ""
 
     @classmethod
     def learned(
