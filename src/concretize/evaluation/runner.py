@@ -59,6 +59,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     """
     from concretize.api import learn
     from concretize.evaluation.configs import configuration, instances, true_model_key
+    from concretize.learning.compare import compare_models
     from concretize.learning.modelspace import ModelSpace
     from concretize.planning.backends import BuiltinPlanner
     from concretize.traces.teacher import teacher_traces
@@ -98,7 +99,9 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "c3_calls": s.c3_calls,
         "candidates": len(result.candidates),
         "true_model_found": any(c.model.key == truth for c in result.candidates),
-        "sub_model_found": any(_sub_model(c.model.key, truth) for c in result.candidates),
+        "sub_model_found": any(
+            compare_models(complete, incomplete, c.domain).verdict in ("equal", "sub-model") for c in result.candidates
+        ),
         "learn_seconds": round(s.seconds, 4),
         "peak_memory_mib": round(s.peak_memory_mib, 1),
         "phases": s.phase_seconds(),
@@ -126,28 +129,6 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
             )
     record["seconds"] = round(time.time() - started, 3)
     return record
-
-
-def _sub_model(key, truth) -> bool:
-    """Whether a candidate is M* minus some of its edits: each of its predicates, under some argument order,
-    has its edits among those of a distinct predicate of M* (the argument types then follow)."""
-    from itertools import permutations
-
-    def within(pred, true_pred) -> bool:
-        (arity, edits), (t_arity, t_edits) = pred, true_pred
-        if arity != t_arity:
-            return False
-        return any(
-            {(op, part, tuple(b[i] for i in order)) for op, part, b in edits} <= set(t_edits)
-            for order in permutations(range(arity))
-        )
-
-    def match(preds, pool) -> bool:
-        if not preds:
-            return True
-        return any(within(preds[0], t) and match(preds[1:], pool[:k] + pool[k + 1 :]) for k, t in enumerate(pool))
-
-    return match(list(key), list(truth))
 
 
 def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[int | None]:
