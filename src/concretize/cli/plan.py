@@ -24,6 +24,14 @@ def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-
         metavar="T",
         help="stop the robust search after T seconds: best plan found and proven upper bound (exit 3)",
     )
+    p.add_argument(
+        "--caution",
+        type=finite_float,
+        default=None,
+        metavar="C",
+        help="share of each candidate's weight moved to its safe completion, the candidate with every constraint "
+        "the traces never tested (0..1; default 0.5; 0 is the paper's worlds: the minimal candidates alone)",
+    )
     p.set_defaults(plan_time_limit_option=time_limit_flag)
     p.add_argument("--out", required=True, metavar="PLAN", help="write the robust plan here (IPC format)")
     p.add_argument("--report", metavar="FILE", help="write the JSON report here (default: PLAN.json)")
@@ -48,34 +56,22 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--samples", type=int, default=None, metavar="N", help="worlds drawn beyond --max-worlds (2000)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the sampling (default 0)")
-    p.add_argument(
-        "--caution",
-        type=finite_float,
-        default=None,
-        metavar="C",
-        help="share of each candidate's weight moved to its safe completion, the candidate with every constraint "
-        "the traces never tested (0..1; default 0.5; 0 is the paper's worlds: the minimal candidates alone)",
-    )
 
 
 def _worlds(cs, args: argparse.Namespace):
     """The worlds of the candidate set on `--problem`, as the world options say."""
     from concretize.api import read_projected_problem
-    from concretize.errors import SettingError
-    from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
+    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
-    try:
-        return build_worlds(
-            cs,
-            read_projected_problem(args.problem, cs),
-            args.init_completions,
-            DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
-            DEFAULT_SAMPLES if args.samples is None else args.samples,
-            args.seed,
-            DEFAULT_CAUTION if args.caution is None else args.caution,
-        )
-    except SettingError as exc:
-        raise exc.as_option(f"--{exc.setting.replace('_', '-')}") from None
+    # The paper's worlds, the candidates alone: the compilation has no twin worlds (docs/search.md).
+    return build_worlds(
+        cs,
+        read_projected_problem(args.problem, cs),
+        args.init_completions,
+        DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
+        DEFAULT_SAMPLES if args.samples is None else args.samples,
+        args.seed,
+    )
 
 
 def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
