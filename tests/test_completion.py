@@ -244,3 +244,14 @@ def test_twin_worlds_match_enumeration_of_all_plans(domain, problem):
             checked += 1
             paired += ws.safe_models > 0
     assert checked >= 10 and paired >= 5
+
+
+def test_a_stopped_search_never_writes_a_plan_worse_than_the_default():
+    _, incomplete, _, _ = keys()
+    only_m_tilde = candidate_set(incomplete, [(incomplete, 1.0)])
+    problem = parse_problem_text(ONE_DOOR, incomplete)
+    stopped = robust_plan(only_m_tilde, problem, max_expansions=0)
+    assert not stopped.complete and stopped.fallback
+    assert (stopped.plan, stopped.probability) == (stopped.default.plan, 1.0)
+    assert stopped.to_json()["fallback"] is True
+    assert not robust_plan(only_m_tilde, problem).fallback

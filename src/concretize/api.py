@@ -6,6 +6,7 @@ robust_plan:  read the candidates -> build the worlds -> search the robust plan 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -90,6 +91,7 @@ def robust_plan(
     planner: str | None = "builtin",
     out: str | Path | OutputFile | None = None,
     report: str | Path | OutputFile | None = None,
+    progress: Callable[[dict], None] | None = None,
 ) -> RobustResult:
     """The plan most likely to reach the goal over the candidate worlds, cheapest among those.
 
@@ -103,10 +105,12 @@ def robust_plan(
     `out.json` (or to `report`); both are checked before the search and written whole.
     `caution` (default 0.5) is the share of each candidate's weight given to its safe
     completion (robust/worlds.py); 0 plans over the minimal candidates alone, as the paper.
+    When a budget stops the search before it beats the default plan, the default plan is the
+    result (`fallback`). `progress` is called with `{"line": ...}` during the search.
     """
     from concretize.planning.backends import make_planner
     from concretize.robust.bets import find_bets
-    from concretize.robust.planner import default_plan, plan_over_worlds, report_file
+    from concretize.robust.planner import default_plan, fall_back_to_default, plan_over_worlds, report_file
     from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
     inputs = [p for p in (candidates, problem) if isinstance(p, str | Path)]
@@ -128,12 +132,13 @@ def robust_plan(
             DEFAULT_CAUTION if caution is None else caution,
         )
         try:
-            result = plan_over_worlds(worlds, time_limit, max_expansions)
+            result = plan_over_worlds(worlds, time_limit, max_expansions, progress=progress)
         except InputError as exc:  # e.g. no world can solve the problem: name its file
             raise (exc.located(problem.file) if problem.file else exc) from None
-        result.bets = find_bets(cs, worlds, result.plan)
         if planner is not None and not result.interrupted:
             result.default = default_plan(worlds, make_planner(planner))
+            fall_back_to_default(result)
+        result.bets = find_bets(cs, worlds, result.plan)
         if targets:
             result.write(*targets)
     finally:

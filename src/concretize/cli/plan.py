@@ -86,9 +86,11 @@ def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
 def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
     """The robust planning pipeline on the candidate set `cs`: print a summary, write the plan and report."""
     from concretize.api import robust_plan
+    from concretize.cli.progress import ProgressLine
     from concretize.errors import SettingError
 
     plan_out, report_out = outputs
+    progress = ProgressLine()
     try:
         result = robust_plan(
             cs,
@@ -102,6 +104,7 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
             planner=args.planner,
             out=plan_out,
             report=report_out,
+            progress=progress,
         )
     except SettingError as exc:
         if exc.setting == "time_limit":
@@ -109,6 +112,8 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
         if exc.setting == "caution":
             raise exc.as_option("--caution") from None
         raise
+    finally:
+        progress.done()
     if not cs.complete:
         print("note: the learning was stopped by a budget; the candidates are not proven minimal")
     for line in summary_lines(result):
@@ -139,8 +144,10 @@ def summary_lines(result) -> list[str]:
         f"robust plan: {len(result.plan)} steps, cost {result.cost}, "
         f"success probability {result.probability:.4f} over the worlds ({status})"
     )
+    if result.fallback:
+        lines.append("  the search stopped before it found a plan better than the default plan: that is the plan")
     if not result.complete:
-        lines.append(f"  no plan has a success probability above {result.upper_bound:.4f}")
+        lines.append(f"  no plan has a success probability above {result.upper_bound:.4f} (the proven bound)")
     if result.estimate is not None:
         e = result.estimate
         lines.append(

@@ -88,7 +88,9 @@ class ProgressLine(_Line):
 
 def progress_text(info: dict) -> str:
     """The progress line of a search: models searched (BF: and how many of them were tested), queue,
-    cost, sigma, the OS trace, C3 searches, time."""
+    cost, sigma, the OS trace, C3 searches, time; a search of another kind passes its own `line`."""
+    if "line" in info:
+        return info["line"]
     parts = [f"models {info.get('models_searched', 0):,}"]
     if "tested" in info:  # BF judges a level whole: most models by their ancestors' failures, some by a test
         parts[0] = f"models searched {info.get('models_searched', 0):,} (of them tested {info['tested']:,})"

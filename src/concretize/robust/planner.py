@@ -32,6 +32,7 @@ import heapq
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -97,6 +98,7 @@ class RobustResult:
     default: PlanValue | None = field(default=None)  # the optimal plan in M~, for comparison
     interrupted: bool = False  # a signal (Ctrl-C, SIGTERM) stopped the search
     bets: list[Bet] = field(default_factory=list)  # what the plan relies on that no trace showed
+    fallback: bool = False  # a budget stopped the search before it beat the default plan, which is the plan
 
     @property
     def partial(self) -> bool:
@@ -134,6 +136,7 @@ class RobustResult:
             "upper_bound": self.upper_bound,
             "complete": self.complete,
             "stop_reason": self.stop_reason,
+            "fallback": self.fallback,
             "estimate": self.estimate.to_json() if self.estimate else None,
             "default": self.default.to_json() if self.default else None,
             "bets": [b.to_json() for b in self.bets],
@@ -368,8 +371,13 @@ def search(
     time_limit: float | None = None,
     max_expansions: int | None = None,
     heuristic: str = "lmcut",
+    progress: Callable[[dict], None] | None = None,
 ) -> SearchOutcome:
-    """Best-first branch and bound over joint states (see the module docstring)."""
+    """Best-first branch and bound over joint states (see the module docstring).
+
+    `progress` is called with `{"line": ...}` (expansions, open nodes, the incumbent and the
+    bound) at every budget check.
+    """
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + time_limit
     joint = _Joint(ws, heuristic)
@@ -389,6 +397,10 @@ def search(
             if bb.sharpen(u, f, g, state):
                 continue
             if bb.expanded % CHECK_EVERY == 0:
+                if progress is not None:
+                    progress({"line": f"robust search: expanded {bb.expanded:,}  open {len(bb.heap):,}  "
+                              f"best {float(bb.best_p):.4f} at cost {bb.best_c}  bound {float(u):.4f}  "
+                              f"{time.perf_counter() - t0:.1f} s"})  # fmt: skip
                 if deadline is not None and time.perf_counter() > deadline:
                     stop = f"time limit of {time_limit:g} s"
                 elif max_expansions is not None and bb.expanded >= max_expansions:
@@ -419,11 +431,12 @@ def plan_over_worlds(
     time_limit: float | None = None,
     max_expansions: int | None = None,
     heuristic: str = "lmcut",
+    progress: Callable[[dict], None] | None = None,
 ) -> RobustResult:
     """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
     if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
         raise SettingError("time_limit", f"must be positive and finite, got {time_limit:g}")
-    out = search(ws, time_limit, max_expansions, heuristic)
+    out = search(ws, time_limit, max_expansions, heuristic, progress)
     if out.complete and out.probability == 0:
         raise InputError(
             "the problem is unsolvable: no plan reaches the goal in any candidate world "
@@ -452,6 +465,18 @@ def plan_over_worlds(
         seconds=out.seconds,
         estimate=estimate,
     )
+
+
+def fall_back_to_default(result: RobustResult) -> bool:
+    """When a budget stopped the search before it beat the default plan, take the default plan (re-checked
+    in every world) as the result; True if it did. A stopped search never writes a plan worse than M~'s."""
+    d = result.default
+    if result.complete or d is None or not _better(Fraction(d.probability), d.cost, result.probability, result.cost):
+        return False
+    probability, runs = evaluate_steps(result.worlds, list(d.plan.steps))
+    result.plan, result.cost, result.probability, result.runs = d.plan, d.cost, float(probability), runs
+    result.fallback = True
+    return True
 
 
 def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
