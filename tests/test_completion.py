@@ -255,3 +255,28 @@ def test_a_stopped_search_never_writes_a_plan_worse_than_the_default():
     assert (stopped.plan, stopped.probability) == (stopped.default.plan, 1.0)
     assert stopped.to_json()["fallback"] is True
     assert not robust_plan(only_m_tilde, problem).fallback
+
+
+def test_a_state_no_trace_showed_is_avoided_and_named():
+    """Blocks without holding and handempty: the candidate has no hand, only 'held' blocks. Every trace
+    holds one block at a time; the paper's plan picks a second one up and fails in M*."""
+    from concretize.evaluation.configs import configuration, instances
+    from concretize.evaluation.suites import method_settings
+    from concretize.learning.invariants import AtMostOne
+    from concretize.robust.bets import UNSEEN
+
+    config = configuration("blocks-hold-hand")
+    planner = BuiltinPlanner()
+    problems = instances(config, planner)
+    removed = frozenset(config.removed)
+    incomplete, traces = teacher_traces(config.complete, removed, problems.traces, planner)
+    cs = learn(incomplete, traces, method_settings(config, "ss"))
+    [c] = cs.candidates
+    assert AtMostOne("pred_1") in c.invariants
+    _, test = problems.tests[0]
+    projected = project_problem(test, removed)
+    paper = robust_plan(cs, projected, caution=0)
+    assert paper.probability == 1.0 and not evaluate_plan(config.complete, test, paper.plan, planner).success_ge
+    assert any(b.kind == UNSEEN for b in paper.bets)
+    safe = robust_plan(cs, projected)
+    assert evaluate_plan(config.complete, test, safe.plan, planner).success_ge

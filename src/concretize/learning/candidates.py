@@ -29,6 +29,7 @@ from pathlib import Path
 
 from concretize import __version__
 from concretize.errors import InputError
+from concretize.learning.invariants import AtMostOne
 from concretize.learning.modelspace import CandidateModel
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats, Iteration, LearnStats
@@ -82,6 +83,7 @@ class Candidate:
     model: CandidateModel | None = None  # its canonical form, when it was learned in this process
     safe: Domain | None = None  # its safe completion (learning/completion.py); None: not computed
     unobserved: tuple[Edit, ...] = ()  # the edits the safe completion adds
+    invariants: tuple[AtMostOne, ...] = ()  # what no state of the completion's runs broke
 
     @property
     def safe_file(self) -> str:
@@ -170,6 +172,7 @@ def write_candidates(
                     "domain": c.safe_file or None,
                     "unobserved": [e.to_json() for e in c.unobserved],
                     "diff": [f"+ {e}" for e in c.unobserved],
+                    "invariants": [i.to_json() for i in c.invariants],
                 },
             }
         )
@@ -368,7 +371,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         if not isinstance(mus, list) or not all(isinstance(mu, list) for mu in mus):
             raise m.error(f"{where}: 'init_facts' of trace {trace} must be a list of lists of atoms")
         init_facts[trace] = [tuple(_atom(a, m, f"{where}: init_facts") for a in mu) for mu in mus]
-    safe, unobserved = _safe(entry, where, m, digests, domain, file)
+    safe, unobserved, invariants = _safe(entry, where, m, digests, domain, file)
     return Candidate(
         domain=domain,
         weight=weight,
@@ -382,24 +385,41 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         support=m.get(entry, "support", int, where, 0),
         safe=safe,
         unobserved=unobserved,
+        invariants=invariants,
     )
 
 
 def _safe(entry: dict, where: str, m: _Manifest, digests: dict, domain: Domain, file: str):
-    """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits)."""
+    """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits, invariants)."""
     safe = m.get(entry, "safe", (dict, type(None)), where, None)
     if safe is None:
-        return None, ()
+        return None, (), ()
     unobserved = _edits(m.get(safe, "unobserved", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
+    invariants = _invariants(m.get(safe, "invariants", list, f"{where}: 'safe'", []), where, m, domain)
     name = m.get(safe, "domain", (str, type(None)), f"{where}: 'safe'", None)
     if name is None:
         if unobserved:
             raise m.error(f"{where}: 'safe' lists unobserved edits but names no completion file")
-        return domain, ()
+        return domain, (), invariants
     completion = parse_domain_text(m.file_text(name, digests), str(m.dir / name))
     if {p.name for p in completion.predicates} != {p.name for p in domain.predicates}:
         raise InputError(f"is not a completion of {file}: its predicates differ", file=str(m.dir / name))
-    return completion, unobserved
+    return completion, unobserved, invariants
+
+
+def _invariants(entries: list, where: str, m: _Manifest, domain: Domain) -> tuple[AtMostOne, ...]:
+    """The completion's invariants, each naming a declared predicate and one of its arguments (or none)."""
+    result = []
+    for e in entries:
+        try:
+            inv = AtMostOne.from_json(e)
+        except (KeyError, TypeError):
+            raise m.error(f"{where}: each of 'safe.invariants' needs 'predicate' and 'per'") from None
+        arity = domain.predicate(inv.predicate).arity if domain.has_predicate(inv.predicate) else None
+        if arity is None or not (inv.per is None or (isinstance(inv.per, int) and 0 <= inv.per < arity)):
+            raise m.error(f"{where}: the invariant {json.dumps(e)[:60]} names no predicate argument of the candidate")
+        result.append(inv)
+    return tuple(result)
 
 
 def _edits(entries: list, where: str, m: _Manifest) -> tuple[Edit, ...]:

@@ -32,6 +32,12 @@ one in order, each kept only if C2 still holds.
 
 An edit of the completion that the candidate lacks is *unobserved*: the traces neither
 needed nor refuted it.
+
+The completion also keeps the *invariants* that no state of its runs broke: at most one
+atom of a new predicate at a time (a robot holds one block), or at most one per value
+of one of its arguments (a gripper carries one ball). A run that breaks one reaches a
+state no demonstration ever showed; robust planning treats it as failing in the
+completion's worlds.
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ from dataclasses import dataclass
 from itertools import product
 
 from concretize.learning.candidates import Candidate, Edit
+from concretize.learning.invariants import AtMostOne
 from concretize.learning.stats import LearnStats
 from concretize.strips.model import Atom, Domain, Operator, Part
 from concretize.traces.teacher import Trace
@@ -51,10 +58,11 @@ NEGATIVE = ":negative-preconditions"
 
 @dataclass(frozen=True)
 class Completion:
-    """A candidate's safe completion: its domain and the edits the candidate lacks."""
+    """A candidate's safe completion: its domain, the edits the candidate lacks, the invariants it keeps."""
 
     domain: Domain
     unobserved: tuple[Edit, ...]
+    invariants: tuple[AtMostOne, ...] = ()
 
     def diff(self) -> list[str]:
         """Readable unobserved edits, e.g. `+ del(drop): (pred_1 ?b ?g)`."""
@@ -91,7 +99,7 @@ def complete_candidates(
     with stats.timing("completions"):
         for c in candidates:
             completion = safe_completion(incomplete, c, traces)
-            c.safe, c.unobserved = completion.domain, completion.unobserved
+            c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
     stats.seconds += time.perf_counter() - start
 
 
@@ -143,7 +151,9 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
         domain = _with(domain, negatives)
     if not all(_justified(domain, r, new) for r in runs):
         domain, edits = _greedy(candidate.domain, edits, runs, new)
-    return Completion(domain, tuple(Edit(op, part, atom) for op, part, atom in edits))
+    states = [state for run in _trajectories(domain, runs, new, final=True) for _, _, state in run]
+    invariants = tuple(inv for inv in _candidate_invariants(new) if not any(inv.broken(s) for s in states))
+    return Completion(domain, tuple(Edit(op, part, atom) for op, part, atom in edits), invariants)
 
 
 def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
@@ -184,8 +194,11 @@ def _ground(atoms: tuple[Atom, ...], binding: dict[str, str]) -> set[Atom]:
     return {a.substitute(binding) for a in atoms}
 
 
-def _trajectories(domain: Domain, runs: list[_Run], new: dict) -> list[list[tuple[str, dict, frozenset[Atom]]]]:
-    """Per run, per step: (operator, binding, the new atoms true before it), all steps applied."""
+def _trajectories(
+    domain: Domain, runs: list[_Run], new: dict, final: bool = False
+) -> list[list[tuple[str, dict, frozenset[Atom]]]]:
+    """Per run, per step: (operator, binding, the new atoms true before it), all steps applied;
+    with `final`, also the state after the last step (operator '')."""
     result = []
     for run in runs:
         state = set(run.new_init)
@@ -195,7 +208,21 @@ def _trajectories(domain: Domain, runs: list[_Run], new: dict) -> list[list[tupl
             _, _, add, dele = _new_lists(domain.operator(step.operator), new)
             state -= _ground(dele, step.binding)
             state |= _ground(add, step.binding)
+        if final:
+            seen.append(("", {}, frozenset(state)))
         result.append(seen)
+    return result
+
+
+def _candidate_invariants(new: dict) -> list[AtMostOne]:
+    """The at-most-one invariants worth checking: over all atoms of a predicate with arguments, and per
+    argument of a predicate with two or more."""
+    result = []
+    for name, pred in sorted(new.items()):
+        if pred.arity >= 1:
+            result.append(AtMostOne(name))
+        if pred.arity >= 2:
+            result += [AtMostOne(name, i) for i in range(pred.arity)]
     return result
 
 

@@ -10,6 +10,9 @@ tested, and the report names each:
   first step that the edit makes inapplicable;
 * `undemonstrated`: a step uses an action that no trace showed: whether it needs or
   destroys a fact M~ lacks was never tested;
+* `unseen-state`: the plan reaches a state that breaks an invariant every trace state
+  kept (learning/invariants.py: e.g. two blocks held at once where every trace held one),
+  run in the safe completion, the model the invariants were found in;
 * `m-tilde`: M~ itself explains every trace (a candidate with no edit), so the
   demonstrations never needed knowledge M~ lacks and the plan trusts M~ there.
 """
@@ -19,11 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from concretize.learning.candidates import CandidateSet
-from concretize.robust.worlds import WorldSet, simulate_in
+from concretize.robust.worlds import WorldSet, simulate_in, states_in
 from concretize.strips.plans import Plan, format_step
 
 UNOBSERVED = "unobserved"
 UNDEMONSTRATED = "undemonstrated"
+UNSEEN = "unseen-state"
 M_TILDE = "m-tilde"
 
 
@@ -42,6 +46,8 @@ class Bet:
             return "M~ itself explains every trace: no demonstration needed knowledge M~ lacks, the plan trusts M~"
         if self.kind == UNDEMONSTRATED:
             return f"step {self.step} {self.action}: no trace shows this action (its use of facts M~ lacks is untested)"
+        if self.kind == UNSEEN:
+            return f"step {self.step} {self.action}: reaches a state no trace shows ({self.edit} in every trace)"
         where = ", ".join(self.models[:3]) + (f" and {len(self.models) - 3} more" if len(self.models) > 3 else "")
         return f"step {self.step} {self.action}: fails if {self.edit} (unobserved in {where})"
 
@@ -64,7 +70,27 @@ def find_bets(cs: CandidateSet, ws: WorldSet, plan: Plan) -> list[Bet]:
                 first.setdefault(op, k)
         bets += [Bet(UNDEMONSTRATED, k + 1, format_step(steps[k]), "", ()) for k in sorted(first.values())]
     bets += _unobserved(cs, ws, steps)
+    bets += _unseen(cs, ws, steps)
     return bets
+
+
+def _unseen(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
+    """The first step of the plan that breaks a candidate's invariant in one of its worlds (one bet per invariant)."""
+    problem = ws.task.problem
+    found: dict[tuple[int, str, str], list[str]] = {}
+    for index, c in enumerate(cs.candidates):
+        if not c.invariants or c.safe is None:
+            continue
+        for mu in sorted({tuple(ws.mu_atoms(w)) for w in ws.worlds if ws.models[w.model].index == index}):
+            for k, state in enumerate(states_in(c.safe, problem, mu, steps)):  # the invariants' own model
+                broken = next((inv for inv in c.invariants if inv.broken(state)), None)
+                if broken is not None:
+                    if k:  # a start state against it is the completion's business, not the plan's
+                        models = found.setdefault((k, format_step(steps[k - 1]), broken.describe()), [])
+                        if c.file not in models:
+                            models.append(c.file)
+                    break
+    return [Bet(UNSEEN, k, action, what, tuple(models)) for (k, action, what), models in sorted(found.items())]
 
 
 def _unobserved(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:

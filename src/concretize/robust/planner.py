@@ -193,6 +193,7 @@ class _Joint:
         self.model_of = [w.model for w in ws.worlds]
         self.prob = [w.probability for w in ws.worlds]
         self.twins = [(i, w.twin) for i, w in enumerate(ws.worlds) if w.twin is not None]
+        self.kept = [(i, ws.models[w.model]) for i, w in enumerate(ws.worlds) if ws.models[w.model].limits]
         acts = task.actions
         cost = [a.cost for a in acts]
         self.actions = [
@@ -291,7 +292,14 @@ class _Joint:
                 for i, t in twins:  # a completion's world that applies the action where its twin skips it, or back
                     if new[i] != DEAD and applied[i] != applied[t]:
                         new[i] = DEAD
+                for i, m in self.kept:  # a state that breaks an invariant no trace broke
+                    if applied[i] and new[i] != DEAD and m.breaks(new[i]):
+                        new[i] = DEAD
                 yield idx, cost, tuple(new)
+
+    def start(self, ws: WorldSet) -> tuple[int, ...]:
+        """The worlds' start states; a completion's world that starts against its invariants is dead."""
+        return tuple(DEAD if ws.models[w.model].breaks(w.init) else w.init for w in ws.worlds)
 
 
 class _BranchAndBound:
@@ -381,7 +389,7 @@ def search(
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + time_limit
     joint = _Joint(ws, heuristic)
-    bb = _BranchAndBound(joint, tuple(w.init for w in ws.worlds))
+    bb = _BranchAndBound(joint, joint.start(ws))
     stop: str | None = None
     interrupted = False
     bound = bb.best_p
@@ -490,19 +498,29 @@ def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
 
 
 def _succeeds(ws: WorldSet, model: int, mu: int, actions: list[int]) -> bool:
-    """Whether the plan reaches the goal in the world (model, mu); a completion's world as its twin skips."""
+    """Whether the plan reaches the goal in the world (model, mu); a completion's world as its twin skips
+    and within its invariants."""
     final, skipped = _run(ws, model, ws.task.init | mu, actions)
     twin = ws.models[model].twin
-    return ws.task.is_goal(final) and (twin is None or skipped == _run(ws, twin, ws.task.init | mu, actions)[1])
+    return (
+        final != DEAD
+        and ws.task.is_goal(final)
+        and (twin is None or skipped == _run(ws, twin, ws.task.init | mu, actions)[1])
+    )
 
 
 def _run(ws: WorldSet, model: int, init: int, actions: list[int]) -> tuple[int, list[int]]:
+    """The final state (DEAD if an invariant broke) and the skipped steps."""
     m = ws.models[model]
     s, skipped = init, []
+    if m.breaks(s):
+        return DEAD, skipped
     for k, i in enumerate(actions):
         pre, neg = m.pre[i], m.pre_neg[i]
         if s & pre == pre and not s & neg:
             s = (s & ~m.delete[i]) | m.add[i]
+            if m.breaks(s):
+                return DEAD, skipped
         else:
             skipped.append(k)
     return s, skipped

@@ -44,6 +44,7 @@ from itertools import combinations
 
 from concretize.errors import InputError, SettingError
 from concretize.learning.candidates import Candidate, CandidateSet
+from concretize.learning.invariants import AtMostOne
 from concretize.planning.grounding import Task, ground
 from concretize.robust import COMPLETIONS
 from concretize.strips.model import Atom, Domain, Operator, Part, Problem
@@ -69,6 +70,16 @@ class WorldModel:
     pre_neg: list[int]  # M~'s negative preconditions and the model's own
     safe: bool = False  # the candidate's safe completion rather than the candidate itself
     twin: int | None = None  # safe: the index (in WorldSet.models) of the candidate it completes
+    invariants: tuple[AtMostOne, ...] = ()  # safe: what no trace state broke (learning/invariants.py)
+    limits: list[int] = field(default_factory=list)  # the invariants as fact masks of which at most one may hold
+
+    def breaks(self, state: int) -> bool:
+        """Whether the state breaks one of the model's invariants."""
+        for mask in self.limits:
+            x = state & mask
+            if x & (x - 1):
+                return True
+        return False
 
 
 @dataclass(frozen=True)
@@ -229,11 +240,14 @@ def build_worlds(
             own = _world_model(task, cs.incomplete, c.domain, c.file, i, weight * (1 - caution))
             safe = _world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, True, len(models))
             own.relevant = safe.relevant = sorted(set(own.relevant) | set(safe.relevant))
+            safe.invariants = c.invariants
             models += [own, safe]
         else:
             models.append(_world_model(task, cs.incomplete, c.domain, c.file, i, weight))
     if not any(m.weight for m in models):
         raise InputError("every candidate has weight 0: there is nothing to plan on")
+    for m in models:  # every fact of the task is known now
+        m.limits = _limits(task, m.invariants)
     # Weights are normalised counts written as floats: recover the fractions, so that
     # world masses are exact (and sum to exactly 1).
     total = sum(m.weight for m in models)
@@ -253,6 +267,19 @@ def build_worlds(
         ws.worlds = [World(m, mu, Fraction(c, samples), task.init | mu) for (m, mu), c in sorted(counts.items())]
     ws._pair()
     return ws
+
+
+def _limits(task: Task, invariants) -> list[int]:
+    """Each invariant as fact masks: the atoms of its predicate, grouped by the value of its argument."""
+    limits = []
+    for inv in invariants:
+        groups: dict = {}
+        for k, atom in enumerate(task.facts):
+            if atom.predicate == inv.predicate:
+                key = None if inv.per is None else atom.args[inv.per]
+                groups[key] = groups.get(key, 0) | 1 << k
+        limits += [g for g in groups.values() if g & (g - 1)]
+    return limits
 
 
 def _fraction(caution: Fraction | float) -> Fraction:
@@ -338,11 +365,15 @@ class WorldRun:
     skipped: tuple[tuple[int, tuple[str, ...]], ...] = ()  # (0-based step, unmet literals)
     missing: tuple[str, ...] = ()  # goal literals false at the end
     diverged: int | None = None  # a safe completion's world: the first step skipped here or in the twin only
+    unseen: tuple[int, str] | None = None  # a safe completion's world: (steps done, the invariant broken)
 
     def why(self) -> str:
         """One line: the goal literals that fail and the first skipped step."""
         if self.success:
             return "reaches the goal"
+        if self.unseen is not None:
+            k, what = self.unseen
+            return f"after step {k} the state breaks {what}, which held in every state of every trace"
         if self.diverged is not None:
             return (
                 f"step {self.diverged + 1} is skipped in the candidate or in its safe completion but not in both: "
@@ -361,7 +392,39 @@ def simulate_all(ws: WorldSet, steps) -> list[WorldRun]:
     for i, w in enumerate(ws.worlds):
         if w.twin is not None:
             runs[i] = paired(runs[i], runs[w.twin])
+            m = ws.models[w.model]
+            if runs[i].success and m.invariants:
+                runs[i] = kept(runs[i], m, ws.task.problem, ws.mu_atoms(w), steps)
     return runs
+
+
+def kept(run: WorldRun, m: WorldModel, problem: Problem, mu, steps) -> WorldRun:
+    """The run judged against the model's invariants, from the start state on (lifted, in its PDDL operators)."""
+    for k, state in enumerate(states_in(m.domain, problem, mu, steps)):
+        broken = next((inv for inv in m.invariants if inv.broken(state)), None)
+        if broken is not None:
+            return WorldRun(False, run.skipped, run.missing, unseen=(k, broken.describe()))
+    return run
+
+
+def states_in(domain: Domain, problem: Problem, mu, steps):
+    """The states of a GE run (sets of atoms), the start state first."""
+    state = set(problem.init) | set(mu)
+    yield state
+    for name, args in steps:
+        op = domain.operator(name)
+        binding = dict(zip(op.parameter_names, args, strict=True))
+        if _applicable(op, binding, state):
+            state = (state - {a.substitute(binding) for a in op.delete}) | {a.substitute(binding) for a in op.add}
+        yield state
+
+
+def _applicable(op: Operator, binding: dict[str, str], state: set) -> bool:
+    if any(a.substitute(binding) not in state for a in op.pre):
+        return False
+    if any(a.substitute(binding) in state for a in op.pre_neg):
+        return False
+    return all((binding.get(x, x) == binding.get(y, y)) == equal for x, y, equal in op.equalities)
 
 
 def paired(run: WorldRun, twin: WorldRun) -> WorldRun:
