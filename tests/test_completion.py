@@ -251,9 +251,9 @@ def test_a_stopped_search_never_writes_a_plan_worse_than_the_default():
     only_m_tilde = candidate_set(incomplete, [(incomplete, 1.0)])
     problem = parse_problem_text(ONE_DOOR, incomplete)
     stopped = robust_plan(only_m_tilde, problem, max_expansions=0)
-    assert not stopped.complete and stopped.fallback
+    assert not stopped.complete and stopped.fallback == "default"
     assert (stopped.plan, stopped.probability) == (stopped.default.plan, 1.0)
-    assert stopped.to_json()["fallback"] is True
+    assert stopped.to_json()["fallback"] == "default"
     assert not robust_plan(only_m_tilde, problem).fallback
 
 

@@ -505,8 +505,8 @@ def test_robust_planning(session):
     )
     report = json.loads((session.dir / "robust.plan.json").read_text())
     assert list(report) == [
-        "plan", "cost", "probability", "upper_bound", "complete", "stop_reason", "estimate", "default", "bets",
-        "worlds", "failing_worlds", "search",
+        "plan", "cost", "probability", "upper_bound", "complete", "stop_reason", "fallback", "estimate", "default",
+        "bets", "worlds", "failing_worlds", "search",
     ]  # fmt: skip
     (session.dir / "default.plan").write_text("\n".join(report["default"]["plan"]) + "\n")
     default = session.sh(

@@ -105,12 +105,13 @@ def robust_plan(
     `out.json` (or to `report`); both are checked before the search and written whole.
     `caution` (default 0.5) is the share of each candidate's weight given to its safe
     completion (robust/worlds.py); 0 plans over the minimal candidates alone, as the paper.
-    When a budget stops the search before it beats the default plan, the default plan is the
-    result (`fallback`). `progress` is called with `{"line": ...}` during the search.
+    When a budget stops the search before it beats the default plan (or, with caution, the
+    robust plan over the paper's worlds, searched with the same budget), that plan is the
+    result (`fallback` names it). `progress` is called with `{"line": ...}` during the search.
     """
     from concretize.planning.backends import make_planner
     from concretize.robust.bets import find_bets
-    from concretize.robust.planner import default_plan, fall_back_to_default, plan_over_worlds, report_file
+    from concretize.robust.planner import default_plan, fall_back, plan_over_worlds, report_file, valued
     from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
     inputs = [p for p in (candidates, problem) if isinstance(p, str | Path)]
@@ -122,22 +123,22 @@ def robust_plan(
         cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
         if not isinstance(problem, Problem):
             problem = read_projected_problem(problem, cs)
-        worlds = build_worlds(
-            cs,
-            problem,
-            init_completions,
-            DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
-            DEFAULT_SAMPLES if samples is None else samples,
-            seed,
-            DEFAULT_CAUTION if caution is None else caution,
-        )
+        max_worlds = DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds
+        samples = DEFAULT_SAMPLES if samples is None else samples
+        caution = DEFAULT_CAUTION if caution is None else caution
+        worlds = build_worlds(cs, problem, init_completions, max_worlds, samples, seed, caution)
         try:
             result = plan_over_worlds(worlds, time_limit, max_expansions, progress=progress)
         except InputError as exc:  # e.g. no world can solve the problem: name its file
             raise (exc.located(problem.file) if problem.file else exc) from None
         if planner is not None and not result.interrupted:
             result.default = default_plan(worlds, make_planner(planner))
-            fall_back_to_default(result)
+            fall_back(result, result.default, "default")
+        if not result.complete and not result.interrupted and worlds.safe_models:
+            # The paper's worlds are fewer: their plan, valued over these worlds, may beat what was found.
+            paper = plan_over_worlds(build_worlds(cs, problem, init_completions, max_worlds, samples, seed),
+                                     time_limit, max_expansions)  # fmt: skip
+            fall_back(result, valued(worlds, paper.plan, paper.cost), "paper")
         result.bets = find_bets(cs, worlds, result.plan)
         if targets:
             result.write(*targets)

@@ -98,7 +98,7 @@ class RobustResult:
     default: PlanValue | None = field(default=None)  # the optimal plan in M~, for comparison
     interrupted: bool = False  # a signal (Ctrl-C, SIGTERM) stopped the search
     bets: list[Bet] = field(default_factory=list)  # what the plan relies on that no trace showed
-    fallback: bool = False  # a budget stopped the search before it beat the default plan, which is the plan
+    fallback: str | None = None  # a budget stopped the search before it beat this plan ("default", "paper")
 
     @property
     def partial(self) -> bool:
@@ -475,16 +475,24 @@ def plan_over_worlds(
     )
 
 
-def fall_back_to_default(result: RobustResult) -> bool:
-    """When a budget stopped the search before it beat the default plan, take the default plan (re-checked
-    in every world) as the result; True if it did. A stopped search never writes a plan worse than M~'s."""
-    d = result.default
-    if result.complete or d is None or not _better(Fraction(d.probability), d.cost, result.probability, result.cost):
+def fall_back(result: RobustResult, other: PlanValue | None, name: str) -> bool:
+    """When a budget stopped the search before it beat `other` (a plan valued over the same worlds), take
+    `other` as the result, re-checked in every world, and record `name` as the fallback; True if it did.
+    So a stopped search never writes a plan worse than the default plan (or the paper's robust plan)."""
+    if result.complete or other is None:
         return False
-    probability, runs = evaluate_steps(result.worlds, list(d.plan.steps))
-    result.plan, result.cost, result.probability, result.runs = d.plan, d.cost, float(probability), runs
-    result.fallback = True
+    if not _better(Fraction(other.probability), other.cost, Fraction(result.probability), result.cost):
+        return False
+    probability, runs = evaluate_steps(result.worlds, list(other.plan.steps))
+    result.plan, result.cost, result.probability, result.runs = other.plan, other.cost, float(probability), runs
+    result.fallback = name
     return True
+
+
+def valued(ws: WorldSet, plan: Plan, cost: int) -> PlanValue:
+    """A plan with its success probability over the worlds `ws`."""
+    probability, _ = evaluate_steps(ws, list(plan.steps))
+    return PlanValue(plan, cost, float(probability))
 
 
 def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
