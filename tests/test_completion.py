@@ -137,7 +137,7 @@ def _check_completion_passes_the_model_test(incomplete, traces, candidate):
             for k in range(len(steps)):
                 if steps[k].cost > 0:
                     assert not execute(task, steps[:k] + steps[k + 1 :]).reaches_goal, (trace.name, mu, k)
-            best = planner.solve(Instance(completion, problem))
+            best = planner.solve(Instance(completion, problem)).answer()
             assert best is not None and best.cost == trace.cost, (trace.name, mu)
 
 

@@ -247,7 +247,7 @@ def build_worlds(
     if not any(m.weight for m in models):
         raise InputError("every candidate has weight 0: there is nothing to plan on")
     for m in models:  # every fact of the task is known now
-        m.limits = _limits(task, m.invariants)
+        m.limits = _limits(task, m.domain, m.invariants)
     # Weights are normalised counts written as floats: recover the fractions, so that
     # world masses are exact (and sum to exactly 1).
     total = sum(m.weight for m in models)
@@ -269,13 +269,17 @@ def build_worlds(
     return ws
 
 
-def _limits(task: Task, invariants) -> list[int]:
-    """Each invariant as fact masks: the atoms of its predicate, grouped by the value of its argument."""
+def _limits(task: Task, domain: Domain, invariants) -> list[int]:
+    """Each invariant as fact masks: the atoms of its predicate, grouped by the value of its argument.
+
+    (Candidates share the task, and two of them may name predicates of different arities alike.)
+    """
     limits = []
     for inv in invariants:
+        arity = domain.predicate(inv.predicate).arity
         groups: dict = {}
         for k, atom in enumerate(task.facts):
-            if atom.predicate == inv.predicate:
+            if atom.predicate == inv.predicate and len(atom.args) == arity:
                 key = None if inv.per is None else atom.args[inv.per]
                 groups[key] = groups.get(key, 0) | 1 << k
         limits += [g for g in groups.values() if g & (g - 1)]
