@@ -213,11 +213,13 @@ def result_lines(result, show: int | None, out: Path) -> list[str]:
 def why_none(args: argparse.Namespace, result) -> list[str]:
     """Why a complete search found no candidate (learning/diagnosis.py), read from the trace directory again."""
     from concretize.api import read_traces
+    from concretize.cli.progress import Ticker
     from concretize.learning.diagnosis import why_no_candidate
     from concretize.traces.dropped import read_record
 
     domain, traces = read_traces(args.domain, args.traces)
-    return why_no_candidate(domain, traces, result.settings, result.stats, read_record(args.traces))
+    with Ticker(lambda: "learn: no candidate; searching each trace alone for why"):
+        return why_no_candidate(domain, traces, result.settings, result.stats, read_record(args.traces))
 
 
 def cmd_learn(args: argparse.Namespace) -> int:
