@@ -43,6 +43,8 @@ def test_a_configuration_end_to_end(records):
     # gives stack that precondition, which no trace shows), so the true model is not found.
     assert bf["candidates"] == ss["candidates"] == os_["candidates"] == 1
     assert not ss["true_model_found"]
+    for r in (bf, ss, os_):  # a sub-model of M*: compare (learning/compare.py) says so
+        assert r["sub_model_found"]
     # BF tests every model of cost <= 2 (the candidate's cost): count them independently.
     space = ModelSpace(TINY.incomplete, TINY.max_arity)
     level, total = {()}, 1
@@ -234,7 +236,7 @@ def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     md = (tmp_path / "table1.md").read_text()
     # Our row: BF timed out (dashes), SS and OS finished; the paper's rows follow it.
     row = "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |"
-    assert row in md
+    assert row + " = | = |" in md  # M* SS, M* OS: the fixture's true model is a candidate
     assert "| *Rovers (paper)* | 3 | 1500 | 400 | 400 | 2 | 2 | 2 | 205.78 | 23.32 | 37.80 |" in md
     assert "**Two predicates missing at a time**" in md
     rescued = "SS robust plans succeed in M* on 8 of 8 held-out problems where the default plan fails"
@@ -279,3 +281,24 @@ def test_the_fixture_file_matches_its_description():
 if __name__ == "__main__":  # regenerate the fixture: python tests/test_bench.py
     FIXTURES.mkdir(exist_ok=True)
     (FIXTURES / "bench_results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in _fixture_records()))
+
+
+def test_table1_says_whether_the_true_model_or_a_sub_model_of_it_is_a_candidate():
+    from concretize.evaluation.report import summary, table1
+
+    records = _fixture_records()
+    for r in records:
+        r["true_model_found"] = False
+    records[1]["sub_model_found"] = True  # ss
+    records[2]["sub_model_found"] = False  # os
+    rows = table1(records)[1]
+    assert rows[0][-2:] == ["M* SS", "M* OS"]
+    [ours] = [r for r in rows if r[0] == "ours"]
+    assert ours[-2:] == ["<", "no"]
+    assert (
+        "- SS: a sub-model of the true model (some of M*'s edits, no others) but not M* is a candidate in 1 "
+        "configurations (rovers-cal); `concretize compare` shows which edits the traces did not need."
+    ) in summary(records)
+    del records[1]["sub_model_found"]  # a record from before the field: unknown, a dash
+    [ours] = [r for r in table1(records)[1] if r[0] == "ours"]
+    assert ours[-2:] == ["-", "no"]

@@ -23,7 +23,9 @@ COLUMNS = [
     "Time BF", "Time SS", "Time OS",
     "Success SS", "Success OS", "Success Default",
     "Cost inc SS", "Cost inc OS",
+    "M* SS", "M* OS",
 ]  # fmt: skip
+# "M* SS": whether the true model is a candidate (=), else a sub-model of it (<), else neither (no).
 # The online searches side by side: ours (restart on a dead end) and the paper's.
 ONLINE_COLUMNS = [
     "Doms", "#T",
@@ -86,6 +88,7 @@ def _ours(records: list[dict]) -> list[dict]:
             row[f"candidates_{m}"] = r["candidates"] if r else None
             row[f"time_{m}"] = r["learn_seconds"] if r else None
             row[f"true_{m}"] = r["true_model_found"] if r else None
+            row[f"mstar_{m}"] = _mstar(r) if r else None
         row["restarts"] = ok["os"].get("os_restarts") if "os" in ok else None
         bf = methods.get("bf")
         stopped = bf is not None and bf.get("status") == "timeout" and bf.get("model_space") is not None
@@ -104,6 +107,16 @@ def _ours(records: list[dict]) -> list[dict]:
         )
         rows.append(row)
     return sorted(rows, key=lambda r: (r["n_removed"] or 0, r["domain"] or "", r["config"]))
+
+
+def _mstar(record: dict) -> str | None:
+    """`=` if M* is a candidate, `<` if only a sub-model of it is, `no` if neither; None if unknown
+    (a record from before `sub_model_found`, without M* among its candidates)."""
+    if record.get("true_model_found"):
+        return "="
+    if "sub_model_found" not in record:
+        return None
+    return "<" if record["sub_model_found"] else "no"
 
 
 def _rescued(record: dict, key: str = "robust_success") -> tuple[int, int]:
@@ -210,6 +223,7 @@ def _cells(row: dict, paper: bool) -> list[str]:
         *(_fmt_time(row[f"time_{m}"]) for m in ("bf", "ss", "os")),
         *((row[f"success_{m}"] or DASH) for m in ("ss", "os", "default")),
         *(_fmt_inc(row[f"cost_inc_{m}"]) for m in ("ss", "os")),
+        *((row.get(f"mstar_{m}") or DASH) for m in ("ss", "os")),
     ]
 
 
@@ -293,6 +307,13 @@ def summary(records: list[dict]) -> list[str]:
             out.append(
                 f"- {METHOD_NAMES[m]}: the true model (M*'s edits, up to renaming) is a candidate in "
                 f"{yes} of {len(found)} configurations."
+            )
+        sub = [r for r in ours if r.get(f"mstar_{m}") == "<"]
+        if sub:
+            out.append(
+                f"- {METHOD_NAMES[m]}: a sub-model of the true model (some of M*'s edits, no others) but not M* "
+                f"is a candidate in {len(sub)} configurations ({', '.join(r['config'] for r in sub)}); "
+                "`concretize compare` shows which edits the traces did not need."
             )
     stopped = [r for r in ours if r["bf_stopped"]]
     if stopped:
@@ -541,7 +562,9 @@ def _table_files(records: list[dict], found, source: str, files: int = 1) -> dic
         "# Table 1: ours beside the paper's",
         "",
         f"{len(records)} records from {source}{rejected} (concretize {', '.join(versions)}). "
-        "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures.",
+        "Times in seconds; a dash is a timeout (or no run), as in the paper. Italic rows are the paper's own figures. "
+        "M* SS / M* OS (ours): `=` the true model is a candidate (up to renaming), `<` only a sub-model of it is "
+        "(some of its edits, no others), `no` neither (`concretize compare`).",
         "",
         *lines,
         "",
