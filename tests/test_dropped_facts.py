@@ -60,12 +60,18 @@ def test_learn_says_which_trace_needs_more_start_facts(rp_traces, tmp_path, caps
     argv = ["learn", "--traces", str(rp_traces), "--init-facts", "1", "--max-arity", "1"]
     assert main([*argv, "--out", str(tmp_path / "c")]) == 1
     why = [line for line in capsys.readouterr().out.splitlines() if line.startswith("why: ")]
-    assert why == [
-        "why: trace 'train4' needs 2 start fact(s) of removed predicates that projection dropped (step 5, "
-        "(drop_on can drill crate), needs (not_fragile can); the trace directory's record), and --init-facts 1 "
-        "lets a model assume 1 per trace",
-        "why: to widen the search: --init-facts 2 (what the teacher's plans need in M*)",
-    ]
+    assert why[0] == (
+        "why: trace 'train4': M* explains it only with 2 start fact(s) of removed predicates that projection "
+        "dropped (step 5, (drop_on can drill crate), needs (not_fragile can); the trace directory's record), and "
+        "--init-facts 1 lets a model assume 1 per trace"
+    )
+    # other models explain each trace alone with one fact, as M* cannot train4
+    assert why[1].startswith("why: each trace alone has a model within the bounds")
+    assert why[1].endswith("but none explains 'train1', 'train2', 'train3', 'train4' together")
+    assert why[-1] == (
+        "why: to widen the search: --init-facts 2 (what M* needs), or --max-changes 8, --max-arity 2 or "
+        "--max-predicates 3"
+    )
 
 
 def test_learn_names_the_trace_and_step_no_model_within_the_bounds_explains(tmp_path, capsys):

@@ -428,7 +428,7 @@ def test_robot_packing_needs_two_start_facts_and_unary_predicates(session):
     assert one.returncode == 1, one.stderr
     assert re.search(r"^  candidates +0$", one.stdout, re.MULTILINE)
     assert re.search(r"^  complete +yes$", one.stdout, re.MULTILINE)
-    assert "why: trace 'train4' needs 2 start fact(s) of removed predicates that projection dropped" in one.stdout
+    assert "why: trace 'train4': M* explains it only with 2 start fact(s) of removed predicates" in one.stdout
     binary = session.sh("concretize learn --traces rp-traces/ --init-facts 2 --show all --out rp-binary/")
     assert binary.returncode == 0, binary.stderr
     assert candidates_printed(binary.stdout) == 41

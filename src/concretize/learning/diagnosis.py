@@ -1,14 +1,15 @@
 """Why a complete search found no candidate: the trace and step that no model within the bounds
 explains, and the options that would widen the search.
 
-Three reasons, checked in this order:
+First the traces that M* itself explains only with more start facts of the removed
+predicates than `--init-facts` lets a model assume (the trace directory's record,
+dropped.py; another model may need fewer); then one of:
 
-1. a trace's plan needs start facts of the removed predicates that projection dropped,
-   more than `--init-facts` lets a model assume (the trace directory's record, dropped.py);
-2. one trace on its own has no model within the bounds (each trace that M~ fails is
+1. one trace on its own has no model within the bounds (each trace that M~ fails is
    searched alone, SS, in a small time budget), and then M~'s failure on it is the step no
    model repairs;
-3. every trace alone has a model but no model explains them together.
+2. every trace alone has a model but no model explains them together (or the budget ran
+   out first): M~'s failures.
 
 OS names the trace its online search ended at.
 """
@@ -40,9 +41,7 @@ def why_no_candidate(
     dropped: dict[str, DroppedFacts] | None = None,
 ) -> list[str]:
     """Lines that say why the search over `traces` in `domain` (M~) found no candidate, and what to widen."""
-    lines = _dropped_lines(traces, settings, dropped or {})
-    if lines:
-        return lines
+    lines, need = _dropped_lines(traces, settings, dropped or {})
     space = ModelSpace(domain, settings.max_arity)
     tester = ModelTester(space, traces, settings.init_facts, make_planner(settings.planner))
     root = CandidateModel(space, ())
@@ -52,11 +51,15 @@ def why_no_candidate(
         if not outcome.passed:
             failing.append((ctx, outcome.failures[0]))
     if stats.method == "os" and stats.iterations:
-        last = stats.iterations[-1]
-        lines.append(f"online search ended at trace '{last.trace}': no candidate of the earlier traces extends to it")
+        last = stats.iterations[-1].trace
+        lines.append(
+            f"online search ended at trace '{last}': no candidate of the earlier traces extends to it"
+            if settings.pure_os
+            else f"online search ended at trace '{last}': no model within the bounds explains it with the traces before"
+        )
     bounds = _bounds(settings)
     deadline = time.monotonic() + ALONE_SECONDS
-    alone_ok = True
+    alone_ok, unexplained = True, None
     for ctx, failure in failing:
         left = deadline - time.monotonic()
         if left <= 0:
@@ -64,24 +67,31 @@ def why_no_candidate(
             break
         explained = _explained_alone(domain, ctx.trace, settings, left)
         if explained is False:
-            lines.append(
-                f"no model {bounds} explains trace '{ctx.trace.name}' even alone: in M~ {_describe(ctx, failure)}"
-            )
+            unexplained = (ctx, failure)
             break
         if explained is None:
             alone_ok = False
+    if unexplained is not None:
+        ctx, failure = unexplained
+        lines.append(f"no model {bounds} explains trace '{ctx.trace.name}' even alone: in M~ {_describe(ctx, failure)}")
     else:
         if failing and alone_ok:
             names = ", ".join(f"'{ctx.trace.name}'" for ctx, _ in failing)
             lines.append(f"each trace alone has a model {bounds}, but none explains {names} together")
         for ctx, failure in failing[:3]:
             lines.append(f"in M~, trace '{ctx.trace.name}': {_describe(ctx, failure)}")
-    lines.append(f"to widen the search: {_widen(settings)}")
+    if need:
+        lines.append(f"to widen the search: --init-facts {need} (what M* needs), or {_widen(settings, init=False)}")
+    else:
+        lines.append(f"to widen the search: {_widen(settings)}")
     return lines
 
 
-def _dropped_lines(traces: list[Trace], settings: LearnSettings, dropped: dict[str, DroppedFacts]) -> list[str]:
-    """The traces whose plans need more dropped start facts than --init-facts allows."""
+def _dropped_lines(
+    traces: list[Trace], settings: LearnSettings, dropped: dict[str, DroppedFacts]
+) -> tuple[list[str], int]:
+    """The traces whose plans need more dropped start facts than --init-facts allows (M* explains them
+    only with those facts; another model may not need them), and the most one of them needs (0: none)."""
     lines = []
     need = 0
     for t in traces:
@@ -91,13 +101,11 @@ def _dropped_lines(traces: list[Trace], settings: LearnSettings, dropped: dict[s
         first = d.needed[settings.init_facts]
         need = max(need, len(d.needed))
         lines.append(
-            f"trace '{t.name}' needs {len(d.needed)} start fact(s) of removed predicates that projection dropped "
-            f"(step {first.step}, {first.action}, needs {first.fact}; the trace directory's record), "
-            f"and --init-facts {settings.init_facts} lets a model assume {settings.init_facts} per trace"
+            f"trace '{t.name}': M* explains it only with {len(d.needed)} start fact(s) of removed predicates that "
+            f"projection dropped (step {first.step}, {first.action}, needs {first.fact}; the trace directory's "
+            f"record), and --init-facts {settings.init_facts} lets a model assume {settings.init_facts} per trace"
         )
-    if lines:
-        lines.append(f"to widen the search: --init-facts {need} (what the teacher's plans need in M*)")
-    return lines
+    return lines, need
 
 
 def _explained_alone(domain: Domain, trace: Trace, settings: LearnSettings, seconds: float) -> bool | None:
@@ -149,9 +157,12 @@ def _bounds(settings: LearnSettings) -> str:
     )
 
 
-def _widen(settings: LearnSettings) -> str:
+def _widen(settings: LearnSettings, init: bool = True) -> str:
+    """The bounds one step wider: --max-changes, --max-arity (up to 4), --max-predicates, --init-facts."""
     options = [f"--max-changes {settings.max_changes + 2}"]
     if settings.max_arity < MAX_ARITY:
         options.append(f"--max-arity {settings.max_arity + 1}")
     options.append(f"--max-predicates {settings.max_predicates + 1}")
-    return ", ".join(options) + f" or --init-facts {settings.init_facts + 1}"
+    if init:
+        options.append(f"--init-facts {settings.init_facts + 1}")
+    return ", ".join(options[:-1]) + f" or {options[-1]}"
