@@ -453,14 +453,15 @@ class ModelTester:
         return plan
 
     def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
-        """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the planner's
-        `expansions` (auto), then the planner's engine; a stopped engine raises `PlannerLimit`."""
+        """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions
+        the planner allows (auto: a few), then the planner's engine; a stopped engine raises `PlannerLimit`."""
         stats = self.c3_stats
         planner = self.planner
         if planner.reads_ground_tasks:
             heuristic = getattr(planner, "bounded_heuristic", "lmcut")
             try:
-                result = astar(instance.search, ctx.cost, heuristic, planner.expansions, check=ctx.c3.progress)
+                limit = planner.expansions_for(instance.search)
+                result = astar(instance.search, ctx.cost, heuristic, limit, check=ctx.c3.progress)
             except SearchLimit as exc:
                 stats.expanded += exc.expanded
                 stats.handed_over += 1
@@ -494,7 +495,7 @@ class ModelTester:
         before = 0
         if planner.reads_ground_tasks:
             try:
-                result = astar(ctx.base, x, "lmcut", planner.expansions, check=ctx.c3.progress)
+                result = astar(ctx.base, x, "lmcut", planner.expansions_for(ctx.base), check=ctx.c3.progress)
                 return result.cost, result.expanded
             except SearchLimit as exc:
                 before = exc.expanded

@@ -235,7 +235,10 @@ class ModelSearch:
             try:
                 return self.tester.test(self.model(key), order)
             except PlannerLimit as exc:
-                raise BudgetExceeded(f"{exc.reason} reached in {exc.planner}") from None
+                reason = exc.reason
+                if reason.startswith("time limit") and self.settings.time_limit is not None:
+                    reason = f"time limit of {self.settings.time_limit:g} s"  # the engine had what was left of it
+                raise BudgetExceeded(f"{reason} reached in {exc.planner}") from None
 
     @staticmethod
     def _passes(outcomes: list[TraceOutcome], order) -> bool:

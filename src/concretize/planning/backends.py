@@ -11,6 +11,9 @@ Every planner has `solve(instance, bound=None, budget=UNLIMITED) -> Outcome`
 than it; the outcome's status says whether it found one, proved there is none, or
 stopped (planning/outcome.py). `auto` is the portfolio: the builtin A* for a small
 number of expansions, then the compiled engine (`AUTO_ENGINE`) for what it left open.
+The number is AUTO_WORK over the task's ground actions (an LM-cut evaluation costs about
+30 µs per action in Python), at least AUTO_MIN_EXPANSIONS: about the 0.3-0.5 s that
+SymK's start costs, so that the builtin A* keeps every call it finishes faster than that.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ from concretize.strips.model import Domain, Problem
 
 __all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 
-AUTO_EXPANSIONS = 256  # the builtin A*'s expansions in `auto` before the engine takes the call over
+AUTO_WORK = 16_384  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
+AUTO_MIN_EXPANSIONS = 16
 AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
 
 
@@ -112,13 +116,16 @@ class BuiltinPlanner:
 
     name = "builtin"
     reads_ground_tasks = True  # it searches `instance.search`, never the PDDL sides
-    expansions: int | None = None  # no expansion limit: it searches until it answers or the budget stops it
 
     def __init__(self, heuristic: str = "lmcut", bounded_heuristic: str = "lmcut") -> None:
         self.heuristic = heuristic
         self.bounded_heuristic = bounded_heuristic
         self.calls = 0
         self.expanded = 0
+
+    def expansions_for(self, problem: SearchProblem) -> int | None:
+        """The expansions it may spend on `problem` before it hands the call over (None: no limit)."""
+        return None
 
     def search(
         self,
@@ -161,7 +168,6 @@ class EnginePlanner:
     """A compiled engine (Fast Downward or SymK, planning/fd.py) reading the instance as PDDL."""
 
     reads_ground_tasks = False  # it reads `instance.domain` and `instance.problem` as PDDL
-    expansions: int | None = None
 
     def __init__(self, engine) -> None:
         self._engine = engine
@@ -199,7 +205,8 @@ class SymkPlanner(EnginePlanner):
 
 
 class AutoPlanner(BuiltinPlanner):
-    """The portfolio: the builtin A* for `expansions` expansions, then the engine for the rest of the call.
+    """The portfolio: the builtin A* for a few expansions (`expansions`, else by the task's size),
+    then the engine for the rest of the call.
 
     The engine is started only when a call first needs it.
     """
@@ -209,9 +216,14 @@ class AutoPlanner(BuiltinPlanner):
     def __init__(self, engine: str | None = None, expansions: int | None = None) -> None:
         super().__init__()
         self.engine_name = AUTO_ENGINE if engine is None else engine
-        self.expansions = AUTO_EXPANSIONS if expansions is None else expansions
+        self.expansions = expansions
         self.handed_over = 0  # calls the engine answered
         self._engine: EnginePlanner | None = None
+
+    def expansions_for(self, problem: SearchProblem) -> int:
+        if self.expansions is not None:
+            return self.expansions
+        return max(AUTO_MIN_EXPANSIONS, AUTO_WORK // max(1, len(problem.pre)))
 
     @property
     def engine(self) -> EnginePlanner:
@@ -222,7 +234,7 @@ class AutoPlanner(BuiltinPlanner):
     def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
         start = time.perf_counter()
         try:
-            result = self.search(instance, bound, budget_check(budget), self.expansions)
+            result = self.search(instance, bound, budget_check(budget), self.expansions_for(instance.search))
         except _Stop as stop:
             return Outcome(stop.status, None, self.name, detail=stop.detail, seconds=time.perf_counter() - start)
         except SearchLimit:
