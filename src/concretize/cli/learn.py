@@ -66,7 +66,7 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="OS as in the paper: end empty when the previous candidates cannot be extended, no restart from M~",
     )
-    planner_option(p, "planner of the optimality test C3")
+    planner_option(p, "planner of the optimality test C3", default="auto")
 
 
 def settings_from(args: argparse.Namespace):

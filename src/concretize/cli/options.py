@@ -8,15 +8,16 @@ import math
 from concretize.planning import PLANNERS
 
 
-def planner_option(parser: argparse.ArgumentParser, what: str = "optimal planner") -> None:
-    """`--planner builtin|fd|symk|auto`: `what` it plans."""
-    parser.add_argument(
-        "--planner",
-        choices=PLANNERS,
-        default=PLANNERS[0],
-        help=f"{what}: the in-process A* (builtin, default), Fast Downward's A* (fd), SymK's symbolic search "
-        "(symk), or auto: the in-process A* for a few hundred expansions, then SymK",
-    )
+def planner_option(parser: argparse.ArgumentParser, what: str = "optimal planner", default: str = "builtin") -> None:
+    """`--planner builtin|fd|symk|auto`: `what` it plans, `default` unless told."""
+    names = {
+        "builtin": "the in-process A* (builtin)",
+        "fd": "Fast Downward's A* (fd)",
+        "symk": "SymK's symbolic search (symk)",
+        "auto": "auto: the in-process A* for a few expansions, then SymK",
+    }
+    choices = ", ".join(f"{text}{' (default)' if name == default else ''}" for name, text in names.items())
+    parser.add_argument("--planner", choices=PLANNERS, default=default, help=f"{what}: {choices}")
 
 
 def finite_float(text: str) -> float:

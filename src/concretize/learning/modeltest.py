@@ -500,7 +500,9 @@ class ModelTester:
             except SearchLimit as exc:
                 before = exc.expanded
                 planner = planner.engine
+                self.c3_stats.handed_over += 1
         outcome = planner.solve(instance, x, self.budget)
+        self.c3_stats.engine_seconds += outcome.seconds
         found = outcome.answer()
         return (None if found is None else found.cost), before + outcome.expanded
 

@@ -28,8 +28,9 @@ class C3Stats:
     A budget stop inside a C3 call records where it stopped: the call (numbered from 1),
     the step under way, how long that step had run and, for a builtin search, the
     states it had expanded (counted in steps of the budget check's interval). With the
-    portfolio (`auto`), `handed_over` counts the searches the builtin A* left to the
-    compiled engine after its expansions, and `engine_seconds` their time in the engine.
+    portfolio (`auto`), `handed_over` counts the searches (in models and in M~) the builtin
+    A* left to the compiled engine after its expansions; `engine_seconds` is the time of
+    every search a compiled engine ran.
     """
 
     proven_tasks: int = 0
