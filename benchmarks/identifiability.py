@@ -44,7 +44,7 @@ def measure(name: str, n_problems: int, time_limit: float) -> None:
     true_edits = sum(len(edits) for _, edits in truth)
     stream = problem_stream(config.benchmark, f"{config.seed}/identifiability", prefix="q")
     problems = [p for _, p in itertools.islice(stream, n_problems)]
-    optimal = [planner.solve(Instance(config.complete, p)) for p in problems]
+    optimal = [planner.solve(Instance(config.complete, p)).answer() for p in problems]
     print(f"{name}: without {', '.join(config.removed)}; {len(traces)} traces; M* has {true_edits} edits")
     if not result.complete:
         print("  SS stopped by its time limit: the candidates below are not proven minimal")
@@ -52,7 +52,7 @@ def measure(name: str, n_problems: int, time_limit: float) -> None:
         model = cand.model
         differ = cheaper = 0
         for p, best in zip(problems, optimal, strict=True):
-            got = planner.solve(Instance(model.domain, project_problem(p, removed)))
+            got = planner.solve(Instance(model.domain, project_problem(p, removed))).answer()
             a = best.cost if best else None
             b = got.cost if got else None
             if a != b:

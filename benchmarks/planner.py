@@ -90,7 +90,7 @@ def tiny_cases(index: dict) -> list[Case]:
             cases.append(Case(f"{dom}/{p['file'].removesuffix('.pddl')}", inst, p["optimal_cost"]))
     domain = parse_domain(data_path("packing", "domain.pddl"))
     inst = Instance(domain, parse_problem(data_path("packing", "paper.pddl"), domain))
-    optimum = BuiltinPlanner().solve(inst)
+    optimum = BuiltinPlanner().solve(inst).answer()
     assert optimum is not None
     cases.append(Case("packing/paper", inst, optimum.cost))
     return cases
@@ -128,9 +128,9 @@ def run_set(title: str, cases: list[Case], builtin: BuiltinPlanner, fd: FastDown
         n_actions = len(inst.search.pre)  # the masks are ready before timing, as in the model search
         row = f"{case.name:<24}{case.optimum:>4}{n_actions:>6} |"
         for k, bound in enumerate((case.optimum, case.optimum + 1)):
-            tb, rb = timed(lambda i=inst, b=bound: builtin.solve(i, b), 3, args.min_seconds)
+            tb, rb = timed(lambda i=inst, b=bound: builtin.solve(i, b).answer(), 3, args.min_seconds)
             check(case, bound, rb, "builtin")
-            tf, rf = timed(lambda i=inst, b=bound: fd.solve(i, b), args.fd_runs, 0.0)
+            tf, rf = timed(lambda i=inst, b=bound: fd.solve(i, b).answer(), args.fd_runs, 0.0)
             check(case, bound, rf, "FD")
             med.setdefault(("builtin", k), []).append(tb)
             med.setdefault(("fd", k), []).append(tf)
