@@ -280,3 +280,25 @@ def test_a_state_no_trace_showed_is_avoided_and_named():
     assert any(b.kind == UNSEEN for b in paper.bets)
     safe = robust_plan(cs, projected)
     assert evaluate_plan(config.complete, test, safe.plan, planner).success_ge
+
+
+def test_a_link_no_trace_showed_is_named():
+    """Satellite without calibrated and power_on: one look-alike predicate carries both, and the paper's
+    plan calibrates an instrument on the power another one was switched on with (M* refuses)."""
+    from concretize.evaluation.configs import configuration, instances
+    from concretize.evaluation.suites import method_settings
+    from concretize.robust.bets import UNSEEN_LINK
+
+    config = configuration("satellite-cal-power")
+    planner = BuiltinPlanner()
+    problems = instances(config, planner)
+    removed = frozenset(config.removed)
+    incomplete, traces = teacher_traces(config.complete, removed, problems.traces, planner)
+    cs = learn(incomplete, traces, method_settings(config, "ss"))
+    _, test = problems.tests[1]
+    result = robust_plan(cs, project_problem(test, removed))
+    assert result.probability == 1.0 and not evaluate_plan(config.complete, test, result.plan, planner).success_ge
+    [bet] = [b for b in result.bets if b.kind == UNSEEN_LINK]
+    assert bet.action.startswith("(calibrate") and "from switch_on" in bet.edit
+    _, solved = problems.tests[0]  # where the plan succeeds in M*, no link is new
+    assert not [b for b in robust_plan(cs, project_problem(solved, removed)).bets if b.kind == UNSEEN_LINK]

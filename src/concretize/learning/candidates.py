@@ -29,7 +29,7 @@ from pathlib import Path
 
 from concretize import __version__
 from concretize.errors import InputError
-from concretize.learning.invariants import AtMostOne
+from concretize.learning.invariants import AtMostOne, Link
 from concretize.learning.modelspace import CandidateModel
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats, Iteration, LearnStats
@@ -84,6 +84,7 @@ class Candidate:
     safe: Domain | None = None  # its safe completion (learning/completion.py); None: not computed
     unobserved: tuple[Edit, ...] = ()  # the edits the safe completion adds
     invariants: tuple[AtMostOne, ...] = ()  # what no state of the completion's runs broke
+    links: tuple[Link, ...] = ()  # the causal links on its new predicates that the traces showed
 
     @property
     def safe_file(self) -> str:
@@ -173,6 +174,7 @@ def write_candidates(
                     "unobserved": [e.to_json() for e in c.unobserved],
                     "diff": [f"+ {e}" for e in c.unobserved],
                     "invariants": [i.to_json() for i in c.invariants],
+                    "links": [link.to_json() for link in c.links],
                 },
             }
         )
@@ -371,7 +373,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         if not isinstance(mus, list) or not all(isinstance(mu, list) for mu in mus):
             raise m.error(f"{where}: 'init_facts' of trace {trace} must be a list of lists of atoms")
         init_facts[trace] = [tuple(_atom(a, m, f"{where}: init_facts") for a in mu) for mu in mus]
-    safe, unobserved, invariants = _safe(entry, where, m, digests, domain, file)
+    safe, unobserved, invariants, links = _safe(entry, where, m, digests, domain, file)
     return Candidate(
         domain=domain,
         weight=weight,
@@ -386,6 +388,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         safe=safe,
         unobserved=unobserved,
         invariants=invariants,
+        links=links,
     )
 
 
@@ -393,18 +396,22 @@ def _safe(entry: dict, where: str, m: _Manifest, digests: dict, domain: Domain, 
     """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits, invariants)."""
     safe = m.get(entry, "safe", (dict, type(None)), where, None)
     if safe is None:
-        return None, (), ()
+        return None, (), (), ()
     unobserved = _edits(m.get(safe, "unobserved", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
     invariants = _invariants(m.get(safe, "invariants", list, f"{where}: 'safe'", []), where, m, domain)
+    try:
+        links = tuple(Link.from_json(e) for e in m.get(safe, "links", list, f"{where}: 'safe'", []))
+    except (TypeError, ValueError):
+        raise m.error(f"{where}: each of 'safe.links' must be [producer, consumer, predicate, pairs]") from None
     name = m.get(safe, "domain", (str, type(None)), f"{where}: 'safe'", None)
     if name is None:
         if unobserved:
             raise m.error(f"{where}: 'safe' lists unobserved edits but names no completion file")
-        return domain, (), invariants
+        return domain, (), invariants, links
     completion = parse_domain_text(m.file_text(name, digests), str(m.dir / name))
     if {p.name for p in completion.predicates} != {p.name for p in domain.predicates}:
         raise InputError(f"is not a completion of {file}: its predicates differ", file=str(m.dir / name))
-    return completion, unobserved, invariants
+    return completion, unobserved, invariants, links
 
 
 def _invariants(entries: list, where: str, m: _Manifest, domain: Domain) -> tuple[AtMostOne, ...]:

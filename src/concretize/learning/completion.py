@@ -48,7 +48,7 @@ from dataclasses import dataclass
 from itertools import product
 
 from concretize.learning.candidates import Candidate, Edit
-from concretize.learning.invariants import AtMostOne
+from concretize.learning.invariants import AtMostOne, Link, links_in
 from concretize.learning.stats import LearnStats
 from concretize.strips.model import Atom, Domain, Operator, Part
 from concretize.traces.teacher import Trace
@@ -100,7 +100,21 @@ def complete_candidates(
         for c in candidates:
             completion = safe_completion(incomplete, c, traces)
             c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
+            c.links = demonstrated_links(c, traces)
     stats.seconds += time.perf_counter() - start
+
+
+def demonstrated_links(candidate: Candidate, traces: Iterable[Trace]) -> tuple[Link, ...]:
+    """The causal links on the candidate's new predicates in the runs its weight counts (learning/invariants.py)."""
+    new = {p.name for p in candidate.new_predicates}
+    links: set[Link] = set()
+    for trace in traces:
+        if trace.name in candidate.failed_traces:
+            continue
+        for mu in candidate.init_facts.get(trace.name, [()]):
+            init = trace.problem.init | frozenset(mu)
+            links.update(link for _, link in links_in(candidate.domain, new, init, trace.plan.steps))
+    return tuple(sorted(links))
 
 
 def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[Trace]) -> Completion:

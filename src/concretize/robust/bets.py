@@ -13,6 +13,9 @@ tested, and the report names each:
 * `unseen-state`: the plan reaches a state that breaks an invariant every trace state
   kept (learning/invariants.py: e.g. two blocks held at once where every trace held one),
   run in the safe completion, the model the invariants were found in;
+* `unseen-link`: a step needs a new-predicate atom that an earlier step (or the start)
+  made, with the two steps' arguments bound in a way no trace showed (a satellite's
+  instrument calibrated on the power another instrument was switched on with);
 * `m-tilde`: M~ itself explains every trace (a candidate with no edit), so the
   demonstrations never needed knowledge M~ lacks and the plan trusts M~ there.
 """
@@ -22,12 +25,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from concretize.learning.candidates import CandidateSet
+from concretize.learning.invariants import links_in
 from concretize.robust.worlds import WorldSet, simulate_in, states_in
 from concretize.strips.plans import Plan, format_step
 
 UNOBSERVED = "unobserved"
 UNDEMONSTRATED = "undemonstrated"
 UNSEEN = "unseen-state"
+UNSEEN_LINK = "unseen-link"
 M_TILDE = "m-tilde"
 
 
@@ -46,6 +51,8 @@ class Bet:
             return "M~ itself explains every trace: no demonstration needed knowledge M~ lacks, the plan trusts M~"
         if self.kind == UNDEMONSTRATED:
             return f"step {self.step} {self.action}: no trace shows this action (its use of facts M~ lacks is untested)"
+        if self.kind == UNSEEN_LINK:
+            return f"step {self.step} {self.action}: {self.edit}, bound as no trace shows"
         if self.kind == UNSEEN:
             return f"step {self.step} {self.action}: reaches a state no trace shows ({self.edit} in every trace)"
         where = ", ".join(self.models[:3]) + (f" and {len(self.models) - 3} more" if len(self.models) > 3 else "")
@@ -71,7 +78,30 @@ def find_bets(cs: CandidateSet, ws: WorldSet, plan: Plan) -> list[Bet]:
         bets += [Bet(UNDEMONSTRATED, k + 1, format_step(steps[k]), "", ()) for k in sorted(first.values())]
     bets += _unobserved(cs, ws, steps)
     bets += _unseen(cs, ws, steps)
+    bets += _unseen_links(cs, ws, steps)
     return bets
+
+
+def _unseen_links(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
+    """Each step that, in a candidate's world where the plan succeeds, needs an atom through a link no
+    demonstrated link covers (learning/invariants.py)."""
+    problem = ws.task.problem
+    found: dict[tuple[int, str, str], list[str]] = {}
+    for index, c in enumerate(cs.candidates):
+        if not c.links:
+            continue
+        new = {p.name for p in c.new_predicates}
+        for mu in sorted({tuple(ws.mu_atoms(w)) for w in ws.worlds if ws.models[w.model].index == index}):
+            if not simulate_in(c.domain, problem, mu, steps).success:
+                continue
+            for k, link in links_in(c.domain, new, problem.init | frozenset(mu), steps):
+                if any(shown.covers(link) for shown in c.links):
+                    continue
+                source = f"from {link.producer}" if link.producer else "from the start state"
+                models = found.setdefault((k, format_step(steps[k]), f"needs ({link.predicate} ...) {source}"), [])
+                if c.file not in models:
+                    models.append(c.file)
+    return [Bet(UNSEEN_LINK, k + 1, action, what, tuple(m)) for (k, action, what), m in sorted(found.items())]
 
 
 def _unseen(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
