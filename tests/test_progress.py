@@ -105,3 +105,16 @@ def test_while_the_search_reports_nothing_the_last_counters_come_again_with_the_
     after = stream.getvalue()
     time.sleep(0.1)
     assert stream.getvalue() == after  # done() stopped the thread
+
+
+def test_a_ready_line_that_stands_is_shown_again_with_how_long_it_has_stood():
+    stream = io.StringIO()
+    line = ProgressLine(stream, interval=0.02)
+    line({"line": "robust search: expanded 10  open 3"})
+    deadline = time.monotonic() + 10
+    while stream.getvalue().count("\n") < 2 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    line.done()
+    first, second = stream.getvalue().splitlines()[:2]
+    assert first == "robust search: expanded 10  open 3"
+    assert second.startswith("robust search: expanded 10  open 3  (the same ") and second.endswith(" s later)")

@@ -77,13 +77,21 @@ class ProgressLine(_Line):
                 if self._info is None or now - self.last < self.interval:
                     continue
                 self.last = now
-                self.show(progress_text({**self._info, "elapsed": self._info.get("elapsed", 0.0) + now - self._at}))
+                self.show(_later(self._info, now - self._at))
 
     def done(self) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
         super().done()
+
+
+def _later(info: dict, seconds: float) -> str:
+    """The last progress line again, `seconds` after it came: the counters with the time advanced,
+    a ready line with how long it has stood."""
+    if "line" in info:
+        return f"{info['line']}  (the same {seconds:.0f} s later)"
+    return progress_text({**info, "elapsed": info.get("elapsed", 0.0) + seconds})
 
 
 def progress_text(info: dict) -> str:
