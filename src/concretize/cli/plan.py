@@ -38,7 +38,7 @@ def add_plan_options(p: argparse.ArgumentParser, time_limit_flag: str = "--time-
 
 
 def add_world_options(p: argparse.ArgumentParser) -> None:
-    """How the worlds are made from the candidate set (SPEC 5)."""
+    """How the worlds are made from the candidate set (docs/spec.md §5)."""
     p.add_argument("--problem", required=True, metavar="P.pddl", help="the projected problem (read against M~)")
     p.add_argument(
         "--init-completions",
@@ -280,7 +280,7 @@ def register(sub) -> None:
         "plan",
         help="the robust plan over the candidate models",
         description="Plan for the highest probability of reaching the goal under generous execution over the "
-        "candidate worlds (model x start-state completion), cheapest among those (paper III.H, SPEC 5). "
+        "candidate worlds (model x start-state completion), cheapest among those (paper III.H, docs/spec.md §5). "
         "Writes the plan (IPC format) and a JSON report. Exit codes: 0 optimal plan found, 2 bad input "
         "(empty candidate set, unknown objects, unsolvable problem), 3 time limit (best plan found written).",
     )
@@ -323,7 +323,7 @@ def register(sub) -> None:
     p = sub.add_parser(
         "compile",
         help="write the compiled conformant probabilistic problem (Probabilistic-FF input)",
-        description="The paper's compilation (III.H, SPEC 7) of the candidate worlds into one conformant "
+        description="The paper's compilation (III.H, docs/spec.md §7) of the candidate worlds into one conformant "
         "probabilistic problem in Probabilistic-FF's language: DIR/domain.pddl and DIR/problem.pddl. With --plan, "
         "evaluate a plan on the written problem (Theorem 5: the same probability as over the worlds).",
     )

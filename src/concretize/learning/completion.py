@@ -9,7 +9,7 @@ every precondition that held whenever an action was observed):
 
 1. preconditions: `p(b)` for an operator that occurs in the traces, when the atom held
    before every occurrence of it, in every (trace, mu) run the candidate passes with a
-   minimal start completion mu (its weight's runs, SPEC 3);
+   minimal start completion mu (its weight's runs, docs/spec.md §3);
 2. deletes: `p(b)` in the delete list of any operator (one that never occurs too), when
    every step of every run stays applicable with it, for a predicate that some action
    adds (a fact only start states hold could never be made true again: deleting it

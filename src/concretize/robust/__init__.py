@@ -1,4 +1,4 @@
-"""Robust planning (paper III.H, SPEC 5 and 7): the candidate worlds, the exact robust planner and
+"""Robust planning (paper III.H, docs/spec.md §5 and §7): the candidate worlds, the exact robust planner and
 the compilation to conformant probabilistic planning (Probabilistic-FF).
 """
 

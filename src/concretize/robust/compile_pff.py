@@ -1,7 +1,7 @@
 """The paper's compilation to conformant probabilistic planning, in Probabilistic-FF's language.
 
 `compile_worlds` turns the worlds of a candidate set on a projected problem into
-one conformant probabilistic problem (paper III.H, SPEC 7); `write_compiled`
+one conformant probabilistic problem (paper III.H, docs/spec.md §7); `write_compiled`
 writes it as `domain.pddl` and `problem.pddl`, `read_compiled` reads such a pair
 back, and `success_probability` is our own evaluator of a plan on it.
 
@@ -259,7 +259,7 @@ def _open_unit(q: Fraction) -> float:
 
 
 def limit_warnings(c: Compiled) -> list[str]:
-    """Where the compiled problem exceeds Probabilistic-FF's built-in limits (SPEC 7)."""
+    """Where the compiled problem exceeds Probabilistic-FF's built-in limits (docs/spec.md §7)."""
     warnings = []
     for what, count in (("operators", len(c.actions)), ("predicates", len(c.predicates))):
         if count > PFF_LIMITS[what]:

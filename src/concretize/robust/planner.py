@@ -1,4 +1,4 @@
-"""The exact robust planner: the plan most likely to reach the goal over the worlds (SPEC 5).
+"""The exact robust planner: the plan most likely to reach the goal over the worlds (docs/spec.md §5).
 
 A plan's outcome in a world is decided by the world's state at its end, so the
 robust plan is a path to the joint state (one state per world) that maximises the
@@ -496,7 +496,7 @@ def valued(ws: WorldSet, plan: Plan, cost: int) -> PlanValue:
 
 
 def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
-    """The optimal plan in M~ (SPEC 5's baseline) with its success probability over the worlds."""
+    """The optimal plan in M~ (docs/spec.md §5's baseline) with its success probability over the worlds."""
     task = ws.task
     found = planner.solve(Instance(task.domain, task.problem, task=task)).answer()
     if found is None:

@@ -1,4 +1,4 @@
-"""Worlds: the candidate models with their start-state completions (paper III.H, SPEC 5).
+"""Worlds: the candidate models with their start-state completions (paper III.H, docs/spec.md §5).
 
 A world is a candidate model M_i together with a completion mu of the projected
 problem's start state (a set of ground atoms of M_i's new predicates). Its
