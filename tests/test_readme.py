@@ -70,6 +70,7 @@ EXPECTATIONS = [
     Expectation("robot-packing-by-hand", "--out rp-traces/"),
     Expectation("robust-planning", "concretize plan --candidates"),
     Expectation("robust-python", "api.robust_plan("),
+    Expectation("safe-keys", "--out keys-paper.plan"),
     Expectation("suggest-coffee", "concretize suggest --candidates coffee-candidates/"),
     Expectation("suggest-python", "concretize.suggest("),
     Expectation(
@@ -515,6 +516,29 @@ def test_robust_planning(session):
     )
     assert default.returncode == 1
     assert json.loads(default.stdout)["success_ge"] is False
+
+
+def test_the_safe_plan_does_not_bet_on_the_unobserved_delete(session):
+    ran = session.result("safe-keys")
+    assert ran.returncode == 0, ran.stderr
+    claims(
+        "The one candidate adds `(pred_1 ?k)` at `pick` and requires it at `unlock`; its unobserved edit is "
+        "`del(unlock): (pred_1 ?k)`.",
+        "the paper's plan (`--caution 0`, 5 steps) unlocks both with `k1` at P = 1.0 and names its bet: `step 3 "
+        "(unlock k1 d1): fails if del(unlock): (pred_1 ?k)`; in M* it fails there. The safe plan (6 steps) picks "
+        "up `k2` as well, has no bet, and reaches the goal in M*.",
+    )
+    out = ran.stdout
+    assert "    + add(pick): (pred_1 ?k)\n    + pre(unlock): (pred_1 ?k)\n" in out
+    assert "unobserved (1, in safe_candidate_01.pddl): del(unlock): (pred_1 ?k)" in out
+    assert "robust plan: 6 steps, cost 6, success probability 1.0000" in out
+    assert "bets: none" in out
+    assert "robust plan: 5 steps, cost 5, success probability 1.0000" in out
+    assert "  - step 3 (unlock k1 d1): fails if del(unlock): (pred_1 ?k)" in out
+    assert "  generous execution: goal reached" in out
+    paper = session.sh("concretize evaluate --true-domain tests/domains/keys-used.pddl "
+                       "--problem tests/domains/keys-used-master.pddl --plan keys-paper.plan")  # fmt: skip
+    assert paper.returncode == 1 and "step 3 (unlock k1 d1) fails, unmet (has k1)" in paper.stdout
 
 
 def test_robust_planning_from_python(session):

@@ -49,6 +49,7 @@ from concretize.strips.plans import Plan, Step, format_step, plan_to_text
 CHECK_EVERY = 64  # expansions between budget checks
 DEAD = -1  # the state of a safe completion's world that skipped a step its twin applied, or applied one it skipped
 SHARPEN = 16  # worlds per node that get the strong cost heuristic
+PROGRESS_AFTER = 2.0  # seconds of search before the progress line starts
 
 
 @dataclass
@@ -405,7 +406,7 @@ def search(
             if bb.sharpen(u, f, g, state):
                 continue
             if bb.expanded % CHECK_EVERY == 0:
-                if progress is not None:
+                if progress is not None and time.perf_counter() - t0 > PROGRESS_AFTER:
                     progress({"line": f"robust search: expanded {bb.expanded:,}  open {len(bb.heap):,}  "
                               f"best {float(bb.best_p):.4f} at cost {bb.best_c}  bound {float(u):.4f}  "
                               f"{time.perf_counter() - t0:.1f} s"})  # fmt: skip

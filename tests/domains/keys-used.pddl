@@ -1,0 +1,13 @@
+; Keys that are used up: a key must be held to unlock a door, and unlocking uses it.
+(define (domain keys-used)
+  (:requirements :strips :typing)
+  (:types key door room)
+  (:predicates (at ?r - room) (key_at ?k - key ?r - room) (has ?k - key) (unlocked ?d - door)
+               (opens ?k - key ?d - door) (connects ?d - door ?r1 - room ?r2 - room))
+  (:action pick :parameters (?k - key ?r - room) :precondition (and (at ?r) (key_at ?k ?r))
+     :effect (and (has ?k) (not (key_at ?k ?r))))
+  (:action unlock :parameters (?k - key ?d - door) :precondition (and (has ?k) (opens ?k ?d))
+     :effect (and (unlocked ?d) (not (has ?k))))
+  (:action go :parameters (?d - door ?r1 - room ?r2 - room)
+     :precondition (and (at ?r1) (connects ?d ?r1 ?r2) (unlocked ?d))
+     :effect (and (at ?r2) (not (at ?r1)))))
