@@ -15,8 +15,10 @@ every precondition that held whenever an action was observed):
    adds (a fact only start states hold could never be made true again: deleting it
    would not be caution but a guess that the problem cannot be solved);
 3. negative preconditions `(not p(b))`, when the domain declares
-   `:negative-preconditions`: the atom was false before every occurrence (after the
-   deletes of 2).
+   `:negative-preconditions`, on an atom the operator itself adds: it was false before
+   every occurrence (after the deletes of 2), as a key is not held before it is picked up
+   and a one-time switch not used before it is used. (On any atom, coincidences of the
+   traces become constraints: a ferry that never sailed while some flag held.)
 
 Why the completion still passes C1-C3 on those runs: every step stays applicable (the
 preconditions of 1 and 3 held where they are added, a delete of 2 is kept only if no
@@ -156,8 +158,8 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
         for op in domain.operators:
             if op.name not in occurring:
                 continue
-            for atom in _atoms(domain, op, new):
-                if atom in op.pre_neg or atom in op.pre:
+            for atom in op.add:  # an action's own new effect that was never already true before it
+                if atom.predicate not in new or atom in op.pre_neg or atom in op.pre:
                     continue
                 if _always(states, op.name, atom, present=False):
                     negatives.append((op.name, Part.NEG, atom))
