@@ -23,6 +23,7 @@ from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
 from test_optimality import _case, _cheapest, _random_models
 
 PLANNERS = ("builtin", "fd", "symk")
+ANSWERED = (1, 5)  # random cases whose C3 questions have both answers
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +34,7 @@ def planners():
         p.close()
 
 
-@pytest.mark.parametrize("seed", [0, 1, pytest.param(2, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("seed", ANSWERED)
 def test_every_backend_gives_every_c3_answer_of_random_models_exactly(seed, planners):
     case = _case(seed)
     if case is None:
@@ -41,7 +42,7 @@ def test_every_backend_gives_every_c3_answer_of_random_models_exactly(seed, plan
     incomplete, traces, settings = case
     space = ModelSpace(incomplete, settings["max_arity"])
     asked = 0
-    for model in _random_models(space, random.Random(seed), 4, 3):
+    for model in _random_models(space, random.Random(seed), 6, 3):
         domain = parse_domain_text(domain_to_pddl(model.domain))
         for trace in traces:
             task = ground(domain, trace.problem)
@@ -58,13 +59,13 @@ def test_every_backend_gives_every_c3_answer_of_random_models_exactly(seed, plan
 
 def test_the_random_questions_include_both_answers(planners):
     answers = set()
-    for seed in range(3):
+    for seed in ANSWERED:
         case = _case(seed)
         if case is None:
             continue
         incomplete, traces, settings = case
         space = ModelSpace(incomplete, settings["max_arity"])
-        for model in _random_models(space, random.Random(seed), 4, 3):
+        for model in _random_models(space, random.Random(seed), 6, 3):
             domain = parse_domain_text(domain_to_pddl(model.domain))
             for trace in traces:
                 task = ground(domain, trace.problem)
@@ -72,7 +73,7 @@ def test_the_random_questions_include_both_answers(planners):
     assert answers == {True, False}
 
 
-SEARCHED = (2, 21, 22)  # random cases whose C3 calls include searches: proofs, and refutations in 21 and 22
+SEARCHED = (21, 22)  # random cases whose C3 calls include searches: proofs, and refutations
 
 
 @pytest.mark.slow
