@@ -257,20 +257,26 @@ def test_a_stopped_search_never_writes_a_plan_worse_than_the_default():
     assert not robust_plan(only_m_tilde, problem).fallback
 
 
-def test_a_state_no_trace_showed_is_avoided_and_named():
-    """Blocks without holding and handempty: the candidate has no hand, only 'held' blocks. Every trace
-    holds one block at a time; the paper's plan picks a second one up and fails in M*."""
+def _learned_foreign(name: str):
+    """A foreign-suite configuration learned with SS: (config, planner, its problems, removed, candidates)."""
     from concretize.evaluation.configs import configuration, instances
     from concretize.evaluation.suites import method_settings
-    from concretize.learning.invariants import AtMostOne
-    from concretize.robust.bets import UNSEEN
 
-    config = configuration("blocks-hold-hand")
+    config = configuration(name)
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     removed = frozenset(config.removed)
     incomplete, traces = teacher_traces(config.complete, removed, problems.traces, planner)
-    cs = learn(incomplete, traces, method_settings(config, "ss"))
+    return config, planner, problems, removed, learn(incomplete, traces, method_settings(config, "ss"))
+
+
+def test_a_state_no_trace_showed_is_avoided_and_named():
+    """Blocks without holding and handempty: the candidate has no hand, only 'held' blocks. Every trace
+    holds one block at a time; the paper's plan picks a second one up and fails in M*."""
+    from concretize.learning.invariants import AtMostOne
+    from concretize.robust.bets import UNSEEN
+
+    config, planner, problems, removed, cs = _learned_foreign("blocks-hold-hand")
     [c] = cs.candidates
     assert AtMostOne("pred_1") in c.invariants
     _, test = problems.tests[0]
@@ -285,16 +291,9 @@ def test_a_state_no_trace_showed_is_avoided_and_named():
 def test_a_link_no_trace_showed_is_named():
     """Satellite without calibrated and power_on: one look-alike predicate carries both, and the paper's
     plan calibrates an instrument on the power another one was switched on with (M* refuses)."""
-    from concretize.evaluation.configs import configuration, instances
-    from concretize.evaluation.suites import method_settings
     from concretize.robust.bets import UNSEEN_LINK
 
-    config = configuration("satellite-cal-power")
-    planner = BuiltinPlanner()
-    problems = instances(config, planner)
-    removed = frozenset(config.removed)
-    incomplete, traces = teacher_traces(config.complete, removed, problems.traces, planner)
-    cs = learn(incomplete, traces, method_settings(config, "ss"))
+    config, planner, problems, removed, cs = _learned_foreign("satellite-cal-power")
     _, test = problems.tests[1]
     result = robust_plan(cs, project_problem(test, removed))
     assert result.probability == 1.0 and not evaluate_plan(config.complete, test, result.plan, planner).success_ge

@@ -159,14 +159,17 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
     per_test = []
     for name, problem in tests:
         projected = project_problem(problem, removed)
+
+        def judged(result, problem=problem):
+            return result, evaluate_plan(complete, problem, result.plan, planner)
+
         default = planner.solve(Instance(incomplete, projected)).answer()
         default_eval = evaluate_plan(complete, problem, default.plan, planner) if default else None
         default_ok += bool(default_eval and default_eval.success_ge)
         entry = {"test": name, "default_success": bool(default_eval and default_eval.success_ge)}
         if candidates is not None:
             # The paper's robust plan: over the minimal candidates alone (caution 0).
-            rr = robust_plan(candidates, projected, time_limit=suite.plan_time_limit, caution=0)
-            ev = evaluate_plan(complete, problem, rr.plan, planner)
+            rr, ev = judged(robust_plan(candidates, projected, time_limit=suite.plan_time_limit, caution=0))
             robust_ok += ev.success_ge
             partial += rr.partial
             increases.append(rr.cost - ev.optimal_cost)
@@ -180,8 +183,7 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
                 unnamed_certain_failure=_unnamed_certain_failure(rr, ev),
             )
             # The safe robust plan: the candidates and their safe completions (the default caution).
-            sr = robust_plan(candidates, projected, time_limit=suite.plan_time_limit)
-            sev = evaluate_plan(complete, problem, sr.plan, planner)
+            sr, sev = judged(robust_plan(candidates, projected, time_limit=suite.plan_time_limit))
             safe_ok += sev.success_ge
             safe_increases.append(sr.cost - sev.optimal_cost)
             entry.update(
