@@ -301,3 +301,24 @@ def test_a_link_no_trace_showed_is_named():
     assert bet.action.startswith("(calibrate") and "from switch_on" in bet.edit
     _, solved = problems.tests[0]  # where the plan succeeds in M*, no link is new
     assert not [b for b in robust_plan(cs, project_problem(solved, removed)).bets if b.kind == UNSEEN_LINK]
+
+
+def test_m_tilde_explaining_every_trace_is_said_plainly():
+    """A trace the missing predicate plays no part in: M~ itself is the candidate, learn and plan say so."""
+    from pathlib import Path
+
+    from concretize.cli.learn import result_lines
+    from concretize.robust.bets import M_TILDE
+
+    complete = parse_domain_text(KEYS.format(neg=""))
+    stay = ONE_DOOR.replace("t1)", "stay)").replace("(:goal (and (at r2)))", "(:goal (and (at r1)))")
+    incomplete, traces = teacher_traces(complete, REMOVED, [("stay", parse_problem_text(stay, complete))],
+                                        BuiltinPlanner())  # fmt: skip
+    cs = learn(incomplete, traces, LearnSettings())
+    [c] = cs.candidates
+    assert not c.edits and not c.unobserved
+    lines = result_lines(cs, None, Path("out"))
+    assert "    (no edit: M~ itself)" in lines
+    assert any(line.startswith("note: M~ itself explains every trace") for line in lines)
+    result = robust_plan(cs, project_problem(parse_problem_text(MASTER_KEY, complete), REMOVED))
+    assert result.probability == 1.0 and [b.kind for b in result.bets] == [M_TILDE]

@@ -181,7 +181,7 @@ def shown_candidates(result, show: int | None) -> list[tuple[int, object]]:
 def candidate_lines(number: int, c) -> list[str]:
     """One candidate in full: its weight, edit count, diff against M~, the traces it fails."""
     lines = [f"candidate {number} (weight {c.weight:.3f}, {c.cost} edits, {c.file}):"]
-    lines += [f"    {line}" for line in c.diff]
+    lines += [f"    {line}" for line in c.diff] or ["    (no edit: M~ itself)"]
     if c.failed_traces:
         lines.append(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
     lines += [f"    {line}" for line in unobserved_lines(c)]

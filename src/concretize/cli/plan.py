@@ -130,9 +130,9 @@ def summary_lines(result) -> list[str]:
     bound = f"|mu| <= {ws.families[0].max_size}" if ws.completions == "learned" else "any subset of the new atoms"
     kind = f"{len(ws.worlds)}" if ws.exact else f"{len(ws.worlds)} distinct in {ws.samples} draws of {ws.population}"
     safe = ws.safe_models
-    models = f"{len(ws.models) - safe} candidate models"
+    models = _count(len(ws.models) - safe, "candidate model")
     if safe:
-        models += f"; {safe} safe completions, caution {float(ws.caution):g}"
+        models += f"; {_count(safe, 'safe completion')}, caution {float(ws.caution):g}"
     lines = [f"worlds: {kind} ({models}; {ws.completions} start-state completions, {bound})"]
     if result.complete:
         status = "optimal"
@@ -175,6 +175,10 @@ def summary_lines(result) -> list[str]:
         lines.append(f"the robust plan fails in {len(failing)} of {len(ws.worlds)} worlds (probability {mass:.4f})")
         lines.append(f"  e.g. {ws.describe(w)}: {r.why()}")
     return lines
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
 
 
 def cmd_plan(args: argparse.Namespace) -> int:

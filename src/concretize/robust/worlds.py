@@ -162,9 +162,10 @@ class WorldSet:
         return self.task.atoms_of(world.mu)
 
     def describe(self, world: World) -> str:
-        """E.g. `candidate_02.pddl + (pred_1 book)`."""
+        """E.g. `candidate_02.pddl + (pred_1 book)`, or `candidate_01.pddl` with no unknown start fact."""
         mu = " ".join(map(str, self.mu_atoms(world)))
-        return f"{self.models[world.model].name} + {mu or '{}'}"
+        name = self.models[world.model].name
+        return f"{name} + {mu}" if mu else f"{name} (no unknown start fact)"
 
     def draw(self, n: int, rng: random.Random) -> Counter:
         """`n` worlds drawn from the full distribution, as (model, mu) counts."""
