@@ -322,3 +322,16 @@ def test_m_tilde_explaining_every_trace_is_said_plainly():
     assert any(line.startswith("note: M~ itself explains every trace") for line in lines)
     result = robust_plan(cs, project_problem(parse_problem_text(MASTER_KEY, complete), REMOVED))
     assert result.probability == 1.0 and [b.kind for b in result.bets] == [M_TILDE]
+
+
+def test_suggest_ranks_problems_by_the_bets_they_settle():
+    from concretize.robust.bets import settling
+
+    complete, _, _, cs = keys()
+    projected = {n: project_problem(parse_problem_text(t, complete), REMOVED)
+                 for n, t in (("one", ONE_DOOR), ("two", TWO_DOORS), ("master", MASTER_KEY))}  # fmt: skip
+    paper = robust_plan(cs, projected["master"], caution=0)
+    ranked = settling(cs, paper.bets, list(projected.items()), BuiltinPlanner())
+    # Only where k1 could open a second door does the delete change the optimal cost (5 against 6).
+    assert [(r.problem, len(r.settled), r.total) for r in ranked] == [("master", 1, 1), ("one", 0, 1), ("two", 0, 1)]
+    assert ranked[0].settled == ("step 3: del(unlock): (pred_1 ?k) (candidate_01.pddl)",)

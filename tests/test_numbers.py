@@ -89,7 +89,8 @@ def test_the_float_options_are_all_finite():
     )
     assert floats == {("learn", "--time-limit"), ("run", "--time-limit"), ("run", "--plan-time-limit"),
                       ("plan", "--time-limit"), ("compile", "--threshold"), ("bench", "--time-limit"),
-                      ("suggest", "--time-limit"), ("plan", "--caution"), ("run", "--caution")}  # fmt: skip
+                      ("suggest", "--time-limit"), ("plan", "--caution"), ("run", "--caution"),
+                      ("suggest", "--caution")}  # fmt: skip
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf])

@@ -536,6 +536,8 @@ def test_the_safe_plan_does_not_bet_on_the_unobserved_delete(session):
     assert "robust plan: 5 steps, cost 5, success probability 1.0000" in out
     assert "  - step 3 (unlock k1 d1): fails if del(unlock): (pred_1 ?k)" in out
     assert "  generous execution: goal reached" in out
+    assert re.search(r"^ +1  keys-projected/keys-used-master.pddl  settles 1 of 1$", out, re.MULTILINE)
+    claims("the master-key problem itself settles the paper's one bet.")
     paper = session.sh("concretize evaluate --true-domain tests/domains/keys-used.pddl "
                        "--problem tests/domains/keys-used-master.pddl --plan keys-paper.plan")  # fmt: skip
     assert paper.returncode == 1 and "step 3 (unlock k1 d1) fails, unmet (has k1)" in paper.stdout

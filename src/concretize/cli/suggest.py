@@ -25,7 +25,11 @@ def cmd_suggest(args: argparse.Namespace) -> int:
         raise InputError(f"--top must be at least 1, got {args.top}")
     if not args.generate and (args.out or args.count is not None or args.seed is not None):
         raise InputError("--count, --seed and --out go with --generate (they draw and write the generated problems)")
+    if args.caution is not None and not args.settle:
+        raise InputError("--caution goes with --settle (the robust plan whose bets are to be settled)")
     cs = read_candidates(args.candidates)
+    if args.settle:
+        return _settle(cs, args)
     if args.generate:
         from concretize.evaluation.generators import complete_domain
         from concretize.evaluation.teaching import generated_pool
@@ -87,6 +91,37 @@ def cmd_suggest(args: argparse.Namespace) -> int:
     return code
 
 
+def _settle(cs, args: argparse.Namespace) -> int:
+    """`suggest --settle P`: the teaching problems ranked by how many of P's robust plan's bets they settle."""
+    from concretize.api import read_projected_problem, robust_plan
+    from concretize.errors import EXIT_OK, InputError
+    from concretize.planning.backends import BuiltinPlanner
+    from concretize.robust.bets import UNOBSERVED, settling
+
+    if not args.problems:
+        raise InputError("--settle ranks the problems given with --problems")
+    result = robust_plan(cs, args.settle, caution=args.caution, planner=None)
+    bets = [b for b in result.bets if b.kind == UNOBSERVED]
+    pool = [(p, read_projected_problem(p, cs)) for p in args.problems]
+    ranked = settling(cs, bets, pool, BuiltinPlanner())
+    if args.json:
+        print(json.dumps({"plan": result.plan.lines(), "bets": [b.to_json() for b in bets],
+                          "ranked": [r.to_json() for r in ranked]}, indent=2))  # fmt: skip
+        return EXIT_OK
+    print(f"the robust plan for {args.settle} ({len(result.plan)} steps) relies on {len(bets)} unobserved edit(s)")
+    for b in bets:
+        print(f"  - {b.describe()}")
+    if not bets:
+        print("nothing to settle: the plan relies on no unobserved edit")
+        return EXIT_OK
+    width = max(len(r.problem) for r in ranked)
+    for k, r in enumerate(ranked if args.top is None else ranked[: args.top], start=1):
+        print(f"{k:>4}  {r.problem:<{width}}  settles {len(r.settled)} of {r.total}")
+        for what in r.settled:
+            print(f"        {what}")
+    return EXIT_OK
+
+
 def register(sub) -> None:
     p = sub.add_parser(
         "suggest",
@@ -108,6 +143,19 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=None, help="with --generate: the generator's seed (0)")
     p.add_argument("--out", metavar="DIR", help="with --generate: write the problems (complete, for the teacher) here")
     p.add_argument("--top", type=int, default=None, metavar="K", help="show only the K best problems")
+    p.add_argument(
+        "--settle",
+        metavar="P.pddl",
+        help="instead: rank the --problems by how many of the unobserved edits that P's robust plan bets on a "
+        "demonstration would settle (the edit changes the problem's optimal cost)",
+    )
+    p.add_argument(
+        "--caution",
+        type=finite_float,
+        default=None,
+        metavar="C",
+        help="with --settle: the robust plan's caution (default 0.5; 0: the paper's plan over the minimal candidates)",
+    )
     p.add_argument("--json", action="store_true", help="print the ranking as JSON")
     p.add_argument(
         "--max-worlds",

@@ -150,3 +150,40 @@ def _unobserved(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
                 if c.file not in models:
                     models.append(c.file)
     return [Bet(UNOBSERVED, k + 1, action, edit, tuple(models)) for (k, action, edit), models in sorted(found.items())]
+
+
+@dataclass(frozen=True)
+class Settling:
+    """How far a demonstration on one teaching problem would settle a plan's unobserved-edit bets."""
+
+    problem: str
+    settled: tuple[str, ...]  # the bets ("step k: edit") whose edit changes the problem's optimal cost
+    total: int  # the unobserved-edit bets considered
+
+    def to_json(self) -> dict:
+        return {"problem": self.problem, "settled": list(self.settled), "total": self.total}
+
+
+def settling(cs: CandidateSet, bets: list[Bet], problems, planner) -> list[Settling]:
+    """Rank teaching problems (name, projected problem) by the unobserved-edit bets a demonstration settles.
+
+    A bet on edit e of candidate c is settled by problem Q when Q's optimal cost differs between c and
+    c + e: then every plan of c's optimal cost fails in c + e (a demonstration from a world like c
+    refutes c + e) and a demonstration from a world like c + e costs more than c allows (C3 refutes c).
+    Where the costs are equal, some optimal plan may serve both and the demonstration need not decide.
+    Best first; ties keep the order given.
+    """
+    from concretize.planning.backends import Instance
+
+    considered = [(b, c) for b in bets if b.kind == UNOBSERVED for c in cs.candidates if c.file in b.models]
+    ranked = []
+    for name, problem in problems:
+        settled = []
+        for bet, c in considered:
+            edit = next(e for e in c.unobserved if str(e) == bet.edit)
+            stricter = c.domain.with_atom(edit.operator, edit.part, edit.atom)
+            own, strict = (planner.solve(Instance(d, problem)).answer() for d in (c.domain, stricter))
+            if (own and own.cost) != (strict and strict.cost):
+                settled.append(f"step {bet.step}: {bet.edit} ({c.file})")
+        ranked.append(Settling(name, tuple(settled), len(considered)))
+    return sorted(ranked, key=lambda s: -len(s.settled))
