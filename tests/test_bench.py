@@ -232,7 +232,7 @@ def test_bench_checks_the_results_file_before_any_pair_runs(tmp_path, capsys, wh
 @pytest.mark.slow
 def test_report_renders_table1_and_fig2_from_a_fixture(tmp_path):
     paths = write_report(FIXTURES / "bench_results.jsonl", tmp_path)
-    assert [p.name for p in paths] == ["table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg"]
+    assert [p.name for p in paths] == ["table1.md", "table1.csv", "online.csv", "safe.csv", "fig2.png", "fig2.svg"]
     md = (tmp_path / "table1.md").read_text()
     # Our row: BF timed out (dashes), SS and OS finished; the paper's rows follow it.
     row = "| Rovers: calibrated | 3 | - | 412 | 388 | - | 2 | 2 | - | 3.10 | 2.50 | 8/8 | 8/8 | 0/8 | +0.25 | +0.38 |"

@@ -36,7 +36,7 @@ SAFE_COLUMNS = [
     "Doms", "#T", "Default",
     "Paper SS", "Safe SS", "Paper OS", "Safe OS",
     "Cost inc paper SS", "Cost inc safe SS", "Cost inc paper OS", "Cost inc safe OS",
-    "True/sub SS", "True/sub OS", "P=1 fails paper (unnamed)", "P=1 fails safe (unnamed)",
+    "True/sub SS", "True/sub OS", "P=1 fails paper, SS+OS (unnamed)", "P=1 fails safe, SS+OS (unnamed)",
 ]  # fmt: skip
 METHOD_NAMES = {"bf": "BF", "ss": "SS", "os": "OS", "os-paper": "OS (paper)"}
 GROUPS = {
@@ -523,7 +523,7 @@ def teaching_picks(records: list[dict]) -> list[str]:
 
 
 def write_report(results: str | Path | Sequence[str | Path], out: str | Path, warn=None) -> list[Path]:
-    """Write table1.md, table1.csv, online.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+    """Write table1.md, table1.csv, online.csv, safe.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
     With teaching-curve records (method `teach`) also teaching.md and teaching.png (only those, with no other).
 
     `results` is a results file, or several files and directories (`merge_results`: the
@@ -540,7 +540,7 @@ def write_report(results: str | Path | Sequence[str | Path], out: str | Path, wa
     records = [r for r in everything if r["method"] != TEACH]
     teach = [r for r in everything if r["method"] == TEACH]
     d = Path(out)
-    names = ("table1.md", "table1.csv", "online.csv", "fig2.png", "fig2.svg") if records else ()
+    names = ("table1.md", "table1.csv", "online.csv", "safe.csv", "fig2.png", "fig2.svg") if records else ()
     names += ("teaching.md", "teaching.png") if teach else ()
     targets = [prepare_file(d / name, files) for name in names]  # checked and locked before the drawing
     listed = ", ".join(f"`{f.name}`" for f in files)
@@ -552,7 +552,7 @@ def write_report(results: str | Path | Sequence[str | Path], out: str | Path, wa
 
 
 def _table_files(records: list[dict], found, source: str, files: int = 1) -> dict[str, Data]:
-    """table1.md, table1.csv, online.csv, fig2.png and fig2.svg; `source` names the `files` results files read."""
+    """table1.md, table1.csv, online.csv, safe.csv, fig2.png and fig2.svg; `source` names the results files read."""
     lines, rows = table1(records)
     online_lines, online_rows = online_table(records)
     versions = sorted({r.get("version", "?") for r in records})
