@@ -523,7 +523,7 @@ def teaching_picks(records: list[dict]) -> list[str]:
 
 
 def write_report(results: str | Path | Sequence[str | Path], out: str | Path, warn=None) -> list[Path]:
-    """Write table1.md, table1.csv, online.csv, safe.csv, fig2.png and fig2.svg into `out`, each whole; returns their paths.
+    """Write table1.md, table1.csv, online.csv, safe.csv, fig2.png and fig2.svg into `out`; returns their paths.
     With teaching-curve records (method `teach`) also teaching.md and teaching.png (only those, with no other).
 
     `results` is a results file, or several files and directories (`merge_results`: the
