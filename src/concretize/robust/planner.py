@@ -278,29 +278,33 @@ class _Joint:
                 continue
             changed = False
             new = []
-            applied = []
             for s, m in zip(joint, model_of, strict=True):
                 pre, neg, add, dele = masks[m]
                 if s != DEAD and s & pre == pre and not s & neg:
                     t = (s & ~dele) | add
                     changed |= t != s
                     new.append(t)
-                    applied.append(True)
                 else:
                     new.append(s)
-                    applied.append(False)
             if changed:
                 for i, t in twins:  # a completion's world that applies the action where its twin skips it, or back
-                    if new[i] != DEAD and applied[i] != applied[t]:
+                    if new[i] != DEAD and _applies(joint[i], masks[model_of[i]]) != _applies(
+                        joint[t], masks[model_of[t]]
+                    ):
                         new[i] = DEAD
-                for i, m in self.kept:  # a state that breaks an invariant no trace broke
-                    if applied[i] and new[i] != DEAD and m.breaks(new[i]):
+                for i, m in self.kept:  # a new state that breaks an invariant no trace broke
+                    if new[i] != DEAD and new[i] != joint[i] and m.breaks(new[i]):
                         new[i] = DEAD
                 yield idx, cost, tuple(new)
 
     def start(self, ws: WorldSet) -> tuple[int, ...]:
         """The worlds' start states; a completion's world that starts against its invariants is dead."""
         return tuple(DEAD if ws.models[w.model].breaks(w.init) else w.init for w in ws.worlds)
+
+
+def _applies(s: int, mask: tuple[int, int, int, int]) -> bool:
+    pre, neg, _, _ = mask
+    return s != DEAD and s & pre == pre and not s & neg
 
 
 class _BranchAndBound:
