@@ -25,7 +25,7 @@ from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import teacher_traces
 from test_random_domains import MAX_DRAWS, _attempt
-from test_robust import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, random_model
+from test_robust import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, grounded_worlds, random_model
 
 # Keys that are used up: unlocking a door uses the key. Each trace uses every key once, so no
 # trace shows that a key cannot open a second door: the minimal candidate omits the delete.
@@ -161,13 +161,7 @@ def test_every_completion_still_passes_c1_c2_c3_on_random_domains(seed):
 def _twin_brute_force(ws, max_len: int) -> Fraction:
     """The best probability of any plan of at most `max_len` steps, each world run on its own grounding,
     a safe completion's world a success only with the same skipped steps as its twin (independent of the planner)."""
-    problem = ws.task.problem
-    tasks = [
-        ground(ws.models[w.model].domain, problem.with_init(problem.init | frozenset(ws.mu_atoms(w))))
-        for w in ws.worlds
-    ]
-    labels = [(a.operator, a.args) for a in ws.task.actions]
-    acts = [[t.action(op, args) for op, args in labels] for t in tasks]
+    tasks, labels, acts = grounded_worlds(ws)
 
     def value(joint) -> Fraction:
         states, same = joint

@@ -80,6 +80,18 @@ def candidate_set(incomplete: Domain, models: list[tuple[Domain, float]], init_f
     return CandidateSet(incomplete, stored, settings=LearnSettings(init_facts=init_facts))
 
 
+def grounded_worlds(ws):
+    """Each world grounded on its own from its model's PDDL and completed start state: (tasks, the ground
+    action labels of M~, per world its ground actions in that order)."""
+    problem = ws.task.problem
+    tasks = [
+        ground(ws.models[w.model].domain, problem.with_init(problem.init | frozenset(ws.mu_atoms(w))))
+        for w in ws.worlds
+    ]
+    labels = [(a.operator, a.args) for a in ws.task.actions]
+    return tasks, labels, [[t.action(op, args) for op, args in labels] for t in tasks]
+
+
 def brute_force(ws, max_len: int | None = None) -> tuple[Fraction, int]:
     """The best (probability, cost) over every plan (of at most `max_len` steps, for unit costs).
 
@@ -88,13 +100,7 @@ def brute_force(ws, max_len: int | None = None) -> tuple[Fraction, int]:
     cheapest first, those that lead to the same joint state once (the cheapest).
     Without `max_len` every reachable joint state is visited.
     """
-    problem = ws.task.problem
-    tasks = [
-        ground(ws.models[w.model].domain, problem.with_init(problem.init | frozenset(ws.mu_atoms(w))))
-        for w in ws.worlds
-    ]
-    labels = [(a.operator, a.args) for a in ws.task.actions]
-    acts = [[t.action(op, args) for op, args in labels] for t in tasks]
+    tasks, labels, acts = grounded_worlds(ws)
     costs = [a.cost for a in ws.task.actions]
     assert max_len is None or set(costs) <= {1}
 
