@@ -7,6 +7,7 @@ robust_plan:  read the candidates -> build the worlds -> search the robust plan 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -14,8 +15,10 @@ from typing import TYPE_CHECKING
 from concretize.errors import InputError
 from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
 from concretize.learning.completion import complete_candidates
+from concretize.learning.noise import find_noise, unexplained
 from concretize.learning.search import Progress, search_models
 from concretize.learning.settings import LearnSettings
+from concretize.learning.stats import LearnStats
 from concretize.outputs import OutputDir, OutputFile, prepare_dir, prepare_file
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem
@@ -41,7 +44,11 @@ def learn(
     `domain` is M~ (a `Domain` or a PDDL path; None takes the trace directory's
     domain.pddl); `traces` is a trace directory or a list of `Trace`. The search is
     `settings`, or the `LearnSettings` made of `options` (`method="os"`, `init_facts=1`,
-    ...). With `out`, the weighted candidate set is written there as by `concretize learn`:
+    ...; `slack`, `unjustified`, `drop_traces` relax the model test for imperfect teachers).
+    Before searching, the traces are checked for what no model explains (learning/noise.py,
+    the result's `noise`); if more traces than `drop_traces` have such a finding, nothing is
+    searched (no candidates; `stats.unexplained` names them). With `out`, the weighted
+    candidate set is written there as by `concretize learn`:
     the directory is checked before the search (it must not hold anything but an earlier
     result of concretize, and that only with `force`) and written whole at the end.
     """
@@ -54,10 +61,16 @@ def learn(
     target = None if out is None else prepare_dir(out, "learn", inputs, force)
     try:
         domain, traces = read_traces(domain, traces)
-        candidates, stats = search_models(domain, traces, settings, progress)
+        noise = find_noise(traces, settings)
+        stop = unexplained(noise, settings)
+        if stop:  # no model within the bounds explains these traces: nothing to search
+            candidates, stats = [], LearnStats(settings.method, settings.planner, len(traces), unexplained=stop)
+        else:  # each trace with a proven finding, when excused steps lift it, excuses at least one step
+            least = {f.trace for f in find_noise(traces, replace(settings, unjustified=0)) if f.proven}
+            candidates, stats = search_models(domain, traces, settings, progress, len(least))
         complete_candidates(domain, candidates, traces, stats)
         demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})
-        result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated)
+        result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated, noise)
         if target is not None:
             write_candidates(target, result)
     finally:

@@ -7,6 +7,7 @@ EXIT_NEGATIVE = 1  # the answer is no: no candidate within the bounds, no plan, 
 EXIT_BAD_INPUT = 2  # an InputError
 EXIT_PARTIAL = 3  # a budget stopped the search; the partial result is written
 EXIT_PLANNER = 4  # a PlannerError
+EXIT_UNEXPLAINED = 5  # learn: some trace is one no model explains (learning/noise.py); nothing was searched
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + the signal's number: SIGTERM 143); the partial result is written
 
 

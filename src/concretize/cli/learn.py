@@ -7,7 +7,7 @@ from pathlib import Path
 
 from concretize.cli.options import finite_float, force_option, planner_option
 from concretize.cli.signals import interrupted_exit_code
-from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL, EXIT_UNEXPLAINED
 from concretize.learning import DEFAULTS, METHODS
 
 
@@ -66,6 +66,20 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="OS as in the paper: end empty when the previous candidates cannot be extended, no restart from M~",
     )
+    noisy = p.add_argument_group("imperfect teachers (docs/search.md; 0 is the paper's exact test)")
+    noisy.add_argument(
+        "--slack", type=int, default=0, metavar="K", help="C2 and C3 accept a trace within K of the model's optimum"
+    )
+    noisy.add_argument(
+        "--unjustified",
+        type=int,
+        default=0,
+        metavar="N",
+        help="up to N steps per trace may be excused: left out before the test (at most 3)",
+    )
+    noisy.add_argument(
+        "--drop-traces", type=int, default=0, metavar="N", help="up to N traces may be set aside (bf, ss)"
+    )
     planner_option(p, "planner of the optimality test C3", default="auto")
 
 
@@ -85,6 +99,9 @@ def settings_from(args: argparse.Namespace):
         planner=args.planner,
         recheck=args.recheck,
         pure_os=args.pure_os,
+        slack=args.slack,
+        unjustified=args.unjustified,
+        drop_traces=args.drop_traces,
     )
 
 
@@ -184,6 +201,11 @@ def candidate_lines(number: int, c) -> list[str]:
     lines += [f"    {line}" for line in c.diff] or ["    (no edit: M~ itself)"]
     if c.failed_traces:
         lines.append(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
+    if c.set_aside:
+        lines.append(f"    sets aside trace(s): {', '.join(c.set_aside)}")
+    for trace, alternatives in c.excused.items():
+        shown = " or ".join(", ".join(map(str, e)) or "none" for e in alternatives)
+        lines.append(f"    excuses trace '{trace}' step(s) {shown}")
     lines += [f"    {line}" for line in unobserved_lines(c)]
     return lines
 
@@ -206,6 +228,7 @@ def result_lines(result, show: int | None, out: Path) -> list[str]:
         )
     lines += summary_lines(result)
     lines += explains_lines(result)
+    lines += [f"noise: {f.line()}" for f in result.noise]
     lines.append(f"wrote {out / MANIFEST}")
     return lines
 
@@ -222,10 +245,28 @@ def why_none(args: argparse.Namespace, result) -> list[str]:
         return why_no_candidate(domain, traces, result.settings, result.stats, read_record(args.traces))
 
 
+def unexplained_lines(result) -> list[str]:
+    """Why nothing was searched: the traces no model explains, and the relaxations that would learn anyway."""
+    names = result.stats.unexplained
+    s = result.settings
+    quoted = ", ".join(f"'{n}'" for n in names)
+    options = [f"--drop-traces {len(names)} (set them aside)"]
+    if not s.unjustified:
+        options.append("--unjustified 1 (excuse a step, if one per trace is the trouble)")
+    return [
+        f"no model explains trace(s) {quoted}, whatever it adds (the noise lines above): nothing was searched",
+        "to learn from them anyway: " + " or ".join(options),
+    ]
+
+
 def cmd_learn(args: argparse.Namespace) -> int:
     result = learn_from_args(args, out=args.out)
     for line in result_lines(result, args.show, Path(args.out)):
         print(line)
+    if result.stats.unexplained:
+        for line in unexplained_lines(result):
+            print(f"why: {line}")
+        return EXIT_UNEXPLAINED
     if result.complete and not result.candidates:
         for line in why_none(args, result):
             print(f"why: {line}")
@@ -243,7 +284,8 @@ def register(sub) -> None:
         description="Model-space search (paper III.E-G): add new predicates to the incomplete domain's "
         "operators, fewest changes first, until every trace is valid (C1), well-justified (C2) and optimal (C3). "
         "Exit codes: 0 candidates found, 1 none within the bounds, 3 a budget stopped the search "
-        "(partial result written), 130 interrupted (143 by SIGTERM; partial result written).",
+        "(partial result written), 5 some trace is one no model explains (named; nothing searched), "
+        "130 interrupted (143 by SIGTERM; partial result written).",
     )
     p.add_argument("--domain", metavar="INCOMPLETE.pddl", help="M~ (default: the trace directory's domain.pddl)")
     p.add_argument("--traces", required=True, metavar="DIR", help="trace directory")

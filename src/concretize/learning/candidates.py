@@ -31,6 +31,7 @@ from concretize import __version__
 from concretize.errors import InputError
 from concretize.learning.invariants import AtMostOne, Link
 from concretize.learning.modelspace import CandidateModel
+from concretize.learning.noise import Finding
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats, Iteration, LearnStats
 from concretize.outputs import OutputDir, PathLike, prepare_dir, sha256
@@ -85,6 +86,9 @@ class Candidate:
     unobserved: tuple[Edit, ...] = ()  # the edits the safe completion adds
     invariants: tuple[AtMostOne, ...] = ()  # what no state of the completion's runs broke
     links: tuple[Link, ...] = ()  # the causal links on its new predicates that the traces showed
+    set_aside: list[str] = field(default_factory=list)  # the traces --drop-traces set aside for it
+    excused: dict[str, list[tuple[int, ...]]] = field(default_factory=dict)  # trace -> steps left out (from 1),
+    # aligned with init_facts[trace] (--unjustified)
 
     @property
     def safe_file(self) -> str:
@@ -99,6 +103,8 @@ class Candidate:
         init_facts: dict[str, list[tuple[Atom, ...]]],
         failed_traces: list[str],
         support: int,
+        set_aside: list[str] | None = None,
+        excused: dict[str, list[tuple[int, ...]]] | None = None,
     ) -> Candidate:
         """A candidate found by the search."""
         edits = tuple(Edit(op, part, atom) for op, part, atom in model.edit_atoms())
@@ -113,6 +119,8 @@ class Candidate:
             failed_traces,
             support,
             model=model,
+            set_aside=set_aside or [],
+            excused=excused or {},
         )
 
 
@@ -126,6 +134,7 @@ class CandidateSet:
     settings: LearnSettings = field(default_factory=LearnSettings)
     traces: list[str] = field(default_factory=list)  # the names of the traces learned from
     demonstrated: list[str] | None = None  # the operators the traces use (None: not recorded)
+    noise: list[Finding] = field(default_factory=list)  # what no model, or only a working one, explains (noise.py)
 
     def __post_init__(self) -> None:
         width = max(2, len(str(len(self.candidates))))
@@ -167,6 +176,8 @@ def write_candidates(
                 "init_facts": {t: [[str(a) for a in mu] for mu in mus] for t, mus in c.init_facts.items()},
                 "diff": c.diff,
                 "failed_traces": c.failed_traces,
+                "set_aside": c.set_aside,
+                "excused": {t: [list(e) for e in es] for t, es in c.excused.items()},
                 "safe": None
                 if c.safe is None
                 else {
@@ -183,6 +194,7 @@ def write_candidates(
         "incomplete": INCOMPLETE,
         "traces": cs.traces,
         "demonstrated": cs.demonstrated,
+        "noise": [f.to_json() for f in cs.noise],
         "settings": cs.settings.to_json(),
         "candidates": entries,
         "stats": cs.stats.to_json(cs.settings),
@@ -344,7 +356,20 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     demonstrated = None
     if manifest.get("demonstrated") is not None:
         demonstrated = m.strings(manifest, "demonstrated", "the manifest")
-    return CandidateSet(incomplete, candidates, learn_stats, learn_settings, traces, demonstrated)
+    noise = [_finding(f, m) for f in m.get(manifest, "noise", list, "the manifest", [])]
+    return CandidateSet(incomplete, candidates, learn_stats, learn_settings, traces, demonstrated, noise)
+
+
+def _finding(entry, m: _Manifest) -> Finding:
+    """A finding of noise.py, as the manifest lists it under 'noise'."""
+    where = "a finding of 'noise'"
+    if not isinstance(entry, dict):
+        raise m.error(f"{where} must be an object")
+    steps = m.get(entry, "steps", list, where)
+    if not all(isinstance(i, int) and not isinstance(i, bool) for i in steps):
+        raise m.error(f"{where}: 'steps' must be a list of step numbers")
+    return Finding(m.get(entry, "trace", str, where), m.get(entry, "kind", str, where), tuple(steps),
+                   m.get(entry, "proven", bool, where), m.get(entry, "why", str, where))  # fmt: skip
 
 
 def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -> Candidate:
@@ -383,6 +408,8 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         init_facts=init_facts,
         diff=m.strings(entry, "diff", where),
         failed_traces=m.strings(entry, "failed_traces", where),
+        set_aside=m.strings(entry, "set_aside", where),
+        excused=_excused(m.get(entry, "excused", dict, where, {}), where, m),
         file=file,
         support=m.get(entry, "support", int, where, 0),
         safe=safe,
@@ -434,3 +461,16 @@ def _edits(entries: list, where: str, m: _Manifest) -> tuple[Edit, ...]:
         return tuple(Edit.from_json(e) for e in entries)
     except (AttributeError, KeyError, TypeError):
         raise m.error(f"{where} has an edit without 'operator', 'list', 'predicate' and 'args'") from None
+
+
+def _excused(entries: dict, where: str, m: _Manifest) -> dict[str, list[tuple[int, ...]]]:
+    """A candidate's excused steps: trace -> lists of step numbers (from 1)."""
+    out = {}
+    for trace, lists in entries.items():
+        if not isinstance(lists, list) or not all(
+            isinstance(e, list) and all(isinstance(i, int) and not isinstance(i, bool) and i >= 1 for i in e)
+            for e in lists
+        ):
+            raise m.error(f"{where}: 'excused' of trace {trace} must be a list of lists of step numbers")
+        out[trace] = [tuple(e) for e in lists]
+    return out

@@ -111,11 +111,13 @@ def demonstrated_links(candidate: Candidate, traces: Iterable[Trace]) -> tuple[L
     new = {p.name for p in candidate.new_predicates}
     links: set[Link] = set()
     for trace in traces:
-        if trace.name in candidate.failed_traces:
+        if trace.name in candidate.failed_traces or trace.name in candidate.set_aside:
             continue
-        for mu in candidate.init_facts.get(trace.name, [()]):
+        mus = candidate.init_facts.get(trace.name, [()])
+        for mu, left_out in zip(mus, candidate.excused.get(trace.name, [()] * len(mus)), strict=True):
             init = trace.problem.init | frozenset(mu)
-            links.update(link for _, link in links_in(candidate.domain, new, init, trace.plan.steps))
+            steps = [s for i, s in enumerate(trace.plan.steps, start=1) if i not in left_out]
+            links.update(link for _, link in links_in(candidate.domain, new, init, steps))
     return tuple(sorted(links))
 
 
@@ -173,10 +175,11 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
 
 
 def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
-    """The runs the candidate's weight counts: each passed trace with each of its minimal completions."""
+    """The runs the candidate's weight counts: each passed trace with each of its minimal completions (and
+    without the steps it excused), the traces set aside left out."""
     runs = []
     for trace in traces:
-        if trace.name in candidate.failed_traces:
+        if trace.name in candidate.failed_traces or trace.name in candidate.set_aside:
             continue
         task = trace.task
         steps = []
@@ -185,8 +188,11 @@ def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
             op = candidate.domain.operator(op_name)
             steps.append(_Step(op_name, dict(zip(op.parameter_names, args, strict=True)), a.pre, a.pre_neg,
                                a.add, a.delete, a.cost))  # fmt: skip
-        for mu in candidate.init_facts.get(trace.name, [()]):
-            runs.append(_Run(steps, task.init, frozenset(mu), task.goal, task.goal_neg))
+        mus = candidate.init_facts.get(trace.name, [()])
+        excused = candidate.excused.get(trace.name, [()] * len(mus))
+        for mu, left_out in zip(mus, excused, strict=True):
+            kept = [s for i, s in enumerate(steps, start=1) if i not in left_out]
+            runs.append(_Run(kept, task.init, frozenset(mu), task.goal, task.goal_neg))
     return runs
 
 

@@ -12,6 +12,9 @@ dropped.py; another model may need fewer); then one of:
    out first): M~'s failures.
 
 OS names the trace its online search ended at.
+
+Before any search, noise.py names what no model explains in a trace alone (a repeated
+step, steps after the goal); `learn` then stops with those findings instead of searching.
 """
 
 from __future__ import annotations
@@ -166,3 +169,4 @@ def _widen(settings: LearnSettings, init: bool = True) -> str:
     if init:
         options.append(f"--init-facts {settings.init_facts + 1}")
     return ", ".join(options[:-1]) + f" or {options[-1]}"
+

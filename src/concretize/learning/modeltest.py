@@ -15,12 +15,20 @@ C3 first replays the cheaper plans found for the trace so far (any plan cheaper
 than the trace refutes optimality, so the verdict cannot change); when none of them
 still works, the trace's `OptimalityTest` (optimality.py) answers: by a proof that
 needs no search where it can, else by the planner's bounded search.
+
+Imperfect teachers (docs/search.md): with a slack K the bound of C2's and C3's cheaper
+plans is the trace's cost minus K; with `unjustified` N a trace is also tested without
+each set of up to N of its steps (a *variant*, one more context on the same ground task,
+kept only if M~ runs it strictly to the goal), and it passes if some variant passes,
+fewest excused steps first, like the completions; with `drop_traces` N a model passes if
+it fails at most N traces, and a failing model's outcome merges N + 1 failing traces (a
+passing model containing it passes one of them, so their repairs together hold its edit).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from itertools import combinations
 
@@ -29,10 +37,12 @@ from concretize.learning.optimality import OptimalityTest
 from concretize.learning.stats import C3Stats
 from concretize.planning.astar import SearchLimit, astar
 from concretize.planning.backends import Instance, Planner, make_planner
+from concretize.planning.execution import execute, plan_cost
 from concretize.planning.grounding import GroundAction
 from concretize.planning.outcome import UNLIMITED, Budget, PlanResult
 from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Atom, Part
+from concretize.strips.plans import Plan
 from concretize.traces.teacher import Trace
 
 StepRef = tuple[int, tuple[str, ...]]  # (operator index, arguments)
@@ -77,9 +87,23 @@ class TraceOutcome:
     passing: list[int] = field(default_factory=list)  # completions (bitsets) of the smallest passing size
     failures: list[Failure] = field(default_factory=list)
 
+    excused: list[tuple[int, ...]] = field(default_factory=list)  # aligned with passing: the variant's steps left out
+    below: list[Failure] = field(default_factory=list)  # passed: the failures of the variants with fewer excused
+    set_aside: bool = False  # a failing trace that --drop-traces sets aside in a passing model
+
+    @property
+    def level(self) -> int:
+        """How many steps the passing variants excuse."""
+        return len(self.excused[0]) if self.excused else 0
+
     @property
     def passed(self) -> bool:
         return bool(self.passing)
+
+
+def merged(outcomes: list[TraceOutcome]) -> TraceOutcome:
+    """One failing outcome holding the failures of several traces (their repairs together)."""
+    return TraceOutcome(failures=[f for o in outcomes for f in o.failures])
 
 
 class TraceContext:
@@ -92,17 +116,24 @@ class TraceContext:
         space: ModelSpace,
         check: Callable[[], None] | None = None,
         c3_stats: C3Stats | None = None,
+        slack: int = 0,
+        variant_of: TraceContext | None = None,
+        excused: tuple[int, ...] = (),
     ) -> None:
         self.index = index
         self.trace = trace
         self.space = space
+        self.excused = excused  # the steps of the trace this variant leaves out (0-based)
+        self.group = index if variant_of is None else variant_of.group  # the trace, of the tester's traces
         # A private copy: the new-predicate atoms of this search get their fact indices
         # here, and must not leak into the trace's task (another search may reuse it).
-        self.task = trace.task.private_copy()
+        # A variant shares its trace's copy, so that a completion means the same in both.
+        self.task = trace.task.private_copy() if variant_of is None else variant_of.task
         op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
         self.op_index = op_index
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
         self.cost = trace.cost
+        self.bound = trace.cost - slack  # a cheaper plan refutes C2 or C3 if it costs less than this
         self.base = SearchProblem.from_task(self.task)
         self.actions_by_op: dict[int, list[int]] = {}
         for i, a in enumerate(self.task.actions):
@@ -115,7 +146,7 @@ class TraceContext:
         self.new_bits = 0  # every new-predicate atom seen so far
         self.check = check  # called during long searches; may raise to stop (a budget)
         self.c3_stats = c3_stats if c3_stats is not None else C3Stats()
-        self.c3 = OptimalityTest(self.base, self.cost, self.c3_stats, check)
+        self.c3 = OptimalityTest(self.base, self.bound, self.c3_stats, check, known=self.cost)
 
     def start(self, mu: int) -> int:
         """The trace's start state completed by the new-predicate atoms `mu`."""
@@ -270,10 +301,24 @@ class ModelTester:
         planner: Planner | None = None,
         check: Callable[[], None] | None = None,
         budget: Budget = UNLIMITED,
+        slack: int = 0,
+        unjustified: int = 0,
+        drop_traces: int = 0,
+        excuses: int | None = None,
     ) -> None:
         self.space = space
         self.c3_stats = C3Stats()
-        self.contexts = [TraceContext(i, t, space, check, self.c3_stats) for i, t in enumerate(traces)]
+        self.contexts = [TraceContext(i, t, space, check, self.c3_stats, slack) for i, t in enumerate(traces)]
+        self.groups = [[i] for i in range(len(traces))]  # each trace's contexts: itself, then its variants
+        for ctx in self.contexts[: len(traces)]:
+            for excused in variants(ctx.trace, unjustified):
+                variant = excused_trace(ctx.trace, excused)
+                self.groups[ctx.index].append(len(self.contexts))
+                self.contexts.append(
+                    TraceContext(len(self.contexts), variant, space, check, self.c3_stats, slack, ctx, excused)
+                )
+        self.drop_traces = drop_traces
+        self.excuses = excuses  # the steps all traces together may excuse (None: as many as the variants have)
         self.init_facts = init_facts
         self.planner = planner or make_planner("builtin")
         self.budget = budget  # what a compiled engine may use (the builtin A* has `check`)
@@ -305,28 +350,44 @@ class ModelTester:
         """
         self.tests += 1
         edits = self.patch_edits(model)
-        order = trace_order if trace_order is not None else range(len(self.contexts))
-        patches = [ModelPatch(self.contexts[t], edits) for t in order]
-        invalid = [o for o in (self._screen(model, p) for p in patches) if o is not None]
-        if invalid:
-            return invalid
-        outcomes = []
-        for patch in patches:
-            outcome = self._test_patch(model, patch)
+        order = trace_order if trace_order is not None else range(len(self.groups))
+        groups = [[ModelPatch(self.contexts[c], edits) for c in self.groups[t]] for t in order]
+        screened = [self._screen(model, g) for g in groups]
+        invalid = [o for o in screened if o is not None]
+        drop = self.drop_traces
+        if len(invalid) > drop:
+            return invalid if not drop else [merged(invalid[: drop + 1])]
+        outcomes, failing = [], list(invalid)
+        for group, screen in zip(groups, screened, strict=True):
+            outcome = screen if screen is not None else self._test_group(model, group)
             if not outcome.passed:
-                return [outcome]
+                if screen is None:
+                    failing.append(outcome)
+                if len(failing) > drop:
+                    return [outcome] if not drop else [merged(failing)]
+                outcome.set_aside = True
             outcomes.append(outcome)
+        if self.excuses is not None and sum(o.level for o in outcomes if o.passed) > self.excuses:
+            # A passing model containing this one excuses fewer steps of some trace: it passes one of the
+            # variants this one fails below its level there, so these failures together hold its edit.
+            return [TraceOutcome(failures=[f for o in outcomes for f in o.below])]
         return outcomes
 
-    def _screen(self, model: CandidateModel, patch: ModelPatch) -> TraceOutcome | None:
-        """The failing outcome of a trace that fails C1 or C2 under every completion, or None."""
+    @staticmethod
+    def passes(outcomes: list[TraceOutcome], order) -> bool:
+        """Whether the outcomes of `test` on the traces `order` are a pass (set-aside traces included)."""
+        return bool(outcomes) and len(outcomes) == len(order) and all(o.passed or o.set_aside for o in outcomes)
+
+    def _screen(self, model: CandidateModel, group: list[ModelPatch]) -> TraceOutcome | None:
+        """The failing outcome of a trace that fails C1 or C2 under every variant and completion, or None."""
         outcome = TraceOutcome()
-        for size in range(self._max_size(model) + 1):
-            for mu in self.completions(patch, size):
-                failure = self._validity(patch, mu)
-                if failure is None:
-                    return None
-                outcome.failures.append(failure)
+        for patch in group:
+            for size in range(self._max_size(model) + 1):
+                for mu in self.completions(patch, size):
+                    failure = self._validity(patch, mu)
+                    if failure is None:
+                        return None
+                    outcome.failures.append(failure)
         return outcome
 
     def _max_size(self, model: CandidateModel) -> int:
@@ -348,18 +409,33 @@ class ModelTester:
         """The model's outcome on one trace: C1, C2, C3 under each completion, smallest first."""
         return self._test_patch(model, ModelPatch(ctx, edits))
 
+    def test_group(self, model: CandidateModel, edits: list[PatchEdit], trace: int) -> TraceOutcome:
+        """The model's outcome on one of the tester's traces, its variants included."""
+        return self._test_group(model, [ModelPatch(self.contexts[c], edits) for c in self.groups[trace]])
+
     def _test_patch(self, model: CandidateModel, patch: ModelPatch) -> TraceOutcome:
+        return self._test_group(model, [patch])
+
+    def _test_group(self, model: CandidateModel, group: list[ModelPatch]) -> TraceOutcome:
+        """C1, C2, C3 under each variant and completion: fewest excused steps first, then smallest completions;
+        the passing pairs of the first (excused, size) that has any."""
         outcome = TraceOutcome()
-        for size in range(self._max_size(model) + 1):
-            for mu in self.completions(patch, size):
-                failure = self._validity(patch, mu) or self._optimality(model, patch, mu)
-                if failure is None:
-                    outcome.passing.append(mu)
-                else:
-                    outcome.failures.append(failure)
-            if outcome.passing:
-                outcome.failures.clear()
-                break
+        levels: dict[int, list[ModelPatch]] = {}
+        for patch in group:
+            levels.setdefault(len(patch.ctx.excused), []).append(patch)
+        for level in levels.values():
+            for size in range(self._max_size(model) + 1):
+                for patch in level:
+                    for mu in self.completions(patch, size):
+                        failure = self._validity(patch, mu) or self._optimality(model, patch, mu)
+                        if failure is None:
+                            outcome.passing.append(mu)
+                            outcome.excused.append(patch.ctx.excused)
+                        else:
+                            outcome.failures.append(failure)
+                if outcome.passing:
+                    outcome.below, outcome.failures = outcome.failures, []
+                    return outcome
         return outcome
 
     def _validity(self, patch: ModelPatch, mu: int) -> Failure | None:
@@ -384,14 +460,15 @@ class ModelTester:
             )
         if not goal_ok:  # cannot happen when M~ runs the trace strictly; kept as a plain failure
             return Failure(FailureKind.SKIP, Criterion.C1, ctx.index, mu, step=len(ctx.steps), missing=-1)
-        unjust = self._unjustified(patch, ctx, states)
-        if unjust is not None:
+        for unjust in self._unjustified(patch, ctx, states):
             # The trace without the step, minus what GE skips in it: a strictly
-            # executable plan that is cheaper than the trace.
+            # executable plan that is cheaper than the trace (than the bound, with a slack).
             reduced = ctx.steps[:unjust] + ctx.steps[unjust + 1 :]
             _, skip = patch.run(reduced, init)
             skipped_set = set(skip)
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
+            if ctx.bound < ctx.cost and sum(patch.masks(ref)[4] for ref in plan) >= ctx.bound:
+                continue
             ctx.remember_cheaper(plan)
             return Failure(
                 FailureKind.CHEAPER, Criterion.C2, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
@@ -408,8 +485,8 @@ class ModelTester:
             FailureKind.CHEAPER, Criterion.C3, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
         )
 
-    def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]) -> int | None:
-        """C2: the last positive-cost step whose removal still reaches the goal (the later the step,
+    def _unjustified(self, patch: ModelPatch, ctx: TraceContext, states: list[int]):
+        """C2: the positive-cost steps whose removal still reaches the goal, last first (the later the step,
         the fewer repairs its cheaper plan has: they lie on the steps after it, docs/search.md)."""
         goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
         masks = [patch.masks(ref) for ref in ctx.steps]
@@ -421,13 +498,14 @@ class ModelTester:
                 if state & pre == pre and not state & neg:
                     state = (state & ~dele) | add
             if state & goal == goal and not state & goal_neg:
-                return i
-        return None
+                yield i
 
     def _cheaper_plan(
         self, model: CandidateModel, patch: ModelPatch, ctx: TraceContext, mu: int
     ) -> tuple[StepRef, ...] | None:
         """C3: a plan cheaper than the trace, strictly executable in the model, or None."""
+        if ctx.bound <= 0:
+            return None  # no plan costs less than nothing
         init = ctx.start(mu)
         goal, goal_neg = ctx.task.goal, ctx.task.goal_neg
         for k, plan in enumerate(ctx.cheaper_plans):
@@ -436,7 +514,7 @@ class ModelTester:
             if final & goal == goal and not final & goal_neg:
                 skipped_set = set(skipped)
                 applied = tuple(ref for j, ref in enumerate(plan) if j not in skipped_set)
-                if sum(patch.masks(r)[4] for r in applied) < ctx.cost:
+                if sum(patch.masks(r)[4] for r in applied) < ctx.bound:
                     self.c3_cache_hits += 1
                     if k:
                         ctx.remember_cheaper(plan)
@@ -461,11 +539,11 @@ class ModelTester:
             heuristic = getattr(planner, "bounded_heuristic", "lmcut")
             try:
                 limit = planner.expansions_for(instance.search)
-                result = astar(instance.search, ctx.cost, heuristic, limit, check=ctx.c3.progress)
+                result = astar(instance.search, ctx.bound, heuristic, limit, check=ctx.c3.progress)
             except SearchLimit as exc:
                 stats.expanded += exc.expanded
                 stats.handed_over += 1
-                found = self._engine_search(planner.engine, instance, ctx.cost, exc.expanded)
+                found = self._engine_search(planner.engine, instance, ctx.bound, exc.expanded)
                 return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
             stats.expanded += result.expanded
             stats.max_expanded = max(stats.max_expanded, result.expanded)
@@ -475,7 +553,7 @@ class ModelTester:
                 return None
             acts = ctx.task.actions
             return tuple((ctx.op_index[acts[i].operator], acts[i].args) for i in result.plan)
-        found = self._engine_search(planner, instance, ctx.cost)
+        found = self._engine_search(planner, instance, ctx.bound)
         return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
 
     def _engine_search(self, engine: Planner, instance: Instance, bound: int, before: int = 0) -> PlanResult | None:
@@ -505,6 +583,29 @@ class ModelTester:
         self.c3_stats.engine_seconds += outcome.seconds
         found = outcome.answer()
         return (None if found is None else found.cost), before + outcome.expanded
+
+
+def variants(trace: Trace, n: int) -> list[tuple[int, ...]]:
+    """The sets of 1..n positive-cost steps whose removal leaves a plan that M~ runs strictly to the goal
+    (every model runs a trace's M~ facts as M~ does when C1 holds, so no other variant can pass), fewest first."""
+    steps = trace.ground_plan
+    positive = [i for i, a in enumerate(steps) if a.cost > 0]
+    out = []
+    for k in range(1, n + 1):
+        for excused in combinations(positive, k):
+            rest = [a for i, a in enumerate(steps) if i not in excused]
+            if execute(trace.task, rest).strictly_valid:
+                out.append(excused)
+    return out
+
+
+def excused_trace(trace: Trace, excused: tuple[int, ...]) -> Trace:
+    """The trace without the steps `excused`."""
+    keep = [i for i in range(len(trace.plan.steps)) if i not in excused]
+    plan = Plan(tuple(trace.plan.steps[i] for i in keep), tuple(trace.plan.line_of(i) or 0 for i in keep),
+                trace.plan.file)  # fmt: skip
+    steps = [a for i, a in enumerate(trace.ground_plan) if i not in excused]
+    return replace(trace, plan=plan, cost=plan_cost(steps))
 
 
 def _problem_with(ctx: TraceContext, mu: int):

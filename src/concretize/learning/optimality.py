@@ -148,7 +148,9 @@ class SplitBound:
     narrowed by bounded searches in M~ only as far as a question needs.
     """
 
-    def __init__(self, base: SearchProblem, bound: int, stats: C3Stats, check: Callable[[], None] | None) -> None:
+    def __init__(
+        self, base: SearchProblem, bound: int, stats: C3Stats, check: Callable[[], None] | None, known: int
+    ) -> None:
         self.base = base
         self.bound = bound
         self.stats = stats
@@ -158,7 +160,7 @@ class SplitBound:
         self.unneeded_cost = [0 if i in needed_set else c for i, c in enumerate(base.cost)]
         self.active = any(self.unneeded_cost)
         self.m_tilde_low: int | None = None  # every plan of M~ costs at least this
-        self.m_tilde_high = bound  # some plan of M~ costs this (the trace is one)
+        self.m_tilde_high = known  # some plan of M~ costs this (the trace is one)
         self.m_tilde_counts = True  # whether `m_tilde_search` calls `check` (the builtin A* does)
 
     def saw_plan(self, cost: int) -> None:
@@ -251,12 +253,20 @@ def counting_pattern(p: SearchProblem, new_facts: int, limit: int) -> int:
 class OptimalityTest:
     """C3 for one trace: the proofs shared by every model tested on it."""
 
-    def __init__(self, base: SearchProblem, bound: int, stats: C3Stats, check: Callable[[], None] | None = None):
+    def __init__(
+        self,
+        base: SearchProblem,
+        bound: int,
+        stats: C3Stats,
+        check: Callable[[], None] | None = None,
+        known: int | None = None,
+    ):
         self.bound = bound
         self.stats = stats
         self.progress = Progress(check)  # the check to give C3's searches
         self.proven = ProvenTasks(base)
-        self.split = SplitBound(base, bound, stats, self.progress)
+        # `known`: the cost of a plan of M~ (the trace's), when the bound is below it (a slack)
+        self.split = SplitBound(base, bound, stats, self.progress, bound if known is None else known)
 
     def cheaper_plan(
         self, p: SearchProblem, new_facts: int, search: Callable[[SearchProblem], T | None], counts: bool = True

@@ -18,6 +18,7 @@ from __future__ import annotations
 import resource
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 from concretize.errors import InputError
 from concretize.learning.candidates import Candidate
@@ -60,6 +61,7 @@ class ModelSearch:
         settings: LearnSettings,
         stats: LearnStats,
         progress: Progress | None = None,
+        excuses: int | None = None,
     ) -> None:
         self.settings = settings
         self.stats = stats
@@ -70,7 +72,16 @@ class ModelSearch:
         budget = Budget(self.deadline, settings.memory_limit)  # every planner call's (the builtin's by the check)
         with stats.timing("grounding"):
             self.tester = ModelTester(
-                self.space, traces, settings.init_facts, self.planner, self._check_resources, budget
+                self.space,
+                traces,
+                settings.init_facts,
+                self.planner,
+                self._check_resources,
+                budget,
+                settings.slack,
+                settings.unjustified,
+                settings.drop_traces,
+                excuses,
             )
         self.traces = traces
         self.progress = progress
@@ -240,9 +251,8 @@ class ModelSearch:
                     reason = f"time limit of {self.settings.time_limit:g} s"  # the engine had what was left of it
                 raise BudgetExceeded(f"{reason} reached in {exc.planner}") from None
 
-    @staticmethod
-    def _passes(outcomes: list[TraceOutcome], order) -> bool:
-        return bool(outcomes) and len(outcomes) == len(order) and all(o.passed for o in outcomes)
+    def _passes(self, outcomes: list[TraceOutcome], order) -> bool:
+        return self.tester.passes(outcomes, order)
 
     def ucs(self, seeds: list[ModelKey], order: tuple[int, ...], extra: dict) -> list[ModelKey]:
         """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost.
@@ -337,32 +347,40 @@ class ModelSearch:
     def weigh(self, keys: list[ModelKey]) -> list[Candidate]:
         """Weights (docs/spec.md §3): per trace, the number of minimal passing completions; normalised."""
         tester = self.tester
-        everything = tuple(range(len(tester.contexts)))
+        everything = tuple(range(len(self.traces)))
         raw = []
         for key in keys:
             model = self.model(key)
             edits = tester.patch_edits(model)
             init_facts: dict[str, list[tuple[Atom, ...]]] = {}
+            excused: dict[str, list[tuple[int, ...]]] = {}
             failed: list[str] = []
             count = 0
             cached = self.cache.get((key, everything))
-            for ctx in tester.contexts:
+            for t in everything:
                 if cached is not None and len(cached) == len(everything):
-                    outcome = cached[ctx.index]
-                else:  # OS tested only some traces: test the others now
-                    outcome = tester.test_trace(model, edits, ctx)
+                    outcome = cached[t]
+                else:  # OS tested only some traces (BF keeps no cache): test the others now
+                    outcome = tester.test_group(model, edits, t)
+                ctx = tester.contexts[t]
                 name = ctx.trace.name
                 if outcome.passed:
                     init_facts[name] = [tuple(ctx.atoms_of(mu)) for mu in outcome.passing]
+                    if any(outcome.excused):
+                        excused[name] = [tuple(i + 1 for i in e) for e in outcome.excused]
                     count += len(outcome.passing)
                 else:
                     failed.append(name)
-            raw.append((model, count, init_facts, failed))
-        total = sum(c for _, c, _, _ in raw)
-        return [
-            Candidate.learned(model, (count / total) if total else 1.0 / max(len(raw), 1), init_facts, failed, count)
-            for model, count, init_facts, failed in raw
-        ]
+            raw.append((model, count, init_facts, failed, excused))
+        total = sum(r[1] for r in raw)
+        out = []
+        for model, count, init_facts, failed, excused in raw:
+            weight = (count / total) if total else 1.0 / max(len(raw), 1)
+            if self.settings.method == "os":
+                out.append(Candidate.learned(model, weight, init_facts, failed, count))
+            else:  # a failed trace is one --drop-traces set aside
+                out.append(Candidate.learned(model, weight, init_facts, [], count, set_aside=failed, excused=excused))
+        return out
 
     def finish(self) -> None:
         """Fill in the counts, the total time and the peak memory."""
@@ -410,18 +428,43 @@ def _add(levels: dict[int, dict[ModelKey, bool]], key: ModelKey, cost: int, hope
 
 
 def search_models(
-    domain: Domain, traces: list[Trace], settings: LearnSettings, progress: Progress | None = None
+    domain: Domain,
+    traces: list[Trace],
+    settings: LearnSettings,
+    progress: Progress | None = None,
+    least_excused: int = 0,
 ) -> tuple[list[Candidate], LearnStats]:
-    """The weighted candidates of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace), and the stats."""
+    """The weighted candidates of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace), and the stats.
+
+    With `settings.unjustified`, the fewest excused steps over all traces first: one search per
+    total, from `least_excused` (what the traces are known to need) up, until one has candidates.
+    """
     settings.check()
     if not traces:
         raise InputError("learning needs at least one trace")
     stats = LearnStats(method=settings.method, planner=settings.planner, traces=len(traces))
-    search = ModelSearch(domain, traces, settings, stats, progress)
-    keys = search.run()
+    start = time.perf_counter()
+    totals = range(least_excused, settings.unjustified * len(traces) + 1) if settings.unjustified else [None]
+    searched = generated = 0
+    for excuses in totals:
+        tier = settings
+        if settings.time_limit is not None:
+            left = settings.time_limit - (time.perf_counter() - start)
+            tier = replace(settings, time_limit=max(left, 1e-3))
+        search = ModelSearch(domain, traces, tier, stats, progress, excuses)
+        keys = search.run()
+        if excuses is not None:
+            stats.excused_tiers.append({"excused": excuses, "models_searched": search.models_searched})
+        if keys or not stats.complete or excuses == totals[-1]:
+            break
+        searched += search.models_searched
+        generated += len(search.generated) + search.enumerated
     with stats.timing("weights"):
         candidates = search.weigh(keys)
     search.finish()
+    stats.models_searched += searched
+    stats.models_generated += generated
+    stats.seconds = time.perf_counter() - start
     if settings.method == "os":
         stats.fail_earlier_trace = sum(1 for c in candidates if c.failed_traces)
     return candidates, stats

@@ -8,6 +8,8 @@ from dataclasses import asdict, dataclass, fields
 from concretize.errors import SettingError
 from concretize.learning import DEFAULTS, METHODS
 
+MAX_UNJUSTIFIED = 3  # excused steps per trace: the variants of a trace grow as its length to this power
+
 
 @dataclass(frozen=True)
 class LearnSettings:
@@ -24,6 +26,15 @@ class LearnSettings:
     planner: str = "builtin"  # of the optimality test C3
     recheck: bool = False  # OS: test every trace seen so far
     pure_os: bool = False  # OS as in the paper: no restart from M~ when an iteration ends empty
+    # Imperfect teachers (docs/search.md); 0 is the paper's exact test.
+    slack: int = 0  # C2 and C3 accept a trace within `slack` of the model's optimum
+    unjustified: int = 0  # up to this many steps per trace may be excused (removed before the test)
+    drop_traces: int = 0  # up to this many traces may be set aside
+
+    @property
+    def relaxed(self) -> bool:
+        """Whether the model test is relaxed for imperfect teachers."""
+        return bool(self.slack or self.unjustified or self.drop_traces)
 
     def check(self) -> None:
         """Raise `SettingError` on settings out of range."""
@@ -33,6 +44,17 @@ class LearnSettings:
             value = getattr(self, name)
             if value < low:
                 raise SettingError(name, f"must be at least {low}, got {value}")
+        for name in ("slack", "unjustified", "drop_traces"):
+            value = getattr(self, name)
+            if value < 0:
+                raise SettingError(name, f"must be at least 0, got {value}")
+        if self.unjustified > MAX_UNJUSTIFIED:
+            raise SettingError("unjustified", f"must be at most {MAX_UNJUSTIFIED}, got {self.unjustified}")
+        for name in ("unjustified", "drop_traces"):
+            if getattr(self, name) and self.method == "os":
+                raise SettingError(name, "works with bf and ss (OS tests one trace at a time)")
+        if self.unjustified and self.drop_traces:
+            raise SettingError("unjustified", "and drop_traces cannot be combined (one at a time)")
         if self.max_arity > 4:
             raise SettingError("max_arity", f"must be at most 4, got {self.max_arity}")
         if self.time_limit is not None and not (math.isfinite(self.time_limit) and self.time_limit > 0):

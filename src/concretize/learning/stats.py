@@ -89,6 +89,8 @@ class LearnStats:
     iterations: list[Iteration] = field(default_factory=list)  # OS only
     fail_earlier_trace: int | None = None  # OS only: candidates that fail an earlier trace
     model_space: int | None = None  # BF only: the canonical models within the bounds, M~ included
+    unexplained: list[str] = field(default_factory=list)  # traces no model explains (noise.py): not searched
+    excused_tiers: list[dict] = field(default_factory=list)  # --unjustified: each total of excused steps searched
 
     @property
     def os_restarts(self) -> int:
@@ -144,6 +146,10 @@ class LearnStats:
             out["fail_earlier_trace"] = self.fail_earlier_trace
         if self.method == "bf":
             out["model_space"] = self.model_space
+        if self.unexplained:
+            out["unexplained"] = self.unexplained
+        if self.excused_tiers:
+            out["excused_tiers"] = self.excused_tiers
         return out
 
     @classmethod
