@@ -13,6 +13,7 @@ from concretize.cli import main
 from concretize.errors import SettingError
 from concretize.evaluation.configs import configuration, instances
 from concretize.learning.candidates import read_candidates, write_candidates
+from concretize.learning.diagnosis import why_no_candidate
 from concretize.learning.modeltest import variants
 from concretize.learning.noise import find_noise
 from concretize.learning.settings import LearnSettings
@@ -172,9 +173,25 @@ def test_learn_names_the_step_and_exits_5(rovers, tmp_path, capsys):
 def test_relaxation_settings_are_checked():
     with pytest.raises(SettingError, match="slack must be at least 0"):
         LearnSettings(slack=-1).check()
-    with pytest.raises(SettingError, match="unjustified must be at most 3"):
-        LearnSettings(unjustified=4).check()
+    with pytest.raises(SettingError, match="unjustified must be at most 4"):
+        LearnSettings(unjustified=5).check()
     with pytest.raises(SettingError, match="drop_traces works with bf and ss"):
         LearnSettings(method="os", drop_traces=1).check()
     with pytest.raises(SettingError, match="unjustified and drop_traces cannot be combined"):
         LearnSettings(unjustified=1, drop_traces=1).check()
+
+
+def test_two_traces_that_contradict_each_other_are_named(rovers):
+    # t01's problem shown a second time, by a teacher who never calibrates: M~ explains that alone, but
+    # wherever it runs it is cheaper than t01, and wherever it does not it fails.
+    incomplete, traces, settings = rovers
+    t = traces[0]
+    uncalibrated = [s for s in t.plan.steps if s[0] != "calibrate"]
+    other = make_trace("t01b", incomplete, t.problem, Plan(tuple(uncalibrated)))
+    noisy = [t, other, traces[1]]
+    result = learn(incomplete, noisy, settings)
+    assert result.complete and result.candidates == [] and result.noise == []
+    why = why_no_candidate(incomplete, noisy, settings, result.stats)
+    assert "the smallest set that contradicts itself: traces 't01' and 't01b' (no model explains both; " in "".join(
+        why
+    )

@@ -75,7 +75,7 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         type=int,
         default=0,
         metavar="N",
-        help="up to N steps per trace may be excused: left out before the test (at most 3)",
+        help="up to N steps per trace may be excused: left out before the test (at most 4)",
     )
     noisy.add_argument(
         "--drop-traces", type=int, default=0, metavar="N", help="up to N traces may be set aside (bf, ss)"

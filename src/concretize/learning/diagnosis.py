@@ -20,6 +20,8 @@ step, steps after the goal); `learn` then stops with those findings instead of s
 from __future__ import annotations
 
 import time
+from dataclasses import replace
+from itertools import combinations
 
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.modeltest import Criterion, Failure, FailureKind, ModelTester, TraceContext
@@ -68,7 +70,7 @@ def why_no_candidate(
         if left <= 0:
             alone_ok = False
             break
-        explained = _explained_alone(domain, ctx.trace, settings, left)
+        explained = _explained_alone(domain, [ctx.trace], settings, left)
         if explained is False:
             unexplained = (ctx, failure)
             break
@@ -81,6 +83,12 @@ def why_no_candidate(
         if failing and alone_ok:
             names = ", ".join(f"'{ctx.trace.name}'" for ctx, _ in failing)
             lines.append(f"each trace alone has a model {bounds}, but none explains {names} together")
+            pair = _contradicting_pair(domain, traces, settings, deadline) if len(traces) > 2 else None
+            if pair is not None:
+                lines.append(
+                    f"the smallest set that contradicts itself: traces '{pair[0]}' and '{pair[1]}' (no model "
+                    "explains both; --drop-traces 1 sets one aside)"
+                )
         for ctx, failure in failing[:3]:
             lines.append(f"in M~, trace '{ctx.trace.name}': {_describe(ctx, failure)}")
     if need:
@@ -111,18 +119,26 @@ def _dropped_lines(
     return lines, need
 
 
-def _explained_alone(domain: Domain, trace: Trace, settings: LearnSettings, seconds: float) -> bool | None:
-    """Whether some model within the bounds explains `trace` on its own (None: the budget ran out first)."""
-    alone = LearnSettings(
-        method="ss",
-        max_arity=settings.max_arity,
-        max_predicates=settings.max_predicates,
-        max_changes=settings.max_changes,
-        init_facts=settings.init_facts,
-        time_limit=seconds,
-        planner=settings.planner,
-    )
-    candidates, stats = search_models(domain, [trace], alone)
+def _contradicting_pair(
+    domain: Domain, traces: list[Trace], settings: LearnSettings, deadline: float
+) -> tuple[str, str] | None:
+    """Two traces that no model within the bounds explains together, each explained alone (None: no
+    such pair found before the deadline)."""
+    for a, b in combinations(traces, 2):
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        if _explained_alone(domain, [a, b], settings, left) is False:
+            return a.name, b.name
+    return None
+
+
+def _explained_alone(domain: Domain, traces: list[Trace], settings: LearnSettings, seconds: float) -> bool | None:
+    """Whether some model within the bounds explains `traces` without the others (None: the budget ran out first)."""
+    # the same test (and relaxation of it), one search by SS within `seconds`
+    alone = replace(settings, method="ss", time_limit=seconds, max_models=None, memory_limit=None, drop_traces=0,
+                    recheck=False, pure_os=False)  # fmt: skip
+    candidates, stats = search_models(domain, traces, alone)
     if candidates:
         return True
     return False if stats.complete else None

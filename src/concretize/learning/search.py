@@ -368,7 +368,7 @@ class ModelSearch:
                     init_facts[name] = [tuple(ctx.atoms_of(mu)) for mu in outcome.passing]
                     if any(outcome.excused):
                         excused[name] = [tuple(i + 1 for i in e) for e in outcome.excused]
-                    count += len(outcome.passing)
+                    count += len(set(outcome.passing))  # a completion counts once, whichever variants pass with it
                 else:
                     failed.append(name)
             raw.append((model, count, init_facts, failed, excused))

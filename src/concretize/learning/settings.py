@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass, fields
 from concretize.errors import SettingError
 from concretize.learning import DEFAULTS, METHODS
 
-MAX_UNJUSTIFIED = 3  # excused steps per trace: the variants of a trace grow as its length to this power
+MAX_UNJUSTIFIED = 4  # excused steps per trace: the variants of a trace grow as its length to this power
 
 
 @dataclass(frozen=True)
