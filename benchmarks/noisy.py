@@ -42,6 +42,7 @@ from concretize.api import learn, robust_plan
 from concretize.errors import InputError
 from concretize.evaluation.configs import configuration, instances
 from concretize.learning.diagnosis import why_no_candidate
+from concretize.learning.noise import find_noise
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import execute
 from concretize.planning.grounding import ground
@@ -222,6 +223,9 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) ->
         noisy = [*traces[:i], noisy_trace, *traces[i + 1 :]]
         row.update(trace=t.name, noisy_steps=list(noisy_steps), steps=len(steps), status="made")
         start = time.perf_counter()
+        find_noise(noisy, settings)
+        diagnosis_seconds = time.perf_counter() - start
+        start = time.perf_counter()
         exact = learn(incomplete, noisy, settings)
         why = []
         if exact.complete and not exact.candidates and not exact.stats.unexplained:
@@ -229,6 +233,7 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) ->
         exact_seconds = time.perf_counter() - start
         name_trace, name_step = named(exact.noise, why, t.name, noisy_steps)
         row.update(
+            diagnosis_seconds=round(diagnosis_seconds, 4),
             exact_seconds=round(exact_seconds, 3),
             exact_outcome="unexplained" if exact.stats.unexplained else (
                 "candidates" if exact.candidates else ("empty" if exact.complete else "stopped")),
@@ -282,8 +287,8 @@ def _emit(row: dict, out) -> dict:
 def summary(rows: list[dict]) -> list[str]:
     lines = [
         "| kind | cases | named trace | named step | clean set (or superset) | set without the trace |"
-        " plans in M* (noisy / clean) | median time exact / clean | median time relaxed / clean |",
-        "|---|---|---|---|---|---|---|---|---|",
+        " plans in M* (noisy / clean) | median time: diagnosis, exact run, relaxed run (/ clean run) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for kind in KINDS:
         made = [r for r in rows if r["kind"] == kind and r["status"] == "made"]
@@ -300,13 +305,13 @@ def summary(rows: list[dict]) -> list[str]:
 
         def ratio(key: str, rs=made) -> str:
             vals = sorted(r[key] / max(r["clean_seconds"], 1e-3) for r in rs)
-            return f"{vals[len(vals) // 2]:.1f}x" if vals else "-"
+            return f"{vals[len(vals) // 2]:.2f}x" if vals else "-"
 
         without = sum(r.get("relaxed_vs_without") in ("equal", "superset") for r in made)
         lines.append(
             f"| {kind} | {n} ({len(rejected)} rejected as input) | {trace} | {step} | {found} of {len(made)} |"
-            f" {without} of {len(made)} | {plans} / {clean_plans} of {tests} | {ratio('exact_seconds')} |"
-            f" {ratio('relaxed_seconds')} |"
+            f" {without} of {len(made)} | {plans} / {clean_plans} of {tests} | {ratio('diagnosis_seconds')},"
+            f" {ratio('exact_seconds')}, {ratio('relaxed_seconds')} |"
         )
     return lines
 

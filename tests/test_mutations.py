@@ -148,7 +148,7 @@ def run(argv: list[str], capsys) -> tuple[int, str]:
     with no_hang():
         code = main(argv)
     err = capsys.readouterr().err
-    assert code in (0, 1, 2, 3), (code, err)
+    assert code in (0, 1, 2, 3, 5), (code, err)  # 5: learn, a trace no model explains (a line done twice)
     assert "Traceback" not in err
     if code == 2:
         errors = [line for line in err.splitlines() if line.startswith("concretize: ")]

@@ -852,4 +852,4 @@ def test_the_guarantees_are_the_programs():
         assert errors.Interrupted(sig).exit_code == code
     table = re.findall(r"^\| (\d) \| ", README.read_text().split("## Guarantees")[1], re.MULTILINE)
     assert [int(c) for c in table] == [errors.EXIT_OK, errors.EXIT_NEGATIVE, errors.EXIT_BAD_INPUT,
-                                       errors.EXIT_PARTIAL, errors.EXIT_PLANNER]  # fmt: skip
+                                       errors.EXIT_PARTIAL, errors.EXIT_PLANNER, errors.EXIT_UNEXPLAINED]  # fmt: skip
