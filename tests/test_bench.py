@@ -64,6 +64,28 @@ def test_a_configuration_end_to_end(records):
 
 
 @pytest.mark.slow
+def test_the_suites_planner_makes_the_traces_learns_and_judges(records, monkeypatch):
+    """`bench --planner fd`: Fast Downward answers the pair's teacher, C3, default-plan and optimum calls."""
+    from dataclasses import replace
+
+    import concretize.planning.backends as backends
+
+    made = []
+
+    def counted(name):
+        made.append(backends.FastDownwardPlanner())
+        return made[-1]
+
+    monkeypatch.setattr(backends, "make_planner", counted)
+    r = run_pair(TINY, "ss", replace(SUITE, planner="fd", fig2=False))
+    assert r["status"] == "ok" and r["settings"]["planner"] == "fd"
+    assert made and made[0].calls >= 2 + 2 * 3  # two teacher plans; per test a default plan and two optima in M*
+    ss = records["ss"]
+    assert (r["candidates"], r["plan_success"], r["default_success"]) == (1, 2, 0) == (
+        ss["candidates"], ss["plan_success"], ss["default_success"])  # fmt: skip
+
+
+@pytest.mark.slow
 def test_the_papers_online_search_dead_ends_where_ours_restarts(tmp_path):
     """Gold-miner without holds-laser: the paper's OS keeps the one candidate of traces 1-2, which no
     edit within max_changes = 4 repairs for trace 3, so it ends with none (a result, not an error);

@@ -444,3 +444,35 @@ def test_cli_time_limit_gives_a_partial_ranking_and_exit_code_3(coffee_dir, caps
     assert report["complete"] is False and len(report["unscored"]) == 4 and report["ranking"] == []
     assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", *paths, "--time-limit", "0"]) == 2
     assert "time limit must be a positive number of seconds" in capsys.readouterr().err
+
+
+
+# --- the planner of the model test ----------------------------------------------------
+
+
+@pytest.mark.slow
+def test_the_model_test_searches_with_the_planner_chosen_and_the_ranking_stays(monkeypatch):
+    """Robot packing (as above): a portfolio that hands every C3 search to Fast Downward at once gives the
+    builtin planner's ranking from Fast Downward's answers."""
+    import concretize.robust.suggest as module
+    from concretize.data import data_path, demonstrations
+    from concretize.planning.backends import AutoPlanner
+
+    complete = parse_domain(data_path("robot_packing", "domain.pddl"))
+    removed = frozenset({"not_fragile"})
+    demos = demonstrations("robot_packing", ("train1", "train2"), complete)
+    incomplete, traces = demonstrated_traces(complete, removed, demos, BuiltinPlanner())
+    cs = learn(incomplete, traces, LearnSettings(method="ss", init_facts=2, max_arity=1))
+    scenario = project_problem(parse_problem(data_path("robot_packing", "scenario.pddl"), complete), removed)
+    expected = suggest(cs, [scenario]).ranked
+    made = []
+
+    def every_search_to_fd(name):
+        assert name == "auto"
+        made.append(AutoPlanner(engine="fd", expansions=0))
+        return made[-1]
+
+    monkeypatch.setattr(module, "make_planner", every_search_to_fd)
+    assert suggest(cs, [scenario], planner="auto").ranked == expected
+    [planner] = made
+    assert planner._engine is not None and planner._engine.calls >= 10  # C3's searches (20) went to Fast Downward

@@ -30,6 +30,7 @@ def record():
 def test_the_teaching_record(record):
     r = record
     assert r["method"] == "teach" and r["status"] == "ok" and r["traces"] == 2 and r["pool"] == 4
+    assert r["planner"] == "builtin"
     assert len(r["curve_own"]) == 2 and r["curve_own"][-1] == r["final_candidates"]
     # Both curves start from the configuration's first trace.
     assert r["curve_suggested"][0] == r["curve_own"][0] > r["final_candidates"]

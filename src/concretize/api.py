@@ -167,6 +167,7 @@ def suggest(
     *,
     max_worlds: int | None = None,
     time_limit: float | None = None,
+    planner: str = "builtin",
 ) -> Suggestions:
     """Rank teaching problems by how much a demonstration on each is expected to shrink the candidates.
 
@@ -176,7 +177,8 @@ def suggest(
     teacher's optimal plans broken against us (robust/suggest.py). Up to `max_worlds` (512)
     teacher worlds per problem are enumerated, beyond that they are sampled. With
     `time_limit` (seconds) the problems left unscored when it runs out are named in
-    `unscored` and the ranking covers the others (`complete` is False).
+    `unscored` and the ranking covers the others (`complete` is False). `planner` (builtin, fd, symk,
+    auto) answers the model test's optimality searches; the ranking does not depend on it.
     """
     from concretize.robust.suggest import DEFAULT_MAX_WORLDS
     from concretize.robust.suggest import suggest as _suggest
@@ -194,7 +196,11 @@ def suggest(
     if time_limit is not None and not time_limit > 0:
         raise InputError(f"the time limit must be a positive number of seconds, got {time_limit}")
     return _suggest(
-        cs, pool, max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds, time_limit=time_limit
+        cs,
+        pool,
+        max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
+        time_limit=time_limit,
+        planner=planner,
     )
 
 

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from concretize.cli.options import finite_float
+from concretize.cli.options import finite_float, planner_option
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK
 from concretize.evaluation import EXECUTORS, SUITE_METHODS
 
@@ -70,6 +70,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if args.memory_limit < 1:
             raise InputError(f"--memory-limit must be at least 1 MiB, got {args.memory_limit}")
         chosen = replace(chosen, memory_limit=args.memory_limit)
+    chosen = replace(chosen, planner=args.planner)
     if args.shard:
         shard, pairs = parse_shard(args.shard), len(chosen.pairs())
         if shard.count > pairs:
@@ -172,6 +173,7 @@ def register(sub) -> None:
         "curve)",
     )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
+    planner_option(p, "every pair's optimal planner (teacher plans, C3, default plans, optima in M*)")
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser(

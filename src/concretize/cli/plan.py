@@ -321,7 +321,7 @@ def register(sub) -> None:
     p.add_argument("--problem", required=True, metavar="P.pddl", help="the complete (unprojected) problem")
     p.add_argument("--plan", required=True, metavar="PLAN", help="the plan to judge (IPC format)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    planner_option(p, "planner of the optimal cost in M*")
+    planner_option(p, "planner of the optimal cost in M*", "auto")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser(

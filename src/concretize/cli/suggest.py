@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from concretize.cli.options import finite_float
+from concretize.cli.options import finite_float, planner_option
 
 LEGEND = (
     "score: expected weight of the candidates a demonstration keeps, ties between the teacher's optimal plans\n"
@@ -41,7 +41,11 @@ def cmd_suggest(args: argparse.Namespace) -> int:
             print(f"note: the {args.generate} generator has only {len(pool)} distinct problems; ranking those")
         with Ticker(lambda: f"suggest: ranking {len(pool)} problems"):
             result = suggest(
-                cs, [projected for _, _, projected in pool], max_worlds=args.max_worlds, time_limit=args.time_limit
+                cs,
+                [projected for _, _, projected in pool],
+                max_worlds=args.max_worlds,
+                time_limit=args.time_limit,
+                planner=args.planner,
             )
         if args.out:
             out = Path(args.out)
@@ -51,7 +55,9 @@ def cmd_suggest(args: argparse.Namespace) -> int:
                 (out / f"{name}.pddl").write_text(problem_to_pddl(problem, complete))
     else:
         with Ticker(lambda: f"suggest: ranking {len(args.problems)} problems"):
-            result = suggest(cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit)
+            result = suggest(
+                cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit, planner=args.planner
+            )
     code = EXIT_OK if result.complete else EXIT_PARTIAL
     shown = result.ranked if args.top is None else result.ranked[: args.top]
     if args.json:
@@ -95,7 +101,7 @@ def _settle(cs, args: argparse.Namespace) -> int:
     """`suggest --settle P`: the teaching problems ranked by how many of P's robust plan's bets they settle."""
     from concretize.api import read_projected_problem, robust_plan
     from concretize.errors import EXIT_OK, InputError
-    from concretize.planning.backends import BuiltinPlanner
+    from concretize.planning.backends import make_planner
     from concretize.robust.bets import UNOBSERVED, settling
 
     if not args.problems:
@@ -103,7 +109,11 @@ def _settle(cs, args: argparse.Namespace) -> int:
     result = robust_plan(cs, args.settle, caution=args.caution, planner=None)
     bets = [b for b in result.bets if b.kind == UNOBSERVED]
     pool = [(p, read_projected_problem(p, cs)) for p in args.problems]
-    ranked = settling(cs, bets, pool, BuiltinPlanner())
+    planner = make_planner(args.planner)
+    try:
+        ranked = settling(cs, bets, pool, planner)
+    finally:
+        planner.close()
     if args.json:
         print(json.dumps({"plan": result.plan.lines(), "bets": [b.to_json() for b in bets],
                           "ranked": [r.to_json() for r in ranked]}, indent=2))  # fmt: skip
@@ -171,4 +181,5 @@ def register(sub) -> None:
         metavar="T",
         help="stop after T seconds: the problems scored so far are ranked, the others named (exit code 3)",
     )
+    planner_option(p, "planner of the model test's optimality searches and of --settle's optimal costs", "auto")
     p.set_defaults(func=cmd_suggest)

@@ -61,7 +61,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     from concretize.evaluation.configs import configuration, instances, true_model_key
     from concretize.learning.compare import compare_models
     from concretize.learning.modelspace import ModelSpace
-    from concretize.planning.backends import BuiltinPlanner
+    from concretize.planning.backends import make_planner
     from concretize.traces.teacher import teacher_traces
 
     started = time.time()
@@ -70,16 +70,19 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     if method == TEACH:
         from concretize.evaluation.teaching import teaching_curve
 
-        record = teaching_curve(config, suite.time_limit, version=version or software_version())
+        version = version or software_version()
+        record = teaching_curve(config, suite.time_limit, version=version, planner=suite.planner)
         record["suite"] = suite.name
         record["python"] = platform.python_version()
         return record
-    planner = BuiltinPlanner()
+    planner = make_planner(suite.planner)
     problems = instances(config, planner)
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    settings = method_settings(config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit)
+    settings = method_settings(
+        config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit, planner=suite.planner
+    )
     result = learn(incomplete, traces, settings)
     s = result.stats
     space = ModelSpace(incomplete, config.max_arity)
@@ -135,7 +138,8 @@ def _prefix_counts(incomplete, traces, config, suite: Suite, full: int) -> list[
     """Fig. 2: the number of SS candidates with the first k traces, k = 1..n."""
     from concretize.api import learn
 
-    settings = config.settings("ss", time_limit=suite.time_limit, memory_limit=suite.memory_limit)
+    limits = {"time_limit": suite.time_limit, "memory_limit": suite.memory_limit, "planner": suite.planner}
+    settings = config.settings("ss", **limits)
     counts: list[int | None] = []
     for k in range(1, len(traces)):
         r = learn(incomplete, traces[:k], settings)

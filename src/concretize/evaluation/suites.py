@@ -24,6 +24,7 @@ class Suite:
     max_tests: int | None = None  # held-out problems per configuration (None: the configuration's count)
     fig2: bool = True  # also learn with the first k traces, k = 1..n (SS), for Fig. 2
     memory_limit: int | None = None  # per pair: MiB of peak resident memory while learning (None: no limit)
+    planner: str = "builtin"  # every pair's optimal planner: teacher plans, C3, default plans, optima in M*
     shard: Shard | None = None  # run only this slice of the pairs
 
     def pairs(self) -> list[tuple[str, str]]:

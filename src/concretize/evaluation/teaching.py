@@ -75,26 +75,29 @@ def generated_pool(
     return pool
 
 
-def teaching_curve(config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "") -> dict:
+def teaching_curve(
+    config: Configuration, time_limit: float, pool_size: int = POOL, version: str = "", planner: str = "builtin"
+) -> dict:
     """The two curves of one configuration, as a results record (method `teach`).
 
     `time_limit` bounds the whole curve (every learning run and every ranking of the pool):
-    when it runs out the record is a timeout holding the curves as far as they got.
+    when it runs out the record is a timeout holding the curves as far as they got. `planner`
+    makes the teacher's plans and answers C3 in every learning run and ranking.
     """
     from concretize.api import learn
     from concretize.evaluation.configs import true_model_key
     from concretize.learning.modelspace import ModelSpace
-    from concretize.planning.backends import BuiltinPlanner
+    from concretize.planning.backends import make_planner
     from concretize.robust.suggest import suggest
     from concretize.traces.teacher import teacher_traces
 
     started = time.time()
     deadline = time.monotonic() + time_limit
-    planner = BuiltinPlanner()
-    problems = instances(config, planner)
+    teacher = make_planner(planner)
+    problems = instances(config, teacher)
     removed = frozenset(config.removed)
     complete = config.complete
-    incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
+    incomplete, traces = teacher_traces(complete, removed, problems.traces, teacher)
     record: dict = {
         "config": config.name,
         "domain": config.benchmark,
@@ -104,6 +107,7 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
         "traces": len(traces),
         "pool": pool_size,
         "suite_time_limit": time_limit,
+        "planner": planner,
         "version": version,
     }
 
@@ -120,7 +124,7 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
         left = deadline - time.monotonic()
         if left <= 0:
             return None, None
-        r = learn(incomplete, ts, config.settings("ss", time_limit=left))
+        r = learn(incomplete, ts, config.settings("ss", time_limit=left, planner=planner))
         return r, (frozenset(c.model.key for c in r.candidates) if r.complete else None)
 
     last = learned(traces)  # first, so that a configuration whose full run times out costs one limit
@@ -158,7 +162,9 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
         if left <= 0:
             return timeout(f"before ranking the pool for trace {len(chosen) + 1}")
         t = time.perf_counter()
-        ranking = suggest(result, [(name, projected) for name, _, projected in pool], time_limit=left)
+        ranking = suggest(
+            result, [(name, projected) for name, _, projected in pool], time_limit=left, planner=planner
+        )
         suggest_seconds += time.perf_counter() - t
         record["suggest_seconds"] = round(suggest_seconds, 3)
         if not ranking.complete:
@@ -174,7 +180,7 @@ def teaching_curve(config: Configuration, time_limit: float, pool_size: int = PO
             predicted = next((t for t in top.teachers if t.model == truth_file), None)
         name, problem, _ = next(entry for entry in pool if entry[0] == top.name)
         pool = [entry for entry in pool if entry[0] != name]
-        _, (trace,) = teacher_traces(complete, removed, [(f"suggested{len(chosen) + 1}-{name}", problem)], planner)
+        _, (trace,) = teacher_traces(complete, removed, [(f"suggested{len(chosen) + 1}-{name}", problem)], teacher)
         chosen.append(trace)
         result, keys = learned(chosen)
         if keys is None:

@@ -27,6 +27,9 @@ test, which decides the survivors.
 
 A teacher world in which P has no plan cannot demonstrate it and keeps every candidate.
 A problem on which no teacher and no tie-break removes a candidate is useless.
+
+The model test's optimality searches (C3) use the planner chosen (`learn`'s `--planner`),
+within the ranking's time limit; its answers are exact, so the ranking does not depend on it.
 """
 
 from __future__ import annotations
@@ -40,8 +43,9 @@ from concretize.learning.candidates import CandidateSet
 from concretize.learning.modelspace import CandidateModel, ModelSpace, model_key
 from concretize.learning.modeltest import ModelTester
 from concretize.planning.astar import SearchProblem, astar, relevant_actions
-from concretize.planning.backends import BuiltinPlanner
+from concretize.planning.backends import Planner, make_planner
 from concretize.planning.heuristics import LMCut, hmax
+from concretize.planning.outcome import Budget, PlannerLimit
 from concretize.robust.worlds import WorldSet, build_worlds
 from concretize.strips.model import Problem
 from concretize.strips.plans import Plan
@@ -181,11 +185,13 @@ def suggest(
     seed: int = 0,
     tie_nodes: int = DEFAULT_TIE_NODES,
     time_limit: float | None = None,
+    planner: str = "builtin",
 ) -> Suggestions:
     """Rank the projected `problems` (name, problem) by the expected weight a demonstration leaves.
 
     With `time_limit` (seconds), the problems not scored when it runs out are left out of the
-    ranking and named in `unscored` (a partial ranking: `complete` is False).
+    ranking and named in `unscored` (a partial ranking: `complete` is False). `planner` answers
+    the model test's C3 searches, within the same time limit.
     """
     start = time.perf_counter()
     deadline = None if time_limit is None else start + time_limit
@@ -200,12 +206,18 @@ def suggest(
         for c in cs.candidates
     ]
     scores: list[ProblemScore] = []
+    tester = _Tester(make_planner(planner), Budget(deadline), check)
     try:
         for name, p in problems:
             check()
-            scores.append(_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes, check))
+            scores.append(_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes, tester))
     except _TimeUp:
         pass
+    except PlannerLimit:  # an engine stopped at the deadline: the time is up; any other stop is an error
+        if deadline is None or time.perf_counter() < deadline:
+            raise
+    finally:
+        tester.planner.close()
     unscored = [name for name, _ in problems[len(scores) :]]
     order = sorted(
         range(len(scores)),
@@ -225,6 +237,15 @@ class _TimeUp(Exception):
     """The ranking's time limit ran out."""
 
 
+@dataclass(frozen=True)
+class _Tester:
+    """What the model test of the teachers' plans runs on: C3's planner, the ranking's budget and check."""
+
+    planner: Planner
+    budget: Budget
+    check: Callable[[], None]
+
+
 def _score(
     cs: CandidateSet,
     space: ModelSpace,
@@ -235,8 +256,9 @@ def _score(
     samples: int,
     seed: int,
     tie_nodes: int,
-    check: Callable[[], None],
+    tester: _Tester,
 ) -> ProblemScore:
+    check = tester.check
     ws = build_worlds(cs, problem, "learned", max_worlds, samples, seed)
     sps = world_problems(ws)
     model_of = [w.model for w in ws.worlds]
@@ -259,7 +281,7 @@ def _score(
             teacher_plans.append([tuple(r.plan)])
         else:
             teacher_plans.append(list(found.values()))
-    survivors = _model_test(ws, space, models, problem, name, teacher_plans, cs.init_facts_bound, check)
+    survivors = _model_test(ws, space, models, problem, name, teacher_plans, cs.init_facts_bound, tester)
     everyone: Outcome = frozenset(range(len(ws.models)))
 
     def mass(o: Outcome) -> Fraction:
@@ -339,7 +361,7 @@ def _model_test(
     name: str,
     teacher_plans: list[list[tuple[int, ...]]],
     init_facts: int,
-    check: Callable[[], None],
+    run: _Tester,
 ) -> dict[tuple[int, ...], Outcome]:
     """The models (WorldSet indices) whose model test passes each distinct plan, as a trace of `problem`."""
     plans = list(dict.fromkeys(pl for plans in teacher_plans for pl in plans))
@@ -356,14 +378,14 @@ def _model_test(
         )
         for k, pl in enumerate(plans)
     ]
-    tester = ModelTester(space, traces, init_facts, BuiltinPlanner())
+    tester = ModelTester(space, traces, init_facts, run.planner, run.check, run.budget)
     chosen = [models[m.index] for m in ws.models]
     edits = [tester.patch_edits(m) for m in chosen]
     result = {}
     for pl, ctx in zip(plans, tester.contexts, strict=True):
         kept = []
         for j, (m, e) in enumerate(zip(chosen, edits, strict=True)):
-            check()
+            run.check()
             if tester.test_trace(m, e, ctx).passed:
                 kept.append(j)
         result[pl] = frozenset(kept)
