@@ -130,8 +130,10 @@ def summary_lines(result) -> list[str]:
         rows.append(("fail an earlier trace", s.fail_earlier_trace))
         rows.append(("restarts from M~", s.os_restarts))
     unobserved = sum(bool(c.unobserved) for c in result.candidates)
+    contexts = sum(bool(c.contexts) for c in result.candidates)
     if result.candidates:
         rows.append(("unobserved edits", f"{unobserved} of {len(result.candidates)} candidates have some"))
+        rows.append(("contexts", f"{contexts} of {len(result.candidates)} candidates have some"))
     width = max(len(k) for k, _ in rows)
     return [f"  {k:<{width}}  {v}" for k, v in rows]
 
@@ -140,12 +142,14 @@ UNOBSERVED_SHOWN = 4
 
 
 def unobserved_lines(c) -> list[str]:
-    """A candidate's unobserved edits: constraints its safe completion adds that no trace tested."""
-    if not c.unobserved:
-        return []
-    shown = ", ".join(str(e) for e in c.unobserved[:UNOBSERVED_SHOWN])
-    more = f" and {len(c.unobserved) - UNOBSERVED_SHOWN} more" if len(c.unobserved) > UNOBSERVED_SHOWN else ""
-    return [f"unobserved ({len(c.unobserved)}, in {c.safe_file}): {shown}{more}"]
+    """A candidate's unobserved edits and contexts: constraints its safe completion adds that no trace tested."""
+    lines = []
+    for label, edits in (("unobserved", c.unobserved), ("contexts", c.contexts)):
+        if edits:
+            shown = ", ".join(str(e) for e in edits[:UNOBSERVED_SHOWN])
+            more = f" and {len(edits) - UNOBSERVED_SHOWN} more" if len(edits) > UNOBSERVED_SHOWN else ""
+            lines.append(f"{label} ({len(edits)}, in {c.safe_file}): {shown}{more}")
+    return lines
 
 
 def explains_lines(result) -> list[str]:

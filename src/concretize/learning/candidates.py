@@ -4,14 +4,15 @@
     DIR/candidate_NN.pddl   each candidate model (M~ plus new predicates and edits)
     DIR/manifest.json       weights, edits, completions, diffs and search statistics
 
-    DIR/safe_candidate_NN.pddl   its safe completion, where it has unobserved edits
+    DIR/safe_candidate_NN.pddl   its safe completion, where it adds unobserved edits or contexts
 
 `manifest.json` holds `candidates` (each: `domain`, `weight`, `support` (the number
 of (trace, mu) pairs it passes under, the weight before normalising), `cost`,
 `new_predicates`, `edits`, `init_facts` (per trace, the minimal completions mu
 under which it passes), `diff`, `failed_traces`, and `safe`: its safe completion
 (learning/completion.py) as `domain` (a file, null when it equals the candidate),
-`unobserved` (the edits it adds) and `diff`), `stats` (learning/stats.py),
+`unobserved` (the edits on new predicates it adds), `contexts` (the literals of M~'s
+predicates it requires), `diff`, `invariants` and `links`), `stats` (learning/stats.py),
 `settings`, `traces`, and `sha256`: the digest of every file it names. The directory
 is written whole by `concretize.outputs` (a kill leaves the old one or the new one), and
 reading it checks every digest and every field: a mismatch is an error naming the file.
@@ -83,7 +84,8 @@ class Candidate:
     file: str = ""  # its file in the candidate directory
     model: CandidateModel | None = None  # its canonical form, when it was learned in this process
     safe: Domain | None = None  # its safe completion (learning/completion.py); None: not computed
-    unobserved: tuple[Edit, ...] = ()  # the edits the safe completion adds
+    unobserved: tuple[Edit, ...] = ()  # the edits on new predicates the safe completion adds
+    contexts: tuple[Edit, ...] = ()  # the literals of M~'s predicates it requires (learning/completion.py)
     invariants: tuple[AtMostOne, ...] = ()  # what no state of the completion's runs broke
     links: tuple[Link, ...] = ()  # the causal links on its new predicates that the traces showed
     set_aside: list[str] = field(default_factory=list)  # the traces --drop-traces set aside for it
@@ -92,8 +94,13 @@ class Candidate:
 
     @property
     def safe_file(self) -> str:
-        """The file of its safe completion in the candidate directory ('' when it has no unobserved edit)."""
-        return f"safe_{self.file}" if self.unobserved else ""
+        """The file of its safe completion in the candidate directory ('' when it adds nothing)."""
+        return f"safe_{self.file}" if self.unobserved or self.contexts else ""
+
+    @property
+    def untested(self) -> tuple[Edit, ...]:
+        """Everything its safe completion adds: the unobserved edits, then the contexts."""
+        return (*self.unobserved, *self.contexts)
 
     @classmethod
     def learned(
@@ -161,7 +168,7 @@ def write_candidates(
     entries = []
     for c in cs.candidates:
         files[c.file] = domain_to_pddl(c.domain)
-        if c.unobserved and c.safe is not None:
+        if c.safe_file and c.safe is not None:
             files[c.safe_file] = domain_to_pddl(c.safe)
         entries.append(
             {
@@ -183,7 +190,8 @@ def write_candidates(
                 else {
                     "domain": c.safe_file or None,
                     "unobserved": [e.to_json() for e in c.unobserved],
-                    "diff": [f"+ {e}" for e in c.unobserved],
+                    "contexts": [e.to_json() for e in c.contexts],
+                    "diff": [f"+ {e}" for e in c.untested],
                     "invariants": [i.to_json() for i in c.invariants],
                     "links": [link.to_json() for link in c.links],
                 },
@@ -398,7 +406,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         if not isinstance(mus, list) or not all(isinstance(mu, list) for mu in mus):
             raise m.error(f"{where}: 'init_facts' of trace {trace} must be a list of lists of atoms")
         init_facts[trace] = [tuple(_atom(a, m, f"{where}: init_facts") for a in mu) for mu in mus]
-    safe, unobserved, invariants, links = _safe(entry, where, m, digests, domain, file)
+    safe, unobserved, contexts, invariants, links = _safe(entry, where, m, digests, domain, file)
     return Candidate(
         domain=domain,
         weight=weight,
@@ -414,17 +422,20 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         support=m.get(entry, "support", int, where, 0),
         safe=safe,
         unobserved=unobserved,
+        contexts=contexts,
         invariants=invariants,
         links=links,
     )
 
 
 def _safe(entry: dict, where: str, m: _Manifest, digests: dict, domain: Domain, file: str):
-    """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits, invariants)."""
+    """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits, the contexts,
+    the invariants, the links)."""
     safe = m.get(entry, "safe", (dict, type(None)), where, None)
     if safe is None:
-        return None, (), (), ()
+        return None, (), (), (), ()
     unobserved = _edits(m.get(safe, "unobserved", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
+    contexts = _edits(m.get(safe, "contexts", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
     invariants = _invariants(m.get(safe, "invariants", list, f"{where}: 'safe'", []), where, m, domain)
     try:
         links = tuple(Link.from_json(e) for e in m.get(safe, "links", list, f"{where}: 'safe'", []))
@@ -432,13 +443,13 @@ def _safe(entry: dict, where: str, m: _Manifest, digests: dict, domain: Domain, 
         raise m.error(f"{where}: each of 'safe.links' must be [producer, consumer, predicate, pairs]") from None
     name = m.get(safe, "domain", (str, type(None)), f"{where}: 'safe'", None)
     if name is None:
-        if unobserved:
-            raise m.error(f"{where}: 'safe' lists unobserved edits but names no completion file")
-        return domain, (), invariants, links
+        if unobserved or contexts:
+            raise m.error(f"{where}: 'safe' lists unobserved edits or contexts but names no completion file")
+        return domain, (), (), invariants, links
     completion = parse_domain_text(m.file_text(name, digests), str(m.dir / name))
     if {p.name for p in completion.predicates} != {p.name for p in domain.predicates}:
         raise InputError(f"is not a completion of {file}: its predicates differ", file=str(m.dir / name))
-    return completion, unobserved, invariants, links
+    return completion, unobserved, contexts, invariants, links
 
 
 def _invariants(entries: list, where: str, m: _Manifest, domain: Domain) -> tuple[AtMostOne, ...]:

@@ -19,21 +19,29 @@ every precondition that held whenever an action was observed):
    every occurrence (after the deletes of 2), as a key is not held before it is picked up
    and a one-time switch not used before it is used. (On any atom, coincidences of the
    traces become constraints: a ferry that never sailed while some flag held.)
+4. contexts: a literal of M~'s own predicates, `q(b)` or `(not q(b))`, on an operator
+   that occurs, when it held (or was false) before every occurrence, for a predicate `q`
+   that an operator adding a new predicate changes. M* has no such edit,
+   but a context stands for an invented predicate the candidate does not pin down (a copy
+   of `q`, or its complement, required by the operator): child-snack's traces put a
+   sandwich on a tray only once it existed, `(not (notexist ?s))`.
 
 Why the completion still passes C1-C3 on those runs: every step stays applicable (the
-preconditions of 1 and 3 held where they are added, a delete of 2 is kept only if no
+preconditions of 1, 3 and 4 held where they are added, a delete of 2 is kept only if no
 precondition loses its atom, and such deletes can be combined: a needed atom is lost
 only if one of them removes it), so C1 holds and the trajectory of M~'s facts is the
 candidate's. The candidate has no negative precondition on a new predicate, so a
 plan strictly executable in the completion is strictly executable in the candidate
-(its new atoms are a subset of the candidate's at every step) and reaches the same
+(its new atoms are a subset of the candidate's at every step; contexts only remove
+plans) and reaches the same
 state of M~'s facts: the completion's optimum is at least the candidate's, which is
 the trace's cost (C3). C2 (no step can be left out under generous execution) is
 checked by simulation; if the whole completion breaks it, the edits are added one by
-one in order, each kept only if C2 still holds.
+one in order, each kept only if C2 still holds (the contexts last, in the same way).
 
-An edit of the completion that the candidate lacks is *unobserved*: the traces neither
-needed nor refuted it.
+An edit on a new predicate that the completion has and the candidate lacks is
+*unobserved*: the traces neither needed nor refuted it; the literals of 4 are the
+completion's *contexts*.
 
 The completion also keeps the *invariants* that no state of its runs broke: at most one
 atom of a new predicate at a time (a robot holds one block), or at most one per value
@@ -46,7 +54,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import product
 
 from concretize.learning.candidates import Candidate, Edit
@@ -65,10 +73,11 @@ class Completion:
     domain: Domain
     unobserved: tuple[Edit, ...]
     invariants: tuple[AtMostOne, ...] = ()
+    contexts: tuple[Edit, ...] = ()
 
     def diff(self) -> list[str]:
-        """Readable unobserved edits, e.g. `+ del(drop): (pred_1 ?b ?g)`."""
-        return [f"+ {e.part.describe(e.operator, e.atom)}" for e in self.unobserved]
+        """Readable added edits and contexts, e.g. `+ del(drop): (pred_1 ?b ?g)`."""
+        return [f"+ {e.part.describe(e.operator, e.atom)}" for e in (*self.unobserved, *self.contexts)]
 
 
 @dataclass
@@ -80,6 +89,7 @@ class _Step:
     m_add: int
     m_del: int
     cost: int
+    m_before: int  # M~'s facts true before the step (the trace runs strictly in M~)
 
 
 @dataclass
@@ -91,6 +101,9 @@ class _Run:
     new_init: frozenset[Atom]
     goal: int
     goal_neg: int
+    facts: dict[Atom, int]  # M~'s fact index of the trace's task
+    static: frozenset[str]  # M~'s static predicates there (their atoms are not facts of the task)
+    static_true: frozenset[Atom]
 
 
 def complete_candidates(
@@ -102,6 +115,7 @@ def complete_candidates(
         for c in candidates:
             completion = safe_completion(incomplete, c, traces)
             c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
+            c.contexts = completion.contexts
             c.links = demonstrated_links(c, traces)
     stats.seconds += time.perf_counter() - start
 
@@ -169,9 +183,14 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
         domain = _with(domain, negatives)
     if not all(_justified(domain, r, new) for r in runs):
         domain, edits = _greedy(candidate.domain, edits, runs, new)
+    # 4. Contexts: literals of M~'s own predicates that held (or were false) before every occurrence.
+    contexts = _contexts(domain, runs, new, occurring)
+    if contexts:
+        domain, contexts = _with_contexts(domain, contexts, runs, new)
     states = [state for run in _trajectories(domain, runs, new, final=True) for _, _, state in run]
     invariants = tuple(inv for inv in _candidate_invariants(new) if not any(inv.broken(s) for s in states))
-    return Completion(domain, tuple(Edit(op, part, atom) for op, part, atom in edits), invariants)
+    return Completion(domain, tuple(Edit(op, part, atom) for op, part, atom in edits), invariants,
+                      tuple(Edit(op, part, atom) for op, part, atom in contexts))  # fmt: skip
 
 
 def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
@@ -183,27 +202,100 @@ def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
             continue
         task = trace.task
         steps = []
+        m = task.init
         for op_name, args in trace.plan.steps:
             a = task.action(op_name, args)
             op = candidate.domain.operator(op_name)
             steps.append(_Step(op_name, dict(zip(op.parameter_names, args, strict=True)), a.pre, a.pre_neg,
-                               a.add, a.delete, a.cost))  # fmt: skip
+                               a.add, a.delete, a.cost, m))  # fmt: skip
+            m = (m & ~a.delete) | a.add
         mus = candidate.init_facts.get(trace.name, [()])
         excused = candidate.excused.get(trace.name, [()] * len(mus))
         for mu, left_out in zip(mus, excused, strict=True):
             kept = [s for i, s in enumerate(steps, start=1) if i not in left_out]
-            runs.append(_Run(kept, task.init, frozenset(mu), task.goal, task.goal_neg))
+            runs.append(_Run(kept, task.init, frozenset(mu), task.goal, task.goal_neg, task.fact_index,
+                             task.static_predicates, task.static_true))  # fmt: skip
     return runs
 
 
-def _atoms(domain: Domain, op: Operator, new: dict) -> list[Atom]:
+def _atoms(domain: Domain, op: Operator, new: dict, constants: bool = True) -> list[Atom]:
     """Every atom of a new predicate over the operator's parameters and the domain's constants, types fitting."""
-    terms = [(p.name, p.types) for p in op.parameters] + [(c.name, c.types) for c in domain.constants]
+    terms = [(p.name, p.types) for p in op.parameters] + [(c.name, c.types) for c in domain.constants if constants]
     result = []
     for name, pred in new.items():
         choices = [[t for t, types in terms if domain.types.fits(types, arg.types)] for arg in pred.parameters]
         result += [Atom(name, args) for args in product(*choices)]
     return result
+
+
+def _contexts(domain: Domain, runs: list[_Run], new: dict, occurring: set[str]) -> list[tuple[str, Part, Atom]]:
+    """Each literal of M~'s predicates over an occurring operator's parameters, types fitting, not in its
+    precondition, that was true (PRE) or false (NEG) before every occurrence; only of the predicates that
+    the candidate's producers (the operators that add a new predicate) change, where the traces'
+    regularity can be the new fact's. (Not over constants: a trace that moves a tray only from the
+    kitchen shows a habit, not a rule.)"""
+    producers = [op for op in domain.operators if any(a.predicate in new for a in op.add)]
+    changed = {a.predicate for op in producers for a in (*op.add, *op.delete)}
+    old = {p.name: p for p in domain.predicates if p.name not in new and p.name in changed}
+    found = []
+    for op in domain.operators:
+        if op.name not in occurring:
+            continue
+        shown = [(r, s) for r in runs for s in r.steps if s.operator == op.name]
+        for atom in _atoms(domain, op, old, constants=False):
+            if atom in op.pre or atom in op.pre_neg:
+                continue
+            truth = {_holds(r, s, atom) for r, s in shown}
+            if truth == {True}:
+                found.append((op.name, Part.PRE, atom))
+            elif truth == {False}:
+                found.append((op.name, Part.NEG, atom))
+    return found
+
+
+def _holds(run: _Run, step: _Step, atom: Atom) -> bool:
+    """Whether the atom of M~ (lifted over the step's operator) held before the step."""
+    ground = atom.substitute(step.binding)
+    if atom.predicate in run.static:
+        return ground in run.static_true
+    i = run.facts.get(ground)
+    return i is not None and bool(step.m_before >> i & 1)
+
+
+def _with_contexts(domain: Domain, contexts, runs: list[_Run], new: dict):
+    """The domain with the contexts that keep every run justified (all of them, else one by one in order)."""
+
+    def justified(kept) -> bool:
+        return all(_justified(domain, _constrained(r, kept), new) for r in runs)
+
+    if not justified(contexts):
+        kept: list = []
+        for context in contexts:
+            if justified([*kept, context]):
+                kept.append(context)
+        contexts = kept
+    if any(part == Part.NEG for _, part, _ in contexts) and NEGATIVE not in domain.requirements:
+        domain = replace(domain, requirements=domain.requirements | {NEGATIVE})
+    return _with(domain, contexts), contexts
+
+
+def _constrained(run: _Run, contexts) -> _Run:
+    """The run with the contexts added to its steps' masks of M~'s facts."""
+    steps = []
+    for s in run.steps:
+        pre, neg = s.m_pre, s.m_neg
+        for op, part, atom in contexts:
+            if op != s.operator or atom.predicate in run.static:  # a static context is the same in every run
+                continue
+            i = run.facts.get(atom.substitute(s.binding))
+            if i is None:  # a fact the task never has: a positive context cannot be one (it held)
+                continue
+            if part == Part.PRE:
+                pre |= 1 << i
+            else:
+                neg |= 1 << i
+        steps.append(replace(s, m_pre=pre, m_neg=neg))
+    return replace(run, steps=steps)
 
 
 def _new_lists(op: Operator, new: dict) -> tuple[tuple[Atom, ...], ...]:

@@ -8,6 +8,9 @@ tested, and the report names each:
   the candidate's unobserved edits (learning/completion.py: a precondition that held
   whenever the action was shown, a delete no trace refutes) is added; named with the
   first step that the edit makes inapplicable;
+* `unseen-context`: likewise for one of the completion's contexts: the step runs where a
+  literal of M~'s predicates differs from every demonstration of its action (a sandwich
+  put on a tray before it was made);
 * `undemonstrated`: a step uses an action that no trace showed: whether it needs or
   destroys a fact M~ lacks was never tested;
 * `unseen-state`: the plan reaches a state that breaks an invariant every trace state
@@ -30,6 +33,7 @@ from concretize.robust.worlds import WorldSet, simulate_in, states_in
 from concretize.strips.plans import Plan, format_step
 
 UNOBSERVED = "unobserved"
+CONTEXT = "unseen-context"
 UNDEMONSTRATED = "undemonstrated"
 UNSEEN = "unseen-state"
 UNSEEN_LINK = "unseen-link"
@@ -40,10 +44,10 @@ M_TILDE = "m-tilde"
 class Bet:
     """One thing the plan relies on that the demonstrations never showed."""
 
-    kind: str  # UNOBSERVED, UNDEMONSTRATED or M_TILDE
+    kind: str  # UNOBSERVED, CONTEXT, UNDEMONSTRATED, UNSEEN, UNSEEN_LINK or M_TILDE
     step: int | None  # 1-based step of the plan, None for M_TILDE
     action: str  # the step, e.g. `(drop b1 g1)`
-    edit: str  # the unobserved edit (UNOBSERVED), else ''
+    edit: str  # the unobserved edit or context (UNOBSERVED, CONTEXT), what was unseen (UNSEEN, UNSEEN_LINK), else ''
     models: tuple[str, ...]  # the candidates (files) whose worlds it concerns
 
     def describe(self) -> str:
@@ -56,6 +60,8 @@ class Bet:
         if self.kind == UNSEEN:
             return f"step {self.step} {self.action}: reaches a state no trace shows ({self.edit} in every trace)"
         where = ", ".join(self.models[:3]) + (f" and {len(self.models) - 3} more" if len(self.models) > 3 else "")
+        if self.kind == CONTEXT:
+            return f"step {self.step} {self.action}: unlike every trace, fails if {self.edit} (context in {where})"
         return f"step {self.step} {self.action}: fails if {self.edit} (unobserved in {where})"
 
     def to_json(self) -> dict:
@@ -124,7 +130,8 @@ def _unseen(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
 
 
 def _unobserved(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
-    """The unobserved edits whose presence would make the plan fail where it succeeds in a candidate's world."""
+    """The unobserved edits and contexts whose presence would make the plan fail where it succeeds in a
+    candidate's world."""
     if not steps:
         return []
     problem = ws.task.problem
@@ -133,23 +140,24 @@ def _unobserved(cs: CandidateSet, ws: WorldSet, steps) -> list[Bet]:
         mus.setdefault(ws.models[w.model].index, set()).add(tuple(ws.mu_atoms(w)))
     found: dict[tuple[int, str, str], list[str]] = {}
     for index, c in enumerate(cs.candidates):
-        if not c.unobserved or index not in mus:
+        if not c.untested or index not in mus:
             continue
         for mu in sorted(mus[index]):
             base = simulate_in(c.domain, problem, mu, steps)
             if not base.success:
                 continue
             skipped = {k for k, _ in base.skipped}
-            for edit in c.unobserved:
+            for edit in c.untested:
                 run = simulate_in(c.domain.with_atom(edit.operator, edit.part, edit.atom), problem, mu, steps)
                 if run.success:
                     continue
                 new = [k for k, _ in run.skipped if k not in skipped]
                 step = new[0] if new else len(steps) - 1
-                models = found.setdefault((step, format_step(steps[step]), str(edit)), [])
+                kind = UNOBSERVED if edit in c.unobserved else CONTEXT
+                models = found.setdefault((step, format_step(steps[step]), str(edit), kind), [])
                 if c.file not in models:
                     models.append(c.file)
-    return [Bet(UNOBSERVED, k + 1, action, edit, tuple(models)) for (k, action, edit), models in sorted(found.items())]
+    return [Bet(kind, k + 1, action, edit, tuple(m)) for (k, action, edit, kind), m in sorted(found.items())]
 
 
 @dataclass(frozen=True)
@@ -175,12 +183,12 @@ def settling(cs: CandidateSet, bets: list[Bet], problems, planner) -> list[Settl
     """
     from concretize.planning.backends import Instance
 
-    considered = [(b, c) for b in bets if b.kind == UNOBSERVED for c in cs.candidates if c.file in b.models]
+    considered = [(b, c) for b in bets if b.kind in (UNOBSERVED, CONTEXT) for c in cs.candidates if c.file in b.models]
     ranked = []
     for name, problem in problems:
         settled = []
         for bet, c in considered:
-            edit = next(e for e in c.unobserved if str(e) == bet.edit)
+            edit = next(e for e in c.untested if str(e) == bet.edit)
             stricter = c.domain.with_atom(edit.operator, edit.part, edit.atom)
             own, strict = (planner.solve(Instance(d, problem)).answer() for d in (c.domain, stricter))
             if (own and own.cost) != (strict and strict.cost):

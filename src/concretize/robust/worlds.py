@@ -45,7 +45,7 @@ from itertools import combinations
 from concretize.errors import InputError, SettingError
 from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.learning.invariants import AtMostOne
-from concretize.planning.grounding import Task, ground
+from concretize.planning.grounding import FALSE_FACT, Task, ground
 from concretize.robust import COMPLETIONS
 from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 
@@ -237,7 +237,7 @@ def build_worlds(
         if c.weight <= 0:
             continue
         weight = _weight(c)
-        if caution and c.unobserved and c.safe is not None:
+        if caution and c.safe_file and c.safe is not None:
             own = _world_model(task, cs.incomplete, c.domain, c.file, i, weight * (1 - caution))
             safe = _world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, True, len(models))
             own.relevant = safe.relevant = sorted(set(own.relevant) | set(safe.relevant))
@@ -313,15 +313,15 @@ def _world_model(
     twin: int | None = None,
 ) -> WorldModel:
     name = file or f"candidate {index + 1}{' (safe)' if safe else ''}"
-    edits = _edits(incomplete, domain, name)
+    edits = _edits(incomplete, domain, name, safe)
+    old = {p.name for p in incomplete.predicates}
     pre, add, dele, neg = [], [], [], []
-    relevant = 0
+    relevant = 0  # the new atoms some precondition reads: what a start completion decides
     for a in task.actions:
         extra_pre, extra_add, extra_del, extra_neg = edits.get(a.operator, ((), (), (), ()))
         binding = dict(zip(incomplete.operator(a.operator).parameter_names, a.args, strict=True))
-        p = task.mask(x.substitute(binding) for x in extra_pre)
-        n = task.mask(x.substitute(binding) for x in extra_neg)
-        relevant |= p | n
+        p, n = _extra_masks(task, extra_pre, extra_neg, binding)
+        relevant |= task.mask(x.substitute(binding) for x in (*extra_pre, *extra_neg) if x.predicate not in old)
         pre.append(a.pre | p)
         neg.append(a.pre_neg | n)
         add.append(a.add | task.mask(x.substitute(binding) for x in extra_add))
@@ -334,8 +334,23 @@ def _world_model(
     return WorldModel(index, name, domain, weight, pre, add, dele, bits, neg, safe, twin)
 
 
-def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tuple[Atom, ...], ...]]:
-    """Per operator, the atoms `model` adds to its lists; raises unless it is M~ plus new-predicate atoms."""
+def _extra_masks(task: Task, pre, neg, binding: dict[str, str]) -> tuple[int, int]:
+    """The extra precondition and negative-precondition masks. A static atom of M~ (a safe completion's
+    context) is decided here: nothing when it agrees with the start state, the never-true fact when not."""
+    masks = [0, 0]
+    for positive, atoms in ((True, pre), (False, neg)):
+        for x in atoms:
+            g = x.substitute(binding)
+            if x.predicate not in task.static_predicates:
+                masks[not positive] |= 1 << task.fact_id(g)
+            elif (g in task.static_true) != positive:
+                masks[0] |= 1 << task.fact_id(FALSE_FACT)
+    return masks[0], masks[1]
+
+
+def _edits(incomplete: Domain, model: Domain, name: str, safe: bool = False) -> dict[str, tuple[tuple[Atom, ...], ...]]:
+    """Per operator, the atoms `model` adds to its lists; raises unless it is M~ plus new-predicate atoms
+    (a safe completion may also require M~'s own literals: its contexts, learning/completion.py)."""
     new = {p.name for p in model.predicates} - {p.name for p in incomplete.predicates}
     if {op.name for op in model.operators} != {op.name for op in incomplete.operators}:
         raise InputError(f"{name}: its actions differ from those of the incomplete model")
@@ -344,18 +359,19 @@ def _edits(incomplete: Domain, model: Domain, name: str) -> dict[str, tuple[tupl
     edits = {}
     for base in incomplete.operators:
         op = model.operator(base.name)
-        _check_extension(base, op, new, name)
+        _check_extension(base, op, new, name, safe)
         lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in Part)
         if any(lists):
             edits[base.name] = lists
     return edits
 
 
-def _check_extension(base: Operator, op: Operator, new: set[str], name: str) -> None:
+def _check_extension(base: Operator, op: Operator, new: set[str], name: str, safe: bool = False) -> None:
     same = op.parameters == base.parameters and op.equalities == base.equalities and op.cost == base.cost
     for part in Part:
         ours = set(op.atoms(part))
-        same &= set(base.atoms(part)) <= ours and all(a.predicate in new for a in ours - set(base.atoms(part)))
+        free = safe and part in (Part.PRE, Part.NEG)
+        same &= set(base.atoms(part)) <= ours and all(free or a.predicate in new for a in ours - set(base.atoms(part)))
     if not same:
         raise InputError(
             f"{name}: action '{base.name}' is not the incomplete model's action plus atoms of new predicates"
