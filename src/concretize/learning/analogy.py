@@ -7,7 +7,8 @@ lists under a renaming of the parameters, only the types differ. A candidate tha
 truck's load makes a new fact that its unload needs says nothing about airplanes, so a
 plan over it may unload a package from an airplane it was never loaded into. The safe
 completion (learning/completion.py) gives such an action its analogue's edits on the new
-predicates, where their arguments' types fit, and keeps them only if no trace becomes
+predicates (widening an argument's type to the common ancestor where it must: a truck's
+`(pred_1 ?pkg ?truck)` becomes a vehicle's), and keeps them only if no trace becomes
 beatable (C3: the new adds could open a cheaper plan).
 """
 
@@ -16,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import permutations
 
-from concretize.strips.model import Atom, Domain, Operator, Part
+from concretize.strips.model import Atom, Domain, Operator, Part, PredicateDef, TypedName
 
 MAX_PARAMETERS = 7  # operators with more parameters are not matched (7! renamings)
 
@@ -29,24 +30,33 @@ class Analogy:
     source: str
     renaming: tuple[tuple[str, str], ...]  # the source's parameter -> the operator's
 
-    def edits(self, domain: Domain, new: dict) -> list[tuple[str, Part, Atom]] | None:
-        """The source's atoms of new predicates in `domain`, renamed onto the operator; None if the type of
-        some argument does not fit the predicate's."""
+    def edits(self, domain: Domain, new: dict) -> tuple[list[tuple[str, Part, Atom]], dict[str, PredicateDef]]:
+        """The source's atoms of new predicates in `domain`, renamed onto the operator, and the new predicates
+        whose argument types must widen to take them (a truck's `(pred_1 ?pkg ?truck)` read for an airplane
+        widens `?truck`'s type to the types' common ancestor, `vehicle`)."""
         source, target = domain.operator(self.source), domain.operator(self.operator)
         rename = dict(self.renaming)
         types = {p.name: p.types for p in target.parameters} | {c.name: c.types for c in domain.constants}
         found = []
+        signatures = {name: list(pred.parameters) for name, pred in new.items()}
         for part in Part:
             for atom in source.atoms(part):
                 if atom.predicate not in new:
                     continue
                 mapped = atom.substitute(rename)
-                signature = new[atom.predicate].parameters
-                if not all(domain.types.fits(types[a], s.types) for a, s in zip(mapped.args, signature, strict=True)):
-                    return None
+                signature = signatures[atom.predicate]
+                for k, (arg, declared) in enumerate(zip(mapped.args, signature, strict=True)):
+                    if not domain.types.fits(types[arg], declared.types):
+                        wide = domain.types.covering_type({*declared.types, *types[arg]})
+                        signature[k] = TypedName(declared.name, (wide,))
                 if mapped not in target.atoms(part):
                     found.append((target.name, part, mapped))
-        return found
+        widened = {
+            name: PredicateDef(name, tuple(params))
+            for name, params in signatures.items()
+            if tuple(params) != new[name].parameters
+        }
+        return found, widened
 
 
 def analogues(incomplete: Domain, shown: set[str]) -> list[Analogy]:

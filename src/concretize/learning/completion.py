@@ -25,6 +25,10 @@ every precondition that held whenever an action was observed):
    but a context stands for an invented predicate the candidate does not pin down (a copy
    of `q`, or its complement, required by the operator): child-snack's traces put a
    sandwich on a tray only once it existed, `(not (notexist ?s))`.
+5. analogues (learning/analogy.py): an operator no run shows, with the same lists in M~
+   as a shown one under a renaming of the parameters, takes the shown one's edits on the
+   new predicates (argument types widened where they must), kept only if C3 is proved
+   again for every run (the adds could open a cheaper plan). Computed before 4.
 
 Why the completion still passes C1-C3 on those runs: every step stays applicable (the
 preconditions of 1, 3 and 4 held where they are added, a delete of 2 is kept only if no
@@ -57,13 +61,15 @@ from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from itertools import product
 
+from concretize.learning.analogy import analogues
 from concretize.learning.candidates import Candidate, Edit
 from concretize.learning.invariants import AtMostOne, Link, links_in
 from concretize.learning.stats import LearnStats
-from concretize.strips.model import Atom, Domain, Operator, Part
+from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 from concretize.traces.teacher import Trace
 
 NEGATIVE = ":negative-preconditions"
+ANALOGY_SECONDS = 2.0  # per trace run: an analogue's edits are kept only if C3 is proved within it
 
 
 @dataclass(frozen=True)
@@ -102,6 +108,8 @@ class _Run:
     goal: int
     goal_neg: int
     facts: dict[Atom, int]  # M~'s fact index of the trace's task
+    problem: Problem  # the trace's projected problem
+    cost: int  # the trace's cost (whatever steps a relaxation excused)
     static: frozenset[str]  # M~'s static predicates there (their atoms are not facts of the task)
     static_true: frozenset[Atom]
 
@@ -183,6 +191,13 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
         domain = _with(domain, negatives)
     if not all(_justified(domain, r, new) for r in runs):
         domain, edits = _greedy(candidate.domain, edits, runs, new)
+    # 5. Analogues: an operator no run shows takes the edits of a shown one with the same lists in M~.
+    for analogy in analogues(incomplete, occurring):
+        mapped, widened = analogy.edits(domain, new)
+        trial = _with(replace(domain, predicates=tuple(widened.get(p.name, p) for p in domain.predicates)), mapped)
+        if mapped and _optimal(trial, runs):
+            domain, edits = trial, [*edits, *mapped]
+            new = {**new, **widened}
     # 4. Contexts: literals of M~'s own predicates that held (or were false) before every occurrence.
     contexts = _contexts(domain, runs, new, occurring)
     if contexts:
@@ -213,8 +228,8 @@ def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
         excused = candidate.excused.get(trace.name, [()] * len(mus))
         for mu, left_out in zip(mus, excused, strict=True):
             kept = [s for i, s in enumerate(steps, start=1) if i not in left_out]
-            runs.append(_Run(kept, task.init, frozenset(mu), task.goal, task.goal_neg, task.fact_index,
-                             task.static_predicates, task.static_true))  # fmt: skip
+            runs.append(_Run(kept, task.init, frozenset(mu), task.goal, task.goal_neg, task.fact_index, trace.problem,
+                             trace.cost, task.static_predicates, task.static_true))  # fmt: skip
     return runs
 
 
@@ -226,6 +241,21 @@ def _atoms(domain: Domain, op: Operator, new: dict, constants: bool = True) -> l
         choices = [[t for t, types in terms if domain.types.fits(types, arg.types)] for arg in pred.parameters]
         result += [Atom(name, args) for args in product(*choices)]
     return result
+
+
+def _optimal(domain: Domain, runs: list[_Run]) -> bool:
+    """C3 in `domain` for every run: no plan cheaper than the trace (proved within ANALOGY_SECONDS each;
+    strict, so it also holds under --slack)."""
+    from concretize.planning.backends import BuiltinPlanner, Instance
+    from concretize.planning.outcome import Budget, Status
+
+    planner = BuiltinPlanner()
+    for run in runs:
+        problem = run.problem.with_init(run.problem.init | run.new_init)
+        outcome = planner.solve(Instance(domain, problem), bound=run.cost, budget=Budget.within(ANALOGY_SECONDS))
+        if outcome.status != Status.NONE:
+            return False
+    return True
 
 
 def _contexts(domain: Domain, runs: list[_Run], new: dict, occurring: set[str]) -> list[tuple[str, Part, Atom]]:

@@ -1,0 +1,67 @@
+"""Analogues (learning/analogy.py): an action no trace shows, read through a shown one with the same M~ lists."""
+
+from __future__ import annotations
+
+from concretize.api import learn, robust_plan
+from concretize.evaluation.configs import configuration, instances
+from concretize.learning.analogy import analogues
+from concretize.planning.backends import BuiltinPlanner
+from concretize.robust.bets import UNDEMONSTRATED
+from concretize.strips.pddl_io import parse_domain_text
+from concretize.traces.judge import evaluate_plan
+from concretize.traces.projection import project_problem
+from concretize.traces.teacher import teacher_traces
+
+PLANNER = BuiltinPlanner()
+
+# Three carts: `push` and `shove` are the same action in every list under the renaming ?c -> ?d,
+# ?x -> ?y (their types differ); `lift` has the same lists but an equality more; `pull` moves the
+# other way round, so its lists differ.
+CARTS = """(define (domain carts) (:requirements :strips :typing :equality)
+  (:types cart dolly - vehicle spot)
+  (:predicates (at ?v - vehicle ?s - spot) (free ?s - spot))
+  (:action push :parameters (?c - cart ?x - spot ?z - spot) :precondition (and (at ?c ?x) (free ?z))
+     :effect (and (at ?c ?z) (not (at ?c ?x)) (free ?x) (not (free ?z))))
+  (:action shove :parameters (?z - spot ?d - dolly ?y - spot) :precondition (and (free ?z) (at ?d ?y))
+     :effect (and (not (free ?z)) (at ?d ?z) (not (at ?d ?y)) (free ?y)))
+  (:action lift :parameters (?d - dolly ?y - spot ?z - spot) :precondition (and (at ?d ?y) (free ?z)
+     (not (= ?y ?z))) :effect (and (at ?d ?z) (not (at ?d ?y)) (free ?y) (not (free ?z))))
+  (:action pull :parameters (?d - dolly ?y - spot ?z - spot) :precondition (and (at ?d ?z) (free ?y))
+     :effect (and (at ?d ?z) (not (at ?d ?y)) (free ?y) (not (free ?z)))))"""
+
+
+def test_analogues_are_renamings_of_the_lists():
+    domain = parse_domain_text(CARTS)
+    [found] = analogues(domain, {"push"})
+    assert (found.operator, found.source) == ("shove", "push")
+    assert dict(found.renaming) == {"?c": "?d", "?x": "?y", "?z": "?z"}
+    assert analogues(domain, {"push", "shove", "lift", "pull"}) == []
+    assert [a.operator for a in analogues(domain, {"lift"})] == []  # an equality more: no match either way
+
+
+def test_truck_only_logistics_learns_what_airplanes_do():
+    # The traces drive only trucks. The candidate with (pred_1 ?pkg ?truck) says nothing about
+    # airplanes; its completion reads load-airplane through load-truck, widening ?truck to vehicle,
+    # so a plan can no longer unload a package from an airplane it was never loaded into.
+    config = configuration("logistics-in-truck")
+    problems = instances(config, PLANNER)
+    removed = frozenset(config.removed)
+    incomplete, traces = teacher_traces(config.complete, removed, problems.traces, PLANNER)
+    result = learn(incomplete, traces, config.settings("ss", time_limit=60))
+    binary = next(c for c in result.candidates if c.new_predicates[0].arity == 2)
+    assert [str(e) for e in binary.unobserved] == [
+        "del(unload-truck): (pred_1 ?pkg ?truck)",
+        "add(load-airplane): (pred_1 ?pkg ?airplane)",
+        "pre(unload-airplane): (pred_1 ?pkg ?airplane)",
+        "del(unload-airplane): (pred_1 ?pkg ?airplane)",
+    ]
+    assert [p.types for p in binary.safe.predicate("pred_1").parameters] == [("package",), ("vehicle",)]
+    test = dict(problems.tests)["test03"]
+    projected = project_problem(test, removed)
+    paper = robust_plan(result, projected, caution=0)
+    assert [op for op, _ in paper.plan.steps] == ["unload-airplane"]  # the package teleports
+    assert not evaluate_plan(config.complete, test, paper.plan, PLANNER).success_ge
+    assert any(b.kind == UNDEMONSTRATED for b in paper.bets)
+    safe = robust_plan(result, projected)
+    assert safe.probability == 1.0 and safe.cost == 4
+    assert evaluate_plan(config.complete, test, safe.plan, PLANNER).success_ge
