@@ -14,9 +14,9 @@ from concretize.traces.teacher import teacher_traces
 
 PLANNER = BuiltinPlanner()
 
-# Three carts: `push` and `shove` are the same action in every list under the renaming ?c -> ?d,
-# ?x -> ?y (their types differ); `lift` has the same lists but an equality more; `pull` moves the
-# other way round, so its lists differ.
+# Carts: `push` and `shove` are the same action in every list under the renaming ?c -> ?d,
+# ?x -> ?y (their types differ); `lift` has the same lists but an equality more; `pull`'s lists
+# differ from all of them.
 CARTS = """(define (domain carts) (:requirements :strips :typing :equality)
   (:types cart dolly - vehicle spot)
   (:predicates (at ?v - vehicle ?s - spot) (free ?s - spot))
@@ -32,11 +32,39 @@ CARTS = """(define (domain carts) (:requirements :strips :typing :equality)
 
 def test_analogues_are_renamings_of_the_lists():
     domain = parse_domain_text(CARTS)
-    [found] = analogues(domain, {"push"})
-    assert (found.operator, found.source) == ("shove", "push")
-    assert dict(found.renaming) == {"?c": "?d", "?x": "?y", "?z": "?z"}
+    found = {a.operator: a for a in analogues(domain, {"push"})}
+    assert sorted(found) == ["lift", "shove"]  # pull: its lists differ
+    assert (found["shove"].source, found["shove"].inverse) == ("push", False)
+    assert dict(found["shove"].renaming) == {"?c": "?d", "?x": "?y", "?z": "?z"}
+    # lift has an equality more, so it is not push again; but it moves a vehicle back: an inverse.
+    assert (found["lift"].inverse, dict(found["lift"].renaming)) == (True, {"?c": "?d", "?x": "?z", "?z": "?y"})
     assert analogues(domain, {"push", "shove", "lift", "pull"}) == []
-    assert [a.operator for a in analogues(domain, {"lift"})] == []  # an equality more: no match either way
+    assert all(a.inverse for a in analogues(domain, {"lift"}))  # nothing repeats lift's lists with its equality
+
+
+# `drop` undoes `grab` (adds what it deletes, deletes what it adds, applies right after it);
+# `toss` adds the same but also needs the place to be clean, which `grab` does not leave behind.
+HANDS = """(define (domain hands) (:requirements :strips)
+  (:predicates (at ?o ?p) (here ?p) (empty) (clean ?p))
+  (:action grab :parameters (?o ?p) :precondition (and (at ?o ?p) (here ?p) (empty))
+     :effect (and (not (at ?o ?p)) (not (empty))))
+  (:action drop :parameters (?p ?o) :precondition (and (here ?p)) :effect (and (at ?o ?p) (empty)))
+  (:action toss :parameters (?o ?p) :precondition (and (here ?p) (clean ?p)) :effect (and (at ?o ?p) (empty))))"""
+
+
+def test_an_inverse_needs_and_ends_what_its_source_makes():
+    domain = parse_domain_text(HANDS)
+    [drop] = analogues(domain, {"grab"})
+    assert (drop.operator, drop.source, drop.inverse) == ("drop", "grab", True)
+    assert dict(drop.renaming) == {"?o": "?o", "?p": "?p"}
+    held = parse_domain_text(HANDS.replace("(clean ?p))", "(clean ?p) (held ?o))", 1).replace(
+        ":effect (and (not (at ?o ?p)) (not (empty))))", ":effect (and (not (at ?o ?p)) (not (empty)) (held ?o)))"))
+    edits, widened = drop.edits(held, {"held": held.predicate("held")})
+    assert [(op, part.label, str(atom)) for op, part, atom in edits] == [
+        ("drop", "pre", "(held ?o)"),
+        ("drop", "del", "(held ?o)"),
+    ]
+    assert widened == {}
 
 
 def test_truck_only_logistics_learns_what_airplanes_do():

@@ -27,7 +27,8 @@ every precondition that held whenever an action was observed):
    sandwich on a tray only once it existed, `(not (notexist ?s))`.
 5. analogues (learning/analogy.py): an operator no run shows, with the same lists in M~
    as a shown one under a renaming of the parameters, takes the shown one's edits on the
-   new predicates (argument types widened where they must), kept only if C3 is proved
+   new predicates (argument types widened where they must; an operator that undoes a shown
+   one needs and ends what it makes), kept only if C3 is proved
    again for every run (the adds could open a cheaper plan). Computed before 4.
 
 Why the completion still passes C1-C3 on those runs: every step stays applicable (the
