@@ -44,7 +44,11 @@ class AtMostOne:
 
     @classmethod
     def from_json(cls, entry: dict) -> AtMostOne:
-        return cls(entry["predicate"], entry["per"])
+        """Raises TypeError unless `predicate` is a name and `per` an argument position or null."""
+        predicate, per = entry["predicate"], entry["per"]
+        if not isinstance(predicate, str) or not (per is None or (isinstance(per, int) and not isinstance(per, bool))):
+            raise TypeError("an invariant needs a predicate name and an argument position or null")
+        return cls(predicate, per)
 
 
 @dataclass(frozen=True, order=True)
