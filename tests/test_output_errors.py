@@ -67,7 +67,7 @@ CASES = [
     ("solve --out", "/dev/full", "/dev/full: cannot write: No space left on device"),
     ("bench --results", "/dev/full", "is not a regular file; --results must be a file that a later run can read back"),
     ("learn", "an empty path", "concretize: error: an output path is empty"),
-    ("learn", "/proc", "cannot create its directory"),
+    ("learn", "/proc", "lies in /proc, where concretize creates no files"),
 ]  # fmt: skip
 
 

@@ -98,6 +98,10 @@ class InputWarning(UserWarning):
     """Input read as planners read it rather than refused: what was assumed, `FILE:LINE: ...`."""
 
 
+class OutputWarning(InputWarning):
+    """An output written otherwise than whole by rename (a mount point), or that loses its other hard links."""
+
+
 def warn_input(message: str, file: str | None = None, line: int | None = None) -> None:
     """Warn of an assumption made on reading `file` (at `line`); the command line prints it as
     `concretize: warning: FILE:LINE: message`, once per message."""

@@ -5,16 +5,28 @@ when the work is done:
 
 - Preparing checks the path: it is not an input and does not lie inside an input
   directory (nor, for a directory, contain an input), it is not a directory where a file
-  is expected nor a file where a directory is, its parent can be created and written, and
-  its file system has space left. It then takes the output's lock, `.NAME.lock` beside it:
-  an advisory `flock` that the kernel releases when the process ends, even by kill -9.
+  is expected nor a file where a directory is, it is not a new file in /dev, /proc or /sys,
+  its parent can be created and written, and its file system has space left. It then takes
+  the output's locks: `.NAME.lock` beside it and, when NAME exists, NAME itself (so that a
+  hard link or a bind mount of it, another name of the same file, is locked too), both
+  advisory `flock`s that the kernel releases when the process ends, even by kill -9.
   A second run writing the same output stops at once with an error instead of mixing
-  its result with the first one's.
+  its result with the first one's. Holding the lock, it removes what killed writes of NAME
+  left behind.
 - Writing puts the result in a temporary sibling, `.NAME.tmp-PID-N`, forces it to disk
   and renames it into place: a file by rename(2), a directory by exchanging it with the
   old one (Linux `renameat2(RENAME_EXCHANGE)`). At every instant NAME is the old complete
-  result or the new complete one. A kill leaves at most hidden `.NAME.*` siblings behind,
-  which the next write of NAME removes.
+  result or the new complete one. A replaced file keeps its mode (a 0600 plan stays 0600)
+  and, where allowed, its owner; a file with other hard links is replaced by a new file
+  (rename cannot keep them; a warning says that the other names keep the old content).
+- A mount point (a tmpfs, a bind mount as `docker -v` makes) cannot be renamed: such a
+  directory is written inside, each file by rename from a staging directory within it,
+  so that every file is whole, but the directory is not swapped at once (a warning says
+  so, and a marker records the write until it is done); such a file is rewritten in place.
+- Results made of several outputs (a plan and its report, a picture's PNG and GIF, `run`'s
+  candidates and plan) are *committed* together: every part is staged, a journal naming
+  the parts is written beside each, then the parts are renamed. A kill among the renames is
+  finished (rolled forward) by the next run that prepares any of the parts.
 
 An output directory carries `.concretize.json`: the command that wrote it and the SHA-256
 of each of its files. A non-empty directory without it, or holding a file it does not list
@@ -39,16 +51,19 @@ import shutil
 import signal
 import stat
 import sys
+import warnings
 from collections.abc import Iterable, Mapping
 from functools import cache
 from pathlib import Path
 
 from concretize import __version__
-from concretize.errors import OutputError
+from concretize.errors import OutputError, OutputWarning
 
 MARKER = ".concretize.json"
 MIN_FREE_BYTES = 1 << 20  # an output's file system needs at least this much space when it is prepared
 KILL_AT = "CONCRETIZE_TEST_KILL_AT"
+PSEUDO = (Path("/dev"), Path("/proc"), Path("/sys"))  # where a new output file is never created
+BUSY = (errno.EBUSY, errno.EXDEV)  # what rename(2) says of a mount point
 
 Data = str | bytes
 PathLike = str | os.PathLike
@@ -57,10 +72,20 @@ _step_counter = itertools.count(1)
 _held: set[_Output] = set()
 
 
+def kill_at() -> int | None:
+    """The step `CONCRETIZE_TEST_KILL_AT` names, or None; an error for a value that is not a step number."""
+    at = os.environ.get(KILL_AT, "").strip()
+    if not at:
+        return None
+    if not (at.isascii() and at.isdigit()):
+        raise OutputError(f"{KILL_AT} must be a step number (a whole number), got {at!r}")
+    return int(at)
+
+
 def _step() -> None:
     """A point between two file-system operations of a write (the kill tests stop the process here)."""
     at = os.environ.get(KILL_AT)
-    if at and next(_step_counter) == int(at):
+    if at and next(_step_counter) == kill_at():
         os.kill(os.getpid(), signal.SIGKILL)
 
 
@@ -80,41 +105,72 @@ def release_all() -> None:
 
 
 class _Output:
-    """A prepared output: its checked, resolved path and its lock."""
+    """A prepared output: its checked, resolved path, its locks and, once staged, its new content."""
 
     def __init__(self, path: PathLike, inputs: Iterable[PathLike], directory: bool) -> None:
         self.shown = os.fspath(path)
         if not self.shown:
             raise OutputError("an output path is empty")
+        if "\0" in self.shown:
+            raise OutputError(f"the output path {self.shown!r} holds a NUL character, which no file name can")
+        kill_at()  # a bad value is an error now, not after the work
         self._lock: tuple[int, Path] | None = None
+        self._identity: int | None = None  # the fd of NAME itself, flocked
+        self.staged: Path | None = None
+        self.ready = False  # staged (or, for a device or a mount point, its data held) and not yet in place
+        self.deferred = False
+        self.inside = False  # a mount point: written inside, file by file
         self.special = not directory and _is_special(path)
         if self.special:  # a device or a pipe (/dev/stdout, /dev/full): written directly, nothing to lock
             self.path = Path(path)
             return
         self.path = Path(os.path.realpath(path))
         _check_place(self.path, self.shown, inputs, directory)
+        if os.path.islink(path) and not os.path.isdir(self.path.parent):
+            raise OutputError(f"is a dangling symbolic link to {self.path}, whose directory does not exist", self.shown)
         _make_parent(self.path, self.shown)
+        _check_space(self.path.parent, self.shown)
         self._lock = _lock(self.path, self.shown)
         _held.add(self)
         try:
+            self._identity = _lock_identity(self.path, self.shown)
+            _recover(self.path)
             _remove_leftovers(self.path)
-            _check_space(self.path.parent, self.shown)
+            self.inside = _is_mount_point(self.path)
         except BaseException:
             self.release()
             raise
 
     def release(self) -> None:
-        """Give up the output (its lock); idempotent."""
+        """Give up the output (its locks, and a staged result not committed); idempotent."""
+        self.ready = False
+        if self.staged is not None:
+            staged, self.staged = self.staged, None
+            _remove(staged)
+        if self._identity is not None:
+            fd, self._identity = self._identity, None
+            os.close(fd)
         if self._lock is not None:
             lock, self._lock = self._lock, None
             _unlock(*lock)
         _held.discard(self)
+
+    def defer(self) -> _Output:
+        """Make `write` only stage the result: `commit(..., deferred=True)` puts it in place with others."""
+        self.deferred = True
+        return self
 
     def _temp(self) -> Path:
         return self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}-{next(_temp_counter)}")
 
     def _fail(self, exc: OSError) -> OutputError:
         return OutputError(f"cannot write: {exc.strerror or exc}", file=self.shown)
+
+    def _install(self) -> None:
+        raise NotImplementedError
+
+    def _journal_entry(self) -> dict:
+        raise NotImplementedError
 
 
 _temp_counter = itertools.count(1)
@@ -125,30 +181,66 @@ class OutputFile(_Output):
 
     def __init__(self, path: PathLike, inputs: Iterable[PathLike] = ()) -> None:
         super().__init__(path, inputs, directory=False)
+        self._data = b""
+        if self.inside:
+            _warn(f"{self.shown}: is a mount point (a bind-mounted file), which cannot be replaced by rename: "
+                  "it is rewritten in place, not atomically")  # fmt: skip
 
     def write(self, data: Data) -> Path:
-        """Replace the file with `data`, atomically; releases the output. Returns the path as given."""
-        data = _bytes(data)
-        temp = None
-        try:
-            if self.special:
-                with open(self.path, "wb") as f:
-                    f.write(data)
-                return Path(self.shown)
-            temp = self._temp()
-            _write_new(temp, data)
-            _step()
-            os.replace(temp, self.path)
-            temp = None
-            _step()
-            _fsync_dir(self.path.parent)
-        except OSError as exc:
-            raise self._fail(exc) from None
-        finally:
-            if temp is not None:
-                _remove(temp)
-            self.release()
+        """Replace the file with `data`, atomically; releases the output. Returns the path as given.
+
+        A deferred output is only staged (see `defer`)."""
+        self.stage(data)
+        if not self.deferred:
+            commit(self)
         return Path(self.shown)
+
+    def stage(self, data: Data) -> None:
+        """Write `data` to the temporary sibling, on disk, with the mode of the file it replaces."""
+        self._data = _bytes(data)
+        self.ready = True
+        if self.special or self.inside:
+            self.staged = None
+            return
+        links = _links(self.path)
+        if links > 1:  # appending keeps them (the results file); a replacement cannot
+            _warn(f"{self.shown}: has {links - 1} other hard link(s); it is replaced by a new file with its mode, "
+                  "and the other names keep the old content")  # fmt: skip
+        temp = self._temp()
+        try:
+            _write_new(temp, self._data, _mode_of(self.path))
+        except OSError as exc:
+            _remove(temp)
+            self.release()
+            raise self._fail(exc) from None
+        if self.staged is not None:
+            _remove(self.staged)
+        self.staged = temp
+        self.ready = True
+        _step()
+
+    def _install(self) -> None:
+        if self.special:
+            with open(self.path, "wb") as f:
+                f.write(self._data)
+            return
+        if self.staged is not None:
+            try:
+                os.replace(self.staged, self.path)
+                self.staged = None
+                _step()
+                _fsync_dir(self.path.parent)
+                return
+            except OSError as exc:
+                if exc.errno not in BUSY:
+                    raise
+            _remove(self.staged)
+            self.staged = None
+            _warn(f"{self.shown}: cannot be replaced by rename (a mount point): rewritten in place, not atomically")
+        _rewrite_in_place(self.path, self._data)
+
+    def _journal_entry(self) -> dict:
+        return {"kind": "file", "staged": os.fspath(self.staged), "target": os.fspath(self.path)}
 
     def append(self, data: Data) -> None:
         """Append `data` and force it to disk (the output stays prepared)."""
@@ -183,57 +275,197 @@ class OutputDir(_Output):
         except BaseException:
             self.release()
             raise
+        if self.inside:
+            _warn(f"{self.shown}: is a mount point, which cannot be swapped whole: its files are replaced one by "
+                  "one, each atomically (a kill leaves it marked incomplete)")  # fmt: skip
 
     def write(self, files: Mapping[str, Data], record: Mapping | None = None) -> Path:
         """Replace the directory with exactly `files` (flat names) and the marker; returns the path as given.
 
         `record`: more entries of the marker, what the command wants later commands to know
-        (`read_marker` returns them). Releases the output."""
-        staging = self._temp()
-        old: Path | None = None
+        (`read_marker` returns them). Releases the output (a deferred output is only staged)."""
+        self.stage(files, record)
+        if not self.deferred:
+            commit(self)
+        return Path(self.shown)
+
+    def stage(self, files: Mapping[str, Data], record: Mapping | None = None) -> None:
+        """Build the new directory in a staging directory (inside the output when it is a mount point)."""
+        staging = self.path / f".{self.path.name}.tmp-{os.getpid()}-{next(_temp_counter)}" if self.inside else None
+        staging = staging or self._temp()
         try:
-            os.mkdir(staging)
+            os.mkdir(staging, 0o700)
             _step()
+            modes = _modes_in(self.path)
             digests = {}
             for name, data in files.items():
                 if name != Path(name).name or name.startswith(".") or name in ("", MARKER):
                     raise ValueError(f"not a plain file name: {name!r}")
                 data = _bytes(data)
-                _write_new(staging / name, data)
+                _write_new(staging / name, data, modes.get(name))
                 digests[name] = sha256(data)
                 _step()
             marker = {**(record or {}), "written_by": f"concretize {self.command}", "version": __version__}
             marker["sha256"] = digests
-            _write_new(staging / MARKER, json.dumps(marker, indent=2, sort_keys=True).encode() + b"\n")
+            _write_new(staging / MARKER, json.dumps(marker, indent=2, sort_keys=True).encode() + b"\n", None)
+            os.chmod(staging, _mode_of(self.path, directory=True) or _default_mode(0o777))
             _fsync_dir(staging)
             _step()
-            self._still_as_found(staging)
-            old = _swap_in(staging, self.path)
-            _step()
-            _fsync_dir(self.path.parent)
-            if old is not None:
-                _remove(old)
-                old = None
-                _step()
-        except OSError as exc:
-            raise self._fail(exc) from None
-        finally:
-            for leftover in (staging, old):
-                if leftover is not None and leftover.exists():
-                    _remove(leftover)
+        except BaseException as exc:
+            _remove(staging)
             self.release()
-        return Path(self.shown)
+            if isinstance(exc, OSError):
+                raise self._fail(exc) from None
+            raise
+        if self.staged is not None:
+            _remove(self.staged)
+        self.staged = staging
+        self.ready = True
+
+    def _install(self) -> None:
+        staging = self.staged
+        assert staging is not None
+        self._still_as_found(staging)
+        if self.inside:
+            self._install_inside(staging)
+            return
+        try:
+            old = _swap_in(staging, self.path)
+        except OSError as exc:
+            if exc.errno not in BUSY:
+                raise
+            _warn(f"{self.shown}: cannot be swapped whole (a mount point): its files are replaced one by one, "
+                  "each atomically")  # fmt: skip
+            self._move_inside(staging)
+            return
+        self.staged = old  # the old result, now at the staging path: removed below (or by release)
+        _step()
+        _fsync_dir(self.path.parent)
+        if old is not None:
+            _remove(old)
+            _step()
+        self.staged = None
+
+    def _move_inside(self, staging: Path) -> None:
+        """The mount point found only by its rename: stage again inside it, then install file by file."""
+        inner = self.path / f".{self.path.name}.tmp-{os.getpid()}-{next(_temp_counter)}"
+        shutil.copytree(staging, inner, copy_function=shutil.copy2)
+        _remove(staging)
+        self.staged = inner
+        self._install_inside(inner)
+
+    def _install_inside(self, staging: Path) -> None:
+        """Each file renamed from `staging` (inside the output) over its old self; the old files not in the
+        new result removed; the marker last. Until then the marker is the union of old and new, marked
+        incomplete (so that a kill leaves a directory concretize still knows as its own)."""
+        new = json.loads((staging / MARKER).read_text(encoding="utf-8"))
+        old = read_marker(self.path)
+        interim = {**new, "incomplete": True, "replacing": {**old.get("replacing", {}), **old.get("sha256", {})}}
+        _write_new(staging / ".interim", json.dumps(interim, indent=2, sort_keys=True).encode() + b"\n", None)
+        os.rename(staging / ".interim", self.path / MARKER)
+        _step()
+        for name in new["sha256"]:
+            os.rename(staging / name, self.path / name)
+            _step()
+        for name in set(old.get("sha256", {})) | set(old.get("replacing", {})):
+            if name not in new["sha256"]:
+                _remove(self.path / name)
+        os.rename(staging / MARKER, self.path / MARKER)
+        _step()
+        os.rmdir(staging)
+        self.staged = None
+        _fsync_dir(self.path)
+
+    def _journal_entry(self) -> dict:
+        digest = sha256((self.staged / MARKER).read_bytes())
+        return {"kind": "dir", "staged": os.fspath(self.staged), "target": os.fspath(self.path), "marker": digest}
 
     def _still_as_found(self, staging: Path) -> None:
         """The directory changed while the work ran (a file of someone else's appeared): keep both, say where."""
-        kind, detail = _inspect(self.path, self.shown)
+        kind, detail = _inspect(self.path, self.shown, ignore=staging.name)
         if kind == "foreign":
             kept = self.path.with_name(f"{self.path.name}.new-{os.getpid()}")
-            os.rename(staging, kept)
+            if self.inside:
+                shutil.copytree(staging, kept)
+                _remove(staging)
+            else:
+                os.rename(staging, kept)
+            self.staged = None
             raise OutputError(
                 f"changed while concretize ran and now {detail}; it is left as it is, and the new result is in {kept}",
                 file=self.shown,
             )
+
+
+def commit(*outputs: _Output, deferred: bool = False) -> None:
+    """Put the staged results of `outputs` in place as one unit, and release them.
+
+    Deferred outputs are left staged unless `deferred` is set (their owner commits them).
+    With several parts, a journal beside each part names them all before the first rename,
+    so that a kill among the renames is finished by the next run that prepares one of them."""
+    parts = [o for o in outputs if o.ready and (deferred or not o.deferred)]
+    if not parts:
+        return
+    journals: list[Path] = []
+    installed = 0
+    try:
+        atomic = [o for o in parts if o.staged is not None and not o.inside]
+        if len(atomic) > 1:
+            text = json.dumps({"unit": [o._journal_entry() for o in atomic]}, indent=1).encode() + b"\n"
+            for o in atomic:
+                journal = o.path.with_name(f".{o.path.name}.unit")
+                journals.append(journal)
+                _write_new(journal, text, None, replace=True)
+            for journal in journals:
+                _fsync_dir(journal.parent)
+            _step()
+        for o in atomic + [o for o in parts if o not in atomic]:
+            try:
+                o._install()
+            except OSError as exc:
+                raise o._fail(exc) from None
+            installed += 1
+        for journal in journals:
+            _remove(journal)
+    except BaseException:
+        if installed and journals:  # some parts are in place: the rest stays staged for the next run to finish
+            for o in parts:
+                o.staged = None
+        else:
+            for journal in journals:
+                _remove(journal)
+        raise
+    finally:
+        for o in parts:
+            o.deferred = False
+            o.release()
+
+
+def _recover(path: Path) -> None:
+    """Finish the unit a killed run left half-renamed (its journal beside `path`): roll it forward."""
+    journal = path.with_name(f".{path.name}.unit")
+    try:
+        entries = json.loads(journal.read_text(encoding="utf-8"))["unit"]
+    except FileNotFoundError:
+        return
+    except (OSError, ValueError, KeyError, TypeError):
+        entries = []  # torn before any rename: nothing to finish
+    for entry in entries if isinstance(entries, list) else []:
+        with contextlib.suppress(OSError, KeyError, TypeError, ValueError):
+            staged, target = Path(entry["staged"]), Path(entry["target"])
+            if entry["kind"] == "file" and staged.is_file():
+                os.replace(staged, target)
+            elif entry["kind"] == "dir" and staged.is_dir():
+                marker = target / MARKER
+                done = marker.is_file() and sha256(marker.read_bytes()) == entry["marker"]
+                if not done and sha256((staged / MARKER).read_bytes()) == entry["marker"]:
+                    old = _swap_in(staged, target)
+                    if old is not None:
+                        _remove(old)
+            other = target.with_name(f".{target.name}.unit")
+            if other != journal:
+                _remove(other)
+    _remove(journal)
 
 
 def read_marker(directory: PathLike) -> dict:
@@ -243,6 +475,11 @@ def read_marker(directory: PathLike) -> dict:
     except (OSError, ValueError):
         return {}
     return marker if isinstance(marker, dict) else {}
+
+
+def incomplete(directory: PathLike) -> bool:
+    """Whether the directory is a result written inside a mount point whose write was stopped half-way."""
+    return read_marker(directory).get("incomplete") is True
 
 
 def prepare_file(path: PathLike | OutputFile, inputs: Iterable[PathLike] = ()) -> OutputFile:
@@ -257,11 +494,21 @@ def prepare_dir(
     return path if isinstance(path, OutputDir) else OutputDir(path, command, inputs, force)
 
 
+def write_scratch(path: PathLike, data: Data) -> None:
+    """Write a file of a private scratch directory (a planner's input): no checks, no lock, no rename."""
+    with open(path, "wb") as f:
+        f.write(_bytes(data))
+
+
+def _warn(message: str) -> None:
+    warnings.warn(OutputWarning(message), stacklevel=3)
+
+
 # --- checks --------------------------------------------------------------------------------
 
 
 def _check_place(path: Path, shown: str, inputs: Iterable[PathLike], directory: bool) -> None:
-    """Not an input, not inside an input directory, and of the right kind if it exists."""
+    """Not an input, not inside an input directory, of the right kind if it exists, not new in /dev."""
     for given in inputs:
         if given is None:
             continue
@@ -280,6 +527,12 @@ def _check_place(path: Path, shown: str, inputs: Iterable[PathLike], directory: 
         raise OutputError("is a file; expected the path of a directory to write", file=shown)
     if not directory and path.is_dir():
         raise OutputError("is a directory; expected the path of a file to write", file=shown)
+    pseudo = next((p for p in PSEUDO if p in path.parents or p == path), None)
+    if pseudo is not None:
+        raise OutputError(
+            f"lies in {pseudo}, where concretize creates no files (an existing device is written to as it is)",
+            file=shown,
+        )
 
 
 def _make_parent(path: Path, shown: str) -> None:
@@ -302,12 +555,12 @@ def _check_space(directory: Path, shown: str) -> None:
         raise OutputError(f"no space left on its file system ({free} bytes free in {directory})", file=shown)
 
 
-def _inspect(directory: Path, shown: str) -> tuple[str, str]:
+def _inspect(directory: Path, shown: str, ignore: str = "") -> tuple[str, str]:
     """("empty", ""), ("ours", the command that wrote it) or ("foreign", why it is not ours)."""
     if not directory.exists():
         return "empty", ""
     try:
-        names = sorted(p.name for p in directory.iterdir())
+        names = sorted(p.name for p in directory.iterdir() if p.name != ignore)
     except OSError as exc:
         raise OutputError(f"cannot read the directory: {exc.strerror}", file=shown) from None
     if not names:
@@ -315,7 +568,8 @@ def _inspect(directory: Path, shown: str) -> tuple[str, str]:
     try:
         marker = json.loads((directory / MARKER).read_text(encoding="utf-8"))
         digests, command = marker["sha256"], marker["written_by"]
-        if not (isinstance(digests, dict) and isinstance(command, str)):
+        replacing = marker.get("replacing", {})
+        if not (isinstance(digests, dict) and isinstance(command, str) and isinstance(replacing, dict)):
             raise TypeError
     except (OSError, ValueError, KeyError, TypeError):
         return "foreign", "was not written by concretize (it has no valid .concretize.json)"
@@ -323,15 +577,37 @@ def _inspect(directory: Path, shown: str) -> tuple[str, str]:
         if name == MARKER:
             continue
         p = directory / name
-        if name not in digests or p.is_symlink() or not p.is_file():
+        if (name not in digests and name not in replacing) or p.is_symlink() or not p.is_file():
             return "foreign", f"holds {name}, which concretize did not write there"
         try:
-            same = sha256(p.read_bytes()) == digests[name]
+            same = sha256(p.read_bytes()) in (digests.get(name), replacing.get(name))
         except OSError:
             same = False
         if not same:
             return "foreign", f"its {name} changed since concretize wrote it"
     return "ours", command
+
+
+@cache
+def _mount_points() -> frozenset[str]:
+    """The mount points of this process (/proc/self/mountinfo; none where it cannot be read)."""
+    try:
+        text = Path("/proc/self/mountinfo").read_text(encoding="utf-8", errors="surrogateescape")
+    except OSError:
+        return frozenset()
+    points = set()
+    for line in text.splitlines():
+        fields = line.split()
+        if len(fields) > 4:
+            points.add(fields[4].encode("latin-1", "surrogateescape").decode("unicode_escape", "replace"))
+    return frozenset(points)
+
+
+def _is_mount_point(path: Path) -> bool:
+    """Whether `path` is a mount point (rename(2) on it fails with EBUSY)."""
+    if not path.exists():
+        return False
+    return os.path.ismount(path) or os.fspath(path) in _mount_points()
 
 
 # --- file-system steps ---------------------------------------------------------------------
@@ -369,6 +645,42 @@ def _lock(path: Path, shown: str) -> tuple[int, Path]:
     return fd, lock
 
 
+def _lock_identity(path: Path, shown: str) -> int | None:
+    """Flock NAME itself when it exists: the lock of its (device, inode), whatever name reaches it."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISDIR(st.st_mode)):
+        return None
+    for other in _held:
+        if other._identity is not None and other.path != path:
+            with contextlib.suppress(OSError):
+                o = os.fstat(other._identity)
+                if (o.st_dev, o.st_ino) == (st.st_dev, st.st_ino):
+                    raise OutputError(
+                        f"is named twice as an output of this command: it is the same file as {other.shown}",
+                        file=shown,
+                    )
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return None  # unreadable: the lock beside it is all there is
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise OutputError(
+            "another concretize run is writing it under another name (a hard link or a bind mount of it); "
+            "wait for that run or choose another path",
+            file=shown,
+        ) from None
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
 def _unlock(fd: int, lock: Path) -> None:
     with contextlib.suppress(OSError):
         lock.unlink()
@@ -376,12 +688,13 @@ def _unlock(fd: int, lock: Path) -> None:
 
 
 def _remove_leftovers(path: Path) -> None:
-    """The temporary siblings of earlier writes of `path` that were killed (we hold its lock: none is live)."""
+    """The temporary siblings of earlier writes of `path` that were killed, and their staging directories
+    inside it when it is a mount point (we hold its lock: none is live)."""
     prefixes = (f".{path.name}.tmp-", f".{path.name}.old-")
-    try:
-        found = [p for p in path.parent.iterdir() if p.name.startswith(prefixes)]
-    except OSError:
-        return
+    found = []
+    for directory in (path.parent, path):
+        with contextlib.suppress(OSError):
+            found += [p for p in directory.iterdir() if p.name.startswith(prefixes)]
     for p in found:
         _remove(p)
 
@@ -396,12 +709,67 @@ def _remove(path: Path) -> None:
         pass
 
 
-def _write_new(path: Path, data: bytes) -> None:
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
+def _default_mode(full: int) -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return full & ~mask
+
+
+def _mode_of(path: Path, directory: bool = False) -> int | None:
+    """The permission bits of the file (or directory) `path` replaces, None when there is none."""
     try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    kind = stat.S_ISDIR if directory else stat.S_ISREG
+    return stat.S_IMODE(st.st_mode) if kind(st.st_mode) else None
+
+
+def _modes_in(directory: Path) -> dict[str, int]:
+    """The permission bits of the files of an existing output directory, by name."""
+    modes = {}
+    with contextlib.suppress(OSError):
+        for p in directory.iterdir():
+            mode = _mode_of(p)
+            if mode is not None:
+                modes[p.name] = mode
+    return modes
+
+
+def _links(path: Path) -> int:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return 0
+    return st.st_nlink if stat.S_ISREG(st.st_mode) else 0
+
+
+def _write_new(path: Path, data: bytes, mode: int | None, replace: bool = False) -> None:
+    """Create `path` with `data`, on disk; `mode`: its permission bits (None: 0666 less the umask).
+
+    The file is created private (0600) and given its mode only when written: a copy of a
+    0600 file is never readable by others meanwhile."""
+    flags = os.O_WRONLY | os.O_CREAT | getattr(os, "O_CLOEXEC", 0) | (os.O_TRUNC if replace else os.O_EXCL)
+    fd = os.open(path, flags, 0o666 if mode is None else 0o600)
+    try:
+        if mode is not None:
+            os.fchmod(fd, mode)
         view = memoryview(data)
         while view:
             view = view[os.write(fd, view) :]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _rewrite_in_place(path: Path, data: bytes) -> None:
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+    try:
+        view = memoryview(data)
+        offset = 0
+        while offset < len(data):
+            offset += os.pwrite(fd, view[offset:], offset)
+        os.ftruncate(fd, len(data))
         os.fsync(fd)
     finally:
         os.close(fd)
@@ -462,6 +830,6 @@ def _is_special(path: PathLike) -> bool:
     """Whether `path` is an existing device, pipe or socket (which cannot be renamed over)."""
     try:
         mode = os.stat(path).st_mode
-    except OSError:
+    except (OSError, ValueError):
         return False
     return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import warnings
 from collections.abc import Sequence
 
 from concretize import __version__
-from concretize.errors import EXIT_OK, ConcretizeError, InputWarning, SettingError
+from concretize.errors import EXIT_BAD_INPUT, EXIT_OK, ConcretizeError, InputWarning, SettingError
 
 # Modules that add subcommands, in the order of `concretize --help`: each defines
 # `register(subparsers)`, which adds its parsers with `set_defaults(func=...)`; imports
@@ -54,11 +55,30 @@ _python_show_warning = warnings.showwarning
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the `concretize` script."""
+    """Entry point of the `concretize` script: the standard streams guarded (cli/streams.py), the
+    termination signals turned into Ctrl-C (cli/signals.py), every error one line."""
+    from concretize.cli.streams import guarded, stdout_failure
+
+    with guarded() as (out, _):
+        code = _main(argv)
+        failure = stdout_failure(out)
+        if failure is not None:
+            print(f"concretize: error: {failure}", file=sys.stderr)
+            return EXIT_BAD_INPUT if code == EXIT_OK else code
+        return code
+
+
+def _main(argv: Sequence[str] | None) -> int:
     from concretize.cli.signals import interrupted_exit_code, stop_on_signals
     from concretize.outputs import release_all
 
     warnings.showwarning = _show_warning
+    os.environ["MPLBACKEND"] = "agg"  # the pictures are drawn to files: a user's MPLBACKEND (even a bogus one) is moot
+    argv = sys.argv[1:] if argv is None else list(argv)
+    nul = next((a for a in argv if "\0" in a), None)
+    if nul is not None:
+        print(f"concretize: error: the argument {nul!r} holds a NUL character, which no file name can", file=sys.stderr)
+        return EXIT_BAD_INPUT
     parser = build_parser()
     args = parser.parse_args(argv)
     with stop_on_signals():

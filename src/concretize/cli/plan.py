@@ -80,6 +80,14 @@ def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
     from concretize.robust.planner import report_file
 
     plan = prepare_file(args.out, inputs)
+    if plan.special and not args.report:
+        from concretize.errors import OutputError
+
+        raise OutputError(
+            f"is a device or a pipe, beside which no report can be written ({report_file(args.out)}); "
+            "give --report FILE for the JSON report",
+            file=args.out,
+        )
     return plan, prepare_file(args.report or report_file(args.out), inputs)
 
 

@@ -1,9 +1,15 @@
 """Termination signals behave like Ctrl-C: SIGTERM (timeout, schedulers, kill) and SIGHUP stop a run
 as SIGINT does, so that the partial result is written, marked partial, and the exit code is 128 + the
-signal's number (130, 143, 129)."""
+signal's number (130, 143, 129).
+
+The first signal stops the work; a second one (Ctrl-C twice) is noted and let pass, so that
+the partial result is still written whole; a third stops at once (the outputs keep their
+old content: a write is never half done)."""
 
 from __future__ import annotations
 
+import contextlib
+import os
 import signal
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -14,8 +20,15 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 _received: list[int] = []
 
 
+STOP_AT = 3  # the signal that stops even the writing of the partial result
+
+
 def _interrupt(signum: int, frame) -> None:
     _received.append(signum)
+    if len(_received) == STOP_AT - 1:
+        with contextlib.suppress(OSError):  # os.write: no buffered stream is re-entered from a handler
+            os.write(2, b"concretize: writing the partial result; a third signal stops at once\n")
+        return
     raise Interrupted(signum)
 
 

@@ -14,7 +14,7 @@ from concretize.errors import InputError
 from concretize.evaluation import TEACH
 from concretize.evaluation.foreign import DISPLAY_NAMES
 from concretize.evaluation.results import merge_results, results_files
-from concretize.outputs import Data, prepare_file
+from concretize.outputs import Data, commit, prepare_file
 
 COLUMNS = [
     "Doms", "#T",
@@ -548,7 +548,10 @@ def write_report(results: str | Path | Sequence[str | Path], out: str | Path, wa
     contents = teaching_files(teach, source) if teach else {}
     if records:
         contents.update(_table_files(records, found, source, len(files)))
-    return [target.write(contents[name]) for name, target in zip(names, targets, strict=True)]
+    for name, target in zip(names, targets, strict=True):
+        target.stage(contents[name])
+    commit(*targets)  # the tables and figures of one report replaced as one unit
+    return [Path(t.shown) for t in targets]
 
 
 def _table_files(records: list[dict], found, source: str, files: int = 1) -> dict[str, Data]:

@@ -21,7 +21,7 @@ from pathlib import Path
 from PIL import Image
 
 from concretize.errors import InputError
-from concretize.outputs import OutputFile, prepare_file
+from concretize.outputs import OutputFile, commit, prepare_file
 from concretize.planning.execution import execute, unmet_preconditions
 from concretize.planning.grounding import ground
 from concretize.strips.model import Atom, Domain, Problem
@@ -384,7 +384,7 @@ def render_plan(board: Storyboard, out: str | Path | Pictures) -> list[Path]:
     strip = _stack_vertically(
         [_text_band(text, width, color), _text_band(LEGEND, width, "#555555", 7), _grid(images, columns)]
     )
-    return [png.write(_png(strip)), gif.write(_gif(images))]
+    return _write_pictures(png, gif, _png(strip), _gif(images))
 
 
 def render_comparison(boards: list[Storyboard], out: str | Path | Pictures, title: str) -> list[Path]:
@@ -401,7 +401,15 @@ def render_comparison(boards: list[Storyboard], out: str | Path | Pictures, titl
     for t in range(steps):
         cells = [r[min(t, len(r) - 1)] for r in rows]
         timeline.append(_stack_vertically(cells))
-    return [png.write(_png(_stack_vertically(parts))), gif.write(_gif(timeline))]
+    return _write_pictures(png, gif, _png(_stack_vertically(parts)), _gif(timeline))
+
+
+def _write_pictures(png: OutputFile, gif: OutputFile, png_data: bytes, gif_data: bytes) -> list[Path]:
+    """The PNG and the GIF replaced as one unit (never a new GIF beside an old PNG)."""
+    png.stage(png_data)
+    gif.stage(gif_data)
+    commit(png, gif)
+    return [Path(png.shown), Path(gif.shown)]
 
 
 def run_visual_demo(

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import ClassVar
 
 from concretize.errors import PlannerError
+from concretize.outputs import write_scratch
 from concretize.planning.outcome import UNLIMITED, Budget, PlannerLimit, PlanResult, Status
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
@@ -124,8 +125,9 @@ def translate(domain_file: Path, problem_file: Path, sas_file: Path) -> None:
         task = pddl_parser.open(domain_filename=str(domain_file), problem_filename=str(problem_file))
         normalize.normalize(task)
         sas_task = translate_main.pddl_to_sas(task)
-        with open(sas_file, "w") as out:
-            sas_task.output(out)
+        text = io.StringIO()
+        sas_task.output(text)
+        write_scratch(sas_file, text.getvalue())
 
 
 def problem_text(problem: Problem, domain: Domain) -> str:
@@ -181,8 +183,8 @@ class Engine:
     def _translate(self, domain_text: str, problem_text: str, sas: Path) -> None:
         dom = self.dir / "domain.pddl"
         prob = self.dir / "problem.pddl"
-        dom.write_text(domain_text)
-        prob.write_text(problem_text)
+        write_scratch(dom, domain_text)
+        write_scratch(prob, problem_text)
         try:
             translate(dom, prob, sas)
         except SystemExit as exc:

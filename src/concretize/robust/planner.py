@@ -38,7 +38,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from concretize.errors import InputError, SettingError
-from concretize.outputs import OutputFile, PathLike, prepare_file
+from concretize.outputs import OutputFile, PathLike, commit, prepare_file
 from concretize.planning import heuristics
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.search_problem import SearchProblem, path_to
@@ -167,8 +167,10 @@ class RobustResult:
         """Write the IPC plan and the JSON report (default: PLAN.json), each whole; returns the report's path."""
         plan_out = prepare_file(plan_path)
         report_out = prepare_file(report_path or report_file(plan_out.shown))
-        plan_out.write(plan_to_text(self.plan, self.cost, self.unit_cost))
-        return report_out.write(json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n")
+        plan_out.stage(plan_to_text(self.plan, self.cost, self.unit_cost))
+        report_out.stage(json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n")
+        commit(plan_out, report_out)  # one unit: never a new plan beside an old report
+        return Path(report_out.shown)
 
 
 def report_file(plan_path: str | Path, report_path: str | Path | None = None) -> Path:

@@ -108,6 +108,3 @@ def plan_to_text(plan: Plan, cost: int, unit_cost: bool) -> str:
     kind = "unit cost" if unit_cost else "general cost"
     return "".join(line + "\n" for line in plan.lines()) + f"; cost = {cost} ({kind})\n"
 
-
-def write_plan(path: str | Path, plan: Plan, cost: int, unit_cost: bool) -> None:
-    Path(path).write_text(plan_to_text(plan, cost, unit_cost), encoding="utf-8")
