@@ -318,7 +318,8 @@ def test_cli_generates_a_pool_and_writes_it(tmp_path, capsys):
     assert main([*argv, "--out", str(tmp_path / "pool")]) == 0
     out = capsys.readouterr().out
     assert "ranked 3 problem(s) against 7 candidate(s)" in out
-    assert sorted(p.name for p in (tmp_path / "pool").iterdir()) == ["p01.pddl", "p02.pddl", "p03.pddl"]
+    names = sorted(p.name for p in (tmp_path / "pool").iterdir())
+    assert names == [".concretize.json", "p01.pddl", "p02.pddl", "p03.pddl"]  # written whole, by outputs.py
     parse_problem(tmp_path / "pool" / "p01.pddl", config.complete)  # written for the teacher, in M*
 
 

@@ -49,10 +49,12 @@ class SettingError(InputError):
         super().__init__(f"{setting} {requirement}")
         self.setting = setting
         self.requirement = requirement
+        self.named = False  # whether `as_option` has named the option
 
     def as_option(self, option: str | None = None) -> SettingError:
         """This error naming the command-line option (default: `--` and the setting with dashes)."""
         self.message = f"{option or '--' + self.setting.replace('_', '-')} {self.requirement}"
+        self.named = True
         return self
 
 

@@ -527,6 +527,13 @@ def _check_place(path: Path, shown: str, inputs: Iterable[PathLike], directory: 
         raise OutputError("is a file; expected the path of a directory to write", file=shown)
     if not directory and path.is_dir():
         raise OutputError("is a directory; expected the path of a file to write", file=shown)
+    owner = read_marker(path.parent).get("written_by")
+    if isinstance(owner, str):
+        raise OutputError(
+            f"lies inside {path.parent}, a result of `{owner}` that holds only what that command wrote "
+            "(it could not be read or replaced as such any more); choose a path outside it",
+            file=shown,
+        )
     pseudo = next((p for p in PSEUDO if p in path.parents or p == path), None)
     if pseudo is not None:
         raise OutputError(

@@ -85,7 +85,7 @@ def _main(argv: Sequence[str] | None) -> int:
         try:
             return int(args.func(args) or 0)
         except ConcretizeError as exc:
-            if isinstance(exc, SettingError):
+            if isinstance(exc, SettingError) and not exc.named:
                 exc.as_option()
             print(f"concretize: error: {exc}", file=sys.stderr)
             return exc.exit_code

@@ -60,6 +60,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise InputError(f"--time-limit must be positive, got {args.time_limit:g}")
         chosen = replace(chosen, time_limit=args.time_limit)
     if args.methods:
+        absent = [m for m in args.methods if m not in chosen.methods]
+        if absent:
+            raise InputError(
+                f"--methods {' '.join(absent)}: not a method of suite '{chosen.name}' (its methods: "
+                f"{' '.join(chosen.methods)}); nothing would run"
+            )
         chosen = replace(chosen, methods=tuple(m for m in chosen.methods if m in args.methods))
     if args.only:
         unknown = sorted(set(args.only) - set(chosen.configurations))

@@ -74,11 +74,31 @@ def _worlds(cs, args: argparse.Namespace):
     )
 
 
+def check_plan_options(args: argparse.Namespace, search: bool = True) -> None:
+    """Every world (and, with `search`, robust search) option checked before any work, named as given."""
+    from concretize.errors import SettingError
+    from concretize.robust.planner import check_time_limit
+    from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, check_world_settings
+
+    try:
+        check_world_settings(
+            args.init_completions,
+            DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
+            DEFAULT_SAMPLES if args.samples is None else args.samples,
+            DEFAULT_CAUTION if getattr(args, "caution", None) is None else args.caution,
+        )
+        if search:
+            check_time_limit(args.plan_time_limit)
+    except SettingError as exc:
+        raise exc.as_option(args.plan_time_limit_option if exc.setting == "time_limit" else None) from None
+
+
 def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
-    """The plan file and its report, checked and locked before the work."""
+    """The plan file and its report, checked and locked before the work (the options first)."""
     from concretize.outputs import prepare_file
     from concretize.robust.planner import report_file
 
+    check_plan_options(args)
     plan = prepare_file(args.out, inputs)
     if plan.special and not args.report:
         from concretize.errors import OutputError
@@ -265,6 +285,7 @@ def cmd_compile(args: argparse.Namespace) -> int:
     from concretize.robust.planner import evaluate_steps
     from concretize.strips.plans import read_plan
 
+    check_plan_options(args, search=False)
     out = prepare_dir(args.out, "compile", [args.candidates, args.problem, args.plan], args.force)
     cs = read_candidates(args.candidates)
     ws = _worlds(cs, args)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 from concretize.cli.options import finite_float, planner_option
 
@@ -27,6 +26,9 @@ def cmd_suggest(args: argparse.Namespace) -> int:
         raise InputError("--count, --seed and --out go with --generate (they draw and write the generated problems)")
     if args.caution is not None and not args.settle:
         raise InputError("--caution goes with --settle (the robust plan whose bets are to be settled)")
+    if args.force and not args.out:
+        raise InputError("--force goes with --out (it replaces an earlier `suggest --out` directory)")
+    out = _generated_output(args) if args.out else None  # checked and locked before the ranking
     cs = read_candidates(args.candidates)
     if args.settle:
         return _settle(cs, args)
@@ -47,12 +49,10 @@ def cmd_suggest(args: argparse.Namespace) -> int:
                 time_limit=args.time_limit,
                 planner=args.planner,
             )
-        if args.out:
-            out = Path(args.out)
-            out.mkdir(parents=True, exist_ok=True)
+        if out is not None:
             complete = complete_domain(args.generate)
-            for name, problem, _ in pool:
-                (out / f"{name}.pddl").write_text(problem_to_pddl(problem, complete))
+            out.write({f"{name}.pddl": problem_to_pddl(problem, complete) for name, problem, _ in pool})
+            print(f"wrote {len(pool)} problem(s) to {args.out}")
     else:
         with Ticker(lambda: f"suggest: ranking {len(args.problems)} problems"):
             result = suggest(
@@ -95,6 +95,19 @@ def cmd_suggest(args: argparse.Namespace) -> int:
     elif top is not None:
         print(f"\nno {'scored ' if not result.complete else ''}problem of the pool can tell the candidates apart")
     return code
+
+
+def _generated_output(args: argparse.Namespace):
+    """`--out DIR`: a new directory, or (with --force) one an earlier `suggest --out` wrote."""
+    from concretize.errors import OutputError
+    from concretize.outputs import prepare_dir, read_marker
+
+    out = prepare_dir(args.out, "suggest", [args.candidates], args.force)
+    owner = read_marker(out.path).get("written_by", "concretize suggest")
+    if owner != "concretize suggest":
+        out.release()
+        raise OutputError(f"holds a result of `{owner}`; suggest --out writes a new directory", file=args.out)
+    return out
 
 
 def _settle(cs, args: argparse.Namespace) -> int:
@@ -151,7 +164,12 @@ def register(sub) -> None:
     )
     p.add_argument("--count", type=int, default=None, metavar="N", help="with --generate: how many problems (50)")
     p.add_argument("--seed", type=int, default=None, help="with --generate: the generator's seed (0)")
-    p.add_argument("--out", metavar="DIR", help="with --generate: write the problems (complete, for the teacher) here")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="with --generate: write the problems (complete, for the teacher) to this new directory, whole",
+    )
+    p.add_argument("--force", action="store_true", help="replace the --out directory of an earlier suggest")
     p.add_argument("--top", type=int, default=None, metavar="K", help="show only the K best problems")
     p.add_argument(
         "--settle",

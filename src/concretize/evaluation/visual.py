@@ -69,11 +69,21 @@ class Storyboard:
     violations: int
 
 
+DRAWN = {"in_container": 2, "on_top": 2, "holding": 1, "box_open": 1, "top_free": 1, "clear": 1,
+         "held_from_top": 1, "not_fragile": 1}  # the predicates a frame shows, by their arity  # fmt: skip
+
+
 def storyboard(domain: Domain, problem: Problem, plan: Plan, title: str | None = None) -> Storyboard:
     """Execute `plan` under GE in `domain` and describe every state (plans of at most MAX_STEPS steps)."""
     types = domain.types.names
     if "item" not in types or "box" not in types:
         raise InputError(f"`show` draws packing domains: domain '{domain.name}' needs the types item and box")
+    for name, arity in DRAWN.items():
+        if domain.has_predicate(name) and len(domain.predicate(name).parameters) != arity:
+            raise InputError(
+                f"`show` draws packing domains, where {name} has {arity} argument(s); domain '{domain.name}' "
+                f"declares it with {len(domain.predicate(name).parameters)}"
+            )
     if len(plan) > MAX_STEPS:
         raise InputError(
             f"the plan has {len(plan)} steps; `show` draws plans of at most {MAX_STEPS} steps "

@@ -37,7 +37,7 @@ from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats, Iteration, LearnStats
 from concretize.outputs import OutputDir, PathLike, prepare_dir, sha256
 from concretize.strips.model import Atom, Domain, Part, PredicateDef
-from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text, read_input
 
 MANIFEST = "manifest.json"
 INCOMPLETE = "incomplete.pddl"
@@ -250,12 +250,9 @@ class _Manifest:
         if name not in digests:
             raise self.error(f"records no digest of {name}; write the directory again with `concretize learn`")
         path = self.dir / name
-        try:
-            data = path.read_bytes()
-        except FileNotFoundError:
-            raise InputError("is missing (the manifest names it)", file=str(path)) from None
-        except OSError as exc:
-            raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
+        if not path.exists():
+            raise InputError("is missing (the manifest names it)", file=str(path))
+        data = read_input(path, "a candidate's PDDL file")
         if sha256(data) != digests[name]:
             raise InputError(
                 "does not match the digest in manifest.json: the candidate directory was changed or not "
@@ -324,7 +321,7 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     if not m.path.exists():
         raise InputError("no manifest.json: not a candidate directory written by `concretize learn`", file=str(d))
     try:
-        manifest = json.loads(m.path.read_bytes())
+        manifest = json.loads(read_input(m.path, "a manifest (JSON)"))
     except json.JSONDecodeError as exc:
         raise InputError(f"invalid JSON: {exc.msg}", file=m.file, line=exc.lineno) from None
     except (OSError, UnicodeDecodeError) as exc:

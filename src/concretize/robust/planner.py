@@ -173,6 +173,12 @@ class RobustResult:
         return Path(report_out.shown)
 
 
+def check_time_limit(time_limit: float | None) -> None:
+    """Raise a `SettingError` unless the robust search's time limit is None or positive and finite."""
+    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
+        raise SettingError("time_limit", f"must be positive and finite, got {time_limit:g}")
+
+
 def report_file(plan_path: str | Path, report_path: str | Path | None = None) -> Path:
     """Where the JSON report of a plan goes: `report_path`, or PLAN.json beside the plan."""
     plan_path = Path(plan_path)
@@ -449,8 +455,7 @@ def plan_over_worlds(
     progress: Callable[[dict], None] | None = None,
 ) -> RobustResult:
     """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
-    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
-        raise SettingError("time_limit", f"must be positive and finite, got {time_limit:g}")
+    check_time_limit(time_limit)
     out = search(ws, time_limit, max_expansions, heuristic, progress)
     if out.complete and out.probability == 0:
         raise InputError(

@@ -223,12 +223,7 @@ def build_worlds(
     `caution` is the share of each candidate's weight given to its safe completion (0: the
     paper's worlds, the candidates alone).
     """
-    if completions not in COMPLETIONS:
-        raise SettingError("init_completions", f"must be one of {', '.join(COMPLETIONS)}, got '{completions}'")
-    for name, value in (("max_worlds", max_worlds), ("samples", samples)):
-        if value < 1:
-            raise SettingError(name, f"must be at least 1, got {value}")
-    caution = _fraction(caution)
+    caution = check_world_settings(completions, max_worlds, samples, caution)
     require_candidates(cs)
     task = ground(cs.incomplete, problem)
     # A model of weight 0 has only worlds of probability 0: it changes no plan's value.
@@ -285,6 +280,16 @@ def _limits(task: Task, domain: Domain, invariants) -> list[int]:
                 groups[key] = groups.get(key, 0) | 1 << k
         limits += [g for g in groups.values() if g & (g - 1)]
     return limits
+
+
+def check_world_settings(completions: str, max_worlds: int, samples: int, caution: Fraction | float) -> Fraction:
+    """Raise a `SettingError` for a world setting out of range; returns the caution as a fraction."""
+    if completions not in COMPLETIONS:
+        raise SettingError("init_completions", f"must be one of {', '.join(COMPLETIONS)}, got '{completions}'")
+    for name, value in (("max_worlds", max_worlds), ("samples", samples)):
+        if value < 1:
+            raise SettingError(name, f"must be at least 1, got {value}")
+    return _fraction(caution)
 
 
 def _fraction(caution: Fraction | float) -> Fraction:

@@ -17,7 +17,9 @@ re-reads as the same model.
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
 from contextlib import contextmanager
 from dataclasses import replace
 from functools import cache
@@ -83,24 +85,66 @@ def _terminals() -> dict[str, str]:
     return names
 
 
-MAX_STREAM_BYTES = 64 << 20  # read from a pipe or a device (/dev/zero never ends): at most this much
+MAX_INPUT_BYTES = 64 << 20  # an input file, or what is read from a pipe: at most this much
+
+
+def read_input(source: str | Path, expected: str = "a PDDL file") -> bytes:
+    """The bytes of an input: a regular file, or a pipe that a process writes to (`<(...)`).
+
+    Refused up front, without blocking: a device (/dev/zero, a terminal), a socket, a named
+    pipe that no process writes to, and a file larger than MAX_INPUT_BYTES."""
+    path = Path(source)
+    shown = str(path)
+    if "\0" in shown:
+        raise InputError(f"the path {shown!r} holds a NUL character, which no file name can")
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise InputError("no such file", file=shown) from None
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", file=shown) from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise InputError(f"is a directory, expected {expected}", file=shown)
+        if not (stat.S_ISREG(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
+            raise InputError(f"is a device or a socket, not a file: expected {expected}", file=shown)
+        if st.st_size > MAX_INPUT_BYTES:
+            raise InputError(
+                f"is too large: {st.st_size / (1 << 20):.1f} MiB, more than the {MAX_INPUT_BYTES >> 20} MiB "
+                f"concretize reads as {expected}",
+                file=shown,
+            )
+        chunks, size = [], 0
+        if stat.S_ISFIFO(st.st_mode):
+            try:
+                first = os.read(fd, MAX_INPUT_BYTES + 1)
+            except BlockingIOError:  # a writer, nothing written yet: wait for it
+                first = None
+            if first == b"":
+                raise InputError(f"is a pipe with nothing to read (no process writes to it): expected {expected}",
+                                 file=shown)  # fmt: skip
+            if first:
+                chunks, size = [first], len(first)
+        os.set_blocking(fd, True)
+        while size <= MAX_INPUT_BYTES:
+            chunk = os.read(fd, MAX_INPUT_BYTES + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", file=shown) from None
+    finally:
+        os.close(fd)
+    if size > MAX_INPUT_BYTES:
+        raise InputError(f"is a pipe that gives more than {MAX_INPUT_BYTES >> 20} MiB: expected {expected}", file=shown)
+    return b"".join(chunks)
 
 
 def read_source(source: str | Path, expected: str = "a PDDL file") -> tuple[str, str]:
-    """The text of an input file and its name; a pipe (`<(...)`) is read too, up to MAX_STREAM_BYTES."""
-    path = Path(source)
-    try:
-        with path.open("rb") as f:
-            data = f.read() if path.is_file() else f.read(MAX_STREAM_BYTES + 1)
-    except FileNotFoundError:
-        raise InputError("no such file", file=str(path)) from None
-    except IsADirectoryError:
-        raise InputError(f"is a directory, expected {expected}", file=str(path)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
-    if len(data) > MAX_STREAM_BYTES:
-        raise InputError(f"not a file and more than {MAX_STREAM_BYTES >> 20} MiB: expected {expected}", file=str(path))
-    return data.decode("utf-8", errors="replace"), str(path)
+    """The text of an input file and its name (see `read_input`)."""
+    return read_input(source, expected).decode("utf-8", errors="replace"), str(Path(source))
 
 
 def _strip_comments(text: str) -> str:

@@ -96,11 +96,17 @@ def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple
     if not entries:
         raise InputError("the trace directory is empty (expected domain.pddl, NAME.pddl, NAME.plan)", file=str(d))
     if domain is None:
+        if (d / "domain.pddl").exists() and not (d / "domain.pddl").is_file():
+            raise InputError("is not a regular file: a trace directory holds only files", file=str(d / "domain.pddl"))
         if not (d / "domain.pddl").exists():
             raise InputError("the trace directory has no domain.pddl (the incomplete model)", file=str(d))
         domain = parse_domain(d / "domain.pddl")
     problems = {p.stem: p for p in d.glob("*.pddl") if p.name != "domain.pddl"}
     plans = {p.stem: p for p in d.glob("*.plan")}
+    for p in sorted([*problems.values(), *plans.values()]):
+        if not p.is_file():
+            raise InputError("is not a regular file (a pipe, a device or a directory): a trace directory holds "
+                             "only files", file=str(p))  # fmt: skip
     if not problems and not plans:
         raise InputError("the trace directory holds no traces (NAME.pddl with NAME.plan)", file=str(d))
     for name in sorted(set(plans) - set(problems)):
