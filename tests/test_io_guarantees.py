@@ -330,3 +330,26 @@ def test_a_second_signal_lets_the_partial_result_be_written_a_third_stops():
         signal.raise_signal(signal.SIGTERM)  # Ctrl-C twice: the write goes on
         with pytest.raises(Interrupted):
             signal.raise_signal(signal.SIGINT)
+
+
+@pytest.mark.slow
+def test_run_writes_its_candidates_plan_and_report_as_one_unit(tmp_path):
+    """`run --candidates-out` killed at every step of its writes: after the next run prepares the plan, the
+    candidates, the plan and the report are all the old ones or all new ones (each new one is a new inode)."""
+    argv = ["run", "--traces", TINY, "--problem", TINY / "p1.pddl", "--out", tmp_path / "x.plan",
+            "--candidates-out", tmp_path / "cand", "--force"]  # fmt: skip
+    names = ("cand", "x.plan", "x.plan.json")
+    seen = set()
+    for step in itertools.count(1):
+        assert concretize(*argv).returncode == 0
+        before = [os.stat(tmp_path / n).st_ino for n in names]
+        run = concretize(*argv, env={**ENV, KILL_AT: str(step)})
+        prepare_file(tmp_path / "x.plan").release()  # the next run: finishes a unit the kill left half-renamed
+        changed = {os.stat(tmp_path / n).st_ino != b for n, b in zip(names, before, strict=True)}
+        assert len(changed) == 1, (step, changed)
+        seen |= changed
+        read_candidates(tmp_path / "cand")
+        if run.returncode == 0:
+            break
+        assert run.returncode == -signal.SIGKILL
+    assert seen == {False, True} and step > 8

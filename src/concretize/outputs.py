@@ -101,7 +101,7 @@ def _bytes(data: Data) -> bytes:
 def release_all() -> None:
     """Release every output still prepared (the command line calls it when a command ends)."""
     for output in list(_held):
-        output.release()
+        output.release(force=True)
 
 
 class _Output:
@@ -141,8 +141,12 @@ class _Output:
             self.release()
             raise
 
-    def release(self) -> None:
-        """Give up the output (its locks, and a staged result not committed); idempotent."""
+    def release(self, force: bool = False) -> None:
+        """Give up the output (its locks, and a staged result not committed); idempotent.
+
+        A deferred output stays held until it is committed (or `force`d: the command ended)."""
+        if self.deferred and not force:
+            return
         self.ready = False
         if self.staged is not None:
             staged, self.staged = self.staged, None
@@ -238,6 +242,13 @@ class OutputFile(_Output):
             self.staged = None
             _warn(f"{self.shown}: cannot be replaced by rename (a mount point): rewritten in place, not atomically")
         _rewrite_in_place(self.path, self._data)
+
+    def truncate(self, size: int) -> None:
+        """Cut the file to `size` bytes, on disk (the output stays prepared: the results file's torn end)."""
+        try:
+            os.truncate(self.path, size)
+        except OSError as exc:
+            raise self._fail(exc) from None
 
     def _journal_entry(self) -> dict:
         return {"kind": "file", "staged": os.fspath(self.staged), "target": os.fspath(self.path)}
@@ -498,6 +509,12 @@ def write_scratch(path: PathLike, data: Data) -> None:
     """Write a file of a private scratch directory (a planner's input): no checks, no lock, no rename."""
     with open(path, "wb") as f:
         f.write(_bytes(data))
+
+
+def remove_scratch(path: PathLike) -> None:
+    """Remove a file of a private scratch directory, if it is there."""
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(path)
 
 
 def _warn(message: str) -> None:

@@ -111,11 +111,13 @@ def _plan_outputs(args: argparse.Namespace, inputs: list) -> tuple:
     return plan, prepare_file(args.report or report_file(args.out), inputs)
 
 
-def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
-    """The robust planning pipeline on the candidate set `cs`: print a summary, write the plan and report."""
+def _plan_on(cs, args: argparse.Namespace, outputs: tuple, also: tuple = ()) -> int:
+    """The robust planning pipeline on the candidate set `cs`: write the plan and report (with the deferred
+    outputs `also`, as one unit), print a summary."""
     from concretize.api import robust_plan
     from concretize.cli.progress import ProgressLine
     from concretize.errors import SettingError
+    from concretize.outputs import commit
 
     plan_out, report_out = outputs
     progress = ProgressLine()
@@ -142,6 +144,7 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple) -> int:
         raise
     finally:
         progress.done()
+    commit(plan_out, report_out, *also, deferred=True)
     if not cs.complete:
         print("note: the learning was stopped by a budget; the candidates are not proven minimal")
     for line in summary_lines(result):
@@ -218,16 +221,21 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from concretize.cli.learn import learn_from_args
-    from concretize.outputs import prepare_dir
+    from concretize.outputs import commit, prepare_dir
 
     inputs = [args.traces, args.domain, args.problem]
     outputs = _plan_outputs(args, inputs)
-    candidates_out = args.candidates_out and prepare_dir(args.candidates_out, "learn", inputs, args.force)
-    result = learn_from_args(args, out=candidates_out)
+    for o in outputs:
+        o.defer()  # the plan, its report and the candidates are written together, as one unit
+    also = ()
+    if args.candidates_out:
+        also = (prepare_dir(args.candidates_out, "learn", inputs, args.force).defer(),)
+    result = learn_from_args(args, out=also[0] if also else None)
     s = result.stats
     if s.interrupted:
+        commit(*also, deferred=True)
         print(f"learning interrupted after {s.models_searched} models; no plan made")
-        if candidates_out:
+        if also:
             print(f"wrote the partial candidate set to {args.candidates_out}")
         return interrupted_exit_code()
     done = "complete" if result.complete else f"stopped: {s.stop_reason}, candidates not proven minimal"
@@ -235,7 +243,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"learned {len(result.candidates)} candidate model(s) from {len(result.traces)} trace(s): "
         f"{s.models_searched} models searched, {s.seconds:.2f} s ({done})"
     )
-    code = _plan_on(result, args, outputs)
+    code = _plan_on(result, args, outputs, also)
     return code if result.complete else EXIT_PARTIAL
 
 

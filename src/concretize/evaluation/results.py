@@ -270,7 +270,7 @@ def _drop_torn_end(out: OutputFile) -> None:
     """Cut the file after its last newline (we hold its lock)."""
     try:
         data = out.path.read_bytes()
-        os.truncate(out.path, data.rfind(b"\n") + 1)
+        out.truncate(data.rfind(b"\n") + 1)
     except OSError as exc:
         raise OutputError(f"cannot write: {exc.strerror}", file=out.shown) from None
 

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import ClassVar
 
 from concretize.errors import PlannerError
-from concretize.outputs import write_scratch
+from concretize.outputs import remove_scratch, write_scratch
 from concretize.planning.outcome import UNLIMITED, Budget, PlannerLimit, PlanResult, Status
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
@@ -194,8 +194,7 @@ class Engine:
 
     def _search(self, sas: Path, search: str, budget: Budget) -> EngineResult:
         plan_file = self.dir / "plan"
-        with contextlib.suppress(FileNotFoundError):
-            plan_file.unlink()
+        remove_scratch(plan_file)
         time_limit = budget.seconds_left()
         memory = budget.memory_mib
         with open(sas) as stdin:
