@@ -353,3 +353,19 @@ def test_run_writes_its_candidates_plan_and_report_as_one_unit(tmp_path):
             break
         assert run.returncode == -signal.SIGKILL
     assert seen == {False, True} and step > 8
+
+
+def test_a_hard_link_of_an_input_is_refused_as_an_output(tmp_path, capsys):
+    problem = tmp_path / "p.pddl"
+    problem.write_bytes((BAD / "ok" / "problem.pddl").read_bytes())
+    os.link(problem, tmp_path / "link.pddl")
+    code = main(["solve", str(BAD / "ok" / "domain.pddl"), str(problem), "--out", str(tmp_path / "link.pddl")])
+    assert code == 2 and "is the same file as the input" in capsys.readouterr().err
+    assert (tmp_path / "link.pddl").read_bytes() == problem.read_bytes()
+
+
+def test_a_symlink_loop_is_refused_as_an_output(tmp_path):
+    (tmp_path / "x.plan").symlink_to("x.plan")
+    with pytest.raises(OutputError, match="symbolic link that loops"):
+        prepare_file(tmp_path / "x.plan")
+    assert (tmp_path / "x.plan").is_symlink()

@@ -126,10 +126,12 @@ class _Output:
             return
         self.path = Path(os.path.realpath(path))
         _check_place(self.path, self.shown, inputs, directory)
+        if os.path.islink(path) and not os.path.exists(path) and _loops(path):
+            raise OutputError("is a symbolic link that loops (too many levels of symbolic links)", self.shown)
         if os.path.islink(path) and not os.path.isdir(self.path.parent):
             raise OutputError(f"is a dangling symbolic link to {self.path}, whose directory does not exist", self.shown)
+        _check_space(next(p for p in self.path.parents if p.exists()), self.shown)
         _make_parent(self.path, self.shown)
-        _check_space(self.path.parent, self.shown)
         self._lock = _lock(self.path, self.shown)
         _held.add(self)
         try:
@@ -532,6 +534,12 @@ def _check_place(path: Path, shown: str, inputs: Iterable[PathLike], directory: 
         source = Path(os.path.realpath(given))
         if path == source:
             raise OutputError(f"is an input of this command ({os.fspath(given)}); choose another path", file=shown)
+        with contextlib.suppress(OSError, ValueError):
+            if os.path.samefile(path, source):  # a hard link (or a bind mount) of the input
+                raise OutputError(
+                    f"is the same file as the input {os.fspath(given)} (a hard link of it); choose another path",
+                    file=shown,
+                )
         if source in path.parents and source.is_dir():
             raise OutputError(
                 f"lies inside the input directory {os.fspath(given)}; choose a path outside it", file=shown
@@ -848,6 +856,14 @@ def _exchange(a: Path, b: Path) -> bool:
     if err in (errno.ENOSYS, errno.EINVAL, errno.EOPNOTSUPP):
         return False
     raise OSError(err, os.strerror(err), os.fspath(b))
+
+
+def _loops(path: PathLike) -> bool:
+    try:
+        os.stat(path)
+    except OSError as exc:
+        return exc.errno == errno.ELOOP
+    return False
 
 
 def _is_special(path: PathLike) -> bool:
