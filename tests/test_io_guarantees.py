@@ -369,3 +369,14 @@ def test_a_symlink_loop_is_refused_as_an_output(tmp_path):
     with pytest.raises(OutputError, match="symbolic link that loops"):
         prepare_file(tmp_path / "x.plan")
     assert (tmp_path / "x.plan").is_symlink()
+
+
+def test_a_name_too_long_is_a_clear_error(tmp_path):
+    with pytest.raises(OutputError, match="File name too long"):
+        prepare_file(tmp_path / ("x" * 300))
+
+
+def test_no_output_anywhere_under_a_directory_another_command_wrote(tmp_path, cand):
+    with pytest.raises(OutputError, match="a result of `concretize learn`"):
+        prepare_file(cand / "new" / "table1.md")
+    assert not (cand / "new").exists()

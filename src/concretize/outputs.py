@@ -124,14 +124,10 @@ class _Output:
         if self.special:  # a device or a pipe (/dev/stdout, /dev/full): written directly, nothing to lock
             self.path = Path(path)
             return
-        self.path = Path(os.path.realpath(path))
-        _check_place(self.path, self.shown, inputs, directory)
-        if os.path.islink(path) and not os.path.exists(path) and _loops(path):
-            raise OutputError("is a symbolic link that loops (too many levels of symbolic links)", self.shown)
-        if os.path.islink(path) and not os.path.isdir(self.path.parent):
-            raise OutputError(f"is a dangling symbolic link to {self.path}, whose directory does not exist", self.shown)
-        _check_space(next(p for p in self.path.parents if p.exists()), self.shown)
-        _make_parent(self.path, self.shown)
+        try:
+            self._check(path, inputs, directory)
+        except OSError as exc:  # a name too long, a component that is not a directory, no permission
+            raise OutputError(f"cannot be used as an output: {exc.strerror or exc}", file=self.shown) from None
         self._lock = _lock(self.path, self.shown)
         _held.add(self)
         try:
@@ -142,6 +138,16 @@ class _Output:
         except BaseException:
             self.release()
             raise
+
+    def _check(self, path: PathLike, inputs: Iterable[PathLike], directory: bool) -> None:
+        self.path = Path(os.path.realpath(path))
+        _check_place(self.path, self.shown, inputs, directory)
+        if os.path.islink(path) and not os.path.exists(path) and _loops(path):
+            raise OutputError("is a symbolic link that loops (too many levels of symbolic links)", self.shown)
+        if os.path.islink(path) and not os.path.isdir(self.path.parent):
+            raise OutputError(f"is a dangling symbolic link to {self.path}, whose directory does not exist", self.shown)
+        _check_space(next(p for p in self.path.parents if p.exists()), self.shown)
+        _make_parent(self.path, self.shown)
 
     def release(self, force: bool = False) -> None:
         """Give up the output (its locks, and a staged result not committed); idempotent.
@@ -552,13 +558,14 @@ def _check_place(path: Path, shown: str, inputs: Iterable[PathLike], directory: 
         raise OutputError("is a file; expected the path of a directory to write", file=shown)
     if not directory and path.is_dir():
         raise OutputError("is a directory; expected the path of a file to write", file=shown)
-    owner = read_marker(path.parent).get("written_by")
-    if isinstance(owner, str):
-        raise OutputError(
-            f"lies inside {path.parent}, a result of `{owner}` that holds only what that command wrote "
-            "(it could not be read or replaced as such any more); choose a path outside it",
-            file=shown,
-        )
+    for parent in path.parents:
+        owner = read_marker(parent).get("written_by")
+        if isinstance(owner, str):
+            raise OutputError(
+                f"lies inside {parent}, a result of `{owner}` that holds only what that command wrote "
+                "(it could not be read or replaced as such any more); choose a path outside it",
+                file=shown,
+            )
     pseudo = next((p for p in PSEUDO if p in path.parents or p == path), None)
     if pseudo is not None:
         raise OutputError(
