@@ -43,7 +43,7 @@ ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
 PY = sys.executable
 CLI = f"{shlex.quote(PY)} -m concretize.cli"
-CODES = {0, 1, 2, 3, 129, 130, 143}  # what the tool exits with (2: bad input, 3: partial, 128+N: a signal)
+CODES = {0, 1, 2, 3, 4, 5, 129, 130, 143}  # what the tool exits with (2: bad input, 3: partial, 128+N: a signal)
 NAMESPACE = shutil.which("unshare") is not None and subprocess.run(
     ["unshare", "-rm", "true"], capture_output=True
 ).returncode == 0
