@@ -40,7 +40,9 @@ Downward's `astar(lmcut())` solving IPC Rovers instance 5 in the complete model 
 teacher's task for `goals-7`): it tells how loaded the machine was.
 `--src DIR` runs the learner of another source tree (e.g. an export of an older commit)
 with this script's cases, for before/after figures from one session; fields that tree's
-manifest lacks print as `-`.
+manifest lacks print as `-`. `--versus LABEL=DIR` (repeatable) also runs each planner with the
+learner of DIR, right after the run of this tree, as planner `PLANNER@LABEL`: before and after
+in the same run, case by case.
 
 Run from the repository root, in the project's virtualenv:
 
@@ -48,6 +50,7 @@ Run from the repository root, in the project's virtualenv:
     python benchmarks/scaling.py goals-7 traces-8      # some cases
     python benchmarks/scaling.py --planners builtin --limit 120
     python benchmarks/scaling.py gripper-3 satellite-7 --planners builtin,fd,symk,auto
+    python benchmarks/scaling.py satellite-5 --planners auto --versus main=/tmp/main-export
     python benchmarks/scaling.py --make-traces         # rebuild the pools (Fast Downward, minutes)
 """
 
@@ -320,7 +323,10 @@ def run(
     save: Path | None,
     compare: Path | None,
     keep: Path | None = None,
+    versus: dict[str, Path] | None = None,
 ):
+    trees = [("", src), *(versus or {}).items()]
+    runs = [(f"{p}@{label}" if label else p, p, tree) for p in planners for label, tree in trees]
     ref_before = reference_seconds()
     print(f"reference (FD astar(lmcut()) on Rovers instance 5 in M*): {ref_before:.2f} s", file=sys.stderr)
     rows, skipped, found, stops = [], [], {}, []
@@ -336,9 +342,9 @@ def run(
             steps = trace_dir(case, traces)
             refs = case_reference(case)
             first = None
-            for planner in planners:
+            for planner, name, tree in runs:
                 out = Path(tmp) / f"{case}-{planner}"
-                manifest, _, peak = run_learn(traces, out, planner, limit, src)
+                manifest, _, peak = run_learn(traces, out, name, limit, tree)
                 if f"{case}/{planner}" in earlier:
                     first = frozenset(frozenset(c) for c in earlier[f"{case}/{planner}"])
                 cells, cands = row(case, planner, steps, manifest, peak, refs, first)
@@ -504,6 +510,13 @@ def main() -> None:
     )
     parser.add_argument("--limit", type=float, default=600.0, help="time limit of each run in seconds (default 600)")
     parser.add_argument("--src", type=Path, help="run the learner of this source tree (its src/ on PYTHONPATH)")
+    parser.add_argument(
+        "--versus",
+        action="append",
+        default=[],
+        metavar="LABEL=DIR",
+        help="also run each planner with the learner of source tree DIR, as PLANNER@LABEL (repeatable)",
+    )
     parser.add_argument("--save", type=Path, help="write each run's candidate set to this JSON file")
     parser.add_argument(
         "--compare", type=Path, help="`same` compares with the candidate sets a `--save` file holds for the run"
@@ -517,7 +530,9 @@ def main() -> None:
         return
     if args.keep is not None:
         args.keep.mkdir(parents=True, exist_ok=True)
-    run(args.cases or CASES, args.planners.split(","), args.limit, args.src, args.save, args.compare, args.keep)
+    versus = dict(v.split("=", 1) for v in args.versus)
+    trees = {label: Path(tree) for label, tree in versus.items()}
+    run(args.cases or CASES, args.planners.split(","), args.limit, args.src, args.save, args.compare, args.keep, trees)
 
 
 if __name__ == "__main__":

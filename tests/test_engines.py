@@ -8,12 +8,14 @@ table of each wheel's `driver/returncodes.py` codes is tested whole.
 from __future__ import annotations
 
 import stat
+import time
 
 import pytest
 
 from concretize.errors import PlannerError
 from concretize.planning import fd as engines
 from concretize.planning.backends import AutoPlanner, BuiltinPlanner, Instance, make_planner
+from concretize.planning.execution import execute
 from concretize.planning.outcome import Budget, PlannerLimit, Status
 from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
 
@@ -151,3 +153,90 @@ def test_the_portfolio_answers_in_process_within_its_expansions_and_hands_over_t
         assert tiny.solve(rovers_p03).answer().cost == 11
     finally:
         tiny.close()
+
+
+# --- the race of C3's hand-overs: SymK against Fast Downward's bounded greedy search -------------
+
+
+def _script(tmp_path, name: str, body: str):
+    """A stand-in search binary: reads its input, then runs `body` (shell)."""
+    path = tmp_path / name
+    path.write_text(f"#!/bin/sh\ncat > /dev/null\n{body}\n")
+    path.chmod(path.stat().st_mode | stat.S_IEXEC)
+    return path
+
+
+def _race(symk=None, greedy=None):
+    race = engines.Race()
+    if symk is not None:
+        race.binary = symk
+    if greedy is not None:
+        race.greedy_binary = greedy
+    return race
+
+
+def test_a_race_takes_the_greedy_plan_without_waiting_for_symk(tmp_path, rovers_p03):
+    race = _race(symk=_script(tmp_path, "slow", "sleep 30\nexit 12"))
+    start = time.perf_counter()
+    try:
+        result = race.solve(rovers_p03.domain, rovers_p03.problem, 14)
+    finally:
+        race.close()
+    assert time.perf_counter() - start < 20  # SymK's stand-in was killed, not waited for
+    assert result.status is Status.PLAN and race.greedy_wins == 1
+    task = rovers_p03.task
+    steps = [task.action(op, args) for op, args in result.steps]
+    assert execute(task, steps).strictly_valid and 11 <= sum(a.cost for a in steps) == result.cost < 14
+
+
+@pytest.mark.parametrize("code", [c for c in engines.GREEDY_CODES if c != engines.EXIT_SUCCESS])
+def test_a_race_proves_by_symk_alone_whatever_the_greedy_search_ends_with(tmp_path, rovers_p03, code):
+    race = _race(greedy=_script(tmp_path, f"greedy{code}", f"exit {code}"))
+    try:
+        assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE  # SymK's proof
+        assert race.solve(rovers_p03.domain, rovers_p03.problem, 12).cost == 11
+    finally:
+        race.close()
+    assert race.greedy_wins == 0
+
+
+def test_the_greedy_searchs_exhaustion_is_no_proof(tmp_path, rovers_p03):
+    race = _race(symk=_script(tmp_path, "slow", "sleep 30\nexit 12"), greedy=_script(tmp_path, "done", "exit 12"))
+    start = time.perf_counter()
+    try:
+        result = race.solve(rovers_p03.domain, rovers_p03.problem, 11, Budget.within(0.5))
+    finally:
+        race.close()
+    assert result.status is Status.TIME and result.detail.startswith("time limit of")
+    assert time.perf_counter() - start < 20
+
+
+def test_a_race_raises_on_an_unmapped_code_and_answers_bounded_calls_only(tmp_path, rovers_p03):
+    race = _race(symk=_script(tmp_path, "slow", "sleep 30\nexit 12"), greedy=_script(tmp_path, "odd", "exit 35"))
+    try:
+        with pytest.raises(PlannerError, match="exit code 35"):
+            race.solve(rovers_p03.domain, rovers_p03.problem, 11)
+        with pytest.raises(ValueError, match="bounded"):
+            race.solve(rovers_p03.domain, rovers_p03.problem)
+    finally:
+        race.close()
+
+
+def test_the_portfolio_races_only_c3s_bounded_question():
+    auto = AutoPlanner()
+    assert isinstance(auto.refuter._engine, engines.Race) and isinstance(auto.engine._engine, engines.SymK)
+    assert not isinstance(auto.engine._engine, engines.Race)  # solve() answers optimally: SymK alone
+    auto.close()
+
+
+def test_an_engine_translates_each_task_once_across_bounds(rovers_p03):
+    fd = engines.FastDownward()
+    try:
+        assert fd.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE
+        assert fd.solve(rovers_p03.domain, rovers_p03.problem, 12).cost == 11
+        assert fd.translations == 1
+        other = rovers_p03.problem.with_init(rovers_p03.problem.init - {next(iter(rovers_p03.problem.init))})
+        fd.solve(rovers_p03.domain, other, 12)
+        assert fd.translations == 2 and fd.calls == 3
+    finally:
+        fd.close()

@@ -79,7 +79,7 @@ SEARCHED = (21, 22)  # random cases whose C3 calls include searches: proofs, and
 @pytest.mark.slow
 @pytest.mark.parametrize("planner", ["fd", "symk", "auto"])
 def test_ss_and_bf_find_the_builtin_planners_candidates_with_every_backend(planner, monkeypatch):
-    monkeypatch.setattr(backends, "AUTO_WORK", 0)  # auto: every search past its first expansion to SymK
+    monkeypatch.setattr(backends, "AUTO_WORK", 0)  # auto: every search past its first expansion to the race
     monkeypatch.setattr(backends, "AUTO_MIN_EXPANSIONS", 0)
     searches = handed_over = refuted = 0
     for seed in SEARCHED:

@@ -532,7 +532,8 @@ class ModelTester:
 
     def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
         """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions
-        the planner allows (auto: a few), then the planner's engine; a stopped engine raises `PlannerLimit`."""
+        the planner allows (auto: a few), then the planner's refuter (auto: SymK racing a greedy search, for
+        any plan cheaper than the trace); a stopped engine raises `PlannerLimit`."""
         stats = self.c3_stats
         planner = self.planner
         if planner.reads_ground_tasks:
@@ -543,7 +544,7 @@ class ModelTester:
             except SearchLimit as exc:
                 stats.expanded += exc.expanded
                 stats.handed_over += 1
-                found = self._engine_search(planner.engine, instance, ctx.bound, exc.expanded)
+                found = self._engine_search(planner.refuter, instance, ctx.bound, exc.expanded)
                 return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
             stats.expanded += result.expanded
             stats.max_expanded = max(stats.max_expanded, result.expanded)
@@ -577,7 +578,7 @@ class ModelTester:
                 return result.cost, result.expanded
             except SearchLimit as exc:
                 before = exc.expanded
-                planner = planner.engine
+                planner = planner.refuter  # any plan cheaper than x narrows M~'s interval as well as an optimal one
                 self.c3_stats.handed_over += 1
         outcome = planner.solve(instance, x, self.budget)
         self.c3_stats.engine_seconds += outcome.seconds

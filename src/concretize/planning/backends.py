@@ -36,6 +36,7 @@ __all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 AUTO_WORK = 16_384  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
 AUTO_MIN_EXPANSIONS = 16
 AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
+AUTO_RACE = True  # C3's hand-overs race SymK against Fast Downward's greedy search (docs/benchmarks.md)
 
 
 class Instance:
@@ -204,11 +205,27 @@ class SymkPlanner(EnginePlanner):
         super().__init__(SymK())
 
 
+class RacePlanner(EnginePlanner):
+    """SymK and Fast Downward's greedy search at once (planning/fd.py `Race`): for C3's bounded question only."""
+
+    def __init__(self) -> None:
+        from concretize.planning.fd import Race
+
+        super().__init__(Race())
+
+    @property
+    def greedy_wins(self) -> int:
+        """The calls that the greedy search answered (with a cheaper plan) before SymK."""
+        return self._engine.greedy_wins
+
+
 class AutoPlanner(BuiltinPlanner):
     """The portfolio: the builtin A* for a few expansions (`expansions`, else by the task's size),
     then the engine for the rest of the call.
 
-    The engine is started only when a call first needs it.
+    The engine is started only when a call first needs it. `refuter` is what C3 hands its
+    bounded question to instead (learning/modeltest.py): any plan cheaper than the bound
+    refutes, so SymK races Fast Downward's greedy search there.
     """
 
     name = "auto"
@@ -219,6 +236,7 @@ class AutoPlanner(BuiltinPlanner):
         self.expansions = expansions
         self.handed_over = 0  # calls the engine answered
         self._engine: EnginePlanner | None = None
+        self._refuter: RacePlanner | None = None
 
     def expansions_for(self, problem: SearchProblem) -> int:
         if self.expansions is not None:
@@ -230,6 +248,15 @@ class AutoPlanner(BuiltinPlanner):
         if self._engine is None:
             self._engine = make_planner(self.engine_name)
         return self._engine
+
+    @property
+    def refuter(self) -> EnginePlanner:
+        """The engine of C3's hand-overs: the race when `auto` hands over to SymK (AUTO_RACE), else the engine."""
+        if not AUTO_RACE or self.engine_name != "symk":
+            return self.engine
+        if self._refuter is None:
+            self._refuter = RacePlanner()
+        return self._refuter
 
     def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
         start = time.perf_counter()
@@ -243,8 +270,9 @@ class AutoPlanner(BuiltinPlanner):
         return self.outcome(instance, result, time.perf_counter() - start)
 
     def close(self) -> None:
-        if self._engine is not None:
-            self._engine.close()
+        for engine in (self._engine, self._refuter):
+            if engine is not None:
+                engine.close()
 
 
 def make_planner(name: str) -> Planner:

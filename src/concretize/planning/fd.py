@@ -12,6 +12,12 @@ those of each wheel's `driver/returncodes.py`); any other code is an error. A se
 is given the budget's time (the subprocess is killed when it passes) and memory (its
 address space, so that the engine stops with "out of memory"); a stop is reported as
 such, never as "no plan".
+
+`Race` answers C3's question "a plan cheaper than B?" with two searches at once on the same
+translated task: SymK's `sym_bd(bound=B)`, which proves or finds, and Fast Downward's greedy
+best-first search with FF and the bound, which often finds a cheaper plan in a fraction of a
+second where a proof of optimality takes minutes (its plan is cheaper than B, not optimal; its
+exhaustion proves nothing, since it never reopens a state reached again more cheaply).
 """
 
 from __future__ import annotations
@@ -70,6 +76,22 @@ SYMK_CODES = {
     EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME: Status.MEMORY,
     EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
 }
+# Fast Downward's bounded greedy search in a race: only a plan is an answer; every other end of it
+# (its bounded space exhausted without reopening, a limit, an unsupported heuristic) leaves the call to SymK.
+GREEDY_CODES = {
+    EXIT_SUCCESS: Status.PLAN,
+    EXIT_SEARCH_UNSOLVABLE: Status.UNSUPPORTED,
+    EXIT_SEARCH_UNSOLVED_INCOMPLETE: Status.UNSUPPORTED,
+    EXIT_SEARCH_UNSOLVABLE_WITHIN_BOUND: Status.UNSUPPORTED,
+    EXIT_SEARCH_OUT_OF_MEMORY: Status.UNSUPPORTED,
+    EXIT_SEARCH_OUT_OF_TIME: Status.UNSUPPORTED,
+    EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME: Status.UNSUPPORTED,
+    EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
+}
+GREEDY_MIB = 1024  # the greedy search's address space (at most the budget's): it must not crowd out SymK
+GREEDY_SECONDS = 1.0  # the greedy search's time in a race: it finds its plans at once or, as measured, not soon
+POLL_SECONDS = 0.002  # how often a race looks at its searches
+TRANSLATED = 8  # translated tasks an engine keeps for reuse
 
 
 def _wheel_binary(package: str, inner: str, wheel: str) -> Path:
@@ -154,6 +176,8 @@ class Engine:
         self._tmp = tempfile.TemporaryDirectory(prefix=f"concretize-{self.name}-", dir=workdir)
         self.dir = Path(self._tmp.name)
         self.calls = 0
+        self.translations = 0
+        self._tasks: dict[tuple[str, str], Path] = {}  # the translated tasks, by their PDDL (TRANSLATED at most)
 
     def searches(self, bound: int | None) -> list[str]:
         """The search strings to try in order (the next one only if the previous is unsupported)."""
@@ -169,8 +193,7 @@ class Engine:
         """Translate and search within `budget`."""
         self.calls += 1
         start = time.perf_counter()
-        sas = self.dir / "output.sas"
-        self._translate(domain_text, problem_text, sas)
+        sas = self._translated(domain_text, problem_text)
         result = None
         for search in self.searches(bound):
             result = self._search(sas, search, budget)
@@ -179,6 +202,19 @@ class Engine:
         assert result is not None
         result.seconds = time.perf_counter() - start
         return result
+
+    def _translated(self, domain_text: str, problem_text: str) -> Path:
+        """The task translated, once per (domain, problem): the split bound asks M~ of a trace at several bounds."""
+        key = (domain_text, problem_text)
+        sas = self._tasks.get(key)
+        if sas is None:
+            if len(self._tasks) >= TRANSLATED:
+                self._tasks.pop(next(iter(self._tasks))).unlink()
+            sas = self.dir / f"task{self.translations}.sas"
+            self._translate(domain_text, problem_text, sas)
+            self.translations += 1
+            self._tasks[key] = sas
+        return sas
 
     def _translate(self, domain_text: str, problem_text: str, sas: Path) -> None:
         dom = self.dir / "domain.pddl"
@@ -193,43 +229,14 @@ class Engine:
             raise PlannerError(f"Fast Downward's translator failed: {exc}") from None
 
     def _search(self, sas: Path, search: str, budget: Budget) -> EngineResult:
-        plan_file = self.dir / "plan"
-        remove_scratch(plan_file)
+        run = _Run.start(self.binary, sas, search, self.dir, "search", budget.memory_mib)
         time_limit = budget.seconds_left()
-        memory = budget.memory_mib
-        with open(sas) as stdin:
-            try:
-                proc = subprocess.run(
-                    [str(self.binary), "--search", search, "--internal-plan-file", str(plan_file)],
-                    stdin=stdin,
-                    capture_output=True,
-                    text=True,
-                    cwd=self.dir,
-                    env={**os.environ, "LC_ALL": "C"},
-                    timeout=time_limit,
-                    preexec_fn=_address_space_limit(memory),
-                )
-            except subprocess.TimeoutExpired:
-                return EngineResult(Status.TIME, None, None, search, detail=f"time limit of {time_limit:.1f} s")
-        code = proc.returncode
-        expanded = _expanded(proc.stdout)
-        if memory is not None and "error while loading shared libraries" in proc.stderr:
-            code = EXIT_SEARCH_OUT_OF_MEMORY  # the address space was too small to even load the binary
-        status = self.codes.get(code)
-        if status is None:
-            tail = (proc.stdout + proc.stderr).strip().splitlines()[-3:]
-            raise PlannerError(f"{self.title}'s search failed with exit code {code}: {' | '.join(tail)}")
-        if status is Status.PLAN:
-            steps, cost = _read_plan(plan_file)
-            return EngineResult(status, steps, cost, search, expanded)
-        detail = ""
-        if status is Status.MEMORY:
-            detail = f"memory limit of {memory} MiB" if memory is not None else "out of memory"
-        elif status is Status.TIME:
-            detail = "out of time"
-        elif status is Status.UNSUPPORTED:
-            detail = (proc.stdout + proc.stderr).strip().splitlines()[-1:][0] if proc.stdout or proc.stderr else ""
-        return EngineResult(status, None, None, search, expanded, detail)
+        try:
+            run.proc.wait(timeout=time_limit)
+        except subprocess.TimeoutExpired:
+            run.stop()
+            return EngineResult(Status.TIME, None, None, search, detail=f"time limit of {time_limit:.1f} s")
+        return run.result(self.codes, self.title, budget.memory_mib)
 
     def close(self) -> None:
         self._tmp.cleanup()
@@ -266,6 +273,129 @@ class SymK(Engine):
 
     def searches(self, bound: int | None) -> list[str]:
         return ["sym_bd(silent=true)" if bound is None else f"sym_bd(bound={bound},silent=true)"]
+
+
+class Race(SymK):
+    """C3's bounded question on SymK and Fast Downward's bounded greedy search at once: the first answer
+    wins (a plan from either, SymK's proof), the other search is killed; the greedy search is killed after
+    GREEDY_SECONDS in any case, so that a long proof has both cores to itself after that.
+
+    Which plan refutes a model then depends on which search ends first (both are cheaper than the
+    bound); the answer does not. Only for C3's "a plan cheaper than B?": its plans are not optimal.
+    """
+
+    name = "race"
+
+    def __init__(self, workdir: str | None = None) -> None:
+        super().__init__(workdir)
+        self.greedy_binary = downward_binary()
+        self.greedy_wins = 0
+
+    def solve_text(
+        self, domain_text: str, problem_text: str, bound: int | None = None, budget: Budget = UNLIMITED
+    ) -> EngineResult:
+        if bound is None:
+            raise ValueError("a race answers bounded calls only (its plans are not optimal)")
+        self.calls += 1
+        start = time.perf_counter()
+        sas = self._translated(domain_text, problem_text)
+        result = self._race(sas, bound, budget)
+        result.seconds = time.perf_counter() - start
+        return result
+
+    def _race(self, sas: Path, bound: int, budget: Budget) -> EngineResult:
+        memory = budget.memory_mib
+        greedy_mib = GREEDY_MIB if memory is None else min(memory, GREEDY_MIB)
+        symk = _Run.start(self.binary, sas, self.searches(bound)[0], self.dir, "symk", memory)
+        greedy = _Run.start(self.greedy_binary, sas, f"eager_greedy([ff()], bound={bound})", self.dir, "greedy",
+                            greedy_mib)  # fmt: skip
+        running = [symk, greedy]
+        time_limit = budget.seconds_left()
+        give_up = time.perf_counter() + GREEDY_SECONDS
+        try:
+            while True:
+                if greedy in running and time.perf_counter() > give_up:
+                    greedy.stop()  # a plan it has not found by now it is unlikely to find: SymK alone
+                    running.remove(greedy)
+                for run in list(running):
+                    if run.proc.poll() is None:
+                        continue
+                    running.remove(run)
+                    if run is greedy:
+                        result = run.result(GREEDY_CODES, "Fast Downward's greedy search", greedy_mib)
+                        if result.status is Status.PLAN:
+                            self.greedy_wins += 1
+                            return result
+                        continue
+                    result = run.result(self.codes, self.title, memory)
+                    if result.status in (Status.PLAN, Status.NONE) or not running:
+                        return result
+                    stopped = result  # SymK stopped: the greedy search may still find a plan
+                if not running:
+                    return stopped
+                if budget.deadline is not None and time.perf_counter() > budget.deadline:
+                    detail = f"time limit of {time_limit:.1f} s"
+                    return EngineResult(Status.TIME, None, None, symk.search, detail=detail)
+                time.sleep(POLL_SECONDS)
+        finally:
+            for run in running:
+                run.stop()
+
+
+@dataclass
+class _Run:
+    """One search process of an engine: its binary reading the translated task, its plan and output files."""
+
+    proc: subprocess.Popen
+    search: str
+    plan_file: Path
+    output: Path
+
+    @classmethod
+    def start(cls, binary: Path, sas: Path, search: str, workdir: Path, tag: str, memory: int | None) -> _Run:
+        plan_file, output = workdir / f"{tag}.plan", workdir / f"{tag}.out"
+        with contextlib.suppress(FileNotFoundError):
+            plan_file.unlink()
+        with open(sas) as stdin, open(output, "w") as out:
+            proc = subprocess.Popen(
+                [str(binary), "--search", search, "--internal-plan-file", str(plan_file)],
+                stdin=stdin,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                cwd=workdir,
+                env={**os.environ, "LC_ALL": "C"},
+                preexec_fn=_address_space_limit(memory),
+            )
+        return cls(proc, search, plan_file, output)
+
+    def stop(self) -> None:
+        """Kill the search (if it still runs) and reap it."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+
+    def result(self, codes: dict[int, Status], title: str, memory: int | None) -> EngineResult:
+        """The ended search's result by its exit code (`codes`); an unmapped code is an error."""
+        code = self.proc.returncode
+        text = self.output.read_text(errors="replace")
+        expanded = _expanded(text)
+        if memory is not None and "error while loading shared libraries" in text:
+            code = EXIT_SEARCH_OUT_OF_MEMORY  # the address space was too small to even load the binary
+        status = codes.get(code)
+        if status is None:
+            tail = text.strip().splitlines()[-3:]
+            raise PlannerError(f"{title}'s search failed with exit code {code}: {' | '.join(tail)}")
+        if status is Status.PLAN:
+            steps, cost = _read_plan(self.plan_file)
+            return EngineResult(status, steps, cost, self.search, expanded)
+        detail = ""
+        if status is Status.MEMORY:
+            detail = f"memory limit of {memory} MiB" if memory is not None else "out of memory"
+        elif status is Status.TIME:
+            detail = "out of time"
+        elif status is Status.UNSUPPORTED:
+            detail = text.strip().splitlines()[-1] if text.strip() else ""
+        return EngineResult(status, None, None, self.search, expanded, detail)
 
 
 def _address_space_limit(mib: int | None):
