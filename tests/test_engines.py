@@ -240,3 +240,15 @@ def test_an_engine_translates_each_task_once_across_bounds(rovers_p03):
         assert fd.translations == 2 and fd.calls == 3
     finally:
         fd.close()
+
+
+def test_the_greedy_search_runs_below_symks_priority(tmp_path, rovers_p03):
+    import os
+
+    seen = tmp_path / "niceness"
+    race = _race(greedy=_script(tmp_path, "greedy", f"ps -o ni= -p $$ > {seen}\nexit 12"))
+    try:
+        assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE
+    finally:
+        race.close()
+    assert int(seen.read_text()) == min(19, os.nice(0) + engines.GREEDY_NICE)

@@ -89,7 +89,8 @@ GREEDY_CODES = {
     EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
 }
 GREEDY_MIB = 1024  # the greedy search's address space (at most the budget's): it must not crowd out SymK
-GREEDY_SECONDS = 1.0  # the greedy search's time in a race: it finds its plans at once or, as measured, not soon
+GREEDY_SECONDS = 0.5  # the greedy search's time in a race: it finds its plans at once or, as measured, not soon
+GREEDY_NICE = 10  # and its lower priority: on a loaded machine SymK's proof comes first
 POLL_SECONDS = 0.002  # how often a race looks at its searches
 TRANSLATED = 8  # translated tasks an engine keeps for reuse
 
@@ -308,7 +309,7 @@ class Race(SymK):
         greedy_mib = GREEDY_MIB if memory is None else min(memory, GREEDY_MIB)
         symk = _Run.start(self.binary, sas, self.searches(bound)[0], self.dir, "symk", memory)
         greedy = _Run.start(self.greedy_binary, sas, f"eager_greedy([ff()], bound={bound})", self.dir, "greedy",
-                            greedy_mib)  # fmt: skip
+                            greedy_mib, GREEDY_NICE)  # fmt: skip
         running = [symk, greedy]
         time_limit = budget.seconds_left()
         give_up = time.perf_counter() + GREEDY_SECONDS
@@ -352,7 +353,9 @@ class _Run:
     output: Path
 
     @classmethod
-    def start(cls, binary: Path, sas: Path, search: str, workdir: Path, tag: str, memory: int | None) -> _Run:
+    def start(
+        cls, binary: Path, sas: Path, search: str, workdir: Path, tag: str, memory: int | None, nice: int = 0
+    ) -> _Run:
         plan_file, output = workdir / f"{tag}.plan", workdir / f"{tag}.out"
         with contextlib.suppress(FileNotFoundError):
             plan_file.unlink()
@@ -364,7 +367,7 @@ class _Run:
                 stderr=subprocess.STDOUT,
                 cwd=workdir,
                 env={**os.environ, "LC_ALL": "C"},
-                preexec_fn=_address_space_limit(memory),
+                preexec_fn=_limits(memory, nice),
             )
         return cls(proc, search, plan_file, output)
 
@@ -398,14 +401,17 @@ class _Run:
         return EngineResult(status, None, None, self.search, expanded, detail)
 
 
-def _address_space_limit(mib: int | None):
-    """A `preexec_fn` capping the child's address space at `mib` MiB (None: no limit)."""
-    if mib is None:
+def _limits(mib: int | None, nice: int = 0):
+    """A `preexec_fn` capping the child's address space at `mib` MiB (None: no limit) and lowering its priority
+    by `nice`."""
+    if mib is None and not nice:
         return None
-    limit = mib * 1024 * 1024
 
     def apply() -> None:
-        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        if mib is not None:
+            resource.setrlimit(resource.RLIMIT_AS, (mib * 1024 * 1024, mib * 1024 * 1024))
+        if nice:
+            os.nice(nice)
 
     return apply
 
