@@ -88,7 +88,7 @@ GREEDY_CODES = {
     EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME: Status.UNSUPPORTED,
     EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
 }
-GREEDY_MIB = 1024  # the greedy search's address space (at most the budget's): it must not crowd out SymK
+GREEDY_MIB = 256  # the greedy search's address space (at most the budget's): it must not crowd out SymK
 GREEDY_SECONDS = 0.5  # the greedy search's time in a race: it finds its plans at once or, as measured, not soon
 GREEDY_NICE = 10  # and its lower priority: on a loaded machine SymK's proof comes first
 POLL_SECONDS = 0.002  # how often a race looks at its searches
