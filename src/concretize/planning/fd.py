@@ -33,7 +33,7 @@ import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import ClassVar
+from typing import IO, ClassVar
 
 from concretize.errors import PlannerError
 from concretize.outputs import remove_scratch, write_scratch
@@ -210,7 +210,7 @@ class Engine:
         sas = self._tasks.get(key)
         if sas is None:
             if len(self._tasks) >= TRANSLATED:
-                self._tasks.pop(next(iter(self._tasks))).unlink()
+                remove_scratch(self._tasks.pop(next(iter(self._tasks))))
             sas = self.dir / f"task{self.translations}.sas"
             self._translate(domain_text, problem_text, sas)
             self.translations += 1
@@ -345,25 +345,26 @@ class Race(SymK):
 
 @dataclass
 class _Run:
-    """One search process of an engine: its binary reading the translated task, its plan and output files."""
+    """One search process of an engine: its binary reading the translated task, its plan file, and its
+    output in an anonymous temporary file (read once it has ended)."""
 
     proc: subprocess.Popen
     search: str
     plan_file: Path
-    output: Path
+    output: IO[bytes]
 
     @classmethod
     def start(
         cls, binary: Path, sas: Path, search: str, workdir: Path, tag: str, memory: int | None, nice: int = 0
     ) -> _Run:
-        plan_file, output = workdir / f"{tag}.plan", workdir / f"{tag}.out"
-        with contextlib.suppress(FileNotFoundError):
-            plan_file.unlink()
-        with open(sas) as stdin, open(output, "w") as out:
+        plan_file = workdir / f"{tag}.plan"
+        remove_scratch(plan_file)
+        output = tempfile.TemporaryFile(dir=workdir)  # noqa: SIM115 (the child writes it; closed by stop or result)
+        with open(sas) as stdin:
             proc = subprocess.Popen(
                 [str(binary), "--search", search, "--internal-plan-file", str(plan_file)],
                 stdin=stdin,
-                stdout=out,
+                stdout=output,
                 stderr=subprocess.STDOUT,
                 cwd=workdir,
                 env={**os.environ, "LC_ALL": "C"},
@@ -376,11 +377,14 @@ class _Run:
         if self.proc.poll() is None:
             self.proc.kill()
         self.proc.wait()
+        self.output.close()
 
     def result(self, codes: dict[int, Status], title: str, memory: int | None) -> EngineResult:
         """The ended search's result by its exit code (`codes`); an unmapped code is an error."""
         code = self.proc.returncode
-        text = self.output.read_text(errors="replace")
+        self.output.seek(0)
+        text = self.output.read().decode(errors="replace")
+        self.output.close()
         expanded = _expanded(text)
         if memory is not None and "error while loading shared libraries" in text:
             code = EXIT_SEARCH_OUT_OF_MEMORY  # the address space was too small to even load the binary
