@@ -246,7 +246,7 @@ def test_the_greedy_search_runs_below_symks_priority(tmp_path, rovers_p03):
     import os
 
     seen = tmp_path / "niceness"
-    race = _race(greedy=_script(tmp_path, "greedy", f"ps -o ni= -p $$ > {seen}\nexit 12"))
+    race = _race(greedy=_script(tmp_path, "greedy", f"cut -d' ' -f19 /proc/$$/stat > {seen}\nexit 12"))
     try:
         assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE
     finally:
