@@ -43,6 +43,10 @@ ROOT = Path(__file__).resolve().parent.parent
 TESTS = ROOT / "tests"
 PY = sys.executable
 CLI = f"{shlex.quote(PY)} -m concretize.cli"
+CLI_INT = f"{shlex.quote(PY)} -c " + shlex.quote(
+    "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "sys.argv[0] = 'concretize'; runpy.run_module('concretize.cli', run_name='__main__')"
+)  # the command line with SIGINT as a terminal gives it (what a background job of sh has ignored)
 CODES = {0, 1, 2, 3, 4, 5, 129, 130, 143}  # what the tool exits with (2: bad input, 3: partial, 128+N: a signal)
 NAMESPACE = shutil.which("unshare") is not None and subprocess.run(
     ["unshare", "-rm", "true"], capture_output=True
@@ -97,7 +101,7 @@ def run_one(s: Scenario, base: Path, work: Path) -> tuple[str, str]:
     work.mkdir(parents=True)
     if s.setup is not None:
         s.setup(work)
-    script = s.shell.format(c=CLI, b=shlex.quote(str(base)), py=shlex.quote(PY))
+    script = s.shell.format(c=CLI, ci=CLI_INT, b=shlex.quote(str(base)), py=shlex.quote(PY))
     argv = ["unshare", "-rm", "sh", "-c", script] if s.namespace else ["sh", "-c", script]
     env = {**os.environ, "PYTHONHASHSEED": "0", "PYTHONPATH": str(ROOT / "src")}
     try:
@@ -167,8 +171,9 @@ def _readable_candidates(path: str) -> Callable:
 
 
 def _no_leftovers(w: Path) -> str | None:
-    left = [str(p.relative_to(w)) for p in w.rglob("*") if (".tmp-" in p.name or p.name.endswith(".unit"))
-            and not p.name.startswith(".filler")]  # fmt: skip
+    """No temporary file is left, but the staged parts of a unit whose journal says the next run finishes it."""
+    pending = any(p.name.endswith(".unit") for p in w.rglob("*"))
+    left = [str(p.relative_to(w)) for p in w.rglob("*") if ".tmp-" in p.name and not pending]
     return f"leftovers of a write: {left}" if left else None
 
 
@@ -477,6 +482,7 @@ def _signalled(line: str, lock: str, sigs: list[str], gap: float) -> str:
     """Start the command, wait until its output is locked and a second more, send the signals `gap` s apart."""
     lockfile = f".{Path(lock).name}.lock"
     sends = f"; sleep {gap}; ".join(f"kill -{s} $pid" for s in sigs)
+    line = line.replace("{c}", "{ci}")  # sh ignores SIGINT in a command started with `&`: {ci} restores it
     return (f"{line} > o.txt 2> e.txt & pid=$!; i=0; while [ ! -e {lockfile} ] && [ $i -lt 600 ]; do sleep 0.05; "
             f"i=$((i+1)); done; sleep 1; {sends}; wait $pid; rc=$?; cat e.txt >&2; exit $rc")  # fmt: skip
 

@@ -380,3 +380,18 @@ def test_no_output_anywhere_under_a_directory_another_command_wrote(tmp_path, ca
     with pytest.raises(OutputError, match="a result of `concretize learn`"):
         prepare_file(cand / "new" / "table1.md")
     assert not (cand / "new").exists()
+
+
+def test_a_third_signal_while_staging_leaves_no_temporary_file(tmp_path, monkeypatch):
+    target = tmp_path / "x.plan"
+    target.write_text("old\n")
+    real = outputs._write_new
+
+    def interrupted(path, data, mode, replace=False):
+        real(path, data[:1], mode, replace)
+        raise Interrupted(signal.SIGINT)
+
+    monkeypatch.setattr(outputs, "_write_new", interrupted)
+    with pytest.raises(Interrupted):
+        prepare_file(target).write("new\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.plan"] and target.read_text() == "old\n"

@@ -221,10 +221,12 @@ class OutputFile(_Output):
         temp = self._temp()
         try:
             _write_new(temp, self._data, _mode_of(self.path))
-        except OSError as exc:
+        except BaseException as exc:  # a full disk, or a third signal: no half-written temporary file stays
             _remove(temp)
             self.release()
-            raise self._fail(exc) from None
+            if isinstance(exc, OSError):
+                raise self._fail(exc) from None
+            raise
         if self.staged is not None:
             _remove(self.staged)
         self.staged = temp
