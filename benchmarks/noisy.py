@@ -7,12 +7,12 @@ once (SS, the configuration's bounds); then, one kind at a time, one trace is ma
   issue's Rovers case);
 * `detour`: after some step, the cheapest detour of 2-4 steps that returns M* to the same
   state (the first position along the traces that has one);
-* `swap`: two adjacent steps that commute in M~ swapped where M* then no longer runs the
-  trace strictly (the first such pair);
-* `wrong`: a trace whose teacher also pursued another trace's goal: M*'s optimal plan from
-  its start to its goal and the other's together, shown as a demonstration of its own goal
-  (the first pair of traces where the other's goal has only objects of this one and the plan
-  is longer).
+* `swap`: two steps at most 3 apart swapped where M~ cannot tell (every step still applies
+  and the end state is the same) but M* no longer runs the trace (the first such pair);
+* `wrong`: a trace whose teacher also pursued another problem's goal (another trace's or a
+  test problem's): M*'s optimal plan from its start to both goals, shown as a demonstration
+  of its own goal (the first such pair where the other goal has only objects of this
+  problem and the plan is longer).
 
 Per case: what `learn` reports on the noisy traces with the exact test (the noise findings,
 the exit it takes, its time; when the search ends empty, the `why:` lines of the diagnosis),
@@ -25,7 +25,8 @@ test problems (the paper's plan: caution 0), against the clean candidates' plans
     python benchmarks/noisy.py                                   # the default configurations
     python benchmarks/noisy.py rovers-cal gripper-carry --limit 30 --tests 2 --json results/noisy.jsonl
 
-Each case is one JSON line (`--json`); the summary per kind is printed at the end.
+Each case is one JSON line (`--json`); the summary per kind is printed at the end (and by
+`--summary FILE` from such a file).
 """
 
 from __future__ import annotations
@@ -51,14 +52,24 @@ from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import make_trace, teacher_traces
 
-# Rows of both suites whose clean SS run takes seconds: the benchmark runs each about 10 times.
+# The rows of both suites whose SS took under 5 s in the full runs (docs/results/table1.csv,
+# docs/results/foreign/table1.csv): the benchmark learns from each about 15 times.
 DEFAULT = (
-    "rovers-cal", "rovers-img", "rovers-soil", "miner-bomb", "miner-gold", "packing-box",
-    "blocks-hold", "gripper-carry", "ferry-on", "logistics-in", "miconic-board", "driverlog-driving",
-    "satellite-cal", "spanner-carry", "childsnack-kitchen", "grid-hold", "doors-unlock", "rescue-carry",
+    "rovers-cal", "rovers-img", "rovers-rock", "rovers-soil", "miner-bomb", "miner-gold", "miner-laser",
+    "packing-box", "packing-fragile", "packing-hold", "rovers-cal-rock", "rovers-cal-soil", "rovers-soil-rock",
+    "miner-bomb-gold", "miner-laser-bomb", "miner-laser-gold", "packing-box-fragile", "packing-box-hold-1",
+    "packing-box-hold-2", "rovers-cal-soil-rock", "rovers-img-soil-rock", "packing-all-1", "packing-all-2",
+    "packing-box-hold-fragile",
+    "blocks-hold", "blocks-hold-tower", "gripper-carry", "gripper-carry-one", "ferry-on", "ferry-on-one",
+    "logistics-in", "logistics-in-truck", "miconic-board", "miconic-board-up", "driverlog-driving", "driverlog-in",
+    "satellite-cal", "satellite-power", "spanner-carry", "spanner-carry-one", "childsnack-kitchen",
+    "childsnack-tray", "grid-hold", "grid-hold-door", "doors-unlock", "doors-unlock-short", "rescue-carry",
+    "rescue-carry-walls", "blocks-hold-hand", "ferry-on-empty", "driverlog-driving-in", "satellite-cal-power",
+    "childsnack-tray-kitchen", "rescue-carry-hands",
 )  # fmt: skip
 KINDS = ("repeat", "detour", "swap", "wrong")
 DETOUR = (2, 4)  # extra steps of a detour
+SWAP_SPAN = 3  # a swap exchanges steps at most this far apart
 
 
 def _steps(plan_steps):
@@ -118,21 +129,19 @@ def detour(traces, ctx):
 def swap(traces, ctx):
     complete, problems = ctx["complete"], ctx["problems"]
     for i, t in enumerate(traces):
-        full = ground(complete, problems[i])
+        full, m_tilde = ground(complete, problems[i]), t.task
         s = t.plan.steps
+        final = execute(m_tilde, [m_tilde.action(*x) for x in s]).final
         for k in range(len(s) - 1):
-            if s[k] == s[k + 1]:
-                continue
-            swapped = (*s[:k], s[k + 1], s[k], *s[k + 2 :])
-            m_tilde = t.task
-            if not execute(m_tilde, [m_tilde.action(*x) for x in swapped]).strictly_valid:
-                continue
-            if execute(m_tilde, [m_tilde.action(*x) for x in swapped]).final != execute(
-                m_tilde, [m_tilde.action(*x) for x in s]
-            ).final:
-                continue  # they do not commute in M~
-            if not execute(full, [full.action(*x) for x in swapped]).strictly_valid:
-                return i, swapped, (k + 1, k + 2)
+            for j in range(k + 1, min(k + SWAP_SPAN, len(s) - 1) + 1):
+                if s[k] == s[j]:
+                    continue
+                swapped = (*s[:k], s[j], *s[k + 1 : j], s[k], *s[j + 1 :])
+                run = execute(m_tilde, [m_tilde.action(*x) for x in swapped])
+                if not run.strictly_valid or run.final != final:
+                    continue  # M~ must not tell: the same end, every step applicable
+                if not execute(full, [full.action(*x) for x in swapped]).strictly_valid:
+                    return i, swapped, (k + 1, j + 1)
     return None
 
 
@@ -141,7 +150,7 @@ def wrong(traces, ctx):
     planner = BuiltinPlanner()
     for i, t in enumerate(traces):
         names = {o.name for o in problems[i].objects}
-        for j, other in enumerate(problems):
+        for j, other in enumerate([*problems, *ctx["others"]]):
             if j == i or not all(set(a.args) <= names for a in other.goal):
                 continue
             extra = [a for a in other.goal if a not in problems[i].goal]
@@ -194,7 +203,7 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) ->
     incomplete, traces = teacher_traces(config.complete, removed, problems.traces, planner)
     settings = replace(config.settings("ss"), time_limit=limit)
     ctx = {"complete": config.complete, "problems": [p for _, p in problems.traces], "incomplete": incomplete,
-           "removed": config.removed}  # fmt: skip
+           "removed": config.removed, "others": [p for _, p in problems.tests]}  # fmt: skip
     start = time.perf_counter()
     clean = learn(incomplete, traces, settings)
     clean_seconds = time.perf_counter() - start
@@ -323,7 +332,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tests", type=int, default=2, help="test problems planned per configuration")
     ap.add_argument("--plan-limit", type=float, default=10.0, help="time limit of every robust plan (s)")
     ap.add_argument("--json", type=Path, default=None, help="append every case as a JSON line")
+    ap.add_argument("--summary", type=Path, default=None, help="only print the summary of a --json file")
     args = ap.parse_args(argv)
+    if args.summary:
+        for line in summary([json.loads(x) for x in args.summary.read_text().splitlines()]):
+            print(line)
+        return 0
     out = args.json.open("a") if args.json else None
     rows = []
     for name in args.configs:

@@ -66,8 +66,8 @@ def learn(
         if stop:  # no model within the bounds explains these traces: nothing to search
             candidates, stats = [], LearnStats(settings.method, settings.planner, len(traces), unexplained=stop)
         else:  # each trace with a proven finding, when excused steps lift it, excuses at least one step
-            least = {f.trace for f in find_noise(traces, replace(settings, unjustified=0)) if f.proven}
-            candidates, stats = search_models(domain, traces, settings, progress, len(least))
+            must = frozenset(f.trace for f in find_noise(traces, replace(settings, unjustified=0)) if f.proven)
+            candidates, stats = search_models(domain, traces, settings, progress, must)
         complete_candidates(domain, candidates, traces, stats)
         demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})
         result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated, noise)

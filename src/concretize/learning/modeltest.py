@@ -305,13 +305,23 @@ class ModelTester:
         unjustified: int = 0,
         drop_traces: int = 0,
         excuses: int | None = None,
+        least: list[int] | None = None,
     ) -> None:
         self.space = space
         self.c3_stats = C3Stats()
         self.contexts = [TraceContext(i, t, space, check, self.c3_stats, slack) for i, t in enumerate(traces)]
-        self.groups = [[i] for i in range(len(traces))]  # each trace's contexts: itself, then its variants
+        # Each trace's contexts: itself, then its variants. `least[t]`: the steps trace t excuses at the
+        # least (1 where noise.py proves that no model within the bounds explains it whole); with a total
+        # of `excuses`, no trace excuses more than its least plus what the others' least leave.
+        least = least or [0] * len(traces)
+        spare = None if excuses is None else excuses - sum(least)
+        self.groups = [[i] if not least[i] else [] for i in range(len(traces))]
         for ctx in self.contexts[: len(traces)]:
-            for excused in variants(ctx.trace, unjustified):
+            low = least[ctx.index]
+            high = unjustified if spare is None else min(unjustified, low + spare)
+            for excused in variants(ctx.trace, high):
+                if len(excused) < low:
+                    continue
                 variant = excused_trace(ctx.trace, excused)
                 self.groups[ctx.index].append(len(self.contexts))
                 self.contexts.append(

@@ -62,6 +62,7 @@ class ModelSearch:
         stats: LearnStats,
         progress: Progress | None = None,
         excuses: int | None = None,
+        least: list[int] | None = None,
     ) -> None:
         self.settings = settings
         self.stats = stats
@@ -82,6 +83,7 @@ class ModelSearch:
                 settings.unjustified,
                 settings.drop_traces,
                 excuses,
+                least,
             )
         self.traces = traces
         self.progress = progress
@@ -432,26 +434,28 @@ def search_models(
     traces: list[Trace],
     settings: LearnSettings,
     progress: Progress | None = None,
-    least_excused: int = 0,
+    must_excuse: frozenset[str] = frozenset(),
 ) -> tuple[list[Candidate], LearnStats]:
     """The weighted candidates of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace), and the stats.
 
     With `settings.unjustified`, the fewest excused steps over all traces first: one search per
-    total, from `least_excused` (what the traces are known to need) up, until one has candidates.
+    total, from one per trace of `must_excuse` (traces no model within the bounds explains whole,
+    noise.py) up, until one has candidates.
     """
     settings.check()
     if not traces:
         raise InputError("learning needs at least one trace")
     stats = LearnStats(method=settings.method, planner=settings.planner, traces=len(traces))
     start = time.perf_counter()
-    totals = range(least_excused, settings.unjustified * len(traces) + 1) if settings.unjustified else [None]
+    least = [int(t.name in must_excuse) for t in traces]
+    totals = range(sum(least), settings.unjustified * len(traces) + 1) if settings.unjustified else [None]
     searched = generated = 0
     for excuses in totals:
         tier = settings
         if settings.time_limit is not None:
             left = settings.time_limit - (time.perf_counter() - start)
             tier = replace(settings, time_limit=max(left, 1e-3))
-        search = ModelSearch(domain, traces, tier, stats, progress, excuses)
+        search = ModelSearch(domain, traces, tier, stats, progress, excuses, least)
         keys = search.run()
         if excuses is not None:
             stats.excused_tiers.append({"excused": excuses, "models_searched": search.models_searched})
