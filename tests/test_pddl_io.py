@@ -156,3 +156,22 @@ def test_deep_nesting_is_bad_input_not_a_crash():
     text = DOMAIN.replace(":precondition (wired ?l)", f":precondition {formula}")
     with pytest.raises(InputError, match="nested too deeply"):
         parse_domain_text(text, "lamps.pddl")
+
+
+def test_objects_typed_one_by_one_read_as_the_same_grouped_list():
+    """`_group_objects` merges each type's sublists before the `pddl` package reads them (quadratic otherwise)."""
+    domain = parse_domain_text(
+        "(define (domain d) (:requirements :strips :typing) (:types a b - t c - a) (:predicates (p ?x - t))"
+        " (:action act :parameters (?x - a) :precondition (p ?x) :effect (not (p ?x))))",
+        "d.pddl",
+    )
+    one_by_one = "o1 - a o2 - b o3 - a o4 - c o5 - b o6 - t"
+    grouped = "o1 o3 - a o2 o5 - b o4 - c o6 - t"
+    read = [
+        parse_problem_text(f"(define (problem x) (:domain d) (:objects {o}) (:init (p o1)) (:goal (p o2)))", domain)
+        for o in (one_by_one, grouped)
+    ]
+    assert read[0].objects == read[1].objects
+    assert [(o.name, o.types) for o in read[0].objects] == [
+        ("o1", ("a",)), ("o2", ("b",)), ("o3", ("a",)), ("o4", ("c",)), ("o5", ("b",)), ("o6", ("t",))
+    ]

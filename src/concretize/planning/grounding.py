@@ -11,6 +11,7 @@ fixpoint did not produce (e.g. a step of a plan file) are made on demand by
 
 from __future__ import annotations
 
+from bisect import bisect_left
 from dataclasses import dataclass, field, replace
 from itertools import product
 
@@ -154,8 +155,52 @@ def _instantiate(task: Task, op: Operator, args: tuple[str, ...]) -> GroundActio
     )
 
 
+class _Facts:
+    """The reached facts of one predicate in the order they were reached, with hash indexes on argument positions."""
+
+    __slots__ = ("facts", "indexes", "known")
+
+    def __init__(self) -> None:
+        self.facts: list[tuple[str, ...]] = []
+        self.known: set[tuple[str, ...]] = set()
+        self.indexes: dict[tuple[int, ...], dict[tuple[str, ...], list[int]]] = {}
+
+    def add(self, fact: tuple[str, ...]) -> bool:
+        """Append `fact` unless it is known; True when it is new."""
+        if fact in self.known:
+            return False
+        i = len(self.facts)
+        self.known.add(fact)
+        self.facts.append(fact)
+        for cols, index in self.indexes.items():
+            index.setdefault(tuple(fact[c] for c in cols), []).append(i)
+        return True
+
+    def index(self, cols: tuple[int, ...]) -> dict[tuple[str, ...], list[int]]:
+        """The positions of the facts by their values at `cols`, each list ascending (built once, then kept)."""
+        index = self.indexes.get(cols)
+        if index is None:
+            index = {}
+            for i, fact in enumerate(self.facts):
+                index.setdefault(tuple(fact[c] for c in cols), []).append(i)
+            self.indexes[cols] = index
+        return index
+
+
+_NO_FACTS = _Facts()
+
+
 class _OperatorJoin:
-    """Enumerates the parameter bindings of one operator that the reached facts support."""
+    """Enumerates the parameter bindings of one operator that the reached facts support.
+
+    The join is semi-naive: an evaluation enumerates only the bindings that use at least one fact
+    reached since the operator's previous evaluation (for each precondition in turn, the new facts
+    of that one, the old facts of those before it, any facts of those after it), each such
+    join starting from the new facts and following hash indexes on the arguments already bound.
+    The bindings are then put in the order a nested-loop join over `order` would give them
+    (by the positions of their facts in reaching order), so that the ground actions, and every
+    tie-break of the planners after them, are those of that plain join.
+    """
 
     def __init__(
         self,
@@ -197,53 +242,114 @@ class _OperatorJoin:
             (a.predicate, tuple(pidx.get(x, x) for x in a.args)) for a in op.pre_neg if a.predicate in static
         ]
         self.equalities = [(pidx.get(a, a), pidx.get(b, b), eq) for a, b, eq in op.equalities]
+        self.plans = [self._plan(k) for k in range(len(self.order))]
+        self.seen: dict[str, int] | None = None  # facts per predicate at the previous evaluation
 
-    def bindings(self, reached: dict[str, dict[tuple[str, ...], None]], static_true: dict[str, set[tuple[str, ...]]]):
-        n = len(self.params)
-        values: list[str | None] = [None] * n
-        order = self.order
-        allowed = self.allowed
+    def _plan(self, first: int) -> list[tuple[int, tuple[int, ...], tuple, tuple]]:
+        """The join that starts from precondition `first`: per step (precondition, indexed columns,
+        the key's terms (a parameter's index or a constant), the other columns with their parameter)."""
+        bound: set[int] = set()
+        todo = [k for k in range(len(self.order)) if k != first]
+        steps = []
+        k = first
+        while True:
+            _, args = self.order[k]
+            cols = tuple(c for c, x in enumerate(args) if not isinstance(x, int) or x in bound)
+            key = tuple(args[c] for c in cols)
+            rest = []
+            for c, x in enumerate(args):
+                if c not in cols:
+                    rest.append((c, x))
+            bound.update(x for _, x in rest)
+            steps.append((k, cols, key, tuple(rest)))
+            if not todo:
+                return steps
 
-        def term(x) -> str | None:
-            return values[x] if isinstance(x, int) else x
+            def shared(j: int) -> int:
+                return sum(1 for x in self.order[j][1] if not isinstance(x, int) or x in bound)
 
-        def rec(k: int):
-            if k == len(order):
-                for combo in product(*(self.allowed_sorted[i] for i in self.free)):
-                    for i, v in zip(self.free, combo, strict=True):
-                        values[i] = v
-                    if self._consistent(values, static_true, term):
-                        yield tuple(values)  # type: ignore[arg-type]
-                for i in self.free:
-                    values[i] = None
+            k = max(todo, key=lambda j: (shared(j), -j))
+            todo.remove(k)
+
+    def bindings(self, reached: dict[str, _Facts], static_true: dict[str, set[tuple[str, ...]]]):
+        """The bindings not enumerated by an earlier call (in plain nested-loop join order)."""
+        seen = self.seen
+        size = {pred: len(reached.get(pred, _NO_FACTS).facts) for pred, _ in self.order}
+        self.seen = size
+        if not self.order:
+            matches: list[tuple[tuple[int, ...], list[str | None]]] = [((), [None] * len(self.params))]
+            if seen is not None:
                 return
-            pred, args = order[k]
-            for fact in reached.get(pred, ()):
+        else:
+            old = seen or dict.fromkeys(size, 0)
+            matches = []
+            for k, (pred, _) in enumerate(self.order):
+                if size[pred] == old[pred] or any(old[p] == 0 for p, _ in self.order[:k]):
+                    continue
+                bounds = [
+                    (0, old[p]) if j < k else (old[p], size[p]) if j == k else (0, size[p])
+                    for j, (p, _) in enumerate(self.order)
+                ]
+                self._join(self.plans[k], reached, bounds, matches)
+            matches.sort(key=lambda m: m[0])
+        for _, values in matches:
+            if not self.free:
+                if self._consistent(values, static_true):
+                    yield tuple(values)  # type: ignore[arg-type]
+                continue
+            for combo in product(*(self.allowed_sorted[i] for i in self.free)):
+                for i, v in zip(self.free, combo, strict=True):
+                    values[i] = v
+                if self._consistent(values, static_true):
+                    yield tuple(values)  # type: ignore[arg-type]
+
+    def _join(self, plan, reached: dict[str, _Facts], bounds: list[tuple[int, int]], out: list) -> None:
+        values: list[str | None] = [None] * len(self.params)
+        positions = [0] * len(self.order)
+        allowed = self.allowed
+        order = self.order
+
+        def rec(d: int) -> None:
+            if d == len(plan):
+                out.append((tuple(positions), list(values)))
+                return
+            k, cols, key, rest = plan[d]
+            facts = reached.get(order[k][0], _NO_FACTS)
+            lo, hi = bounds[k]
+            if cols:
+                found = facts.index(cols).get(tuple(values[x] if isinstance(x, int) else x for x in key))
+                if not found:
+                    return
+                candidates = found[bisect_left(found, lo) : bisect_left(found, hi)]
+            else:
+                candidates = range(lo, hi)
+            for i in candidates:
+                fact = facts.facts[i]
                 assigned: list[int] = []
                 ok = True
-                for x, v in zip(args, fact, strict=True):
-                    if isinstance(x, int):
-                        cur = values[x]
-                        if cur is None:
-                            if v not in allowed[x]:
-                                ok = False
-                                break
-                            values[x] = v
-                            assigned.append(x)
-                        elif cur != v:
+                for c, x in rest:
+                    v = fact[c]
+                    if values[x] is None:
+                        if v not in allowed[x]:
                             ok = False
                             break
-                    elif x != v:
+                        values[x] = v
+                        assigned.append(x)
+                    elif values[x] != v:
                         ok = False
                         break
                 if ok:
-                    yield from rec(k + 1)
+                    positions[k] = i
+                    rec(d + 1)
                 for x in assigned:
                     values[x] = None
 
-        yield from rec(0)
+        rec(0)
 
-    def _consistent(self, values, static_true, term) -> bool:
+    def _consistent(self, values, static_true) -> bool:
+        def term(x) -> str | None:
+            return values[x] if isinstance(x, int) else x
+
         for a, b, eq in self.equalities:
             if (term(a) == term(b)) != eq:
                 return False
@@ -264,9 +370,9 @@ def ground(domain: Domain, problem: Problem) -> Task:
     # Dicts, not sets, keep the facts in a run-independent order (string hashes
     # vary between processes), so the ground actions, and with them every
     # tie-break of the planners, are the same in every run.
-    reached: dict[str, dict[tuple[str, ...], None]] = {}
+    reached: dict[str, _Facts] = {}
     for a in sorted(problem.init):
-        reached.setdefault(a.predicate, {})[a.args] = None
+        reached.setdefault(a.predicate, _Facts()).add(a.args)
 
     joins = [_OperatorJoin(op, domain, objects_by_type, static, object_types) for op in domain.operators]
     found: dict[tuple[str, tuple[str, ...]], None] = {}
@@ -285,9 +391,7 @@ def ground(domain: Domain, problem: Problem) -> Task:
                 binding = dict(zip(join.params, values, strict=True))
                 for a in op.add:
                     g = a.substitute(binding)
-                    bucket = reached.setdefault(g.predicate, {})
-                    if g.args not in bucket:
-                        bucket[g.args] = None
+                    if reached.setdefault(g.predicate, _Facts()).add(g.args):
                         new_preds.add(g.predicate)
         dirty = new_preds
 

@@ -243,15 +243,13 @@ class Domain:
 
     def objects_by_type(self, objects: tuple[TypedName, ...]) -> dict[str, tuple[str, ...]]:
         """For every declared type, the names (constants first) of the objects of that type."""
-        result: dict[str, list[str]] = {t: [] for t in self.types.names}
+        result: dict[str, dict[str, None]] = {t: {} for t in self.types.names}
         for obj in (*self.constants, *objects):
             covered: set[str] = set()
             for t in obj.types:
                 covered.update(self.types.ancestors(t))
             for t in covered:
-                bucket = result.setdefault(t, [])
-                if obj.name not in bucket:
-                    bucket.append(obj.name)
+                result.setdefault(t, {})[obj.name] = None
         return {t: tuple(v) for t, v in result.items()}
 
 

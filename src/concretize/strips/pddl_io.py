@@ -475,6 +475,38 @@ def _value_line(text: str, atom: Atom, last: bool = False) -> int | None:
     return line_of(text, (found[-1] if last else found[0]).start())
 
 
+def _group_objects(tree: Tree) -> None:
+    """Merge the `:objects` list's sublists of one type into one (`a - t b - u c - t` into `a c - t b - u`).
+
+    The `pddl` package reads each typed sublist from the start of the list again, quadratic in the
+    objects when each is typed on its own; the objects are sorted by name after it, so the grouping
+    changes nothing they mean. A list whose types are not all plain names is left as it is.
+    """
+    for section in tree.find_data("objects"):
+        for node in section.children:
+            if not isinstance(node, Tree) or node.data != "typed_list_name":
+                continue
+            items = node.children
+            groups: dict[str, list] = {}
+            seps: dict[str, tuple] = {}
+            names: list = []
+            i = 0
+            while i < len(items):
+                item = items[i]
+                if getattr(item, "type", None) == "TYPE_SEP":
+                    if i + 1 >= len(items) or isinstance(items[i + 1], Tree):
+                        return
+                    kind = str(items[i + 1])
+                    groups.setdefault(kind, []).extend(names)
+                    seps.setdefault(kind, (item, items[i + 1]))
+                    names = []
+                    i += 2
+                    continue
+                names.append(item)
+                i += 1
+            node.children = [x for kind, members in groups.items() for x in (*members, *seps[kind])] + names
+
+
 def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Problem:
     """Parse a problem given as text and validate it against `domain`."""
     text = _strip_comments(raw)
@@ -484,6 +516,7 @@ def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Pro
         tree = _tree("problem", text, file)
         validation.sections_in_order(tree, "problem", file)  # a problem's order is anyone's: no warning
         validation.check_problem_tree(tree, text, domain, file)
+        _group_objects(tree)
         problem = _convert_problem(_transform("problem", tree, file), text, file)
     validation.check_problem(problem, domain, text, file)
     return replace(problem, file=file)
