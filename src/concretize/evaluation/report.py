@@ -246,7 +246,9 @@ def table1(records: list[dict]) -> tuple[list[str], list[list[str]]]:
     paper = [_paper_as_row(p) for p in _paper_rows()]
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     csv_rows = [["source", "config", "removed", *COLUMNS]]
-    for k, title in GROUPS.items():
+    counts = sorted({*GROUPS, *(r["n_removed"] for r in ours if r["n_removed"] is not None)})
+    for k in counts:
+        title = GROUPS.get(k, f"{k} predicates missing at a time")
         group_ours = [r for r in ours if r["n_removed"] == k]
         group_paper = [r for r in paper if r["n_removed"] == k]
         if not group_ours and not group_paper:
@@ -383,7 +385,7 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
             xs = [k + 1 for k, v in enumerate(r["curve"]) if v is not None]
             ys = [v for v in r["curve"] if v is not None]
             ax.plot(xs, ys, marker="o", label=r["config"])
-        top = max((max(v for v in r["curve"] if v is not None) for r in rows if r["domain"] == d), default=0)
+        top = max((v for r in rows if r["domain"] == d for v in r["curve"] if v is not None), default=0)
         _count_axes(ax, DOMAIN_NAMES[d], top, legend_size=7)
     axes[0].set_ylabel("candidate models")
     fig.suptitle("Candidate models vs number of traces (Fig. 2)")
@@ -398,7 +400,8 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
 
 def _teaching_rows(records: list[dict]) -> list[dict]:
     rows = [r for r in records if r.get("method") == TEACH]
-    return sorted(rows, key=lambda r: (r.get("n_removed") or 0, list(DOMAIN_NAMES).index(r["domain"]), r["config"]))
+    order = list(DOMAIN_NAMES)  # an error record names no domain
+    return sorted(rows, key=lambda r: (r.get("n_removed") or 0, order.index(r.get("domain", order[0])), r["config"]))
 
 
 def _teaching_verdict(r: dict) -> str:
@@ -451,7 +454,7 @@ def teaching(records: list[dict]) -> list[str]:
             + " | ".join(
                 [
                     r["config"],
-                    str(r["traces"]),
+                    str(r.get("traces", DASH)),
                     str(r.get("final_candidates", DASH)),
                     " ".join(_fmt_int(v) for v in r.get("curve_own", [])) or DASH,
                     " ".join(_fmt_int(v) for v in r.get("curve_suggested", [])) or DASH,

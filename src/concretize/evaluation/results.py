@@ -4,12 +4,17 @@ Each record is appended as one line and forced to disk before the runner says it
 written, so a kill loses at most the line being written. Reading takes every line that is
 a complete record and reports the others, with their line numbers:
 
-- a last line cut short by a crash is ignored; `concretize bench` removes it before it
-  appends, so that the next record starts a line of its own (its pair runs again);
+- a last line cut short by a crash (it does not parse) is ignored; `concretize bench` removes
+  it before it appends, so that the next record starts a line of its own (its pair runs again);
+  a last line that parses but lacks its newline (written by an editor, say) is read like any
+  other, and `bench` ends it with a newline before it appends;
 - a torn line that an older runner appended a complete record onto is repaired: the
   complete record is read;
-- a record that lacks a field Table 1 needs, or holds one of the wrong type, is rejected
-  (`report` leaves it out, `bench` runs its pair again).
+- a record that lacks a field Table 1 needs, or holds one of the wrong kind (each field is read
+  with its type and range: counts are whole numbers at least 0, successes at most the tests,
+  `n_removed` the length of `removed`, a domain one the report knows, the entries of
+  `per_test`, `picks` and the curves field by field), is rejected (`report` leaves it out with
+  a warning, `bench` runs its pair again).
 
 Several files (the shards of a suite, run as separate jobs) are read as one by
 `merge_results`: one record per pair, a conflict between two finished records of the
@@ -27,60 +32,148 @@ from pathlib import Path
 
 from concretize.errors import InputError, OutputError
 from concretize.evaluation import SUITE_METHODS, TEACH
+from concretize.evaluation.foreign import DISPLAY_NAMES
 from concretize.outputs import OutputFile, PathLike, prepare_file
 
 STATUSES = ("ok", "timeout", "error")
-# The fields every record of a status must hold, with their JSON types.
-REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
-    "error": {"error": (str,)},
+
+
+class _Spec:
+    """What one field of a record must hold: `problem(value)` says why it does not, or None."""
+
+    def __init__(self, check, what: str) -> None:
+        self.check, self.what = check, what
+
+    def problem(self, value) -> str | None:
+        return None if self.check(value) else self.what
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v) -> bool:
+    return (_is_int(v) or isinstance(v, float)) and math.isfinite(v)
+
+
+STR = _Spec(lambda v: isinstance(v, str), "a string")
+BOOL = _Spec(lambda v: isinstance(v, bool), "true or false")
+COUNT = _Spec(lambda v: _is_int(v) and v >= 0, "a whole number at least 0")
+NUMBER = _Spec(_is_number, "a finite number")
+SECONDS = _Spec(lambda v: _is_number(v) and v >= 0, "a finite number at least 0")
+OBJECT = _Spec(lambda v: isinstance(v, dict), "a JSON object")
+
+
+def _maybe(spec: _Spec) -> _Spec:
+    return _Spec(lambda v: v is None or spec.check(v), f"{spec.what} or null")
+
+
+def _list_of(spec: _Spec, non_empty: bool = False) -> _Spec:
+    what = f"a {'non-empty ' if non_empty else ''}list of {spec.what.removeprefix('a ')}s"
+    return _Spec(lambda v: isinstance(v, list) and (v or not non_empty) and all(spec.check(x) for x in v), what)
+
+
+def _object(required: dict[str, _Spec], optional: dict[str, _Spec] | None = None) -> _Spec:
+    """A JSON object holding `required` (and maybe `optional`) fields of these kinds."""
+    optional = optional or {}
+
+    def check(v) -> bool:
+        return (
+            isinstance(v, dict)
+            and all(k in v and spec.check(v[k]) for k, spec in required.items())
+            and all(spec.check(v[k]) for k, spec in optional.items() if k in v)
+        )
+
+    listed = ", ".join(required) or "only fields of known kinds"
+    return _Spec(check, f"a JSON object with {listed}")
+
+
+# The domains a record may name (the report names and orders them).
+KNOWN_DOMAINS = ("rovers", "gold-miner", "packing", *DISPLAY_NAMES)
+DOMAIN = _Spec(lambda v: v in KNOWN_DOMAINS, f"one of {', '.join(KNOWN_DOMAINS)}")
+PER_TEST = _object(
+    {},
+    {
+        "test": STR,
+        **dict.fromkeys(("default_success", "robust_success", "robust_strict", "safe_success"), BOOL),
+        **dict.fromkeys(("robust_cost", "optimal_cost", "safe_cost"), _maybe(NUMBER)),
+        "probability": _maybe(NUMBER),
+        "safe_probability": _maybe(NUMBER),
+    },
+)
+PICK = _object(
+    {"problem": STR, "score": NUMBER, "verdict": STR, "candidates_before": COUNT, "candidates_after": _maybe(COUNT)},
+    {
+        "predicted_for_m_star": _maybe(_Spec(lambda v: isinstance(v, list) and len(v) == 2 and all(
+            COUNT.check(x) for x in v), "two whole numbers")),
+        "m_star_candidate": BOOL,
+        "pool_splitting": COUNT,
+        "pool": COUNT,
+    },
+)
+REMOVED = _list_of(_Spec(lambda v: isinstance(v, str) and v != "", "a predicate name"), non_empty=True)
+# The fields every record of a status must hold, with their kinds.
+REQUIRED: dict[str, dict[str, _Spec]] = {
+    "error": {"error": STR},
     "ok": {
-        "domain": (str,),
-        "n_removed": (int,),
-        "removed": (list,),
-        "traces": (int,),
-        "models_searched": (int,),
-        "candidates": (int,),
-        "learn_seconds": (int, float),
-        "true_model_found": (bool,),
+        "domain": DOMAIN,
+        "n_removed": COUNT,
+        "removed": REMOVED,
+        "traces": COUNT,
+        "models_searched": COUNT,
+        "candidates": COUNT,
+        "learn_seconds": SECONDS,
+        "true_model_found": BOOL,
     },
 }
 REQUIRED["timeout"] = REQUIRED["ok"]
 # A teaching curve (method `teach`) has its own figures; a timed-out one has none.
-TEACHING_REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
+TEACHING_REQUIRED: dict[str, dict[str, _Spec]] = {
     "ok": {
-        "domain": (str,),
-        "n_removed": (int,),
-        "removed": (list,),
-        "traces": (int,),
-        "curve_own": (list,),
-        "curve_suggested": (list,),
-        "final_candidates": (int,),
-        "traces_to_final_own": (int,),
-        "picks": (list,),
+        "domain": DOMAIN,
+        "n_removed": COUNT,
+        "removed": REMOVED,
+        "traces": COUNT,
+        "curve_own": _list_of(_maybe(COUNT), non_empty=True),
+        "curve_suggested": _list_of(_maybe(COUNT), non_empty=True),
+        "final_candidates": COUNT,
+        "traces_to_final_own": COUNT,
+        "traces_to_final_suggested": _maybe(COUNT),
+        "picks": _list_of(PICK),
     },
-    "timeout": {"domain": (str,), "n_removed": (int,), "removed": (list,), "traces": (int,)},
+    "timeout": {"domain": DOMAIN, "n_removed": COUNT, "removed": REMOVED, "traces": COUNT},
     "error": REQUIRED["error"],
 }
-# Fields a record may lack, of these types when present.
-OPTIONAL: dict[str, tuple[type, ...]] = {
-    "tests": (int,),
-    "plan_success": (int,),
-    "default_success": (int,),
-    "avg_cost_increase": (int, float),
-    "per_test": (list,),
-    "candidates_by_traces": (list,),
-    "os_restarts": (int,),
-    "model_space": (int,),
-    "sub_model_found": (bool,),
-    "safe_success": (int,),
-    "safe_avg_cost_increase": (int, float),
-    "certain_failures": (int,),
-    "unnamed_certain_failures": (int,),
-    "safe_certain_failures": (int,),
-    "safe_unnamed_certain_failures": (int,),
+# Fields a record may lack, of these kinds when present.
+OPTIONAL: dict[str, _Spec] = {
+    "domain": DOMAIN,
+    "n_removed": COUNT,
+    "removed": REMOVED,
+    "traces": COUNT,
+    "tests": COUNT,
+    "plan_success": COUNT,
+    "default_success": COUNT,
+    "avg_cost_increase": _maybe(NUMBER),
+    "per_test": _list_of(PER_TEST),
+    "candidates_by_traces": _list_of(_maybe(COUNT)),
+    "os_restarts": _maybe(COUNT),
+    "model_space": _maybe(COUNT),
+    "sub_model_found": BOOL,
+    "safe_success": COUNT,
+    "safe_avg_cost_increase": _maybe(NUMBER),
+    "certain_failures": COUNT,
+    "unnamed_certain_failures": COUNT,
+    "safe_certain_failures": COUNT,
+    "safe_unnamed_certain_failures": COUNT,
+    "version": STR,
+    "suite": STR,
+    "settings": OBJECT,
+    "conditions": OBJECT,
+    "reason": STR,
+    "error": STR,
+    "stopped": _object({"traces": COUNT, "candidates": COUNT, "m_star_candidate": BOOL}),
 }
-# null: no robust plan to compare; not OS; not BF
-NULLABLE = {"avg_cost_increase", "safe_avg_cost_increase", "os_restarts", "model_space"}
+SUCCESSES = ("plan_success", "default_success", "safe_success")
 
 
 @dataclass
@@ -90,35 +183,36 @@ class Results:
     records: list[dict] = field(default_factory=list)
     where: list[str] = field(default_factory=list)  # `FILE:LINE` of each record
     problems: list[str] = field(default_factory=list)
-    torn_end: str | None = None  # a last line without its newline: a write that was cut short
+    torn_end: str | None = None  # a last line that does not parse: a write that was cut short
+    unended: bool = False  # the last line is a record (or a line) without its final newline
     foreign: int | None = None  # the first line that is no record at all: not a results file
 
 
-def _type_ok(value, kinds: tuple[type, ...]) -> bool:
-    if isinstance(value, bool) and bool not in kinds:
-        return False
-    if isinstance(value, float) and not math.isfinite(value):
-        return False
-    return isinstance(value, kinds)
-
-
 def record_problem(record) -> str | None:
-    """Why `record` is not a complete results record, or None."""
+    """Why `record` is not a complete results record, or None (every field it holds read with its kind)."""
     if not isinstance(record, dict):
         return "not a JSON object"
     for key, allowed in (("config", None), ("method", SUITE_METHODS), ("status", STATUSES)):
         value = record.get(key)
-        if not isinstance(value, str) or (allowed and value not in allowed):
+        if not isinstance(value, str) or not value or (allowed and value not in allowed):
             return f"'{key}' is missing or not one of {', '.join(allowed)}" if allowed else f"'{key}' is missing"
     required = (TEACHING_REQUIRED if record["method"] == TEACH else REQUIRED)[record["status"]]
     missing = [k for k in required if k not in record]
     if missing:
         return f"the record (status '{record['status']}') lacks {', '.join(missing)}"
-    for key, kinds in (*required.items(), *OPTIONAL.items()):
-        if key in record and not (record[key] is None and key in NULLABLE) and not _type_ok(record[key], kinds):
-            return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]})"
-    if ("plan_success" in record or "default_success" in record) and "tests" not in record:
+    for key, spec in (*required.items(), *((k, v) for k, v in OPTIONAL.items() if k not in required)):
+        if key in record and (why := spec.problem(record[key])):
+            return f"'{key}' has the wrong type ({json.dumps(record[key])[:30]}; expected {why})"
+    if "removed" in record and "n_removed" in record and record["n_removed"] != len(record["removed"]):
+        return f"'n_removed' is {record['n_removed']} but 'removed' names {len(record['removed'])} predicate(s)"
+    present = [k for k in SUCCESSES if k in record]
+    if present and "tests" not in record:
         return "it has plan figures but no 'tests'"
+    for k in present:
+        if record[k] > record["tests"]:
+            return f"'{k}' is {record[k]}, more than its {record['tests']} test(s)"
+    if "safe_success" in record and "per_test" not in record:
+        return "it has safe plan figures but no 'per_test'"
     return None
 
 
@@ -154,6 +248,9 @@ def load_results(path: PathLike) -> Results:
         raise OutputError(f"cannot read: {exc.strerror}", file=str(p)) from None
     lines = text.split("\n")
     last = lines.pop()  # "" when the file ends with a newline
+    if last.strip() and _parse(last) is not None:  # complete, only its newline is missing: a line like the others
+        lines.append(last)
+        out.unended, last = True, ""
     for number, line in enumerate(lines, start=1):
         where = f"{p}:{number}"
         if not line.strip():
@@ -202,8 +299,10 @@ def merge_results(paths: PathLike | Sequence[PathLike]) -> Results:
     """The records of several results files (shards of one suite, say) as one set: one record per pair.
 
     The same record found twice (a file given twice, a shard copied) counts once; a pair's
-    error record gives way to a finished record of it (the pair ran again); two finished
-    records of one pair that differ in anything are a conflict, an InputError naming both
+    error record gives way to a finished record of it (the pair ran again); a record of a pair
+    run again under other conditions (`Suite.conditions`: another suite, time limit, ...) gives
+    way to the later one, with a warning among the problems; two finished records of one pair
+    under the same conditions that differ in anything are a conflict, an InputError naming both
     lines and the fields they differ in.
     """
     merged = Results()
@@ -220,6 +319,14 @@ def merge_results(paths: PathLike | Sequence[PathLike]) -> Results:
                 continue
             i = chosen[key]
             kept = merged.records[i]
+            other = _other_conditions(kept, record)
+            if other:
+                merged.problems.append(
+                    f"{merged.where[i]}: {key[0]} {key[1]} ran again under other conditions at {where} ({other}); "
+                    "the later record is used"
+                )
+                merged.records[i], merged.where[i] = record, where
+                continue
             finished = kept["status"] != "error", record["status"] != "error"
             if record == kept or finished == (True, False):
                 continue  # the same record again; an error after the pair finished
@@ -231,6 +338,17 @@ def merge_results(paths: PathLike | Sequence[PathLike]) -> Results:
                 )
             merged.records[i], merged.where[i] = record, where  # the pair ran again after an error
     return merged
+
+
+def _other_conditions(a: dict, b: dict) -> str:
+    """How the conditions two records of one pair ran under differ ("" when they do not, or are not known)."""
+    ca, cb = a.get("conditions"), b.get("conditions")
+    if isinstance(ca, dict) and isinstance(cb, dict):
+        differ = sorted(k for k in ca.keys() | cb.keys() if ca.get(k) != cb.get(k))
+        return ", ".join(f"{k} {json.dumps(ca.get(k))} then {json.dumps(cb.get(k))}" for k in differ)
+    if a.get("suite") is not None and b.get("suite") is not None and a["suite"] != b["suite"]:
+        return f"suite {a['suite']} then {b['suite']}"
+    return ""
 
 
 def read_results(path: PathLike) -> list[dict]:
@@ -260,6 +378,8 @@ def open_results(path: PathLike | OutputFile) -> tuple[OutputFile, Results]:
             )
         if found.torn_end is not None:
             _drop_torn_end(out)
+        elif found.unended:
+            out.append("\n")  # the last record stays, the next one starts a line of its own
     except BaseException:
         out.release()
         raise

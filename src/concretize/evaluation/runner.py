@@ -73,6 +73,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         version = version or software_version()
         record = teaching_curve(config, suite.time_limit, version=version, planner=suite.planner)
         record["suite"] = suite.name
+        record["conditions"] = suite.conditions()
         record["python"] = platform.python_version()
         return record
     planner = make_planner(suite.planner)
@@ -113,6 +114,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         "model_space": s.model_space,
         "settings": result.settings.to_json(),
         "suite": suite.name,
+        "conditions": suite.conditions(),
         "version": version or software_version(),
         "python": platform.python_version(),
         "host": platform.node(),
@@ -277,15 +279,56 @@ def run_suite(
 
 
 def pairs_to_run(suite: Suite, records: list[dict], missing: dict[str, str] | None = None) -> list[Key]:
-    """The pairs of `suite` (`Suite.pairs`: SS and OS first, BF last) without a complete record that is not an error."""
-    done = {(r["config"], r["method"]) for r in records if r["status"] != "error"}
+    """The pairs of `suite` (`Suite.pairs`: SS and OS first, BF last) without a complete record, not an error,
+    made under the suite's conditions (`ran_under`)."""
+    done = {(r["config"], r["method"]) for r in records if r["status"] != "error" and ran_under(r, suite)}
     return [(c, m) for c, m in suite.pairs() if (c, m) not in done and c not in (missing or {})]
+
+
+def ran_under(record: dict, suite: Suite) -> bool:
+    """Whether `record` is its pair's result under `suite`: the same conditions (suite, time and memory limits,
+    plan time limit, tests, Fig. 2, their version) and the same learning settings.
+
+    A record from before the conditions were recorded (no `conditions`) is judged by what it does hold:
+    its `suite`, the time and memory limits of its `settings` (a teaching record's `suite_time_limit`) and
+    its number of tests must agree; what it does not hold is taken to agree.
+    """
+    conditions = record.get("conditions")
+    if conditions is not None:
+        if conditions != suite.conditions():
+            return False
+    elif record.get("suite", suite.name) != suite.name:
+        return False
+    settings = record.get("settings")
+    if isinstance(settings, dict) and record["method"] != TEACH:
+        if conditions is not None:
+            expected = _expected_settings(record["config"], record["method"], suite)
+            if expected is not None and settings != expected:
+                return False
+        elif (settings.get("time_limit"), settings.get("memory_limit")) != (suite.time_limit, suite.memory_limit):
+            return False
+    if record.get("suite_time_limit", suite.time_limit) != suite.time_limit:
+        return False
+    tests = record.get("tests")
+    return tests is None or suite.max_tests is None or tests <= suite.max_tests
+
+
+def _expected_settings(config_name: str, method: str, suite: Suite) -> dict | None:
+    """The learning settings the suite's pair runs with (None for a configuration this version lacks)."""
+    from concretize.errors import ConcretizeError
+    from concretize.evaluation.configs import configuration
+
+    try:
+        config = configuration(config_name)
+    except ConcretizeError:
+        return None
+    return method_settings(config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit).to_json()
 
 
 def lost_record(config_name: str, method: str, suite: Suite, version: str, why: str) -> dict:
     """The error record of a pair that failed or whose worker was lost (it runs again on resume)."""
     return {"config": config_name, "method": method, "status": "error", "error": why, "suite": suite.name,
-            "version": version}  # fmt: skip
+            "conditions": suite.conditions(), "version": version}  # fmt: skip
 
 
 def _run_pairs(suite: Suite, out, records: list[dict], executor: Executor, progress) -> list[dict]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from concretize.errors import InputError
@@ -10,6 +11,10 @@ from concretize.evaluation.configs import CONFIGS, FOREIGN, Configuration
 from concretize.learning.settings import LearnSettings
 
 METHODS = SUITE_METHODS
+# The version of what `Suite.conditions` records; raised when the meaning of a setting or budget changes,
+# so that records made under the old meaning run again.
+CONDITIONS_VERSION = 1
+_WHOLE = re.compile(r"[0-9]+")
 
 
 @dataclass(frozen=True)
@@ -26,6 +31,19 @@ class Suite:
     memory_limit: int | None = None  # per pair: MiB of peak resident memory while learning (None: no limit)
     planner: str = "builtin"  # every pair's optimal planner: teacher plans, C3, default plans, optima in M*
     shard: Shard | None = None  # run only this slice of the pairs
+
+    def conditions(self) -> dict:
+        """What a record of this suite was run under, beside its settings: it is a pair's result only under
+        these (a record of the quick suite is not the paper suite's, a timeout at 0.01 s not one at 20 s)."""
+        return {
+            "version": CONDITIONS_VERSION,
+            "suite": self.name,
+            "time_limit": self.time_limit,
+            "plan_time_limit": self.plan_time_limit,
+            "memory_limit": self.memory_limit,
+            "max_tests": self.max_tests,
+            "fig2": self.fig2,
+        }
 
     def pairs(self) -> list[tuple[str, str]]:
         """The (configuration, method) pairs in the order they run: every configuration's other methods first,
@@ -56,7 +74,7 @@ class Shard:
 def parse_shard(text: str) -> Shard:
     """`I/N` (1 <= I <= N) as a Shard; anything else is an InputError saying what is wrong."""
     index, slash, count = text.strip().partition("/")
-    if not slash or not index.strip().isdigit() or not count.strip().isdigit():
+    if not slash or not _WHOLE.fullmatch(index.strip()) or not _WHOLE.fullmatch(count.strip()):  # '²' isdigit()
         raise InputError(f"--shard must be I/N with whole numbers, e.g. 2/5 (the 2nd of 5 slices), got '{text}'")
     shard = Shard(int(index), int(count))
     if shard.count < 1:
