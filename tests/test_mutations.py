@@ -246,3 +246,106 @@ def test_plan_on_a_mutated_candidate_directory(tmp_path_factory, capsys, learned
         (cand / "manifest.json").write_text(json.dumps(manifest))
     run(["plan", "--candidates", str(cand), "--problem", str(problem), "--out", str(d / "x.plan"),
          "--time-limit", "2"], capsys)  # fmt: skip
+
+
+# --- results files and manifests: valid mutations keep the answer, odd values are refused ------------------
+
+RESULTS = BAD.parent / "fixtures" / "bench_results.jsonl"
+FEW = settings(FUZZ, max_examples=max(1, EXAMPLES // 3))
+
+
+def _table(path: Path) -> tuple[list[str], list[str]]:
+    """What `report` would write as Table 1 and its summary, from the records of `path`."""
+    from concretize.evaluation.report import summary, table1
+    from concretize.evaluation.results import merge_results
+
+    records = merge_results(path).records
+    return table1(records)[0], summary(records)
+
+
+results_edits = st.lists(
+    st.sampled_from(["reverse", "duplicate", "blank", "no-final-newline", "spaces", "key-order", "crlf"]),
+    min_size=1,
+    max_size=4,
+)
+
+
+def edit_results(lines: list[str], edits: list[str]) -> str:
+    """The records of `lines` rewritten in ways that keep their meaning (order, copies, blanks, JSON layout)."""
+    end = "\n"
+    for edit in edits:
+        if edit == "reverse":
+            lines = lines[::-1]
+        elif edit == "duplicate":
+            lines = [*lines, lines[0]]
+        elif edit == "blank":
+            lines = [lines[0], "", *lines[1:]]
+        elif edit == "no-final-newline":
+            end = ""
+        elif edit == "spaces":
+            lines = [json.dumps(json.loads(x), separators=(" ,  ", " :  ")) if x.strip() else x for x in lines]
+        elif edit == "key-order":
+            lines = [json.dumps(dict(reversed(json.loads(x).items()))) if x.strip() else x for x in lines]
+        elif edit == "crlf":
+            lines = [x + "\r" for x in lines]
+    return "\n".join(lines) + end
+
+
+@FUZZ
+@given(edits=results_edits)
+def test_a_results_file_rewritten_without_changing_its_records_gives_the_same_table(tmp_path_factory, edits):
+    d = tmp_path_factory.mktemp("results")
+    edited = d / "r.jsonl"
+    edited.write_text(edit_results(RESULTS.read_text().splitlines(), edits))
+    assert _table(edited) == _table(RESULTS)
+
+
+@FEW
+@given(changes=json_changes)
+def test_report_on_a_results_record_with_odd_values(tmp_path_factory, capsys, changes):
+    """An odd value anywhere in a record: the record is rejected with a warning, or read; never a traceback."""
+    d = tmp_path_factory.mktemp("odd-results")
+    records = [json.loads(x) for x in RESULTS.read_text().splitlines()]
+    records = mutate_json(records, changes)
+    results = d / "r.jsonl"
+    results.write_text("".join(json.dumps(r) + "\n" for r in records))
+    capsys.readouterr()
+    with no_hang():
+        code = main(["report", str(results), "--out", str(d / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert code in (0, 2)
+    # a warning per record left out, then (when none is left) one error
+    assert all(line.startswith("concretize: warning: ") for line in err[: len(err) - (code == 2)]), err
+    assert code == 0 or err[-1].startswith("concretize: error: "), err
+
+
+def _plan_answer(cand: Path, problem: Path, out: Path, capsys) -> tuple[str, float]:
+    code, _ = run(["plan", "--candidates", str(cand), "--problem", str(problem), "--out", str(out),
+                   "--time-limit", "20"], capsys)  # fmt: skip
+    assert code == 0
+    return out.read_text(), json.loads(out.with_name(out.name + ".json").read_text())["probability"]
+
+
+@FEW
+@given(
+    scale=st.sampled_from([1e-300, 1e-3, 7, 1e300, 10**30]),
+    support=st.sampled_from([None, 1, 3, 10**40]),
+    pretty=st.booleans(),
+)
+def test_a_manifest_with_weights_scaled_alike_gives_the_same_plan(tmp_path_factory, capsys, packing, scale, support,
+                                                                  pretty):  # fmt: skip
+    """The weights (and supports) of every candidate multiplied by one factor, the JSON laid out anew: the
+    same plan at the same probability (weights near the float range were summed to infinity)."""
+    d = tmp_path_factory.mktemp("scaled")
+    cand = d / "cand"
+    shutil.copytree(packing / "cand", cand)
+    manifest = json.loads((cand / "manifest.json").read_text())
+    for c in manifest["candidates"]:
+        c["weight"] = c["weight"] * scale
+        if support is not None:
+            c["support"] = c["support"] * support
+    (cand / "manifest.json").write_text(json.dumps(manifest, indent=3 if pretty else None))
+    problem = packing / "projected" / "demo.pddl"
+    assert _plan_answer(cand, problem, d / "x.plan", capsys) == _plan_answer(
+        packing / "cand", problem, d / "y.plan", capsys
+    )

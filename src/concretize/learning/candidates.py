@@ -335,11 +335,17 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     incomplete_file = m.get(manifest, "incomplete", str, "the manifest", INCOMPLETE)
     incomplete = parse_domain_text(m.file_text(incomplete_file, digests), str(d / incomplete_file))
     candidates = [_candidate(entry, i, m, digests, incomplete) for i, entry in enumerate(entries, start=1)]
-    total = sum(c.weight for c in candidates)
-    if candidates and total <= 0:
-        raise m.error("the candidate weights sum to zero")
-    for c in candidates:
-        c.weight = c.weight / total
+    first: dict[str, int] = {}
+    for i, c in enumerate(candidates, start=1):
+        if c.file in first:
+            raise m.error(f"candidates {first[c.file]} and {i} both name {c.file}: each has a file of its own")
+        first[c.file] = i
+    # Normalised through the largest weight, so that weights near the float range do not sum to infinity.
+    largest = max((c.weight for c in candidates), default=1.0)
+    scaled = [c.weight / largest for c in candidates]
+    total = math.fsum(scaled)
+    for c, w in zip(candidates, scaled, strict=True):
+        c.weight = w / total
     stats = m.get(manifest, "stats", dict, "the manifest", {})
     settings = m.get(manifest, "settings", dict, "the manifest", {})
     iterations = m.get(stats, "iterations", list, "stats", [])
@@ -384,8 +390,15 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         raise m.error(f"{where} must be an object")
     file = m.get(entry, "domain", str, where)
     weight = m.get(entry, "weight", (int, float), where)
-    if weight < 0:
-        raise m.error(f"{where} has a negative weight {weight:g}")
+    try:
+        weight = float(weight)
+    except OverflowError:
+        raise m.error(f"{where}: 'weight' {str(weight)[:12]}... ({len(str(weight))} digits) is too large") from None
+    if not weight > 0:
+        raise m.error(f"{where}: 'weight' must be positive (the candidate's support), got {weight:g}")
+    support = m.get(entry, "support", int, where, 0)
+    if support < 0:
+        raise m.error(f"{where}: 'support' must be at least 0 (the (trace, mu) pairs it passes under), got {support}")
     domain = parse_domain_text(m.file_text(file, digests), str(m.dir / file))
     names = []
     for p in m.get(entry, "new_predicates", list, where, []):
@@ -395,6 +408,11 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
     missing = sorted(n for n in names if not domain.has_predicate(n))
     if missing:
         raise m.error(f"{where}: new predicate(s) {', '.join(missing)} not declared in {file}")
+    known = sorted({n for n in names if incomplete.has_predicate(n)})
+    if known:
+        raise m.error(
+            f"{where}: 'new_predicates' lists {', '.join(known)}, a predicate of the incomplete model, not a new one"
+        )
     for p in incomplete.predicates:
         if not domain.has_predicate(p.name):
             raise InputError(f"is not an extension of the incomplete model (lacks {p.name})", file=str(m.dir / file))
@@ -416,7 +434,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         set_aside=m.strings(entry, "set_aside", where),
         excused=_excused(m.get(entry, "excused", dict, where, {}), where, m),
         file=file,
-        support=m.get(entry, "support", int, where, 0),
+        support=support,
         safe=safe,
         unobserved=unobserved,
         contexts=contexts,
