@@ -61,17 +61,21 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
 def _worlds(cs, args: argparse.Namespace):
     """The worlds of the candidate set on `--problem`, as the world options say."""
     from concretize.api import read_projected_problem
+    from concretize.errors import SettingError
     from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
 
     # The paper's worlds, the candidates alone: the compilation has no twin worlds (docs/search.md).
-    return build_worlds(
-        cs,
-        read_projected_problem(args.problem, cs),
-        args.init_completions,
-        DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
-        DEFAULT_SAMPLES if args.samples is None else args.samples,
-        args.seed,
-    )
+    try:
+        return build_worlds(
+            cs,
+            read_projected_problem(args.problem, cs),
+            args.init_completions,
+            DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
+            DEFAULT_SAMPLES if args.samples is None else args.samples,
+            args.seed,
+        )
+    except SettingError as exc:
+        raise (exc.as_option() if exc.setting in ("max_worlds", "samples") else exc) from None
 
 
 def check_plan_options(args: argparse.Namespace, search: bool = True) -> None:
@@ -139,8 +143,8 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple, also: tuple = ()) -> 
     except SettingError as exc:
         if exc.setting == "time_limit":
             raise exc.as_option(args.plan_time_limit_option) from None
-        if exc.setting == "caution":
-            raise exc.as_option("--caution") from None
+        if exc.setting in ("caution", "max_worlds", "samples"):
+            raise exc.as_option() from None
         raise
     finally:
         progress.done()

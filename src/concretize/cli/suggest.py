@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 
 from concretize.cli.options import finite_float, planner_option
 
@@ -20,6 +21,7 @@ def cmd_suggest(args: argparse.Namespace) -> int:
     from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
     from concretize.learning.candidates import read_candidates
 
+    started = time.perf_counter()
     if args.top is not None and args.top < 1:
         raise InputError(f"--top must be at least 1, got {args.top}")
     if not args.generate and (args.out or args.count is not None or args.seed is not None):
@@ -32,21 +34,29 @@ def cmd_suggest(args: argparse.Namespace) -> int:
     cs = read_candidates(args.candidates)
     if args.settle:
         return _settle(cs, args)
+    cut = False  # the time limit stopped the draw of a generated pool
     if args.generate:
         from concretize.evaluation.generators import complete_domain
         from concretize.evaluation.teaching import generated_pool
         from concretize.strips.pddl_io import problem_to_pddl
 
         count = 50 if args.count is None else args.count
-        pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed)
-        if len(pool) < count:
+        deadline = None if args.time_limit is None else started + args.time_limit
+        pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed,
+                              deadline=deadline)  # fmt: skip
+        cut = deadline is not None and len(pool) < count and time.perf_counter() > deadline
+        if cut:
+            print(f"partial: the time limit of {args.time_limit:g} s was reached while drawing the pool: "
+                  f"{len(pool)} of {count} problems drawn; ranking those")  # fmt: skip
+        elif len(pool) < count:
             print(f"note: the {args.generate} generator has only {len(pool)} distinct problems; ranking those")
+        left = None if deadline is None else max(0.01, deadline - time.perf_counter())
         with Ticker(lambda: f"suggest: ranking {len(pool)} problems"):
             result = suggest(
                 cs,
                 [projected for _, _, projected in pool],
                 max_worlds=args.max_worlds,
-                time_limit=args.time_limit,
+                time_limit=left,
                 planner=args.planner,
             )
         if out is not None:
@@ -58,7 +68,7 @@ def cmd_suggest(args: argparse.Namespace) -> int:
             result = suggest(
                 cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit, planner=args.planner
             )
-    code = EXIT_OK if result.complete else EXIT_PARTIAL
+    code = EXIT_OK if result.complete and not cut else EXIT_PARTIAL
     shown = result.ranked if args.top is None else result.ranked[: args.top]
     if args.json:
         print(json.dumps(result.to_json(args.top), indent=2))

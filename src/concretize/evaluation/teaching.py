@@ -42,13 +42,19 @@ def removed_from(benchmark: str, incomplete: Domain) -> frozenset[str]:
 
 
 def generated_pool(
-    benchmark: str, incomplete: Domain, count: int, seed: int | str, exclude: set | None = None
+    benchmark: str,
+    incomplete: Domain,
+    count: int,
+    seed: int | str,
+    exclude: set | None = None,
+    deadline: float | None = None,
 ) -> list[tuple[str, Problem, Problem]]:
     """Up to `count` problems of the benchmark's generator (seeded) as (name, problem in M*, projection onto M~).
 
     Problems equal to one in `exclude` (keys (objects, init, goal)) or drawn before are skipped.
     A generator with fewer distinct problems than asked for (packing has a few dozen) gives
-    them all: the draw stops after MAX_REPEATS draws in a row bring nothing new.
+    them all: the draw stops after MAX_REPEATS draws in a row bring nothing new. The draw also
+    stops at `deadline` (a `time.perf_counter()` value), with the problems drawn so far.
     """
     if benchmark not in BENCHMARKS:
         raise InputError(f"unknown benchmark '{benchmark}' (choose one of: {', '.join(BENCHMARKS)})")
@@ -68,7 +74,7 @@ def generated_pool(
         repeats = 0
         taken.add(key)
         pool.append((problem.name, problem, project_problem(problem, removed)))
-        if len(pool) == count:
+        if len(pool) == count or (deadline is not None and time.perf_counter() > deadline):
             break
     if not pool:
         raise InputError(f"the {benchmark} generator drew no problem that is not already a trace or a test problem")

@@ -21,6 +21,7 @@ group (Newton's identity for complete homogeneous polynomials).
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 from math import comb, factorial
 
 Poly = list[int]  # coefficients by degree, truncated at the largest cost asked for
@@ -43,7 +44,13 @@ def _cycles_poly(size: int, count: int, top: int) -> Poly:
     return out
 
 
-def predicate_counts(universe: list, perms: list[list[int]], n_constants: int, arity: int, top: int) -> Poly:
+def _nothing() -> None:
+    pass
+
+
+def predicate_counts(
+    universe: list, perms: list[list[int]], n_constants: int, arity: int, top: int, check: Callable[[], None] = _nothing
+) -> Poly:
     """The number of canonical predicates of `arity` with j edits, j = 0 .. top.
 
     `universe`: the edits (operator, list, binding) of this arity; `perms`: every
@@ -59,6 +66,7 @@ def predicate_counts(universe: list, perms: list[list[int]], n_constants: int, a
     masks = [sum(1 << i for i, ev in enumerate(events) if holds(b, ev)) for _, _, b in universe]
     total = [0] * (top + 1)
     for perm in [list(range(len(universe))), *perms]:
+        check()
         # The permutation's cycles on the edits, grouped by (events every member satisfies, length).
         groups: Counter[tuple[int, int]] = Counter()
         seen = [False] * len(universe)
@@ -72,14 +80,16 @@ def predicate_counts(universe: list, perms: list[list[int]], n_constants: int, a
                 length += 1
                 i = perm[i]
             groups[(mask, length)] += 1
-        for k, v in enumerate(_signed_fixed_sets(list(groups.items()), len(events), top)):
+        for k, v in enumerate(_signed_fixed_sets(list(groups.items()), len(events), top, check)):
             total[k] += v
     order = factorial(arity)
     assert all(t % order == 0 for t in total[1:]), "Burnside's average must be whole"
     return [0, *(t // order for t in total[1:])]
 
 
-def _signed_fixed_sets(groups: list[tuple[tuple[int, int], int]], n_events: int, top: int) -> Poly:
+def _signed_fixed_sets(
+    groups: list[tuple[tuple[int, int], int]], n_events: int, top: int, check: Callable[[], None] = _nothing
+) -> Poly:
     """Sum over event sets T of (-1)^|T| times the fixed sets inside the cycles satisfying T.
 
     Event sets are grown one event at a time; once no cycle satisfies T, T and every larger
@@ -88,6 +98,7 @@ def _signed_fixed_sets(groups: list[tuple[tuple[int, int], int]], n_events: int,
     out = [0] * (top + 1)
 
     def visit(first: int, sign: int, live: list) -> None:
+        check()
         poly = [1] + [0] * top
         for (_, length), count in live:
             poly = _mul(poly, _cycles_poly(length, count, top))
@@ -103,9 +114,11 @@ def _signed_fixed_sets(groups: list[tuple[tuple[int, int], int]], n_events: int,
     return out
 
 
-def model_counts(per_cost: Poly, top: int, predicates: int) -> Poly:
+def model_counts(per_cost: Poly, top: int, predicates: int, check: Callable[[], None] = _nothing) -> Poly:
     """The number of multisets of exactly `predicates` canonical predicates by total cost,
     given how many predicates there are of each cost (`per_cost[0]` is ignored)."""
+    if predicates > top:  # every predicate costs at least one edit
+        return [0] * (top + 1)
     p = [0, *per_cost[1 : top + 1]] + [0] * max(0, top + 1 - len(per_cost))
     power_sums = [[0] * (top + 1)]  # p_m(x) = sum_j p_j x^(j m)
     for m in range(1, predicates + 1):
@@ -117,6 +130,7 @@ def model_counts(per_cost: Poly, top: int, predicates: int) -> Poly:
     for n in range(1, predicates + 1):
         acc = [0] * (top + 1)
         for m in range(1, n + 1):
+            check()
             for k, v in enumerate(_mul(power_sums[m], h[n - m])):
                 acc[k] += v
         assert all(v % n == 0 for v in acc), "Newton's identity gives whole counts"
@@ -124,11 +138,12 @@ def model_counts(per_cost: Poly, top: int, predicates: int) -> Poly:
     return h[predicates]
 
 
-def level_sizes(enum, top: int) -> list[Poly]:
+def level_sizes(enum, top: int, check: Callable[[], None] = _nothing) -> list[Poly]:
     """Per number of predicates n = 0 .. enum.max_predicates, the canonical models with exactly n
-    predicates by cost 0 .. top (`enum`: a `ModelEnumerator`)."""
+    predicates by cost 0 .. top (`enum`: a `ModelEnumerator`). `check` is called between the steps
+    (it may raise to stop: the counts of huge bounds take long)."""
     per_cost = [0] * (top + 1)
     for a in range(enum.max_arity + 1):
-        counts = predicate_counts(enum.universe[a], enum.perms[a], len(enum.space.constants), a, top)
+        counts = predicate_counts(enum.universe[a], enum.perms[a], len(enum.space.constants), a, top, check)
         per_cost = [x + y for x, y in zip(per_cost, counts, strict=True)]
-    return [model_counts(per_cost, top, n) for n in range(enum.max_predicates + 1)]
+    return [model_counts(per_cost, top, n, check) for n in range(enum.max_predicates + 1)]

@@ -27,7 +27,7 @@ passing model containing it passes one of them, so their repairs together hold i
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from enum import Enum
 from itertools import combinations
@@ -330,6 +330,7 @@ class ModelTester:
         self.drop_traces = drop_traces
         self.excuses = excuses  # the steps all traces together may excuse (None: as many as the variants have)
         self.init_facts = init_facts
+        self.check = check
         self.planner = planner or make_planner("builtin")
         self.budget = budget  # what a compiled engine may use (the builtin A* has `check`)
         if self.planner.name != "builtin":
@@ -392,7 +393,7 @@ class ModelTester:
         """The failing outcome of a trace that fails C1 or C2 under every variant and completion, or None."""
         outcome = TraceOutcome()
         for patch in group:
-            for size in range(self._max_size(model) + 1):
+            for size in self._sizes(model, [patch]):
                 for mu in self.completions(patch, size):
                     failure = self._validity(patch, mu)
                     if failure is None:
@@ -400,20 +401,28 @@ class ModelTester:
                     outcome.failures.append(failure)
         return outcome
 
-    def _max_size(self, model: CandidateModel) -> int:
-        return self.init_facts if model.n_predicates else 0
+    def _sizes(self, model: CandidateModel, patches: list[ModelPatch]) -> range:
+        """The completion sizes to try: up to `init_facts`, and no more than the atoms a completion of one of
+        `patches` can hold (a huge --init-facts adds no larger completion, only empty loops)."""
+        most = self.init_facts if model.n_predicates else 0
+        return range(min(most, max((p.precondition_atoms().bit_count() for p in patches), default=0)) + 1)
 
-    def completions(self, patch: ModelPatch, size: int) -> list[int]:
-        """Completions of `size` atoms, restricted to atoms some action requires (others change nothing)."""
+    def completions(self, patch: ModelPatch, size: int) -> Iterator[int]:
+        """Completions of `size` atoms, restricted to atoms some action requires (others change nothing);
+        made one by one, the budget checked as they come (there may be millions)."""
         if size == 0:
-            return [0]
+            yield 0
+            return
         relevant = patch.precondition_atoms()
         bits = []
         while relevant:
             low = relevant & -relevant
             bits.append(low)
             relevant ^= low
-        return [sum(c) for c in combinations(bits, size)]
+        for k, c in enumerate(combinations(bits, size)):
+            if self.check is not None and not k % 256:
+                self.check()
+            yield sum(c)
 
     def test_trace(self, model: CandidateModel, edits: list[PatchEdit], ctx: TraceContext) -> TraceOutcome:
         """The model's outcome on one trace: C1, C2, C3 under each completion, smallest first."""
@@ -434,7 +443,7 @@ class ModelTester:
         for patch in group:
             levels.setdefault(len(patch.ctx.excused), []).append(patch)
         for level in levels.values():
-            for size in range(self._max_size(model) + 1):
+            for size in self._sizes(model, level):
                 for patch in level:
                     for mu in self.completions(patch, size):
                         failure = self._validity(patch, mu) or self._optimality(model, patch, mu)

@@ -175,12 +175,16 @@ class ModelSearch:
         if self._passes(root, self.traces):
             return [()]
         enum = ModelEnumerator(self.space, s.max_arity, s.max_predicates)
-        self.stats.model_space = sum(sum(counts) for counts in level_sizes(enum, s.max_changes))
+        # No model has more edits than its predicates can hold: levels past that are empty (not counted, not walked).
+        top = min(s.max_changes, s.max_predicates * sum(len(u) for u in enum.universe))
+        every = level_sizes(enum, top, self._check_resources)  # the counts depend on sigma only through n
+        self.stats.model_space = sum(sum(counts) for counts in every)
         for sigma in range(1, s.max_predicates + 1):
+            self._check_resources()
             enum = ModelEnumerator(self.space, s.max_arity, sigma)
             gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
-            sizes = level_sizes(enum, s.max_changes)
-            for cost in range(1, s.max_changes + 1):
+            sizes = every[: sigma + 1]
+            for cost in range(1, top + 1):
                 self.current_cost = cost
                 # an earlier phase judged every model with fewer predicates
                 size = sum(sizes[n][cost] for n in range(sigma + 1)) if sigma == 1 else sizes[sigma][cost]

@@ -52,6 +52,9 @@ from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 DEFAULT_MAX_WORLDS = 4096
 DEFAULT_CAUTION = Fraction(1, 2)
 DEFAULT_SAMPLES = 2000
+# The most worlds held at once, enumerated or drawn: each is a state, a probability and a run of the plan per
+# expansion; past this the world set would not fit the memory nor any time limit (it was built before the clock).
+MOST_WORLDS = 200_000
 Z95 = 1.959963984540054
 
 
@@ -252,6 +255,12 @@ def build_worlds(
     bound = cs.init_facts_bound if completions == "learned" else None
     families = [Family(tuple(m.relevant), bound) for m in models]
     population = sum(len(f) for f in families)
+    if max_worlds >= population > MOST_WORLDS:
+        raise SettingError(
+            "max_worlds",
+            f"{max_worlds:,} asks for all {population:,} worlds exactly, more than the {MOST_WORLDS:,} that can be "
+            f"held at once; give at most {MOST_WORLDS:,} (beyond it the worlds are sampled)",
+        )
     ws = WorldSet(task, models, [], completions, population, population <= max_worlds, 0, seed, families, caution)
     if ws.exact:
         for mi, (m, fam) in enumerate(zip(models, families, strict=True)):
@@ -289,6 +298,8 @@ def check_world_settings(completions: str, max_worlds: int, samples: int, cautio
     for name, value in (("max_worlds", max_worlds), ("samples", samples)):
         if value < 1:
             raise SettingError(name, f"must be at least 1, got {value}")
+    if samples > MOST_WORLDS:
+        raise SettingError("samples", f"must be at most {MOST_WORLDS:,} (drawn worlds are held at once), got {samples}")
     return _fraction(caution)
 
 
