@@ -220,3 +220,14 @@ def test_the_report_knows_every_domain_a_record_may_name():
     from concretize.evaluation.results import KNOWN_DOMAINS
 
     assert set(DOMAIN_NAMES) == set(KNOWN_DOMAINS)
+
+
+def test_a_figure_of_thousands_of_configurations_has_a_legend_of_at_most_24_entries():
+    """The hostile pass's 20,000 records: matplotlib laid out a legend of 20,000 lines for minutes."""
+    from concretize.evaluation.report import LEGEND_MOST, _legend_label
+
+    labels = [_legend_label(f"c{k}", k, 2000) for k in range(2000)]
+    shown = [x for x in labels if x != "_nolegend_"]
+    assert len(shown) == LEGEND_MOST == 24
+    assert shown[-1] == "(and 1977 more)" and shown[:2] == ["c0", "c1"]
+    assert [_legend_label(f"c{k}", k, 24) for k in range(24)] == [f"c{k}" for k in range(24)]

@@ -369,6 +369,17 @@ def _count_axes(ax, title: str, top: int, legend_size: int) -> None:
         ax.legend(fontsize=legend_size, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
 
 
+LEGEND_MOST = 24  # legend entries per panel: a legend of thousands takes matplotlib minutes
+PLOT_MOST = 200  # curves drawn per panel of Fig. 2 (thousands take minutes and show nothing)
+
+
+def _legend_label(config: str, k: int, n: int) -> str:
+    """The `k`-th of `n` lines' legend label: the first LEGEND_MOST - 1 named, then one for the rest."""
+    if n <= LEGEND_MOST or k < LEGEND_MOST - 1:
+        return config
+    return f"(and {n - LEGEND_MOST + 1} more)" if k == LEGEND_MOST - 1 else "_nolegend_"
+
+
 def figure2(records: list[dict]) -> dict[str, bytes]:
     """Fig. 2: candidate models against the number of traces, one line per configuration."""
     import matplotlib
@@ -381,10 +392,15 @@ def figure2(records: list[dict]) -> dict[str, bytes]:
     domains = [d for d in DOMAIN_NAMES if any(r["domain"] == d for r in rows)] or ["rovers"]
     axes = fig.subplots(1, len(domains), squeeze=False)[0]
     for ax, d in zip(axes, domains, strict=True):
-        for r in (x for x in rows if x["domain"] == d):
+        here = [x for x in rows if x["domain"] == d]
+        drawn = here[:PLOT_MOST]
+        for k, r in enumerate(drawn):
             xs = [k + 1 for k, v in enumerate(r["curve"]) if v is not None]
             ys = [v for v in r["curve"] if v is not None]
-            ax.plot(xs, ys, marker="o", label=r["config"])
+            label = _legend_label(r["config"], k, len(drawn))
+            if len(here) > len(drawn) and label.startswith("(and "):
+                label = f"(and {len(here) - LEGEND_MOST + 1} more, {len(drawn) - LEGEND_MOST + 1} of them drawn)"
+            ax.plot(xs, ys, marker="o", label=label)
         top = max((v for r in rows if r["domain"] == d for v in r["curve"] if v is not None), default=0)
         _count_axes(ax, DOMAIN_NAMES[d], top, legend_size=7)
     axes[0].set_ylabel("candidate models")
@@ -482,13 +498,14 @@ def teaching_figure(records: list[dict]) -> bytes:
     for ax, d in zip(axes, domains, strict=True):
         here = [r for r in rows if r["domain"] == d]
         top = 0
-        for r in here:
+        for i, r in enumerate(here):
             color = None
             for key, style, label in (("curve_own", "-o", "own"), ("curve_suggested", "--x", "suggested")):
                 points = [(k + 1, v) for k, v in enumerate(r.get(key, [])) if v is not None]
                 if not points:
                     continue
-                (line,) = ax.plot(*zip(*points, strict=True), style, color=color, label=f"{r['config']} ({label})")
+                shown = _legend_label(f"{r['config']} ({label})", 2 * i + (label != "own"), 2 * len(here))
+                (line,) = ax.plot(*zip(*points, strict=True), style, color=color, label=shown)
                 color = line.get_color()
                 top = max(top, *(v for _, v in points))
         _count_axes(ax, DOMAIN_NAMES[d], top, legend_size=6)

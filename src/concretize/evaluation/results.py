@@ -53,7 +53,7 @@ def _is_int(v) -> bool:
 
 
 def _is_number(v) -> bool:
-    return (_is_int(v) or isinstance(v, float)) and math.isfinite(v)
+    return (_is_int(v) and abs(v) < 2**1000) or (isinstance(v, float) and math.isfinite(v))
 
 
 STR = _Spec(lambda v: isinstance(v, str), "a string")
