@@ -324,7 +324,8 @@ def manifest_scenarios(work: Path, pk: Path) -> list[tuple[str, Callable[[], str
         elif command == "compile":
             r = run(["compile", "--candidates", str(cand), "--problem", str(problem), "--threshold", "0.5",
                      "--out", str(target)], timer=60)  # fmt: skip
-            got = (target / "problem.pddl").read_text() if r.code == 0 else None
+            got = [x for x in (target / "problem.pddl").read_text().splitlines() if not x.startswith(";")] \
+                if r.code == 0 else None  # the header names the directory
         else:
             r = run(["suggest", "--candidates", str(cand), "--problems", str(problem), "--time-limit", "10"],
                     timer=60)  # fmt: skip

@@ -6,6 +6,7 @@ robust_plan:  read the candidates -> build the worlds -> search the robust plan 
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import replace
 from fractions import Fraction
@@ -139,7 +140,11 @@ def robust_plan(
         max_worlds = DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds
         samples = DEFAULT_SAMPLES if samples is None else samples
         caution = DEFAULT_CAUTION if caution is None else caution
-        worlds = build_worlds(cs, problem, init_completions, max_worlds, samples, seed, caution)
+        # The time limit covers drawing the worlds too: a huge --samples stops drawing at it.
+        deadline = None if time_limit is None or not time_limit > 0 else time.perf_counter() + time_limit
+        worlds = build_worlds(cs, problem, init_completions, max_worlds, samples, seed, caution, deadline)
+        if deadline is not None and deadline - time.perf_counter() < time_limit - 1.0:
+            time_limit = max(0.01, deadline - time.perf_counter())  # the worlds took over a second: what is left
         try:
             result = plan_over_worlds(worlds, time_limit, max_expansions, progress=progress)
         except InputError as exc:  # e.g. no world can solve the problem: name its file
@@ -149,8 +154,8 @@ def robust_plan(
             fall_back(result, result.default, "default")
         if not result.complete and not result.interrupted and worlds.safe_models:
             # The paper's worlds are fewer: their plan, valued over these worlds, may beat what was found.
-            paper = plan_over_worlds(build_worlds(cs, problem, init_completions, max_worlds, samples, seed),
-                                     time_limit, max_expansions)  # fmt: skip
+            paper = plan_over_worlds(build_worlds(cs, problem, init_completions, max_worlds, samples, seed,
+                                                  deadline=deadline), time_limit, max_expansions)  # fmt: skip
             fall_back(result, valued(worlds, paper.plan, paper.cost), "paper")
         result.bets = find_bets(cs, worlds, result.plan)
         if targets:

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 import random
+import time
 from collections import Counter
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -170,11 +171,17 @@ class WorldSet:
         name = self.models[world.model].name
         return f"{name} + {mu}" if mu else f"{name} (no unknown start fact)"
 
-    def draw(self, n: int, rng: random.Random) -> Counter:
-        """`n` worlds drawn from the full distribution, as (model, mu) counts."""
+    def draw(self, n: int, rng: random.Random, deadline: float | None = None) -> Counter:
+        """`n` worlds drawn from the full distribution, as (model, mu) counts; fewer when `deadline`
+        (a `time.perf_counter()` value) passes first (the counts then sum to the draws made)."""
         weights = [float(m.weight) for m in self.models]
         picks = rng.choices(range(len(self.models)), weights=weights, k=n)
-        return Counter((m, self.families[m].sample(rng)) for m in picks)
+        counts: Counter = Counter()
+        for i, m in enumerate(picks):
+            if deadline is not None and not i % 1024 and i and time.perf_counter() > deadline:
+                break
+            counts[(m, self.families[m].sample(rng))] += 1
+        return counts
 
     def estimate(self, succeeds, n: int | None = None, seed: int | None = None) -> Estimate:
         """Estimate P(success) on `n` fresh draws; `succeeds(model, mu)` runs the plan in one world."""
@@ -220,11 +227,13 @@ def build_worlds(
     samples: int = DEFAULT_SAMPLES,
     seed: int = 0,
     caution: Fraction | float = 0,
+    deadline: float | None = None,
 ) -> WorldSet:
     """The worlds of `cs` on the projected `problem` (exact up to `max_worlds`, else sampled).
 
     `caution` is the share of each candidate's weight given to its safe completion (0: the
-    paper's worlds, the candidates alone).
+    paper's worlds, the candidates alone). When `deadline` (a `time.perf_counter()` value)
+    passes while the worlds are drawn, the sample is the draws made so far (`samples` says how many).
     """
     caution = check_world_settings(completions, max_worlds, samples, caution)
     require_candidates(cs)
@@ -267,9 +276,9 @@ def build_worlds(
             p = m.weight / len(fam)
             ws.worlds.extend(World(mi, mu, p, task.init | mu) for mu in fam.members())
     else:
-        ws.samples = samples
-        counts = ws.draw(samples, random.Random(seed))
-        ws.worlds = [World(m, mu, Fraction(c, samples), task.init | mu) for (m, mu), c in sorted(counts.items())]
+        counts = ws.draw(samples, random.Random(seed), deadline)
+        ws.samples = drawn = sum(counts.values())
+        ws.worlds = [World(m, mu, Fraction(c, drawn), task.init | mu) for (m, mu), c in sorted(counts.items())]
     ws._pair()
     return ws
 
