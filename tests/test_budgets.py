@@ -154,3 +154,29 @@ def test_suggest_stops_drawing_a_generated_pool_at_its_time_limit(tmp_path, caps
     assert code == 3, out
     assert out.startswith("partial: the time limit of 0.5 s was reached while drawing the pool: ")
     assert wall < LIMIT + HANG
+
+
+def test_solve_stops_at_its_time_limit_inside_a_long_heuristic_evaluation(tmp_path, capsys):
+    """solve had no --time-limit; the builtin A* checked its budget between expansions only, and one LM-cut
+    evaluation of a chain of 400 rooms is hundreds of cuts (seconds)."""
+    n = 400
+    (tmp_path / "d.pddl").write_text(
+        "(define (domain chain) (:requirements :strips :typing) (:types room)"
+        " (:predicates (at ?r - room) (connected ?a ?b - room) (visited ?r - room))"
+        " (:action move :parameters (?from ?to - room) :precondition (and (at ?from) (connected ?from ?to))"
+        " :effect (and (at ?to) (visited ?to) (not (at ?from)))))"
+    )
+    links = " ".join(f"(connected r{i} r{i + 1}) (connected r{i + 1} r{i})" for i in range(n - 1))
+    (tmp_path / "p.pddl").write_text(
+        f"(define (problem c) (:domain chain) (:objects {' '.join(f'r{i}' for i in range(n))} - room)"
+        f" (:init (at r0) {links}) (:goal (visited r{n - 1})))"
+    )
+    capsys.readouterr()
+    start = time.process_time()
+    code = main(["solve", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--time-limit", str(LIMIT)])
+    cpu = time.process_time() - start
+    assert code == 3
+    assert capsys.readouterr().out == (
+        "partial: the search stopped at its time limit of 0.5 s without a plan (none proven either)\n"
+    )
+    assert cpu < LIMIT + 2.0  # parsing and grounding included

@@ -38,3 +38,18 @@ def force_option(parser: argparse.ArgumentParser, what: str = "--out") -> None:
         action="store_true",
         help=f"replace an earlier result of concretize in {what} (a directory holding anything else is never replaced)",
     )
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number above 0 (a time limit)."""
+    value = finite_float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got '{text}'")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number at least 1 (a memory limit in MiB), ASCII digits only."""
+    if not text.strip().isascii() or not text.strip().isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number at least 1, got '{text}'")
+    return int(text)

@@ -5,14 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from concretize.cli.options import planner_option
-from concretize.errors import EXIT_NEGATIVE, EXIT_OK, InputError
+from concretize.cli.options import planner_option, positive_float, positive_int
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL, InputError
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
     from concretize.cli.progress import Ticker
     from concretize.outputs import prepare_file
     from concretize.planning.backends import Instance, make_planner
+    from concretize.planning.outcome import Budget, Status
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import plan_to_text
 
@@ -21,8 +22,15 @@ def cmd_solve(args: argparse.Namespace) -> int:
     problem = parse_problem(args.problem, domain)
     planner = make_planner(args.planner)
     what = f"a plan cheaper than {args.bound}" if args.bound is not None else "an optimal plan"
+    budget = Budget.within(args.time_limit, args.memory_limit)
     with Ticker(lambda: f"solve: searching {what} ({args.planner})"):
-        result = planner.solve(Instance(domain, problem), bound=args.bound).answer()
+        outcome = planner.solve(Instance(domain, problem), bound=args.bound, budget=budget)
+    if outcome.status in (Status.TIME, Status.MEMORY):
+        limit = f"time limit of {args.time_limit:g} s" if outcome.status is Status.TIME else (
+            f"memory limit of {args.memory_limit} MiB")  # fmt: skip
+        print(f"partial: the search stopped at its {limit} without a plan (none proven either)")
+        return EXIT_PARTIAL
+    result = outcome.answer()
     if result is None:
         what = f"no plan cheaper than {args.bound}" if args.bound is not None else "the problem is unsolvable"
         print(what)
@@ -81,6 +89,10 @@ def register(sub) -> None:
     p.add_argument("problem", metavar="PROBLEM")
     p.add_argument("--bound", type=int, default=None, metavar="B", help="only plans cheaper than B")
     p.add_argument("--out", metavar="PLAN", help="write the plan here instead of to stdout")
+    p.add_argument("--time-limit", type=positive_float, default=None, metavar="T",
+                   help="stop the search after T seconds (exit 3, no plan)")  # fmt: skip
+    p.add_argument("--memory-limit", type=positive_int, default=None, metavar="MIB",
+                   help="stop the search past MIB mebibytes of memory (exit 3, no plan)")  # fmt: skip
     planner_option(p)
     p.set_defaults(func=cmd_solve)
 

@@ -166,6 +166,8 @@ def astar(
         return SearchResult([], 0, pruned_actions=pruned) if bound is None or bound > 0 else SearchResult(None, None)
     limit = bound
     strong = _Estimates(heuristics.make(heuristic, sp))
+    if isinstance(strong.h, heuristics.LMCut):
+        strong.h.check = check
     cheap = _Estimates(heuristics.hmax(sp)) if heuristic == "lmcut" else None
     h0 = strong.within(init, limit)
     if h0 is None:

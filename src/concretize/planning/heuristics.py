@@ -206,6 +206,9 @@ BEFORE_ZONE = 1  # reached from the state without entering the goal zone
 GOAL_ZONE = 2  # reaches the goal through zero-cost supporter edges (the goal plateau)
 
 
+CHECK_ROUNDS = 32
+
+
 class LMCut:
     """The LM-cut heuristic (Helmert & Domshlak 2009) with incremental h_max updates.
 
@@ -225,6 +228,7 @@ class LMCut:
 
     def __init__(self, problem: SearchProblem) -> None:
         self.graph = _RelaxedGraph(problem)
+        self.check: Callable[[], None] | None = None  # the search's budget check, called every CHECK_ROUNDS cuts
 
     def __call__(self, state: int, cap: int | None = None) -> int | None:
         return self._run(state, cap, None)[0]
@@ -254,7 +258,11 @@ class LMCut:
             if s >= 0:
                 supported[s].append(a)
         h = 0
+        rounds = 0
         while goal_hmax:
+            rounds += 1
+            if self.check is not None and not rounds % CHECK_ROUNDS:
+                self.check()  # one evaluation of a long chain is thousands of cuts
             marks = self._goal_zone(supporter, cost)
             cut = self._cut(start, supported, marks)
             m = min([cost[a] for a in cut])
