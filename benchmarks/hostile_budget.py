@@ -82,6 +82,9 @@ def run(argv: list[str], timer: float = HANG) -> Run:
         return Run(code, out.getvalue(), err.getvalue(), time.perf_counter() - start)
     except Hung:
         return Run(None, out.getvalue(), err.getvalue(), time.perf_counter() - start, hung=True)
+    except SystemExit as exc:  # argparse's usage error: `concretize CMD: error: ...`, exit 2
+        code = exc.code if isinstance(exc.code, int) else 2
+        return Run(code, out.getvalue(), err.getvalue(), time.perf_counter() - start)
     except BaseException as exc:  # every escape is a finding
         return Run(None, out.getvalue(), err.getvalue(), time.perf_counter() - start, f"{type(exc).__name__}: {exc}")
     finally:
@@ -91,7 +94,9 @@ def run(argv: list[str], timer: float = HANG) -> Run:
 
 def clear_error(r: Run) -> bool:
     lines = r.err.strip().splitlines()
-    return r.code == 2 and bool(lines) and lines[-1].startswith("concretize: error: ") and "Traceback" not in r.err
+    last = lines[-1] if lines else ""
+    usage = last.startswith("concretize ") and ": error: " in last  # argparse: `concretize bench: error: ...`
+    return r.code == 2 and (last.startswith("concretize: error: ") or usage) and "Traceback" not in r.err
 
 
 def judge(r: Run, expect_error: bool, correct: Callable[[Run], bool] | None = None, budget: float | None = None) -> str:

@@ -231,3 +231,14 @@ def test_a_figure_of_thousands_of_configurations_has_a_legend_of_at_most_24_entr
     assert len(shown) == LEGEND_MOST == 24
     assert shown[-1] == "(and 1977 more)" and shown[:2] == ["c0", "c1"]
     assert [_legend_label(f"c{k}", k, 24) for k in range(24)] == [f"c{k}" for k in range(24)]
+
+
+def test_bench_with_an_empty_shard_is_an_error_not_the_whole_suite(tmp_path, capsys):
+    """`--shard ''` was falsy: bench ran every pair of the suite."""
+    from concretize.cli import main
+
+    assert main(["bench", "--suite", "quick", "--shard", "", "--results", str(tmp_path / "r.jsonl")]) == 2
+    assert capsys.readouterr().err == (
+        "concretize: error: --shard must be I/N with whole numbers, e.g. 2/5 (the 2nd of 5 slices), got ''\n"
+    )
+    assert not (tmp_path / "r.jsonl").exists()

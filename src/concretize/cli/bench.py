@@ -77,7 +77,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise InputError(f"--memory-limit must be at least 1 MiB, got {args.memory_limit}")
         chosen = replace(chosen, memory_limit=args.memory_limit)
     chosen = replace(chosen, planner=args.planner)
-    if args.shard:
+    if args.shard is not None:  # an empty --shard is an error, not the whole suite
         shard, pairs = parse_shard(args.shard), len(chosen.pairs())
         if shard.count > pairs:
             raise InputError(
