@@ -242,3 +242,15 @@ def test_bench_with_an_empty_shard_is_an_error_not_the_whole_suite(tmp_path, cap
         "concretize: error: --shard must be I/N with whole numbers, e.g. 2/5 (the 2nd of 5 slices), got ''\n"
     )
     assert not (tmp_path / "r.jsonl").exists()
+
+
+def test_a_record_with_the_pairs_own_settings_is_done_and_another_planners_is_not():
+    """The settings a pair runs with are the ones its record is judged by (one function for both)."""
+    from dataclasses import replace
+
+    from concretize.evaluation.configs import configuration
+    from concretize.evaluation.suites import pair_settings
+
+    record = _record(QUICK, settings=pair_settings(configuration("rovers-soil"), "ss", QUICK).to_json())
+    assert ran_under(record, QUICK)
+    assert not ran_under(record, replace(QUICK, planner="fd"))

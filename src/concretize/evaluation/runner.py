@@ -31,7 +31,7 @@ from concretize.evaluation import TEACH
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.executors import Executor, LocalExecutor
 from concretize.evaluation.results import append_record, open_results
-from concretize.evaluation.suites import Suite, method_settings
+from concretize.evaluation.suites import Suite, pair_settings
 
 Key = tuple[str, str]  # (configuration, method)
 
@@ -81,9 +81,7 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
     removed = frozenset(config.removed)
     complete = config.complete
     incomplete, traces = teacher_traces(complete, removed, problems.traces, planner)
-    settings = method_settings(
-        config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit, planner=suite.planner
-    )
+    settings = pair_settings(config, method, suite)
     result = learn(incomplete, traces, settings)
     s = result.stats
     space = ModelSpace(incomplete, config.max_arity)
@@ -322,7 +320,7 @@ def _expected_settings(config_name: str, method: str, suite: Suite) -> dict | No
         config = configuration(config_name)
     except ConcretizeError:
         return None
-    return method_settings(config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit).to_json()
+    return pair_settings(config, method, suite).to_json()
 
 
 def lost_record(config_name: str, method: str, suite: Suite, version: str, why: str) -> dict:

@@ -43,6 +43,7 @@ class Suite:
             "memory_limit": self.memory_limit,
             "max_tests": self.max_tests,
             "fig2": self.fig2,
+            "planner": self.planner,
         }
 
     def pairs(self) -> list[tuple[str, str]]:
@@ -109,6 +110,13 @@ SUITES: dict[str, Suite] = {
     # The teaching curves (`suggest` against each configuration's own order) of the 1- and 2-predicate rows.
     "teaching": Suite("teaching", tuple(c.name for c in CONFIGS if len(c.removed) <= 2), (TEACH,)),
 }
+
+
+def pair_settings(config: Configuration, method: str, suite: Suite) -> LearnSettings:
+    """The learning settings a suite's pair runs with (and its record is keyed by, `runner.ran_under`)."""
+    return method_settings(
+        config, method, time_limit=suite.time_limit, memory_limit=suite.memory_limit, planner=suite.planner
+    )
 
 
 def method_settings(config: Configuration, method: str, **overrides) -> LearnSettings:
