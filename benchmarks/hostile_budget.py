@@ -64,6 +64,7 @@ class Run:
     seconds: float
     exception: str | None = None
     hung: bool = False
+    cpu: float = 0.0  # this process's CPU seconds (the machine is shared: wall time is not the program's)
 
 
 def run(argv: list[str], timer: float = HANG) -> Run:
@@ -75,11 +76,11 @@ def run(argv: list[str], timer: float = HANG) -> Run:
     out, err = io.StringIO(), io.StringIO()
     previous = signal.signal(signal.SIGALRM, alarm)
     signal.setitimer(signal.ITIMER_REAL, timer)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             code = main(argv)
-        return Run(code, out.getvalue(), err.getvalue(), time.perf_counter() - start)
+        return Run(code, out.getvalue(), err.getvalue(), time.perf_counter() - start, cpu=time.process_time() - cpu)
     except Hung:
         return Run(None, out.getvalue(), err.getvalue(), time.perf_counter() - start, hung=True)
     except SystemExit as exc:  # argparse's usage error: `concretize CMD: error: ...`, exit 2
@@ -99,9 +100,13 @@ def clear_error(r: Run) -> bool:
     return r.code == 2 and (last.startswith("concretize: error: ") or usage) and "Traceback" not in r.err
 
 
-def judge(r: Run, expect_error: bool, correct: Callable[[Run], bool] | None = None, budget: float | None = None) -> str:
-    """The kind of the outcome (see the module docstring)."""
-    if r.hung or (budget is not None and r.seconds > budget + GRACE):
+def judge(
+    r: Run, expect_error: bool, correct: Callable[[Run], bool] | None = None, budget: float | None = None,
+    cpu: bool = False,
+) -> str:
+    """The kind of the outcome (see the module docstring); `budget` bounds the wall clock, or with `cpu` the
+    CPU time (for work that has no time limit of its own: parsing, grounding)."""
+    if r.hung or (budget is not None and (r.cpu if cpu else r.seconds) > budget + GRACE):
         return "hang"
     if r.exception is not None or r.code not in (0, 1, 2, 3, 5) or "Traceback" in r.err:
         return "traceback"
@@ -494,8 +499,8 @@ def size_scenarios(work: Path) -> list[tuple[str, Callable[[], str]]]:
             if with_plan is not None:
                 (d / f"{name}.plan").write_text("".join(f"(move r{i} r{i + 1})\n" for i in range(with_plan - 1)))
                 argv += ["--plan", str(d / f"{name}.plan")]
-            r = run(argv, timer=budget + 60)
-            return judge(r, False, lambda r: r.code == 0, budget=budget)
+            r = run(argv, timer=budget + 120)
+            return judge(r, False, lambda r: r.code == 0, budget=budget, cpu=True)
 
         return scenario
 

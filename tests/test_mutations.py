@@ -251,7 +251,7 @@ def test_plan_on_a_mutated_candidate_directory(tmp_path_factory, capsys, learned
 # --- results files and manifests: valid mutations keep the answer, odd values are refused ------------------
 
 RESULTS = BAD.parent / "fixtures" / "bench_results.jsonl"
-FEW = settings(FUZZ, max_examples=max(1, EXAMPLES // 3))
+FEW = settings(FUZZ, max_examples=max(1, EXAMPLES // 10))  # each example runs report or plan twice: seconds
 
 
 def _table(path: Path) -> tuple[list[str], list[str]]:

@@ -151,20 +151,32 @@ DAMAGES = [
 
 
 @pytest.mark.parametrize(("damage", "message"), DAMAGES)
-def test_report_rejects_a_record_with_a_field_of_the_wrong_kind_and_says_which(tmp_path, capsys, damage, message):
-    """Items 10, 15: such records were accepted, then printed as '3/0' or gave a traceback."""
-    from concretize.cli import main
-
+def test_a_record_with_a_field_of_the_wrong_kind_is_rejected_saying_which(tmp_path, damage, message):
+    """Items 10, 15: such records were accepted, then printed as '3/0' or gave a traceback in `report`."""
     records = _fixture_records()
     damage(records[1])
     if "per_test" in message and "safe" in message:
         del records[1]["per_test"]
     results = tmp_path / "r.jsonl"
     _write(results, records)
+    found = load_results(results)
+    assert found.records == [records[0], records[2]]
+    [problem] = found.problems
+    assert problem.startswith(f"{results}:2: {message}") and problem.endswith("; the record is rejected"), problem
+
+
+def test_report_leaves_out_a_record_of_3_successes_in_0_tests_with_a_warning(tmp_path, capsys):
+    from concretize.cli import main
+
+    records = _fixture_records()
+    records[1].update(plan_success=3, tests=0)
+    results = tmp_path / "r.jsonl"
+    _write(results, records)
     assert main(["report", str(results), "--out", str(tmp_path / "out")]) == 0
-    err = capsys.readouterr().err
-    assert err.startswith(f"concretize: warning: {results}:2: {message}") and err.count("\n") == 1, err
-    assert "; the record is rejected" in err
+    assert capsys.readouterr().err == (
+        f"concretize: warning: {results}:2: 'plan_success' is 3, more than its 0 test(s); the record is rejected\n"
+    )
+    assert "3/0" not in (tmp_path / "out" / "table1.md").read_text()
 
 
 def _teaching_record(**extra) -> dict:
@@ -186,16 +198,15 @@ def _teaching_record(**extra) -> dict:
         (lambda r: r.update(stopped={"traces": 1}), "'stopped' has the wrong type"),
     ],
 )
-def test_report_rejects_a_teaching_record_without_its_fields(tmp_path, capsys, damage, message):
-    from concretize.cli import main
-
+def test_a_teaching_record_without_its_fields_is_rejected(tmp_path, damage, message):
     good, bad = _teaching_record(), _teaching_record(config="rovers-soil")
     damage(bad)
     results = tmp_path / "r.jsonl"
     _write(results, [good, bad])
-    assert main(["report", str(results), "--out", str(tmp_path / "out")]) == 0
-    err = capsys.readouterr().err
-    assert err.startswith(f"concretize: warning: {results}:2: ") and message in err, err
+    found = load_results(results)
+    assert found.records == [good]
+    [problem] = found.problems
+    assert problem.startswith(f"{results}:2: ") and message in problem, problem
 
 
 def test_report_of_teaching_records_with_an_error_record(tmp_path):
