@@ -275,6 +275,7 @@ def test_a_kill_step_that_is_no_number_is_an_error_before_the_work(tmp_path, cap
     assert not (tmp_path / "c").exists()
 
 
+@pytest.mark.slow  # draws the pictures in a process of its own
 def test_a_bogus_mplbackend_is_ignored(tmp_path, monkeypatch):
     from concretize.data import data_path
 
@@ -340,9 +341,9 @@ def test_run_writes_its_candidates_plan_and_report_as_one_unit(tmp_path):
             "--candidates-out", tmp_path / "cand", "--force"]  # fmt: skip
     names = ("cand", "x.plan", "x.plan.json")
     seen = set()
+    assert concretize(*argv).returncode == 0
     for step in itertools.count(1):
-        assert concretize(*argv).returncode == 0
-        before = [os.stat(tmp_path / n).st_ino for n in names]
+        before = [os.stat(tmp_path / n).st_ino for n in names]  # the last complete result, old or new
         run = concretize(*argv, env={**ENV, KILL_AT: str(step)})
         prepare_file(tmp_path / "x.plan").release()  # the next run: finishes a unit the kill left half-renamed
         changed = {os.stat(tmp_path / n).st_ino != b for n, b in zip(names, before, strict=True)}
