@@ -67,6 +67,25 @@ def test_the_completion_adds_the_delete_no_trace_refutes():
     assert c.safe.operator("unlock").delete[-1].predicate == "pred_1"
 
 
+def test_completions_stop_at_the_learners_deadline():
+    # The time limit covers the completions too: past it, the candidates keep none, and the count says so.
+    import time
+
+    from concretize.learning.completion import complete_candidates
+    from concretize.learning.stats import LearnStats
+
+    _, incomplete, traces, cs = keys()
+    [c] = cs.candidates
+    c.safe, c.unobserved = None, ()
+    stats = LearnStats()
+    complete_candidates(incomplete, cs.candidates, traces, stats, deadline=time.perf_counter() - 1)
+    assert c.safe is None and stats.without_completion == 1
+    assert stats.to_json(LearnSettings())["without_completion"] == 1
+    complete_candidates(incomplete, cs.candidates, traces, stats := LearnStats(), deadline=time.perf_counter() + 60)
+    assert c.safe is not None and [str(e) for e in c.unobserved] == ["del(unlock): (pred_1 ?k)"]
+    assert stats.without_completion == 0
+
+
 def test_negative_preconditions_join_where_the_domain_allows_them():
     _, _, _, cs = keys(negative=True)
     [c] = cs.candidates

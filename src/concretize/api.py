@@ -58,6 +58,7 @@ def learn(
     elif options:
         raise TypeError("learn() takes either settings or keyword options, not both")
     settings.check()
+    started = time.perf_counter()
     inputs = [p for p in (domain, traces) if isinstance(p, str | Path)]
     target = None if out is None else prepare_dir(out, "learn", inputs, force)
     try:
@@ -69,7 +70,8 @@ def learn(
         else:  # each trace with a proven finding, when excused steps lift it, excuses at least one step
             must = frozenset(f.trace for f in find_noise(traces, replace(settings, unjustified=0)) if f.proven)
             candidates, stats = search_models(domain, traces, settings, progress, must)
-        complete_candidates(domain, candidates, traces, stats)
+        deadline = None if settings.time_limit is None else started + settings.time_limit
+        complete_candidates(domain, candidates, traces, stats, deadline)
         demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})
         result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated, noise)
         if target is not None:

@@ -134,6 +134,8 @@ def summary_lines(result) -> list[str]:
     if result.candidates:
         rows.append(("unobserved edits", f"{unobserved} of {len(result.candidates)} candidates have some"))
         rows.append(("contexts", f"{contexts} of {len(result.candidates)} candidates have some"))
+    if s.without_completion:
+        rows.append(("safe completions", f"none for {s.without_completion} candidate(s): the time limit came first"))
     width = max(len(k) for k, _ in rows)
     return [f"  {k:<{width}}  {v}" for k, v in rows]
 

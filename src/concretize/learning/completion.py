@@ -116,12 +116,23 @@ class _Run:
 
 
 def complete_candidates(
-    incomplete: Domain, candidates: list[Candidate], traces: list[Trace], stats: LearnStats
+    incomplete: Domain,
+    candidates: list[Candidate],
+    traces: list[Trace],
+    stats: LearnStats,
+    deadline: float | None = None,
 ) -> None:
-    """Give every candidate its safe completion (`safe`, `unobserved`), timed as the phase `completions`."""
+    """Give every candidate its safe completion (`safe`, `unobserved`), timed as the phase `completions`.
+
+    Past `deadline` (a `time.perf_counter()` value: the learner's time limit) the remaining
+    candidates keep none (`safe` None, counted in `stats.without_completion`); robust planning
+    then plans over them alone, as the paper does."""
     start = time.perf_counter()
     with stats.timing("completions"):
-        for c in candidates:
+        for k, c in enumerate(candidates):
+            if deadline is not None and time.perf_counter() > deadline:
+                stats.without_completion = len(candidates) - k
+                break
             completion = safe_completion(incomplete, c, traces)
             c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
             c.contexts = completion.contexts

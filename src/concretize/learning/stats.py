@@ -91,6 +91,7 @@ class LearnStats:
     model_space: int | None = None  # BF only: the canonical models within the bounds, M~ included
     unexplained: list[str] = field(default_factory=list)  # traces no model explains (noise.py): not searched
     excused_tiers: list[dict] = field(default_factory=list)  # --unjustified: each total of excused steps searched
+    without_completion: int = 0  # candidates the time limit left without a safe completion
 
     @property
     def os_restarts(self) -> int:
@@ -150,6 +151,8 @@ class LearnStats:
             out["unexplained"] = self.unexplained
         if self.excused_tiers:
             out["excused_tiers"] = self.excused_tiers
+        if self.without_completion:
+            out["without_completion"] = self.without_completion
         return out
 
     @classmethod
