@@ -115,3 +115,25 @@ def process_state(pid: int) -> str | None:
         return Path(f"/proc/{pid}/status").read_text().split("State:")[1].split()[0]
     except (OSError, IndexError):
         return None
+
+
+def learned_configuration(name: str, method: str = "ss"):
+    """(the configuration, its problems, the candidate set learned from its own traces) of a suite's row."""
+    from concretize.api import learn
+    from concretize.evaluation.configs import configuration, instances
+
+    config = configuration(name)
+    planner = BuiltinPlanner()
+    problems = instances(config, planner)
+    incomplete, traces = teacher_traces(config.complete, frozenset(config.removed), problems.traces, planner)
+    return config, problems, learn(incomplete, traces, config.settings(method, time_limit=60))
+
+
+def paper_and_safe_plans(config, problems, result, test: str):
+    """(the held-out problem, the paper's robust plan (caution 0), the safe robust plan) for one test."""
+    from concretize.api import robust_plan
+    from concretize.traces.projection import project_problem
+
+    problem = dict(problems.tests)[test]
+    projected = project_problem(problem, frozenset(config.removed))
+    return problem, robust_plan(result, projected, caution=0), robust_plan(result, projected)

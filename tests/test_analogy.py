@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from concretize.api import learn, robust_plan
-from concretize.evaluation.configs import configuration, instances
 from concretize.learning.analogy import analogues
 from concretize.planning.backends import BuiltinPlanner
 from concretize.robust.bets import UNDEMONSTRATED
 from concretize.strips.pddl_io import parse_domain_text
 from concretize.traces.judge import evaluate_plan
-from concretize.traces.projection import project_problem
-from concretize.traces.teacher import teacher_traces
+
+from helpers import learned_configuration, paper_and_safe_plans
 
 PLANNER = BuiltinPlanner()
 
@@ -71,11 +69,7 @@ def test_truck_only_logistics_learns_what_airplanes_do():
     # The traces drive only trucks. The candidate with (pred_1 ?pkg ?truck) says nothing about
     # airplanes; its completion reads load-airplane through load-truck, widening ?truck to vehicle,
     # so a plan can no longer unload a package from an airplane it was never loaded into.
-    config = configuration("logistics-in-truck")
-    problems = instances(config, PLANNER)
-    removed = frozenset(config.removed)
-    incomplete, traces = teacher_traces(config.complete, removed, problems.traces, PLANNER)
-    result = learn(incomplete, traces, config.settings("ss", time_limit=60))
+    config, problems, result = learned_configuration("logistics-in-truck")
     binary = next(c for c in result.candidates if c.new_predicates[0].arity == 2)
     assert [str(e) for e in binary.unobserved] == [
         "del(unload-truck): (pred_1 ?pkg ?truck)",
@@ -84,12 +78,9 @@ def test_truck_only_logistics_learns_what_airplanes_do():
         "del(unload-airplane): (pred_1 ?pkg ?airplane)",
     ]
     assert [p.types for p in binary.safe.predicate("pred_1").parameters] == [("package",), ("vehicle",)]
-    test = dict(problems.tests)["test03"]
-    projected = project_problem(test, removed)
-    paper = robust_plan(result, projected, caution=0)
+    test, paper, safe = paper_and_safe_plans(config, problems, result, "test03")
     assert [op for op, _ in paper.plan.steps] == ["unload-airplane"]  # the package teleports
     assert not evaluate_plan(config.complete, test, paper.plan, PLANNER).success_ge
     assert any(b.kind == UNDEMONSTRATED for b in paper.bets)
-    safe = robust_plan(result, projected)
     assert safe.probability == 1.0 and safe.cost == 4
     assert evaluate_plan(config.complete, test, safe.plan, PLANNER).success_ge

@@ -28,6 +28,8 @@ from concretize.strips.pddl_io import parse_domain, parse_problem_text, problem_
 from concretize.traces.judge import evaluate_plan
 from concretize.traces.teacher import teacher_traces
 
+from helpers import learned_configuration, paper_and_safe_plans
+
 PLANNER = BuiltinPlanner()
 SOURCES = data_path("foreign", "SOURCES.md")
 
@@ -127,24 +129,15 @@ def test_childsnack_contexts_keep_the_sandwich_off_the_tray_until_it_is_made():
     # Without at_kitchen_sandwich, the minimal candidates read the missing fact as "made" and let a
     # plan put a sandwich on the tray before making it: same cost, P = 1, failing in M*. Every trace
     # put a sandwich on the tray only once it existed, and the safe completion keeps that context.
-    from concretize.api import robust_plan
     from concretize.robust.bets import CONTEXT
-    from concretize.traces.projection import project_problem
 
-    config = configuration("childsnack-kitchen")
-    problems = instances(config, PLANNER)
-    removed = frozenset(config.removed)
-    incomplete, traces = teacher_traces(config.complete, removed, problems.traces, PLANNER)
-    result = learn(incomplete, traces, config.settings("ss", time_limit=60))
+    config, problems, result = learned_configuration("childsnack-kitchen")
     context = "pre(put_on_tray): (not (notexist ?s))"
     assert all(context in [str(e) for e in c.contexts] for c in result.candidates)
-    test = dict(problems.tests)["test03"]
-    projected = project_problem(test, removed)
-    paper = robust_plan(result, projected, caution=0)
+    test, paper, safe = paper_and_safe_plans(config, problems, result, "test03")
     assert paper.probability == 1.0 and paper.plan.steps[0][0] == "put_on_tray"
     assert not evaluate_plan(config.complete, test, paper.plan, PLANNER).success_ge
     assert any(b.kind == CONTEXT and b.step == 1 and b.edit == context for b in paper.bets)
-    safe = robust_plan(result, projected)
     assert [op for op, _ in safe.plan.steps][:2] == ["make_sandwich", "put_on_tray"]
     assert safe.probability == 1.0 and not safe.bets
     assert evaluate_plan(config.complete, test, safe.plan, PLANNER).success_ge
