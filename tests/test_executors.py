@@ -364,8 +364,11 @@ class KillFirst:
         while not self.stop.is_set() and self.killed is None:
             for pid in descendants(os.getpid()):
                 if command_line(pid).startswith(self.prefix):
-                    time.sleep(0.3)  # inside its pair by then
-                    os.kill(pid, signal.SIGKILL)
+                    time.sleep(0.05)  # inside its pair by then (a pair of the quick suite can end in 0.3 s)
+                    try:
+                        os.kill(pid, signal.SIGKILL)
+                    except ProcessLookupError:  # it ended first: the assertion on exit says so
+                        return
                     self.killed = pid
                     return
             time.sleep(0.02)
