@@ -16,7 +16,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "concretize"
-LAYERS = ["errors", "outputs", "strips", "data", "planning", "traces", "learning", "robust", "api", "evaluation", "cli"]
+LAYERS = ["version", "errors", "outputs", "strips", "data", "planning", "traces", "learning", "robust", "api"]
+LAYERS += ["evaluation", "cli"]
 
 
 def part_of(module: str) -> str | None:
@@ -43,10 +44,21 @@ def imported_modules(path: Path) -> list[tuple[str, int]]:
             assert node.level == 0, f"{path}:{node.lineno}: relative import"
             if node.module and node.module.split(".")[0] == "concretize":
                 if node.module == "concretize":  # from concretize import api: the module api
-                    found += [(f"concretize.{a.name}", node.lineno) for a in node.names if a.name != "__version__"]
+                    found += [(f"concretize.{a.name}", node.lineno) for a in node.names]
                 else:
                     found.append((node.module, node.lineno))
     return found
+
+
+def imports_the_root(path: Path) -> list[int]:
+    """The lines of `from concretize import NAME` where NAME is no module: an arrow up to the package root."""
+    lines = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.ImportFrom) and node.module == "concretize":
+            names = [a.name for a in node.names]
+            if any(not (PACKAGE / f"{n}.py").exists() and not (PACKAGE / n).is_dir() for n in names):
+                lines.append(node.lineno)
+    return lines
 
 
 MODULES = sorted(PACKAGE.rglob("*.py"))
@@ -72,6 +84,18 @@ def test_imports_go_down_the_layers(path):
     assert not upward, "imports against the layers:\n" + "\n".join(upward)
 
 
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
+def test_nothing_imports_the_package_root(path):
+    # The root lazily imports api.py: a module taking a name from it would point upwards (issue 24).
+    assert not imports_the_root(path), f"{path.relative_to(ROOT)}: imports from the package root"
+
+
+def test_the_root_rule_finds_an_import_of_the_version(tmp_path):
+    bad = tmp_path / "bad.py"
+    bad.write_text("from concretize import __version__\nfrom concretize import api\n")
+    assert imports_the_root(bad) == [1]
+
+
 def test_the_rule_finds_an_upward_import(tmp_path):
     # The checker itself: a planning module importing the model search is caught.
     bad = tmp_path / "bad.py"
@@ -95,6 +119,7 @@ def test_the_command_line_starts_without_the_heavy_parts():
     )
     ran = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     loaded = set(ran.stdout.split())
-    allowed = {"concretize", "concretize.errors", "concretize.evaluation", "concretize.learning", "concretize.planning"}
+    allowed = {"concretize", "concretize.version"}
+    allowed |= {"concretize.errors", "concretize.evaluation", "concretize.learning", "concretize.planning"}
     allowed |= {"concretize.robust"}
     assert loaded - allowed == {m for m in loaded if m.startswith("concretize.cli")}

@@ -8,7 +8,7 @@ success over the candidate models.
     result = concretize.learn("traces/domain.pddl", "traces/", method="ss")
 """
 
-__version__ = "0.1.0"
+from concretize.version import __version__ as __version__
 
 __all__ = ["learn", "robust_plan", "suggest"]
 

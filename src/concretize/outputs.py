@@ -56,8 +56,8 @@ from collections.abc import Iterable, Mapping
 from functools import cache
 from pathlib import Path
 
-from concretize import __version__
 from concretize.errors import OutputError, OutputWarning
+from concretize.version import __version__
 
 MARKER = ".concretize.json"
 MIN_FREE_BYTES = 1 << 20  # an output's file system needs at least this much space when it is prepared

@@ -9,8 +9,8 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from concretize import __version__
 from concretize.errors import EXIT_BAD_INPUT, EXIT_OK, ConcretizeError, InputWarning, SettingError
+from concretize.version import __version__
 
 # Modules that add subcommands, in the order of `concretize --help`: each defines
 # `register(subparsers)`, which adds its parsers with `set_defaults(func=...)`; imports

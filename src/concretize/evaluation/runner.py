@@ -26,12 +26,12 @@ from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, wait
 from pathlib import Path
 
-from concretize import __version__
 from concretize.evaluation import TEACH
 from concretize.evaluation.configs import Configuration
 from concretize.evaluation.executors import Executor, LocalExecutor
 from concretize.evaluation.results import append_record, open_results
 from concretize.evaluation.suites import Suite, pair_settings
+from concretize.version import __version__
 
 Key = tuple[str, str]  # (configuration, method)
 

@@ -28,7 +28,6 @@ import typing
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-from concretize import __version__
 from concretize.errors import InputError
 from concretize.learning.invariants import AtMostOne, Link
 from concretize.learning.modelspace import CandidateModel
@@ -38,6 +37,7 @@ from concretize.learning.stats import C3Stats, Iteration, LearnStats
 from concretize.outputs import OutputDir, PathLike, prepare_dir, sha256
 from concretize.strips.model import Atom, Domain, Part, PredicateDef
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text, read_input
+from concretize.version import __version__
 
 MANIFEST = "manifest.json"
 INCOMPLETE = "incomplete.pddl"
