@@ -47,8 +47,8 @@ from concretize.learning.noise import find_noise
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import execute
 from concretize.planning.grounding import ground
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.strips.plans import Plan
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import make_trace, teacher_traces
 

@@ -27,9 +27,9 @@ from concretize.learning.candidates import CandidateSet
 from concretize.learning.settings import LearnSettings
 from concretize.planning.astar import astar
 from concretize.planning.backends import BuiltinPlanner
-from concretize.robust.suggest import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, suggest, world_problems
 from concretize.robust.worlds import build_worlds
 from concretize.strips.pddl_io import parse_domain, parse_problem
+from concretize.teaching.suggest import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, suggest, world_problems
 from concretize.traces.teacher import teacher_traces
 
 

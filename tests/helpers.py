@@ -8,7 +8,7 @@ from pathlib import Path
 from concretize.data import data_path, demonstrations
 from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace, expansions
 from concretize.learning.modeltest import ModelTester
-from concretize.learning.successors import with_edit
+from concretize.learning.repairs import with_edit
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import reaches_goal, unjustified_step
 from concretize.planning.grounding import ground

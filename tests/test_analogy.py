@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from concretize.learning.analogy import analogues
 from concretize.planning.backends import BuiltinPlanner
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.robust.bets import UNDEMONSTRATED
 from concretize.strips.pddl_io import parse_domain_text
-from concretize.traces.judge import evaluate_plan
 
 from helpers import learned_configuration, paper_and_safe_plans
 

@@ -16,8 +16,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "concretize"
-LAYERS = ["version", "errors", "outputs", "strips", "data", "planning", "traces", "learning", "robust", "api"]
-LAYERS += ["evaluation", "cli"]
+LAYERS = ["version", "errors", "outputs", "strips", "data", "planning", "traces", "learning", "robust"]
+LAYERS += ["teaching", "api", "demos", "evaluation", "cli"]
 
 
 def part_of(module: str) -> str | None:

@@ -16,12 +16,12 @@ from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import execute
 from concretize.planning.grounding import ground
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.robust.bets import UNDEMONSTRATED, UNOBSERVED
 from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
 from concretize.strips.model import Part
 from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import teacher_traces
 from test_random_domains import MAX_DRAWS, _attempt
@@ -130,7 +130,7 @@ def test_caution_outside_zero_to_one_is_refused():
 
 def test_the_paper_scenario_is_unchanged_by_caution():
     """Robot packing: the completion's coincidental precondition on horizontal_grasp must not buy a hedge."""
-    from concretize.evaluation.robot_packing import run_scenario
+    from concretize.demos.robot_packing import run_scenario
 
     assert run_scenario().robust.plan.lines() == [
         "(open_box box1)",

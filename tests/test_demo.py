@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 from concretize.cli import main
-from concretize.evaluation.packing_demo import run_demo
+from concretize.demos.packing_demo import run_demo
 
 
 def test_demo_default_plan_fails_and_learning_finds_not_fragile():

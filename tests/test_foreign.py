@@ -24,8 +24,8 @@ from concretize.evaluation.runner import run_pair
 from concretize.evaluation.suites import SUITES
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.strips.pddl_io import parse_domain, parse_problem_text, problem_to_pddl
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.teacher import teacher_traces
 
 from helpers import learned_configuration, paper_and_safe_plans

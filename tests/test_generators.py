@@ -23,8 +23,8 @@ from concretize.evaluation.configs import (
 from concretize.evaluation.generators import BENCHMARKS, complete_domain, generate, kinds
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text, problem_to_pddl
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import load_trace_dir, teacher_traces, write_trace_dir
 

@@ -11,7 +11,7 @@ import pytest
 import concretize.api
 from concretize.cli import main
 from concretize.data import data_path
-from concretize.evaluation.packing_demo import run_demo
+from concretize.demos.packing_demo import run_demo
 from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
 from concretize.strips.pddl_io import parse_domain
 from concretize.strips.plans import read_plan

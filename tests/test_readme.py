@@ -352,9 +352,9 @@ def test_robot_packing_demo(session):
 
 def test_robot_packing_default_plans_of_both_planners():
     """Both orders of dropping cost 5 in M~ and fail in M*; the builtin drops the tin first, FD the cup."""
-    from concretize.evaluation.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
+    from concretize.demos.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
     from concretize.planning.backends import Instance, make_planner
-    from concretize.traces.judge import evaluate_plan
+    from concretize.planning.plan_evaluation import evaluate_plan
     from concretize.traces.projection import project_problem
 
     claims(
@@ -579,7 +579,7 @@ def test_stated_option_defaults_are_the_parsers():
 def test_stated_constants_are_the_programs():
     """Figures of the prose that are constants of the program, not output of a block."""
     from concretize.cli.progress import ProgressLine, Ticker
-    from concretize.evaluation.robot_packing import complete_domain
+    from concretize.demos.robot_packing import complete_domain
     from concretize.robust.compile_pff import PFF_LIMITS
 
     claims(
@@ -837,7 +837,7 @@ def test_the_guarantees_are_the_programs():
     import signal
 
     from concretize import errors
-    from concretize.evaluation.visual import MAX_STEPS
+    from concretize.demos.visual import MAX_STEPS
     from concretize.outputs import MARKER, MIN_FREE_BYTES
 
     claims(

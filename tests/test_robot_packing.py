@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from concretize.errors import InputError
-from concretize.evaluation.robot_packing import (
+from concretize.demos.robot_packing import (
     LEARN_SETTINGS,
     REMOVED,
     complete_domain,
@@ -16,9 +15,10 @@ from concretize.evaluation.robot_packing import (
     is_true_constraint,
     run_scenario,
 )
+from concretize.errors import InputError
 from concretize.planning.backends import BuiltinPlanner, Instance
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.strips.pddl_io import problem_to_pddl
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_domain
 
 

@@ -15,11 +15,11 @@ from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.learning.settings import LearnSettings
 from concretize.planning.execution import step_ge
 from concretize.planning.grounding import ground
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
 from concretize.strips.model import Atom, Domain, Part, PredicateDef, TypedName
 from concretize.strips.pddl_io import parse_domain, parse_domain_text, parse_problem, parse_problem_text
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_problem
 
 TRIP = """

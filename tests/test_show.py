@@ -9,8 +9,8 @@ from PIL import Image
 
 from concretize.cli import main
 from concretize.data import data_path
-from concretize.evaluation.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
-from concretize.evaluation.visual import BAND_H, FRAME_H, FRAME_W, storyboard
+from concretize.demos.robot_packing import REMOVED, complete_domain, embedded_problem, incomplete_domain
+from concretize.demos.visual import BAND_H, FRAME_H, FRAME_W, storyboard
 from concretize.strips.plans import parse_plan_text
 from concretize.traces.projection import project_problem
 
@@ -101,7 +101,7 @@ def test_show_refuses_domains_without_items_and_boxes(tmp_path, capsys):
 
 def test_show_refuses_very_long_plans_at_once(tmp_path, capsys):
     """The issue's case: 3000 steps ran past 60 s; more than MAX_STEPS are refused before anything is drawn."""
-    from concretize.evaluation.visual import MAX_STEPS
+    from concretize.demos.visual import MAX_STEPS
 
     plan = _plan_file(tmp_path, "(open_box box1)\n" * 3000)
     code = main(["show", "--domain", DOMAIN, "--problem", SCENARIO, "--plan", plan, "--out", str(tmp_path / "x.png")])

@@ -410,7 +410,7 @@ def test_scores_equal_a_brute_force_on_random_domains(seed):
 
 def test_a_time_limit_ranks_the_problems_scored_and_names_the_others(monkeypatch):
     """Each problem costs 10 s of a fake clock: with 15 s, two are scored, the last two are named unscored."""
-    import concretize.robust.suggest as module
+    import concretize.teaching.suggest as module
 
     incomplete, _traces, cs = coffee()
     pool = problems(incomplete)
@@ -455,7 +455,7 @@ def test_cli_time_limit_gives_a_partial_ranking_and_exit_code_3(coffee_dir, caps
 def test_the_model_test_searches_with_the_planner_chosen_and_the_ranking_stays(monkeypatch):
     """Robot packing (as above): a portfolio that hands every C3 search to Fast Downward at once gives the
     builtin planner's ranking from Fast Downward's answers."""
-    import concretize.robust.suggest as module
+    import concretize.teaching.suggest as module
     from concretize.data import data_path, demonstrations
     from concretize.planning.backends import AutoPlanner
 

@@ -98,7 +98,7 @@ def test_teaching_verdicts(fields, verdict):
 @pytest.mark.slow
 def test_the_time_limit_bounds_the_whole_curve_and_keeps_what_was_done(monkeypatch):
     """A ranking that runs out of time ends the curve as a timeout record, with the own curve already learned."""
-    import concretize.robust.suggest as module
+    import concretize.teaching.suggest as module
 
     real_suggest = module.suggest
     monkeypatch.setattr(module, "suggest", lambda cs, pool, **kw: real_suggest(cs, pool, **{**kw, "time_limit": 1e-9}))

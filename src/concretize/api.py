@@ -27,7 +27,7 @@ from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
     from concretize.robust.planner import RobustResult
-    from concretize.robust.suggest import Suggestions
+    from concretize.teaching.suggest import Suggestions
 
 
 def learn(
@@ -181,15 +181,15 @@ def suggest(
     `problems` are projected problems (`Problem`s or PDDL paths, read against M~; for a
     pool from a benchmark's seeded generator, `evaluation.teaching.generated_pool`). The
     result's `ranked` list is best first: lowest expected surviving weight, ties between a
-    teacher's optimal plans broken against us (robust/suggest.py). Up to `max_worlds` (512)
+    teacher's optimal plans broken against us (teaching/suggest.py). Up to `max_worlds` (512)
     teacher worlds per problem are enumerated, beyond that they are sampled. With
     `time_limit` (seconds) the problems left unscored when it runs out are named in
     `unscored` and the ranking covers the others (`complete` is False). `planner` (builtin, fd, symk,
     auto) answers the model test's optimality searches; the ranking does not depend on it.
     """
-    from concretize.robust.suggest import DEFAULT_MAX_WORLDS
-    from concretize.robust.suggest import suggest as _suggest
     from concretize.robust.worlds import require_candidates
+    from concretize.teaching.suggest import DEFAULT_MAX_WORLDS
+    from concretize.teaching.suggest import suggest as _suggest
 
     cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
     require_candidates(cs)

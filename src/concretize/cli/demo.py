@@ -9,10 +9,10 @@ from concretize.cli.options import planner_option
 
 def cmd_demo(args: argparse.Namespace) -> int:
     if args.visual:
-        from concretize.evaluation.visual import run_visual_demo
+        from concretize.demos.visual import run_visual_demo
 
         return run_visual_demo(args.out, planner_name=args.planner)
-    from concretize.evaluation.packing_demo import run_demo
+    from concretize.demos.packing_demo import run_demo
 
     return run_demo(planner_name=args.planner)
 

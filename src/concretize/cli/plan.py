@@ -253,9 +253,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from concretize.planning.backends import make_planner
+    from concretize.planning.plan_evaluation import evaluate_plan
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
-    from concretize.traces.judge import evaluate_plan
 
     domain = parse_domain(args.true_domain)
     problem = parse_problem(args.problem, domain)

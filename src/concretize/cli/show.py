@@ -8,8 +8,8 @@ from concretize.errors import EXIT_OK
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    from concretize.demos.visual import picture_outputs, render_plan, storyboard
     from concretize.errors import InputError
-    from concretize.evaluation.visual import picture_outputs, render_plan, storyboard
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
 

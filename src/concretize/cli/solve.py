@@ -47,9 +47,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     from concretize.planning.grounding import ground
+    from concretize.planning.plan_evaluation import evaluate_plan
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
-    from concretize.traces.judge import evaluate_plan
 
     domain = parse_domain(args.domain)
     print(

@@ -4,8 +4,8 @@
 removed predicates, its traces and tests), `suites` the configurations of a run,
 `runner` runs (configuration, method) pairs on an executor (`executors`: worker processes
 or Ray tasks) and appends one JSON record per finished pair to a results file (`results`),
-`report` turns results files into Table 1 and Fig. 2.
-`robot_packing` and `visual` are the robot packing scenario (IV.B) and its drawings.
+`report` turns results files into Table 1 and Fig. 2, `teaching` runs the teaching curve.
+The demonstrations behind `concretize demo` and `show` are in `concretize.demos`.
 """
 
 # The methods of a suite: the three searches, the paper's OS (no restart on a dead end) beside ours, and the

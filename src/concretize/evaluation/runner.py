@@ -151,7 +151,7 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
     """Robust plans (when candidates are given) and default plans for the held-out problems, judged in M*."""
     from concretize.api import robust_plan
     from concretize.planning.backends import Instance
-    from concretize.traces.judge import evaluate_plan
+    from concretize.planning.plan_evaluation import evaluate_plan
     from concretize.traces.projection import project_problem
 
     removed = frozenset(config.removed)

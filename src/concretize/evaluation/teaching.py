@@ -94,7 +94,7 @@ def teaching_curve(
     from concretize.evaluation.configs import true_model_key
     from concretize.learning.modelspace import ModelSpace
     from concretize.planning.backends import make_planner
-    from concretize.robust.suggest import suggest
+    from concretize.teaching.suggest import suggest
     from concretize.traces.teacher import teacher_traces
 
     started = time.time()

@@ -29,7 +29,7 @@ predicate, R the representative minus its last edit, which is a raw form of its 
 canonical predicate X, and Q is C with X in place of that predicate.
 
 This is every canonical model. The successors of BF before this module (one edit on a
-predicate widened by duplicating columns, `successors.all_single_edits`) reach the same
+predicate widened by duplicating columns, `repairs.all_single_edits`) reach the same
 models when the domain has no constants (every sub-model is then such a widening);
 with constants they missed the models none of whose sub-models is one, e.g. (p ?x c)
 in one operator and (p c ?y) in another.

@@ -7,7 +7,7 @@ first passing model of cost c appears, every model of cost c (BF) or every queue
 (SS, OS) is judged and the passing ones are the candidates. BF judges every canonical
 model, testing those its walk (enumeration.py) cannot refute by their ancestors'
 failures and counting the rest (counting.py); SS is a uniform-cost search that expands a failing
-model only by the repairs of a failure (successors.py); OS runs SS one trace at a time,
+model only by the repairs of a failure (repairs.py); OS runs SS one trace at a time,
 seeding each iteration with the previous candidates, and when they cannot be extended
 to explain the new trace within the bounds it restarts that iteration from M~ with
 every trace so far (our extension; `pure_os` is the paper's OS, which ends empty there).
@@ -26,9 +26,9 @@ from concretize.learning.counting import level_sizes
 from concretize.learning.enumeration import ModelEnumerator, parent
 from concretize.learning.modelspace import CandidateModel, ModelKey, ModelSpace
 from concretize.learning.modeltest import ModelTester, TraceOutcome
+from concretize.learning.repairs import RepairGenerator, disjoint_count
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import Iteration, LearnStats
-from concretize.learning.successors import SuccessorGenerator, disjoint_count
 from concretize.planning.backends import make_planner
 from concretize.planning.outcome import Budget, PlannerLimit
 from concretize.strips.model import Atom, Domain
@@ -164,7 +164,7 @@ class ModelSearch:
         lie on known (operator, list) pairs (docs/search.md, "Brute force by refutation"):
         a subtree whose every model misses some of them within the edits left is refuted
         whole, without being walked, and at depth c only the children of Q that repair every
-        trace it fails (`SuccessorGenerator.final_repairs`) go through the model test. The
+        trace it fails (`RepairGenerator.final_repairs`) go through the model test. The
         level's size is counted (`counting.py`), not listed, and nothing grows with it: the
         walk holds its path.
         """
@@ -182,7 +182,7 @@ class ModelSearch:
         for sigma in range(1, s.max_predicates + 1):
             self._check_resources()
             enum = ModelEnumerator(self.space, s.max_arity, sigma)
-            gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
+            gen = RepairGenerator(self.space, s.max_arity, sigma, s.max_changes)
             sizes = every[: sigma + 1]
             for cost in range(1, top + 1):
                 self.current_cost = cost
@@ -202,7 +202,7 @@ class ModelSearch:
     def _judge(
         self,
         enum: ModelEnumerator,
-        gen: SuccessorGenerator,
+        gen: RepairGenerator,
         key: ModelKey,
         outcomes: list[TraceOutcome],
         open_: tuple[int, ...],
@@ -264,14 +264,14 @@ class ModelSearch:
         """SS: uniform-cost search from `seeds` by repairs; the passing models of the first passing cost.
 
         One cost level at a time, and within a level first the models that can pass (a
-        successor that repairs every trace its parent fails, `SuccessorGenerator.expand`):
+        successor that repairs every trace its parent fails, `RepairGenerator.expand`):
         the others cannot, so they are tested only if no model of the level passes, for the
         failures that expand them (docs/search.md, "Which failure SS repairs").
         """
         s = self.settings
         start_sigma = max([1, *(len(k) for k in seeds)])
         for sigma in range(start_sigma, s.max_predicates + 1):
-            gen = SuccessorGenerator(self.space, s.max_arity, sigma, s.max_changes)
+            gen = RepairGenerator(self.space, s.max_arity, sigma, s.max_changes)
             levels: dict[int, dict[ModelKey, bool]] = {}  # cost -> model -> whether it can pass
             for k in seeds:
                 _add(levels, k, self.model(k).cost, True)

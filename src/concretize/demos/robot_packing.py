@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING
 from concretize.data import data_path, demonstrations
 from concretize.errors import InputError
 from concretize.planning.backends import Instance, Planner, make_planner
+from concretize.planning.plan_evaluation import PlanEvaluation, evaluate_plan
 from concretize.strips.model import Domain, Part, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem_text
 from concretize.strips.plans import Plan
-from concretize.traces.judge import PlanEvaluation, evaluate_plan
 from concretize.traces.projection import project_problem
 
 if TYPE_CHECKING:

@@ -65,7 +65,7 @@ def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: Edi
     return canonical_model(preds)
 
 
-class SuccessorGenerator:
+class RepairGenerator:
     """Successors within the arity bound, the predicate bound (sigma) and the cost bound."""
 
     def __init__(self, space: ModelSpace, max_arity: int, max_predicates: int, max_changes: int) -> None:

@@ -6,9 +6,9 @@ from collections.abc import Callable
 
 from concretize.data import data_path, demonstrations
 from concretize.planning.backends import Instance, Planner, make_planner
+from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.strips.plans import Plan
-from concretize.traces.judge import evaluate_plan
 from concretize.traces.projection import project_domain, project_problem
 
 REMOVED = frozenset({"not_fragile"})

@@ -426,7 +426,7 @@ def run_visual_demo(
     out_dir: str | Path = ".", planner_name: str = "builtin", out: Callable[[str], None] = print
 ) -> int:
     """`concretize demo --visual`: the robot packing scenario, default plan above robust plan."""
-    from concretize.evaluation.robot_packing import fragile_items, run_scenario
+    from concretize.demos.robot_packing import fragile_items, run_scenario
 
     pictures = picture_outputs(Path(out_dir) / "robot_packing")
     out("Robot packing (paper IV.B, Fig. 3): learning the missing fragility predicate, then planning.")
