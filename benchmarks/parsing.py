@@ -2,7 +2,7 @@
 
 Reading a file is on the hot paths of the tests and benchmarks (every trace directory,
 every candidate directory). Per round, the 23 domains and their problems of
-tests/data/ipc are read as text once, then timed phase by phase:
+src/concretize/data/ipc are read as text once, then timed phase by phase:
 
 - `strip`: each domain lower-cased with its comments blanked out, the one linear text
   pass that came before the rewrite, as the reference;
@@ -26,16 +26,16 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
-from pathlib import Path
 
+from concretize.data import data_path
 from concretize.strips.pddl_compat import readable_domain
 from concretize.strips.pddl_io import _grammar, _strip_comments, parse_domain_text, parse_problem_text
 
-IPC = Path(__file__).resolve().parent.parent / "tests" / "data" / "ipc"
+IPC = data_path("ipc")
 
 
 def corpus() -> list[tuple[str, str, list[str]]]:
-    """(name, domain text, problem texts) of every domain of the IPC test corpus."""
+    """(name, domain text, problem texts) of every domain of the IPC corpus."""
     result = []
     for d in sorted(p for p in IPC.iterdir() if (p / "domain.pddl").is_file()):
         problems = [p.read_text() for p in sorted(d.glob("*.pddl")) if p.name != "domain.pddl"]
@@ -80,7 +80,7 @@ def main() -> None:
     seconds = {name: median_seconds(work, args.rounds) for name, work in phases.items()}
 
     size = sum(map(len, texts))
-    print(f"IPC test corpus: {len(files)} domains, {len(problems)} problems, {size / 1000:.0f} kB; "
+    print(f"IPC corpus: {len(files)} domains, {len(problems)} problems, {size / 1000:.0f} kB; "
           f"median of {args.rounds} rounds (other work may be running: compare the ratios)")
     for name, s in seconds.items():
         print(f"  {name:8s} {s * 1000:9.2f} ms per round")

@@ -31,13 +31,12 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 from concretize.data import data_path
 from concretize.planning.backends import BuiltinPlanner, FastDownwardPlanner, Instance, PlanResult
 from concretize.strips.pddl_io import parse_domain, parse_problem
 
-IPC = Path(__file__).resolve().parent.parent / "tests" / "data" / "ipc"  # the IPC test corpus
+IPC = data_path("ipc")  # the IPC corpus
 # The domains of tests/test_planner.py.
 TEST_DOMAINS = (
     "blocksworld",

@@ -37,7 +37,7 @@ from concretize.strips.pddl_io import parse_domain, parse_problem, parse_problem
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import teacher_traces
 
-IPC = Path(__file__).resolve().parent.parent / "tests" / "data" / "ipc"  # the IPC test corpus
+IPC = data_path("ipc")  # the IPC corpus
 PACKING_4X3 = """
 (define (problem packing-4x3) (:domain packing)
   (:objects vase glass book cup - item box1 box2 box3 - box)

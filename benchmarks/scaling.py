@@ -75,9 +75,9 @@ if TYPE_CHECKING:
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).resolve().parent / "data"
 POOLS = DATA / "scaling"
-CORPUS = ROOT / "tests" / "data" / "ipc"
+CORPUS = ROOT / "src" / "concretize" / "data" / "ipc"  # the IPC corpus (read as files: --src may name another tree)
 
-# The corpus renames IPC files by size (tests/data/ipc/SOURCES.md); these are the originals.
+# The corpus renames IPC files by size (src/concretize/data/ipc/SOURCES.md); these are the originals.
 ROVERS_CORPUS = {1: "p02.pddl", 2: "p01.pddl", 3: "p03.pddl", 4: "p04.pddl"}
 SATELLITE_CORPUS = {1: "p01.pddl", 2: "p02.pddl", 3: "p03.pddl", 4: "p04.pddl", 5: "p06.pddl", 6: "p05.pddl"}
 GENERATED_SEED = 16  # evaluation.generators.problem_stream("rovers", 16)

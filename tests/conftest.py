@@ -1,4 +1,4 @@
-"""Shared fixtures: paths to the IPC test corpus (`tests/data/ipc`) and the embedded examples."""
+"""Shared fixtures: paths to the IPC corpus (`src/concretize/data/ipc`) and the embedded examples."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-IPC = ROOT / "tests" / "data" / "ipc"
+IPC = ROOT / "src" / "concretize" / "data" / "ipc"  # the package's copy, the only one
 
 
 def ipc(domain: str, file: str = "domain.pddl") -> Path:
