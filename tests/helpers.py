@@ -1,4 +1,4 @@
-"""Helpers shared by the learning tests: traces from complete models, independent checks."""
+"""Helpers shared by the tests: traces from complete models, independent checks, the bench fixture records."""
 
 from __future__ import annotations
 
@@ -137,3 +137,20 @@ def paper_and_safe_plans(config, problems, result, test: str):
     problem = dict(problems.tests)[test]
     projected = project_problem(problem, frozenset(config.removed))
     return problem, robust_plan(result, projected, caution=0), robust_plan(result, projected)
+
+
+def fixture_records() -> list[dict]:
+    """The records of tests/fixtures/bench_results.jsonl (kept readable in this function)."""
+    tests = [{"test": f"t{i}", "default_success": False, "robust_success": True} for i in range(8)]
+    base = {"config": "rovers-cal", "domain": "rovers", "removed": ["calibrated"], "n_removed": 1, "traces": 3,
+            "true_model_found": True, "version": "fixture"}  # fmt: skip
+    return [
+        {**base, "method": "bf", "status": "timeout", "models_searched": 90000, "model_space": 8993198, "candidates": 0,
+         "learn_seconds": 600},
+        {**base, "method": "ss", "status": "ok", "models_searched": 412, "candidates": 2, "learn_seconds": 3.1,
+         "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.25, "per_test": tests,
+         "candidates_by_traces": [6, 3, 2]},
+        {**base, "method": "os", "status": "ok", "models_searched": 388, "candidates": 2, "learn_seconds": 2.5,
+         "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.375, "per_test": tests,
+         "candidates_by_traces": [6, 2, 2]},
+    ]  # fmt: skip

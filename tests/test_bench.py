@@ -19,7 +19,7 @@ from concretize.evaluation.runner import pairs_to_run, run_pair
 from concretize.evaluation.suites import Suite
 from concretize.learning.modelspace import ModelSpace
 
-from helpers import process_state, single_edits
+from helpers import fixture_records, process_state, single_edits
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 TINY = Configuration("tiny-box", "packing", ("box_open",), seed=1, traces=2, tests=2, max_arity=2,
@@ -163,7 +163,7 @@ def test_bench_runs_only_the_methods_asked_for(tmp_path, capsys):
 def test_a_line_cut_short_by_a_kill_is_ignored_and_the_next_record_gets_its_own_line(tmp_path):
     """The issue's case: the next record was appended onto the torn line and silently lost."""
     results = tmp_path / "r.jsonl"
-    first, second, third = _fixture_records()
+    first, second, third = fixture_records()
     append_record(results, first)
     with results.open("a") as f:
         f.write('{"config": "b", "method": "ss", "sta')  # the write a kill interrupted
@@ -178,7 +178,7 @@ def test_a_line_cut_short_by_a_kill_is_ignored_and_the_next_record_gets_its_own_
 
 def test_a_record_appended_onto_a_torn_line_by_an_older_runner_is_repaired(tmp_path):
     results = tmp_path / "r.jsonl"
-    first, second, _ = _fixture_records()
+    first, second, _ = fixture_records()
     results.write_text(json.dumps(first) + "\n" + '{"config": "b", "meth' + json.dumps(second) + "\n")
     found = load_results(results)
     assert found.records == [first, second]
@@ -197,7 +197,7 @@ def test_a_record_appended_onto_a_torn_line_by_an_older_runner_is_repaired(tmp_p
 )
 def test_a_record_lacking_result_fields_is_rejected_and_its_pair_runs_again(tmp_path, damage, message):
     results = tmp_path / "r.jsonl"
-    records = _fixture_records()
+    records = fixture_records()
     damage(records[1])
     results.write_text("".join(json.dumps(r) + "\n" for r in records))
     found = load_results(results)
@@ -213,7 +213,7 @@ def test_report_leaves_a_rejected_record_out_with_a_warning(tmp_path, capsys):
     from concretize.cli import main
 
     results = tmp_path / "r.jsonl"
-    records = _fixture_records()
+    records = fixture_records()
     del records[1]["models_searched"]
     results.write_text("".join(json.dumps(r) + "\n" for r in records))
     out = tmp_path / "report"
@@ -279,36 +279,21 @@ def test_report_of_an_empty_file_is_a_clear_error(tmp_path, capsys):
     assert "no complete records" in capsys.readouterr().err
 
 
-def _fixture_records() -> list[dict]:
-    """The records of tests/fixtures/bench_results.jsonl (kept readable in this function)."""
-    tests = [{"test": f"t{i}", "default_success": False, "robust_success": True} for i in range(8)]
-    base = {"config": "rovers-cal", "domain": "rovers", "removed": ["calibrated"], "n_removed": 1, "traces": 3,
-            "true_model_found": True, "version": "fixture"}  # fmt: skip
-    return [
-        {**base, "method": "bf", "status": "timeout", "models_searched": 90000, "model_space": 8993198, "candidates": 0,
-         "learn_seconds": 600},
-        {**base, "method": "ss", "status": "ok", "models_searched": 412, "candidates": 2, "learn_seconds": 3.1,
-         "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.25, "per_test": tests,
-         "candidates_by_traces": [6, 3, 2]},
-        {**base, "method": "os", "status": "ok", "models_searched": 388, "candidates": 2, "learn_seconds": 2.5,
-         "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.375, "per_test": tests,
-         "candidates_by_traces": [6, 2, 2]},
-    ]  # fmt: skip
 
 
 def test_the_fixture_file_matches_its_description():
-    assert read_results(FIXTURES / "bench_results.jsonl") == _fixture_records()
+    assert read_results(FIXTURES / "bench_results.jsonl") == fixture_records()
 
 
 if __name__ == "__main__":  # regenerate the fixture: python tests/test_bench.py
     FIXTURES.mkdir(exist_ok=True)
-    (FIXTURES / "bench_results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in _fixture_records()))
+    (FIXTURES / "bench_results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in fixture_records()))
 
 
 def test_table1_says_whether_the_true_model_or_a_sub_model_of_it_is_a_candidate():
     from concretize.evaluation.report import summary, table1
 
-    records = _fixture_records()
+    records = fixture_records()
     for r in records:
         r["true_model_found"] = False
     records[1]["sub_model_found"] = True  # ss

@@ -22,7 +22,8 @@ from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
 from concretize.strips.pddl_io import parse_domain_text, parse_problem, parse_problem_text
 from concretize.traces.projection import project_problem
-from test_robust import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, learned_packing, model, random_model
+
+from robust_cases import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, learned_packing, model, random_model
 
 REMOVED = frozenset({"not_fragile"})
 

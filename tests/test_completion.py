@@ -24,8 +24,9 @@ from concretize.strips.model import Part
 from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
 from concretize.traces.projection import project_problem
 from concretize.traces.teacher import teacher_traces
-from test_random_domains import MAX_DRAWS, _attempt
-from test_robust import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, grounded_worlds, random_model
+
+from random_cases import MAX_DRAWS, draw_case
+from robust_cases import TOY, TOY_PROBLEM, TRIP, TRIP_3, candidate_set, grounded_worlds, random_model
 
 # Keys that are used up: unlocking a door uses the key. Each trace uses every key once, so no
 # trace shows that a key cannot open a second door: the minimal candidate omits the delete.
@@ -164,7 +165,7 @@ def _check_completion_passes_the_model_test(incomplete, traces, candidate):
 def test_every_completion_still_passes_c1_c2_c3_on_random_domains(seed):
     rng = random.Random(1000 + seed)
     for _ in range(MAX_DRAWS):
-        case = _attempt(rng)
+        case = draw_case(rng)
         if case is None:
             continue
         incomplete, traces, settings = case

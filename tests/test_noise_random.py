@@ -22,9 +22,9 @@ from concretize.planning.grounding import ground
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
 from concretize.strips.plans import Plan
 from concretize.traces.teacher import make_trace
-from test_random_domains import _attempt
 
 from helpers import single_edits
+from random_cases import draw_case
 
 MAX_DRAWS = 100
 BOUNDS = {"max_changes": 2, "init_facts": 0}
@@ -32,7 +32,7 @@ BOUNDS = {"max_changes": 2, "init_facts": 0}
 
 def _noisy_case(rng: random.Random):
     """(M~, traces, settings) with a relaxation, or None."""
-    case = _attempt(rng)
+    case = draw_case(rng)
     if case is None:
         return None
     incomplete, traces, settings = case

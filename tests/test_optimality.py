@@ -24,38 +24,16 @@ from concretize.learning.optimality import ProvenTasks, counting_pattern
 from concretize.planning.astar import relevant_actions
 from concretize.planning.backends import BuiltinPlanner, Instance, make_planner
 from concretize.planning.execution import reaches_goal, unjustified_step
-from concretize.planning.grounding import Task, ground
+from concretize.planning.grounding import ground
 from concretize.planning.heuristics import LMCut, projection_cost
 from concretize.planning.outcome import Budget, PlannerLimit, Status
 from concretize.planning.search_problem import SearchProblem
 from concretize.strips.model import Part
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
 from concretize.traces.teacher import teacher_traces
-from test_random_domains import _attempt
 
 from conftest import ipc
-from helpers import single_edits
-
-
-def _cheapest(task: Task, init: int, below: int) -> int | None:
-    """The cost of a cheapest strict plan from `init` if it is below `below`, by plain Dijkstra."""
-    if below <= 0:
-        return None
-    best = {init: 0}
-    heap = [(0, init)]
-    while heap:
-        g, s = heapq.heappop(heap)
-        if g > best[s]:
-            continue
-        if task.is_goal(s):
-            return g
-        for a in task.actions:
-            if s & a.pre == a.pre and not s & a.pre_neg:
-                t = (s & ~a.delete) | a.add
-                if g + a.cost < min(below, best.get(t, below)):
-                    best[t] = g + a.cost
-                    heapq.heappush(heap, (g + a.cost, t))
-    return None
+from random_cases import cheapest_cost, first_case, random_models
 
 
 def _independent_verdict(model: CandidateModel, trace) -> bool:
@@ -65,32 +43,11 @@ def _independent_verdict(model: CandidateModel, trace) -> bool:
     plan = [task.action(op, args) for op, args in trace.plan.steps]
     if not reaches_goal(task, plan) or unjustified_step(task, plan) is not None:
         return False
-    return _cheapest(task, task.init, trace.cost) is None
+    return cheapest_cost(task, task.init, trace.cost) is None
 
 
-def _case(seed: int):
-    """(M~, traces, settings) of the first draw of test_random_domains' generator where M~ fails."""
-    rng = random.Random(seed)
-    for _ in range(100):
-        case = _attempt(rng)
-        if case is not None:
-            return case
-    return None
 
 
-def _random_models(space: ModelSpace, rng: random.Random, count: int, max_edits: int) -> list[CandidateModel]:
-    """Random walks of single edits from M~; each walk's models in order, so that models
-    with more preconditions or deletes than an earlier one come up (ProvenTasks covers them)."""
-    models: dict = {}
-    while len(models) < count:
-        key = ()
-        for _ in range(rng.randint(1, max_edits)):
-            succ = sorted(single_edits(space, key, space.max_arity, 2))
-            if not succ:
-                break
-            key = rng.choice(succ)
-            models.setdefault(key, None)
-    return [CandidateModel(space, k) for k in models]
 
 
 SEEDS = range(40)
@@ -99,14 +56,14 @@ SEEDS = range(40)
 # make test-fast runs the first 6 seeds.
 @pytest.mark.parametrize("seed", [s if s < 6 else pytest.param(s, marks=pytest.mark.slow) for s in SEEDS])
 def test_model_test_agrees_with_an_exhaustive_search_on_random_models(seed):
-    case = _case(seed)
+    case = first_case(seed)
     if case is None:
         pytest.skip("no draw in 100 where the removal makes M~ fail")
     incomplete, traces, settings = case
     space = ModelSpace(incomplete, settings["max_arity"])
     tester = ModelTester(space, traces)
     rng = random.Random(seed)
-    for model in _random_models(space, rng, 30, 3):
+    for model in random_models(space, rng, 30, 3):
         edits = tester.patch_edits(model)
         for ctx in tester.contexts:
             ours = tester.test_trace(model, edits, ctx).passed
@@ -118,13 +75,13 @@ def test_proven_tasks_and_searches_both_answer_questions_of_the_random_cases():
     """The agreement above is not vacuous: C3 questions are answered both ways, with proofs and plans."""
     proven = searches = refuted = 0
     for seed in SEEDS:
-        case = _case(seed)
+        case = first_case(seed)
         if case is None:
             continue
         incomplete, traces, settings = case
         space = ModelSpace(incomplete, settings["max_arity"])
         tester = ModelTester(space, traces)
-        for model in _random_models(space, random.Random(seed), 30, 3):
+        for model in random_models(space, random.Random(seed), 30, 3):
             edits = tester.patch_edits(model)
             for ctx in tester.contexts:
                 tester.test_trace(model, edits, ctx)

@@ -20,7 +20,8 @@ from concretize.planning.backends import Instance, make_planner
 from concretize.planning.grounding import ground
 from concretize.planning.outcome import Status
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
-from test_optimality import _case, _cheapest, _random_models
+
+from random_cases import cheapest_cost, first_case, random_models
 
 PLANNERS = ("builtin", "fd", "symk")
 ANSWERED = (1, 5)  # random cases whose C3 questions have both answers
@@ -36,17 +37,17 @@ def planners():
 
 @pytest.mark.parametrize("seed", ANSWERED)
 def test_every_backend_gives_every_c3_answer_of_random_models_exactly(seed, planners):
-    case = _case(seed)
+    case = first_case(seed)
     if case is None:
         pytest.skip("no draw in 100 where the removal makes M~ fail")
     incomplete, traces, settings = case
     space = ModelSpace(incomplete, settings["max_arity"])
     asked = 0
-    for model in _random_models(space, random.Random(seed), 6, 3):
+    for model in random_models(space, random.Random(seed), 6, 3):
         domain = parse_domain_text(domain_to_pddl(model.domain))
         for trace in traces:
             task = ground(domain, trace.problem)
-            truth = _cheapest(task, task.init, trace.cost)
+            truth = cheapest_cost(task, task.init, trace.cost)
             for name, planner in planners.items():
                 outcome = planner.solve(Instance(domain, trace.problem), bound=trace.cost)
                 assert outcome.status is (Status.NONE if truth is None else Status.PLAN), (name, model.key)
@@ -60,16 +61,16 @@ def test_every_backend_gives_every_c3_answer_of_random_models_exactly(seed, plan
 def test_the_random_questions_include_both_answers(planners):
     answers = set()
     for seed in ANSWERED:
-        case = _case(seed)
+        case = first_case(seed)
         if case is None:
             continue
         incomplete, traces, settings = case
         space = ModelSpace(incomplete, settings["max_arity"])
-        for model in _random_models(space, random.Random(seed), 6, 3):
+        for model in random_models(space, random.Random(seed), 6, 3):
             domain = parse_domain_text(domain_to_pddl(model.domain))
             for trace in traces:
                 task = ground(domain, trace.problem)
-                answers.add(_cheapest(task, task.init, trace.cost) is None)
+                answers.add(cheapest_cost(task, task.init, trace.cost) is None)
     assert answers == {True, False}
 
 
@@ -83,7 +84,7 @@ def test_ss_and_bf_find_the_builtin_planners_candidates_with_every_backend(plann
     monkeypatch.setattr(backends, "AUTO_MIN_EXPANSIONS", 0)
     searches = handed_over = refuted = 0
     for seed in SEARCHED:
-        incomplete, traces, settings = _case(seed)
+        incomplete, traces, settings = first_case(seed)
         reference = learn(incomplete, traces, LearnSettings(method="bf", **settings))
         expected = {c.model.key: c.weight for c in reference.candidates}
         assert expected

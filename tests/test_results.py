@@ -12,7 +12,8 @@ from concretize.evaluation.report import table1, write_report
 from concretize.evaluation.results import append_record, load_results, merge_results, read_results
 from concretize.evaluation.runner import pairs_to_run
 from concretize.evaluation.suites import SUITES, parse_shard
-from test_bench import _fixture_records
+
+from helpers import fixture_records
 
 QUICK = SUITES["quick"]
 PAPER = SUITES["paper"]
@@ -33,7 +34,7 @@ def _write(path, records, end="\n") -> None:
 def test_a_complete_last_record_without_its_newline_is_read_and_kept_by_the_next_append(tmp_path):
     """Item 1: it was dropped as 'cut short', then removed by the next append."""
     results = tmp_path / "r.jsonl"
-    first, second, third = _fixture_records()
+    first, second, third = fixture_records()
     _write(results, [first, second], end="")  # as `printf '%s'` writes it
     found = load_results(results)
     assert found.records == [first, second] and found.problems == []
@@ -46,14 +47,14 @@ def test_report_keeps_a_complete_last_record_without_its_newline(tmp_path, capsy
     from concretize.cli import main
 
     results = tmp_path / "r.jsonl"
-    _write(results, _fixture_records(), end="")
+    _write(results, fixture_records(), end="")
     assert main(["report", str(results), "--out", str(tmp_path / "out")]) == 0
     assert capsys.readouterr().err == ""
     assert "| Rovers: calibrated | 3 | - | 412 | 388 |" in (tmp_path / "out" / "table1.md").read_text()
 
 
 def _record(suite, config="rovers-soil", method="ss", status="ok", **extra) -> dict:
-    base = _fixture_records()[1]
+    base = fixture_records()[1]
     return {**base, "config": config, "method": method, "status": status, "suite": suite.name,
             "conditions": suite.conditions(), "tests": 3, "plan_success": 3, **extra}  # fmt: skip
 
@@ -93,7 +94,7 @@ def test_a_record_whose_settings_are_not_the_configurations_runs_again():
     ],
 )
 def test_records_from_before_the_conditions_are_judged_by_what_they_hold(old, quick, paper):
-    record = {**_fixture_records()[1], **old}
+    record = {**fixture_records()[1], **old}
     record.pop("tests") if "tests" not in old else None
     record.pop("plan_success"), record.pop("default_success")
     assert (ran_under(record, QUICK), ran_under(record, PAPER)) == (quick, paper)
@@ -124,7 +125,7 @@ def test_two_records_of_a_pair_under_the_same_conditions_that_differ_are_still_a
 
 def test_report_shows_a_row_of_four_removed_predicates():
     """Item 10: rows whose n_removed was not 1, 2 or 3 were left out of Table 1 without a word."""
-    records = _fixture_records()
+    records = fixture_records()
     for r in records:
         r.update(removed=["a", "b", "c", "d"], n_removed=4)
     lines, _ = table1(records)
@@ -153,7 +154,7 @@ DAMAGES = [
 @pytest.mark.parametrize(("damage", "message"), DAMAGES)
 def test_a_record_with_a_field_of_the_wrong_kind_is_rejected_saying_which(tmp_path, damage, message):
     """Items 10, 15: such records were accepted, then printed as '3/0' or gave a traceback in `report`."""
-    records = _fixture_records()
+    records = fixture_records()
     damage(records[1])
     if "per_test" in message and "safe" in message:
         del records[1]["per_test"]
@@ -168,7 +169,7 @@ def test_a_record_with_a_field_of_the_wrong_kind_is_rejected_saying_which(tmp_pa
 def test_report_leaves_out_a_record_of_3_successes_in_0_tests_with_a_warning(tmp_path, capsys):
     from concretize.cli import main
 
-    records = _fixture_records()
+    records = fixture_records()
     records[1].update(plan_success=3, tests=0)
     results = tmp_path / "r.jsonl"
     _write(results, records)

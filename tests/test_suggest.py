@@ -359,14 +359,15 @@ def _random_case(seed: int):
     """A random tiny domain (as test_random_domains.py draws them) with >= 2 candidates after one trace, and a pool."""
     from concretize.errors import ConcretizeError
     from concretize.strips.pddl_io import parse_domain_text
-    from test_random_domains import _domain, _problem
+
+    from random_cases import random_domain, random_problem
 
     rng = random.Random(seed)
     for _ in range(30):
-        text, types, preds = _domain(rng)
+        text, types, preds = random_domain(rng)
         try:
             domain = parse_domain_text(text)
-            problems = [parse_problem_text(_problem(rng, types, preds, i), domain) for i in range(4)]
+            problems = [parse_problem_text(random_problem(rng, types, preds, i), domain) for i in range(4)]
         except ConcretizeError:
             continue
         solved = [(p, BuiltinPlanner().solve(Instance(domain, p)).answer()) for p in problems]
