@@ -7,6 +7,9 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 RAY    := $(VENV)/.installed-ray
+# pytest-xdist workers: CI is a 2-core machine; each test file runs whole on one worker (its fixtures once).
+JOBS   ?= 2
+PYTEST := $(BIN)/pytest -n $(JOBS) --dist loadfile
 
 .PHONY: demo test test-fast lint bench-quick bench-paper clean
 
@@ -26,12 +29,12 @@ demo: $(STAMP)
 
 test: $(RAY)
 	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/pytest
+	$(PYTEST)
 
-# The tests not marked slow: every module, in well under 30 s (make test runs them all).
+# The tests not marked slow: every module, about 90 s of CPU time over the JOBS workers (make test runs them all).
 test-fast: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/pytest -m "not slow"
+	$(BIN)/pytest -m "not slow" -n $(JOBS) --dist loadfile
 
 # The paper's evaluation: `quick` (under 3 minutes, run by CI) and `paper` (hours).
 bench-quick: $(STAMP)

@@ -56,6 +56,7 @@ def test_traces_prints_the_dropped_facts_and_the_init_facts_that_cover_them(tmp_
     assert "--init-facts 2 covers the ones the plans need" in out
 
 
+@pytest.mark.slow  # a learn on the robot-packing traces: 20 s and more
 def test_learn_says_which_trace_needs_more_start_facts(rp_traces, tmp_path, capsys):
     argv = ["learn", "--traces", str(rp_traces), "--init-facts", "1", "--max-arity", "1"]
     assert main([*argv, "--out", str(tmp_path / "c")]) == 1

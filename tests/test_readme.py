@@ -232,7 +232,9 @@ def test_quick_start_commands_are_what_the_readme_says():
     assert ".venv/bin/concretize demo" in make_dry_run("demo")
     test_recipe = make_dry_run("test")
     assert ".venv/bin/ruff check src tests benchmarks" in test_recipe
-    assert ".venv/bin/pytest" in test_recipe
+    [pytest_line] = [line for line in test_recipe.splitlines() if ".venv/bin/pytest" in line]
+    assert " -m " not in pytest_line and " -k " not in pytest_line  # every test: parallel, never fewer
+    assert " -n 2 " in pytest_line  # pytest-xdist, one worker per core of CI's 2-core machine
     assert re.search(r"\bmake test\b", ci_commands())
     claims("make test-fast    # the same without the tests marked slow, for the edit-test loop")
     fast_recipe = make_dry_run("test-fast")
