@@ -121,5 +121,5 @@ def test_the_command_line_starts_without_the_heavy_parts():
     loaded = set(ran.stdout.split())
     allowed = {"concretize", "concretize.version"}
     allowed |= {"concretize.errors", "concretize.evaluation", "concretize.learning", "concretize.planning"}
-    allowed |= {"concretize.robust"}
+    allowed |= {"concretize.robust", "concretize.evaluation.domains"}  # the registry of domains: names only
     assert loaded - allowed == {m for m in loaded if m.startswith("concretize.cli")}

@@ -10,7 +10,6 @@ import pytest
 
 from concretize.api import learn
 from concretize.data import data_path
-from concretize.evaluation import foreign
 from concretize.evaluation.configs import (
     CONFIGS,
     FOREIGN,
@@ -19,6 +18,7 @@ from concretize.evaluation.configs import (
     instances,
     true_model_key,
 )
+from concretize.evaluation.domains import FOREIGN_NAMES
 from concretize.evaluation.generators import complete_domain, generate, kinds
 from concretize.evaluation.runner import run_pair
 from concretize.evaluation.suites import SUITES
@@ -41,7 +41,7 @@ def git_blob(data: bytes) -> str:
 def test_sources_name_every_domain_file_with_its_blob():
     text = SOURCES.read_text()
     folders = sorted(p.name for p in data_path("foreign").iterdir() if p.is_dir())
-    assert folders == sorted(foreign.BENCHMARKS)
+    assert folders == sorted(FOREIGN_NAMES)
     for name in folders:
         files = [p.name for p in data_path("foreign", name).iterdir()]
         assert files == ["domain.pddl"], name
@@ -63,12 +63,12 @@ def test_pddlgym_action_literals_are_dropped():
 
 
 def test_negative_preconditions_are_among_the_domains():
-    negative = {b for b in foreign.BENCHMARKS if ":negative-preconditions" in complete_domain(b).requirements}
+    negative = {b for b in FOREIGN_NAMES if ":negative-preconditions" in complete_domain(b).requirements}
     assert negative == {"ferry", "childsnack"}
     assert any(op.pre_neg for op in complete_domain("ferry").operators)
 
 
-@pytest.mark.parametrize("benchmark", foreign.BENCHMARKS)
+@pytest.mark.parametrize("benchmark", FOREIGN_NAMES)
 def test_generators_are_deterministic_and_valid(benchmark):
     domain = complete_domain(benchmark)
     first = generate(benchmark, 3, 8)
@@ -89,14 +89,14 @@ def test_the_suite_is_apart_from_the_paper():
     assert foreign_suite.configurations == tuple(c.name for c in FOREIGN)
     assert not set(paper.configurations) & set(foreign_suite.configurations)
     assert paper.configurations == tuple(c.name for c in CONFIGS)
-    assert not {c.benchmark for c in CONFIGS} & set(foreign.BENCHMARKS)
+    assert not {c.benchmark for c in CONFIGS} & set(FOREIGN_NAMES)
     assert foreign_suite.methods == ("ss", "os") and not foreign_suite.fig2
     assert (foreign_suite.time_limit, foreign_suite.plan_time_limit) == (120.0, 60.0)
 
 
 def test_configurations_cover_every_domain():
     per_domain = Counter(c.benchmark for c in FOREIGN)
-    assert set(per_domain) == set(foreign.BENCHMARKS) and len(per_domain) >= 10
+    assert set(per_domain) == set(FOREIGN_NAMES) and len(per_domain) >= 10
     assert set(per_domain.values()) <= {2, 3} and 20 <= len(FOREIGN) <= 30
     assert len({c.name for c in FOREIGN}) == len(FOREIGN)
     assert all(1 <= len(c.removed) <= 2 and 3 <= c.traces <= 6 and 6 <= c.tests <= 10 for c in FOREIGN)

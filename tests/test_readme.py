@@ -750,8 +750,8 @@ def test_shards_on_one_machine(session):
 def test_the_foreign_suite_is_what_the_readme_says(session):
     from collections import Counter
 
-    from concretize.evaluation import foreign
     from concretize.evaluation.configs import FOREIGN
+    from concretize.evaluation.domains import FOREIGN_NAMES, benchmark_domain
     from concretize.evaluation.suites import SUITES
 
     ran = session.result("foreign")
@@ -770,10 +770,8 @@ def test_the_foreign_suite_is_what_the_readme_says(session):
     assert [r["config"] for r in records] == ["ferry-on", "satellite-power"]
     assert all(r["status"] == "ok" and r["candidates"] >= 1 and r["default_success"] == 0 for r in records)
     assert (session.dir / "foreign-report" / "table1.md").exists()
-    sources = {"ipc": 0, "pddlgym": 0}
-    for b in foreign.BENCHMARKS:
-        sources["pddlgym" if b in foreign.PDDLGYM else "ipc"] += 1
-    assert (len(foreign.BENCHMARKS), sources) == (12, {"ipc": 10, "pddlgym": 2}) and len(FOREIGN) == 30
+    sources = Counter(benchmark_domain(b).origin for b in FOREIGN_NAMES)
+    assert (len(FOREIGN_NAMES), sources) == (12, {"IPC": 10, "PDDLGym": 2}) and len(FOREIGN) == 30
     assert set(Counter(c.benchmark for c in FOREIGN).values()) == {2, 3}
     assert {len(c.removed) for c in FOREIGN} == {1, 2}
     assert {c.traces for c in FOREIGN} == {3, 4} and {c.tests for c in FOREIGN} == {8, 10}

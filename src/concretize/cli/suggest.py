@@ -7,6 +7,7 @@ import json
 import time
 
 from concretize.cli.options import finite_float, planner_option
+from concretize.evaluation.domains import PAPER_NAMES
 
 LEGEND = (
     "score: expected weight of the candidates a demonstration keeps, ties between the teacher's optimal plans\n"
@@ -170,7 +171,7 @@ def register(sub) -> None:
     source.add_argument(
         "--generate",
         metavar="BENCHMARK",
-        help="draw the problems from a benchmark's seeded generator (rovers, gold-miner, packing), projected onto M~",
+        help=f"draw the problems from a benchmark's seeded generator ({', '.join(PAPER_NAMES)}), projected onto M~",
     )
     p.add_argument("--count", type=int, default=None, metavar="N", help="with --generate: how many problems (50)")
     p.add_argument("--seed", type=int, default=None, help="with --generate: the generator's seed (0)")

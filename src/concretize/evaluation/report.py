@@ -12,7 +12,7 @@ from pathlib import Path
 from concretize.data import data_path
 from concretize.errors import InputError
 from concretize.evaluation import TEACH
-from concretize.evaluation.foreign import DISPLAY_NAMES
+from concretize.evaluation.domains import benchmark_domains
 from concretize.evaluation.results import merge_results, results_files
 from concretize.outputs import Data, commit, prepare_file
 
@@ -44,7 +44,7 @@ GROUPS = {
     2: "Two predicates missing at a time",
     3: "Three predicates missing at a time",
 }
-DOMAIN_NAMES = {"rovers": "Rovers", "gold-miner": "Miner", "packing": "Packing", **DISPLAY_NAMES}
+DOMAIN_NAMES = {d.name: d.display for d in benchmark_domains()}  # in the registry's order
 DASH = "-"
 
 

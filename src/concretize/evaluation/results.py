@@ -32,7 +32,7 @@ from pathlib import Path
 
 from concretize.errors import InputError, OutputError
 from concretize.evaluation import SUITE_METHODS, TEACH
-from concretize.evaluation.foreign import DISPLAY_NAMES
+from concretize.evaluation.domains import NAMES
 from concretize.outputs import OutputFile, PathLike, prepare_file
 
 STATUSES = ("ok", "timeout", "error")
@@ -89,7 +89,7 @@ def _object(required: dict[str, _Spec], optional: dict[str, _Spec] | None = None
 
 
 # The domains a record may name (the report names and orders them).
-KNOWN_DOMAINS = ("rovers", "gold-miner", "packing", *DISPLAY_NAMES)
+KNOWN_DOMAINS = NAMES  # the registry of benchmark domains
 DOMAIN = _Spec(lambda v: v in KNOWN_DOMAINS, f"one of {', '.join(KNOWN_DOMAINS)}")
 PER_TEST = _object(
     {},

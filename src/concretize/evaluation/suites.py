@@ -86,7 +86,7 @@ def parse_shard(text: str) -> Shard:
 
 
 SUITES: dict[str, Suite] = {
-    # Every configuration of configs.py with the paper's 10-minute limit per method, and its teaching curve.
+    # Every configuration of the paper's domains (configs.CONFIGS), the paper's 10 minutes per method, teaching curves.
     "paper": Suite("paper", tuple(c.name for c in CONFIGS)),
     # A few one-predicate rows with small budgets, for CI: under 3 minutes on 2 cores.
     "quick": Suite(
