@@ -64,6 +64,7 @@ def imports_the_root(path: Path) -> list[int]:
 MODULES = sorted(PACKAGE.rglob("*.py"))
 
 
+@pytest.mark.consistency
 def test_every_part_has_a_layer():
     modules = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__"}
     packages = {p.parent.name for p in PACKAGE.glob("*/__init__.py")}
@@ -104,6 +105,7 @@ def test_the_rule_finds_an_upward_import(tmp_path):
     assert LAYERS.index(part_of("concretize.learning.search")) > LAYERS.index("planning")
 
 
+@pytest.mark.consistency
 def test_the_documented_rule_is_this_one():
     text = (ROOT / "docs" / "architecture.md").read_text()
     chain = re.search(r"^cli  >  .*$", text, re.MULTILINE).group(0)

@@ -38,6 +38,7 @@ def git_blob(data: bytes) -> str:
     return hashlib.sha1(b"blob %d\0" % len(data) + data).hexdigest()
 
 
+@pytest.mark.consistency
 def test_sources_name_every_domain_file_with_its_blob():
     text = SOURCES.read_text()
     folders = sorted(p.name for p in data_path("foreign").iterdir() if p.is_dir())

@@ -188,6 +188,7 @@ def candidates_printed(stdout: str) -> int:
 # --- coverage ---------------------------------------------------------------------------------
 
 
+@pytest.mark.consistency
 def test_every_block_has_an_expectation():
     blocks = readme_blocks()
     for block in blocks:
@@ -221,6 +222,7 @@ def make_dry_run(target: str) -> str:
     return done.stdout
 
 
+@pytest.mark.consistency
 def test_quick_start_commands_are_what_the_readme_says():
     block = block_of("quick-start")
     assert "make demo" in block.text
@@ -556,6 +558,7 @@ def test_robust_planning_from_python(session):
     assert len(lines) - 2 == int(failing) == 20
 
 
+@pytest.mark.consistency
 def test_stated_option_defaults_are_the_parsers():
     from concretize.cli import build_parser
 
@@ -578,6 +581,7 @@ def test_stated_option_defaults_are_the_parsers():
     assert (DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES) == (4096, 2000)
 
 
+@pytest.mark.consistency
 def test_stated_constants_are_the_programs():
     """Figures of the prose that are constants of the program, not output of a block."""
     from concretize.cli.progress import ProgressLine, Ticker
@@ -674,6 +678,7 @@ def test_suggest_cannot_see_beyond_the_candidates(session):
     assert not {tuple(c["diff"]) for c in after} & {tuple(c["diff"]) for c in before}
 
 
+@pytest.mark.consistency
 def test_the_teaching_curve_is_what_the_readme_says():
     from concretize.evaluation.configs import CONFIGS
     from concretize.evaluation.suites import SUITES, TEACH
@@ -694,6 +699,7 @@ def test_the_teaching_curve_is_what_the_readme_says():
 # --- Reproducing the paper --------------------------------------------------------------------
 
 
+@pytest.mark.consistency
 def test_reproducing_the_paper_commands():
     from concretize.evaluation.configs import CONFIGS
     from concretize.evaluation.suites import SUITES
@@ -779,6 +785,7 @@ def test_the_foreign_suite_is_what_the_readme_says(session):
     assert (suite.methods, suite.time_limit, suite.plan_time_limit, suite.fig2) == (("ss", "os"), 120, 60, False)
 
 
+@pytest.mark.consistency
 def test_results_summary_is_the_table_in_docs_results():
     """The README's summary of the full run agrees with docs/results/table1.csv, which that run wrote."""
     claims(
@@ -809,6 +816,7 @@ def test_results_summary_is_the_table_in_docs_results():
         assert round(100 * won / total) == percent, method
 
 
+@pytest.mark.consistency
 def test_robust_benchmark_summary_is_the_run_in_docs():
     """The README's words on benchmarks/robust.py agree with the measured run in docs/benchmarks.md."""
     claims(
@@ -822,6 +830,7 @@ def test_robust_benchmark_summary_is_the_run_in_docs():
     assert len(rows) == 21 and stopped == {("packing-4x3", 32), ("packing-4x3", 64)}
 
 
+@pytest.mark.consistency
 def test_every_file_the_readme_names_exists():
     """Modules, scripts and documents named in backquotes or links are in the repository."""
     text = README.read_text()
@@ -831,6 +840,7 @@ def test_every_file_the_readme_names_exists():
     assert missing == []
 
 
+@pytest.mark.consistency
 def test_the_guarantees_are_the_programs():
     """The Guarantees section's figures are the program's constants (the behaviour is in test_outputs.py,
     test_output_errors.py, test_interrupts.py and test_numbers.py)."""

@@ -34,6 +34,7 @@ def cited_files() -> list[Path]:
     ]
 
 
+@pytest.mark.consistency
 def test_the_spec_is_in_the_repository_and_says_how_it_is_cited():
     text = SPEC.read_text()
     assert "`docs/spec.md §N`" in text
@@ -41,6 +42,7 @@ def test_the_spec_is_in_the_repository_and_says_how_it_is_cited():
     assert sorted(sections()) == [str(n) for n in range(1, 8)]
 
 
+@pytest.mark.consistency
 def test_every_citation_names_a_section_the_spec_has():
     have = sections()
     seen = 0
