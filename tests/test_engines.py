@@ -76,11 +76,11 @@ def test_duplicate_objects_are_normalised_before_the_translator(engine):
 def test_symk_runs_out_of_memory_with_exit_22_below_its_cudd_tables(rovers_p03):
     planner = make_planner("symk")
     try:
-        outcome = planner.solve(rovers_p03, bound=11, budget=Budget(memory_mib=200))
+        outcome = planner.solve(rovers_p03, bound=11, budget=Budget(memory_mib=30))  # its tables start at ~40 MiB
     finally:
         planner.close()
     assert outcome.status is Status.MEMORY
-    with pytest.raises(PlannerLimit, match="memory limit of 200 MiB"):
+    with pytest.raises(PlannerLimit, match="memory limit of 30 MiB"):
         outcome.answer()
 
 

@@ -16,7 +16,8 @@ from concretize.api import learn
 from concretize.learning.modelspace import ModelSpace
 from concretize.learning.settings import LearnSettings
 from concretize.planning import backends
-from concretize.planning.backends import Instance, make_planner
+from concretize.planning.backends import EnginePlanner, Instance, make_planner
+from concretize.planning.fd import SymK
 from concretize.planning.grounding import ground
 from concretize.planning.outcome import Status
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text
@@ -25,11 +26,13 @@ from random_cases import cheapest_cost, first_case, random_models
 
 PLANNERS = ("builtin", "fd", "symk")
 ANSWERED = (1, 5)  # random cases whose C3 questions have both answers
+TINY_TABLES = 64  # CUDD start tables that every search must grow (SymK's own start with 16 million)
 
 
 @pytest.fixture(scope="module")
 def planners():
     made = {name: make_planner(name) for name in PLANNERS}
+    made["symk, tiny tables"] = EnginePlanner(SymK(cudd_nodes=TINY_TABLES))
     yield made
     for p in made.values():
         p.close()

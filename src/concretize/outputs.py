@@ -515,8 +515,15 @@ def prepare_dir(
     return path if isinstance(path, OutputDir) else OutputDir(path, command, inputs, force)
 
 
-def write_scratch(path: PathLike, data: Data) -> None:
-    """Write a file of a private scratch directory (a planner's input): no checks, no lock, no rename."""
+def write_scratch(path: PathLike, data: Data, executable: bool = False) -> None:
+    """Write a file of a private scratch directory (a planner's input; `executable`: a program only its owner
+    may run): no checks, no lock, no rename."""
+    if executable:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(path)
+        with os.fdopen(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o700), "wb") as f:
+            f.write(_bytes(data))
+        return
     with open(path, "wb") as f:
         f.write(_bytes(data))
 

@@ -37,6 +37,7 @@ from typing import IO, ClassVar
 
 from concretize.errors import PlannerError
 from concretize.outputs import remove_scratch, write_scratch
+from concretize.planning.cudd_tables import SYMK_NODES, sized_binary
 from concretize.planning.outcome import UNLIMITED, Budget, PlannerLimit, PlanResult, Status
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
@@ -93,6 +94,7 @@ GREEDY_SECONDS = 0.5  # the greedy search's time in a race: it finds its plans a
 GREEDY_NICE = 10  # and its lower priority: on a loaded machine SymK's proof comes first
 POLL_SECONDS = 0.002  # how often a race looks at its searches
 TRANSLATED = 8  # translated tasks an engine keeps for reuse
+CUDD_NODES = 1_000_000  # SymK's CUDD tables at start (SymK's own: 16 million; docs/benchmarks.md)
 
 
 def _wheel_binary(package: str, inner: str, wheel: str) -> Path:
@@ -261,16 +263,23 @@ class FastDownward(Engine):
 class SymK(Engine):
     """Optimal planning with SymK's symbolic bidirectional uniform-cost search `sym_bd`.
 
-    Each call starts CUDD with its default tables (about 520 MB resident, 0.25 s),
-    whatever the task's size.
+    SymK itself starts CUDD with tables of 16 million entries in every call (about 450 MB
+    touched and 0.2-0.4 s, whatever the task); the engine runs a copy of the binary that starts
+    them at `cudd_nodes` (planning/cudd_tables.py; CUDD grows them as a search needs), or the
+    wheel's own binary when the copy cannot be made.
     """
 
     name = "symk"
     title = "SymK"
     codes = SYMK_CODES
 
-    def __init__(self, workdir: str | None = None) -> None:
+    def __init__(self, workdir: str | None = None, cudd_nodes: int | None = CUDD_NODES) -> None:
         super().__init__(symk_binary(), workdir)
+        self.cudd_nodes = None
+        if cudd_nodes is not None and cudd_nodes != SYMK_NODES:
+            sized = sized_binary(self.binary, cudd_nodes, self.dir)
+            if sized is not None:
+                self.binary, self.cudd_nodes = sized, cudd_nodes
 
     def searches(self, bound: int | None) -> list[str]:
         return ["sym_bd(silent=true)" if bound is None else f"sym_bd(bound={bound},silent=true)"]

@@ -1,0 +1,106 @@
+"""SymK's binary with CUDD's start tables sized (planning/cudd_tables.py): the copy starts CUDD with the
+tables asked for, answers as the wheel's binary does in a fraction of its memory, and a binary that is not
+the code the patch knows gets no copy (the engine then runs the wheel's own)."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+
+import pytest
+
+from concretize.planning import fd as engines
+from concretize.planning.backends import EnginePlanner, Instance
+from concretize.planning.cudd_tables import sized_binary
+from concretize.planning.fd import problem_text
+from concretize.planning.outcome import Budget, Status
+from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_problem
+
+from conftest import ipc
+
+
+@pytest.fixture(scope="module")
+def rovers_p03() -> Instance:
+    domain = parse_domain(ipc("rovers"))
+    return Instance(domain, parse_problem(ipc("rovers", "p03.pddl"), domain))
+
+
+def _run(engine: engines.SymK, instance: Instance, search: str) -> subprocess.CompletedProcess:
+    """The engine's binary on the instance's translated task, its log captured."""
+    sas = engine._translated(domain_to_pddl(instance.domain), problem_text(instance.problem, instance.domain))
+    with open(sas) as stdin:
+        return subprocess.run(
+            [str(engine.binary), "--search", search, "--internal-plan-file", str(engine.dir / "check.plan")],
+            stdin=stdin, capture_output=True, text=True, cwd=engine.dir, check=False,
+        )  # fmt: skip
+
+
+def test_symk_runs_a_copy_that_starts_cudd_with_the_tables_asked_for(rovers_p03):
+    engine = engines.SymK()
+    try:
+        assert engine.cudd_nodes == engines.CUDD_NODES and engine.binary != engines.symk_binary()
+        done = _run(engine, rovers_p03, "sym_bd(bound=12,silent=true)")
+        assert done.returncode == engines.EXIT_SUCCESS
+        assert f"CUDD Init: nodes={engines.CUDD_NODES} cache={engines.CUDD_NODES} " in done.stdout
+        assert _peak_mib(done.stdout) < 64  # README: "SymK's BDD tables start at about 40 MiB"
+    finally:
+        engine.close()
+    own = engines.SymK(cudd_nodes=None)
+    try:
+        assert own.binary == engines.symk_binary() and own.cudd_nodes is None
+        done = _run(own, rovers_p03, "sym_bd(bound=12)")
+        assert "CUDD Init: nodes=16000000 cache=16000000 " in done.stdout and _peak_mib(done.stdout) > 400
+    finally:
+        own.close()
+
+
+def _peak_mib(log: str) -> float:
+    """The peak memory a search reports at its end ("Peak memory: N KB"), in MiB."""
+    return int(re.findall(r"Peak memory: (\d+) KB", log)[-1]) / 1024
+
+
+def test_the_copy_answers_as_symk_does_within_a_memory_limit_symks_own_tables_exceed(rovers_p03):
+    budget = Budget(memory_mib=200)
+    own = EnginePlanner(engines.SymK(cudd_nodes=None))
+    sized = EnginePlanner(engines.SymK())
+    try:
+        assert own.solve(rovers_p03, bound=11, budget=budget).status is Status.MEMORY
+        assert sized.solve(rovers_p03, bound=11, budget=budget).status is Status.NONE
+        assert sized.solve(rovers_p03, bound=12, budget=budget).answer().cost == 11
+        assert own.solve(rovers_p03, bound=12).answer().cost == 11
+    finally:
+        own.close()
+        sized.close()
+
+
+@pytest.mark.parametrize("nodes", [64, 5_000])
+def test_tables_too_small_for_the_search_grow_and_give_the_same_answers(rovers_p03, nodes):
+    engine = EnginePlanner(engines.SymK(cudd_nodes=nodes))
+    try:
+        assert engine._engine.cudd_nodes == nodes
+        assert engine.solve(rovers_p03, bound=11).status is Status.NONE
+        assert engine.solve(rovers_p03).answer().cost == 11
+    finally:
+        engine.close()
+
+
+def test_a_binary_that_is_not_symks_gets_no_copy(tmp_path, monkeypatch):
+    script = tmp_path / "script"
+    script.write_text("#!/bin/sh\nexit 12\n")
+    assert sized_binary(script, 1000, tmp_path) is None  # not ELF
+    assert sized_binary(engines.downward_binary(), 1000, tmp_path) is None  # Fast Downward: no SymVariables
+    copy = sized_binary(engines.symk_binary(), 1000, tmp_path)
+    assert copy is not None and copy.stat().st_size < engines.symk_binary().stat().st_size // 10
+    assert sized_binary(copy, 2000, tmp_path) is None  # a copy has no symbol table left to find the code by
+    monkeypatch.setattr(engines, "symk_binary", engines.downward_binary)
+    engine = engines.SymK()
+    try:
+        assert engine.binary == engines.downward_binary() and engine.cudd_nodes is None  # the binary as it is
+    finally:
+        engine.close()
+
+
+@pytest.mark.parametrize("nodes", [0, -1, 2**31])
+def test_table_sizes_out_of_range_are_refused(tmp_path, nodes):
+    with pytest.raises(ValueError, match="CUDD's start tables"):
+        sized_binary(engines.symk_binary(), nodes, tmp_path)
