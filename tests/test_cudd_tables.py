@@ -104,3 +104,22 @@ def test_a_binary_that_is_not_symks_gets_no_copy(tmp_path, monkeypatch):
 def test_table_sizes_out_of_range_are_refused(tmp_path, nodes):
     with pytest.raises(ValueError, match="CUDD's start tables"):
         sized_binary(engines.symk_binary(), nodes, tmp_path)
+
+
+@pytest.mark.parametrize("kind", ["symk", "race"])
+def test_a_search_past_its_cpu_seconds_with_small_tables_starts_again_with_symks_own(
+    tmp_path, rovers_p03, monkeypatch, kind
+):
+    monkeypatch.setattr(engines, "SMALL_TABLES_SECONDS", 0.05)
+    busy = tmp_path / "busy"
+    busy.write_text("#!/bin/sh\nwhile :; do :; done\n")  # a search with small tables that never ends
+    busy.chmod(0o755)
+    engine = engines.SymK() if kind == "symk" else engines.Race()
+    engine.binary = busy
+    try:
+        assert not engine.grown
+        assert engine.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE  # SymK's own proof
+        assert engine.grown  # and every later search starts with SymK's own tables at once
+        assert engine.solve(rovers_p03.domain, rovers_p03.problem, 12).cost == 11
+    finally:
+        engine.close()

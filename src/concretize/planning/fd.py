@@ -93,8 +93,10 @@ GREEDY_MIB = 256  # the greedy search's address space (at most the budget's): it
 GREEDY_SECONDS = 0.5  # the greedy search's time in a race: it finds its plans at once or, as measured, not soon
 GREEDY_NICE = 10  # and its lower priority: on a loaded machine SymK's proof comes first
 POLL_SECONDS = 0.002  # how often a race looks at its searches
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 TRANSLATED = 8  # translated tasks an engine keeps for reuse
 CUDD_NODES = 1_000_000  # SymK's CUDD tables at start (SymK's own: 16 million; docs/benchmarks.md)
+SMALL_TABLES_SECONDS = 1.0  # CPU seconds a SymK search runs with those before it starts again with SymK's own
 
 
 def _wheel_binary(package: str, inner: str, wheel: str) -> Path:
@@ -265,8 +267,11 @@ class SymK(Engine):
 
     SymK itself starts CUDD with tables of 16 million entries in every call (about 450 MB
     touched and 0.2-0.4 s, whatever the task); the engine runs a copy of the binary that starts
-    them at `cudd_nodes` (planning/cudd_tables.py; CUDD grows them as a search needs), or the
-    wheel's own binary when the copy cannot be made.
+    them at `cudd_nodes` (planning/cudd_tables.py), or the wheel's own binary when the copy
+    cannot be made. CUDD grows small tables as a search needs, but its cache grows only while
+    it hits, so a long search is slower with them (2.7x on a Rovers 8 proof of 13 s): a search
+    still running after SMALL_TABLES_SECONDS of CPU starts again with SymK's own tables, and so
+    does every later search of the engine (`grown`). Either binary's answer is the same.
     """
 
     name = "symk"
@@ -275,11 +280,42 @@ class SymK(Engine):
 
     def __init__(self, workdir: str | None = None, cudd_nodes: int | None = CUDD_NODES) -> None:
         super().__init__(symk_binary(), workdir)
+        self.own_binary = self.binary
         self.cudd_nodes = None
+        self.grown = False
         if cudd_nodes is not None and cudd_nodes != SYMK_NODES:
             sized = sized_binary(self.binary, cudd_nodes, self.dir)
             if sized is not None:
                 self.binary, self.cudd_nodes = sized, cudd_nodes
+
+    def _start(self, sas: Path, search: str, memory: int | None) -> _Run:
+        """SymK's search: with the small tables (and their CPU limit) until one search outgrew them."""
+        small = self.cudd_nodes is not None and not self.grown
+        binary = self.binary if small else self.own_binary
+        limit = SMALL_TABLES_SECONDS if small else None
+        return _Run.start(binary, sas, search, self.dir, "symk", memory, cpu_limit=limit)
+
+    def _regrow(self, run: _Run, sas: Path, memory: int | None) -> _Run:
+        """`run` if it may go on, else (past its CPU limit) the same search started again with SymK's own tables."""
+        if run.cpu_limit is None or run.proc.poll() is not None or run.cpu_seconds() <= run.cpu_limit:
+            return run
+        run.stop()
+        self.grown = True
+        return self._start(sas, run.search, memory)
+
+    def _search(self, sas: Path, search: str, budget: Budget) -> EngineResult:
+        run = self._start(sas, search, budget.memory_mib)
+        time_limit = budget.seconds_left()
+        try:
+            while run.proc.poll() is None:
+                if budget.deadline is not None and time.perf_counter() > budget.deadline:
+                    return EngineResult(Status.TIME, None, None, search, detail=f"time limit of {time_limit:.1f} s")
+                run = self._regrow(run, sas, budget.memory_mib)
+                time.sleep(POLL_SECONDS if run.cpu_limit is not None else 10 * POLL_SECONDS)
+        finally:
+            if run.proc.poll() is None:
+                run.stop()
+        return run.result(self.codes, self.title, budget.memory_mib)
 
     def searches(self, bound: int | None) -> list[str]:
         return ["sym_bd(silent=true)" if bound is None else f"sym_bd(bound={bound},silent=true)"]
@@ -316,7 +352,7 @@ class Race(SymK):
     def _race(self, sas: Path, bound: int, budget: Budget) -> EngineResult:
         memory = budget.memory_mib
         greedy_mib = GREEDY_MIB if memory is None else min(memory, GREEDY_MIB)
-        symk = _Run.start(self.binary, sas, self.searches(bound)[0], self.dir, "symk", memory)
+        symk = self._start(sas, self.searches(bound)[0], memory)
         greedy = _Run.start(self.greedy_binary, sas, f"eager_greedy([ff()], bound={bound})", self.dir, "greedy",
                             greedy_mib, GREEDY_NICE)  # fmt: skip
         running = [symk, greedy]
@@ -327,6 +363,10 @@ class Race(SymK):
                 if greedy in running and time.perf_counter() > give_up:
                     greedy.stop()  # a plan it has not found by now it is unlikely to find: SymK alone
                     running.remove(greedy)
+                if symk in running:
+                    regrown = self._regrow(symk, sas, memory)
+                    if regrown is not symk:
+                        running[running.index(symk)] = symk = regrown
                 for run in list(running):
                     if run.proc.poll() is None:
                         continue
@@ -361,10 +401,19 @@ class _Run:
     search: str
     plan_file: Path
     output: IO[bytes]
+    cpu_limit: float | None = None  # CPU seconds after which the engine may start the search again otherwise
 
     @classmethod
     def start(
-        cls, binary: Path, sas: Path, search: str, workdir: Path, tag: str, memory: int | None, nice: int = 0
+        cls,
+        binary: Path,
+        sas: Path,
+        search: str,
+        workdir: Path,
+        tag: str,
+        memory: int | None,
+        nice: int = 0,
+        cpu_limit: float | None = None,
     ) -> _Run:
         plan_file = workdir / f"{tag}.plan"
         remove_scratch(plan_file)
@@ -379,7 +428,16 @@ class _Run:
                 env={**os.environ, "LC_ALL": "C"},
                 preexec_fn=_limits(memory, nice),
             )
-        return cls(proc, search, plan_file, output)
+        return cls(proc, search, plan_file, output, cpu_limit)
+
+    def cpu_seconds(self) -> float:
+        """The CPU seconds the running search has used (Linux's /proc; elsewhere 0: never past its limit)."""
+        try:
+            with open(f"/proc/{self.proc.pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            return 0.0
+        return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
 
     def stop(self) -> None:
         """Kill the search (if it still runs) and reap it."""
