@@ -183,8 +183,11 @@ def case_reference(case: str) -> tuple[float | None, float | None]:
     optimally in M*, each problem within REFERENCE_LIMIT (None: some problem was not solved).
 
     The pools' problems are M*'s: the removed predicates have no atom in their initial states.
+
+    SymK runs as its wheel ships it (its own CUDD tables of 16 million entries: planning/cudd_tables.py).
     """
-    from concretize.planning.backends import Instance, make_planner
+    from concretize.planning.backends import EnginePlanner, Instance, make_planner
+    from concretize.planning.fd import SymK
     from concretize.planning.outcome import Budget
     from concretize.strips.pddl_io import parse_domain, parse_problem
 
@@ -195,7 +198,7 @@ def case_reference(case: str) -> tuple[float | None, float | None]:
     assert not any(a.predicate == removed for p in problems for a in p.init)
     times: list[float | None] = []
     for engine in ("fd", "symk"):
-        planner = make_planner(engine)
+        planner = make_planner(engine) if engine == "fd" else EnginePlanner(SymK(cudd_nodes=None))
         try:
             total: float | None = 0.0
             for problem in problems:
