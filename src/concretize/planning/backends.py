@@ -12,9 +12,11 @@ than it; the outcome's status says whether it found one, proved there is none, o
 stopped (planning/outcome.py). `auto` is the portfolio: the builtin A* for a small
 number of expansions, then the compiled engine (`AUTO_ENGINE`) for what it left open.
 The number is AUTO_WORK over the task's ground actions (an LM-cut evaluation costs about
-30 µs per action in Python), at least AUTO_MIN_EXPANSIONS: about the 0.1-0.15 s that
-SymK's start costs (with its CUDD tables sized, planning/cudd_tables.py), so that the
-builtin A* keeps every call it finishes faster than that.
+30 µs per action in Python), at least AUTO_MIN_EXPANSIONS: about 0.5 s, more than the
+0.1-0.15 s of CPU that SymK's start costs with its CUDD tables sized (planning/cudd_tables.py),
+since a hand-over also translates the task and races two processes on a loaded machine
+(4,096 handed over more calls and was slower on gripper-1, satellite-7 and rovers-8,
+docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from concretize.strips.model import Domain, Problem
 
 __all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 
-AUTO_WORK = 4_096  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
+AUTO_WORK = 16_384  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
 AUTO_MIN_EXPANSIONS = 16
 AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
 AUTO_RACE = True  # C3's hand-overs race SymK against Fast Downward's greedy search (docs/benchmarks.md)
