@@ -117,9 +117,8 @@ def process_state(pid: int) -> str | None:
         return None
 
 
-def learned_configuration(name: str, method: str = "ss", learner: str = "builtin"):
-    """(the configuration, its problems, the candidate set learned from its own traces) of a suite's row;
-    `learner` is the learner's planner (the teacher's is the builtin A*)."""
+def learned_configuration(name: str, method: str = "ss"):
+    """(the configuration, its problems, the candidate set learned from its own traces) of a suite's row."""
     from concretize.api import learn
     from concretize.evaluation.configs import configuration, instances
 
@@ -127,7 +126,7 @@ def learned_configuration(name: str, method: str = "ss", learner: str = "builtin
     planner = BuiltinPlanner()
     problems = instances(config, planner)
     incomplete, traces = teacher_traces(config.complete, frozenset(config.removed), problems.traces, planner)
-    return config, problems, learn(incomplete, traces, config.settings(method, time_limit=60, planner=learner))
+    return config, problems, learn(incomplete, traces, config.settings(method, time_limit=60))
 
 
 def paper_and_safe_plans(config, problems, result, test: str):

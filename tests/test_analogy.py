@@ -84,14 +84,3 @@ def test_truck_only_logistics_learns_what_airplanes_do():
     assert any(b.kind == UNDEMONSTRATED for b in paper.bets)
     assert safe.probability == 1.0 and safe.cost == 4
     assert evaluate_plan(config.complete, test, safe.plan, PLANNER).success_ge
-
-
-def test_the_learners_planner_proves_the_analogues_optimality_alike():
-    # An analogue is kept only if C3 holds in the completion: proved by the learner's planner (here
-    # SymK, the engine `auto` hands long proofs to), with the builtin A*'s answer.
-    builtin = learned_configuration("logistics-in-truck")[2]
-    symk = learned_configuration("logistics-in-truck", learner="symk")[2]
-    assert [c.model.key for c in symk.candidates] == [c.model.key for c in builtin.candidates]
-    assert [c.unobserved for c in symk.candidates] == [c.unobserved for c in builtin.candidates]
-    assert any(e.operator == "load-airplane" for c in symk.candidates for e in c.unobserved)
-

@@ -71,7 +71,7 @@ def learn(
             must = frozenset(f.trace for f in find_noise(traces, replace(settings, unjustified=0)) if f.proven)
             candidates, stats = search_models(domain, traces, settings, progress, must)
         deadline = None if settings.time_limit is None else started + settings.time_limit
-        complete_candidates(domain, candidates, traces, stats, deadline, settings.planner)
+        complete_candidates(domain, candidates, traces, stats, deadline)
         demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})
         result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated, noise)
         if target is not None:

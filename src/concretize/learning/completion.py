@@ -61,7 +61,6 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from itertools import product
-from typing import TYPE_CHECKING
 
 from concretize.learning.analogy import analogues
 from concretize.learning.candidates import Candidate, Edit
@@ -70,11 +69,8 @@ from concretize.learning.stats import LearnStats
 from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 from concretize.traces.teacher import Trace
 
-if TYPE_CHECKING:
-    from concretize.planning.backends import Planner
-
 NEGATIVE = ":negative-preconditions"
-ANALOGY_SECONDS = 2.0  # per trace run: an analogue's edits are kept only if C3 is proved within it (by `planner`)
+ANALOGY_SECONDS = 2.0  # per trace run: an analogue's edits are kept only if C3 is proved within it
 
 
 @dataclass(frozen=True)
@@ -125,30 +121,22 @@ def complete_candidates(
     traces: list[Trace],
     stats: LearnStats,
     deadline: float | None = None,
-    planner: str = "builtin",
 ) -> None:
     """Give every candidate its safe completion (`safe`, `unobserved`), timed as the phase `completions`.
 
     Past `deadline` (a `time.perf_counter()` value: the learner's time limit) the remaining
     candidates keep none (`safe` None, counted in `stats.without_completion`); robust planning
-    then plans over them alone, as the paper does. `planner` (the learner's) proves an analogue's C3."""
-    from concretize.planning.backends import make_planner
-
+    then plans over them alone, as the paper does."""
     start = time.perf_counter()
-    prover = None
     with stats.timing("completions"):
         for k, c in enumerate(candidates):
             if deadline is not None and time.perf_counter() > deadline:
                 stats.without_completion = len(candidates) - k
                 break
-            if prover is None and c.new_predicates:
-                prover = make_planner(planner)
-            completion = safe_completion(incomplete, c, traces, prover)
+            completion = safe_completion(incomplete, c, traces)
             c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
             c.contexts = completion.contexts
             c.links = demonstrated_links(c, traces)
-    if prover is not None:
-        prover.close()
     stats.seconds += time.perf_counter() - start
 
 
@@ -167,11 +155,8 @@ def demonstrated_links(candidate: Candidate, traces: Iterable[Trace]) -> tuple[L
     return tuple(sorted(links))
 
 
-def safe_completion(
-    incomplete: Domain, candidate: Candidate, traces: Iterable[Trace], planner: Planner | None = None
-) -> Completion:
-    """The candidate's most constrained completion consistent with the traces it passes (module docstring);
-    `planner` proves an analogue's C3 (default the builtin A*)."""
+def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[Trace]) -> Completion:
+    """The candidate's most constrained completion consistent with the traces it passes (module docstring)."""
     new = {p.name: p for p in candidate.new_predicates}
     if not new:
         return Completion(candidate.domain, ())
@@ -222,7 +207,7 @@ def safe_completion(
     for analogy in analogues(incomplete, occurring):
         mapped, widened = analogy.edits(domain, new)
         trial = _with(replace(domain, predicates=tuple(widened.get(p.name, p) for p in domain.predicates)), mapped)
-        if mapped and _optimal(trial, runs, planner):
+        if mapped and _optimal(trial, runs):
             domain, edits = trial, [*edits, *mapped]
             new = {**new, **widened}
     # 4. Contexts: literals of M~'s own predicates that held (or were false) before every occurrence.
@@ -270,13 +255,13 @@ def _atoms(domain: Domain, op: Operator, new: dict, constants: bool = True) -> l
     return result
 
 
-def _optimal(domain: Domain, runs: list[_Run], planner: Planner | None = None) -> bool:
-    """C3 in `domain` for every run: no plan cheaper than the trace (proved by `planner`, default the builtin
-    A*, within ANALOGY_SECONDS each; strict, so it also holds under --slack)."""
+def _optimal(domain: Domain, runs: list[_Run]) -> bool:
+    """C3 in `domain` for every run: no plan cheaper than the trace (proved within ANALOGY_SECONDS each;
+    strict, so it also holds under --slack)."""
     from concretize.planning.backends import BuiltinPlanner, Instance
     from concretize.planning.outcome import Budget, Status
 
-    planner = planner or BuiltinPlanner()
+    planner = BuiltinPlanner()
     for run in runs:
         problem = run.problem.with_init(run.problem.init | run.new_init)
         outcome = planner.solve(Instance(domain, problem), bound=run.cost, budget=Budget.within(ANALOGY_SECONDS))

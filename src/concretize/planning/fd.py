@@ -90,7 +90,8 @@ GREEDY_CODES = {
     EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
 }
 GREEDY_MIB = 256  # the greedy search's address space (at most the budget's): it must not crowd out SymK
-GREEDY_SECONDS = 0.5  # the greedy search's time in a race: it finds its plans at once or, as measured, not soon
+GREEDY_SECONDS = 0.5  # the greedy search's CPU time in a race: it finds its plans at once or, as measured, not soon
+GREEDY_WALL_SECONDS = 5.0  # and its wall time at most (at nice 10 on a loaded machine, 0.5 s of wall is little CPU)
 GREEDY_NICE = 10  # and its lower priority: on a loaded machine SymK's proof comes first
 POLL_SECONDS = 0.002  # how often a race looks at its searches
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
@@ -324,7 +325,8 @@ class SymK(Engine):
 class Race(SymK):
     """C3's bounded question on SymK and Fast Downward's bounded greedy search at once: the first answer
     wins (a plan from either, SymK's proof), the other search is killed; the greedy search is killed after
-    GREEDY_SECONDS in any case, so that a long proof has both cores to itself after that.
+    GREEDY_SECONDS of its CPU (or GREEDY_WALL_SECONDS) in any case, so that a long proof has both cores to
+    itself after that.
 
     Which plan refutes a model then depends on which search ends first (both are cheaper than the
     bound); the answer does not. Only for C3's "a plan cheaper than B?": its plans are not optimal.
@@ -357,10 +359,10 @@ class Race(SymK):
                             greedy_mib, GREEDY_NICE)  # fmt: skip
         running = [symk, greedy]
         time_limit = budget.seconds_left()
-        give_up = time.perf_counter() + GREEDY_SECONDS
+        give_up = time.perf_counter() + GREEDY_WALL_SECONDS
         try:
             while True:
-                if greedy in running and time.perf_counter() > give_up:
+                if greedy in running and (greedy.cpu_seconds() > GREEDY_SECONDS or time.perf_counter() > give_up):
                     greedy.stop()  # a plan it has not found by now it is unlikely to find: SymK alone
                     running.remove(greedy)
                 if symk in running:
