@@ -17,8 +17,8 @@ once (SS, the configuration's bounds); then, one kind at a time, one trace is ma
 Per case: what `learn` reports on the noisy traces with the exact test (the noise findings,
 the exit it takes, its time; when the search ends empty, the `why:` lines of the diagnosis),
 whether it names the noisy trace and one of the noisy steps; then the relaxation that fits
-the kind (`--unjustified 1` for a repeat, `--unjustified L` for a detour of L steps,
-`--drop-traces 1` for a swap or a wrong trace): whether it finds the clean run's candidates
+the kind (`--unjustified 1` for a repeat, `--cut-detours` for a detour, `--drop-traces 1` for a
+swap, `--as-reached 1` for a wrong trace): whether it finds the clean run's candidates
 (or a superset), its time, and the robust plans' success in M* on the configuration's first
 test problems (the paper's plan: caution 0), against the clean candidates' plans.
 
@@ -166,11 +166,13 @@ def wrong(traces, ctx):
 MAKERS = {"repeat": repeat, "detour": detour, "swap": swap, "wrong": wrong}
 
 
-def relaxation(kind: str, noisy_steps: tuple[int, ...]) -> dict:
+def relaxation(kind: str) -> dict:
     if kind == "repeat":
         return {"unjustified": 1}
     if kind == "detour":
-        return {"unjustified": len(noisy_steps)}
+        return {"cut_detours": True}
+    if kind == "wrong":
+        return {"as_reached": 1}
     return {"drop_traces": 1}
 
 
@@ -253,7 +255,7 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) ->
             named_trace=name_trace,
             named_step=name_step,
         )  # fmt: skip
-        relax = relaxation(kind, noisy_steps)
+        relax = relaxation(kind)
         start = time.perf_counter()
         relaxed = learn(incomplete, noisy, replace(settings, **relax))
         relaxed_seconds = time.perf_counter() - start
@@ -269,7 +271,7 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) ->
             relaxed_candidates=len(relaxed.candidates),
             relaxed_verdict=verdict,
             relaxed_vs_without=_verdict(keys, alone) if len(traces) > 1 else None,
-            relaxed_needs=sorted({json.dumps([c.excused, c.set_aside]) for c in relaxed.candidates}),
+            relaxed_needs=sorted({json.dumps([c.excused, c.set_aside, c.as_reached]) for c in relaxed.candidates}),
             relaxed_plan_success=ok[0],
         )
         rows.append(_emit(row, out))

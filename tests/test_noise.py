@@ -1,5 +1,6 @@
 """Imperfect teachers (docs/search.md, "Imperfect teachers"): what noise.py names before any search,
-and the relaxed model test (--slack, --unjustified, --drop-traces) on hand-made cases."""
+and the relaxed model test (--slack, --unjustified, --drop-traces, --cut-detours, --as-reached) on
+hand-made cases."""
 
 from __future__ import annotations
 
@@ -195,3 +196,93 @@ def test_two_traces_that_contradict_each_other_are_named(rovers):
     assert "the smallest set that contradicts itself: traces 't01' and 't01b' (no model explains both; " in "".join(
         why
     )
+
+
+def test_a_detour_cut_gives_the_clean_candidates_in_one_search(rovers):
+    incomplete, traces, settings = rovers
+    t = traces[1]
+    steps = list(t.plan.steps)
+    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))
+    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    clean = learn(incomplete, traces, settings)
+    result = learn(incomplete, [traces[0], detour], replace(settings, cut_detours=True))
+    assert keys(result) == keys(clean)
+    assert all(c.excused == {"t02": [(3, 4)]} for c in result.candidates)  # exactly the steps the finding names
+    assert [t["excused"] for t in result.stats.excused_tiers] == [2]  # one search: the smallest total that cuts
+    assert [f.proven for f in result.noise] == [False]
+    # without a detour there is nothing to cut: the exact test
+    assert keys(learn(incomplete, traces, replace(settings, cut_detours=True))) == keys(clean)
+
+
+def wrong_goal(trace, incomplete):
+    """t01 shown as a demonstration of its first goal only: the teacher went on to the second one."""
+    return make_trace(trace.name, incomplete, replace(trace.problem, goal=trace.problem.goal[:1]), trace.plan)
+
+
+def test_a_trace_that_goes_on_after_its_goal_judged_by_the_state_it_reached(rovers, tmp_path):
+    incomplete, traces, settings = rovers
+    noisy = [wrong_goal(traces[0], incomplete), traces[1]]
+    assert learn(incomplete, noisy, settings).stats.unexplained == ["t01"]
+    clean = learn(incomplete, traces, settings)
+    result = learn(incomplete, noisy, replace(settings, as_reached=1))
+    assert keys(result) == keys(clean)
+    assert all(c.as_reached == ["t01"] and c.set_aside == [] for c in result.candidates)
+    assert [f.proven for f in result.noise] == [False]  # judged by what it reached, the prefix is no plan of it
+    # setting it aside instead loses what it showed
+    assert keys(learn(incomplete, noisy, replace(settings, drop_traces=1))) != keys(clean)
+    write_candidates(tmp_path / "c", result)
+    back = read_candidates(tmp_path / "c")
+    assert [c.as_reached for c in back.candidates] == [["t01"]] * len(result.candidates)
+    assert back.settings.as_reached == 1
+
+
+def test_learn_cut_detours_and_as_reached_on_the_command_line(rovers, tmp_path, capsys):
+    incomplete, traces, _ = rovers
+    write_trace_dir(tmp_path / "t", incomplete, [wrong_goal(traces[0], incomplete), traces[1]])
+    args = ["learn", "--traces", str(tmp_path / "t"), "--out", str(tmp_path / "c"), "--max-changes", "3"]
+    assert main(args) == 5
+    assert "or --as-reached 1 (judge them by the state they reached, not by their goal)" in capsys.readouterr().out
+    args.append("--force")
+    assert main([*args, "--as-reached", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert "judges trace(s) t01 by the state they reached (not their goal)" in printed
+    manifest = json.loads((tmp_path / "c" / "manifest.json").read_text())
+    assert manifest["settings"]["as_reached"] == 1 and "cut_detours" not in manifest["settings"]
+    assert main([*args, "--cut-detours"]) == 5  # no detour to cut: the after-goal proof stands
+
+
+def test_the_new_relaxations_are_checked_and_left_out_of_old_settings():
+    with pytest.raises(SettingError, match="as_reached must be at least 0"):
+        LearnSettings(as_reached=-1).check()
+    with pytest.raises(SettingError, match="cut_detours works with bf and ss"):
+        LearnSettings(method="os", cut_detours=True).check()
+    with pytest.raises(SettingError, match="drop_traces and as_reached cannot be combined"):
+        LearnSettings(drop_traces=1, as_reached=1).check()
+    # a record of an earlier version (without these keys) keeps the settings it ran under
+    assert set(LearnSettings().to_json()) == {
+        "method", "max_arity", "max_predicates", "max_changes", "init_facts", "time_limit", "max_models",
+        "memory_limit", "planner", "recheck", "pure_os", "slack", "unjustified", "drop_traces",
+    }  # fmt: skip
+    assert LearnSettings.from_json(LearnSettings(cut_detours=True).to_json()).cut_detours
+
+
+def test_a_slack_as_a_share_of_the_trace_cost(rovers, tmp_path, capsys):
+    assert LearnSettings(slack_ratio=0.29).slack_for(100) == 29  # the decimal as written, not 28.999...
+    assert LearnSettings(slack=2, slack_ratio=0.1).slack_for(10) == 2  # the larger of the two
+    incomplete, traces, settings = rovers
+    steps = list(traces[0].plan.steps)
+    extra = with_steps(traces[0], incomplete, [*steps, steps[0]])  # cost 7, one step after the goal
+    assert [f.proven for f in find_noise([extra], replace(settings, slack_ratio=0.1))] == [True]  # 0.7: 0
+    assert [f.proven for f in find_noise([extra], replace(settings, slack_ratio=0.15))] == [False]  # 1.05: 1
+    write_trace_dir(tmp_path / "t", incomplete, [extra, traces[1]])
+    args = ["learn", "--traces", str(tmp_path / "t"), "--out", str(tmp_path / "c"), "--max-changes", "3"]
+    assert main([*args, "--slack", "15%"]) == 0
+    manifest = json.loads((tmp_path / "c" / "manifest.json").read_text())
+    assert (manifest["settings"]["slack"], manifest["settings"]["slack_ratio"]) == (0, 0.15)
+    for bad in ("0.5", "150%", "-1", "x%"):
+        with pytest.raises(SystemExit) as stop:
+            main([*args, "--force", "--slack", bad])
+        assert stop.value.code == 2
+        assert "--slack: must be" in capsys.readouterr().err
+    with pytest.raises(SettingError, match="slack_ratio must be between 0 and 1"):
+        LearnSettings(slack_ratio=1.5).check()

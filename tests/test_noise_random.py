@@ -1,20 +1,23 @@
 """The relaxed model test on random tiny domains (docs/search.md, "Imperfect teachers"): SS returns
 exactly BF's weighted candidate set under the same relaxation, and both what an independent
 reference returns: every model within the bounds judged from its PDDL by simulation and a
-bounded optimal search, the fewest excused steps first, then the fewest new predicates and
-edits. Half the cases have a step done twice in one trace (the diagnosis's proofs are checked
-against the reference too).
+bounded optimal search, the fewest excused steps first (with --cut-detours, the first total
+of cut detours that lets a model pass), then the fewest new predicates and edits. Most cases
+have one trace made imperfect: a step done twice, a detour of two steps through M~, or a step
+after the goal (the diagnosis's proofs are checked against the reference too).
 """
 
 from __future__ import annotations
 
 import random
+from dataclasses import replace
 from itertools import combinations
 
 import pytest
 
 from concretize.api import learn
 from concretize.learning.modelspace import CandidateModel, ModelSpace
+from concretize.learning.noise import detour_cuts, find_noise
 from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import execute, plan_cost
@@ -30,8 +33,43 @@ MAX_DRAWS = 100
 BOUNDS = {"max_changes": 2, "init_facts": 0}
 
 
-def _noisy_case(rng: random.Random):
-    """(M~, traces, settings) with a relaxation, or None."""
+def _loop(task, state: int):
+    """Two ground actions of M~ that, from `state`, each change it and together bring it back (a detour), or None."""
+    for a in task.actions:
+        if state & a.pre != a.pre or state & a.pre_neg or a.cost <= 0:
+            continue
+        mid = (state & ~a.delete) | a.add
+        for b in task.actions if mid != state else ():
+            if mid & b.pre == b.pre and not mid & b.pre_neg and (mid & ~b.delete) | b.add == state:
+                return (a.operator, a.args), (b.operator, b.args)
+    return None
+
+
+def _noise(rng: random.Random, incomplete, t, kind: str):
+    """The trace `t` made imperfect: a step done twice, a detour of two steps through M~, or shown as a
+    demonstration of a fact an early step makes true for good (it goes on after that goal holds)."""
+    steps = t.plan.steps
+    states = execute(t.task, t.ground_plan).states
+    k = rng.randrange(len(steps))
+    if kind == "repeat":
+        steps = (*steps[: k + 1], *steps[k:])
+    elif kind == "detour" and (loop := _loop(t.task, states[k])):
+        steps = (*steps[:k], *loop, *steps[k:])
+    elif kind == "after":  # shown as a demonstration of a fact that an early step makes true for good
+        made = [x & ~states[0] & states[-1] for x in states[1:-1]]
+        first = next((m for m in made if m), 0)
+        if first:
+            goal = (t.task.atoms_of(first & -first)[0],)
+            return make_trace(t.name, incomplete, replace(t.problem, goal=goal), t.plan)
+    return make_trace(t.name, incomplete, t.problem, Plan(steps))
+
+
+FITS = {"detour": ("detour", {"cut_detours": True}), "after": ("after-goal", {"as_reached": 1})}
+
+
+def _noisy_case(rng: random.Random, fitted: str = ""):
+    """(M~, traces, settings) with a relaxation, or None. `fitted` ("detour" or "after"): that noise, relaxed by
+    --cut-detours or --as-reached, and named by the diagnosis (else None)."""
     case = draw_case(rng)
     if case is None:
         return None
@@ -39,30 +77,50 @@ def _noisy_case(rng: random.Random):
     settings.update(BOUNDS)
     i = rng.randrange(len(traces))
     t = traces[i]
-    if rng.random() < 0.5 and t.plan.steps:
-        k = rng.randrange(len(t.plan.steps))
-        steps = (*t.plan.steps[: k + 1], *t.plan.steps[k:])
-        traces = [*traces[:i], make_trace(t.name, incomplete, t.problem, Plan(steps)), *traces[i + 1 :]]
-    kinds = [{"slack": 1}, {"unjustified": 1}, {"unjustified": 2}] + ([{"drop_traces": 1}] if len(traces) > 1 else [])
+    kind = rng.choice(["repeat", "detour", "after"]) if not fitted else "detour" if fitted == "detour" else "after"
+    if (fitted or rng.random() < 0.7) and t.plan.steps:
+        traces = [*traces[:i], _noise(rng, incomplete, t, kind), *traces[i + 1 :]]
+    if fitted:
+        finding, relaxation = FITS[kind]
+        if not any(f.kind == finding and f.trace == t.name for f in find_noise(traces, LearnSettings(**settings))):
+            return None
+        settings.update(relaxation)
+        return incomplete, traces, settings
+    kinds = [{"slack": 1}, {"slack_ratio": 0.5}, {"unjustified": 1}, {"unjustified": 2}, {"cut_detours": True}]
+    kinds += [{"as_reached": 1}]
+    kinds += [{"drop_traces": 1}, {"as_reached": 2}] if len(traces) > 1 else []
     settings.update(rng.choice(kinds))
     return incomplete, traces, settings
 
 
-def _trace_level(domain, trace, settings: LearnSettings) -> int | None:
-    """The fewest excused steps with which `domain` explains `trace` (None: it does not): the trace
-    without them runs strictly to the goal and no plan is cheaper than its cost minus the slack."""
+def _reached(incomplete, trace):
+    """The trace's problem with its goal the M~ state its plan ends in (--as-reached), found by simulation."""
+    task = ground(incomplete, trace.problem)
+    final = execute(task, [task.action(op, args) for op, args in trace.plan.steps]).final
+    return replace(trace.problem, goal=(*trace.problem.goal, *task.atoms_of(final)))
+
+
+def _trace_level(domain, trace, settings: LearnSettings, cut: tuple[int, ...], reached) -> int | None:
+    """The fewest excused steps (or 1: judged by its end state) with which `domain` explains `trace` (None: it
+    does not): the trace without them runs strictly to the goal and no plan is cheaper than its cost minus the
+    slack. `cut`: the steps of its detour finding (--cut-detours); `reached`: its problem with the end state as
+    its goal (--as-reached)."""
     planner = BuiltinPlanner()
     task = ground(domain, trace.problem)
-    steps = [task.action(op, args) for op, args in trace.plan.steps]
-    positive = [i for i, a in enumerate(steps) if a.cost > 0]
-    for k in range(settings.unjustified + 1):
-        for excused in combinations(positive, k):
-            kept = [a for i, a in enumerate(steps) if i not in excused]
-            if not execute(task, kept).strictly_valid:
-                continue
-            bound = plan_cost(kept) - settings.slack
-            if bound <= 0 or planner.solve(Instance(domain, trace.problem), bound=bound).answer() is None:
-                return k
+    positive = [i for i, s in enumerate(trace.plan.steps) if task.action(*s).cost > 0]
+    tries = [(k, e, trace.problem) for k in range(settings.unjustified + 1) for e in combinations(positive, k)]
+    if settings.cut_detours and cut:
+        tries.append((len(cut), cut, trace.problem))
+    if settings.as_reached:
+        tries.append((1, (), reached))
+    for level, excused, problem in sorted(tries, key=lambda x: x[0]):
+        task = ground(domain, problem)
+        kept = [task.action(*s) for i, s in enumerate(trace.plan.steps) if i not in excused]
+        if not execute(task, kept).strictly_valid:
+            continue
+        bound = plan_cost(kept) - settings.slack_for(plan_cost(kept))
+        if bound <= 0 or planner.solve(Instance(domain, problem), bound=bound).answer() is None:
+            return level
     return None
 
 
@@ -73,29 +131,50 @@ def _reference(incomplete, traces, settings: LearnSettings) -> set:
     for _ in range(settings.max_changes):
         level = set().union(*(single_edits(space, k, settings.max_arity, settings.max_predicates) for k in level))
         models |= level
+    cuts = detour_cuts(find_noise(traces, settings))
+    reached = {t.name: _reached(incomplete, t) for t in traces}
     judged = {}
     for key in models:
         domain = parse_domain_text(domain_to_pddl(CandidateModel(space, key).domain))
-        levels = [_trace_level(domain, t, settings) for t in traces]
-        if sum(v is None for v in levels) <= settings.drop_traces:
-            judged[key] = sum(v for v in levels if v is not None)
+        levels = [_trace_level(domain, t, settings, cuts.get(t.name, ()), reached[t.name]) for t in traces]
+        total = sum(v for v in levels if v is not None)
+        if sum(v is None for v in levels) <= settings.drop_traces and (not settings.as_reached or
+                                                                      total <= settings.as_reached):
+            judged[key] = total
     if not judged:
         return set()
-    least = min(judged.values())  # the fewest excused steps in total (0 unless --unjustified)
+    if settings.cut_detours and cuts:  # the smallest total that cuts some detours and lets a model pass
+        sums = {0}
+        for cut in cuts.values():
+            sums |= {x + len(cut) for x in sums}
+        most = min((x for x in sums if x > 0 and any(v <= x for v in judged.values())), default=None)
+        pool = {k for k, v in judged.items() if most is not None and v <= most}
+    else:  # the fewest excused steps (or traces judged by their end state) in total: 0 unless relaxed so
+        least = min(judged.values())
+        pool = {k for k, v in judged.items() if v == least}
     for sigma in range(1, settings.max_predicates + 1):
-        fit = {k for k, v in judged.items() if v == least and len(k) <= sigma}
+        fit = {k for k in pool if len(k) <= sigma}
         if fit:
             cheapest = min(sum(len(e) for _, e in k) for k in fit)
             return {k for k in fit if sum(len(e) for _, e in k) == cheapest}
     return set()
 
 
-# make test-fast runs 2 seeds (the reference judges every model: seconds a seed).
+# make test-fast runs 2 seeds of each (the reference judges every model: seconds a seed).
 @pytest.mark.parametrize("seed", [s if s in (2, 3) else pytest.param(s, marks=pytest.mark.slow) for s in range(40)])
 def test_relaxed_ss_equals_bf_and_the_reference(seed):
-    rng = random.Random(1000 + seed)
-    for _ in range(MAX_DRAWS):
-        case = _noisy_case(rng)
+    _check(random.Random(1000 + seed))
+
+
+@pytest.mark.parametrize("seed", [s if s in (0, 1) else pytest.param(s, marks=pytest.mark.slow) for s in range(20)])
+def test_a_cut_detour_or_a_trace_judged_by_its_end_ss_equals_bf_and_the_reference(seed):
+    _check(random.Random(2000 + seed), "detour" if seed % 2 else "after")
+
+
+def _check(rng: random.Random, fitted: str = "") -> None:
+    draws = MAX_DRAWS * (8 if fitted else 1)  # a tiny domain seldom has a detour of two steps
+    for _ in range(draws):
+        case = _noisy_case(rng, fitted)
         if case is None:
             continue
         incomplete, traces, settings = case
@@ -103,7 +182,7 @@ def test_relaxed_ss_equals_bf_and_the_reference(seed):
         if bf.candidates or bf.stats.unexplained:
             break
     else:
-        pytest.fail(f"no draw in {MAX_DRAWS} with candidates or a proven finding")
+        pytest.fail(f"no draw in {draws} with candidates or a proven finding")
     relaxed = LearnSettings(method="bf", **settings)
     expected = _reference(incomplete, traces, relaxed)
     if bf.stats.unexplained:  # the diagnosis's proof: no model within the bounds explains the traces
@@ -116,5 +195,5 @@ def test_relaxed_ss_equals_bf_and_the_reference(seed):
     assert {c.model.key: pytest.approx(c.weight) for c in ss.candidates} == {
         c.model.key: c.weight for c in bf.candidates
     }
-    needed = {c.model.key: (c.excused, c.set_aside) for c in bf.candidates}
-    assert {c.model.key: (c.excused, c.set_aside) for c in ss.candidates} == needed
+    needed = {c.model.key: (c.excused, c.set_aside, c.as_reached) for c in bf.candidates}
+    assert {c.model.key: (c.excused, c.set_aside, c.as_reached) for c in ss.candidates} == needed

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from concretize.errors import InputError
 from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
 from concretize.learning.completion import complete_candidates
-from concretize.learning.noise import find_noise, unexplained
+from concretize.learning.noise import detour_cuts, find_noise, unexplained
 from concretize.learning.search import Progress, search_models
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
@@ -45,7 +45,8 @@ def learn(
     `domain` is M~ (a `Domain` or a PDDL path; None takes the trace directory's
     domain.pddl); `traces` is a trace directory or a list of `Trace`. The search is
     `settings`, or the `LearnSettings` made of `options` (`method="os"`, `init_facts=1`,
-    ...; `slack`, `unjustified`, `drop_traces` relax the model test for imperfect teachers).
+    ...; `slack`, `unjustified`, `drop_traces`, `cut_detours`, `as_reached` relax the model test for imperfect
+    teachers).
     Before searching, the traces are checked for what no model explains (learning/noise.py,
     the result's `noise`); if more traces than `drop_traces` have such a finding, nothing is
     searched (no candidates; `stats.unexplained` names them). With `out`, the weighted
@@ -64,12 +65,16 @@ def learn(
     try:
         domain, traces = read_traces(domain, traces)
         noise = find_noise(traces, settings)
+        exact = replace(settings, unjustified=0, cut_detours=False, as_reached=0)
+        must = frozenset(f.trace for f in find_noise(traces, exact) if f.proven)
         stop = unexplained(noise, settings)
+        reached = sorted(must - {f.trace for f in noise if f.proven})
+        if settings.as_reached and len(reached) > settings.as_reached:
+            stop = reached  # more traces go on after their goal than --as-reached may judge by what they reached
         if stop:  # no model within the bounds explains these traces: nothing to search
             candidates, stats = [], LearnStats(settings.method, settings.planner, len(traces), unexplained=stop)
         else:  # each trace with a proven finding, when excused steps lift it, excuses at least one step
-            must = frozenset(f.trace for f in find_noise(traces, replace(settings, unjustified=0)) if f.proven)
-            candidates, stats = search_models(domain, traces, settings, progress, must)
+            candidates, stats = search_models(domain, traces, settings, progress, must, detour_cuts(noise))
         deadline = None if settings.time_limit is None else started + settings.time_limit
         complete_candidates(domain, candidates, traces, stats, deadline)
         demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})

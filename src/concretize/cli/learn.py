@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from fractions import Fraction
 from pathlib import Path
 
 from concretize.cli.options import finite_float, force_option, planner_option
@@ -68,7 +69,11 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     )
     noisy = p.add_argument_group("imperfect teachers (docs/search.md; 0 is the paper's exact test)")
     noisy.add_argument(
-        "--slack", type=int, default=0, metavar="K", help="C2 and C3 accept a trace within K of the model's optimum"
+        "--slack",
+        type=slack_value,
+        default=(0, 0.0),
+        metavar="K|P%",
+        help="C2 and C3 accept a trace within K of the model's optimum, or within P%% of the trace's cost",
     )
     noisy.add_argument(
         "--unjustified",
@@ -80,7 +85,35 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
     noisy.add_argument(
         "--drop-traces", type=int, default=0, metavar="N", help="up to N traces may be set aside (bf, ss)"
     )
+    noisy.add_argument(
+        "--as-reached",
+        type=int,
+        default=0,
+        metavar="N",
+        help="up to N traces may be judged as demonstrations of the state they end in, not of their goal (bf, ss)",
+    )
+    noisy.add_argument(
+        "--cut-detours",
+        action="store_true",
+        help="the detours the noise lines name may be cut out of their traces: the fewest cut steps, at least one",
+    )
     planner_option(p, "planner of the optimality test C3", default="auto")
+
+
+def slack_value(text: str) -> tuple[int, float]:
+    """`--slack`: a cost K (an integer at least 0) or a share P% of the trace's cost (0 to 100)."""
+    try:
+        if text.endswith("%"):
+            percent = Fraction(text[:-1])
+            if not 0 <= percent <= 100:
+                raise ValueError
+            return 0, float(percent / 100)
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a cost K >= 0 or a percentage P% (0 to 100), got '{text}'") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value}")
+    return value, 0.0
 
 
 def settings_from(args: argparse.Namespace):
@@ -99,9 +132,12 @@ def settings_from(args: argparse.Namespace):
         planner=args.planner,
         recheck=args.recheck,
         pure_os=args.pure_os,
-        slack=args.slack,
+        slack=args.slack[0],
+        slack_ratio=args.slack[1],
         unjustified=args.unjustified,
         drop_traces=args.drop_traces,
+        cut_detours=args.cut_detours,
+        as_reached=args.as_reached,
     )
 
 
@@ -209,6 +245,8 @@ def candidate_lines(number: int, c) -> list[str]:
         lines.append(f"    fails earlier trace(s): {', '.join(c.failed_traces)}")
     if c.set_aside:
         lines.append(f"    sets aside trace(s): {', '.join(c.set_aside)}")
+    if c.as_reached:
+        lines.append(f"    judges trace(s) {', '.join(c.as_reached)} by the state they reached (not their goal)")
     for trace, alternatives in c.excused.items():
         shown = " or ".join(", ".join(map(str, e)) or "none" for e in alternatives)
         lines.append(f"    excuses trace '{trace}' step(s) {shown}")
@@ -235,6 +273,8 @@ def result_lines(result, show: int | None, out: Path) -> list[str]:
     lines += summary_lines(result)
     lines += explains_lines(result)
     lines += [f"noise: {f.line()}" for f in result.noise]
+    if not result.candidates and any(f.kind == "detour" for f in result.noise) and not result.settings.cut_detours:
+        lines.append("noise: --cut-detours tests the traces without the detours named above (the fewest cut steps)")
     lines.append(f"wrote {out / MANIFEST}")
     return lines
 
@@ -259,6 +299,8 @@ def unexplained_lines(result) -> list[str]:
     options = [f"--drop-traces {len(names)} (set them aside)"]
     if not s.unjustified:
         options.append("--unjustified 1 (excuse a step, if one per trace is the trouble)")
+    if any(f.kind == "after-goal" and f.trace in names for f in result.noise):
+        options.append(f"--as-reached {len(names)} (judge them by the state they reached, not by their goal)")
     return [
         f"no model explains trace(s) {quoted}, whatever it adds (the noise lines above): nothing was searched",
         "to learn from them anyway: " + " or ".join(options),

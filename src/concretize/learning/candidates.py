@@ -91,6 +91,7 @@ class Candidate:
     set_aside: list[str] = field(default_factory=list)  # the traces --drop-traces set aside for it
     excused: dict[str, list[tuple[int, ...]]] = field(default_factory=dict)  # trace -> steps left out (from 1),
     # aligned with init_facts[trace] (--unjustified)
+    as_reached: list[str] = field(default_factory=list)  # traces judged by the M~ state they end in (--as-reached)
 
     @property
     def safe_file(self) -> str:
@@ -112,6 +113,7 @@ class Candidate:
         support: int,
         set_aside: list[str] | None = None,
         excused: dict[str, list[tuple[int, ...]]] | None = None,
+        as_reached: list[str] | None = None,
     ) -> Candidate:
         """A candidate found by the search."""
         edits = tuple(Edit(op, part, atom) for op, part, atom in model.edit_atoms())
@@ -128,6 +130,7 @@ class Candidate:
             model=model,
             set_aside=set_aside or [],
             excused=excused or {},
+            as_reached=as_reached or [],
         )
 
 
@@ -185,6 +188,7 @@ def write_candidates(
                 "failed_traces": c.failed_traces,
                 "set_aside": c.set_aside,
                 "excused": {t: [list(e) for e in es] for t, es in c.excused.items()},
+                **({"as_reached": c.as_reached} if c.as_reached else {}),
                 "safe": None
                 if c.safe is None
                 else {
@@ -433,6 +437,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         failed_traces=m.strings(entry, "failed_traces", where),
         set_aside=m.strings(entry, "set_aside", where),
         excused=_excused(m.get(entry, "excused", dict, where, {}), where, m),
+        as_reached=m.strings(entry, "as_reached", where),
         file=file,
         support=support,
         safe=safe,

@@ -65,6 +65,7 @@ from itertools import product
 from concretize.learning.analogy import analogues
 from concretize.learning.candidates import Candidate, Edit
 from concretize.learning.invariants import AtMostOne, Link, links_in
+from concretize.learning.modeltest import reached_trace
 from concretize.learning.stats import LearnStats
 from concretize.strips.model import Atom, Domain, Operator, Part, Problem
 from concretize.traces.teacher import Trace
@@ -227,6 +228,8 @@ def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
     for trace in traces:
         if trace.name in candidate.failed_traces or trace.name in candidate.set_aside:
             continue
+        if trace.name in candidate.as_reached:
+            trace = reached_trace(trace)
         task = trace.task
         steps = []
         m = task.init

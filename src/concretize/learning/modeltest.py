@@ -16,11 +16,13 @@ than the trace refutes optimality, so the verdict cannot change); when none of t
 still works, the trace's `OptimalityTest` (optimality.py) answers: by a proof that
 needs no search where it can, else by the planner's bounded search.
 
-Imperfect teachers (docs/search.md): with a slack K the bound of C2's and C3's cheaper
-plans is the trace's cost minus K; with `unjustified` N a trace is also tested without
+Imperfect teachers (docs/search.md): with a slack K (or a ratio r: K = floor(r x cost)) the
+bound of C2's and C3's cheaper plans is the trace's cost minus K; with `unjustified` N a trace is also tested without
 each set of up to N of its steps (a *variant*, one more context on the same ground task,
 kept only if M~ runs it strictly to the goal), and it passes if some variant passes,
-fewest excused steps first, like the completions; with `drop_traces` N a model passes if
+fewest excused steps first, like the completions (with `cuts`, the one variant of a trace
+with a detour finding is the trace without the detour; with `as_reached`, the trace judged by the
+M~ state it ends in, its goal that state); with `drop_traces` N a model passes if
 it fails at most N traces, and a failing model's outcome merges N + 1 failing traces (a
 passing model containing it passes one of them, so their repairs together hold its edit).
 """
@@ -34,6 +36,7 @@ from itertools import combinations
 
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import OptimalityTest
+from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats
 from concretize.planning.astar import SearchLimit, astar
 from concretize.planning.backends import Instance, Planner, make_planner
@@ -88,13 +91,14 @@ class TraceOutcome:
     failures: list[Failure] = field(default_factory=list)
 
     excused: list[tuple[int, ...]] = field(default_factory=list)  # aligned with passing: the variant's steps left out
+    reached: list[bool] = field(default_factory=list)  # aligned with passing: the variant judged by its end state
     below: list[Failure] = field(default_factory=list)  # passed: the failures of the variants with fewer excused
     set_aside: bool = False  # a failing trace that --drop-traces sets aside in a passing model
 
     @property
     def level(self) -> int:
-        """How many steps the passing variants excuse."""
-        return len(self.excused[0]) if self.excused else 0
+        """How many steps the passing variants excuse (or 1: they are judged by the state they reached)."""
+        return len(self.excused[0]) + self.reached[0] if self.excused else 0
 
     @property
     def passed(self) -> bool:
@@ -119,16 +123,22 @@ class TraceContext:
         slack: int = 0,
         variant_of: TraceContext | None = None,
         excused: tuple[int, ...] = (),
+        reached: bool = False,
     ) -> None:
         self.index = index
         self.trace = trace
         self.space = space
         self.excused = excused  # the steps of the trace this variant leaves out (0-based)
+        self.reached = reached  # this variant's goal is the M~ state the trace ends in (--as-reached)
+        self.level = len(excused) + reached
         self.group = index if variant_of is None else variant_of.group  # the trace, of the tester's traces
         # A private copy: the new-predicate atoms of this search get their fact indices
         # here, and must not leak into the trace's task (another search may reuse it).
-        # A variant shares its trace's copy, so that a completion means the same in both.
+        # A variant shares its trace's copy, so that a completion means the same in both
+        # (a reached variant too: the same facts, lists and index, another goal).
         self.task = trace.task.private_copy() if variant_of is None else variant_of.task
+        if reached:
+            self.task = replace(self.task, goal=trace.task.goal, problem=trace.problem)
         op_index = {op.name: i for i, op in enumerate(space.domain.operators)}
         self.op_index = op_index
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
@@ -306,10 +316,16 @@ class ModelTester:
         drop_traces: int = 0,
         excuses: int | None = None,
         least: list[int] | None = None,
+        cuts: dict[int, tuple[int, ...]] | None = None,
+        as_reached: bool = False,
+        slack_ratio: float = 0.0,
     ) -> None:
         self.space = space
         self.c3_stats = C3Stats()
-        self.contexts = [TraceContext(i, t, space, check, self.c3_stats, slack) for i, t in enumerate(traces)]
+        slack_for = LearnSettings(slack=slack, slack_ratio=slack_ratio).slack_for  # per trace: the tested one's cost
+        self.contexts = [
+            TraceContext(i, t, space, check, self.c3_stats, slack_for(t.cost)) for i, t in enumerate(traces)
+        ]
         # Each trace's contexts: itself, then its variants. `least[t]`: the steps trace t excuses at the
         # least (1 where noise.py proves that no model within the bounds explains it whole); with a total
         # of `excuses`, no trace excuses more than its least plus what the others' least leave.
@@ -318,14 +334,25 @@ class ModelTester:
         self.groups = [[i] if not least[i] else [] for i in range(len(traces))]
         for ctx in self.contexts[: len(traces)]:
             low = least[ctx.index]
-            high = unjustified if spare is None else min(unjustified, low + spare)
-            for excused in variants(ctx.trace, high):
+            if cuts is None:
+                high = unjustified if spare is None else min(unjustified, low + spare)
+                choices = variants(ctx.trace, high)
+            else:  # --cut-detours: the one variant of a trace with a detour is the trace without it
+                high = None if spare is None else low + spare
+                choices = [c for c in [cuts.get(ctx.index)] if c is not None and (high is None or len(c) <= high)]
+            if as_reached and (spare is None or low + spare >= 1):
+                self.groups[ctx.index].append(len(self.contexts))
+                self.contexts.append(TraceContext(len(self.contexts), reached_trace(ctx.trace), space, check,
+                                                  self.c3_stats, slack_for(ctx.cost), ctx, reached=True))  # fmt: skip
+            for excused in choices:
                 if len(excused) < low:
                     continue
                 variant = excused_trace(ctx.trace, excused)
                 self.groups[ctx.index].append(len(self.contexts))
                 self.contexts.append(
-                    TraceContext(len(self.contexts), variant, space, check, self.c3_stats, slack, ctx, excused)
+                    TraceContext(
+                        len(self.contexts), variant, space, check, self.c3_stats, slack_for(variant.cost), ctx, excused
+                    )
                 )
         self.drop_traces = drop_traces
         self.excuses = excuses  # the steps all traces together may excuse (None: as many as the variants have)
@@ -441,7 +468,7 @@ class ModelTester:
         outcome = TraceOutcome()
         levels: dict[int, list[ModelPatch]] = {}
         for patch in group:
-            levels.setdefault(len(patch.ctx.excused), []).append(patch)
+            levels.setdefault(patch.ctx.level, []).append(patch)
         for level in levels.values():
             for size in self._sizes(model, level):
                 for patch in level:
@@ -450,6 +477,7 @@ class ModelTester:
                         if failure is None:
                             outcome.passing.append(mu)
                             outcome.excused.append(patch.ctx.excused)
+                            outcome.reached.append(patch.ctx.reached)
                         else:
                             outcome.failures.append(failure)
                 if outcome.passing:
@@ -626,6 +654,16 @@ def excused_trace(trace: Trace, excused: tuple[int, ...]) -> Trace:
                 trace.plan.file)  # fmt: skip
     steps = [a for i, a in enumerate(trace.ground_plan) if i not in excused]
     return replace(trace, plan=plan, cost=plan_cost(steps))
+
+
+def reached_trace(trace: Trace) -> Trace:
+    """The trace as a demonstration of the M~ state it ends in: its goal is that state's facts (and its own goal).
+    A plan optimal in M* for any goal that holds at its end is optimal for this one (docs/search.md)."""
+    final = execute(trace.task, trace.ground_plan).final
+    task = trace.task
+    goal = tuple(dict.fromkeys([*trace.problem.goal, *task.atoms_of(final)]))
+    problem = replace(trace.problem, goal=goal)
+    return replace(trace, problem=problem, task=replace(task, goal=task.goal | final, problem=problem))
 
 
 def _problem_with(ctx: TraceContext, mu: int):

@@ -16,14 +16,15 @@ People repeat a step, take a detour, go on after the goal is reached. For each t
   changes nothing in M~ on its own is not reported: that is how missing knowledge looks.
 
 A finding is *proven* when no model within the bounds and the relaxation explains the
-trace (a slack of at least the cost saved, or any excused step, lifts the proof); when
+trace (a slack of at least the cost saved, or any excused step, lifts the proof; `--cut-detours`
+lifts a detour's, `--as-reached` an after-goal one); when
 more traces have proven findings than `--drop-traces` sets aside, `learn` stops before
 searching (exit code 5).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from concretize.learning.settings import LearnSettings
 from concretize.planning.execution import execute
@@ -69,13 +70,18 @@ def unexplained(findings: list[Finding], settings: LearnSettings) -> list[str]:
     return names if len(names) > settings.drop_traces else []
 
 
+def detour_cuts(findings: list[Finding]) -> dict[str, tuple[int, ...]]:
+    """Trace -> the steps (numbered from 0) of its detour finding: what `--cut-detours` may cut."""
+    return {f.trace: tuple(k - 1 for k in f.steps) for f in findings if f.kind == "detour"}
+
+
 def _trace_noise(trace: Trace, settings: LearnSettings) -> list[Finding]:
     """A trace's findings. Every model runs the trace's M~ facts as M~ does when it applies every step
     (C1), so what holds of M~'s run below holds of every model's (docs/search.md)."""
     steps = trace.ground_plan
     states = execute(trace.task, steps).states
     names = [format_step(s) for s in trace.plan.steps]
-    slack, excuse = settings.slack, settings.unjustified
+    slack, excuse = settings.slack_for(trace.cost), settings.unjustified
     out = []
     for i in range(1, len(steps)):
         a = steps[i]
@@ -89,11 +95,13 @@ def _trace_noise(trace: Trace, settings: LearnSettings) -> list[Finding]:
             cost = sum(steps[j].cost for j in rest)
             if rest:
                 why = f"the goal holds after step {k} already (the first {k} steps are a plan {cost} cheaper, C3)"
-                proven = cost > slack and not excuse
+                proven = cost > slack and not excuse and not settings.as_reached
                 out.append(Finding(trace.name, "after-goal", tuple(j + 1 for j in rest), proven, why))
             break
-    out += _detours(trace, steps, states, names, settings)
-    return out
+    detours = _detours(trace, steps, states, names, settings)
+    if detours and settings.cut_detours:  # the trace may be tested cut: what is proven of it whole may not hold
+        out = [replace(f, proven=False) for f in out]
+    return out + detours
 
 
 def _detours(trace: Trace, steps, states, names, settings: LearnSettings) -> list[Finding]:
@@ -113,8 +121,9 @@ def _detours(trace: Trace, steps, states, names, settings: LearnSettings) -> lis
             if cost > 0:
                 proven = (
                     settings.max_changes < DETOUR_EDITS
-                    and cost > settings.slack
+                    and cost > settings.slack_for(trace.cost)
                     and not settings.unjustified
+                    and not settings.cut_detours
                 )
                 back = f"the M~ state after step {first}" if first else "the start state"
                 why = (

@@ -63,6 +63,7 @@ class ModelSearch:
         progress: Progress | None = None,
         excuses: int | None = None,
         least: list[int] | None = None,
+        cuts: dict[int, tuple[int, ...]] | None = None,
     ) -> None:
         self.settings = settings
         self.stats = stats
@@ -84,6 +85,9 @@ class ModelSearch:
                 settings.drop_traces,
                 excuses,
                 least,
+                cuts,
+                bool(settings.as_reached),
+                settings.slack_ratio,
             )
         self.traces = traces
         self.progress = progress
@@ -361,6 +365,7 @@ class ModelSearch:
             init_facts: dict[str, list[tuple[Atom, ...]]] = {}
             excused: dict[str, list[tuple[int, ...]]] = {}
             failed: list[str] = []
+            reached: list[str] = []
             count = 0
             cached = self.cache.get((key, everything))
             for t in everything:
@@ -374,18 +379,21 @@ class ModelSearch:
                     init_facts[name] = [tuple(ctx.atoms_of(mu)) for mu in outcome.passing]
                     if any(outcome.excused):
                         excused[name] = [tuple(i + 1 for i in e) for e in outcome.excused]
+                    if any(outcome.reached):
+                        reached.append(name)
                     count += len(set(outcome.passing))  # a completion counts once, whichever variants pass with it
                 else:
                     failed.append(name)
-            raw.append((model, count, init_facts, failed, excused))
+            raw.append((model, count, init_facts, failed, excused, reached))
         total = sum(r[1] for r in raw)
         out = []
-        for model, count, init_facts, failed, excused in raw:
+        for model, count, init_facts, failed, excused, reached in raw:
             weight = (count / total) if total else 1.0 / max(len(raw), 1)
             if self.settings.method == "os":
                 out.append(Candidate.learned(model, weight, init_facts, failed, count))
             else:  # a failed trace is one --drop-traces set aside
-                out.append(Candidate.learned(model, weight, init_facts, [], count, set_aside=failed, excused=excused))
+                out.append(Candidate.learned(model, weight, init_facts, [], count, set_aside=failed, excused=excused,
+                                             as_reached=reached))  # fmt: skip
         return out
 
     def finish(self) -> None:
@@ -439,12 +447,15 @@ def search_models(
     settings: LearnSettings,
     progress: Progress | None = None,
     must_excuse: frozenset[str] = frozenset(),
+    detours: dict[str, tuple[int, ...]] | None = None,
 ) -> tuple[list[Candidate], LearnStats]:
     """The weighted candidates of `domain` (M~) that explain `traces` (C1, C2, C3 on every trace), and the stats.
 
     With `settings.unjustified`, the fewest excused steps over all traces first: one search per
     total, from one per trace of `must_excuse` (traces no model within the bounds explains whole,
-    noise.py) up, until one has candidates.
+    noise.py) up, until one has candidates; with `settings.as_reached`, the same over the traces judged by the
+    state they reached. With `settings.cut_detours`, the same over the cuts of
+    `detours` (trace -> the steps of its detour finding), from the smallest total that cuts one.
     """
     settings.check()
     if not traces:
@@ -452,14 +463,23 @@ def search_models(
     stats = LearnStats(method=settings.method, planner=settings.planner, traces=len(traces))
     start = time.perf_counter()
     least = [int(t.name in must_excuse) for t in traces]
-    totals = range(sum(least), settings.unjustified * len(traces) + 1) if settings.unjustified else [None]
+    totals: list[int | None] | range = [None]
+    cuts = None
+    if settings.unjustified:
+        totals = range(sum(least), settings.unjustified * len(traces) + 1)
+    elif settings.as_reached:
+        totals = range(sum(least), min(settings.as_reached, len(traces)) + 1)
+    elif settings.cut_detours and detours:
+        cuts = {i: detours[t.name] for i, t in enumerate(traces) if t.name in detours}
+        least = [len(cuts[i]) if least[i] and i in cuts else least[i] for i in range(len(traces))]
+        totals = _cut_totals(cuts, least)
     searched = generated = 0
     for excuses in totals:
         tier = settings
         if settings.time_limit is not None:
             left = settings.time_limit - (time.perf_counter() - start)
             tier = replace(settings, time_limit=max(left, 1e-3))
-        search = ModelSearch(domain, traces, tier, stats, progress, excuses, least)
+        search = ModelSearch(domain, traces, tier, stats, progress, excuses, least, cuts)
         keys = search.run()
         if excuses is not None:
             stats.excused_tiers.append({"excused": excuses, "models_searched": search.models_searched})
@@ -476,3 +496,13 @@ def search_models(
     if settings.method == "os":
         stats.fail_earlier_trace = sum(1 for c in candidates if c.failed_traces)
     return candidates, stats
+
+
+def _cut_totals(cuts: dict[int, tuple[int, ...]], least: list[int]) -> list[int]:
+    """The totals of cut steps to search, smallest first: every sum of some traces' cuts (those `least` needs
+    always among them) that cuts at least one step."""
+    sums = {sum(least)}
+    for i, cut in cuts.items():
+        if not least[i]:
+            sums |= {x + len(cut) for x in sums}
+    return sorted(x for x in sums if x > 0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields
+from fractions import Fraction
 
 from concretize.errors import SettingError
 from concretize.learning import DEFAULTS, METHODS
@@ -28,13 +29,22 @@ class LearnSettings:
     pure_os: bool = False  # OS as in the paper: no restart from M~ when an iteration ends empty
     # Imperfect teachers (docs/search.md); 0 is the paper's exact test.
     slack: int = 0  # C2 and C3 accept a trace within `slack` of the model's optimum
+    slack_ratio: float = 0.0  # ... or within this share of the trace's cost (the larger of the two)
     unjustified: int = 0  # up to this many steps per trace may be excused (removed before the test)
     drop_traces: int = 0  # up to this many traces may be set aside
+    cut_detours: bool = False  # the detours noise.py names may be cut out of their traces, fewest steps first
+    as_reached: int = 0  # up to this many traces may be judged as demonstrations of the M~ state they end in
 
     @property
     def relaxed(self) -> bool:
         """Whether the model test is relaxed for imperfect teachers."""
-        return bool(self.slack or self.unjustified or self.drop_traces)
+        relaxations = (self.slack, self.slack_ratio, self.unjustified, self.drop_traces, self.cut_detours)
+        return any(relaxations) or bool(self.as_reached)
+
+    def slack_for(self, cost: int) -> int:
+        """The slack of a trace of `cost`: `slack`, or the whole part of `slack_ratio` times the cost if larger
+        (the ratio read as the decimal it is written as: 0.29 of 100 is 29)."""
+        return max(self.slack, math.floor(Fraction(str(self.slack_ratio)) * cost))
 
     def check(self) -> None:
         """Raise `SettingError` on settings out of range."""
@@ -44,17 +54,20 @@ class LearnSettings:
             value = getattr(self, name)
             if value < low:
                 raise SettingError(name, f"must be at least {low}, got {value}")
-        for name in ("slack", "unjustified", "drop_traces"):
+        for name in ("slack", "unjustified", "drop_traces", "as_reached"):
             value = getattr(self, name)
             if value < 0:
                 raise SettingError(name, f"must be at least 0, got {value}")
+        if not (math.isfinite(self.slack_ratio) and 0 <= self.slack_ratio <= 1):
+            raise SettingError("slack_ratio", f"must be between 0 and 1, got {self.slack_ratio:g}")
         if self.unjustified > MAX_UNJUSTIFIED:
             raise SettingError("unjustified", f"must be at most {MAX_UNJUSTIFIED}, got {self.unjustified}")
-        for name in ("unjustified", "drop_traces"):
+        for name in ("unjustified", "drop_traces", "cut_detours", "as_reached"):
             if getattr(self, name) and self.method == "os":
                 raise SettingError(name, "works with bf and ss (OS tests one trace at a time)")
-        if self.unjustified and self.drop_traces:
-            raise SettingError("unjustified", "and drop_traces cannot be combined (one at a time)")
+        chosen = [name for name in ("unjustified", "drop_traces", "cut_detours", "as_reached") if getattr(self, name)]
+        if len(chosen) > 1:
+            raise SettingError(chosen[0], f"and {chosen[1]} cannot be combined (one at a time)")
         if self.max_arity > 4:
             raise SettingError("max_arity", f"must be at most 4, got {self.max_arity}")
         if self.time_limit is not None and not (math.isfinite(self.time_limit) and self.time_limit > 0):
@@ -65,8 +78,13 @@ class LearnSettings:
             raise SettingError("memory_limit", f"must be at least 1 MiB, got {self.memory_limit}")
 
     def to_json(self) -> dict:
-        """The settings as the manifest stores them."""
-        return asdict(self)
+        """The settings as the manifest stores them (`slack_ratio`, `cut_detours`, `as_reached` only when set: the
+        records of earlier versions, which lack them, keep the settings they ran under)."""
+        out = asdict(self)
+        for name in ("slack_ratio", "cut_detours", "as_reached"):
+            if not out[name]:
+                del out[name]
+        return out
 
     @classmethod
     def from_json(cls, data: dict) -> LearnSettings:
