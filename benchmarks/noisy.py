@@ -197,7 +197,7 @@ def named(findings, why, trace_name: str, noisy: tuple[int, ...]) -> tuple[bool,
     return trace, False
 
 
-def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) -> list[dict]:
+def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out, kinds=KINDS) -> list[dict]:
     config = configuration(name)
     planner = BuiltinPlanner()
     problems = instances(config, planner)
@@ -213,7 +213,7 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out) ->
     tests = problems.tests[:n_tests]
     clean_ok = plan_success(clean, ctx, tests, plan_limit)
     rows = []
-    for kind in KINDS:
+    for kind in kinds:
         row = {"config": name, "kind": kind, "clean_candidates": len(clean.candidates),
                "clean_seconds": round(clean_seconds, 3), "clean_complete": clean.complete,
                "clean_plan_success": clean_ok[0], "tests": clean_ok[1]}  # fmt: skip
@@ -334,6 +334,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tests", type=int, default=2, help="test problems planned per configuration")
     ap.add_argument("--plan-limit", type=float, default=10.0, help="time limit of every robust plan (s)")
     ap.add_argument("--json", type=Path, default=None, help="append every case as a JSON line")
+    ap.add_argument("--kinds", default=",".join(KINDS), help="the kinds of noise to make (comma-separated)")
     ap.add_argument("--summary", type=Path, default=None, help="only print the summary of a --json file")
     args = ap.parse_args(argv)
     if args.summary:
@@ -343,7 +344,7 @@ def main(argv: list[str] | None = None) -> int:
     out = args.json.open("a") if args.json else None
     rows = []
     for name in args.configs:
-        rows += run_config(name, args.limit, args.tests, args.plan_limit, out)
+        rows += run_config(name, args.limit, args.tests, args.plan_limit, out, args.kinds.split(","))
     for line in summary(rows):
         print(line)
     return 0

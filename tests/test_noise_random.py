@@ -1,10 +1,11 @@
 """The relaxed model test on random tiny domains (docs/search.md, "Imperfect teachers"): SS returns
 exactly BF's weighted candidate set under the same relaxation, and both what an independent
 reference returns: every model within the bounds judged from its PDDL by simulation and a
-bounded optimal search, the fewest excused steps first (with --cut-detours, the first total
-of cut detours that lets a model pass), then the fewest new predicates and edits. Most cases
-have one trace made imperfect: a step done twice, a detour of two steps through M~, or a step
-after the goal (the diagnosis's proofs are checked against the reference too).
+bounded optimal search, the fewest excused steps first (with --cut-detours and --as-reached,
+the first total of cut steps or of traces judged by their end, from one, that lets a model
+pass), then the fewest new predicates and edits. Most cases have one trace made imperfect: a
+step done twice, a detour of two steps through M~, or a trace shown as the demonstration of a
+fact an early step makes true (the diagnosis's proofs are checked against the reference too).
 """
 
 from __future__ import annotations
@@ -143,11 +144,16 @@ def _reference(incomplete, traces, settings: LearnSettings) -> set:
             judged[key] = total
     if not judged:
         return set()
-    if settings.cut_detours and cuts:  # the smallest total that cuts some detours and lets a model pass
+    tiers = None  # the totals that relax something, when the search starts at the first of them
+    if settings.cut_detours and cuts:  # the totals some detours' steps sum to
         sums = {0}
         for cut in cuts.values():
             sums |= {x + len(cut) for x in sums}
-        most = min((x for x in sums if x > 0 and any(v <= x for v in judged.values())), default=None)
+        tiers = sorted(x for x in sums if x > 0)
+    elif settings.as_reached:  # at most 1, 2, ... traces judged by their end
+        tiers = range(1, settings.as_reached + 1)
+    if tiers is not None:  # the first total with a model that passes with at most that much
+        most = min((x for x in tiers if any(v <= x for v in judged.values())), default=None)
         pool = {k for k, v in judged.items() if most is not None and v <= most}
     else:  # the fewest excused steps (or traces judged by their end state) in total: 0 unless relaxed so
         least = min(judged.values())

@@ -454,7 +454,7 @@ def search_models(
     With `settings.unjustified`, the fewest excused steps over all traces first: one search per
     total, from one per trace of `must_excuse` (traces no model within the bounds explains whole,
     noise.py) up, until one has candidates; with `settings.as_reached`, the same over the traces judged by the
-    state they reached. With `settings.cut_detours`, the same over the cuts of
+    state they reached, from one. With `settings.cut_detours`, the same over the cuts of
     `detours` (trace -> the steps of its detour finding), from the smallest total that cuts one.
     """
     settings.check()
@@ -467,8 +467,8 @@ def search_models(
     cuts = None
     if settings.unjustified:
         totals = range(sum(least), settings.unjustified * len(traces) + 1)
-    elif settings.as_reached:
-        totals = range(sum(least), min(settings.as_reached, len(traces)) + 1)
+    elif settings.as_reached:  # judged by the end is weaker than whole: total 0's models pass at 1 too
+        totals = range(max(sum(least), 1), min(settings.as_reached, len(traces)) + 1)
     elif settings.cut_detours and detours:
         cuts = {i: detours[t.name] for i, t in enumerate(traces) if t.name in detours}
         least = [len(cuts[i]) if least[i] and i in cuts else least[i] for i in range(len(traces))]
