@@ -309,19 +309,22 @@ def summary(rows: list[dict]) -> list[str]:
             continue
         trace = sum(r["named_trace"] for r in made + rejected)
         step = sum(r["named_step"] for r in made + rejected)
-        found = sum(r["relaxed_verdict"] in ("equal", "superset") for r in made)
-        plans = sum(r["relaxed_plan_success"] for r in made)
-        clean_plans = sum(r["clean_plan_success"] for r in made)
-        tests = sum(r["tests"] for r in made)
+        # against a clean run that the limit stopped, the clean set is unknown: such cases are left out
+        judged = [r for r in made if r["clean_complete"]]
+        found = sum(r["relaxed_verdict"] in ("equal", "superset") for r in judged)
+        plans = sum(r["relaxed_plan_success"] for r in judged)
+        clean_plans = sum(r["clean_plan_success"] for r in judged)
+        tests = sum(r["tests"] for r in judged)
 
         def ratio(key: str, rs=made) -> str:
             vals = sorted(r[key] / max(r["clean_seconds"], 1e-3) for r in rs)
             return f"{vals[len(vals) // 2]:.2f}x" if vals else "-"
 
-        without = sum(r.get("relaxed_vs_without") in ("equal", "superset") for r in made)
+        without = sum(r.get("relaxed_vs_without") in ("equal", "superset") for r in judged)
+        rejects = f" ({len(rejected)} rejected as input)" if rejected else ""
         lines.append(
-            f"| {kind} | {n} ({len(rejected)} rejected as input) | {trace} | {step} | {found} of {len(made)} |"
-            f" {without} of {len(made)} | {plans} / {clean_plans} of {tests} | {ratio('diagnosis_seconds')},"
+            f"| {kind} | {n}{rejects} | {trace} | {step} | {found} of {len(judged)} |"
+            f" {without} of {len(judged)} | {plans} / {clean_plans} of {tests} | {ratio('diagnosis_seconds')},"
             f" {ratio('exact_seconds')}, {ratio('relaxed_seconds')} |"
         )
     return lines
