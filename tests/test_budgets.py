@@ -180,3 +180,151 @@ def test_solve_stops_at_its_time_limit_inside_a_long_heuristic_evaluation(tmp_pa
         "partial: the search stopped at its time limit of 0.5 s without a plan (none proven either)\n"
     )
     assert cpu < LIMIT + 2.0  # parsing and grounding included
+
+
+CHAIN_DOMAIN = (
+    "(define (domain chain) (:requirements :strips :typing) (:types room)"
+    " (:predicates (at ?r - room) (connected ?a ?b - room) (visited ?r - room) (open ?r - room))"
+    " (:action move :parameters (?from ?to - room) :precondition (and (at ?from) (connected ?from ?to) (open ?to))"
+    " :effect (and (at ?to) (visited ?to) (not (at ?from)))))"
+)
+
+
+def _chain_problem(name: str, n: int) -> str:
+    links = " ".join(f"(connected r{i} r{i + 1}) (connected r{i + 1} r{i})" for i in range(n - 1))
+    rooms = " ".join(f"r{i}" for i in range(n))
+    opened = " ".join(f"(open r{i})" for i in range(n))
+    return (f"(define (problem {name}) (:domain chain) (:objects {rooms} - room)"
+            f" (:init (at r0) {links} {opened}) (:goal (visited r{n - 1})))")  # fmt: skip
+
+
+def test_traces_stops_at_its_time_limit_and_writes_the_traces_made_marked_partial(tmp_path, capsys):
+    """traces had no --time-limit: a chain of 400 rooms is seconds of LM-cut per evaluation. The small
+    problem before it is a trace; the large one is named as not made; learn says the directory is partial."""
+    (tmp_path / "d.pddl").write_text(CHAIN_DOMAIN)
+    (tmp_path / "small.pddl").write_text(_chain_problem("small", 3))
+    (tmp_path / "large.pddl").write_text(_chain_problem("large", 400))
+    out = tmp_path / "t"
+    argv = ["traces", "--domain", str(tmp_path / "d.pddl"), "--remove", "open", str(tmp_path / "small.pddl"),
+            str(tmp_path / "large.pddl"), "--out", str(out), "--time-limit", str(LIMIT)]  # fmt: skip
+    start = time.process_time()
+    assert main(argv) == 3
+    assert time.process_time() - start < LIMIT + HANG
+    printed = capsys.readouterr().out
+    assert printed.startswith(
+        "partial: traces stopped at its time limit of 0.5 s at problem 'large'; 1 of 2 trace(s) made, not made: large\n"
+    )
+    assert sorted(p.name for p in out.iterdir()) == [".concretize.json", "domain.pddl", "small.pddl", "small.plan"]
+    marker = json.loads((out / ".concretize.json").read_text())
+    assert marker["partial"] == {"stop_reason": "time limit of 0.5 s", "not_made": ["large"]}
+    assert main(["learn", "--traces", str(out), "--out", str(tmp_path / "c")]) == 0
+    assert capsys.readouterr().out.startswith(
+        f"note: {out} is a partial trace directory (`traces` stopped at its time limit of 0.5 s); "
+        "problem(s) not made: large\n"
+    )
+
+
+@pytest.mark.parametrize("plans", [False, True])
+def test_traces_past_its_memory_limit_writes_nothing_when_no_trace_was_made(tmp_path, capsys, packing, plans):
+    from concretize.data import data_path
+
+    D = "robot_packing"
+    problems = [str(data_path(D, f"train{k}.pddl")) for k in (1, 2)]
+    argv = ["traces", "--domain", str(data_path(D, "domain.pddl")), "--remove", "not_fragile", *problems,
+            "--out", str(tmp_path / "t"), "--memory-limit", "1"]  # fmt: skip
+    if plans:
+        argv += ["--plans", str(data_path(D))]
+    assert main(argv) == 3
+    assert capsys.readouterr().out == (
+        "partial: traces stopped at its memory limit of 1 MiB at problem 'train1'; 0 of 2 trace(s) made, "
+        f"not made: train1 train2\nnothing written to {tmp_path / 't'}\n"
+    )
+    assert not (tmp_path / "t").exists()
+
+
+def test_plan_stops_at_its_memory_limit_with_the_incumbent_marked_partial(tmp_path, capsys, packing):
+    """plan had no --memory-limit (a world set's search grows its open list without bound)."""
+    out = tmp_path / "x.plan"
+    argv = ["plan", "--candidates", str(packing / "cand"), "--problem", str(packing / "projected" / "demo.pddl"),
+            "--out", str(out), "--memory-limit", "1"]  # fmt: skip
+    assert main(argv) == 3
+    assert "(search stopped by the memory limit of 1 MiB, not proven optimal)" in capsys.readouterr().out
+    report = json.loads((tmp_path / "x.plan.json").read_text())
+    assert report["complete"] is False and report["stop_reason"] == "memory limit of 1 MiB"
+    assert out.exists()
+
+
+@pytest.mark.parametrize("limit", [["--memory-limit", "1"], ["--time-limit", "0.0001"]])
+def test_compile_stops_at_its_budget_and_writes_nothing(tmp_path, capsys, packing, limit):
+    """compile had neither limit; its initial action is quadratic in the outcomes (4096 worlds: 8.4 million
+    conditions), so a budget must bind inside it."""
+    out = tmp_path / "c"
+    argv = ["compile", "--candidates", str(packing / "cand"), "--problem", str(packing / "projected" / "demo.pddl"),
+            "--out", str(out), "--threshold", "0.5", *limit]  # fmt: skip
+    assert main(argv) == 3
+    reason = "memory limit of 1 MiB" if "--memory-limit" in limit else "time limit of 0.0001 s"
+    assert capsys.readouterr().out == f"partial: compile stopped at its {reason}; nothing written to {out}\n"
+    assert not out.exists()
+
+
+def test_compile_checks_its_budget_inside_the_quadratic_initial_action(packing):
+    from concretize.learning.candidates import read_candidates
+    from concretize.planning.outcome import Budget, BudgetStop
+    from concretize.robust.compile_pff import compile_worlds
+    from concretize.robust.worlds import build_worlds
+    from concretize.strips.pddl_io import parse_problem
+
+    cs = read_candidates(packing / "cand")
+    ws = build_worlds(cs, parse_problem(packing / "projected" / "demo.pddl", cs.incomplete))
+    calls = []
+
+    class Counting(Budget):
+        def check(self):
+            calls.append(1)
+            if len(calls) > 1:
+                raise BudgetStop("counted")
+
+    with pytest.raises(BudgetStop):
+        compile_worlds(ws, 0.5, Counting())
+    assert compile_worlds(ws, 0.5).actions  # unbudgeted, it completes
+
+
+def test_compile_refuses_an_initial_action_too_large_to_write(tmp_path, capsys, packing, monkeypatch):
+    import concretize.robust.compile_pff as pff
+
+    monkeypatch.setattr(pff, "MAX_GUARD_LITERALS", 100)
+    argv = ["compile", "--candidates", str(packing / "cand"), "--problem", str(packing / "projected" / "demo.pddl"),
+            "--out", str(tmp_path / "c"), "--threshold", "0.5"]  # fmt: skip
+    assert main(argv) == 2
+    assert capsys.readouterr().err == (
+        "concretize: error: the compiled problem would choose among 32 outcomes, and its initial action would hold "
+        "496 conditions (each outcome's guard names every earlier one), more than the 100 concretize writes; give "
+        "--max-worlds and --samples below 14\n"
+    )
+
+
+def test_suggest_stops_at_its_memory_limit(tmp_path, capsys, packing):
+    problem = str(packing / "projected" / "demo.pddl")
+    assert main(["suggest", "--candidates", str(packing / "cand"), "--problems", problem, "--memory-limit", "1"]) == 3
+    assert capsys.readouterr().out.startswith(
+        f"partial: the memory limit of 1 MiB was reached; 1 problem(s) not scored and left out of the ranking: "
+        f"{problem}\n"
+    )
+
+
+def test_suggest_settle_honours_its_budget(tmp_path, capsys, packing):
+    """--settle planned and judged without any limit (--time-limit was ignored)."""
+    problem = str(packing / "projected" / "demo.pddl")
+    argv = ["suggest", "--candidates", str(packing / "cand"), "--problems", problem, "--settle", problem,
+            "--memory-limit", "1", "--json"]  # fmt: skip
+    assert main(argv) == 3
+    out = json.loads(capsys.readouterr().out)
+    assert out["complete"] is False and out["stop_reason"] == "memory limit of 1 MiB"
+
+
+@pytest.mark.parametrize("command", ["traces", "compile", "plan", "suggest", "solve", "learn", "run"])
+def test_every_long_command_has_both_limits(command, capsys):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = capsys.readouterr().out
+    assert "--time-limit" in text and "--memory-limit" in text

@@ -424,9 +424,13 @@ def test_a_time_limit_ranks_the_problems_scored_and_names_the_others(monkeypatch
         clock[0] += 10.0
         return score
 
+    import concretize.planning.outcome as budgets
+
     monkeypatch.setattr(module, "time", SimpleNamespace(perf_counter=lambda: clock[0]))
+    monkeypatch.setattr(budgets, "time", SimpleNamespace(perf_counter=lambda: clock[0]))  # the Budget's clock
     monkeypatch.setattr(module, "_score", ten_seconds_each)
     partial = suggest(cs, pool, time_limit=15)
+    assert partial.stop_reason == "time limit of 15 s"
     assert not partial.complete and partial.unscored == ["coffee-3", "coffee-4"]
     assert sorted(r.name for r in partial.ranked) == ["coffee-1", "coffee-2"]
     assert [by_name(partial)[n].score for n in ("coffee-1", "coffee-2")] == [

@@ -104,6 +104,7 @@ def robust_plan(
     *,
     init_completions: str = "learned",
     time_limit: float | None = None,
+    memory_limit: int | None = None,
     max_expansions: int | None = None,
     max_worlds: int | None = None,
     samples: int | None = None,
@@ -119,7 +120,7 @@ def robust_plan(
     `candidates` is a `CandidateSet` or a candidate directory written by `learn`;
     `problem` the projected problem (a `Problem` or a PDDL path, read against M~).
     The result carries the probability re-checked in every world, the proven upper
-    bound (equal to it unless `time_limit` / `max_expansions` stopped the search),
+    bound (equal to it unless `time_limit`, `memory_limit` (MiB) or `max_expansions` stopped the search),
     the bets it makes (robust/bets.py) and the default plan (optimal in M~, found by
     `planner`; none if None) for comparison. With
     `out`, the plan is written there in IPC format and the JSON report beside it as
@@ -131,6 +132,7 @@ def robust_plan(
     result (`fallback` names it). `progress` is called with `{"line": ...}` during the search.
     """
     from concretize.planning.backends import make_planner
+    from concretize.planning.outcome import Budget
     from concretize.robust.bets import find_bets
     from concretize.robust.planner import default_plan, fall_back, plan_over_worlds, report_file, valued
     from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
@@ -153,16 +155,19 @@ def robust_plan(
         if deadline is not None and deadline - time.perf_counter() < time_limit - 1.0:
             time_limit = max(0.01, deadline - time.perf_counter())  # the worlds took over a second: what is left
         try:
-            result = plan_over_worlds(worlds, time_limit, max_expansions, progress=progress)
+            result = plan_over_worlds(worlds, time_limit, max_expansions, progress=progress, memory_limit=memory_limit)
         except InputError as exc:  # e.g. no world can solve the problem: name its file
             raise (exc.located(problem.file) if problem.file else exc) from None
         if planner is not None and not result.interrupted:
-            result.default = default_plan(worlds, make_planner(planner))
+            # What is left of the time limit, at least half a second (the fallback needs the default plan).
+            left = None if deadline is None else max(0.5, deadline - time.perf_counter())
+            result.default = default_plan(worlds, make_planner(planner), Budget.within(left, memory_limit))
             fall_back(result, result.default, "default")
         if not result.complete and not result.interrupted and worlds.safe_models:
             # The paper's worlds are fewer: their plan, valued over these worlds, may beat what was found.
             paper = plan_over_worlds(build_worlds(cs, problem, init_completions, max_worlds, samples, seed,
-                                                  deadline=deadline), time_limit, max_expansions)  # fmt: skip
+                                                  deadline=deadline), time_limit, max_expansions,
+                                     memory_limit=memory_limit)  # fmt: skip
             fall_back(result, valued(worlds, paper.plan, paper.cost), "paper")
         result.bets = find_bets(cs, worlds, result.plan)
         if targets:
@@ -180,6 +185,7 @@ def suggest(
     max_worlds: int | None = None,
     time_limit: float | None = None,
     planner: str = "builtin",
+    memory_limit: int | None = None,
 ) -> Suggestions:
     """Rank teaching problems by how much a demonstration on each is expected to shrink the candidates.
 
@@ -188,8 +194,8 @@ def suggest(
     result's `ranked` list is best first: lowest expected surviving weight, ties between a
     teacher's optimal plans broken against us (teaching/suggest.py). Up to `max_worlds` (512)
     teacher worlds per problem are enumerated, beyond that they are sampled. With
-    `time_limit` (seconds) the problems left unscored when it runs out are named in
-    `unscored` and the ranking covers the others (`complete` is False). `planner` (builtin, fd, symk,
+    `time_limit` (seconds) or `memory_limit` (MiB) the problems left unscored when it runs out are
+    named in `unscored` and the ranking covers the others (`complete` is False). `planner` (builtin, fd, symk,
     auto) answers the model test's optimality searches; the ranking does not depend on it.
     """
     from concretize.robust.worlds import require_candidates
@@ -213,6 +219,7 @@ def suggest(
         max_worlds=DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds,
         time_limit=time_limit,
         planner=planner,
+        memory_limit=memory_limit,
     )
 
 

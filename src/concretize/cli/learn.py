@@ -204,7 +204,12 @@ def learn_from_args(args: argparse.Namespace, out: str | None = None):
     """The learning pipeline on the trace directory (and --domain), with the progress line; writes to `out`."""
     from concretize.api import learn
     from concretize.cli.progress import ProgressLine
+    from concretize.outputs import read_marker
 
+    partial = read_marker(args.traces).get("partial")
+    if isinstance(partial, dict):
+        print(f"note: {args.traces} is a partial trace directory (`traces` stopped at its "
+              f"{partial.get('stop_reason')}); problem(s) not made: {' '.join(map(str, partial.get('not_made', [])))}")
     progress = ProgressLine()
     try:
         return learn(args.domain, args.traces, settings_from(args), out=out, force=args.force, progress=progress)

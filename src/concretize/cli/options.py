@@ -53,3 +53,13 @@ def positive_int(text: str) -> int:
     if not text.strip().isascii() or not text.strip().isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"must be a whole number at least 1, got '{text}'")
     return int(text)
+
+
+def time_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """`--time-limit T` (seconds, above 0): `what` happens when it runs out."""
+    parser.add_argument("--time-limit", type=positive_float, default=None, metavar="T", help=what)
+
+
+def memory_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """`--memory-limit MIB` (peak resident memory of the process, at least 1): `what` happens past it."""
+    parser.add_argument("--memory-limit", type=positive_int, default=None, metavar="MIB", help=what)

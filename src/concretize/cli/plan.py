@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from concretize.cli.options import finite_float, force_option, planner_option
+from concretize.cli.options import finite_float, force_option, memory_option, planner_option, time_option
 from concretize.cli.signals import interrupted_exit_code
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
 from concretize.robust import COMPLETIONS
@@ -58,8 +58,8 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed of the sampling (default 0)")
 
 
-def _worlds(cs, args: argparse.Namespace):
-    """The worlds of the candidate set on `--problem`, as the world options say."""
+def _worlds(cs, args: argparse.Namespace, deadline: float | None = None):
+    """The worlds of the candidate set on `--problem`, as the world options say (drawn until `deadline`)."""
     from concretize.api import read_projected_problem
     from concretize.errors import SettingError
     from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
@@ -73,6 +73,7 @@ def _worlds(cs, args: argparse.Namespace):
             DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
             DEFAULT_SAMPLES if args.samples is None else args.samples,
             args.seed,
+            deadline=deadline,
         )
     except SettingError as exc:
         raise (exc.as_option() if exc.setting in ("max_worlds", "samples") else exc) from None
@@ -131,6 +132,7 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple, also: tuple = ()) -> 
             args.problem,
             init_completions=args.init_completions,
             time_limit=args.plan_time_limit,
+            memory_limit=args.memory_limit,
             max_worlds=args.max_worlds,
             samples=args.samples,
             seed=args.seed,
@@ -286,6 +288,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_compile(args: argparse.Namespace) -> int:
     from concretize.learning.candidates import read_candidates
     from concretize.outputs import prepare_dir
+    from concretize.planning.outcome import Budget, BudgetStop
     from concretize.robust.compile_pff import (
         PFF_LIMITS,
         compile_worlds,
@@ -299,11 +302,17 @@ def cmd_compile(args: argparse.Namespace) -> int:
 
     check_plan_options(args, search=False)
     out = prepare_dir(args.out, "compile", [args.candidates, args.problem, args.plan], args.force)
+    budget = Budget.within(args.time_limit, args.memory_limit)
     cs = read_candidates(args.candidates)
-    ws = _worlds(cs, args)
-    problem = ws.task.problem
-    plan = read_plan(args.plan, cs.incomplete, problem) if args.plan else None  # checked before anything is written
-    compiled = compile_worlds(ws, args.threshold)
+    try:
+        ws = _worlds(cs, args, budget.deadline)
+        budget.check()  # a sample cut short by the deadline is not the worlds asked for
+        problem = ws.task.problem
+        plan = read_plan(args.plan, cs.incomplete, problem) if args.plan else None  # checked before any write
+        compiled = compile_worlds(ws, args.threshold, budget)
+    except BudgetStop as stop:
+        print(f"partial: compile stopped at its {stop.reason}; nothing written to {args.out}")
+        return EXIT_PARTIAL
     header = f"; Written by `concretize compile` from {args.candidates} and {args.problem} (Probabilistic-FF input)."
     domain_file, problem_file = write_compiled(out, compiled, header)
     sizes = f"{len(compiled.actions)} actions, {len(compiled.cpts)} uncertain initial facts"
@@ -331,6 +340,7 @@ def register(sub) -> None:
     )
     p.add_argument("--candidates", required=True, metavar="DIR", help="candidate directory written by learn")
     add_plan_options(p)
+    memory_option(p, "stop the robust search past MIB mebibytes of peak memory: best plan found (exit 3)")
     planner_option(p, "planner of the default plan (optimal in M~)")
     p.set_defaults(func=cmd_plan)
 
@@ -378,4 +388,6 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="directory to write domain.pddl and problem.pddl")
     force_option(p)
     p.add_argument("--plan", metavar="PLAN", help="a plan (without the initialising action) to evaluate")
+    time_option(p, "stop after T seconds of building the worlds and compiling them (exit 3, nothing written)")
+    memory_option(p, "stop past MIB mebibytes of peak memory (exit 3, nothing written)")
     p.set_defaults(func=cmd_compile)

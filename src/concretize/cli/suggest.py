@@ -6,7 +6,7 @@ import argparse
 import json
 import time
 
-from concretize.cli.options import finite_float, planner_option
+from concretize.cli.options import finite_float, memory_option, planner_option
 from concretize.evaluation.domains import PAPER_NAMES
 
 LEGEND = (
@@ -21,6 +21,7 @@ def cmd_suggest(args: argparse.Namespace) -> int:
     from concretize.cli.progress import Ticker
     from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
     from concretize.learning.candidates import read_candidates
+    from concretize.planning.outcome import Budget
 
     started = time.perf_counter()
     if args.top is not None and args.top < 1:
@@ -42,16 +43,18 @@ def cmd_suggest(args: argparse.Namespace) -> int:
         from concretize.strips.pddl_io import problem_to_pddl
 
         count = 50 if args.count is None else args.count
-        deadline = None if args.time_limit is None else started + args.time_limit
+        budget = Budget(None if args.time_limit is None else started + args.time_limit, args.memory_limit,
+                        args.time_limit)  # fmt: skip
         pool = generated_pool(args.generate, cs.incomplete, count, 0 if args.seed is None else args.seed,
-                              deadline=deadline)  # fmt: skip
-        cut = deadline is not None and len(pool) < count and time.perf_counter() > deadline
+                              budget=budget)  # fmt: skip
+        reason = budget.stop_reason() if len(pool) < count else None
+        cut = reason is not None
         if cut:
-            print(f"partial: the time limit of {args.time_limit:g} s was reached while drawing the pool: "
+            print(f"partial: the {reason} was reached while drawing the pool: "
                   f"{len(pool)} of {count} problems drawn; ranking those")  # fmt: skip
         elif len(pool) < count:
             print(f"note: the {args.generate} generator has only {len(pool)} distinct problems; ranking those")
-        left = None if deadline is None else max(0.01, deadline - time.perf_counter())
+        left = None if budget.deadline is None else max(0.01, budget.deadline - time.perf_counter())
         with Ticker(lambda: f"suggest: ranking {len(pool)} problems"):
             result = suggest(
                 cs,
@@ -59,6 +62,7 @@ def cmd_suggest(args: argparse.Namespace) -> int:
                 max_worlds=args.max_worlds,
                 time_limit=left,
                 planner=args.planner,
+                memory_limit=args.memory_limit,
             )
         if out is not None:
             complete = complete_domain(args.generate)
@@ -66,9 +70,8 @@ def cmd_suggest(args: argparse.Namespace) -> int:
             print(f"wrote {len(pool)} problem(s) to {args.out}")
     else:
         with Ticker(lambda: f"suggest: ranking {len(args.problems)} problems"):
-            result = suggest(
-                cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit, planner=args.planner
-            )
+            result = suggest(cs, args.problems, max_worlds=args.max_worlds, time_limit=args.time_limit,
+                             planner=args.planner, memory_limit=args.memory_limit)  # fmt: skip
     code = EXIT_OK if result.complete and not cut else EXIT_PARTIAL
     shown = result.ranked if args.top is None else result.ranked[: args.top]
     if args.json:
@@ -78,7 +81,7 @@ def cmd_suggest(args: argparse.Namespace) -> int:
     span = str(worlds[0]) if len(worlds) == 1 else f"{worlds[0]}-{worlds[-1]}"
     if not result.complete:
         print(
-            f"partial: the time limit of {args.time_limit:g} s was reached; {len(result.unscored)} problem(s) not "
+            f"partial: the {result.stop_reason} was reached; {len(result.unscored)} problem(s) not "
             f"scored and left out of the ranking: {' '.join(result.unscored)}"
         )
     print(
@@ -124,36 +127,50 @@ def _generated_output(args: argparse.Namespace):
 def _settle(cs, args: argparse.Namespace) -> int:
     """`suggest --settle P`: the teaching problems ranked by how many of P's robust plan's bets they settle."""
     from concretize.api import read_projected_problem, robust_plan
-    from concretize.errors import EXIT_OK, InputError
+    from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
     from concretize.planning.backends import make_planner
+    from concretize.planning.outcome import Budget
     from concretize.robust.bets import UNOBSERVED, settling
 
     if not args.problems:
         raise InputError("--settle ranks the problems given with --problems")
-    result = robust_plan(cs, args.settle, caution=args.caution, planner=None)
+    budget = Budget.within(args.time_limit, args.memory_limit)
+    result = robust_plan(cs, args.settle, caution=args.caution, planner=None, time_limit=args.time_limit,
+                         memory_limit=args.memory_limit)  # fmt: skip
     bets = [b for b in result.bets if b.kind == UNOBSERVED]
     pool = [(p, read_projected_problem(p, cs)) for p in args.problems]
     planner = make_planner(args.planner)
     try:
-        ranked = settling(cs, bets, pool, planner)
+        ranked = settling(cs, bets, pool, planner, budget)
     finally:
         planner.close()
+    stop = result.stop_reason if not result.complete else None
+    if stop is None and len(ranked) < len(pool):
+        stop = budget.stop_reason() or "budget"
+    code = EXIT_OK if stop is None else EXIT_PARTIAL
     if args.json:
         print(json.dumps({"plan": result.plan.lines(), "bets": [b.to_json() for b in bets],
-                          "ranked": [r.to_json() for r in ranked]}, indent=2))  # fmt: skip
-        return EXIT_OK
+                          "ranked": [r.to_json() for r in ranked], "complete": stop is None,
+                          "stop_reason": stop}, indent=2))  # fmt: skip
+        return code
+    if stop is not None:
+        judged = {r.problem for r in ranked}
+        left = " ".join(p for p, _ in pool if p not in judged)
+        what = f"{len(pool) - len(ranked)} problem(s) not judged: {left}" if result.complete else (
+            "the robust plan is not proven optimal")  # fmt: skip
+        print(f"partial: the {stop} was reached; {what}")
     print(f"the robust plan for {args.settle} ({len(result.plan)} steps) relies on {len(bets)} unobserved edit(s)")
     for b in bets:
         print(f"  - {b.describe()}")
     if not bets:
         print("nothing to settle: the plan relies on no unobserved edit")
-        return EXIT_OK
-    width = max(len(r.problem) for r in ranked)
+        return code
+    width = max([0, *(len(r.problem) for r in ranked)])
     for k, r in enumerate(ranked if args.top is None else ranked[: args.top], start=1):
         print(f"{k:>4}  {r.problem:<{width}}  settles {len(r.settled)} of {r.total}")
         for what in r.settled:
             print(f"        {what}")
-    return EXIT_OK
+    return code
 
 
 def register(sub) -> None:
@@ -210,5 +227,7 @@ def register(sub) -> None:
         metavar="T",
         help="stop after T seconds: the problems scored so far are ranked, the others named (exit code 3)",
     )
+    memory_option(p, "stop past MIB mebibytes of peak memory: the problems scored so far are ranked, the others "
+                  "named (exit code 3)")  # fmt: skip
     planner_option(p, "planner of the model test's optimality searches and of --settle's optimal costs", "auto")
     p.set_defaults(func=cmd_suggest)

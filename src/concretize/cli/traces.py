@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from concretize.cli.options import force_option, planner_option
-from concretize.errors import EXIT_OK, InputError
+from concretize.cli.options import force_option, memory_option, planner_option, time_option
+from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
 
 
 def cmd_remove(args: argparse.Namespace) -> int:
@@ -47,11 +47,12 @@ def cmd_traces(args: argparse.Namespace) -> int:
     from concretize.cli.progress import Ticker
     from concretize.outputs import MARKER, prepare_dir
     from concretize.planning.backends import make_planner
+    from concretize.planning.outcome import Budget
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
     from concretize.traces.dropped import init_facts_needed
     from concretize.traces.projection import check_removable, parse_predicate_list
-    from concretize.traces.teacher import demonstrated_traces, teacher_traces, write_trace_dir
+    from concretize.traces.teacher import TracesStopped, demonstrated_traces, teacher_traces, write_trace_dir
 
     names = parse_predicate_list(args.remove)
     out = prepare_dir(args.out, "traces", [args.domain, *args.problems, args.plans], args.force)
@@ -76,23 +77,36 @@ def cmd_traces(args: argparse.Namespace) -> int:
     def working_on(name: str) -> None:
         at["name"], at["k"] = name, at["k"] + 1
 
+    budget = Budget.within(args.time_limit, args.memory_limit)
     verb = "solving" if args.plans is None else "checking that the plan is optimal:"
     ticker = Ticker(lambda: f"traces: {verb} '{at['name']}' in M* ({at['k']} of {len(named)})")
-    if args.plans is None:
-        with ticker:
-            incomplete, traces = teacher_traces(domain, names, named, planner, working_on)
-        origin = "solved in M*"
-    else:
-        demos = []
-        for name, problem in named:
-            plan_file = Path(args.plans) / f"{name}.plan"
-            if not plan_file.exists():
-                raise InputError(f"no teacher's plan for problem '{name}' (--plans {args.plans})", file=str(plan_file))
-            demos.append((name, problem, read_plan(plan_file, domain, problem)))
-        with ticker:
-            incomplete, traces = demonstrated_traces(domain, names, demos, planner, working_on)
-        origin = "given, optimal in M*"
-    write_trace_dir(out, incomplete, traces, removed=names)
+    stopped = None
+    try:
+        if args.plans is None:
+            origin = "solved in M*"
+            with ticker:
+                incomplete, traces = teacher_traces(domain, names, named, planner, working_on, budget)
+        else:
+            origin = "given, optimal in M*"
+            demos = []
+            for name, problem in named:
+                plan_file = Path(args.plans) / f"{name}.plan"
+                if not plan_file.exists():
+                    raise InputError(f"no teacher's plan for problem '{name}' (--plans {args.plans})",
+                                     file=str(plan_file))  # fmt: skip
+                demos.append((name, problem, read_plan(plan_file, domain, problem)))
+            with ticker:
+                incomplete, traces = demonstrated_traces(domain, names, demos, planner, working_on, budget)
+    except TracesStopped as stop:
+        stopped, incomplete, traces = stop, stop.incomplete, stop.traces
+        left = [n for n, _ in named[len(traces) :]]
+        print(f"partial: traces stopped at its {stop.reason} at problem '{stop.name}'; "
+              f"{len(traces)} of {len(named)} trace(s) made, not made: {' '.join(left)}")  # fmt: skip
+        if not traces:
+            print(f"nothing written to {args.out}")
+            return EXIT_PARTIAL
+    partial = None if stopped is None else {"stop_reason": stopped.reason, "not_made": left}
+    write_trace_dir(out, incomplete, traces, removed=names, partial=partial)
     for t in traces:
         print(f"{t.name}: {len(t.plan)} steps, cost {t.cost} ({origin})")
         if t.dropped.facts:
@@ -104,7 +118,7 @@ def cmd_traces(args: argparse.Namespace) -> int:
             f"start facts of removed predicates dropped: learning guesses them back, --init-facts N per trace; "
             f"--init-facts {needed} covers the ones the plans need (recorded in {Path(args.out) / MARKER})"
         )
-    return EXIT_OK
+    return EXIT_OK if stopped is None else EXIT_PARTIAL
 
 
 SHOWN_FACTS = 8  # dropped facts listed per trace; .concretize.json has them all
@@ -156,5 +170,8 @@ def register(sub) -> None:
     )
     p.add_argument("--out", required=True, metavar="DIR", help="trace directory to write")
     force_option(p)
+    time_option(p, "stop after T seconds: the traces made so far are written, marked partial (exit 3)")
+    memory_option(p, "stop past MIB mebibytes of peak memory: the traces made so far are written, marked "
+                  "partial (exit 3)")  # fmt: skip
     planner_option(p)
     p.set_defaults(func=cmd_traces)

@@ -22,6 +22,7 @@ import time
 from concretize.errors import InputError
 from concretize.evaluation.configs import Configuration, instances
 from concretize.evaluation.generators import BENCHMARKS, complete_domain, problem_stream
+from concretize.planning.outcome import Budget
 from concretize.strips.model import Domain, Problem
 from concretize.traces.projection import project_domain, project_problem
 
@@ -47,14 +48,14 @@ def generated_pool(
     count: int,
     seed: int | str,
     exclude: set | None = None,
-    deadline: float | None = None,
+    budget: Budget | None = None,
 ) -> list[tuple[str, Problem, Problem]]:
     """Up to `count` problems of the benchmark's generator (seeded) as (name, problem in M*, projection onto M~).
 
     Problems equal to one in `exclude` (keys (objects, init, goal)) or drawn before are skipped.
     A generator with fewer distinct problems than asked for (packing has a few dozen) gives
     them all: the draw stops after MAX_REPEATS draws in a row bring nothing new. The draw also
-    stops at `deadline` (a `time.perf_counter()` value), with the problems drawn so far.
+    stops when the process is past `budget` (time or memory), with the problems drawn so far.
     """
     if benchmark not in BENCHMARKS:
         raise InputError(f"unknown benchmark '{benchmark}' (choose one of: {', '.join(BENCHMARKS)})")
@@ -74,7 +75,7 @@ def generated_pool(
         repeats = 0
         taken.add(key)
         pool.append((problem.name, problem, project_problem(problem, removed)))
-        if len(pool) == count or (deadline is not None and time.perf_counter() > deadline):
+        if len(pool) == count or (budget is not None and budget.exceeded() is not None):
             break
     if not pool:
         raise InputError(f"the {benchmark} generator drew no problem that is not already a trace or a test problem")

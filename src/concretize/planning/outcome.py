@@ -78,6 +78,14 @@ class Outcome:
         return self.found
 
 
+class BudgetStop(Exception):
+    """A command's work stopped at its time or memory limit (`reason` says which, in words)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
 def peak_memory_mib() -> float:
     """Peak resident memory of this process in MiB."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -94,11 +102,12 @@ class Budget:
 
     deadline: float | None = None
     memory_mib: int | None = None
+    seconds: float | None = None  # the time limit the deadline was set from (for messages)
 
     @classmethod
     def within(cls, seconds: float | None = None, memory_mib: int | None = None) -> Budget:
         """A budget of `seconds` from now (None: no limit)."""
-        return cls(None if seconds is None else time.perf_counter() + seconds, memory_mib)
+        return cls(None if seconds is None else time.perf_counter() + seconds, memory_mib, seconds)
 
     def seconds_left(self) -> float | None:
         """Seconds until the deadline (never below 0.01), None without one."""
@@ -111,6 +120,21 @@ class Budget:
         if self.memory_mib is not None and peak_memory_mib() > self.memory_mib:
             return Status.MEMORY, f"memory limit of {self.memory_mib} MiB"
         return None
+
+    def check(self) -> None:
+        """Raise `BudgetStop` if this process is past the budget."""
+        reason = self.stop_reason()
+        if reason is not None:
+            raise BudgetStop(reason)
+
+    def stop_reason(self) -> str | None:
+        """Which limit this process is past, in words ("time limit of 5 s"), or None."""
+        hit = self.exceeded()
+        if hit is None:
+            return None
+        if hit[0] is Status.MEMORY:
+            return f"memory limit of {self.memory_mib} MiB"
+        return f"time limit of {self.seconds:g} s" if self.seconds is not None else "time limit"
 
 
 UNLIMITED = Budget()

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 from concretize.learning.candidates import CandidateSet
 from concretize.learning.invariants import links_in
+from concretize.planning.outcome import UNLIMITED, Budget, BudgetStop, Outcome, Status
 from concretize.robust.worlds import WorldSet, simulate_in, states_in
 from concretize.strips.plans import Plan, format_step
 
@@ -172,26 +173,37 @@ class Settling:
         return {"problem": self.problem, "settled": list(self.settled), "total": self.total}
 
 
-def settling(cs: CandidateSet, bets: list[Bet], problems, planner) -> list[Settling]:
+def settling(cs: CandidateSet, bets: list[Bet], problems, planner, budget: Budget = UNLIMITED) -> list[Settling]:
     """Rank teaching problems (name, projected problem) by the unobserved-edit bets a demonstration settles.
 
     A bet on edit e of candidate c is settled by problem Q when Q's optimal cost differs between c and
     c + e: then every plan of c's optimal cost fails in c + e (a demonstration from a world like c
     refutes c + e) and a demonstration from a world like c + e costs more than c allows (C3 refutes c).
     Where the costs are equal, some optimal plan may serve both and the demonstration need not decide.
-    Best first; ties keep the order given.
+    Best first; ties keep the order given. Past `budget` the problems judged so far are ranked (fewer than given).
     """
     from concretize.planning.backends import Instance
 
     considered = [(b, c) for b in bets if b.kind in (UNOBSERVED, CONTEXT) for c in cs.candidates if c.file in b.models]
     ranked = []
-    for name, problem in problems:
-        settled = []
-        for bet, c in considered:
-            edit = next(e for e in c.untested if str(e) == bet.edit)
-            stricter = c.domain.with_atom(edit.operator, edit.part, edit.atom)
-            own, strict = (planner.solve(Instance(d, problem)).answer() for d in (c.domain, stricter))
-            if (own and own.cost) != (strict and strict.cost):
-                settled.append(f"step {bet.step}: {bet.edit} ({c.file})")
-        ranked.append(Settling(name, tuple(settled), len(considered)))
+    try:
+        for name, problem in problems:
+            settled = []
+            for bet, c in considered:
+                edit = next(e for e in c.untested if str(e) == bet.edit)
+                stricter = c.domain.with_atom(edit.operator, edit.part, edit.atom)
+                own, strict = (_answer(planner.solve(Instance(d, problem), budget=budget))
+                               for d in (c.domain, stricter))  # fmt: skip
+                if (own and own.cost) != (strict and strict.cost):
+                    settled.append(f"step {bet.step}: {bet.edit} ({c.file})")
+            ranked.append(Settling(name, tuple(settled), len(considered)))
+    except BudgetStop:
+        pass
     return sorted(ranked, key=lambda s: -len(s.settled))
+
+
+def _answer(outcome: Outcome):
+    """The planner's answer; BudgetStop when a budget stopped it."""
+    if outcome.status in (Status.TIME, Status.MEMORY):
+        raise BudgetStop(outcome.detail or outcome.status.value)
+    return outcome.answer()

@@ -41,6 +41,7 @@ from pathlib import Path
 
 from concretize.errors import InputError, SettingError
 from concretize.outputs import OutputDir, PathLike, prepare_dir
+from concretize.planning.outcome import UNLIMITED, Budget
 from concretize.robust.worlds import WorldSet
 from concretize.strips.model import OBJECT, Atom, PredicateDef, TypedName
 
@@ -48,6 +49,7 @@ Literal = tuple[Atom, bool]  # (atom, positive); the predicate "=" is equality
 INIT_ACTION = "cz_init"
 FRESH, READY, MODEL, PICK = "cz_fresh", "cz_ready", "cz_model", "cz_pick"
 MODEL_TYPE, OUTCOME_TYPE = "cz_model_id", "cz_outcome_id"
+MAX_GUARD_LITERALS = 20_000_000  # conditions of cz_init's effects concretize writes (4096 outcomes: 8.4 million)
 PFF_LIMITS = {"operators": 50, "predicates": 50, "arity": 5, "plan length": 100}
 
 
@@ -111,10 +113,19 @@ class _Naming:
         return tuple(Atom(self.renames[mi].get(a.predicate, a.predicate), a.args) for a in atoms)
 
 
-def compile_worlds(ws: WorldSet, threshold: float) -> Compiled:
-    """The compiled problem of the worlds `ws` with goal threshold `threshold`."""
+def compile_worlds(ws: WorldSet, threshold: float, budget: Budget = UNLIMITED) -> Compiled:
+    """The compiled problem of the worlds `ws` with goal threshold `threshold`; `budget.check()` is called
+    while the (quadratic) choice of the outcome is written (BudgetStop past it)."""
     if not 0 <= threshold <= 1:
         raise SettingError("threshold", f"must be between 0 and 1, got {threshold:g}")
+    n = len(ws.worlds) if ws.completions != "powerset" else len(ws.models)
+    if n * (n - 1) // 2 > MAX_GUARD_LITERALS:
+        raise InputError(
+            f"the compiled problem would choose among {n:,} outcomes, and its initial action would hold "
+            f"{n * (n - 1) // 2:,} conditions (each outcome's guard names every earlier one), more than the "
+            f"{MAX_GUARD_LITERALS:,} concretize writes; give --max-worlds and --samples below "
+            f"{_most_outcomes():,}",
+        )
     task = ws.task
     incomplete, problem = task.domain, task.problem
     taken = {p.name for p in incomplete.predicates} | {op.name for op in incomplete.operators}
@@ -123,8 +134,8 @@ def compile_worlds(ws: WorldSet, threshold: float) -> Compiled:
     outcomes = _outcomes(ws, naming)
     outcome_ids = [_fresh(f"cz_o{k + 1}", taken) for k in range(len(outcomes))]
     picks = [Atom(PICK, (o,)) for o in outcome_ids[:-1]]
-    actions = [_init_action(outcomes, picks, naming.model_ids), *_model_actions(ws, naming)]
-    cpts = _chain_cpts(outcomes, picks)
+    actions = [_init_action(outcomes, picks, naming.model_ids, budget), *_model_actions(ws, naming)]
+    cpts = _chain_cpts(outcomes, picks, budget)
     if ws.completions == "powerset":
         for mi, m in enumerate(ws.models):
             atoms = naming.renamed(mi, (task.facts[b.bit_length() - 1] for b in m.relevant))
@@ -177,7 +188,12 @@ def _outcomes(ws: WorldSet, naming: _Naming) -> list[Outcome]:
     return [(m.weight, mi, ()) for mi, m in enumerate(ws.models)]
 
 
-def _init_action(outcomes: list[Outcome], picks: list[Atom], model_ids: list[str]) -> Action:
+def _most_outcomes() -> int:
+    """The most outcomes whose guards fit in MAX_GUARD_LITERALS."""
+    return int((1 + (1 + 8 * MAX_GUARD_LITERALS) ** 0.5) / 2)
+
+
+def _init_action(outcomes: list[Outcome], picks: list[Atom], model_ids: list[str], budget: Budget) -> Action:
     """`cz_init`: needs and deletes `cz_fresh`, adds `cz_ready` and, per outcome, its model and mu.
 
     Outcome k's guard is "picks 1..k-1 false, pick k true" (the last outcome: all false).
@@ -185,6 +201,8 @@ def _init_action(outcomes: list[Outcome], picks: list[Atom], model_ids: list[str
     setup: list[Atom] = [Atom(READY)]
     effects = []
     for k, (_, mi, mu) in enumerate(outcomes):
+        if not k % 256:
+            budget.check()
         guard = tuple((x, False) for x in picks[:k]) + (((picks[k], True),) if k < len(picks) else ())
         if guard:
             effects.append(Effect(guard, (Atom(MODEL, (model_ids[mi],)), *mu), ()))
@@ -213,11 +231,13 @@ def _model_actions(ws: WorldSet, naming: _Naming) -> list[Action]:
     return actions
 
 
-def _chain_cpts(outcomes: list[Outcome], picks: list[Atom]) -> list[Cpt]:
+def _chain_cpts(outcomes: list[Outcome], picks: list[Atom], budget: Budget) -> list[Cpt]:
     """The chain x_1..x_{n-1} of the categorical choice: P(x_k | not x_{k-1}) = p_k / (1 - p_1 - ... - p_{k-1})."""
     cpts = []
     rest = Fraction(1)
     for k, pick in enumerate(picks):
+        if not k % 256:
+            budget.check()
         q = outcomes[k][0] / rest
         rest -= outcomes[k][0]
         row = (_open_unit(q), ((picks[k - 1], False),) if k else ())

@@ -41,6 +41,7 @@ from concretize.errors import InputError, SettingError
 from concretize.outputs import OutputFile, PathLike, commit, prepare_file
 from concretize.planning import heuristics
 from concretize.planning.backends import Instance, Planner
+from concretize.planning.outcome import UNLIMITED, Budget, Status
 from concretize.planning.search_problem import SearchProblem, path_to
 from concretize.robust.bets import Bet
 from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate_all
@@ -393,14 +394,15 @@ def search(
     max_expansions: int | None = None,
     heuristic: str = "lmcut",
     progress: Callable[[dict], None] | None = None,
+    memory_limit: int | None = None,
 ) -> SearchOutcome:
     """Best-first branch and bound over joint states (see the module docstring).
 
     `progress` is called with `{"line": ...}` (expansions, open nodes, the incumbent and the
-    bound) at every budget check.
+    bound) at every budget check; `memory_limit` (MiB of peak resident memory) stops it as the time does.
     """
     t0 = time.perf_counter()
-    deadline = None if time_limit is None else t0 + time_limit
+    budget = Budget.within(time_limit, memory_limit)
     joint = _Joint(ws, heuristic)
     bb = _BranchAndBound(joint, joint.start(ws))
     stop: str | None = None
@@ -422,9 +424,8 @@ def search(
                     progress({"line": f"robust search: expanded {bb.expanded:,}  open {len(bb.heap):,}  "
                               f"best {float(bb.best_p):.4f} at cost {bb.best_c}  bound {float(u):.4f}  "
                               f"{time.perf_counter() - t0:.1f} s"})  # fmt: skip
-                if deadline is not None and time.perf_counter() > deadline:
-                    stop = f"time limit of {time_limit:g} s"
-                elif max_expansions is not None and bb.expanded >= max_expansions:
+                stop = budget.stop_reason()
+                if stop is None and max_expansions is not None and bb.expanded >= max_expansions:
                     stop = f"expansion limit of {max_expansions}"
                 if stop:
                     break
@@ -453,10 +454,11 @@ def plan_over_worlds(
     max_expansions: int | None = None,
     heuristic: str = "lmcut",
     progress: Callable[[dict], None] | None = None,
+    memory_limit: int | None = None,
 ) -> RobustResult:
     """The robust plan over the worlds, re-checked in every world; raises if no world can be solved."""
     check_time_limit(time_limit)
-    out = search(ws, time_limit, max_expansions, heuristic, progress)
+    out = search(ws, time_limit, max_expansions, heuristic, progress, memory_limit)
     if out.complete and out.probability == 0:
         raise InputError(
             "the problem is unsolvable: no plan reaches the goal in any candidate world "
@@ -507,10 +509,14 @@ def valued(ws: WorldSet, plan: Plan, cost: int) -> PlanValue:
     return PlanValue(plan, cost, float(probability))
 
 
-def default_plan(ws: WorldSet, planner: Planner) -> PlanValue | None:
-    """The optimal plan in M~ (docs/spec.md §5's baseline) with its success probability over the worlds."""
+def default_plan(ws: WorldSet, planner: Planner, budget: Budget = UNLIMITED) -> PlanValue | None:
+    """The optimal plan in M~ (docs/spec.md §5's baseline) with its success probability over the worlds;
+    None when there is none, or when `budget` stopped its search."""
     task = ws.task
-    found = planner.solve(Instance(task.domain, task.problem, task=task)).answer()
+    outcome = planner.solve(Instance(task.domain, task.problem, task=task), budget=budget)
+    if outcome.status in (Status.TIME, Status.MEMORY):
+        return None
+    found = outcome.answer()
     if found is None:
         return None
     probability, _ = evaluate_steps(ws, list(found.steps))

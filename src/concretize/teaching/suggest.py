@@ -153,7 +153,8 @@ class Suggestions:
     ranked: list[ProblemScore]
     candidates: list[str]
     seconds: float
-    unscored: list[str] = field(default_factory=list)  # problems the time limit left unscored, in the given order
+    unscored: list[str] = field(default_factory=list)  # problems the budget left unscored, in the given order
+    stop_reason: str | None = None  # the limit that left them ("time limit of 5 s")
 
     @property
     def complete(self) -> bool:
@@ -172,6 +173,7 @@ class Suggestions:
             "seconds": round(self.seconds, 3),
             "complete": self.complete,
             "unscored": self.unscored,
+            "stop_reason": self.stop_reason,
             "ranking": [r.to_json() for r in shown],
         }
 
@@ -186,18 +188,23 @@ def suggest(
     tie_nodes: int = DEFAULT_TIE_NODES,
     time_limit: float | None = None,
     planner: str = "builtin",
+    memory_limit: int | None = None,
 ) -> Suggestions:
     """Rank the projected `problems` (name, problem) by the expected weight a demonstration leaves.
 
-    With `time_limit` (seconds), the problems not scored when it runs out are left out of the
-    ranking and named in `unscored` (a partial ranking: `complete` is False). `planner` answers
-    the model test's C3 searches, within the same time limit.
+    With `time_limit` (seconds) or `memory_limit` (MiB of peak memory), the problems not scored when
+    it runs out are left out of the ranking and named in `unscored` (a partial ranking: `complete` is
+    False, `stop_reason` says which limit). `planner` answers the model test's C3 searches, within the
+    same budget.
     """
     start = time.perf_counter()
-    deadline = None if time_limit is None else start + time_limit
+    budget = Budget.within(time_limit, memory_limit)
+    stop: list[str] = []  # why the ranking stopped
 
     def check() -> None:
-        if deadline is not None and time.perf_counter() > deadline:
+        reason = budget.stop_reason()
+        if reason is not None:
+            stop.append(reason)
             raise _TimeUp
 
     space = ModelSpace(cs.incomplete, cs.settings.max_arity)
@@ -206,16 +213,18 @@ def suggest(
         for c in cs.candidates
     ]
     scores: list[ProblemScore] = []
-    tester = _Tester(make_planner(planner), Budget(deadline), check)
+    tester = _Tester(make_planner(planner), budget, check)
     try:
         for name, p in problems:
             check()
             scores.append(_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes, tester))
     except _TimeUp:
         pass
-    except PlannerLimit:  # an engine stopped at the deadline: the time is up; any other stop is an error
-        if deadline is None or time.perf_counter() < deadline:
+    except PlannerLimit:  # an engine stopped at the budget: the time is up; any other stop is an error
+        reason = budget.stop_reason()
+        if reason is None:
             raise
+        stop.append(reason)
     finally:
         tester.planner.close()
     unscored = [name for name, _ in problems[len(scores) :]]
@@ -230,7 +239,8 @@ def suggest(
         ),
     )
     names = [c.file or f"candidate {i + 1}" for i, c in enumerate(cs.candidates) if c.weight > 0]
-    return Suggestions([scores[i] for i in order], names, time.perf_counter() - start, unscored)
+    reason = stop[0] if unscored and stop else None
+    return Suggestions([scores[i] for i in order], names, time.perf_counter() - start, unscored, reason)
 
 
 class _TimeUp(Exception):

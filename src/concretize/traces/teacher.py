@@ -17,6 +17,7 @@ from concretize.outputs import OutputDir, PathLike, prepare_dir
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.execution import Execution, execute, plan_cost, unmet_preconditions
 from concretize.planning.grounding import Task, ground
+from concretize.planning.outcome import UNLIMITED, Budget, BudgetStop, Outcome, Status
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_problem, problem_to_pddl
 from concretize.strips.plans import Plan, format_step, plan_to_text, read_plan
@@ -127,19 +128,41 @@ def write_trace_dir(
     traces: list[Trace],
     force: bool = False,
     removed: frozenset[str] | None = None,
+    partial: dict | None = None,
 ) -> list[Path]:
     """Write the trace directory whole: `domain.pddl` and NAME.pddl / NAME.plan per trace; returns their paths.
 
-    Its `.concretize.json` records, per trace, the start facts projection dropped (dropped.py)
-    and, when given, the `removed` predicates."""
+    Its `.concretize.json` records, per trace, the start facts projection dropped (dropped.py),
+    when given the `removed` predicates, and `partial` (why a budget stopped it, the problems not made)."""
     out = prepare_dir(directory, "traces", force=force)
     files = {"domain.pddl": domain_to_pddl(domain)}
     unit = not (domain.has_action_costs and any(t.problem.metric for t in traces))
     for t in traces:
         files[f"{t.name}.pddl"] = problem_to_pddl(t.problem, domain)
         files[f"{t.name}.plan"] = plan_to_text(t.plan, t.cost, unit)
-    d = out.write(files, record({t.name: t.dropped for t in traces}, removed))
+    marker = record({t.name: t.dropped for t in traces}, removed)
+    if partial is not None:
+        marker["partial"] = partial
+    d = out.write(files, marker)
     return [d / name for name in files]
+
+
+class TracesStopped(BudgetStop):
+    """A budget stopped making the traces at problem `name`: `traces` are the ones made before it."""
+
+    def __init__(self, reason: str, name: str, incomplete: Domain, traces: list[Trace]) -> None:
+        super().__init__(reason)
+        self.name = name
+        self.incomplete = incomplete
+        self.traces = traces
+
+
+def _answer(outcome: Outcome, budget: Budget, name: str, incomplete: Domain, traces: list[Trace]):
+    """The planner's answer; TracesStopped when the budget stopped it (no answer, nothing proven)."""
+    if outcome.status in (Status.TIME, Status.MEMORY):
+        reason = budget.stop_reason() or outcome.detail or outcome.status.value
+        raise TracesStopped(reason, name, incomplete, traces)
+    return outcome.answer()
 
 
 def teacher_traces(
@@ -148,16 +171,19 @@ def teacher_traces(
     problems: list[tuple[str, Problem]],
     planner: Planner,
     working_on: Callable[[str], None] | None = None,
+    budget: Budget = UNLIMITED,
 ) -> tuple[Domain, list[Trace]]:
     """Optimal plans in M* for `problems` (name, problem), projected onto M~; `working_on` is told
-    the name of each problem before it is solved (a progress line)."""
+    the name of each problem before it is solved (a progress line). Past `budget`: TracesStopped."""
     check_removable(complete, removed, [(n, p) for n, p in problems])
     incomplete = project_domain(complete, removed)
-    traces = []
+    traces: list[Trace] = []
     for name, problem in problems:
         if working_on is not None:
             working_on(name)
-        result = planner.solve(Instance(complete, problem)).answer()
+        if (reason := budget.stop_reason()) is not None:
+            raise TracesStopped(reason, name, incomplete, traces)
+        result = _answer(planner.solve(Instance(complete, problem), budget=budget), budget, name, incomplete, traces)
         if result is None:
             raise InputError(f"problem '{name}' has no plan in the complete model", file=problem.file or name)
         projected = project_problem(problem, removed)
@@ -172,28 +198,36 @@ def demonstrated_traces(
     demonstrations: list[tuple[str, Problem, Plan]],
     planner: Planner,
     working_on: Callable[[str], None] | None = None,
+    budget: Budget = UNLIMITED,
 ) -> tuple[Domain, list[Trace]]:
     """Traces from given teacher plans (name, problem, plan), projected onto M~.
 
     Each plan must be strictly executable and optimal in M* (the paper's assumption 1):
     `planner` proves that no cheaper plan exists. Fixed demonstrations keep a run
     independent of how a planner breaks ties between optimal plans. `working_on` is told the name
-    of each before its check.
+    of each before its check. Past `budget`: TracesStopped.
     """
     check_removable(complete, removed, [(n, p) for n, p, _ in demonstrations])
     incomplete = project_domain(complete, removed)
-    traces = []
+    traces: list[Trace] = []
     for name, problem, plan in demonstrations:
         if working_on is not None:
             working_on(name)
-        check_demonstration(complete, name, problem, plan, planner)
+        try:
+            budget.check()
+            check_demonstration(complete, name, problem, plan, planner, budget)
+        except BudgetStop as stop:
+            raise TracesStopped(stop.reason, name, incomplete, traces) from None
         trace = make_trace(name, incomplete, project_problem(problem, removed), plan)
         traces.append(replace(trace, dropped=dropped_facts(complete, removed, problem, plan)))
     return incomplete, traces
 
 
-def check_demonstration(complete: Domain, name: str, problem: Problem, plan: Plan, planner: Planner) -> int:
-    """The cost of a teacher's plan in M*; an error unless it is strictly executable and optimal there."""
+def check_demonstration(
+    complete: Domain, name: str, problem: Problem, plan: Plan, planner: Planner, budget: Budget = UNLIMITED
+) -> int:
+    """The cost of a teacher's plan in M*; an error unless it is strictly executable and optimal there
+    (BudgetStop when `budget` stops the proof)."""
     task = ground(complete, problem)
     steps = [task.action(op, args) for op, args in plan.steps]
     run = execute(task, steps)
@@ -211,12 +245,19 @@ def check_demonstration(complete: Domain, name: str, problem: Problem, plan: Pla
             file=file,
         )
     cost = plan_cost(steps)
-    cheaper = planner.solve(Instance(complete, problem, task=task), bound=cost).answer()
+    cheaper = _stopped(planner.solve(Instance(complete, problem, task=task), bound=cost, budget=budget), budget)
     if cheaper is not None:
-        optimum = planner.solve(Instance(complete, problem, task=task)).answer()
+        optimum = _stopped(planner.solve(Instance(complete, problem, task=task), budget=budget), budget)
         raise InputError(
             f"the demonstration '{name}' costs {cost}, but the complete model's optimum is "
             f"{optimum.cost if optimum else cheaper.cost}: a teacher's plan must be optimal in M*",
             file=file,
         )
     return cost
+
+
+def _stopped(outcome: Outcome, budget: Budget):
+    """The planner's answer; BudgetStop when the budget stopped it."""
+    if outcome.status in (Status.TIME, Status.MEMORY):
+        raise BudgetStop(budget.stop_reason() or outcome.detail or outcome.status.value)
+    return outcome.answer()
