@@ -396,3 +396,155 @@ def test_a_third_signal_while_staging_leaves_no_temporary_file(tmp_path, monkeyp
     with pytest.raises(Interrupted):
         prepare_file(target).write("new\n")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.plan"] and target.read_text() == "old\n"
+
+
+# --- readers never take a half-replaced result as whole ------------------------------------------
+
+
+def _old_unit(tmp_path: Path) -> None:
+    for p in tmp_path.iterdir():
+        outputs._remove(p)
+    (tmp_path / "x.plan").write_text("old plan\n")
+    (tmp_path / "x.plan.json").write_text("old report\n")
+    prepare_dir(tmp_path / "cand", "learn").write({"a.txt": "old\n"})
+
+
+@pytest.mark.parametrize("first", ["x.plan", "x.plan.json", "cand/a.txt"])
+def test_a_reader_after_a_unit_killed_at_any_step_reads_it_old_or_new(tmp_path, first):
+    """Between a kill among a unit's renames and the next write, a reader saw a new plan beside an old
+    report (or candidates): the reader now finishes the unit first (no run holds it)."""
+    from concretize.strips.pddl_io import read_input
+
+    seen = set()
+    for step in itertools.count(1):
+        _old_unit(tmp_path)
+        status = _kill_unit_at(step, tmp_path)
+        read = {first: read_input(tmp_path / first).split()[0]}
+        for name in ("x.plan", "x.plan.json", "cand/a.txt"):
+            read.setdefault(name, read_input(tmp_path / name).split()[0])
+        state = tuple(read[n].decode() for n in ("x.plan", "x.plan.json", "cand/a.txt"))
+        assert state in (("old",) * 3, ("new",) * 3), (step, state)
+        assert not [p for p in tmp_path.iterdir() if p.name.endswith(".unit")]
+        seen.add(state[0])
+        if os.WIFEXITED(status):
+            break
+    assert seen == {"old", "new"}
+
+
+def test_a_reader_of_a_unit_part_that_cannot_be_finished_refuses_it(tmp_path):
+    """Killed among the renames, in a directory the reader may not write: refused, not read as whole."""
+    from concretize.errors import InputError
+    from concretize.strips.pddl_io import read_input
+
+    for step in itertools.count(1):
+        _old_unit(tmp_path)
+        _kill_unit_at(step, tmp_path)
+        if (tmp_path / "x.plan").read_text() != (tmp_path / "x.plan.json").read_text().replace("report", "plan"):
+            break  # a half-renamed unit
+    os.chmod(tmp_path, 0o555)
+    try:
+        if os.access(tmp_path, os.W_OK):
+            pytest.skip("running as root: a read-only directory is writable")
+        with pytest.raises(InputError, match="whose replacement was stopped half-way") as err:
+            read_input(tmp_path / "x.plan")
+        assert "the next concretize run that writes it finishes it" in str(err.value.message)
+    finally:
+        os.chmod(tmp_path, 0o755)
+
+
+def _kill_inside_at(step: int, out: Path) -> int:
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            warnings.simplefilter("ignore")
+            os.environ[KILL_AT] = str(step)
+            outputs._step_counter = itertools.count(1)
+            prepare_dir(out, "learn", force=True).write({"a.txt": "new\n", "b.txt": "new\n"})
+            code = 0
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    return status
+
+
+def test_a_reader_of_a_mount_point_killed_midway_reads_it_old_or_new(tmp_path, monkeypatch):
+    """A mount-point directory killed among its file-by-file renames held old and new files, marked
+    incomplete, and readers used the mix: a reader now finishes it from the staging directory inside."""
+    from concretize.strips.pddl_io import read_input
+
+    out = tmp_path / "out"
+    monkeypatch.setattr(outputs, "_is_mount_point", lambda p: p == out.resolve())
+    seen = set()
+    for step in itertools.count(1):
+        outputs._remove(out)
+        out.mkdir()  # a mount point is there before any write
+        with pytest.warns(OutputWarning):
+            prepare_dir(out, "learn").write({"a.txt": "old\n", "b.txt": "old\n"})
+        status = _kill_inside_at(step, out)
+        state = (read_input(out / "b.txt").decode(), read_input(out / "a.txt").decode())
+        assert state in (("old\n",) * 2, ("new\n",) * 2), (step, state)
+        assert not outputs.incomplete(out)
+        seen.add(state[0])
+        if os.WIFEXITED(status):
+            break
+    assert seen == {"old\n", "new\n"} and step > 4
+
+
+def test_a_mount_point_killed_midway_without_its_staging_is_refused_by_readers(tmp_path, monkeypatch, cand):
+    from concretize.errors import InputError
+    from concretize.strips.pddl_io import read_input
+
+    out = tmp_path / "out"
+    monkeypatch.setattr(outputs, "_is_mount_point", lambda p: p == out.resolve())
+    for step in itertools.count(1):
+        outputs._remove(out)
+        out.mkdir()  # a mount point is there before any write
+        with pytest.warns(OutputWarning):
+            prepare_dir(out, "learn").write({"a.txt": "old\n", "b.txt": "old\n"})
+        _kill_inside_at(step, out)
+        if outputs.incomplete(out) and (out / "a.txt").read_text() == "new\n":
+            break  # one file renamed, the other not yet
+    for staging in out.glob(".out.tmp-*"):
+        outputs._remove(staging)
+    with pytest.raises(InputError, match="was stopped half-way: it holds old and new files"):
+        read_input(out / "b.txt")
+    with pytest.raises(InputError, match="was stopped half-way"):
+        read_candidates(out)
+    with pytest.warns(OutputWarning):
+        prepare_dir(out, "learn", force=True).write({"a.txt": "again\n"})  # the next write replaces it whole
+    assert read_input(out / "a.txt") == b"again\n" and not (out / "b.txt").exists()
+
+
+@pytest.mark.parametrize("kind", ["file", "directory"])
+def test_an_output_stays_locked_at_every_step_across_its_swap(tmp_path, monkeypatch, kind):
+    """The identity lock followed the old inode: once the new result was swapped in, a second writer
+    reaching NAME by another name (a bind mount) found it unlocked. The new result is locked before."""
+    import fcntl
+
+    out = tmp_path / "out"
+    if kind == "file":
+        prepare_file(out).write("old\n")
+    else:
+        prepare_dir(out, "learn").write({"a.txt": "old\n"})
+    probes = []
+
+    def probe():
+        fd = os.open(out, os.O_RDONLY)
+        try:
+            with pytest.raises(BlockingIOError):
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            probes.append(os.fstat(fd).st_ino)
+        finally:
+            os.close(fd)
+
+    monkeypatch.setattr(outputs, "_step", probe)
+    if kind == "file":
+        prepare_file(out).write("new\n")
+    else:
+        prepare_dir(out, "learn", force=True).write({"a.txt": "new\n"})
+    assert len(set(probes)) == 2  # probed before and after the swap, both locked
+    monkeypatch.undo()
+    fd = os.open(out, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # released with the output
+    os.close(fd)

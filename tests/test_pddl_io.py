@@ -175,3 +175,39 @@ def test_objects_typed_one_by_one_read_as_the_same_grouped_list():
     assert [(o.name, o.types) for o in read[0].objects] == [
         ("o1", ("a",)), ("o2", ("b",)), ("o3", ("a",)), ("o4", ("c",)), ("o5", ("b",)), ("o6", ("t",))
     ]
+
+
+CHAIN = (
+    "(define (domain chain) (:requirements :strips :typing :action-costs) (:types room)\n"
+    " (:predicates (at ?r - room) (connected ?a ?b - room))\n"
+    " (:functions (total-cost) - number)\n"
+    " (:action move :parameters (?from ?to - room) :precondition (and (at ?from) (connected ?from ?to))\n"
+    "  :effect (and (at ?to) (not (at ?from)) (increase (total-cost) 1))))\n"
+)
+
+
+def _chain_problem(init: str) -> str:
+    return f"(define (problem c) (:domain chain) (:objects r0 r1 - room)\n (:init {init})\n (:goal (at r1))\n" \
+           " (:metric minimize (total-cost)))\n"  # fmt: skip
+
+
+def test_repeated_start_facts_are_read_once_and_errors_keep_their_lines():
+    """200,000 repeats of one start fact took `check` 24 s in the grammar's parser: repeats of an element of
+    (:init ...) are blanked before it (a start state is a set), so the problem is the one without them."""
+    from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
+
+    domain = parse_domain_text(CHAIN, "d.pddl")
+    once = parse_problem_text(_chain_problem("(at r0) (connected r0 r1) (= (total-cost) 0)"), domain, "p.pddl")
+    many = _chain_problem("(at r0) " + "(at r0) ( at  r0 )\n" * 1000 + "(connected r0 r1) (= (total-cost) 0)"
+                          " (= (total-cost) 0)")  # fmt: skip
+    assert replace(parse_problem_text(many, domain, "p.pddl"), file=None) == replace(once, file=None)
+    bad = _chain_problem("(at r0) " + "(at r0)\n" * 1000 + "(at r9)")
+    with pytest.raises(InputError) as err:
+        parse_problem_text(bad, domain, "p.pddl")
+    assert err.value.line == 1002 and "r9" in err.value.message
+    two = _chain_problem("(at r0) (connected r0 r1) (= (total-cost) 0) (= (total-cost) 0) (= (total-cost) 1)")
+    with pytest.raises(InputError, match="given two values, 0 and 1"):
+        parse_problem_text(two, domain, "p.pddl")
+    unclosed = "(define (problem c) (:domain chain) (:objects r0 r1 - room) (:init (at r0) (at r0)"
+    with pytest.raises(InputError):
+        parse_problem_text(unclosed, domain, "p.pddl")

@@ -51,12 +51,13 @@ import shutil
 import signal
 import stat
 import sys
+import time
 import warnings
 from collections.abc import Iterable, Mapping
 from functools import cache
 from pathlib import Path
 
-from concretize.errors import OutputError, OutputWarning
+from concretize.errors import InputError, OutputError, OutputWarning
 from concretize.version import __version__
 
 MARKER = ".concretize.json"
@@ -64,6 +65,7 @@ MIN_FREE_BYTES = 1 << 20  # an output's file system needs at least this much spa
 KILL_AT = "CONCRETIZE_TEST_KILL_AT"
 PSEUDO = (Path("/dev"), Path("/proc"), Path("/sys"))  # where a new output file is never created
 BUSY = (errno.EBUSY, errno.EXDEV)  # what rename(2) says of a mount point
+BUSY_WAITS = 40  # 50 ms waits for a live run committing a unit that a reader or writer needs
 
 Data = str | bytes
 PathLike = str | os.PathLike
@@ -116,6 +118,7 @@ class _Output:
         kill_at()  # a bad value is an error now, not after the work
         self._lock: tuple[int, Path] | None = None
         self._identity: int | None = None  # the fd of NAME itself, flocked
+        self._swapped_in: list[int] = []  # the fds of the new results, flocked before they are renamed to NAME
         self.staged: Path | None = None
         self.ready = False  # staged (or, for a device or a mount point, its data held) and not yet in place
         self.deferred = False
@@ -132,7 +135,10 @@ class _Output:
         _held.add(self)
         try:
             self._identity = _lock_identity(self.path, self.shown)
-            _recover(self.path)
+            _finish_unit(self.path, self.shown, own=self.path)
+            if directory and self.path.is_dir():
+                with contextlib.suppress(OSError):
+                    _finish_inside(self.path)  # else replaced whole below: every file, old or new, is ours
             _remove_leftovers(self.path)
             self.inside = _is_mount_point(self.path)
         except BaseException:
@@ -162,6 +168,8 @@ class _Output:
         if self._identity is not None:
             fd, self._identity = self._identity, None
             os.close(fd)
+        while self._swapped_in:
+            os.close(self._swapped_in.pop())
         if self._lock is not None:
             lock, self._lock = self._lock, None
             _unlock(*lock)
@@ -171,6 +179,20 @@ class _Output:
         """Make `write` only stage the result: `commit(..., deferred=True)` puts it in place with others."""
         self.deferred = True
         return self
+
+    def _lock_new(self, new: Path) -> None:
+        """Flock the new result before it is renamed to NAME, so that NAME's identity stays locked across
+        the swap (a second writer reaching it by another name finds it locked until this output is released)."""
+        try:
+            fd = os.open(new, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+        except OSError:
+            return
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            return
+        self._swapped_in.append(fd)
 
     def _temp(self) -> Path:
         return self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}-{next(_temp_counter)}")
@@ -239,6 +261,7 @@ class OutputFile(_Output):
                 f.write(self._data)
             return
         if self.staged is not None:
+            self._lock_new(self.staged)
             try:
                 os.replace(self.staged, self.path)
                 self.staged = None
@@ -350,6 +373,7 @@ class OutputDir(_Output):
         if self.inside:
             self._install_inside(staging)
             return
+        self._lock_new(staging)
         try:
             old = _swap_in(staging, self.path)
         except OSError as exc:
@@ -462,15 +486,60 @@ def commit(*outputs: _Output, deferred: bool = False) -> None:
             o.release()
 
 
-def _recover(path: Path) -> None:
-    """Finish the unit a killed run left half-renamed (its journal beside `path`): roll it forward."""
-    journal = path.with_name(f".{path.name}.unit")
+def _journal(path: Path) -> Path:
+    return path.with_name(f".{path.name}.unit")
+
+
+def _unit_entries(journal: Path) -> list:
+    """The parts a journal names (FileNotFoundError when there is none; [] when it was torn before any rename)."""
     try:
         entries = json.loads(journal.read_text(encoding="utf-8"))["unit"]
     except FileNotFoundError:
-        return
+        raise
     except (OSError, ValueError, KeyError, TypeError):
-        entries = []  # torn before any rename: nothing to finish
+        return []
+    return entries if isinstance(entries, list) else []
+
+
+def _finish_unit(path: Path, shown: str, own: Path | None = None) -> None:
+    """Finish the unit a killed run left half-renamed beside `path`, holding the lock of every part (`own`,
+    if given, is locked already). A live run that holds a part is committing the unit: waited for a little
+    (its renames take milliseconds), then `_Busy`."""
+    journal = _journal(path)
+    try:
+        entries = _unit_entries(journal)
+    except FileNotFoundError:
+        return
+    parts = {path}
+    for entry in entries:
+        with contextlib.suppress(KeyError, TypeError, ValueError):
+            parts.add(Path(entry["target"]))
+    locks: list[tuple[int, Path]] = []
+    try:
+        for part in sorted(parts - {own}):
+            for attempt in itertools.count():
+                try:
+                    locks.append(_lock(part, shown if part == path else os.fspath(part)))
+                    break
+                except _Busy:
+                    if not os.path.lexists(journal):
+                        return  # the live run finished the unit
+                    if attempt >= BUSY_WAITS:
+                        raise
+                    time.sleep(0.05)
+        _recover(path)
+    finally:
+        for lock in locks:
+            _unlock(*lock)
+
+
+def _recover(path: Path) -> None:
+    """Finish the unit a killed run left half-renamed (its journal beside `path`): roll it forward."""
+    journal = _journal(path)
+    try:
+        entries = _unit_entries(journal)
+    except FileNotFoundError:
+        return
     for entry in entries if isinstance(entries, list) else []:
         with contextlib.suppress(OSError, KeyError, TypeError, ValueError):
             staged, target = Path(entry["staged"]), Path(entry["target"])
@@ -487,6 +556,107 @@ def _recover(path: Path) -> None:
             if other != journal:
                 _remove(other)
     _remove(journal)
+
+
+def _finish_inside(path: Path) -> bool:
+    """Finish a write inside a mount point that a kill stopped half-way (its marker says `incomplete`), from
+    the staging directory inside it; the caller holds the lock. True when the directory is whole (now or
+    already), False when it holds old and new files and its staging directory is gone."""
+    marker = read_marker(path)
+    if marker.get("incomplete") is not True:
+        return True
+    new = {k: v for k, v in marker.items() if k not in ("incomplete", "replacing")}
+    digests = new.get("sha256")
+    if not isinstance(digests, dict):
+        return False
+    for staging in sorted(path.glob(f".{path.name}.tmp-*")):
+        if not staging.is_dir() or read_marker(staging) != new:
+            continue
+        for name, digest in digests.items():
+            source, target = staging / name, path / name
+            if source.is_file() and sha256(source.read_bytes()) == digest:
+                os.rename(source, target)
+                _step()
+            elif not (target.is_file() and sha256(target.read_bytes()) == digest):
+                return False
+        for name in marker.get("replacing", {}):
+            if name not in digests and isinstance(name, str) and name == Path(name).name:
+                _remove(path / name)
+        os.rename(staging / MARKER, path / MARKER)
+        _step()
+        _remove(staging)
+        _fsync_dir(path)
+        return True
+    return False
+
+
+_settled: dict[Path, tuple] = {}  # directories found whole, by their marker's identity (a marker is not reparsed)
+
+
+def settle_input(source: PathLike) -> None:
+    """Make sure the input `source` (a file, or a directory) is not part of a write that was stopped
+    half-way: a unit of several files whose journal lies beside it or beside its directory, or a directory
+    written inside a mount point and marked `incomplete`. Such a write is finished when no run holds it
+    (as the next writer would); else an InputError says why it cannot be read as it is."""
+    shown = os.fspath(source)
+    try:
+        path = Path(os.path.realpath(source))
+    except (OSError, ValueError):
+        return
+    for target in (path, path.parent):
+        if not os.path.lexists(_journal(target)):
+            continue
+        try:
+            _finish_unit(target, shown)
+        except _Busy:
+            raise InputError(
+                f"is being replaced by another concretize run, with the other files of its result, and that "
+                f"run did not finish within {BUSY_WAITS * 0.05:g} s; read it when that run ends",
+                file=shown,
+            ) from None
+        except (OutputError, OSError) as exc:
+            why = exc.message if isinstance(exc, OutputError) else (exc.strerror or str(exc))
+            raise InputError(
+                f"is part of a result of several files whose replacement was stopped half-way "
+                f"(journal {_journal(target)}), and it cannot be finished here ({why}): the next concretize run "
+                "that writes it finishes it",
+                file=shown,
+            ) from None
+    for directory in (path, path.parent):
+        _settle_inside(directory, shown)
+
+
+def _settle_inside(directory: Path, shown: str) -> None:
+    try:
+        st = os.stat(directory / MARKER)
+    except OSError:
+        return
+    key = (st.st_dev, st.st_ino, st.st_mtime_ns, st.st_size)
+    if _settled.get(directory) == key or not incomplete(directory):
+        _settled[directory] = key
+        return
+    lock = None
+    try:
+        lock = _lock(directory, shown)
+        whole = _finish_inside(directory)
+    except _Busy:
+        raise InputError(
+            f"lies in {directory}, which another concretize run is replacing file by file (a mount point); "
+            "read it when that run ends",
+            file=shown,
+        ) from None
+    except (OutputError, OSError):
+        whole = False
+    finally:
+        if lock is not None:
+            _unlock(*lock)
+    if not whole:
+        raise InputError(
+            f"lies in {directory}, a result whose replacement file by file (a mount point) was stopped half-way: "
+            f"it holds old and new files (its {MARKER} says incomplete), and it cannot be finished here; "
+            "write it again (the same command with --force)",
+            file=shown,
+        )
 
 
 def read_marker(directory: PathLike) -> dict:
@@ -676,7 +846,7 @@ def _lock(path: Path, shown: str) -> tuple[int, Path]:
             os.close(fd)
             if holder == str(os.getpid()):
                 raise OutputError("is named twice as an output of this command", file=shown) from None
-            raise OutputError(
+            raise _Busy(
                 f"another concretize run (pid {holder}) is writing it; wait for that run or choose another path",
                 file=shown,
             ) from None
@@ -693,8 +863,28 @@ def _lock(path: Path, shown: str) -> tuple[int, Path]:
     return fd, lock
 
 
+class _Busy(OutputError):
+    """Another live run holds the lock of an output."""
+
+
 def _lock_identity(path: Path, shown: str) -> int | None:
-    """Flock NAME itself when it exists: the lock of its (device, inode), whatever name reaches it."""
+    """Flock NAME itself when it exists: the lock of its (device, inode), whatever name reaches it.
+
+    The lock is taken again when NAME was swapped for another file between the open and the flock,
+    so that it is always the lock of what NAME is (a writer locks its new result before it swaps it in)."""
+    for _ in range(100):
+        fd = _lock_identity_once(path, shown)
+        if fd is None:
+            return None
+        with contextlib.suppress(OSError):
+            now, held = os.stat(path), os.fstat(fd)
+            if (now.st_dev, now.st_ino) == (held.st_dev, held.st_ino):
+                return fd
+        os.close(fd)
+    return None
+
+
+def _lock_identity_once(path: Path, shown: str) -> int | None:
     try:
         st = os.stat(path)
     except OSError:

@@ -34,7 +34,7 @@ from concretize.learning.modelspace import CandidateModel
 from concretize.learning.noise import Finding
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats, Iteration, LearnStats
-from concretize.outputs import OutputDir, PathLike, prepare_dir, sha256
+from concretize.outputs import OutputDir, PathLike, prepare_dir, settle_input, sha256
 from concretize.strips.model import Atom, Domain, Part, PredicateDef
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain_text, read_input
 from concretize.version import __version__
@@ -321,6 +321,7 @@ def read_candidates(directory: str | Path) -> CandidateSet:
     d = Path(directory)
     if not d.is_dir():
         raise InputError("not a candidate directory", file=str(d))
+    settle_input(d)  # not half of a result whose write was stopped (before its files are listed)
     m = _Manifest(d)
     if not m.path.exists():
         raise InputError("no manifest.json: not a candidate directory written by `concretize learn`", file=str(d))

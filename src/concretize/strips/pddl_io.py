@@ -29,6 +29,7 @@ from lark import Lark, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from concretize.errors import InputError, UnsupportedFeatureError, line_of, warn_input
+from concretize.outputs import settle_input
 from concretize.strips import validation
 from concretize.strips.model import (
     OBJECT,
@@ -92,11 +93,13 @@ def read_input(source: str | Path, expected: str = "a PDDL file") -> bytes:
     """The bytes of an input: a regular file, or a pipe that a process writes to (`<(...)`).
 
     Refused up front, without blocking: a device (/dev/zero, a terminal), a socket, a named
-    pipe that no process writes to, and a file larger than MAX_INPUT_BYTES."""
+    pipe that no process writes to, and a file larger than MAX_INPUT_BYTES. Part of a result whose write
+    was stopped half-way is finished first, or refused (outputs.settle_input)."""
     path = Path(source)
     shown = str(path)
     if "\0" in shown:
         raise InputError(f"the path {shown!r} holds a NUL character, which no file name can")
+    settle_input(path)  # not half of a result whose write was stopped
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
@@ -507,9 +510,52 @@ def _group_objects(tree: Tree) -> None:
             node.children = [x for kind, members in groups.items() for x in (*members, *seps[kind])] + names
 
 
+_PAREN = re.compile(r"[()]")
+_TOKEN = re.compile(r"[()]|[^\s()]+")
+_INIT = re.compile(r"\(\s*:init(?![^\s()])")
+
+
+def _drop_repeated_init(text: str) -> str:
+    """The problem text with every repeat of an element of its (:init ...) blanked, lines kept.
+
+    A start state is a set, so a repeated fact (or a function value given again alike) says
+    nothing new; the grammar's pure-Python parser costs about 0.1 ms per element, and 200,000
+    repeats took `check` 24 s. Unbalanced text is left as it is (the parser reports it)."""
+    start = _INIT.search(text)
+    if start is None:
+        return text
+    seen: set[tuple[str, ...]] = set()
+    repeats: list[tuple[int, int]] = []
+    depth, opened = 0, -1
+    for m in _PAREN.finditer(text, start.end()):
+        if m.group() == "(":
+            if depth == 0:
+                opened = m.start()
+            depth += 1
+            continue
+        if depth == 0:
+            break  # the end of (:init ...)
+        depth -= 1
+        if depth == 0:
+            key = tuple(_TOKEN.findall(text, opened, m.end()))
+            if key in seen:
+                repeats.append((opened, m.end()))
+            else:
+                seen.add(key)
+    else:
+        return text
+    if not repeats:
+        return text
+    parts, at = [], 0
+    for a, b in repeats:
+        parts += [text[at:a], re.sub(r"[^\n]", " ", text[a:b])]
+        at = b
+    return "".join(parts) + text[at:]
+
+
 def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Problem:
     """Parse a problem given as text and validate it against `domain`."""
-    text = _strip_comments(raw)
+    text = _drop_repeated_init(_strip_comments(raw))
     if not text.strip():
         raise InputError("empty file, expected a PDDL problem", file=file)
     with _nesting_guard(file):

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from concretize.errors import InputError
-from concretize.outputs import OutputDir, PathLike, prepare_dir
+from concretize.outputs import OutputDir, PathLike, prepare_dir, settle_input
 from concretize.planning.backends import Instance, Planner
 from concretize.planning.execution import Execution, execute, plan_cost, unmet_preconditions
 from concretize.planning.grounding import Task, ground
@@ -90,6 +90,7 @@ def load_trace_dir(directory: str | Path, domain: Domain | None = None) -> tuple
         raise InputError("no such trace directory", file=str(d))
     if not d.is_dir():
         raise InputError("not a directory; expected a trace directory (domain.pddl, NAME.pddl, NAME.plan)", file=str(d))
+    settle_input(d)  # not half of a result whose write was stopped (before its files are listed)
     try:
         entries = [p for p in d.iterdir() if not p.name.startswith(".")]
     except OSError as exc:
