@@ -459,7 +459,76 @@ def scenarios() -> list[Scenario]:
         add(Scenario(f"kill-learn-step-{step}", f"CONCRETIZE_TEST_KILL_AT={step} "
                      f"{DIR_OUT['learn'].replace('OUT', 'out')}; {DIR_OUT['learn'].replace('OUT', 'out')} --force",
                      "ok", _readable_candidates("out")))  # fmt: skip
+    # readers between a kill and the next write: a unit (plan and report, run's candidates and plan) or a
+    # mount-point directory killed midway is finished by the reader, or refused; never read as whole
+    old_pair = "{c} plan --candidates {b}/cand --problem {b}/traces/train2.pddl --out x.plan >/dev/null"
+    reader = "{c} check {b}/traces/domain.pddl {b}/traces/paper.pddl --plan x.plan"
+    for step in range(1, 9):
+        add(Scenario(f"read-killed-plan-step-{step}", f"{old_pair} && (CONCRETIZE_TEST_KILL_AT={step} "
+                     f"{FILE_OUT['plan'].replace('OUT', 'x.plan')}; true) 2>/dev/null; {reader}", "any",
+                     _all(_pair_agrees("x.plan"), _no_journal)))  # fmt: skip
+    run_unit = ("{c} run --traces {b}/traces --problem {b}/traces/paper.pddl --max-changes 2 --out x.plan "
+                "--candidates-out out --force")
+    for step in range(1, 13):
+        add(Scenario(f"read-killed-run-step-{step}", f"{DIR_OUT['learn'].replace('OUT', 'out')} >/dev/null && "
+                     f"{old_pair} && CONCRETIZE_TEST_KILL_AT={step} {run_unit}; "
+                     "{c} plan --candidates out --problem {b}/traces/paper.pddl --out y.plan", "any",
+                     _all(_candidates_read("out"), _pair_agrees("x.plan"), _no_journal)))  # fmt: skip
+    old_m = "{c} learn --traces {b}/traces --max-changes 2 --out m >/dev/null 2>&1"
+    new_m = "{c} learn --traces {b}/traces --init-facts 1 --out m --force"
+    for step in range(1, 13):
+        add(Scenario(f"read-killed-mount-step-{step}", f"mkdir m && mount -t tmpfs tmpfs m && {old_m} && "
+                     f"CONCRETIZE_TEST_KILL_AT={step} {new_m}; "
+                     "{c} plan --candidates m --problem {b}/traces/paper.pddl --out y.plan" + _seen("m"), "any",
+                     _all(_candidates_read("seen/m"), _not_incomplete("seen/m")), namespace=True))  # fmt: skip
+    # two writers of one directory through a bind mount (its identity lock): the second is refused
+    first = "{ci} learn --traces {b}/rovers --method bf --out FIRST --force"
+    for a, b in (("src", "b"), ("b", "src")):
+        add(Scenario(f"lock-bind-two-writers-{a}-first", "mkdir src b && " + DIR_OUT["learn"].replace("OUT", "src") +
+                     " >/dev/null && mount --bind src b && (" + first.replace("FIRST", a) + " > o.txt 2>&1 & pid=$!; "
+                     f"i=0; while [ ! -e .{a}.lock ] && [ $i -lt 600 ]; do sleep 0.05; i=$((i+1)); done; sleep 0.5; "
+                     + DIR_OUT["learn"].replace("OUT", b) + " --force; rc=$?; kill -INT $pid; wait $pid; exit $rc)",
+                     "error", namespace=True, timeout=150))  # fmt: skip
     return out
+
+
+def _pair_agrees(plan: str) -> Callable:
+    """After a reader (no writer ran since the kill): the plan and its report are one result. Hidden
+    temporary siblings may stay until the next run that writes them (README, Guarantees)."""
+
+    def check(w: Path, run) -> str | None:
+        p, r = w / plan, w / (plan + ".json")
+        steps = [line for line in p.read_text().splitlines() if line.startswith("(")]
+        return None if json.loads(r.read_text())["plan"] == steps else f"{plan} and its report disagree"
+
+    return check
+
+
+def _candidates_read(path: str) -> Callable:
+    def check(w: Path, run) -> str | None:
+        from concretize.learning.candidates import read_candidates
+
+        try:
+            read_candidates(w / path)
+        except Exception as exc:
+            return f"{path} is not a readable candidate directory after a reader: {exc}"
+        return None
+
+    return check
+
+
+def _no_journal(w: Path, run) -> str | None:
+    left = [str(p.relative_to(w)) for p in w.rglob("*.unit")]
+    return f"a unit's journal is left after a reader: {left}" if left else None
+
+
+def _not_incomplete(path: str) -> Callable:
+    def check(w: Path, run) -> str | None:
+        from concretize.outputs import incomplete
+
+        return f"{path} is still marked incomplete after a reader" if incomplete(w / path) else None
+
+    return check
 
 
 def _seen(paths: str) -> str:

@@ -483,6 +483,111 @@ def budget_scenarios(work: Path, pk: Path) -> list[tuple[str, Callable[[], str]]
     for count in (10, 1000, 100000):
         for limit in (0.5, 2.0):
             out.append((f"budget/suggest/generate-{count}-limit-{limit}", suggest(f"g{count}", count, limit)))
+    out += more_budget_scenarios(work, pk)
+    return out
+
+
+def more_budget_scenarios(work: Path, pk: Path) -> list[tuple[str, Callable[[], str]]]:
+    """Every long command's --time-limit and --memory-limit (traces and compile had neither, plan and suggest
+    no memory limit): a stop within the limit plus GRACE, exit 3, the partial result marked or nothing written."""
+    out = []
+    problem = pk / "projected" / "demo.pddl"
+    d = work / "more-budgets"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "chain.pddl").write_text(CHAIN_DOMAIN.replace("(visited ?r - room))", "(visited ?r - room) (open ?r - room))")
+                                  .replace("(connected ?from ?to))", "(connected ?from ?to) (open ?to))"))
+    for n in (3, 4, 600):
+        text = chain_problem(n).replace("(:init ", "(:init " + " ".join(f"(open r{i})" for i in range(n)) + " ")
+        (d / f"c{n}.pddl").write_text(text)
+
+    def traces(name: str, problems: list[int], limit: list[str], made: int) -> Callable[[], str]:
+        def scenario() -> str:
+            t = d / f"t-{name}"
+            budget = float(limit[1]) if limit[0] == "--time-limit" else None
+            r = run(["traces", "--domain", str(d / "chain.pddl"), "--remove", "open",
+                     *(str(d / f"c{n}.pddl") for n in problems), "--out", str(t), *limit], timer=90)  # fmt: skip
+
+            def right(r: Run) -> bool:
+                if r.code != 3 or not r.out.startswith("partial: traces stopped at its "):
+                    return False
+                if made == 0:
+                    return not t.exists()
+                marker = json.loads((t / ".concretize.json").read_text())
+                listed = sorted(p.name for p in t.iterdir() if not p.name.startswith("."))
+                return marker.get("partial", {}).get("not_made") == [f"c{n}" for n in problems[made:]] and \
+                    len(listed) == 1 + 2 * made  # fmt: skip
+
+            return judge(r, False, right, budget=None if budget is None else budget + 1.0)
+
+        return scenario
+
+    for limit, problems, made in ((["--time-limit", "0.5"], [3, 600], 1), (["--time-limit", "1"], [3, 4, 600], 2),
+                                  (["--time-limit", "0.5"], [600], 0), (["--memory-limit", "1"], [3, 600], 0)):
+        name = f"{limit[0][2:]}-{limit[1]}-{'-'.join(map(str, problems))}"
+        out.append((f"budget/traces/{name}", traces(name, problems, limit, made)))
+
+    def partial_plan(name: str, options: list[str], budget: float | None) -> Callable[[], str]:
+        def scenario() -> str:
+            plan = d / f"{name}.plan"
+            r = run(["plan", "--candidates", str(pk / "cand"), "--problem", str(problem), "--out", str(plan),
+                     *options], timer=90)  # fmt: skip
+
+            def right(r: Run) -> bool:
+                if r.code == 0:
+                    return json.loads((d / f"{name}.plan.json").read_text())["complete"] is True
+                report = json.loads((d / f"{name}.plan.json").read_text())
+                return r.code == 3 and report["complete"] is False and "limit" in report["stop_reason"]
+
+            return judge(r, False, right, budget=budget)
+
+        return scenario
+
+    for options, budget in ((["--memory-limit", "1"], None), (["--memory-limit", "1", "--samples", "150000",
+                            "--max-worlds", "1"], None), (["--time-limit", "0.5", "--samples", "150000",
+                            "--max-worlds", "1"], 0.5 + 3.0)):  # fmt: skip
+        out.append((f"budget/plan/{' '.join(options)}", partial_plan(f"p{len(out)}", options, budget)))
+
+    def compile_(name: str, options: list[str], budget: float | None) -> Callable[[], str]:
+        def scenario() -> str:
+            c = d / name
+            r = run(["compile", "--candidates", str(pk / "cand"), "--problem", str(problem), "--threshold", "0.5",
+                     "--out", str(c), *options], timer=90)  # fmt: skip
+            stopped = r.code == 3 and r.out.startswith("partial: compile stopped at its ") and not c.exists()
+            done = r.code == 0 and (c / "problem.pddl").exists()  # within the limit: the whole compilation
+            return judge(r, False, lambda r: stopped or done, budget=budget)
+
+        return scenario
+
+    for options, budget in ((["--memory-limit", "1"], None), (["--time-limit", "0.5", "--samples", "150000",
+                            "--max-worlds", "1"], 0.5 + 1.0), (["--time-limit", "1", "--max-worlds", "4096",
+                            "--init-completions", "powerset"], None)):  # fmt: skip
+        out.append((f"budget/compile/{' '.join(options)}", compile_(f"c{len(out)}", options, budget)))
+
+    def suggest(name: str, argv: list[str]) -> Callable[[], str]:
+        def scenario() -> str:
+            r = run(["suggest", "--candidates", str(pk / "cand"), *argv], timer=90)
+            return judge(r, False, lambda r: r.code == 3 and "partial: the " in r.out)
+
+        return scenario
+
+    for name, argv in (("rank-memory-1", ["--problems", str(problem), "--memory-limit", "1"]),
+                       ("generate-memory-1", ["--generate", "packing", "--count", "1000", "--memory-limit", "1"]),
+                       ("settle-memory-1", ["--problems", str(problem), "--settle", str(problem), "--memory-limit",
+                                            "1"]),
+                       ("settle-time-tiny", ["--problems", str(problem), "--settle", str(problem), "--time-limit",
+                                             "0.001"])):  # fmt: skip
+        out.append((f"budget/suggest/{name}", suggest(name, argv)))
+
+    def solve(n: int, limit: list[str]) -> Callable[[], str]:
+        def scenario() -> str:
+            r = run(["solve", str(d / "chain.pddl"), str(d / f"c{n}.pddl"), *limit], timer=90)
+            budget = float(limit[1]) + 1.0 if limit[0] == "--time-limit" else None
+            return judge(r, False, lambda r: r.code == 3 and r.out.startswith("partial: "), budget=budget)
+
+        return scenario
+
+    out.append(("budget/solve/chain-600-time-0.5", solve(600, ["--time-limit", "0.5"])))
+    out.append(("budget/solve/chain-600-memory-1", solve(600, ["--memory-limit", "1"])))
     return out
 
 
@@ -512,6 +617,9 @@ def size_scenarios(work: Path) -> list[tuple[str, Callable[[], str]]]:
     for k in (10**4, 5 * 10**4):
         out.append((f"size/check-{k}-duplicate-start-facts", check(f"d{k}", chain_problem(20, duplicates=k),
                                                                    k / 2000)))  # fmt: skip
+    for k in (2 * 10**5, 10**6):  # repeats are read once: seconds of CPU, not ~0.1 ms each in the grammar
+        out.append((f"size/check-{k}-duplicate-start-facts-in-3-s", check(f"d{k}", chain_problem(20, duplicates=k),
+                                                                          3.0)))  # fmt: skip
 
     def solve(n: int) -> Callable[[], str]:
         def scenario() -> str:

@@ -322,9 +322,32 @@ def test_suggest_settle_honours_its_budget(tmp_path, capsys, packing):
     assert out["complete"] is False and out["stop_reason"] == "memory limit of 1 MiB"
 
 
-@pytest.mark.parametrize("command", ["traces", "compile", "plan", "suggest", "solve", "learn", "run"])
+@pytest.mark.parametrize("command", ["traces", "compile", "plan", "suggest", "solve", "learn", "run", "evaluate"])
 def test_every_long_command_has_both_limits(command, capsys):
     with pytest.raises(SystemExit):
         main([command, "--help"])
     text = capsys.readouterr().out
     assert "--time-limit" in text and "--memory-limit" in text
+
+
+@pytest.mark.parametrize("limit", [["--time-limit", str(LIMIT)], ["--memory-limit", "1", "--json"]])
+def test_evaluate_stops_its_search_for_the_optimum_at_its_budget(tmp_path, capsys, limit):
+    """evaluate searched M*'s optimum without any limit (LM-cut on 400 rooms: seconds per evaluation);
+    the plan's own judgement is complete, the optimum unknown: exit 3."""
+    n = 400
+    (tmp_path / "d.pddl").write_text(CHAIN_DOMAIN)
+    (tmp_path / "p.pddl").write_text(_chain_problem("c", n))
+    (tmp_path / "p.plan").write_text("".join(f"(move r{i} r{i + 1})\n" for i in range(n - 1)))
+    argv = ["evaluate", "--true-domain", str(tmp_path / "d.pddl"), "--problem", str(tmp_path / "p.pddl"),
+            "--plan", str(tmp_path / "p.plan"), "--planner", "builtin", *limit]  # fmt: skip
+    start = time.process_time()
+    assert main(argv) == 3
+    assert time.process_time() - start < LIMIT + HANG
+    out = capsys.readouterr().out
+    if "--json" in limit:
+        report = json.loads(out)
+        assert report["optimum_stopped"] == "memory limit of 1 MiB" and report["optimal_cost"] is None
+        assert report["success_ge"] is True and report["success_strict"] is True
+    else:
+        assert "  optimal cost unknown: its search stopped at the time limit of 0.5 s\n" in out
+        assert "  generous execution: goal reached\n" in out

@@ -255,6 +255,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from concretize.planning.backends import make_planner
+    from concretize.planning.outcome import Budget
     from concretize.planning.plan_evaluation import evaluate_plan
     from concretize.strips.pddl_io import parse_domain, parse_problem
     from concretize.strips.plans import read_plan
@@ -262,7 +263,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     domain = parse_domain(args.true_domain)
     problem = parse_problem(args.problem, domain)
     plan = read_plan(args.plan, domain, problem)
-    ev = evaluate_plan(domain, problem, plan, make_planner(args.planner))
+    budget = Budget.within(args.time_limit, args.memory_limit)
+    ev = evaluate_plan(domain, problem, plan, make_planner(args.planner), budget)
+    code = (EXIT_OK if ev.success_ge else EXIT_NEGATIVE) if ev.optimum_stopped is None else EXIT_PARTIAL
     if args.json:
         print(json.dumps(ev.to_json()))
     else:
@@ -276,13 +279,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             print("  strict execution: every step applicable, goal NOT reached")
         else:
             print(f"  strict execution: step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}")
-        if ev.optimal_cost is None:
+        if ev.optimum_stopped is not None:
+            print(f"  optimal cost unknown: its search stopped at the {ev.optimum_stopped}")
+        elif ev.optimal_cost is None:
             print("  the problem has no plan in this model")
         elif ev.cost_increase is None:
             print(f"  optimal cost {ev.optimal_cost}: no cost increase, the plan does not reach the goal")
         else:
             print(f"  optimal cost {ev.optimal_cost}: cost increase {ev.cost_increase:+d}")
-    return EXIT_OK if ev.success_ge else EXIT_NEGATIVE
+    return code
 
 
 def cmd_compile(args: argparse.Namespace) -> int:
@@ -366,12 +371,15 @@ def register(sub) -> None:
         help="judge a plan in the true model M*",
         description="Execute a plan in the complete model from the complete problem's initial state: success under "
         "generous and strict semantics (first failing step and its unmet precondition), cost against the optimal "
-        "cost in M*. Exit codes: 0 the plan reaches the goal under GE, 1 it does not, 2 bad input.",
+        "cost in M*. Exit codes: 0 the plan reaches the goal under GE, 1 it does not, 2 bad input, 3 a limit "
+        "stopped the search for the optimal cost.",
     )
     p.add_argument("--true-domain", required=True, metavar="M*.pddl", help="the complete domain")
     p.add_argument("--problem", required=True, metavar="P.pddl", help="the complete (unprojected) problem")
     p.add_argument("--plan", required=True, metavar="PLAN", help="the plan to judge (IPC format)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    time_option(p, "stop the search for the optimal cost after T seconds: it is unknown (exit 3)")
+    memory_option(p, "stop the search for the optimal cost past MIB mebibytes of peak memory (exit 3)")
     planner_option(p, "planner of the optimal cost in M*", "auto")
     p.set_defaults(func=cmd_evaluate)
 
