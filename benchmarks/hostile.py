@@ -476,7 +476,7 @@ def scenarios() -> list[Scenario]:
                      _all(_candidates_read("out"), _pair_agrees("x.plan"), _no_journal)))  # fmt: skip
     old_m = "{c} learn --traces {b}/traces --max-changes 2 --out m >/dev/null 2>&1"
     new_m = "{c} learn --traces {b}/traces --init-facts 1 --out m --force"
-    for step in range(1, 13):
+    for step in range(1, 20):  # 7 files: staged at steps 1-9, then the marker, 7 renames, the marker
         add(Scenario(f"read-killed-mount-step-{step}", f"mkdir m && mount -t tmpfs tmpfs m && {old_m} && "
                      f"CONCRETIZE_TEST_KILL_AT={step} {new_m}; "
                      "{c} plan --candidates m --problem {b}/traces/paper.pddl --out y.plan" + _seen("m"), "any",

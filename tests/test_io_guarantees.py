@@ -438,9 +438,10 @@ def test_a_reader_of_a_unit_part_that_cannot_be_finished_refuses_it(tmp_path):
 
     for step in itertools.count(1):
         _old_unit(tmp_path)
-        _kill_unit_at(step, tmp_path)
+        status = _kill_unit_at(step, tmp_path)
         if (tmp_path / "x.plan").read_text() != (tmp_path / "x.plan.json").read_text().replace("report", "plan"):
             break  # a half-renamed unit
+        assert not os.WIFEXITED(status), "no step left the unit half-renamed"
     os.chmod(tmp_path, 0o555)
     try:
         if os.access(tmp_path, os.W_OK):

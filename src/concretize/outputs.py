@@ -515,8 +515,9 @@ def _finish_unit(path: Path, shown: str, own: Path | None = None) -> None:
         with contextlib.suppress(KeyError, TypeError, ValueError):
             parts.add(Path(entry["target"]))
     locks: list[tuple[int, Path]] = []
+    mine = {o.path for o in _held}  # parts this process prepared: their locks are held already
     try:
-        for part in sorted(parts - {own}):
+        for part in sorted(parts - {own} - mine):
             for attempt in itertools.count():
                 try:
                     locks.append(_lock(part, shown if part == path else os.fspath(part)))
@@ -632,7 +633,7 @@ def _settle_inside(directory: Path, shown: str) -> None:
     except OSError:
         return
     key = (st.st_dev, st.st_ino, st.st_mtime_ns, st.st_size)
-    if _settled.get(directory) == key or not incomplete(directory):
+    if _settled.get(directory) == key or not incomplete(directory) or directory in {o.path for o in _held}:
         _settled[directory] = key
         return
     lock = None
