@@ -351,3 +351,18 @@ def test_evaluate_stops_its_search_for_the_optimum_at_its_budget(tmp_path, capsy
     else:
         assert "  optimal cost unknown: its search stopped at the time limit of 0.5 s\n" in out
         assert "  generous execution: goal reached\n" in out
+
+
+def test_run_stopped_by_a_budget_before_any_candidate_writes_the_partial_set_and_exits_3(tmp_path, capsys, packing):
+    """run --memory-limit 1 stopped learning at once and then reported 'the candidate set is empty' as bad
+    input (exit 2), writing nothing to --candidates-out."""
+    argv = ["run", "--traces", str(packing / "t"), "--problem", str(packing / "projected" / "demo.pddl"),
+            "--init-facts", "1", "--out", str(tmp_path / "x.plan"), "--candidates-out", str(tmp_path / "c"),
+            "--memory-limit", "1"]  # fmt: skip
+    assert main(argv) == 3
+    out = capsys.readouterr().out
+    assert "partial: learning stopped (memory limit of 1 MiB reached) before it found a candidate; no plan made; " \
+           f"wrote the partial candidate set to {tmp_path / 'c'}\n" in out  # fmt: skip
+    manifest = json.loads((tmp_path / "c" / "manifest.json").read_text())
+    assert manifest["stats"]["complete"] is False and manifest["candidates"] == []
+    assert not (tmp_path / "x.plan").exists()

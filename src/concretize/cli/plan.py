@@ -249,6 +249,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"learned {len(result.candidates)} candidate model(s) from {len(result.traces)} trace(s): "
         f"{s.models_searched} models searched, {s.seconds:.2f} s ({done})"
     )
+    if not result.complete and not result.candidates:  # a budget stopped learning before any candidate
+        commit(*also, deferred=True)
+        print(f"partial: learning stopped ({s.stop_reason}) before it found a candidate; no plan made"
+              + (f"; wrote the partial candidate set to {args.candidates_out}" if also else ""))  # fmt: skip
+        return EXIT_PARTIAL
     code = _plan_on(result, args, outputs, also)
     return code if result.complete else EXIT_PARTIAL
 
