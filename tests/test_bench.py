@@ -33,6 +33,17 @@ def records():
 
 
 @pytest.mark.slow
+def test_every_field_of_the_runners_records_is_in_the_schema(records):
+    from concretize.evaluation.records import unknown_fields
+    from concretize.evaluation.results import record_problem
+    from concretize.evaluation.runner import lost_record
+
+    for r in (*records.values(), lost_record("tiny-box", "ss", SUITE, "v", "lost")):
+        assert unknown_fields(r) == [] and record_problem(r) is None, r["method"]
+    assert unknown_fields({**records["ss"], "colour": "red"}) == ["colour"]
+
+
+@pytest.mark.slow
 def test_a_configuration_end_to_end(records):
     bf, ss, os_ = records["bf"], records["ss"], records["os"]
     for r in (bf, ss, os_):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from concretize.evaluation import configs, generators, report, results
+from concretize.evaluation import configs, generators, records, report
 from concretize.evaluation.domains import FOREIGN_NAMES, NAMES, PAPER_NAMES, benchmark_domain, benchmark_domains
 from concretize.evaluation.domains.base import BenchmarkDomain, Configuration
 
@@ -33,7 +33,7 @@ def test_the_harness_reads_the_registry():
     assert tuple(c for d in benchmark_domains(FOREIGN_NAMES) for c in d.configurations) == configs.FOREIGN
     assert generators.BENCHMARKS == PAPER_NAMES == ("rovers", "gold-miner", "packing")
     assert list(report.DOMAIN_NAMES) == list(NAMES) and report.DOMAIN_NAMES["gold-miner"] == "Miner"
-    assert results.KNOWN_DOMAINS == NAMES
+    assert records.KNOWN_DOMAINS == NAMES
 
 
 def test_an_unknown_benchmark_is_an_error_naming_the_known_ones():

@@ -228,8 +228,8 @@ def test_a_shard_with_digits_that_are_not_ascii_is_a_clear_error(text):
 
 
 def test_the_report_knows_every_domain_a_record_may_name():
+    from concretize.evaluation.records import KNOWN_DOMAINS
     from concretize.evaluation.report import DOMAIN_NAMES
-    from concretize.evaluation.results import KNOWN_DOMAINS
 
     assert set(DOMAIN_NAMES) == set(KNOWN_DOMAINS)
 

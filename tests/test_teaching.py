@@ -27,6 +27,15 @@ def record():
 
 
 @pytest.mark.slow
+def test_every_field_of_the_teaching_record_is_in_its_schema(record):
+    from concretize.evaluation.records import unknown_fields
+    from concretize.evaluation.results import record_problem
+
+    assert unknown_fields(record, teaching=True) == [] and record_problem(record) is None
+    assert "curve_own" in unknown_fields(record)  # not a field of a pair's record
+
+
+@pytest.mark.slow
 def test_the_teaching_record(record):
     r = record
     assert r["method"] == "teach" and r["status"] == "ok" and r["traces"] == 2 and r["pool"] == 4

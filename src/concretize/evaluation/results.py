@@ -11,9 +11,10 @@ a complete record and reports the others, with their line numbers:
 - a torn line that an older runner appended a complete record onto is repaired: the
   complete record is read;
 - a record that lacks a field Table 1 needs, or holds one of the wrong kind (each field is read
-  with its type and range: counts are whole numbers at least 0, successes at most the tests,
-  `n_removed` the length of `removed`, a domain one the report knows, the entries of
-  `per_test`, `picks` and the curves field by field), is rejected (`report` leaves it out with
+  with its type and range, as the schema of its kind of record declares it in `records`:
+  counts are whole numbers at least 0, successes at most the tests, `n_removed` the length of
+  `removed`, a domain one the report knows, the entries of `per_test`, `picks` and the curves
+  field by field), is rejected (`report` leaves it out with
   a warning, `bench` runs its pair again).
 
 Several files (the shards of a suite, run as separate jobs) are read as one by
@@ -24,7 +25,6 @@ same pair an error.
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -32,147 +32,9 @@ from pathlib import Path
 
 from concretize.errors import InputError, OutputError
 from concretize.evaluation import SUITE_METHODS, TEACH
-from concretize.evaluation.domains import NAMES
+from concretize.evaluation.records import OPTIONAL, REQUIRED, STATUSES, TEACHING_REQUIRED
 from concretize.outputs import OutputFile, PathLike, prepare_file
 
-STATUSES = ("ok", "timeout", "error")
-
-
-class _Spec:
-    """What one field of a record must hold: `problem(value)` says why it does not, or None."""
-
-    def __init__(self, check, what: str) -> None:
-        self.check, self.what = check, what
-
-    def problem(self, value) -> str | None:
-        return None if self.check(value) else self.what
-
-
-def _is_int(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _is_number(v) -> bool:
-    return (_is_int(v) and abs(v) < 2**1000) or (isinstance(v, float) and math.isfinite(v))
-
-
-STR = _Spec(lambda v: isinstance(v, str), "a string")
-BOOL = _Spec(lambda v: isinstance(v, bool), "true or false")
-COUNT = _Spec(lambda v: _is_int(v) and v >= 0, "a whole number at least 0")
-NUMBER = _Spec(_is_number, "a finite number")
-SECONDS = _Spec(lambda v: _is_number(v) and v >= 0, "a finite number at least 0")
-OBJECT = _Spec(lambda v: isinstance(v, dict), "a JSON object")
-
-
-def _maybe(spec: _Spec) -> _Spec:
-    return _Spec(lambda v: v is None or spec.check(v), f"{spec.what} or null")
-
-
-def _list_of(spec: _Spec, non_empty: bool = False) -> _Spec:
-    what = f"a {'non-empty ' if non_empty else ''}list of {spec.what.removeprefix('a ')}s"
-    return _Spec(lambda v: isinstance(v, list) and (v or not non_empty) and all(spec.check(x) for x in v), what)
-
-
-def _object(required: dict[str, _Spec], optional: dict[str, _Spec] | None = None) -> _Spec:
-    """A JSON object holding `required` (and maybe `optional`) fields of these kinds."""
-    optional = optional or {}
-
-    def check(v) -> bool:
-        return (
-            isinstance(v, dict)
-            and all(k in v and spec.check(v[k]) for k, spec in required.items())
-            and all(spec.check(v[k]) for k, spec in optional.items() if k in v)
-        )
-
-    listed = ", ".join(required) or "only fields of known kinds"
-    return _Spec(check, f"a JSON object with {listed}")
-
-
-# The domains a record may name (the report names and orders them).
-KNOWN_DOMAINS = NAMES  # the registry of benchmark domains
-DOMAIN = _Spec(lambda v: v in KNOWN_DOMAINS, f"one of {', '.join(KNOWN_DOMAINS)}")
-PER_TEST = _object(
-    {},
-    {
-        "test": STR,
-        **dict.fromkeys(("default_success", "robust_success", "robust_strict", "safe_success"), BOOL),
-        **dict.fromkeys(("robust_cost", "optimal_cost", "safe_cost"), _maybe(NUMBER)),
-        "probability": _maybe(NUMBER),
-        "safe_probability": _maybe(NUMBER),
-    },
-)
-PICK = _object(
-    {"problem": STR, "score": NUMBER, "verdict": STR, "candidates_before": COUNT, "candidates_after": _maybe(COUNT)},
-    {
-        "predicted_for_m_star": _maybe(_Spec(lambda v: isinstance(v, list) and len(v) == 2 and all(
-            COUNT.check(x) for x in v), "two whole numbers")),
-        "m_star_candidate": BOOL,
-        "pool_splitting": COUNT,
-        "pool": COUNT,
-    },
-)
-REMOVED = _list_of(_Spec(lambda v: isinstance(v, str) and v != "", "a predicate name"), non_empty=True)
-# The fields every record of a status must hold, with their kinds.
-REQUIRED: dict[str, dict[str, _Spec]] = {
-    "error": {"error": STR},
-    "ok": {
-        "domain": DOMAIN,
-        "n_removed": COUNT,
-        "removed": REMOVED,
-        "traces": COUNT,
-        "models_searched": COUNT,
-        "candidates": COUNT,
-        "learn_seconds": SECONDS,
-        "true_model_found": BOOL,
-    },
-}
-REQUIRED["timeout"] = REQUIRED["ok"]
-# A teaching curve (method `teach`) has its own figures; a timed-out one has none.
-TEACHING_REQUIRED: dict[str, dict[str, _Spec]] = {
-    "ok": {
-        "domain": DOMAIN,
-        "n_removed": COUNT,
-        "removed": REMOVED,
-        "traces": COUNT,
-        "curve_own": _list_of(_maybe(COUNT), non_empty=True),
-        "curve_suggested": _list_of(_maybe(COUNT), non_empty=True),
-        "final_candidates": COUNT,
-        "traces_to_final_own": COUNT,
-        "traces_to_final_suggested": _maybe(COUNT),
-        "picks": _list_of(PICK),
-    },
-    "timeout": {"domain": DOMAIN, "n_removed": COUNT, "removed": REMOVED, "traces": COUNT},
-    "error": REQUIRED["error"],
-}
-# Fields a record may lack, of these kinds when present.
-OPTIONAL: dict[str, _Spec] = {
-    "domain": DOMAIN,
-    "n_removed": COUNT,
-    "removed": REMOVED,
-    "traces": COUNT,
-    "tests": COUNT,
-    "plan_success": COUNT,
-    "default_success": COUNT,
-    "avg_cost_increase": _maybe(NUMBER),
-    "per_test": _list_of(PER_TEST),
-    "candidates_by_traces": _list_of(_maybe(COUNT)),
-    "os_restarts": _maybe(COUNT),
-    "model_space": _maybe(COUNT),
-    "sub_model_found": BOOL,
-    "safe_success": COUNT,
-    "safe_avg_cost_increase": _maybe(NUMBER),
-    "certain_failures": COUNT,
-    "unnamed_certain_failures": COUNT,
-    "safe_certain_failures": COUNT,
-    "safe_unnamed_certain_failures": COUNT,
-    "version": STR,
-    "suite": STR,
-    "settings": OBJECT,
-    "conditions": OBJECT,
-    "reason": STR,
-    "error": STR,
-    "stopped": _object({"traces": COUNT, "candidates": COUNT, "m_star_candidate": BOOL}),
-}
 SUCCESSES = ("plan_success", "default_success", "safe_success")
 
 
