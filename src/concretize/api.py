@@ -9,7 +9,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -27,6 +26,7 @@ from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
     from concretize.robust.planner import RobustResult
+    from concretize.robust.settings import RobustSettings
     from concretize.teaching.suggest import Suggestions
 
 
@@ -101,28 +101,23 @@ def read_traces(domain: Domain | str | Path | None, traces: list[Trace] | str | 
 def robust_plan(
     candidates: CandidateSet | str | Path,
     problem: Problem | str | Path,
+    settings: RobustSettings | None = None,
     *,
-    init_completions: str = "learned",
-    time_limit: float | None = None,
-    memory_limit: int | None = None,
-    max_expansions: int | None = None,
-    max_worlds: int | None = None,
-    samples: int | None = None,
-    seed: int = 0,
-    caution: float | Fraction | None = None,
-    planner: str | None = "builtin",
     out: str | Path | OutputFile | None = None,
     report: str | Path | OutputFile | None = None,
     progress: Callable[[dict], None] | None = None,
+    **options,
 ) -> RobustResult:
     """The plan most likely to reach the goal over the candidate worlds, cheapest among those.
 
     `candidates` is a `CandidateSet` or a candidate directory written by `learn`;
     `problem` the projected problem (a `Problem` or a PDDL path, read against M~).
-    The result carries the probability re-checked in every world, the proven upper
-    bound (equal to it unless `time_limit`, `memory_limit` (MiB) or `max_expansions` stopped the search),
-    the bets it makes (robust/bets.py) and the default plan (optimal in M~, found by
-    `planner`; none if None) for comparison. With
+    The worlds and the search are `settings`, or the `RobustSettings` made of `options`
+    (`caution=0`, `time_limit=10`, `memory_limit=2048` (MiB), `init_completions="powerset"`, ...).
+    The result carries the probability re-checked in every world, the proven upper bound (equal
+    to it unless `time_limit`, `memory_limit` or `max_expansions` stopped the search), the bets
+    it makes (robust/bets.py) and the default plan (optimal in M~, found by `planner`; none if
+    None) for comparison. With
     `out`, the plan is written there in IPC format and the JSON report beside it as
     `out.json` (or to `report`); both are checked before the search and written whole.
     `caution` (default 0.5) is the share of each candidate's weight given to its safe
@@ -135,8 +130,15 @@ def robust_plan(
     from concretize.planning.outcome import Budget
     from concretize.robust.bets import find_bets
     from concretize.robust.planner import default_plan, fall_back, plan_over_worlds, report_file, valued
-    from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
+    from concretize.robust.settings import RobustSettings
+    from concretize.robust.worlds import build_worlds
 
+    if settings is None:
+        settings = RobustSettings.given(**options)
+    elif options:
+        raise TypeError("robust_plan() takes either settings or keyword options, not both")
+    settings.check()
+    s, time_limit = settings, settings.time_limit
     inputs = [p for p in (candidates, problem) if isinstance(p, str | Path)]
     targets = []
     try:
@@ -146,28 +148,26 @@ def robust_plan(
         cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
         if not isinstance(problem, Problem):
             problem = read_projected_problem(problem, cs)
-        max_worlds = DEFAULT_MAX_WORLDS if max_worlds is None else max_worlds
-        samples = DEFAULT_SAMPLES if samples is None else samples
-        caution = DEFAULT_CAUTION if caution is None else caution
         # The time limit covers drawing the worlds too: a huge --samples stops drawing at it.
-        deadline = None if time_limit is None or not time_limit > 0 else time.perf_counter() + time_limit
-        worlds = build_worlds(cs, problem, init_completions, max_worlds, samples, seed, caution, deadline)
+        deadline = None if time_limit is None else time.perf_counter() + time_limit
+        worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed, s.caution, deadline)
         if deadline is not None and deadline - time.perf_counter() < time_limit - 1.0:
             time_limit = max(0.01, deadline - time.perf_counter())  # the worlds took over a second: what is left
         try:
-            result = plan_over_worlds(worlds, time_limit, max_expansions, progress=progress, memory_limit=memory_limit)
+            result = plan_over_worlds(worlds, time_limit, s.max_expansions, progress=progress,
+                                      memory_limit=s.memory_limit)  # fmt: skip
         except InputError as exc:  # e.g. no world can solve the problem: name its file
             raise (exc.located(problem.file) if problem.file else exc) from None
-        if planner is not None and not result.interrupted:
+        if s.planner is not None and not result.interrupted:
             # What is left of the time limit, at least half a second (the fallback needs the default plan).
             left = None if deadline is None else max(0.5, deadline - time.perf_counter())
-            result.default = default_plan(worlds, make_planner(planner), Budget.within(left, memory_limit))
+            result.default = default_plan(worlds, make_planner(s.planner), Budget.within(left, s.memory_limit))
             fall_back(result, result.default, "default")
         if not result.complete and not result.interrupted and worlds.safe_models:
             # The paper's worlds are fewer: their plan, valued over these worlds, may beat what was found.
-            paper = plan_over_worlds(build_worlds(cs, problem, init_completions, max_worlds, samples, seed,
-                                                  deadline=deadline), time_limit, max_expansions,
-                                     memory_limit=memory_limit)  # fmt: skip
+            paper_worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed,
+                                        deadline=deadline)  # fmt: skip
+            paper = plan_over_worlds(paper_worlds, time_limit, s.max_expansions, memory_limit=s.memory_limit)
             fall_back(result, valued(worlds, paper.plan, paper.cost), "paper")
         result.bets = find_bets(cs, worlds, result.plan)
         if targets:

@@ -58,42 +58,47 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed of the sampling (default 0)")
 
 
+def robust_settings(args: argparse.Namespace):
+    """The `RobustSettings` of the world and search options (an option not given takes its default there)."""
+    from concretize.robust.settings import RobustSettings
+
+    planner = {"planner": args.planner} if hasattr(args, "planner") else {}  # compile makes no default plan
+    return RobustSettings.given(
+        init_completions=args.init_completions,
+        max_worlds=args.max_worlds,
+        samples=args.samples,
+        seed=args.seed,
+        caution=getattr(args, "caution", None),
+        time_limit=getattr(args, "plan_time_limit", None),
+        memory_limit=getattr(args, "memory_limit", None),
+        **planner,
+    )
+
+
 def _worlds(cs, args: argparse.Namespace, deadline: float | None = None):
     """The worlds of the candidate set on `--problem`, as the world options say (drawn until `deadline`)."""
     from concretize.api import read_projected_problem
     from concretize.errors import SettingError
-    from concretize.robust.worlds import DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, build_worlds
+    from concretize.robust.worlds import build_worlds
 
+    s = robust_settings(args)
     # The paper's worlds, the candidates alone: the compilation has no twin worlds (docs/search.md).
     try:
-        return build_worlds(
-            cs,
-            read_projected_problem(args.problem, cs),
-            args.init_completions,
-            DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
-            DEFAULT_SAMPLES if args.samples is None else args.samples,
-            args.seed,
-            deadline=deadline,
-        )
+        return build_worlds(cs, read_projected_problem(args.problem, cs), s.init_completions, s.max_worlds, s.samples,
+                            s.seed, deadline=deadline)  # fmt: skip
     except SettingError as exc:
         raise (exc.as_option() if exc.setting in ("max_worlds", "samples") else exc) from None
 
 
 def check_plan_options(args: argparse.Namespace, search: bool = True) -> None:
     """Every world (and, with `search`, robust search) option checked before any work, named as given."""
-    from concretize.errors import SettingError
-    from concretize.robust.planner import check_time_limit
-    from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, check_world_settings
+    from dataclasses import replace
 
+    from concretize.errors import SettingError
+
+    settings = robust_settings(args)
     try:
-        check_world_settings(
-            args.init_completions,
-            DEFAULT_MAX_WORLDS if args.max_worlds is None else args.max_worlds,
-            DEFAULT_SAMPLES if args.samples is None else args.samples,
-            DEFAULT_CAUTION if getattr(args, "caution", None) is None else args.caution,
-        )
-        if search:
-            check_time_limit(args.plan_time_limit)
+        (settings if search else replace(settings, time_limit=None)).check()
     except SettingError as exc:
         raise exc.as_option(args.plan_time_limit_option if exc.setting == "time_limit" else None) from None
 
@@ -127,21 +132,8 @@ def _plan_on(cs, args: argparse.Namespace, outputs: tuple, also: tuple = ()) -> 
     plan_out, report_out = outputs
     progress = ProgressLine()
     try:
-        result = robust_plan(
-            cs,
-            args.problem,
-            init_completions=args.init_completions,
-            time_limit=args.plan_time_limit,
-            memory_limit=args.memory_limit,
-            max_worlds=args.max_worlds,
-            samples=args.samples,
-            seed=args.seed,
-            caution=args.caution,
-            planner=args.planner,
-            out=plan_out,
-            report=report_out,
-            progress=progress,
-        )
+        settings = robust_settings(args)
+        result = robust_plan(cs, args.problem, settings, out=plan_out, report=report_out, progress=progress)
     except SettingError as exc:
         if exc.setting == "time_limit":
             raise exc.as_option(args.plan_time_limit_option) from None
