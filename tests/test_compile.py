@@ -10,14 +10,9 @@ import pytest
 from concretize.cli import main
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.robust.compile_pff import (
-    INIT_ACTION,
-    compile_worlds,
-    limit_warnings,
-    read_compiled,
-    success_probability,
-    write_compiled,
-)
+from concretize.robust.compile_pff import INIT_ACTION, compile_worlds, limit_warnings, write_compiled
+from concretize.robust.pff_evaluation import success_probability
+from concretize.robust.pff_reader import read_compiled
 from concretize.robust.planner import evaluate_steps, plan_over_worlds
 from concretize.robust.worlds import build_worlds
 from concretize.strips.pddl_io import parse_domain_text, parse_problem, parse_problem_text

@@ -291,14 +291,9 @@ def cmd_compile(args: argparse.Namespace) -> int:
     from concretize.learning.candidates import read_candidates
     from concretize.outputs import prepare_dir
     from concretize.planning.outcome import Budget, BudgetStop
-    from concretize.robust.compile_pff import (
-        PFF_LIMITS,
-        compile_worlds,
-        limit_warnings,
-        read_compiled,
-        success_probability,
-        write_compiled,
-    )
+    from concretize.robust.compile_pff import PFF_LIMITS, compile_worlds, limit_warnings, write_compiled
+    from concretize.robust.pff_evaluation import success_probability
+    from concretize.robust.pff_reader import read_compiled
     from concretize.robust.planner import evaluate_steps
     from concretize.strips.plans import read_plan
 

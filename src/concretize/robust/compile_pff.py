@@ -2,8 +2,8 @@
 
 `compile_worlds` turns the worlds of a candidate set on a projected problem into
 one conformant probabilistic problem (paper III.H, docs/spec.md §7); `write_compiled`
-writes it as `domain.pddl` and `problem.pddl`, `read_compiled` reads such a pair
-back, and `success_probability` is our own evaluator of a plan on it.
+writes it as `domain.pddl` and `problem.pddl`. `pff_reader.read_compiled` reads such a
+pair back, and `pff_evaluation.success_probability` is our own evaluator of a plan on it.
 
 The encoding:
 
@@ -34,12 +34,11 @@ the worlds in which pi reaches the goal under GE (tests/test_compile.py).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from concretize.errors import InputError, SettingError
+from concretize.errors import SettingError
 from concretize.outputs import OutputDir, PathLike, prepare_dir
 from concretize.planning.outcome import UNLIMITED, Budget
 from concretize.robust.worlds import WorldSet
@@ -293,12 +292,13 @@ def limit_warnings(c: Compiled) -> list[str]:
 # ---------------------------------------------------------------- writing
 
 
-def _atom_text(a: Atom) -> str:
+def atom_text(a: Atom) -> str:
+    """An atom as PDDL writes it."""
     return f"({' '.join((a.predicate, *a.args))})"
 
 
 def _literal_text(lit: Literal) -> str:
-    return _atom_text(lit[0]) if lit[1] else f"(not {_atom_text(lit[0])})"
+    return atom_text(lit[0]) if lit[1] else f"(not {atom_text(lit[0])})"
 
 
 def _conj(lits) -> str:
@@ -339,7 +339,7 @@ def domain_text(c: Compiled, header: str = "") -> str:
         lines.append(f"    :precondition {_conj(a.precondition)}")
         lines.append("    :effect (and")
         for e in a.effects:
-            body = " ".join([*map(_atom_text, e.add), *(f"(not {_atom_text(d)})" for d in e.delete)])
+            body = " ".join([*map(atom_text, e.add), *(f"(not {atom_text(d)})" for d in e.delete)])
             if e.condition:
                 lines.append(f"      (when {_conj(e.condition)}\n            (and {body}))")
             elif body:
@@ -358,11 +358,11 @@ def problem_text(c: Compiled, header: str = "") -> str:
     if c.objects:
         lines.append(f"  (:objects {_typed(c.objects)})")
     lines.append("  (:init")
-    lines.extend(f"    {_atom_text(a)}" for a in c.init)
+    lines.extend(f"    {atom_text(a)}" for a in c.init)
     for cpt in c.cpts:
         for p, cond in cpt.rows:
             tail = f" {_conj(cond)}" if cond else ""
-            lines.append(f"    (cpt {_atom_text(cpt.fact)} {_prob(p)}{tail})")
+            lines.append(f"    (cpt {atom_text(cpt.fact)} {_prob(p)}{tail})")
     lines.append("  )")
     lines.append(f"  (:goal {_prob(c.threshold)} {_conj(c.goal)})")
     lines.append(")")
@@ -376,198 +376,3 @@ def write_compiled(
     out = prepare_dir(directory, "compile", force=force)
     d = out.write({"domain.pddl": domain_text(c, header), "problem.pddl": problem_text(c, header)})
     return d / "domain.pddl", d / "problem.pddl"
-
-
-# ---------------------------------------------------------------- reading
-
-
-def _sexpr(text: str, file: str):
-    tokens = re.findall(r"\(|\)|[^\s()]+", re.sub(r";[^\n]*", "", text.lower()))
-    stack: list[list] = [[]]
-    for tok in tokens:
-        if tok == "(":
-            stack.append([])
-        elif tok == ")":
-            if len(stack) == 1:
-                raise InputError("unbalanced ')'", file=file)
-            done = stack.pop()
-            stack[-1].append(done)
-        else:
-            stack[-1].append(tok)
-    if len(stack) != 1 or len(stack[0]) != 1:
-        raise InputError("expected one balanced (define ...) form", file=file)
-    return stack[0][0]
-
-
-def _typed_list(items: list) -> tuple[TypedName, ...]:
-    out: list[TypedName] = []
-    pending: list[str] = []
-    i = 0
-    while i < len(items):
-        if items[i] == "-":
-            t = items[i + 1]
-            types = tuple(t[1:]) if isinstance(t, list) else (t,)
-            out.extend(TypedName(n, types) for n in pending)
-            pending = []
-            i += 2
-        else:
-            pending.append(items[i])
-            i += 1
-    out.extend(TypedName(n) for n in pending)
-    return tuple(out)
-
-
-def _literals(form) -> tuple[Literal, ...]:
-    if form and form[0] == "and":
-        return tuple(lit for part in form[1:] for lit in _literals(part))
-    if form and form[0] == "not":
-        return ((Atom(form[1][0], tuple(form[1][1:])), False),)
-    return ((Atom(form[0], tuple(form[1:])), True),)
-
-
-def _effects(form) -> tuple[Effect, ...]:
-    parts = form[1:] if form and form[0] == "and" else [form]
-    plain = [lit for p in parts if p[0] != "when" for lit in _literals(p)]
-    effects = (
-        [Effect((), tuple(a for a, pos in plain if pos), tuple(a for a, pos in plain if not pos))] if plain else []
-    )
-    for p in parts:
-        if p[0] == "when":
-            lits = _literals(p[2])
-            effects.append(
-                Effect(_literals(p[1]), tuple(a for a, pos in lits if pos), tuple(a for a, pos in lits if not pos))
-            )
-    return tuple(effects)
-
-
-def read_compiled(directory: str | Path) -> Compiled:
-    """Read DIR/domain.pddl and DIR/problem.pddl as written by `write_compiled`."""
-    d = Path(directory)
-    try:
-        dom = _sexpr((d / "domain.pddl").read_text(), str(d / "domain.pddl"))
-        prob = _sexpr((d / "problem.pddl").read_text(), str(d / "problem.pddl"))
-    except OSError as exc:
-        raise InputError(f"cannot read the compiled problem: {exc.strerror}", file=str(d)) from None
-    sections = {s[0]: s for s in dom[2:]}
-    types: list[tuple[str, str]] = []
-    for t in _typed_list(sections.get(":types", [":types"])[1:]):
-        types.extend((t.name, p) for p in t.types)
-    actions = []
-    for s in dom[2:]:
-        if s[0] == ":action":
-            keys = dict(zip(s[2::2], s[3::2], strict=True))
-            actions.append(
-                Action(
-                    s[1], _typed_list(keys[":parameters"]), _literals(keys[":precondition"]), _effects(keys[":effect"])
-                )
-            )
-    psec = {s[0]: s for s in prob[2:]}
-    init, cpts = [], {}
-    for item in psec[":init"][1:]:
-        if item[0] == "cpt":
-            fact = Atom(item[1][0], tuple(item[1][1:]))
-            row = (float(item[2]), _literals(item[3]) if len(item) > 3 else ())
-            cpts[fact] = (*cpts.get(fact, ()), row)
-        else:
-            init.append(Atom(item[0], tuple(item[1:])))
-    return Compiled(
-        domain_name=dom[1][1],
-        problem_name=prob[1][1],
-        types=tuple(types),
-        constants=_typed_list(sections.get(":constants", [":constants"])[1:]),
-        predicates=tuple(PredicateDef(p[0], _typed_list(p[1:])) for p in sections[":predicates"][1:]),
-        actions=tuple(actions),
-        objects=_typed_list(psec.get(":objects", [":objects"])[1:]),
-        init=tuple(init),
-        cpts=tuple(Cpt(f, rows) for f, rows in cpts.items()),
-        goal=_literals(psec[":goal"][2]),
-        threshold=float(psec[":goal"][1]),
-    )
-
-
-# ---------------------------------------------------------------- evaluating
-
-
-class _Unknown(Exception):
-    """The run read an uncertain initial fact that the branch has not fixed yet."""
-
-    def __init__(self, fact: Atom) -> None:
-        self.fact = fact
-
-
-def success_probability(c: Compiled, steps) -> float:
-    """P(goal) after `cz_init` and then `steps`, summed over the initial worlds of the Bayes net.
-
-    Worlds are enumerated lazily: a run that reads an uncertain fact not yet fixed
-    splits into the two values (its parents first), so only the facts a run
-    actually depends on are enumerated; the rest marginalise out.
-    """
-    certain = frozenset(c.init)
-    cpts = {x.fact: x.rows for x in c.cpts}
-    actions = {a.name: a for a in c.actions}
-    plan = [(INIT_ACTION, ()), *steps]
-    for name, _ in plan:
-        if name not in actions:
-            raise InputError(f"the compiled domain has no action '{name}'")
-
-    def initial(fact: Atom, fixed: dict[Atom, bool]) -> bool:
-        if fact in cpts:
-            if fact not in fixed:
-                raise _Unknown(fact)
-            return fixed[fact]
-        return fact in certain
-
-    def holds(lits, state: dict[Atom, bool], fixed: dict[Atom, bool]) -> bool:
-        for atom, positive in lits:
-            if atom.predicate == "=":
-                value = atom.args[0] == atom.args[1]
-            else:
-                value = state[atom] if atom in state else initial(atom, fixed)
-            if value != positive:
-                return False
-        return True
-
-    def run(fixed: dict[Atom, bool]) -> bool:
-        state: dict[Atom, bool] = {}  # facts written by effects so far
-        for k, (name, args) in enumerate(plan):
-            a = actions[name]
-            binding = dict(zip((p.name for p in a.parameters), args, strict=True))
-
-            def sub(lits, binding=binding):
-                return [(x.substitute(binding), pos) for x, pos in lits]
-
-            if not holds(sub(a.precondition), state, fixed):
-                raise InputError(f"step {k} ({name} {' '.join(args)}) is not applicable in every initial world")
-            fired = [e for e in a.effects if holds(sub(e.condition), state, fixed)]
-            for e in fired:
-                for x in e.delete:
-                    state[x.substitute(binding)] = False
-            for e in fired:
-                for x in e.add:
-                    state[x.substitute(binding)] = True
-        return holds(c.goal, state, fixed)
-
-    def p_true(fact: Atom, fixed: dict[Atom, bool]) -> float:
-        for p, cond in cpts[fact]:
-            if holds(cond, {}, fixed):
-                return p
-        raise InputError(f"no cpt row of {_atom_text(fact)} covers the values of its parents")
-
-    total = 0.0
-    branches: list[tuple[float, dict[Atom, bool]]] = [(1.0, {})]
-    while branches:
-        prob, fixed = branches.pop()
-        try:
-            if run(fixed):
-                total += prob
-        except _Unknown as unknown:
-            fact = unknown.fact
-            while True:  # fix the parents first
-                try:
-                    p = p_true(fact, fixed)
-                    break
-                except _Unknown as parent:
-                    fact = parent.fact
-            branches.append((prob * p, {**fixed, fact: True}))
-            branches.append((prob * (1 - p), {**fixed, fact: False}))
-    return total
