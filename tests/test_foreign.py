@@ -18,7 +18,7 @@ from concretize.evaluation.configs import (
     instances,
     true_model_key,
 )
-from concretize.evaluation.domains import FOREIGN_NAMES
+from concretize.evaluation.domains import FOREIGN_NAMES, benchmark_domain
 from concretize.evaluation.generators import complete_domain, generate, kinds
 from concretize.evaluation.runner import run_pair
 from concretize.evaluation.suites import SUITES
@@ -42,12 +42,14 @@ def git_blob(data: bytes) -> str:
 def test_sources_name_every_domain_file_with_its_blob():
     text = SOURCES.read_text()
     folders = sorted(p.name for p in data_path("foreign").iterdir() if p.is_dir())
-    assert folders == sorted(FOREIGN_NAMES)
-    for name in folders:
-        files = [p.name for p in data_path("foreign", name).iterdir()]
-        assert files == ["domain.pddl"], name
+    pddlgym = sorted(n for n in FOREIGN_NAMES if benchmark_domain(n).origin == "PDDLGym")
+    assert folders == pddlgym  # the IPC domains are read from the corpus, the one copy of them
+    for name in FOREIGN_NAMES:
+        where = "foreign" if name in pddlgym else "ipc"
+        if where == "foreign":
+            assert [p.name for p in data_path("foreign", name).iterdir()] == ["domain.pddl"], name
         row = next(line for line in text.splitlines() if line.startswith(f"| `{name}/domain.pddl` |"))
-        assert git_blob(data_path("foreign", name, "domain.pddl").read_bytes()) in row
+        assert git_blob(data_path(where, name, "domain.pddl").read_bytes()) in row
         assert re.search(r"`[0-9a-f]{40}` \|", row), f"{name}: no commit"
     assert "MIT License" in text and "Copyright (c) 2020 Tom Silver and Rohan Chitnis" in text
 

@@ -108,13 +108,14 @@ def ipc_dir() -> Path:
 
 
 def foreign_domain(benchmark: str, pddlgym: bool = False) -> Domain:
-    """The complete model M* of a foreign benchmark, from `data/foreign/<benchmark>/domain.pddl`.
+    """The complete model M* of a foreign benchmark: an IPC domain of the corpus (`data/ipc/<benchmark>`, the
+    one copy of the IPC files), or with `pddlgym` a PDDLGym domain of `data/foreign/<benchmark>`.
 
     PDDLGym writes its actions as predicates too (the `; (:actions ...)` line lists them) and
     requires them in the preconditions: they stand for the agent's choice, not for facts of
-    the world, so with `pddlgym` they are dropped.
+    the world, so they are dropped.
     """
-    path = data_path("foreign", benchmark, "domain.pddl")
+    path = data_path("foreign" if pddlgym else "ipc", benchmark, "domain.pddl")
     parsed = parse_domain(path)
     if not pddlgym:
         return parsed
