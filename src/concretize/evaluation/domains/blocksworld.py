@@ -1,4 +1,4 @@
-"""Blocks, a domain of the foreign suite (public, never used by the paper): `data/foreign/blocksworld`."""
+"""Blocks, a domain of the foreign suite (public, never used by the paper): `data/ipc/blocksworld`."""
 
 from __future__ import annotations
 

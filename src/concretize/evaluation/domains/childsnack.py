@@ -1,4 +1,4 @@
-"""Childsnack, a domain of the foreign suite (public, never used by the paper): `data/foreign/childsnack`."""
+"""Childsnack, a domain of the foreign suite (public, never used by the paper): `data/ipc/childsnack`."""
 
 from __future__ import annotations
 

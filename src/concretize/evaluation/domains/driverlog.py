@@ -1,4 +1,4 @@
-"""Driverlog, a domain of the foreign suite (public, never used by the paper): `data/foreign/driverlog`."""
+"""Driverlog, a domain of the foreign suite (public, never used by the paper): `data/ipc/driverlog`."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Ferry, a domain of the foreign suite (public, never used by the paper): `data/foreign/ferry`."""
+"""Ferry, a domain of the foreign suite (public, never used by the paper): `data/ipc/ferry`."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Grid, a domain of the foreign suite (public, never used by the paper): `data/foreign/grid`."""
+"""Grid, a domain of the foreign suite (public, never used by the paper): `data/ipc/grid`."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Gripper, a domain of the foreign suite (public, never used by the paper): `data/foreign/gripper`."""
+"""Gripper, a domain of the foreign suite (public, never used by the paper): `data/ipc/gripper`."""
 
 from __future__ import annotations
 

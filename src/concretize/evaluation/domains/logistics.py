@@ -1,4 +1,4 @@
-"""Logistics, a domain of the foreign suite (public, never used by the paper): `data/foreign/logistics`."""
+"""Logistics, a domain of the foreign suite (public, never used by the paper): `data/ipc/logistics`."""
 
 from __future__ import annotations
 

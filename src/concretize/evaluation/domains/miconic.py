@@ -1,4 +1,4 @@
-"""Miconic, a domain of the foreign suite (public, never used by the paper): `data/foreign/miconic`."""
+"""Miconic, a domain of the foreign suite (public, never used by the paper): `data/ipc/miconic`."""
 
 from __future__ import annotations
 

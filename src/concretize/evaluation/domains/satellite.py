@@ -1,4 +1,4 @@
-"""Satellite, a domain of the foreign suite (public, never used by the paper): `data/foreign/satellite`."""
+"""Satellite, a domain of the foreign suite (public, never used by the paper): `data/ipc/satellite`."""
 
 from __future__ import annotations
 

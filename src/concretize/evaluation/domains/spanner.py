@@ -1,4 +1,4 @@
-"""Spanner, a domain of the foreign suite (public, never used by the paper): `data/foreign/spanner`."""
+"""Spanner, a domain of the foreign suite (public, never used by the paper): `data/ipc/spanner`."""
 
 from __future__ import annotations
 
