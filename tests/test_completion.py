@@ -10,16 +10,16 @@ import pytest
 
 from concretize.api import learn, robust_plan
 from concretize.errors import SettingError
-from concretize.learning.candidates import Edit
+from concretize.learning.candidates import Edit, read_candidates, write_candidates
 from concretize.learning.completion import safe_completion
 from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import execute
-from concretize.planning.grounding import ground
+from concretize.planning.grounding import FALSE_FACT, ground
 from concretize.planning.plan_evaluation import evaluate_plan
 from concretize.robust.bets import UNDEMONSTRATED, UNOBSERVED
 from concretize.robust.planner import evaluate_steps, plan_over_worlds
-from concretize.robust.worlds import build_worlds
+from concretize.robust.worlds import build_worlds, simulate_in
 from concretize.strips.model import Part
 from concretize.strips.pddl_io import parse_domain_text, parse_problem_text
 from concretize.traces.projection import project_problem
@@ -92,6 +92,39 @@ def test_negative_preconditions_join_where_the_domain_allows_them():
     [c] = cs.candidates
     # Before every pick the key was not yet held; after the delete, every unlock found it held.
     assert [str(e) for e in c.unobserved] == ["del(unlock): (pred_1 ?k)", "pre(pick): (not (pred_1 ?k))"]
+
+
+def test_two_parameters_no_trace_bound_to_one_object_stay_apart(tmp_path):
+    # No trace went through a door from a room to itself: the completion keeps the rooms distinct.
+    complete, incomplete, _, cs = keys()
+    [c] = cs.candidates
+    assert [str(e) for e in c.contexts] == ["pre(go): (not (= ?r1 ?r2))"]
+    assert c.safe.operator("go").equalities == (("?r1", "?r2", False),) and ":equality" in c.safe.requirements
+    write_candidates(tmp_path, cs)
+    [read] = read_candidates(tmp_path).candidates
+    assert read.contexts == c.contexts and read.safe.operator("go").equalities == (("?r1", "?r2", False),)
+    loop = ONE_DOOR.replace("(connects d1 r1 r2)", "(connects d1 r1 r2) (connects d1 r1 r1)")
+    ws = build_worlds(cs, project_problem(parse_problem_text(loop, complete), REMOVED), caution=0.5)
+    k = next(i for i, a in enumerate(ws.actions) if (a.operator, a.args) == ("go", ("d1", "r1", "r1")))
+    own, safe = ws.models
+    never = 1 << ws.task.fact_id(FALSE_FACT)
+    assert not own.pre[k] & never and safe.pre[k] & never
+    steps = [("pick", ("k1", "r1")), ("unlock", ("k1", "d1")), ("go", ("d1", "r1", "r1"))]
+    assert simulate_in(c.safe, ws.task.problem, [], steps).skipped == ((2, ("(not (= r1 r1))",)),)
+    assert simulate_in(c.domain, ws.task.problem, [], steps).skipped == ()
+
+
+def test_a_start_state_breaking_an_invariant_is_no_world_of_the_completion():
+    # The completion holds at most one key at a time: its worlds leave out the start with both keys held.
+    complete, _, _, cs = keys()
+    problem = project_problem(parse_problem_text(TWO_DOORS, complete), REMOVED)
+    ws = build_worlds(cs, problem, completions="powerset", caution=0.5)
+    by_model = [[(sorted(map(str, ws.mu_atoms(w))), w.probability) for w in ws.worlds if w.model == m] for m in (0, 1)]
+    subsets = [[], ["(pred_1 k1)"], ["(pred_1 k2)"], ["(pred_1 k1)", "(pred_1 k2)"]]
+    assert by_model[0] == [(mu, Fraction(1, 8)) for mu in subsets]
+    assert by_model[1] == [(mu, Fraction(1, 6)) for mu in subsets[:3]]
+    drawn = build_worlds(cs, problem, completions="powerset", caution=0.5, max_worlds=1, samples=500)
+    assert not any(ws.models[w.model].breaks(w.mu) for w in drawn.worlds)
 
 
 def test_the_safe_plan_works_where_the_papers_bets_on_the_missing_delete():

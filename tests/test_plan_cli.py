@@ -43,10 +43,11 @@ def test_plan_writes_the_plan_and_a_report(setup, capsys):
     report = json.loads((setup["dir"] / "robust.plan.json").read_text())
     assert report["plan"] == list(steps.lines()) and report["cost"] == 11
     assert report["probability"] == pytest.approx(141 / 350) and report["upper_bound"] == report["probability"]
-    assert report["complete"] and report["worlds"]["count"] == 32 and report["worlds"]["exact"]
-    assert [m["worlds"] for m in report["worlds"]["models"]] == [4, 4, 10, 7, 7]
+    assert report["complete"] and report["worlds"]["count"] == 64 and report["worlds"]["exact"]
+    # Each candidate, then its safe completion (its one context: no item stacked on itself).
+    assert [m["worlds"] for m in report["worlds"]["models"]] == [4, 4, 4, 4, 10, 10, 7, 7, 7, 7]
     failing = report["failing_worlds"]
-    assert len(failing) == 20 and sum(w["probability"] for w in failing) == pytest.approx(1 - 141 / 350)
+    assert len(failing) == 40 and sum(w["probability"] for w in failing) == pytest.approx(1 - 141 / 350)
     first = failing[0]
     assert first["model"] == "candidate_01.pddl" and first["mu"] == []
     assert first["goal_false"] == ["(item_packed vase)"]
@@ -58,7 +59,7 @@ def test_plan_powerset_sampled_reports_an_interval(setup):
     args = ["plan", "--candidates", str(setup["cand"]), "--problem", str(setup["problem"]), "--out", str(plan)]
     assert main([*args, "--init-completions", "powerset", "--max-worlds", "100", "--samples", "300"]) == 0
     report = json.loads((setup["dir"] / "sampled.plan.json").read_text())
-    assert report["worlds"]["population"] == 656 and not report["worlds"]["exact"]
+    assert report["worlds"]["population"] == 2 * 656 and not report["worlds"]["exact"]  # candidates, safe completions
     low, high = report["estimate"]["ci95"]
     assert low < report["estimate"]["estimate"] < high and report["estimate"]["samples"] == 300
 
@@ -129,8 +130,11 @@ def test_api_robust_plan(setup, tmp_path):
     assert result.complete and result.cost == 11 and result.probability == pytest.approx(141 / 350)
     assert result.default is not None and result.default.probability == 0
     assert json.loads((tmp_path / "api.plan.json").read_text())["cost"] == 11
+    paper = concretize.api.robust_plan(setup["cand"], setup["problem"], init_completions="powerset", caution=0)
+    assert paper.probability == pytest.approx(0.8) and paper.default.probability == pytest.approx(0.25)
+    # With the safe completions, whose start states hold at most one pred_1 atom (an invariant of the traces).
     powerset = concretize.api.robust_plan(setup["cand"], setup["problem"], init_completions="powerset")
-    assert powerset.probability == pytest.approx(0.8) and powerset.default.probability == pytest.approx(0.25)
+    assert powerset.probability == pytest.approx(421 / 700) and powerset.default.probability == pytest.approx(1 / 8)
 
 
 def test_demo_compares_the_default_and_the_robust_plan():

@@ -250,7 +250,7 @@ def test_quick_start_commands_are_what_the_readme_says():
 def test_learning_candidate_models(session):
     ran = session.result("learn-packing")
     claims(
-        "On the demo problem the 5 candidates learned above give 32 worlds",
+        "On the demo problem the 5 candidates learned above and their 5 safe completions",
         "It prints the candidates of highest weight (10, or `--show N`; `--show all` prints every one) "
         "as diffs against M~ (`+ pre(stack): (pred_1 ?i2)`)",
         "`traces` prints `the plan needs 1 (step 5 (stack i2 i1 b2) needs (not_fragile i1))` and "
@@ -271,7 +271,11 @@ def test_learning_candidate_models(session):
         *(f"candidate_{k:02d}.pddl" for k in range(1, 6)),
         "incomplete.pddl",
         "manifest.json",
+        *(f"safe_candidate_{k:02d}.pddl" for k in range(1, 6)),
     ]
+    claims("`safe_candidate_NN.pddl`, its safe completion, where that adds something")
+    assert ran.stdout.count("contexts (1, in safe_candidate_0") == 5
+    assert "    contexts (1, in safe_candidate_01.pddl): pre(stack): (not (= ?i1 ?i2))\n" in ran.stdout
     claims(
         "`manifest.json` with `candidates` (`domain`, `weight`, `cost`, `new_predicates`, `edits`, `init_facts`, "
         "`diff`, `failed_traces`) and `stats` (`method`, `models_generated`, `models_searched`, `c3_calls`, "
@@ -483,14 +487,19 @@ def _steps(directory: Path, name: str) -> list[str]:
 def test_robust_planning(session):
     ran = session.result("robust-planning")
     claims(
-        "On the demo problem the 5 candidates learned above give 32 worlds; the robust plan (11 steps) reaches "
-        "the goal in worlds of total probability 0.403, the default plan (optimal in M~, 7 steps) in none, and "
-        "in M* the robust plan reaches the goal and the default does not.",
+        "On the demo problem the 5 candidates learned above and their 5 safe completions (each keeps an item from "
+        "being stacked on itself, which no trace did) give 64 worlds at the default caution 0.5; the robust plan "
+        "(11 steps) reaches the goal in worlds of total probability 0.403, the default plan (optimal in M~, 7 "
+        "steps) in none, and in M* the robust plan reaches the goal and the default does not.",
+        "packing: no trace stacked an item on itself, `(not (= ?i1 ?i2))`",
         "The robust plan hedges: under generous execution a `stack` that a world forbids is skipped, and a later "
         "`place` catches the item.",
     )
     out = ran.stdout
-    assert "worlds: 32 (5 candidate models; learned start-state completions, |mu| <= 1)" in out
+    assert (
+        "worlds: 64 (5 candidate models; 5 safe completions, caution 0.5; learned start-state completions, |mu| <= 1)"
+        in out
+    )
     found = re.search(r"^robust plan: 11 steps, cost 11, success probability (0\.\d+) over the worlds", out, re.M)
     assert found and round(float(found.group(1)), 3) == 0.403
     assert "default plan (optimal in M~): 7 steps, cost 7, success probability 0.0000" in out
@@ -554,8 +563,8 @@ def test_robust_planning_from_python(session):
     robust = [line for line in (session.dir / "robust.plan").read_text().splitlines() if not line.startswith(";")]
     assert lines[0].startswith("0.4028") and lines[0].endswith(f" 11 True {robust}")
     assert lines[1] == "0.0"
-    failing = re.search(r"^the robust plan fails in (\d+) of 32 worlds", cli, re.MULTILINE).group(1)
-    assert len(lines) - 2 == int(failing) == 20
+    failing = re.search(r"^the robust plan fails in (\d+) of 64 worlds", cli, re.MULTILINE).group(1)
+    assert len(lines) - 2 == int(failing) == 40
 
 
 @pytest.mark.consistency

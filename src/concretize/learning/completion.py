@@ -24,7 +24,9 @@ every precondition that held whenever an action was observed):
    that an operator adding a new predicate changes. M* has no such edit,
    but a context stands for an invented predicate the candidate does not pin down (a copy
    of `q`, or its complement, required by the operator): child-snack's traces put a
-   sandwich on a tray only once it existed, `(not (notexist ?s))`.
+   sandwich on a tray only once it existed, `(not (notexist ?s))`. Also the inequality
+   `(not (= ?x ?y))` of two parameters whose types can meet that no occurrence bound to one
+   object, where M~ says nothing: packing's traces never stacked an item on itself.
 5. analogues (learning/analogy.py): an operator no run shows, with the same lists in M~
    as a shown one under a renaming of the parameters, takes the shown one's edits on the
    new predicates (argument types widened where they must; an operator that undoes a shown
@@ -67,10 +69,11 @@ from concretize.learning.candidates import Candidate, Edit
 from concretize.learning.invariants import AtMostOne, Link, links_in
 from concretize.learning.modeltest import reached_trace
 from concretize.learning.stats import LearnStats
-from concretize.strips.model import Atom, Domain, Operator, Part, Problem
+from concretize.strips.model import EQUALS, Atom, Domain, Operator, Part, Problem
 from concretize.traces.teacher import Trace
 
 NEGATIVE = ":negative-preconditions"
+EQUALITY = ":equality"
 ANALOGY_SECONDS = 2.0  # per trace run: an analogue's edits are kept only if C3 is proved within it
 
 
@@ -212,7 +215,7 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
             domain, edits = trial, [*edits, *mapped]
             new = {**new, **widened}
     # 4. Contexts: literals of M~'s own predicates that held (or were false) before every occurrence.
-    contexts = _contexts(domain, runs, new, occurring)
+    contexts = _contexts(domain, runs, new, occurring) + _distinct(domain, runs, occurring)
     if contexts:
         domain, contexts = _with_contexts(domain, contexts, runs, new)
     states = [state for run in _trajectories(domain, runs, new, final=True) for _, _, state in run]
@@ -298,6 +301,26 @@ def _contexts(domain: Domain, runs: list[_Run], new: dict, occurring: set[str]) 
     return found
 
 
+def _distinct(domain: Domain, runs: list[_Run], occurring: set[str]) -> list[tuple[str, Part, Atom]]:
+    """The inequality `(not (= ?x ?y))` of each pair of an occurring operator's parameters whose types can
+    meet, that M~ does not already relate and no occurrence bound to one object."""
+    found = []
+    for op in domain.operators:
+        if op.name not in occurring:
+            continue
+        related = {frozenset((x, y)) for x, y, _ in op.equalities}
+        bindings = [s.binding for r in runs for s in r.steps if s.operator == op.name]
+        for i, x in enumerate(op.parameters):
+            for y in op.parameters[i + 1 :]:
+                meet = any(domain.types.fits((t,), y.types) or domain.types.fits((u,), x.types)
+                           for t in x.types for u in y.types)  # fmt: skip
+                if not meet or frozenset((x.name, y.name)) in related:
+                    continue
+                if all(b[x.name] != b[y.name] for b in bindings):
+                    found.append((op.name, Part.NEG, Atom(EQUALS, (x.name, y.name))))
+    return found
+
+
 def _holds(run: _Run, step: _Step, atom: Atom) -> bool:
     """Whether the atom of M~ (lifted over the step's operator) held before the step."""
     ground = atom.substitute(step.binding)
@@ -319,8 +342,9 @@ def _with_contexts(domain: Domain, contexts, runs: list[_Run], new: dict):
             if justified([*kept, context]):
                 kept.append(context)
         contexts = kept
-    if any(part == Part.NEG for _, part, _ in contexts) and NEGATIVE not in domain.requirements:
-        domain = replace(domain, requirements=domain.requirements | {NEGATIVE})
+    needed = {EQUALITY if atom.predicate == EQUALS else NEGATIVE for _, part, atom in contexts if part == Part.NEG}
+    if not needed <= domain.requirements:
+        domain = replace(domain, requirements=domain.requirements | needed)
     return _with(domain, contexts), contexts
 
 
@@ -331,6 +355,8 @@ def _constrained(run: _Run, contexts) -> _Run:
         pre, neg = s.m_pre, s.m_neg
         for op, part, atom in contexts:
             if op != s.operator or atom.predicate in run.static:  # a static context is the same in every run
+                continue
+            if atom.predicate == EQUALS:  # an inequality no step of the runs binds alike: it holds at every step
                 continue
             i = run.facts.get(atom.substitute(s.binding))
             if i is None:  # a fact the task never has: a positive context cannot be one (it held)

@@ -48,7 +48,7 @@ from concretize.learning.candidates import Candidate, CandidateSet
 from concretize.learning.invariants import AtMostOne
 from concretize.planning.grounding import FALSE_FACT, Task, ground
 from concretize.robust import COMPLETIONS
-from concretize.strips.model import Atom, Domain, Operator, Part, Problem
+from concretize.strips.model import EQUALS, Atom, Domain, Operator, Part, Problem
 
 DEFAULT_MAX_WORLDS = 4096
 DEFAULT_CAUTION = Fraction(1, 2)
@@ -56,6 +56,7 @@ DEFAULT_SAMPLES = 2000
 # The most worlds held at once, enumerated or drawn: each is a state, a probability and a run of the plan per
 # expansion; past this the world set would not fit the memory nor any time limit (it was built before the clock).
 MOST_WORLDS = 200_000
+REDRAWS = 100  # a sampled start completion breaking a safe completion's invariant is drawn again at most this often
 Z95 = 1.959963984540054
 
 
@@ -146,7 +147,7 @@ class WorldSet:
     models: list[WorldModel]
     worlds: list[World]
     completions: str
-    population: int  # number of worlds of the full distribution
+    population: int  # number of (model, start completion) pairs, before invariants rule some out
     exact: bool  # False: `worlds` is a sample of `samples` draws
     samples: int = 0
     seed: int = 0
@@ -180,8 +181,19 @@ class WorldSet:
         for i, m in enumerate(picks):
             if deadline is not None and not i % 1024 and i and time.perf_counter() > deadline:
                 break
-            counts[(m, self.families[m].sample(rng))] += 1
+            counts[(m, self._consistent(m, rng))] += 1
         return counts
+
+    def _consistent(self, m: int, rng: random.Random) -> int:
+        """A start completion drawn from model m's family, drawn again (at most REDRAWS times) while it
+        breaks one of the model's invariants: such a start state is not a world of a safe completion."""
+        model, family = self.models[m], self.families[m]
+        mu = family.sample(rng)
+        for _ in range(REDRAWS):
+            if not model.breaks(mu):
+                break
+            mu = family.sample(rng)
+        return mu
 
     def estimate(self, succeeds, n: int | None = None, seed: int | None = None) -> Estimate:
         """Estimate P(success) on `n` fresh draws; `succeeds(model, mu)` runs the plan in one world."""
@@ -273,8 +285,10 @@ def build_worlds(
     ws = WorldSet(task, models, [], completions, population, population <= max_worlds, 0, seed, families, caution)
     if ws.exact:
         for mi, (m, fam) in enumerate(zip(models, families, strict=True)):
-            p = m.weight / len(fam)
-            ws.worlds.extend(World(mi, mu, p, task.init | mu) for mu in fam.members())
+            # A start state that breaks a safe completion's invariant is not one of its worlds.
+            members = [mu for mu in fam.members() if not m.breaks(mu)]  # the empty completion never breaks one
+            p = m.weight / len(members)
+            ws.worlds.extend(World(mi, mu, p, task.init | mu) for mu in members)
     else:
         counts = ws.draw(samples, random.Random(seed), deadline)
         ws.samples = drawn = sum(counts.values())
@@ -346,7 +360,9 @@ def _world_model(
         extra_pre, extra_add, extra_del, extra_neg = edits.get(a.operator, ((), (), (), ()))
         binding = dict(zip(incomplete.operator(a.operator).parameter_names, a.args, strict=True))
         p, n = _extra_masks(task, extra_pre, extra_neg, binding)
-        relevant |= task.mask(x.substitute(binding) for x in (*extra_pre, *extra_neg) if x.predicate not in old)
+        relevant |= task.mask(
+            x.substitute(binding) for x in (*extra_pre, *extra_neg) if x.predicate not in old and x.predicate != EQUALS
+        )
         pre.append(a.pre | p)
         neg.append(a.pre_neg | n)
         add.append(a.add | task.mask(x.substitute(binding) for x in extra_add))
@@ -360,13 +376,17 @@ def _world_model(
 
 
 def _extra_masks(task: Task, pre, neg, binding: dict[str, str]) -> tuple[int, int]:
-    """The extra precondition and negative-precondition masks. A static atom of M~ (a safe completion's
-    context) is decided here: nothing when it agrees with the start state, the never-true fact when not."""
+    """The extra precondition and negative-precondition masks. A static atom of M~ or an inequality (a
+    safe completion's contexts) is decided here: nothing when it holds for the action, the never-true
+    fact when not."""
     masks = [0, 0]
     for positive, atoms in ((True, pre), (False, neg)):
         for x in atoms:
             g = x.substitute(binding)
-            if x.predicate not in task.static_predicates:
+            if x.predicate == EQUALS:
+                if (g.args[0] == g.args[1]) != positive:
+                    masks[0] |= 1 << task.fact_id(FALSE_FACT)
+            elif x.predicate not in task.static_predicates:
                 masks[not positive] |= 1 << task.fact_id(g)
             elif (g in task.static_true) != positive:
                 masks[0] |= 1 << task.fact_id(FALSE_FACT)
@@ -385,14 +405,19 @@ def _edits(incomplete: Domain, model: Domain, name: str, safe: bool = False) -> 
     for base in incomplete.operators:
         op = model.operator(base.name)
         _check_extension(base, op, new, name, safe)
-        lists = tuple(tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in Part)
+        lists = [tuple(a for a in op.atoms(part) if a not in base.atoms(part)) for part in Part]
+        for left, right, equal in op.equalities:
+            if (left, right, equal) not in base.equalities:
+                lists[Part.PRE if equal else Part.NEG] += (Atom(EQUALS, (left, right)),)
         if any(lists):
-            edits[base.name] = lists
+            edits[base.name] = tuple(lists)
     return edits
 
 
 def _check_extension(base: Operator, op: Operator, new: set[str], name: str, safe: bool = False) -> None:
-    same = op.parameters == base.parameters and op.equalities == base.equalities and op.cost == base.cost
+    extra = set(op.equalities) - set(base.equalities)  # a safe completion's inequalities (contexts)
+    same = op.parameters == base.parameters and set(base.equalities) <= set(op.equalities) and op.cost == base.cost
+    same &= not extra or (safe and not any(equal for _, _, equal in extra))
     for part in Part:
         ours = set(op.atoms(part))
         free = safe and part in (Part.PRE, Part.NEG)

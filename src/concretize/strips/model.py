@@ -13,6 +13,7 @@ from enum import IntEnum
 from functools import cached_property
 
 OBJECT = "object"
+EQUALS = "="  # an `Atom("=", (x, y))` edit stands for the equality (or, in the NEG list, inequality) of two terms
 
 
 class Part(IntEnum):
@@ -161,7 +162,11 @@ class Operator:
         return (self.pre, self.add, self.delete, self.pre_neg)[part]
 
     def with_atom(self, part: Part, atom: Atom) -> Operator:
-        """This operator with `atom` added to its precondition / add / delete / negative precondition list."""
+        """This operator with `atom` added to its precondition / add / delete / negative precondition list
+        (an `EQUALS` atom in PRE or NEG: the equality or inequality of its two terms)."""
+        if atom.predicate == EQUALS and part in (Part.PRE, Part.NEG):
+            equality = (*atom.args, part == Part.PRE)
+            return self if equality in self.equalities else replace(self, equalities=(*self.equalities, equality))
         if atom in self.atoms(part):
             return self
         if part == Part.PRE:
