@@ -96,7 +96,7 @@ def test_negative_preconditions_join_where_the_domain_allows_them():
 
 def test_two_parameters_no_trace_bound_to_one_object_stay_apart(tmp_path):
     # No trace went through a door from a room to itself: the completion keeps the rooms distinct.
-    complete, incomplete, _, cs = keys()
+    complete, _, _, cs = keys()
     [c] = cs.candidates
     assert [str(e) for e in c.contexts] == ["pre(go): (not (= ?r1 ?r2))"]
     assert c.safe.operator("go").equalities == (("?r1", "?r2", False),) and ":equality" in c.safe.requirements
