@@ -335,19 +335,41 @@ def test_a_state_no_trace_showed_is_avoided_and_named():
     assert evaluate_plan(config.complete, test, safe.plan, planner).success_ge
 
 
-def test_a_link_no_trace_showed_is_named():
+def test_a_link_no_trace_showed_is_named_and_the_completion_keeps_it():
     """Satellite without calibrated and power_on: one look-alike predicate carries both, and the paper's
-    plan calibrates an instrument on the power another one was switched on with (M* refuses)."""
+    plan calibrates an instrument on the power another one was switched on with (M* refuses). Every trace
+    calibrated the instrument it had switched on: the completion keeps a copy of it (a link context)."""
     from concretize.robust.bets import UNSEEN_LINK
 
     config, planner, problems, removed, cs = _learned_foreign("satellite-cal-power")
+    [c] = cs.candidates
+    assert [str(e) for e in c.link_contexts][:2] == ["add(switch_on): (link_1 ?i)", "pre(calibrate): (link_1 ?i)"]
+    assert c.safe.predicate("link_1").parameters[0].types == ("instrument",)
     _, test = problems.tests[1]
-    result = robust_plan(cs, project_problem(test, removed))
-    assert result.probability == 1.0 and not evaluate_plan(config.complete, test, result.plan, planner).success_ge
-    [bet] = [b for b in result.bets if b.kind == UNSEEN_LINK]
+    projected = project_problem(test, removed)
+    paper = robust_plan(cs, projected, caution=0)
+    assert paper.probability == 1.0 and not evaluate_plan(config.complete, test, paper.plan, planner).success_ge
+    [bet] = [b for b in paper.bets if b.kind == UNSEEN_LINK]
     assert bet.action.startswith("(calibrate") and "from switch_on" in bet.edit
+    safe = robust_plan(cs, projected)
+    assert safe.probability == 1.0 and evaluate_plan(config.complete, test, safe.plan, planner).success_ge
+    assert not [b for b in safe.bets if b.kind == UNSEEN_LINK] and safe.cost == paper.cost
+    # The copy starts false in every start state: no world of the completion starts with an instrument "switched on".
+    assert not any("link_" in str(a) for w in safe.worlds.worlds for a in safe.worlds.mu_atoms(w))
     _, solved = problems.tests[0]  # where the plan succeeds in M*, no link is new
     assert not [b for b in robust_plan(cs, project_problem(solved, removed)).bets if b.kind == UNSEEN_LINK]
+
+
+def test_link_contexts_are_written_and_read_back(tmp_path):
+    _, _, _, _, cs = _learned_foreign("satellite-cal-power")
+    write_candidates(tmp_path, cs)
+    manifest = (tmp_path / "manifest.json").read_text()
+    assert '"link_contexts"' in manifest and "(link_1 ?a1 - instrument)" in (tmp_path / "safe_candidate_01.pddl").read_text()
+    [read] = read_candidates(tmp_path).candidates
+    assert read.link_contexts == cs.candidates[0].link_contexts
+    assert {p.name for p in read.safe.predicates} - {p.name for p in read.domain.predicates} == {
+        e.atom.predicate for e in read.link_contexts
+    }
 
 
 def test_m_tilde_explaining_every_trace_is_said_plainly():

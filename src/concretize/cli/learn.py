@@ -182,7 +182,7 @@ UNOBSERVED_SHOWN = 4
 def unobserved_lines(c) -> list[str]:
     """A candidate's unobserved edits and contexts: constraints its safe completion adds that no trace tested."""
     lines = []
-    for label, edits in (("unobserved", c.unobserved), ("contexts", c.contexts)):
+    for label, edits in (("unobserved", c.unobserved), ("contexts", c.contexts), ("link contexts", c.link_contexts)):
         if edits:
             shown = ", ".join(str(e) for e in edits[:UNOBSERVED_SHOWN])
             more = f" and {len(edits) - UNOBSERVED_SHOWN} more" if len(edits) > UNOBSERVED_SHOWN else ""

@@ -86,6 +86,7 @@ class Candidate:
     safe: Domain | None = None  # its safe completion (learning/completion.py); None: not computed
     unobserved: tuple[Edit, ...] = ()  # the edits on new predicates the safe completion adds
     contexts: tuple[Edit, ...] = ()  # the literals of M~'s predicates it requires (learning/completion.py)
+    link_contexts: tuple[Edit, ...] = ()  # its copies of an argument a consumer shared with its producer
     invariants: tuple[AtMostOne, ...] = ()  # what no state of the completion's runs broke
     links: tuple[Link, ...] = ()  # the causal links on its new predicates that the traces showed
     set_aside: list[str] = field(default_factory=list)  # the traces --drop-traces set aside for it
@@ -96,7 +97,7 @@ class Candidate:
     @property
     def safe_file(self) -> str:
         """The file of its safe completion in the candidate directory ('' when it adds nothing)."""
-        return f"safe_{self.file}" if self.unobserved or self.contexts else ""
+        return f"safe_{self.file}" if self.unobserved or self.contexts or self.link_contexts else ""
 
     @property
     def untested(self) -> tuple[Edit, ...]:
@@ -195,7 +196,8 @@ def write_candidates(
                     "domain": c.safe_file or None,
                     "unobserved": [e.to_json() for e in c.unobserved],
                     "contexts": [e.to_json() for e in c.contexts],
-                    "diff": [f"+ {e}" for e in c.untested],
+                    "link_contexts": [e.to_json() for e in c.link_contexts],
+                    "diff": [f"+ {e}" for e in (*c.untested, *c.link_contexts)],
                     "invariants": [i.to_json() for i in c.invariants],
                     "links": [link.to_json() for link in c.links],
                 },
@@ -426,7 +428,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         if not isinstance(mus, list) or not all(isinstance(mu, list) for mu in mus):
             raise m.error(f"{where}: 'init_facts' of trace {trace} must be a list of lists of atoms")
         init_facts[trace] = [tuple(_atom(a, m, f"{where}: init_facts") for a in mu) for mu in mus]
-    safe, unobserved, contexts, invariants, links = _safe(entry, where, m, digests, domain, file)
+    safe, unobserved, contexts, linked, invariants, links = _safe(entry, where, m, digests, domain, file)
     return Candidate(
         domain=domain,
         weight=weight,
@@ -444,6 +446,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         safe=safe,
         unobserved=unobserved,
         contexts=contexts,
+        link_contexts=linked,
         invariants=invariants,
         links=links,
     )
@@ -451,26 +454,31 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
 
 def _safe(entry: dict, where: str, m: _Manifest, digests: dict, domain: Domain, file: str):
     """A candidate's safe completion from the manifest: (its domain or None, the unobserved edits, the contexts,
-    the invariants, the links)."""
+    the link contexts, the invariants, the links)."""
     safe = m.get(entry, "safe", (dict, type(None)), where, None)
     if safe is None:
-        return None, (), (), (), ()
+        return None, (), (), (), (), ()
     unobserved = _edits(m.get(safe, "unobserved", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
     contexts = _edits(m.get(safe, "contexts", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
-    invariants = _invariants(m.get(safe, "invariants", list, f"{where}: 'safe'", []), where, m, domain)
+    linked = _edits(m.get(safe, "link_contexts", list, f"{where}: 'safe'", []), f"{where}: 'safe'", m)
+    invariants = m.get(safe, "invariants", list, f"{where}: 'safe'", [])
     try:
         links = tuple(Link.from_json(e) for e in m.get(safe, "links", list, f"{where}: 'safe'", []))
     except (TypeError, ValueError):
         raise m.error(f"{where}: each of 'safe.links' must be [producer, consumer, predicate, pairs]") from None
     name = m.get(safe, "domain", (str, type(None)), f"{where}: 'safe'", None)
     if name is None:
-        if unobserved or contexts:
+        if unobserved or contexts or linked:
             raise m.error(f"{where}: 'safe' lists unobserved edits or contexts but names no completion file")
-        return domain, (), (), invariants, links
+        return domain, (), (), (), _invariants(invariants, where, m, domain), links
     completion = parse_domain_text(m.file_text(name, digests), str(m.dir / name))
-    if {p.name for p in completion.predicates} != {p.name for p in domain.predicates}:
-        raise InputError(f"is not a completion of {file}: its predicates differ", file=str(m.dir / name))
-    return completion, unobserved, contexts, invariants, links
+    copies = {e.atom.predicate for e in linked}
+    if {p.name for p in completion.predicates} != {p.name for p in domain.predicates} | copies:
+        raise InputError(
+            f"is not a completion of {file}: its predicates are not the candidate's and its link contexts'",
+            file=str(m.dir / name),
+        )
+    return completion, unobserved, contexts, linked, _invariants(invariants, where, m, completion), links
 
 
 def _invariants(entries: list, where: str, m: _Manifest, domain: Domain) -> tuple[AtMostOne, ...]:

@@ -32,6 +32,12 @@ every precondition that held whenever an action was observed):
    new predicates (argument types widened where they must; an operator that undoes a shown
    one needs and ends what it makes), kept only if C3 is proved
    again for every run (the adds could open a cheaper plan). Computed before 4.
+6. link contexts: where every run's occurrences of an operator took a new atom from one
+   producer that always had one more argument in common with it, a copy of that argument: a
+   new predicate the producer adds and the consumer requires. Satellite without `power_on`
+   and `calibrated`: one invented predicate read both as "the satellite has power" and as
+   "calibrated", and a plan calibrated an instrument on another's power; every trace
+   calibrated the instrument it had switched on. The copy starts false in every start state.
 
 Why the completion still passes C1-C3 on those runs: every step stays applicable (the
 preconditions of 1, 3 and 4 held where they are added, a delete of 2 is kept only if no
@@ -69,7 +75,7 @@ from concretize.learning.candidates import Candidate, Edit
 from concretize.learning.invariants import AtMostOne, Link, links_in
 from concretize.learning.modeltest import reached_trace
 from concretize.learning.stats import LearnStats
-from concretize.strips.model import EQUALS, Atom, Domain, Operator, Part, Problem
+from concretize.strips.model import EQUALS, Atom, Domain, Operator, Part, PredicateDef, Problem, TypedName
 from concretize.traces.teacher import Trace
 
 NEGATIVE = ":negative-preconditions"
@@ -85,10 +91,12 @@ class Completion:
     unobserved: tuple[Edit, ...]
     invariants: tuple[AtMostOne, ...] = ()
     contexts: tuple[Edit, ...] = ()
+    link_contexts: tuple[Edit, ...] = ()  # the adds and preconditions of the copies of 6, in pairs
 
     def diff(self) -> list[str]:
         """Readable added edits and contexts, e.g. `+ del(drop): (pred_1 ?b ?g)`."""
-        return [f"+ {e.part.describe(e.operator, e.atom)}" for e in (*self.unobserved, *self.contexts)]
+        edits = (*self.unobserved, *self.contexts, *self.link_contexts)
+        return [f"+ {e.part.describe(e.operator, e.atom)}" for e in edits]
 
 
 @dataclass
@@ -139,7 +147,7 @@ def complete_candidates(
                 break
             completion = safe_completion(incomplete, c, traces)
             c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
-            c.contexts = completion.contexts
+            c.contexts, c.link_contexts = completion.contexts, completion.link_contexts
             c.links = demonstrated_links(c, traces)
     stats.seconds += time.perf_counter() - start
 
@@ -218,10 +226,19 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
     contexts = _contexts(domain, runs, new, occurring) + _distinct(domain, runs, occurring)
     if contexts:
         domain, contexts = _with_contexts(domain, contexts, runs, new)
+    # 6. Link contexts: a copy of the argument a consumer always shared with its one producer.
+    linked: list[tuple[str, Part, Atom]] = []
+    for pred, copy in _link_copies(domain, runs, new):
+        trial = _with(domain.with_predicate(pred), copy)
+        if all(_justified(trial, r, {**new, pred.name: pred}) for r in runs):
+            domain, new, linked = trial, {**new, pred.name: pred}, [*linked, *copy]
     states = [state for run in _trajectories(domain, runs, new, final=True) for _, _, state in run]
     invariants = tuple(inv for inv in _candidate_invariants(new) if not any(inv.broken(s) for s in states))
-    return Completion(domain, tuple(Edit(op, part, atom) for op, part, atom in edits), invariants,
-                      tuple(Edit(op, part, atom) for op, part, atom in contexts))  # fmt: skip
+    return Completion(domain, _as_edits(edits), invariants, _as_edits(contexts), _as_edits(linked))
+
+
+def _as_edits(edits) -> tuple[Edit, ...]:
+    return tuple(Edit(op, part, atom) for op, part, atom in edits)
 
 
 def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
@@ -319,6 +336,52 @@ def _distinct(domain: Domain, runs: list[_Run], occurring: set[str]) -> list[tup
                 if all(b[x.name] != b[y.name] for b in bindings):
                     found.append((op.name, Part.NEG, Atom(EQUALS, (x.name, y.name))))
     return found
+
+
+def _link_copies(domain: Domain, runs: list[_Run], new: dict):
+    """(predicate, [its add at the producer, its precondition at the consumer]) for each precondition of a
+    new predicate whose atom every run's occurrences took from steps of one operator, and each pair of
+    (producer, consumer) parameters that every such link bound to one object, beyond the atom's own."""
+    links: dict[tuple[str, Atom], list] = {}  # (consumer, its lifted precondition) -> [(producer, pairs, own)]
+    for run in runs:
+        made: dict[Atom, tuple[_Step, Atom] | None] = {a: None for a in run.new_init}
+        for step in run.steps:
+            pre, _, add, dele = _new_lists(domain.operator(step.operator), new)
+            for a in pre:
+                source = made.get(a.substitute(step.binding))
+                if source is None:
+                    links.setdefault((step.operator, a), []).append(None)
+                    continue
+                producer, b = source
+                pairs = {(p, c) for p, v in producer.binding.items() for c, w in step.binding.items() if v == w}
+                own = set(zip(b.args, a.args, strict=True))
+                links.setdefault((step.operator, a), []).append((producer.operator, pairs, own))
+            for a in dele:
+                made.pop(a.substitute(step.binding), None)
+            for b in add:
+                made[b.substitute(step.binding)] = (step, b)
+    names = {p.name for p in domain.predicates}
+    found, copied = [], set()
+    for (consumer, _), seen in sorted(links.items()):
+        producers = {s[0] for s in seen if s is not None}
+        if None in seen or len(producers) != 1:
+            continue
+        [producer] = producers
+        shared = set.intersection(*(s[1] for s in seen)) - set.union(*(s[2] for s in seen))
+        for p, c in sorted(shared - {(p, c) for q, p, r, c in copied if (q, r) == (producer, consumer)}):
+            copied.add((producer, p, consumer, c))
+            types = (*_parameter(domain, producer, p).types, *_parameter(domain, consumer, c).types)
+            k = 1 + sum(n.startswith("link_") for n in names)
+            while f"link_{k}" in names:
+                k += 1
+            names.add(name := f"link_{k}")
+            pred = PredicateDef(name, (TypedName("?a1", (domain.types.covering_type(set(types)),)),))
+            found.append((pred, [(producer, Part.ADD, Atom(name, (p,))), (consumer, Part.PRE, Atom(name, (c,)))]))
+    return found
+
+
+def _parameter(domain: Domain, operator: str, name: str) -> TypedName:
+    return next(p for p in domain.operator(operator).parameters if p.name == name)
 
 
 def _holds(run: _Run, step: _Step, atom: Atom) -> bool:

@@ -258,7 +258,8 @@ def build_worlds(
         weight = _weight(c)
         if caution and c.safe_file and c.safe is not None:
             own = _world_model(task, cs.incomplete, c.domain, c.file, i, weight * (1 - caution))
-            safe = _world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, True, len(models))
+            safe = _world_model(task, cs.incomplete, c.safe, c.safe_file, i, weight * caution, True, len(models),
+                                _copies(c))  # fmt: skip
             own.relevant = safe.relevant = sorted(set(own.relevant) | set(safe.relevant))
             safe.invariants = c.invariants
             models += [own, safe]
@@ -350,10 +351,12 @@ def _world_model(
     weight: Fraction,
     safe: bool = False,
     twin: int | None = None,
+    starts_false: frozenset[str] = frozenset(),
 ) -> WorldModel:
+    """One model's masks; the atoms of `starts_false` (a completion's copies) are false in every start state."""
     name = file or f"candidate {index + 1}{' (safe)' if safe else ''}"
     edits = _edits(incomplete, domain, name, safe)
-    old = {p.name for p in incomplete.predicates}
+    old = {p.name for p in incomplete.predicates} | starts_false
     pre, add, dele, neg = [], [], [], []
     relevant = 0  # the new atoms some precondition reads: what a start completion decides
     for a in task.actions:
@@ -373,6 +376,11 @@ def _world_model(
         bits.append(low)
         relevant ^= low
     return WorldModel(index, name, domain, weight, pre, add, dele, bits, neg, safe, twin)
+
+
+def _copies(c: Candidate) -> frozenset[str]:
+    """The predicates of a candidate's safe completion that the candidate lacks (its link contexts' copies)."""
+    return frozenset(p.name for p in c.safe.predicates) - {p.name for p in c.domain.predicates}
 
 
 def _extra_masks(task: Task, pre, neg, binding: dict[str, str]) -> tuple[int, int]:
