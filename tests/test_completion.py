@@ -364,7 +364,8 @@ def test_link_contexts_are_written_and_read_back(tmp_path):
     _, _, _, _, cs = _learned_foreign("satellite-cal-power")
     write_candidates(tmp_path, cs)
     manifest = (tmp_path / "manifest.json").read_text()
-    assert '"link_contexts"' in manifest and "(link_1 ?a1 - instrument)" in (tmp_path / "safe_candidate_01.pddl").read_text()
+    completion = (tmp_path / "safe_candidate_01.pddl").read_text()
+    assert '"link_contexts"' in manifest and "(link_1 ?a1 - instrument)" in completion
     [read] = read_candidates(tmp_path).candidates
     assert read.link_contexts == cs.candidates[0].link_contexts
     assert {p.name for p in read.safe.predicates} - {p.name for p in read.domain.predicates} == {
