@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from concretize.errors import SettingError
+from concretize.errors import InputError, SettingError
 from concretize.outputs import OutputDir, PathLike, prepare_dir
 from concretize.planning.outcome import UNLIMITED, Budget
 from concretize.robust.worlds import WorldSet
