@@ -9,14 +9,8 @@ from concretize.planning import PLANNERS
 
 
 def planner_option(parser: argparse.ArgumentParser, what: str = "optimal planner", default: str = "builtin") -> None:
-    """`--planner builtin|fd|symk|auto`: `what` it plans, `default` unless told."""
-    names = {
-        "builtin": "the in-process A* (builtin)",
-        "fd": "Fast Downward's A* (fd)",
-        "symk": "SymK's symbolic search (symk)",
-        "auto": "auto: the in-process A* for a few expansions, then SymK",
-    }
-    choices = ", ".join(f"{text}{' (default)' if name == default else ''}" for name, text in names.items())
+    """`--planner NAME`, a planner of the registry (planning/__init__.py): `what` it plans, `default` unless told."""
+    choices = ", ".join(f"{text}{' (default)' if name == default else ''}" for name, (_, text) in PLANNERS.items())
     parser.add_argument("--planner", choices=PLANNERS, default=default, help=f"{what}: {choices}")
 
 

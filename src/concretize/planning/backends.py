@@ -9,7 +9,8 @@ instance to an engine without building the masks.
 Every planner has `solve(instance, bound=None, budget=UNLIMITED) -> Outcome`
 (`Planner`): an optimal plan, or with `bound` an optimal one among those cheaper
 than it; the outcome's status says whether it found one, proved there is none, or
-stopped (planning/outcome.py). `auto` is the portfolio: the builtin A* for a small
+stopped (planning/outcome.py). `make_planner` makes one by its name in the registry
+(`PLANNERS`, planning/__init__.py). `auto` is the portfolio: the builtin A* for a small
 number of expansions, then the compiled engine (`AUTO_ENGINE`) for what it left open.
 The number is AUTO_WORK over the task's ground actions (an LM-cut evaluation costs about
 30 µs per action in Python), at least AUTO_MIN_EXPANSIONS: about 0.5 s, more than the
@@ -24,6 +25,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from functools import cached_property
+from importlib import import_module
 from typing import Protocol
 
 from concretize.errors import InputError
@@ -279,16 +281,11 @@ class AutoPlanner(BuiltinPlanner):
 
 
 def make_planner(name: str) -> Planner:
-    """The planner backend called `name` (`builtin`, `fd`, `symk` or `auto`)."""
-    if name == "builtin":
-        return BuiltinPlanner()
-    if name == "fd":
-        return FastDownwardPlanner()
-    if name == "symk":
-        return SymkPlanner()
-    if name == "auto":
-        return AutoPlanner()
-    raise InputError(f"unknown planner '{name}' (choose one of: {', '.join(PLANNERS)})")
+    """A new planner of the registry's class called `name` (planning/__init__.py `PLANNERS`)."""
+    if name not in PLANNERS:
+        raise InputError(f"unknown planner '{name}' (choose one of: {', '.join(PLANNERS)})")
+    module, _, cls = PLANNERS[name][0].partition(":")
+    return getattr(import_module(module), cls)()
 
 
 def optimal_plan(
