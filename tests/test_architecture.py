@@ -124,4 +124,5 @@ def test_the_command_line_starts_without_the_heavy_parts():
     allowed = {"concretize", "concretize.version"}
     allowed |= {"concretize.errors", "concretize.evaluation", "concretize.learning", "concretize.planning"}
     allowed |= {"concretize.robust", "concretize.evaluation.domains"}  # the registry of domains: names only
+    allowed.add("concretize.learning.methods")  # the registry of search methods: names only
     assert loaded - allowed == {m for m in loaded if m.startswith("concretize.cli")}

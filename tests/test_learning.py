@@ -244,7 +244,8 @@ def test_bf_stops_at_the_memory_limit_before_its_next_expansion(monkeypatch):
     # The peak memory crosses the limit in the middle of the walk (after the fifth model's
     # children were listed): BF stops before it judges another model, with a
     # partial result that says why (issue 12: the limit was not honoured during expansion).
-    from concretize.learning import enumeration, search
+    from concretize.learning import enumeration
+    from concretize.learning.methods import context
 
     incomplete, traces = traces_for("keys.pddl", {"has", "unlocked"}, ["keys-1.pddl"])
     settings = LearnSettings(method="bf", max_arity=1, max_changes=4, memory_limit=100)
@@ -257,7 +258,7 @@ def test_bf_stops_at_the_memory_limit_before_its_next_expansion(monkeypatch):
 
     monkeypatch.setattr(enumeration.ModelEnumerator, "extensions", counted)
     # this process's real peak (the whole test session's) plays no part
-    monkeypatch.setattr(search, "peak_memory_mib", lambda: 500.0 if crossing and len(calls) >= crossing[0] else 50.0)
+    monkeypatch.setattr(context, "peak_memory_mib", lambda: 500.0 if crossing and len(calls) >= crossing[0] else 50.0)
     full = learn(incomplete, traces, settings)
     assert full.complete and len(calls) > 10  # below the limit, the walk expands many more parents
     calls.clear()

@@ -336,13 +336,13 @@ def test_the_builtin_planner_stops_at_its_budget_and_a_stop_is_no_proof():
 
 
 def test_a_budget_reached_inside_fast_downward_stops_learning_with_a_partial_result(rovers):
-    from concretize.learning.search import ModelSearch
+    from concretize.learning.methods.context import SearchContext
     from concretize.learning.settings import LearnSettings
     from concretize.learning.stats import LearnStats
 
     _, incomplete, traces = rovers
     stats = LearnStats()
-    search = ModelSearch(incomplete, traces, LearnSettings(planner="fd", max_changes=3), stats)
+    search = SearchContext(incomplete, traces, LearnSettings(planner="fd", max_changes=3), stats)
     search.tester.budget = Budget(memory_mib=8)  # below what Fast Downward needs; this process is not limited
     search.run()
     assert not stats.complete

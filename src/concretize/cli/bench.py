@@ -175,8 +175,8 @@ def register(sub) -> None:
         nargs="+",
         choices=SUITE_METHODS,
         metavar="METHOD",
-        help="run only these methods (bf ss os os-paper: the paper's OS, without the restart; teach: the teaching "
-        "curve)",
+        help=f"run only these methods ({' '.join(SUITE_METHODS[:-1])}: the paper's OS, without the restart; "
+        f"{SUITE_METHODS[-1]}: the teaching curve)",
     )
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     planner_option(p, "every pair's optimal planner (teacher plans, C3, default plans, optima in M*)")

@@ -9,7 +9,14 @@ from pathlib import Path
 from concretize.cli.options import finite_float, force_option, planner_option
 from concretize.cli.signals import interrupted_exit_code
 from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL, EXIT_UNEXPLAINED
-from concretize.learning import DEFAULTS, METHODS
+from concretize.learning import DEFAULTS
+from concretize.learning.methods import METHODS
+
+
+def _method_help() -> str:
+    """The registered methods in words, the default marked: "brute force, sample-based search (default) or ..."."""
+    words = [f"{text}{' (default)' if name == DEFAULTS['method'] else ''}" for name, (_, text) in METHODS.items()]
+    return " or ".join([", ".join(words[:-1]), words[-1]] if len(words) > 1 else words)
 
 
 def add_learn_options(p: argparse.ArgumentParser) -> None:
@@ -18,7 +25,7 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         "--method",
         choices=METHODS,
         default=DEFAULTS["method"],
-        help="brute force, sample-based search (default) or online search",
+        help=_method_help(),
     )
     p.add_argument(
         "--max-arity",

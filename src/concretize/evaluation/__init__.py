@@ -8,9 +8,13 @@ or Ray tasks) and appends one JSON record per finished pair to a results file (`
 The demonstrations behind `concretize demo` and `show` are in `concretize.demos`.
 """
 
-# The methods of a suite: the three searches, the paper's OS (no restart on a dead end) beside ours, and the
-# teaching curve (`teaching`: the configuration's own traces against those `concretize suggest` picks).
+from concretize.learning.methods import METHODS
+
+# The methods of a suite: the registered searches (learning/methods/), the paper's OS (no restart on a dead end)
+# beside ours, and the teaching curve (`teaching`: the configuration's own traces against those `concretize suggest`
+# picks).
+OS_PAPER = "os-paper"
 TEACH = "teach"
-SUITE_METHODS = ("bf", "ss", "os", "os-paper", TEACH)
+SUITE_METHODS = (*METHODS, OS_PAPER, TEACH)
 # Where a suite's pairs run: the runner's own worker processes, or Ray tasks (the `ray` extra).
 EXECUTORS = ("local", "ray")

@@ -111,7 +111,7 @@ DONE = ("ok", "timeout")
 # The keys that name a record's pair and say how it ended: every record holds them (results.record_problem).
 KEYS = (
     Field("config", STR, STATUSES, "the configuration's name"),
-    Field("method", STR, STATUSES, "bf, ss, os, os-paper or teach"),
+    Field("method", STR, STATUSES, "a registered search (bf, ss, os, ...), os-paper or teach"),
     Field("status", STR, STATUSES, "ok, timeout (a budget stopped learning) or error"),
 )
 RUN = (  # what every record says about the run, beside its figures

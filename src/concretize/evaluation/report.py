@@ -11,9 +11,10 @@ from pathlib import Path
 
 from concretize.data import data_path
 from concretize.errors import InputError
-from concretize.evaluation import TEACH
+from concretize.evaluation import OS_PAPER, TEACH
 from concretize.evaluation.domains import benchmark_domains
 from concretize.evaluation.results import merge_results, results_files
+from concretize.learning.methods import search_methods
 from concretize.outputs import Data, commit, prepare_file
 
 COLUMNS = [
@@ -38,7 +39,7 @@ SAFE_COLUMNS = [
     "Cost inc paper SS", "Cost inc safe SS", "Cost inc paper OS", "Cost inc safe OS",
     "True/sub SS", "True/sub OS", "P=1 fails paper, SS+OS (unnamed)", "P=1 fails safe, SS+OS (unnamed)",
 ]  # fmt: skip
-METHOD_NAMES = {"bf": "BF", "ss": "SS", "os": "OS", "os-paper": "OS (paper)"}
+METHOD_NAMES = {**{m.name: m.display for m in search_methods()}, OS_PAPER: "OS (paper)"}  # the registry's, and ours
 GROUPS = {
     1: "One predicate missing at a time",
     2: "Two predicates missing at a time",

@@ -7,7 +7,8 @@ from dataclasses import asdict, dataclass, fields
 from fractions import Fraction
 
 from concretize.errors import SettingError
-from concretize.learning import DEFAULTS, METHODS
+from concretize.learning import DEFAULTS
+from concretize.learning.methods import METHODS, search_method, search_methods
 
 MAX_UNJUSTIFIED = 4  # excused steps per trace: the variants of a trace grow as its length to this power
 
@@ -62,9 +63,11 @@ class LearnSettings:
             raise SettingError("slack_ratio", f"must be between 0 and 1, got {self.slack_ratio:g}")
         if self.unjustified > MAX_UNJUSTIFIED:
             raise SettingError("unjustified", f"must be at most {MAX_UNJUSTIFIED}, got {self.unjustified}")
+        method = search_method(self.method)
         for name in ("unjustified", "drop_traces", "cut_detours", "as_reached"):
-            if getattr(self, name) and self.method == "os":
-                raise SettingError(name, "works with bf and ss (OS tests one trace at a time)")
+            if getattr(self, name) and method.online:
+                offline = " and ".join(m.name for m in search_methods() if not m.online)
+                raise SettingError(name, f"works with {offline} ({method.display} tests one trace at a time)")
         chosen = [name for name in ("unjustified", "drop_traces", "cut_detours", "as_reached") if getattr(self, name)]
         if len(chosen) > 1:
             raise SettingError(chosen[0], f"and {chosen[1]} cannot be combined (one at a time)")

@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, fields
 
+from concretize.learning.methods import METHODS, search_method
 from concretize.learning.settings import LearnSettings
 
 # In the order the manifest lists them; they overlap: model_tests includes the c3_ phases.
@@ -139,14 +140,8 @@ class LearnStats:
             "planner": self.planner,
             "traces": self.traces,
         }
-        if self.method == "os":
-            out["iterations"] = [asdict(it) for it in self.iterations]
-            out["recheck"] = settings.recheck
-            out["pure_os"] = settings.pure_os
-            out["os_restarts"] = self.os_restarts
-            out["fail_earlier_trace"] = self.fail_earlier_trace
-        if self.method == "bf":
-            out["model_space"] = self.model_space
+        if self.method in METHODS:  # the method's own fields (a manifest of an unknown method has none)
+            out.update(search_method(self.method).stats(self, settings))
         if self.unexplained:
             out["unexplained"] = self.unexplained
         if self.excused_tiers:
