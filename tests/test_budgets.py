@@ -366,3 +366,43 @@ def test_run_stopped_by_a_budget_before_any_candidate_writes_the_partial_set_and
     manifest = json.loads((tmp_path / "c" / "manifest.json").read_text())
     assert manifest["stats"]["complete"] is False and manifest["candidates"] == []
     assert not (tmp_path / "x.plan").exists()
+
+
+def test_one_way_to_stop_the_budgets_exception_from_a_method_or_a_ranking(packing, monkeypatch):
+    """A search method or C3 that raises the Budget's BudgetStop stops learning, and the ranking, with a partial
+    result naming its reason (they had exceptions of their own: BudgetExceeded, _TimeUp)."""
+    from concretize.api import learn, suggest
+    from concretize.learning.methods import context
+    from concretize.learning.methods.base import SearchMethod
+    from concretize.planning.outcome import Budget, BudgetStop
+
+    def stopped(ctx):
+        ctx.found = [()]
+        raise BudgetStop("time limit of 3 s")
+
+    monkeypatch.setattr(context, "search_method", lambda name: SearchMethod("ss", "SS", stopped))
+    result = learn(None, packing / "t", init_facts=1)
+    assert not result.complete and result.stats.stop_reason == "time limit of 3 s"
+    assert [c.model.key for c in result.candidates] == [()]
+    monkeypatch.undo()
+
+    def past_budget(self):
+        raise BudgetStop("memory limit of 7 MiB")
+
+    monkeypatch.setattr(Budget, "check", past_budget)
+    ranked = suggest(packing / "cand", [packing / "projected" / "demo.pddl"])
+    assert not ranked.complete and ranked.stop_reason == "memory limit of 7 MiB" and not ranked.ranked
+
+
+@pytest.mark.parametrize("limit", [0.0, -1.0, float("inf"), float("nan")])
+def test_every_time_limit_is_checked_alike(packing, limit):
+    """learn, robust_plan and suggest refuse the same time limits with the same words (suggest took inf)."""
+    from concretize.api import learn, robust_plan, suggest
+    from concretize.errors import SettingError
+
+    problem = packing / "projected" / "demo.pddl"
+    for call in (lambda: learn(None, packing / "t", time_limit=limit),
+                 lambda: robust_plan(packing / "cand", problem, time_limit=limit),
+                 lambda: suggest(packing / "cand", [problem], time_limit=limit)):  # fmt: skip
+        with pytest.raises(SettingError, match=r"^time_limit must be positive and finite, got "):
+            call()

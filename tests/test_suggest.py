@@ -449,7 +449,7 @@ def test_cli_time_limit_gives_a_partial_ranking_and_exit_code_3(coffee_dir, caps
     report = json.loads(capsys.readouterr().out)
     assert report["complete"] is False and len(report["unscored"]) == 4 and report["ranking"] == []
     assert main(["suggest", "--candidates", str(d / "candidates"), "--problems", *paths, "--time-limit", "0"]) == 2
-    assert "time limit must be a positive number of seconds" in capsys.readouterr().err
+    assert "--time-limit must be positive and finite, got 0" in capsys.readouterr().err
 
 
 

@@ -20,6 +20,7 @@ from concretize.learning.search import Progress, search_models
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
 from concretize.outputs import OutputDir, OutputFile, prepare_dir, prepare_file
+from concretize.planning.outcome import check_time_limit
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.teacher import Trace, load_trace_dir
@@ -211,8 +212,7 @@ def suggest(
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise InputError(f"problem '{twice[0]}' is given twice")
-    if time_limit is not None and not time_limit > 0:
-        raise InputError(f"the time limit must be a positive number of seconds, got {time_limit}")
+    check_time_limit(time_limit)
     return _suggest(
         cs,
         pool,

@@ -9,6 +9,7 @@ from fractions import Fraction
 from concretize.errors import SettingError
 from concretize.learning import DEFAULTS
 from concretize.learning.methods import METHODS, search_method, search_methods
+from concretize.planning.outcome import check_time_limit
 
 MAX_UNJUSTIFIED = 4  # excused steps per trace: the variants of a trace grow as its length to this power
 
@@ -73,8 +74,7 @@ class LearnSettings:
             raise SettingError(chosen[0], f"and {chosen[1]} cannot be combined (one at a time)")
         if self.max_arity > 4:
             raise SettingError("max_arity", f"must be at most 4, got {self.max_arity}")
-        if self.time_limit is not None and not (math.isfinite(self.time_limit) and self.time_limit > 0):
-            raise SettingError("time_limit", f"must be positive and finite, got {self.time_limit:g}")
+        check_time_limit(self.time_limit)
         if self.max_models is not None and self.max_models < 1:
             raise SettingError("max_models", f"must be at least 1, got {self.max_models}")
         if self.memory_limit is not None and self.memory_limit < 1:

@@ -9,12 +9,13 @@ returning "no plan".
 
 from __future__ import annotations
 
+import math
 import resource
 import time
 from dataclasses import dataclass
 from enum import Enum
 
-from concretize.errors import PlannerError
+from concretize.errors import PlannerError, SettingError
 from concretize.strips.plans import Plan, Step
 
 
@@ -84,6 +85,13 @@ class BudgetStop(Exception):
     def __init__(self, reason: str) -> None:
         super().__init__(reason)
         self.reason = reason
+
+
+def check_time_limit(time_limit: float | None, setting: str = "time_limit") -> None:
+    """Raise a `SettingError` unless `time_limit` is None or positive and finite: the one check of every command's
+    time limit (a budget of `inf` seconds is no budget, and JSON cannot hold it)."""
+    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
+        raise SettingError(setting, f"must be positive and finite, got {time_limit:g}")
 
 
 def peak_memory_mib() -> float:

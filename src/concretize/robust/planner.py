@@ -30,18 +30,17 @@ from __future__ import annotations
 
 import heapq
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from concretize.errors import InputError, SettingError
+from concretize.errors import InputError
 from concretize.outputs import OutputFile, PathLike, commit, prepare_file
 from concretize.planning import heuristics
 from concretize.planning.backends import Instance, Planner
-from concretize.planning.outcome import UNLIMITED, Budget, Status
+from concretize.planning.outcome import UNLIMITED, Budget, Status, check_time_limit
 from concretize.planning.search_problem import SearchProblem, path_to
 from concretize.robust.bets import Bet
 from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate_all
@@ -172,12 +171,6 @@ class RobustResult:
         report_out.stage(json.dumps(self.to_json(), indent=2, allow_nan=False) + "\n")
         commit(plan_out, report_out)  # one unit: never a new plan beside an old report
         return Path(report_out.shown)
-
-
-def check_time_limit(time_limit: float | None) -> None:
-    """Raise a `SettingError` unless the robust search's time limit is None or positive and finite."""
-    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
-        raise SettingError("time_limit", f"must be positive and finite, got {time_limit:g}")
 
 
 def report_file(plan_path: str | Path, report_path: str | Path | None = None) -> Path:

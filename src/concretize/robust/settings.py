@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
+from concretize.planning.outcome import check_time_limit
 from concretize.robust import COMPLETIONS
-from concretize.robust.planner import check_time_limit
 from concretize.robust.worlds import DEFAULT_CAUTION, DEFAULT_MAX_WORLDS, DEFAULT_SAMPLES, check_world_settings
 
 # The settings whose None (an option not given) means their default; a None planner means no default plan.

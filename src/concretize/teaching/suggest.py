@@ -45,7 +45,7 @@ from concretize.learning.modeltest import ModelTester
 from concretize.planning.astar import SearchProblem, astar, relevant_actions
 from concretize.planning.backends import Planner, make_planner
 from concretize.planning.heuristics import LMCut, hmax
-from concretize.planning.outcome import Budget, PlannerLimit
+from concretize.planning.outcome import Budget, BudgetStop, PlannerLimit
 from concretize.robust.worlds import WorldSet, build_worlds
 from concretize.strips.model import Problem
 from concretize.strips.plans import Plan
@@ -200,12 +200,7 @@ def suggest(
     start = time.perf_counter()
     budget = Budget.within(time_limit, memory_limit)
     stop: list[str] = []  # why the ranking stopped
-
-    def check() -> None:
-        reason = budget.stop_reason()
-        if reason is not None:
-            stop.append(reason)
-            raise _TimeUp
+    check = budget.check
 
     space = ModelSpace(cs.incomplete, cs.settings.max_arity)
     models = [
@@ -218,8 +213,8 @@ def suggest(
         for name, p in problems:
             check()
             scores.append(_score(cs, space, models, name, p, max_worlds, samples, seed, tie_nodes, tester))
-    except _TimeUp:
-        pass
+    except BudgetStop as exc:
+        stop.append(exc.reason)
     except PlannerLimit:  # an engine stopped at the budget: the time is up; any other stop is an error
         reason = budget.stop_reason()
         if reason is None:
@@ -241,10 +236,6 @@ def suggest(
     names = [c.file or f"candidate {i + 1}" for i, c in enumerate(cs.candidates) if c.weight > 0]
     reason = stop[0] if unscored and stop else None
     return Suggestions([scores[i] for i in order], names, time.perf_counter() - start, unscored, reason)
-
-
-class _TimeUp(Exception):
-    """The ranking's time limit ran out."""
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,9 @@ def no_stats(stats: LearnStats, settings: LearnSettings) -> dict:
 class SearchMethod:
     """A model-search method: `search` returns the keys of the passing models of the first passing cost.
 
-    `search` works on a `SearchContext`: it tests models (`test`, `test_once`, `passes`), checks
-    the budgets (`check_budget`, which raises `BudgetExceeded`), reports progress and keeps the
-    passing models of the cost under way in `found` (a budget stop returns those).
+    `search` works on a `SearchContext`: it tests models (`test`, `test_once`, `passes`), checks the
+    budgets (`check_budget`: planning.outcome's `BudgetStop`, the one stop of every search), reports
+    progress and keeps the passing models of the cost under way in `found` (a budget stop returns those).
     """
 
     name: str  # as settings, manifests and records name it

@@ -6,12 +6,13 @@ from __future__ import annotations
 from concretize.learning.counting import level_sizes
 from concretize.learning.enumeration import ModelEnumerator, parent
 from concretize.learning.methods.base import SearchMethod
-from concretize.learning.methods.context import BudgetExceeded, SearchContext
+from concretize.learning.methods.context import SearchContext
 from concretize.learning.modelspace import ModelKey
 from concretize.learning.modeltest import TraceOutcome
 from concretize.learning.repairs import RepairGenerator, disjoint_count
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
+from concretize.planning.outcome import BudgetStop
 
 
 def brute_force(ctx: SearchContext) -> list[ModelKey]:
@@ -49,7 +50,7 @@ def brute_force(ctx: SearchContext) -> list[ModelKey]:
             # an earlier phase judged every model with fewer predicates
             size = sum(sizes[n][cost] for n in range(sigma + 1)) if sigma == 1 else sizes[sigma][cost]
             if s.max_models is not None and ctx.models_searched + size > s.max_models:
-                raise BudgetExceeded(
+                raise BudgetStop(
                     f"model budget of {s.max_models} reached: BF judges whole cost levels, "
                     f"and the next one has {size} models"
                 )

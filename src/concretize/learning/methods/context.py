@@ -14,7 +14,7 @@ from concretize.learning.modeltest import ModelTester, TraceOutcome
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
 from concretize.planning.backends import make_planner
-from concretize.planning.outcome import Budget, PlannerLimit
+from concretize.planning.outcome import Budget, BudgetStop, PlannerLimit
 from concretize.strips.model import Atom, Domain
 from concretize.traces.teacher import Trace
 
@@ -22,14 +22,6 @@ from concretize.traces.teacher import Trace
 def peak_memory_mib() -> float:
     """Peak resident memory of this process in MiB."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-
-
-class BudgetExceeded(Exception):
-    """A time or model budget stopped the search."""
-
-    def __init__(self, reason: str) -> None:
-        super().__init__(reason)
-        self.reason = reason
 
 
 Progress = Callable[[dict], None]
@@ -90,7 +82,7 @@ class SearchContext:
 
     def check_time(self) -> None:
         if self.deadline is not None and time.perf_counter() > self.deadline:
-            raise BudgetExceeded(f"time limit of {self.settings.time_limit:g} s reached")
+            raise BudgetStop(f"time limit of {self.settings.time_limit:g} s reached")
 
     @property
     def models_searched(self) -> int:
@@ -99,7 +91,7 @@ class SearchContext:
     def _check_memory(self) -> None:
         limit = self.settings.memory_limit
         if limit is not None and peak_memory_mib() > limit:
-            raise BudgetExceeded(f"memory limit of {limit} MiB reached")
+            raise BudgetStop(f"memory limit of {limit} MiB reached")
 
     def check_resources(self) -> None:
         """The time and memory budgets, checked during long searches (C3)."""
@@ -110,7 +102,7 @@ class SearchContext:
         """The time, model and memory budgets."""
         self.check_time()
         if self.settings.max_models is not None and self.models_searched >= self.settings.max_models:
-            raise BudgetExceeded(f"model budget of {self.settings.max_models} reached")
+            raise BudgetStop(f"model budget of {self.settings.max_models} reached")
         self._check_memory()
 
     def report(self, extra: dict | None = None, force: bool = False) -> None:
@@ -156,7 +148,7 @@ class SearchContext:
                 reason = exc.reason
                 if reason.startswith("time limit") and self.settings.time_limit is not None:
                     reason = f"time limit of {self.settings.time_limit:g} s"  # the engine had what was left of it
-                raise BudgetExceeded(f"{reason} reached in {exc.planner}") from None
+                raise BudgetStop(f"{reason} reached in {exc.planner}") from None
 
     def passes(self, outcomes: list[TraceOutcome], order) -> bool:
         return self.tester.passes(outcomes, order)
@@ -170,7 +162,7 @@ class SearchContext:
         stats = self.stats
         try:
             return self.method.search(self)
-        except BudgetExceeded as exc:
+        except BudgetStop as exc:
             stats.complete, stats.stop_reason = False, exc.reason
         except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP on the command line (errors.Interrupted)
             stats.complete, stats.stop_reason, stats.interrupted = False, getattr(exc, "reason", "interrupted"), True
