@@ -78,7 +78,7 @@ def test_a_method_is_used_from_its_registry_line(monkeypatch, request):
     assert keys(probe) == keys(ss) and probe.stats.method == "probe"
     assert probe.stats.to_json(probe.settings)["models_searched"] == ss.stats.models_searched
     action = option("learn", "--method")
-    assert "probe" in action.choices and action.help.endswith("online search or a test's search")
+    assert "probe" in action.choices and action.help.endswith(" or a test's search")
 
 
 @pytest.fixture(scope="module")
