@@ -10,7 +10,7 @@ success over the candidate models.
 
 from concretize.version import __version__ as __version__
 
-__all__ = ["learn", "robust_plan", "suggest"]
+__all__ = ["compile_pff", "evaluate", "learn", "robust_plan", "suggest"]
 
 
 def __getattr__(name: str):

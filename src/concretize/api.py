@@ -2,13 +2,16 @@
 
 learn:        read the traces -> search the model space -> weigh the candidates -> write them
 robust_plan:  read the candidates -> build the worlds -> search the robust plan (and the default) -> write it
+suggest:      read the candidates -> score each teaching problem by the candidates a demonstration would leave
+evaluate:     read M*, a problem and a plan -> execute it (GE, strict) -> the optimal cost beside it
+compile_pff:  read the candidates -> build the worlds -> compile them into one PFF problem -> write it
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -26,8 +29,11 @@ from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
+    from concretize.planning.plan_evaluation import PlanEvaluation
+    from concretize.robust.compile_pff import Compiled
     from concretize.robust.planner import RobustResult
     from concretize.robust.settings import RobustSettings
+    from concretize.strips.plans import Plan
     from concretize.teaching.suggest import Suggestions
 
 
@@ -221,6 +227,109 @@ def suggest(
         planner=planner,
         memory_limit=memory_limit,
     )
+
+
+def evaluate(
+    domain: Domain | str | Path,
+    problem: Problem | str | Path,
+    plan: str | Path,
+    *,
+    planner: str | None = "builtin",
+    time_limit: float | None = None,
+    memory_limit: int | None = None,
+) -> tuple[Plan, PlanEvaluation]:
+    """A plan (an IPC plan file, read and checked) and how it fares in a model, usually the complete M*: generous
+    and strict execution from the problem's initial state, and beside it the optimal cost found by `planner` (None:
+    not searched); past `time_limit` (seconds) or `memory_limit` (MiB) that search stops and the optimum is unknown
+    (`optimum_stopped` says why)."""
+    from concretize.planning.backends import make_planner
+    from concretize.planning.outcome import Budget
+    from concretize.planning.plan_evaluation import evaluate_plan
+    from concretize.strips.plans import read_plan
+
+    check_time_limit(time_limit)
+    if not isinstance(domain, Domain):
+        domain = parse_domain(domain)
+    if not isinstance(problem, Problem):
+        problem = parse_problem(problem, domain)
+    steps = read_plan(plan, domain, problem)
+    budget = Budget.within(time_limit, memory_limit)
+    return steps, evaluate_plan(domain, problem, steps, None if planner is None else make_planner(planner), budget)
+
+
+@dataclass(frozen=True)
+class CompiledProblem:
+    """What `compile_pff` wrote (`domain_file`, `problem_file`), and with a plan its probability both ways."""
+
+    compiled: Compiled
+    domain_file: Path
+    problem_file: Path
+    warnings: list[str]
+    plan_steps: int | None = None  # the plan's steps, without the initialising action
+    p_compiled: float | None = None  # its goal probability in the written problem
+    p_worlds: float | None = None  # ... and over the worlds (Theorem 5: the same)
+
+
+def compile_pff(
+    candidates: CandidateSet | str | Path,
+    problem: Problem | str | Path,
+    out: str | Path | OutputDir,
+    threshold: float,
+    settings: RobustSettings | None = None,
+    *,
+    plan: str | Path | None = None,
+    time_limit: float | None = None,
+    force: bool = False,
+    header: str = "",
+    **options,
+) -> CompiledProblem:
+    """The paper's compilation (III.H, docs/spec.md §7) of the candidate worlds into one conformant probabilistic
+    problem in Probabilistic-FF's language, written to `out` (domain.pddl, problem.pddl; `header` a comment on top).
+
+    The worlds are the candidates alone (no safe completions, docs/search.md) made as `settings` (or the
+    `RobustSettings` of `options`: `init_completions`, `max_worlds`, `samples`, `seed`, `memory_limit`) say. With
+    `plan` (an IPC plan file, without the initialising action) its goal probability is computed on the written
+    problem and over the worlds. The output directory is checked before any work; past `time_limit` (seconds) or
+    the memory limit nothing is written and `BudgetStop` is raised.
+    """
+    from dataclasses import replace as replaced
+
+    from concretize.planning.outcome import Budget
+    from concretize.robust.compile_pff import compile_worlds, limit_warnings, write_compiled
+    from concretize.robust.pff_evaluation import success_probability
+    from concretize.robust.pff_reader import read_compiled
+    from concretize.robust.planner import evaluate_steps
+    from concretize.robust.settings import RobustSettings
+    from concretize.robust.worlds import build_worlds
+    from concretize.strips.plans import read_plan
+
+    if settings is None:
+        settings = RobustSettings.given(**options)
+    elif options:
+        raise TypeError("compile_pff() takes either settings or keyword options, not both")
+    s = replaced(settings, time_limit=None)  # the robust search's limit: compile has its own
+    s.check()
+    check_time_limit(time_limit)
+    inputs = [p for p in (candidates, problem, plan) if isinstance(p, str | Path)]
+    target = prepare_dir(out, "compile", inputs, force)
+    try:
+        budget = Budget.within(time_limit, s.memory_limit)
+        cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
+        if not isinstance(problem, Problem):
+            problem = read_projected_problem(problem, cs)
+        ws = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed, deadline=budget.deadline)
+        budget.check()  # a sample cut short by the deadline is not the worlds asked for
+        steps = read_plan(plan, cs.incomplete, ws.task.problem) if plan is not None else None  # before any write
+        compiled = compile_worlds(ws, threshold, budget)
+        domain_file, problem_file = write_compiled(target, compiled, header)
+        result = CompiledProblem(compiled, domain_file, problem_file, limit_warnings(compiled))
+        if steps is not None:
+            p_compiled = success_probability(read_compiled(target.shown), list(steps.steps))
+            p_worlds, _ = evaluate_steps(ws, list(steps.steps))
+            result = replaced(result, plan_steps=len(steps), p_compiled=p_compiled, p_worlds=float(p_worlds))
+    finally:
+        target.release()
+    return result
 
 
 def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:
