@@ -31,7 +31,8 @@ test: $(RAY)
 	$(BIN)/ruff check src tests benchmarks
 	$(PYTEST)
 
-# The tests not marked slow: every module, about 90 s of CPU time over the JOBS workers (make test runs them all).
+# The tests not marked slow: every module, about 115 s of CPU time over the JOBS workers (README, measured;
+# make test runs them all, about 660 s of CPU).
 test-fast: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/pytest -m "not slow" -n $(JOBS) --dist loadfile
