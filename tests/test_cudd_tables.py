@@ -114,7 +114,7 @@ def test_a_search_past_its_cpu_seconds_with_small_tables_starts_again_with_symks
     busy = tmp_path / "busy"
     busy.write_text("#!/bin/sh\nwhile :; do :; done\n")  # a search with small tables that never ends
     busy.chmod(0o755)
-    engine = engines.SymK() if kind == "symk" else engines.Race()
+    engine = engines.SymK() if kind == "symk" else engines.Race(runners=())  # SymK alone: A* would prove first
     engine.binary = busy
     try:
         assert not engine.grown

@@ -155,7 +155,7 @@ def test_the_portfolio_answers_in_process_within_its_expansions_and_hands_over_t
         tiny.close()
 
 
-# --- the race of C3's hand-overs: SymK against Fast Downward's bounded greedy search -------------
+# --- the race of C3's hand-overs: SymK against Fast Downward's bounded greedy search and A* ---------
 
 
 def _script(tmp_path, name: str, body: str):
@@ -166,42 +166,77 @@ def _script(tmp_path, name: str, body: str):
     return path
 
 
-def _race(symk=None, greedy=None):
+def _race(symk=None, greedy=None, astar=None):
     race = engines.Race()
     if symk is not None:
         race.binary = symk
-    if greedy is not None:
-        race.greedy_binary = greedy
+    for name, binary in (("greedy", greedy), ("astar", astar)):
+        if binary is not None:
+            race.binaries[name] = binary
     return race
 
 
+SLOW = "sleep 30\nexit 12"
+# each runner's ends that are no answer (its stops, and the greedy search's exhaustion)
+NO_ANSWER = [(r.name, c) for r in engines.RUNNERS for c, status in r.codes.items() if status is Status.UNSUPPORTED]
+
+
 def test_a_race_takes_the_greedy_plan_without_waiting_for_symk(tmp_path, rovers_p03):
-    race = _race(symk=_script(tmp_path, "slow", "sleep 30\nexit 12"))
+    race = _race(symk=_script(tmp_path, "slow", SLOW), astar=_script(tmp_path, "astar", SLOW))
     start = time.perf_counter()
     try:
         result = race.solve(rovers_p03.domain, rovers_p03.problem, 14)
     finally:
         race.close()
     assert time.perf_counter() - start < 20  # SymK's stand-in was killed, not waited for
-    assert result.status is Status.PLAN and race.greedy_wins == 1
+    assert result.status is Status.PLAN and race.wins == {"greedy": 1}
     task = rovers_p03.task
     steps = [task.action(op, args) for op, args in result.steps]
     assert execute(task, steps).strictly_valid and 11 <= sum(a.cost for a in steps) == result.cost < 14
 
 
-@pytest.mark.parametrize("code", [c for c in engines.GREEDY_CODES if c != engines.EXIT_SUCCESS])
-def test_a_race_proves_by_symk_alone_whatever_the_greedy_search_ends_with(tmp_path, rovers_p03, code):
-    race = _race(greedy=_script(tmp_path, f"greedy{code}", f"exit {code}"))
+def test_a_race_takes_fast_downwards_astar_plan_and_proof_without_waiting_for_symk(tmp_path, rovers_p03):
+    race = _race(symk=_script(tmp_path, "slow", SLOW), greedy=_script(tmp_path, "nothing", "exit 12"))
+    start = time.perf_counter()
+    try:
+        found = race.solve(rovers_p03.domain, rovers_p03.problem, 14)
+        proof = race.solve(rovers_p03.domain, rovers_p03.problem, 11)
+    finally:
+        race.close()
+    assert time.perf_counter() - start < 20
+    assert found.status is Status.PLAN and found.cost == 11  # A*'s plan: optimal, so 11 (rovers p03's optimum)
+    assert proof.status is Status.NONE and proof.search == "astar(lmcut(), bound=11)"
+    assert race.wins == {"astar": 2}
+
+
+@pytest.mark.parametrize(("runner", "code"), NO_ANSWER)
+def test_a_race_proves_by_symk_whatever_a_runner_ends_with_that_is_no_answer(tmp_path, rovers_p03, runner, code):
+    stand_ins = {"greedy": _script(tmp_path, "nothing", "exit 12"), "astar": _script(tmp_path, "stopped", "exit 23")}
+    stand_ins[runner] = _script(tmp_path, f"{runner}{code}", f"exit {code}")
+    race = _race(**stand_ins)
     try:
         assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE  # SymK's proof
         assert race.solve(rovers_p03.domain, rovers_p03.problem, 12).cost == 11
     finally:
         race.close()
-    assert race.greedy_wins == 0
+    assert not race.wins
 
 
-def test_the_greedy_searchs_exhaustion_is_no_proof(tmp_path, rovers_p03):
-    race = _race(symk=_script(tmp_path, "slow", "sleep 30\nexit 12"), greedy=_script(tmp_path, "done", "exit 12"))
+@pytest.mark.parametrize("code", [engines.EXIT_SEARCH_UNSOLVABLE, engines.EXIT_SEARCH_UNSOLVABLE_WITHIN_BOUND])
+def test_fast_downwards_astar_exhausted_is_a_proof(tmp_path, rovers_p03, code):
+    race = _race(symk=_script(tmp_path, "slow", SLOW), greedy=_script(tmp_path, "gslow", SLOW),
+                 astar=_script(tmp_path, "done", f"exit {code}"))  # fmt: skip
+    try:
+        assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE
+    finally:
+        race.close()
+    assert race.wins == {"astar": 1}
+
+
+@pytest.mark.parametrize("astar", [engines.EXIT_SEARCH_UNSOLVED_INCOMPLETE, engines.EXIT_SEARCH_OUT_OF_TIME])
+def test_the_runners_stops_and_the_greedy_searchs_exhaustion_are_no_proof(tmp_path, rovers_p03, astar):
+    race = _race(symk=_script(tmp_path, "slow", SLOW), greedy=_script(tmp_path, "done", "exit 12"),
+                 astar=_script(tmp_path, "astar", f"exit {astar}"))  # fmt: skip
     start = time.perf_counter()
     try:
         result = race.solve(rovers_p03.domain, rovers_p03.problem, 11, Budget.within(0.5))
@@ -212,7 +247,8 @@ def test_the_greedy_searchs_exhaustion_is_no_proof(tmp_path, rovers_p03):
 
 
 def test_a_race_raises_on_an_unmapped_code_and_answers_bounded_calls_only(tmp_path, rovers_p03):
-    race = _race(symk=_script(tmp_path, "slow", "sleep 30\nexit 12"), greedy=_script(tmp_path, "odd", "exit 35"))
+    race = _race(symk=_script(tmp_path, "slow", SLOW), greedy=_script(tmp_path, "odd", "exit 35"),
+                 astar=_script(tmp_path, "astar", SLOW))  # fmt: skip
     try:
         with pytest.raises(PlannerError, match="exit code 35"):
             race.solve(rovers_p03.domain, rovers_p03.problem, 11)
@@ -242,13 +278,15 @@ def test_an_engine_translates_each_task_once_across_bounds(rovers_p03):
         fd.close()
 
 
-def test_the_greedy_search_runs_below_symks_priority(tmp_path, rovers_p03):
+def test_the_runners_run_below_symks_priority(tmp_path, rovers_p03):
     import os
 
-    seen = tmp_path / "niceness"
-    race = _race(greedy=_script(tmp_path, "greedy", f"cut -d' ' -f19 /proc/$$/stat > {seen}\nexit 12"))
+    seen = {name: tmp_path / f"{name}.nice" for name in ("greedy", "astar")}
+    race = _race(**{name: _script(tmp_path, name, f"cut -d' ' -f19 /proc/$$/stat > {path}\nexit 12")
+                    for name, path in seen.items()})  # fmt: skip
     try:
         assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE
     finally:
         race.close()
-    assert int(seen.read_text()) == min(19, os.nice(0) + engines.GREEDY_NICE)
+    for path in seen.values():
+        assert int(path.read_text()) == min(19, os.nice(0) + engines.RUNNER_NICE)

@@ -579,8 +579,8 @@ class ModelTester:
 
     def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
         """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions
-        the planner allows (auto: a few), then the planner's refuter (auto: SymK racing a greedy search, for
-        any plan cheaper than the trace); a stopped engine raises `PlannerLimit`."""
+        the planner allows (auto: a few), then the planner's refuter (auto: SymK racing two Fast Downward
+        searches, for any plan cheaper than the trace); a stopped engine raises `PlannerLimit`."""
         stats = self.c3_stats
         planner = self.planner
         if planner.reads_ground_tasks:

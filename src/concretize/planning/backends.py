@@ -23,6 +23,7 @@ docs/benchmarks.md).
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable
 from functools import cached_property
 from importlib import import_module
@@ -41,7 +42,7 @@ __all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 AUTO_WORK = 16_384  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
 AUTO_MIN_EXPANSIONS = 16
 AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
-AUTO_RACE = True  # C3's hand-overs race SymK against Fast Downward's greedy search (docs/benchmarks.md)
+AUTO_RACE = True  # C3's hand-overs race SymK against Fast Downward's greedy search and A* (docs/benchmarks.md)
 
 
 class Instance:
@@ -211,7 +212,8 @@ class SymkPlanner(EnginePlanner):
 
 
 class RacePlanner(EnginePlanner):
-    """SymK and Fast Downward's greedy search at once (planning/fd.py `Race`): for C3's bounded question only."""
+    """SymK, Fast Downward's greedy search and its bounded A* at once (planning/fd.py `Race`): for C3's bounded
+    question only."""
 
     def __init__(self) -> None:
         from concretize.planning.fd import Race
@@ -219,9 +221,9 @@ class RacePlanner(EnginePlanner):
         super().__init__(Race())
 
     @property
-    def greedy_wins(self) -> int:
-        """The calls that the greedy search answered (with a cheaper plan) before SymK."""
-        return self._engine.greedy_wins
+    def wins(self) -> Counter[str]:
+        """The calls that each Fast Downward search answered before SymK, by its name (`greedy`, `astar`)."""
+        return self._engine.wins
 
 
 class AutoPlanner(BuiltinPlanner):
@@ -230,7 +232,7 @@ class AutoPlanner(BuiltinPlanner):
 
     The engine is started only when a call first needs it. `refuter` is what C3 hands its
     bounded question to instead (learning/modeltest.py): any plan cheaper than the bound
-    refutes, so SymK races Fast Downward's greedy search there.
+    refutes, so SymK races Fast Downward's greedy search and bounded A* there.
     """
 
     name = "auto"

@@ -13,11 +13,15 @@ is given the budget's time (the subprocess is killed when it passes) and memory 
 address space, so that the engine stops with "out of memory"); a stop is reported as
 such, never as "no plan".
 
-`Race` answers C3's question "a plan cheaper than B?" with two searches at once on the same
-translated task: SymK's `sym_bd(bound=B)`, which proves or finds, and Fast Downward's greedy
+`Race` answers C3's question "a plan cheaper than B?" with three searches at once on the same
+translated task: SymK's `sym_bd(bound=B)`, which proves or finds; Fast Downward's greedy
 best-first search with FF and the bound, which often finds a cheaper plan in a fraction of a
 second where a proof of optimality takes minutes (its plan is cheaper than B, not optimal; its
-exhaustion proves nothing, since it never reopens a state reached again more cheaply).
+exhaustion proves nothing, since it never reopens a state reached again more cheaply); and Fast
+Downward's `astar(lmcut(), bound=B)`, which finds a cheaper plan in a few states where the
+greedy search is misled (and whose exhaustion is a proof: A* with an admissible heuristic and a
+bound on the real cost is complete below it). The two Fast Downward searches are `Runner`s: each
+with a small CPU budget, an address space and a lower priority than SymK.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import resource
 import subprocess
 import tempfile
 import time
+from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import IO, ClassVar
@@ -89,10 +94,37 @@ GREEDY_CODES = {
     EXIT_SEARCH_OUT_OF_MEMORY_AND_TIME: Status.UNSUPPORTED,
     EXIT_SEARCH_UNSUPPORTED: Status.UNSUPPORTED,
 }
-GREEDY_MIB = 256  # the greedy search's address space (at most the budget's): it must not crowd out SymK
-GREEDY_SECONDS = 0.5  # the greedy search's CPU time in a race: it finds its plans at once or, as measured, not soon
-GREEDY_WALL_SECONDS = 5.0  # and its wall time at most (at nice 10 on a loaded machine, 0.5 s of wall is little CPU)
-GREEDY_NICE = 10  # and its lower priority: on a loaded machine SymK's proof comes first
+# Fast Downward's bounded A* with LM-cut in a race: a plan, or a proof when its bounded space is exhausted
+# (11, 13: A* is complete below the bound); a limit or an unsupported heuristic (conditional effects) leaves
+# the call to SymK, and so does 12, which a complete search does not end with.
+ASTAR_CODES = {
+    **GREEDY_CODES,
+    EXIT_SEARCH_UNSOLVABLE: Status.NONE,
+    EXIT_SEARCH_UNSOLVABLE_WITHIN_BOUND: Status.NONE,
+}
+
+
+@dataclass(frozen=True)
+class Runner:
+    """A Fast Downward search run beside SymK in a race: its search (`{bound}` filled in), what its exit codes
+    mean (NONE only where its end is a proof), the CPU seconds after which it is killed, its address space."""
+
+    name: str
+    title: str
+    search: str
+    codes: dict[int, Status]
+    cpu_seconds: float
+    mib: int
+
+
+# 0.5 s of its CPU: it finds its plans at once or, as measured, not soon; 256 MiB: it must not crowd out SymK
+GREEDY = Runner("greedy", "Fast Downward's greedy search", "eager_greedy([ff()], bound={bound})", GREEDY_CODES,
+                0.5, 256)  # fmt: skip
+# 1 s of its CPU: Satellite 9's split-bound search below 26, which SymK did not answer in 45 s, took it 0.18 s
+ASTAR = Runner("astar", "Fast Downward's A*", "astar(lmcut(), bound={bound})", ASTAR_CODES, 1.0, 512)
+RUNNERS = (GREEDY, ASTAR)  # what runs beside SymK in a race (docs/benchmarks.md)
+RUNNER_WALL_SECONDS = 5.0  # a runner's wall time at most (at nice 10 on a loaded machine, its CPU budget comes slowly)
+RUNNER_NICE = 10  # the runners' lower priority: on a loaded machine SymK's proof comes first
 POLL_SECONDS = 0.002  # how often a race looks at its searches
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 TRANSLATED = 8  # translated tasks an engine keeps for reuse
@@ -323,21 +355,22 @@ class SymK(Engine):
 
 
 class Race(SymK):
-    """C3's bounded question on SymK and Fast Downward's bounded greedy search at once: the first answer
-    wins (a plan from either, SymK's proof), the other search is killed; the greedy search is killed after
-    GREEDY_SECONDS of its CPU (or GREEDY_WALL_SECONDS) in any case, so that a long proof has both cores to
-    itself after that.
+    """C3's bounded question on SymK and the `runners` (Fast Downward's bounded greedy search and A*) at once:
+    the first answer wins (a plan from any, a proof from SymK or A*), the others are killed; a runner is killed
+    after its CPU budget (or RUNNER_WALL_SECONDS) in any case, so that a long proof has both cores to itself
+    after that.
 
-    Which plan refutes a model then depends on which search ends first (both are cheaper than the
+    Which plan refutes a model then depends on which search ends first (all are cheaper than the
     bound); the answer does not. Only for C3's "a plan cheaper than B?": its plans are not optimal.
     """
 
     name = "race"
 
-    def __init__(self, workdir: str | None = None) -> None:
+    def __init__(self, workdir: str | None = None, runners: tuple[Runner, ...] = RUNNERS) -> None:
         super().__init__(workdir)
-        self.greedy_binary = downward_binary()
-        self.greedy_wins = 0
+        self.runners = runners
+        self.binaries = {runner.name: downward_binary() for runner in runners}
+        self.wins: Counter[str] = Counter()  # the calls each runner answered before SymK, by its name
 
     def solve_text(
         self, domain_text: str, problem_text: str, bound: int | None = None, budget: Budget = UNLIMITED
@@ -353,44 +386,47 @@ class Race(SymK):
 
     def _race(self, sas: Path, bound: int, budget: Budget) -> EngineResult:
         memory = budget.memory_mib
-        greedy_mib = GREEDY_MIB if memory is None else min(memory, GREEDY_MIB)
-        symk = self._start(sas, self.searches(bound)[0], memory)
-        greedy = _Run.start(self.greedy_binary, sas, f"eager_greedy([ff()], bound={bound})", self.dir, "greedy",
-                            greedy_mib, GREEDY_NICE)  # fmt: skip
-        running = [symk, greedy]
+        symk: _Run | None = self._start(sas, self.searches(bound)[0], memory)
+        helpers: list[tuple[_Run, Runner, int]] = []
+        for runner in self.runners:
+            mib = runner.mib if memory is None else min(memory, runner.mib)
+            run = _Run.start(self.binaries[runner.name], sas, runner.search.format(bound=bound), self.dir,
+                             runner.name, mib, RUNNER_NICE)  # fmt: skip
+            helpers.append((run, runner, mib))
         time_limit = budget.seconds_left()
-        give_up = time.perf_counter() + GREEDY_WALL_SECONDS
+        give_up = time.perf_counter() + RUNNER_WALL_SECONDS
+        stopped = None  # SymK's result when it stopped while a runner may still answer
         try:
             while True:
-                if greedy in running and (greedy.cpu_seconds() > GREEDY_SECONDS or time.perf_counter() > give_up):
-                    greedy.stop()  # a plan it has not found by now it is unlikely to find: SymK alone
-                    running.remove(greedy)
-                if symk in running:
-                    regrown = self._regrow(symk, sas, memory)
-                    if regrown is not symk:
-                        running[running.index(symk)] = symk = regrown
-                for run in list(running):
+                for helper in list(helpers):
+                    run, runner, mib = helper
                     if run.proc.poll() is None:
+                        if run.cpu_seconds() > runner.cpu_seconds or time.perf_counter() > give_up:
+                            run.stop()  # what it has not found by now it is unlikely to find: the others alone
+                            helpers.remove(helper)
                         continue
-                    running.remove(run)
-                    if run is greedy:
-                        result = run.result(GREEDY_CODES, "Fast Downward's greedy search", greedy_mib)
-                        if result.status is Status.PLAN:
-                            self.greedy_wins += 1
-                            return result
-                        continue
-                    result = run.result(self.codes, self.title, memory)
-                    if result.status in (Status.PLAN, Status.NONE) or not running:
+                    helpers.remove(helper)
+                    result = run.result(runner.codes, runner.title, mib)
+                    if result.status in (Status.PLAN, Status.NONE):
+                        self.wins[runner.name] += 1
                         return result
-                    stopped = result  # SymK stopped: the greedy search may still find a plan
-                if not running:
+                if symk is not None:
+                    symk = self._regrow(symk, sas, memory)
+                    if symk.proc.poll() is not None:
+                        result = symk.result(self.codes, self.title, memory)
+                        symk = None
+                        if result.status in (Status.PLAN, Status.NONE):
+                            return result
+                        stopped = result  # SymK stopped: a runner may still answer
+                if symk is None and not helpers:
+                    assert stopped is not None
                     return stopped
                 if budget.deadline is not None and time.perf_counter() > budget.deadline:
                     detail = f"time limit of {time_limit:.1f} s"
-                    return EngineResult(Status.TIME, None, None, symk.search, detail=detail)
+                    return EngineResult(Status.TIME, None, None, self.searches(bound)[0], detail=detail)
                 time.sleep(POLL_SECONDS)
         finally:
-            for run in running:
+            for run in [run for run, _, _ in helpers] + ([symk] if symk is not None else []):
                 run.stop()
 
 
