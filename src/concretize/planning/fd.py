@@ -120,8 +120,9 @@ class Runner:
 # 0.5 s of its CPU: it finds its plans at once or, as measured, not soon; 256 MiB: it must not crowd out SymK
 GREEDY = Runner("greedy", "Fast Downward's greedy search", "eager_greedy([ff()], bound={bound})", GREEDY_CODES,
                 0.5, 256)  # fmt: skip
-# 1 s of its CPU: Satellite 9's split-bound search below 26, which SymK did not answer in 45 s, took it 0.18 s
-ASTAR = Runner("astar", "Fast Downward's A*", "astar(lmcut(), bound={bound})", ASTAR_CODES, 1.0, 512)
+# 0.3 s of its CPU: its wins measured took 0.06-0.16 s (Satellite 9's split-bound search below 26, which SymK
+# did not answer in 45 s; Satellite 5's first hand-over), and on proofs, which SymK wins, 1 s slowed the race
+ASTAR = Runner("astar", "Fast Downward's A*", "astar(lmcut(), bound={bound})", ASTAR_CODES, 0.3, 512)
 RUNNERS = (GREEDY, ASTAR)  # what runs beside SymK in a race (docs/benchmarks.md)
 RUNNER_WALL_SECONDS = 5.0  # a runner's wall time at most (at nice 10 on a loaded machine, its CPU budget comes slowly)
 RUNNER_NICE = 10  # the runners' lower priority: on a loaded machine SymK's proof comes first
