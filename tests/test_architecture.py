@@ -126,3 +126,13 @@ def test_the_command_line_starts_without_the_heavy_parts():
     allowed |= {"concretize.robust", "concretize.evaluation.domains"}  # the registry of domains: names only
     allowed.add("concretize.learning.methods")  # the registry of search methods: names only
     assert loaded - allowed == {m for m in loaded if m.startswith("concretize.cli")}
+
+
+def test_every_command_is_its_own_module():
+    from concretize.cli import COMMAND_MODULES, build_parser
+
+    commands = build_parser()._subparsers._group_actions[0].choices
+    assert {name: p.get_default("func").__module__ for name, p in commands.items()} == {
+        name: f"concretize.cli.{name}" for name in commands
+    }
+    assert [f"concretize.cli.{name}" for name in commands] == COMMAND_MODULES  # in the order of --help

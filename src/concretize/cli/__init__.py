@@ -17,8 +17,10 @@ from concretize.version import __version__
 # inside the handlers keep start-up fast.
 COMMAND_MODULES: list[str] = [
     "concretize.cli.demo",
+    "concretize.cli.remove",
     "concretize.cli.traces",
     "concretize.cli.solve",
+    "concretize.cli.check",
     "concretize.cli.learn",
     "concretize.cli.plan",
     "concretize.cli.run",
@@ -27,6 +29,7 @@ COMMAND_MODULES: list[str] = [
     "concretize.cli.compare",
     "concretize.cli.show",
     "concretize.cli.bench",
+    "concretize.cli.report",
     "concretize.cli.suggest",
 ]
 

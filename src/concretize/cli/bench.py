@@ -1,4 +1,4 @@
-"""`concretize bench` and `concretize report`: the paper's evaluation, resumable."""
+"""`concretize bench`: the paper's evaluation, resumable."""
 
 from __future__ import annotations
 
@@ -42,7 +42,8 @@ class _SuiteProgress:
             sys.stderr.write("\n")
 
 
-def _warn(message: str) -> None:
+def warn(message: str) -> None:
+    """A warning of the bench or the report, on stderr."""
     print(f"concretize: warning: {message}", file=sys.stderr)
 
 
@@ -94,7 +95,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(f"skipping {name}: {why}", file=sys.stderr)
     progress = _SuiteProgress()
     try:
-        written = run_suite(chosen, args.results, progress=progress, warn=_warn, executor=executor)
+        written = run_suite(chosen, args.results, progress=progress, warn=warn, executor=executor)
     finally:
         progress.done()
     errors = [r for r in written if r.get("status") == "error"]
@@ -102,14 +103,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for r in errors:
         print(f"  {r['config']} {r['method']}: {r['error']}")
     return EXIT_NEGATIVE if errors else EXIT_OK
-
-
-def cmd_report(args: argparse.Namespace) -> int:
-    from concretize.evaluation.report import write_report
-
-    for path in write_report(args.results, args.out, warn=_warn):
-        print(f"wrote {path}")
-    return EXIT_OK
 
 
 def register(sub) -> None:
@@ -181,15 +174,3 @@ def register(sub) -> None:
     p.add_argument("--results", required=True, metavar="FILE.jsonl", help="results file (appended to)")
     planner_option(p, "every pair's optimal planner (teacher plans, C3, default plans, optima in M*)")
     p.set_defaults(func=cmd_bench)
-
-    p = sub.add_parser(
-        "report",
-        help="write Table 1 and Fig. 2 from results files",
-        description="Table 1 with the paper's columns (Markdown and CSV, the paper's own figures beside ours) "
-        "and Fig. 2 (candidate models against the number of traces, PNG and SVG). Several files (or a directory "
-        "of *.jsonl files, e.g. the shards of a suite) are merged: a pair found twice with different results is "
-        "an error, an exact copy counts once.",
-    )
-    p.add_argument("results", nargs="+", metavar="FILE.jsonl|DIR")
-    p.add_argument("--out", required=True, metavar="DIR")
-    p.set_defaults(func=cmd_report)
