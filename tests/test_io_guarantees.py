@@ -188,7 +188,7 @@ def test_a_mount_point_file_is_rewritten_in_place(tmp_path, monkeypatch):
 # --- several files as one (item 5) ---------------------------------------------------------------
 
 
-def _kill_unit_at(step: int, tmp_path: Path) -> int:
+def _kill_unit_at(step: int, tmp_path: Path, files: dict | None = None) -> int:
     pid = os.fork()
     if pid == 0:
         code = 1
@@ -199,7 +199,7 @@ def _kill_unit_at(step: int, tmp_path: Path) -> int:
             directory = prepare_dir(tmp_path / "cand", "learn", force=True)
             plan.stage("new plan\n")
             report.stage("new report\n")
-            directory.stage({"a.txt": "new\n"})
+            directory.stage(files or {"a.txt": "new\n"})
             commit(plan, report, directory)
             code = 0
         finally:
@@ -228,6 +228,29 @@ def test_a_unit_killed_at_any_step_is_old_or_new_after_the_next_prepare(tmp_path
         if os.WIFEXITED(status):
             break
     assert seen == {"old", "new"}
+
+
+def test_a_unit_whose_directory_is_written_again_alike_is_swapped_with_the_rest(tmp_path):
+    """The next run took a unit's directory as swapped in already when the old one's marker was the new
+    one's (the same candidates learned again): a new plan and report beside the old directory."""
+    seen = set()
+    for step in itertools.count(1):
+        for p in tmp_path.iterdir():
+            outputs._remove(p)
+        (tmp_path / "x.plan").write_text("old plan\n")
+        (tmp_path / "x.plan.json").write_text("old report\n")
+        prepare_dir(tmp_path / "cand", "learn").write({"a.txt": "same\n"})
+        names = ("x.plan", "x.plan.json", "cand")
+        before = [os.stat(tmp_path / n).st_ino for n in names]
+        status = _kill_unit_at(step, tmp_path, {"a.txt": "same\n"})
+        prepare_file(tmp_path / "x.plan").release()
+        changed = {os.stat(tmp_path / n).st_ino != b for n, b in zip(names, before, strict=True)}
+        assert len(changed) == 1, (step, changed)
+        assert (tmp_path / "x.plan").read_text().split()[0] == ("new" if True in changed else "old")
+        seen |= changed
+        if os.WIFEXITED(status):
+            break
+    assert seen == {False, True}
 
 
 # --- devices, names, the environment (items 11, 15) ----------------------------------------------

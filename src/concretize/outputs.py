@@ -422,8 +422,9 @@ class OutputDir(_Output):
         _fsync_dir(self.path)
 
     def _journal_entry(self) -> dict:
-        digest = sha256((self.staged / MARKER).read_bytes())
-        return {"kind": "dir", "staged": os.fspath(self.staged), "target": os.fspath(self.path), "marker": digest}
+        st = os.stat(self.staged)  # its identity: after the exchange the staging path holds the old directory
+        return {"kind": "dir", "staged": os.fspath(self.staged), "target": os.fspath(self.path),
+                "identity": [st.st_dev, st.st_ino]}  # fmt: skip
 
     def _still_as_found(self, staging: Path) -> None:
         """The directory changed while the work ran (a file of someone else's appeared): keep both, say where."""
@@ -547,9 +548,8 @@ def _recover(path: Path) -> None:
             if entry["kind"] == "file" and staged.is_file():
                 os.replace(staged, target)
             elif entry["kind"] == "dir" and staged.is_dir():
-                marker = target / MARKER
-                done = marker.is_file() and sha256(marker.read_bytes()) == entry["marker"]
-                if not done and sha256((staged / MARKER).read_bytes()) == entry["marker"]:
+                st = os.stat(staged)
+                if [st.st_dev, st.st_ino] == entry["identity"]:  # the new result, not swapped in yet
                     old = _swap_in(staged, target)
                     if old is not None:
                         _remove(old)
