@@ -159,7 +159,7 @@ def test_deep_nesting_is_bad_input_not_a_crash():
 
 
 def test_objects_typed_one_by_one_read_as_the_same_grouped_list():
-    """`_group_objects` merges each type's sublists before the `pddl` package reads them (quadratic otherwise)."""
+    """Objects typed one by one (the `pddl` package's typed-list reader was quadratic in them) read as grouped."""
     domain = parse_domain_text(
         "(define (domain d) (:requirements :strips :typing) (:types a b - t c - a) (:predicates (p ?x - t))"
         " (:action act :parameters (?x - a) :precondition (p ?x) :effect (not (p ?x))))",
@@ -211,3 +211,43 @@ def test_repeated_start_facts_are_read_once_and_errors_keep_their_lines():
     unclosed = "(define (problem c) (:domain chain) (:objects r0 r1 - room) (:init (at r0) (at r0)"
     with pytest.raises(InputError):
         parse_problem_text(unclosed, domain, "p.pddl")
+
+
+def test_plain_start_facts_and_objects_are_read_without_the_pddl_transformer(monkeypatch):
+    """The `pddl` package's reader of (:objects ...) and of start facts cost about 0.3 ms per object and per
+    fact (10,000 objects and 20,000 facts: 3.8 s of CPU to validate); both are read beside it now."""
+    from pddl.parser.problem import ProblemTransformer
+
+    def refuse(self, args):
+        raise AssertionError("read by the pddl transformer")
+
+    monkeypatch.setattr(ProblemTransformer, "objects", refuse)
+    monkeypatch.setattr(ProblemTransformer, "atomic_formula_name", refuse)
+    domain = parse_domain_text(CHAIN, "d.pddl")
+    problem = parse_problem_text(_chain_problem("(at r0) (Connected r0  r1)\n(= (total-cost) 0)"), domain, "p.pddl")
+    assert [(o.name, o.types) for o in problem.objects] == [("r0", ("room",)), ("r1", ("room",))]
+    assert sorted(map(str, problem.init)) == ["(at r0)", "(connected r0 r1)"]
+    with pytest.raises(InputError) as err:
+        parse_problem_text(_chain_problem("(at r0)\n(connected r0 r7)"), domain, "p.pddl")
+    assert err.value.line == 3 and "unknown object 'r7'" in err.value.message
+
+
+def _read_by_the_grammar(path, domain):
+    """The objects and start facts of a problem as the `pddl` package's transformer reads them, whole."""
+    from concretize.strips import pddl_io, validation
+
+    text = pddl_io._strip_comments(path.read_text())
+    tree = pddl_io._tree("problem", text, str(path))
+    validation.sections_in_order(tree, "problem", str(path))
+    parsed = pddl_io._transform("problem", tree, str(path))
+    objects = tuple(sorted((TypedName(str(o.name), pddl_io._type_tags(o)) for o in parsed.objects),
+                           key=lambda o: o.name))  # fmt: skip
+    return objects, pddl_io._convert_problem(parsed, text, str(path), objects).init
+
+
+@pytest.mark.parametrize("name", _ipc_domains())
+def test_objects_and_start_facts_read_beside_the_grammar_are_the_grammars(name):
+    domain = parse_domain(ipc(name))
+    path = min((p for p in (IPC / name).glob("*.pddl") if p.name != "domain.pddl"), key=lambda p: p.stat().st_size)
+    problem = parse_problem(path, domain)
+    assert (problem.objects, problem.init) == _read_by_the_grammar(path, domain)

@@ -25,7 +25,7 @@ from dataclasses import replace
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Tree
+from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput, VisitError
 
 from concretize.errors import InputError, UnsupportedFeatureError, line_of, warn_input
@@ -397,7 +397,17 @@ def parse_domain(path: str | Path) -> Domain:
     return parse_domain_text(raw, file)
 
 
-def _convert_problem(parsed, text: str, file: str) -> Problem:
+def _objects(entries: list[tuple[Token, list[Token]]]) -> tuple[TypedName, ...]:
+    """The objects of the checked (:objects ...) list, by name (read from the tree: the `pddl` package's
+    typed-list reader costs about 0.3 ms per object)."""
+    objects = []
+    for name, tokens in entries:
+        types = {str(t) for t in tokens}
+        objects.append(TypedName(str(name), (OBJECT,) if not types or OBJECT in types else tuple(sorted(types))))
+    return tuple(sorted(objects, key=lambda o: o.name))
+
+
+def _convert_problem(parsed, text: str, file: str, objects: tuple[TypedName, ...]) -> Problem:
     from pddl.logic.base import And, Not
     from pddl.logic.functions import EqualTo as NumEqualTo
     from pddl.logic.functions import NumericFunction, NumericValue
@@ -456,7 +466,6 @@ def _convert_problem(parsed, text: str, file: str) -> Problem:
 
     if parsed.goal is not None:
         walk(parsed.goal)
-    objects = tuple(sorted((TypedName(str(o.name), _type_tags(o)) for o in parsed.objects), key=lambda o: o.name))
     return Problem(
         name=str(parsed.name),
         domain_name=str(parsed.domain_name),
@@ -478,54 +487,32 @@ def _value_line(text: str, atom: Atom, last: bool = False) -> int | None:
     return line_of(text, (found[-1] if last else found[0]).start())
 
 
-def _group_objects(tree: Tree) -> None:
-    """Merge the `:objects` list's sublists of one type into one (`a - t b - u c - t` into `a c - t b - u`).
-
-    The `pddl` package reads each typed sublist from the start of the list again, quadratic in the
-    objects when each is typed on its own; the objects are sorted by name after it, so the grouping
-    changes nothing they mean. A list whose types are not all plain names is left as it is.
-    """
-    for section in tree.find_data("objects"):
-        for node in section.children:
-            if not isinstance(node, Tree) or node.data != "typed_list_name":
-                continue
-            items = node.children
-            groups: dict[str, list] = {}
-            seps: dict[str, tuple] = {}
-            names: list = []
-            i = 0
-            while i < len(items):
-                item = items[i]
-                if getattr(item, "type", None) == "TYPE_SEP":
-                    if i + 1 >= len(items) or isinstance(items[i + 1], Tree):
-                        return
-                    kind = str(items[i + 1])
-                    groups.setdefault(kind, []).extend(names)
-                    seps.setdefault(kind, (item, items[i + 1]))
-                    names = []
-                    i += 2
-                    continue
-                names.append(item)
-                i += 1
-            node.children = [x for kind, members in groups.items() for x in (*members, *seps[kind])] + names
-
-
 _PAREN = re.compile(r"[()]")
 _TOKEN = re.compile(r"[()]|[^\s()]+")
 _INIT = re.compile(r"\(\s*:init(?![^\s()])")
+_PLAIN = re.compile(r"\(\s*[a-z][a-z0-9_-]*(?:\s+[a-z][a-z0-9_-]*)*\s*\)")  # names only (the grammar's NAME)
 
 
-def _drop_repeated_init(text: str) -> str:
-    """The problem text with every repeat of an element of its (:init ...) blanked, lines kept.
+@cache
+def _keywords() -> frozenset[str]:
+    """The grammar's literal terminals (`and`, `not`, `object`, ...): a name among them is left to the grammar."""
+    return frozenset(t.pattern.value for t in _grammar().terminals if t.pattern.type == "str")
 
-    A start state is a set, so a repeated fact (or a function value given again alike) says
-    nothing new; the grammar's pure-Python parser costs about 0.1 ms per element, and 200,000
-    repeats took `check` 24 s. Unbalanced text is left as it is (the parser reports it)."""
+
+def _split_init(text: str) -> tuple[str, frozenset[Atom]]:
+    """The problem text with the plain facts of its (:init ...) blanked (lines kept), and those facts.
+
+    A plain fact, `(p a b)` of names only, is what the grammar would read as the atom p(a, b); the
+    grammar's pure-Python parser costs about 0.1 ms per element (20,000 facts: 2 s, 200,000 repeats
+    of one: 24 s), so they are read here and the grammar reads the rest, repeats of it blanked too (a
+    start state is a set). Unbalanced text is left as it is (the parser reports it)."""
     start = _INIT.search(text)
     if start is None:
-        return text
+        return text, frozenset()
+    keywords = _keywords()
     seen: set[tuple[str, ...]] = set()
-    repeats: list[tuple[int, int]] = []
+    facts: set[Atom] = set()
+    blanked: list[tuple[int, int]] = []
     depth, opened = 0, -1
     for m in _PAREN.finditer(text, start.end()):
         if m.group() == "(":
@@ -537,35 +524,41 @@ def _drop_repeated_init(text: str) -> str:
             break  # the end of (:init ...)
         depth -= 1
         if depth == 0:
+            if _PLAIN.fullmatch(text, opened, m.end()):
+                names = text[opened + 1 : m.end() - 1].split()
+                if keywords.isdisjoint(names):
+                    facts.add(Atom(names[0], tuple(names[1:])))
+                    blanked.append((opened, m.end()))
+                    continue
             key = tuple(_TOKEN.findall(text, opened, m.end()))
             if key in seen:
-                repeats.append((opened, m.end()))
+                blanked.append((opened, m.end()))
             else:
                 seen.add(key)
     else:
-        return text
-    if not repeats:
-        return text
+        return text, frozenset()
     parts, at = [], 0
-    for a, b in repeats:
+    for a, b in blanked:
         parts += [text[at:a], re.sub(r"[^\n]", " ", text[a:b])]
         at = b
-    return "".join(parts) + text[at:]
+    return "".join(parts) + text[at:], frozenset(facts)
 
 
 def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Problem:
     """Parse a problem given as text and validate it against `domain`."""
-    text = _drop_repeated_init(_strip_comments(raw))
+    text = _strip_comments(raw)
     if not text.strip():
         raise InputError("empty file, expected a PDDL problem", file=file)
+    grammar_text, facts = _split_init(text)
     with _nesting_guard(file):
-        tree = _tree("problem", text, file)
+        tree = _tree("problem", grammar_text, file)
         validation.sections_in_order(tree, "problem", file)  # a problem's order is anyone's: no warning
-        validation.check_problem_tree(tree, text, domain, file)
-        _group_objects(tree)
-        problem = _convert_problem(_transform("problem", tree, file), text, file)
+        objects = _objects(validation.check_problem_tree(tree, text, domain, file))
+        tree.children = [c for c in tree.children if not (isinstance(c, Tree) and c.data == "objects")]
+        problem = _convert_problem(_transform("problem", tree, file), text, file, objects)
+    problem = replace(problem, init=problem.init | facts, file=file)
     validation.check_problem(problem, domain, text, file)
-    return replace(problem, file=file)
+    return problem
 
 
 def parse_problem(path: str | Path, domain: Domain) -> Problem:

@@ -19,7 +19,9 @@ the line, as Fast Downward's translator reads such files.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cache
 
 from lark import Token, Tree
 from lark.exceptions import UnexpectedInput, UnexpectedToken
@@ -153,10 +155,11 @@ def check_problem(problem: Problem, domain: Domain, text: str, file: str) -> Non
         objects[obj.name] = obj.types
     init_start = max(loc.offset(r"\(\s*:init\b"), 0)
     goal_start = max(loc.offset(r"\(\s*:goal\b"), 0)
+    fits = cache(domain.types.fits)  # a few pairs of types, asked once per argument of every fact
     for atom in sorted(problem.init):
-        _check_ground_atom(domain, atom, objects, "the initial state", loc, init_start)
+        _check_ground_atom(domain, atom, objects, "the initial state", loc, init_start, fits)
     for atom in (*problem.goal, *problem.goal_neg):
-        _check_ground_atom(domain, atom, objects, "the goal", loc, goal_start)
+        _check_ground_atom(domain, atom, objects, "the goal", loc, goal_start, fits)
     funcs = {f.name: f for f in domain.functions}
     for atom, value in problem.numeric_init:
         if atom.predicate == "total-cost":
@@ -189,25 +192,25 @@ def _check_ground_atom(
     where: str,
     loc: _Locator,
     start: int,
+    fits: Callable[[tuple[str, ...], tuple[str, ...]], bool],
 ) -> None:
-    pattern = _atom_pattern(atom)
     if not domain.has_predicate(atom.predicate):
-        raise loc.error(f"undeclared predicate '{atom.predicate}' in {where}", pattern, start)
+        raise loc.error(f"undeclared predicate '{atom.predicate}' in {where}", _atom_pattern(atom), start)
     decl = domain.predicate(atom.predicate)
     if decl.arity != len(atom.args):
         raise loc.error(
             f"predicate '{atom.predicate}' takes {decl.arity} argument(s), {where} gives {len(atom.args)} in {atom}",
-            pattern,
+            _atom_pattern(atom),
             start,
         )
     for i, (name, expected) in enumerate(zip(atom.args, decl.parameters, strict=True)):
         if name not in objects:
-            raise loc.error(f"unknown object '{name}' in {atom} in {where}", pattern, start)
-        if not domain.types.fits(objects[name], expected.types):
+            raise loc.error(f"unknown object '{name}' in {atom} in {where}", _atom_pattern(atom), start)
+        if not fits(objects[name], expected.types):
             raise loc.error(
                 f"object '{name}' of type {_types(objects[name])} cannot be argument {i + 1} of "
                 f"'{atom.predicate}' (expects {_types(expected.types)}) in {where}",
-                pattern,
+                _atom_pattern(atom),
                 start,
             )
 
@@ -810,13 +813,13 @@ def check_domain_tree(tree: Tree, text: str, file: str) -> Lenient:
     return checks.lenient
 
 
-def check_problem_tree(tree: Tree, text: str, domain: Domain, file: str) -> None:
-    """Check a problem's parse tree against `domain` before the `pddl` transformer runs."""
+def check_problem_tree(tree: Tree, text: str, domain: Domain, file: str) -> list[tuple[Token, list[Token]]]:
+    """Check a problem's parse tree against `domain` before the `pddl` transformer runs; returns its
+    objects, each with its types (none: untyped), of declared types and each named once."""
     checks = _TreeChecks(tree, text, file, "problem", domain.requirements)
     checks.types = domain.types.names
     objects = checks.section("objects")
-    if objects is not None:
-        checks.typed(objects.children[2], "object", "(:objects ...)")
+    entries = [] if objects is None else checks.typed(objects.children[2], "object", "(:objects ...)")
     for fact in checks.section("init").children[2:-1]:
         literal = fact.children[0]
         if isinstance(literal, Tree) and len(literal.children) > 1:
@@ -833,3 +836,4 @@ def check_problem_tree(tree: Tree, text: str, domain: Domain, file: str) -> None
             file=file,
             line=_line(metric),
         )
+    return entries
