@@ -349,19 +349,37 @@ def scenarios() -> list[Scenario]:
 
     # signals in pairs (Ctrl-C twice) and threes: the partial result is written (pairs) or the old kept
     slow = {
-        "learn": ("{c} learn --traces {b}/rovers --method bf --out out", "out", _readable_candidates("out")),
-        "plan": ("{c} plan --candidates {b}/cand --problem {b}/p4x3.pddl --out x.plan", "x.plan", _plan_pair("x.plan")),
+        "learn": ("{c} learn --traces {b}/rovers --method bf --out out", "models searched",
+                  _readable_candidates("out")),
+        "plan": ("{c} plan --candidates {b}/cand --problem {b}/p4x3.pddl --out x.plan", "robust search:",
+                 _plan_pair("x.plan")),
         "run": ("{c} run --traces {b}/rovers --method bf --problem {b}/rovers/p01.pddl --out x.plan "
-                "--candidates-out out", "x.plan", _readable_candidates("out")),
+                "--candidates-out out", "models searched", _readable_candidates("out")),
     }  # fmt: skip
     pairs = [("INT", "INT", 0.01), ("INT", "INT", 0.02), ("INT", "INT", 0.04), ("TERM", "TERM", 0.01),
              ("TERM", "INT", 0.02), ("INT", "TERM", 0.03), ("HUP", "INT", 0.02)]  # fmt: skip
-    for cmd, (line, lock, check) in slow.items():
+    for cmd, (line, ready, check) in slow.items():
         for first, second, gap in pairs:
-            add(Scenario(f"sig-pair-{cmd}-{first}-{second}-{int(gap * 1000)}ms", _signalled(line, lock, [first, second],
-                         gap), "signal", check, timeout=150))  # fmt: skip
-        add(Scenario(f"sig-three-{cmd}", _signalled(line, lock, ["INT", "INT", "INT"], 0.01), "signal",
+            add(Scenario(f"sig-pair-{cmd}-{first}-{second}-{int(gap * 1000)}ms",
+                         _signalled(line, ready, [first, second], gap), "signal", check, timeout=150))  # fmt: skip
+        add(Scenario(f"sig-three-{cmd}", _signalled(line, ready, ["INT", "INT", "INT"], 0.01), "signal",
                      lambda w, r: _no_leftovers(w), timeout=150))  # fmt: skip
+
+    # signals in pairs while the inputs are still read (no partial result yet): the earlier result kept whole
+    earlier = {
+        "learn": ("{c} learn --traces {b}/traces --out out >/dev/null 2>&1",
+                  "{c} learn --traces {b}/rovers --method bf --out out --force", "out", _readable_candidates("out")),
+        "plan": ("cp {b}/robust.plan x.plan && cp {b}/robust.plan.json x.plan.json",
+                 "{c} plan --candidates {b}/cand --problem {b}/p4x3.pddl --out x.plan", "x.plan", _plan_pair("x.plan")),
+        "run": ("{c} learn --traces {b}/traces --out out >/dev/null 2>&1 && cp {b}/robust.plan x.plan && "
+                "cp {b}/robust.plan.json x.plan.json", "{c} run --traces {b}/rovers --method bf --problem "
+                "{b}/rovers/p01.pddl --out x.plan --candidates-out out --force", "x.plan",
+                _all(_readable_candidates("out"), _plan_pair("x.plan"))),
+    }  # fmt: skip
+    for cmd, (before, line, lock, check) in earlier.items():
+        for delay in (0, 0.3):
+            add(Scenario(f"sig-early-{cmd}-{int(delay * 1000)}ms", f"{before} || exit 9; " +
+                         _signalled_early(line, lock, delay), "signal", check, timeout=150))  # fmt: skip
 
     # standard streams: closed, full, ASCII-only
     every = {**{k: v.replace("OUT", _file_name(k)) for k, v in FILE_OUT.items()},
@@ -547,13 +565,24 @@ def _non_ascii(line: str) -> str:
         "--out x.png", "--out été.png").replace("--out out", "--out été")  # fmt: skip
 
 
-def _signalled(line: str, lock: str, sigs: list[str], gap: float) -> str:
-    """Start the command, wait until its output is locked and a second more, send the signals `gap` s apart."""
-    lockfile = f".{Path(lock).name}.lock"
+def _signalled(line: str, ready: str, sigs: list[str], gap: float) -> str:
+    """Start the command, wait until its search is under way (`ready` on its stderr, a progress line) and
+    0.2 s more, send the signals `gap` s apart. (A fixed second after the output's lock was, under load,
+    still the reading of the inputs, where there is no partial result to write.)"""
     sends = f"; sleep {gap}; ".join(f"kill -{s} $pid" for s in sigs)
     line = line.replace("{c}", "{ci}")  # sh ignores SIGINT in a command started with `&`: {ci} restores it
-    return (f"{line} > o.txt 2> e.txt & pid=$!; i=0; while [ ! -e {lockfile} ] && [ $i -lt 600 ]; do sleep 0.05; "
-            f"i=$((i+1)); done; sleep 1; {sends}; wait $pid; rc=$?; cat e.txt >&2; exit $rc")  # fmt: skip
+    wait = f"while ! grep -q {shlex.quote(ready)} e.txt && [ $i -lt 1200 ]; do sleep 0.05; i=$((i+1)); done"
+    return f"{line} > o.txt 2> e.txt & pid=$!; i=0; {wait}; sleep 0.2; {sends}; wait $pid; rc=$?; cat e.txt >&2; " \
+        "exit $rc"
+
+
+def _signalled_early(line: str, lock: str, delay: float) -> str:
+    """Start the command, wait until its output is locked and `delay` s more, send SIGINT twice 10 ms apart."""
+    lockfile = f".{Path(lock).name}.lock"
+    line = line.replace("{c}", "{ci}")
+    wait = f"while [ ! -e {lockfile} ] && [ $i -lt 1200 ]; do sleep 0.01; i=$((i+1)); done"
+    return f"{line} > o.txt 2> e.txt & pid=$!; i=0; {wait}; sleep {delay}; kill -INT $pid; sleep 0.01; " \
+        "kill -INT $pid; wait $pid; rc=$?; cat e.txt >&2; exit $rc"
 
 
 def main() -> int:
