@@ -232,17 +232,17 @@ def test_plain_start_facts_and_objects_are_read_without_the_pddl_transformer(mon
     assert err.value.line == 3 and "unknown object 'r7'" in err.value.message
 
 
-def _read_by_the_grammar(path, domain):
+def _read_by_the_grammar(raw: str):
     """The objects and start facts of a problem as the `pddl` package's transformer reads them, whole."""
     from concretize.strips import pddl_io, validation
 
-    text = pddl_io._strip_comments(path.read_text())
-    tree = pddl_io._tree("problem", text, str(path))
-    validation.sections_in_order(tree, "problem", str(path))
-    parsed = pddl_io._transform("problem", tree, str(path))
+    text = pddl_io._strip_comments(raw)
+    tree = pddl_io._tree("problem", text, "p.pddl")
+    validation.sections_in_order(tree, "problem", "p.pddl")
+    parsed = pddl_io._transform("problem", tree, "p.pddl")
     objects = tuple(sorted((TypedName(str(o.name), pddl_io._type_tags(o)) for o in parsed.objects),
                            key=lambda o: o.name))  # fmt: skip
-    return objects, pddl_io._convert_problem(parsed, text, str(path), objects).init
+    return objects, pddl_io._convert_problem(parsed, text, "p.pddl", objects).init
 
 
 @pytest.mark.parametrize("name", _ipc_domains())
@@ -250,4 +250,19 @@ def test_objects_and_start_facts_read_beside_the_grammar_are_the_grammars(name):
     domain = parse_domain(ipc(name))
     path = min((p for p in (IPC / name).glob("*.pddl") if p.name != "domain.pddl"), key=lambda p: p.stat().st_size)
     problem = parse_problem(path, domain)
-    assert (problem.objects, problem.init) == _read_by_the_grammar(path, domain)
+    assert (problem.objects, problem.init) == _read_by_the_grammar(path.read_text())
+
+
+@pytest.mark.parametrize("init", [
+    "(at r0) (at r0)(connected r0 r1)",
+    "( at\n  r0 )\n(connected   r0 r1) (= (total-cost) 0) (at r0) (= (total-cost) 0)",
+    "(connected r0 r1) (= (total-cost) 3) (connected r0 r1) (at r0)",
+    "(at r0) (connected r1 r0)(connected r0 r1)(at r0)",
+    "",
+])  # fmt: skip
+def test_start_facts_read_beside_the_grammar_are_the_grammars(init):
+    """Facts across lines, repeats, function values between them, no space between elements."""
+    domain = parse_domain_text(CHAIN, "d.pddl")
+    text = _chain_problem(init)
+    problem = parse_problem_text(text, domain, "p.pddl")
+    assert problem.init == _read_by_the_grammar(text)[1]

@@ -490,7 +490,7 @@ def _value_line(text: str, atom: Atom, last: bool = False) -> int | None:
 _PAREN = re.compile(r"[()]")
 _TOKEN = re.compile(r"[()]|[^\s()]+")
 _INIT = re.compile(r"\(\s*:init(?![^\s()])")
-_PLAIN = re.compile(r"\(\s*[a-z][a-z0-9_-]*(?:\s+[a-z][a-z0-9_-]*)*\s*\)")  # names only (the grammar's NAME)
+_PLAIN_AT = re.compile(r"\s*(\(\s*[a-z][a-z0-9_-]*(?:\s+[a-z][a-z0-9_-]*)*\s*\))")  # names only (the grammar's NAME)
 
 
 @cache
@@ -510,38 +510,54 @@ def _split_init(text: str) -> tuple[str, frozenset[Atom]]:
     if start is None:
         return text, frozenset()
     keywords = _keywords()
+    plain: dict[str, Atom | None] = {}  # each plain element's text: its fact (None: a keyword among its names)
     seen: set[tuple[str, ...]] = set()
-    facts: set[Atom] = set()
     blanked: list[tuple[int, int]] = []
-    depth, opened = 0, -1
-    for m in _PAREN.finditer(text, start.end()):
-        if m.group() == "(":
-            if depth == 0:
-                opened = m.start()
-            depth += 1
-            continue
-        if depth == 0:
-            break  # the end of (:init ...)
-        depth -= 1
-        if depth == 0:
-            if _PLAIN.fullmatch(text, opened, m.end()):
-                names = text[opened + 1 : m.end() - 1].split()
-                if keywords.isdisjoint(names):
-                    facts.add(Atom(names[0], tuple(names[1:])))
-                    blanked.append((opened, m.end()))
-                    continue
-            key = tuple(_TOKEN.findall(text, opened, m.end()))
-            if key in seen:
-                blanked.append((opened, m.end()))
-            else:
-                seen.add(key)
-    else:
-        return text, frozenset()
+    at = start.end()
+    while True:
+        m = _PLAIN_AT.match(text, at)
+        if m is not None:  # the common case: one regular expression per fact
+            element = m.group(1)
+            if element not in plain:
+                names = element[1:-1].split()
+                plain[element] = Atom(names[0], tuple(names[1:])) if keywords.isdisjoint(names) else None
+            opened, end = m.span(1)
+            if plain[element] is not None:
+                blanked.append((opened, end))
+                at = end
+                continue
+        else:
+            m = _PAREN.search(text, at)
+            if m is None:
+                return text, frozenset()  # unbalanced
+            if m.group() == ")":
+                break  # the end of (:init ...)
+            opened, end = m.start(), _closing(text, m.start())
+            if end is None:
+                return text, frozenset()
+        key = tuple(_TOKEN.findall(text, opened, end))  # an element the grammar reads, once
+        if key in seen:
+            blanked.append((opened, end))
+        else:
+            seen.add(key)
+        at = end
     parts, at = [], 0
     for a, b in blanked:
-        parts += [text[at:a], re.sub(r"[^\n]", " ", text[a:b])]
+        part = text[a:b]
+        parts += [text[at:a], " " * len(part) if "\n" not in part else re.sub(r"[^\n]", " ", part)]
         at = b
-    return "".join(parts) + text[at:], frozenset(facts)
+    facts = frozenset(f for f in plain.values() if f is not None)
+    return "".join(parts) + text[at:], facts
+
+
+def _closing(text: str, opened: int) -> int | None:
+    """The offset after the parenthesis closing the one at `opened`, or None when it is never closed."""
+    depth = 0
+    for m in _PAREN.finditer(text, opened):
+        depth += 1 if m.group() == "(" else -1
+        if depth == 0:
+            return m.end()
+    return None
 
 
 def parse_problem_text(raw: str, domain: Domain, file: str = "<problem>") -> Problem:
