@@ -406,3 +406,35 @@ def test_every_time_limit_is_checked_alike(packing, limit):
                  lambda: suggest(packing / "cand", [problem], time_limit=limit)):  # fmt: skip
         with pytest.raises(SettingError, match=r"^time_limit must be positive and finite, got "):
             call()
+
+
+def test_plan_searches_within_one_time_limit_in_all(packing, monkeypatch):
+    """The fallback search over the paper's worlds had the whole --time-limit again after the robust search
+    had used it up: `plan --time-limit 2` with powerset completions ran 4 to 8 s."""
+    from concretize.api import robust_plan
+    from concretize.robust import planner
+
+    limits: list[float | None] = []
+    search = planner.search
+
+    def recording(ws, time_limit=None, *args, **kwargs):
+        limits.append(time_limit)
+        return search(ws, time_limit, *args, **kwargs)
+
+    monkeypatch.setattr(planner, "search", recording)
+    result = robust_plan(packing / "cand", packing / "projected" / "demo.pddl", time_limit=LIMIT, max_expansions=8,
+                         init_completions="powerset")  # fmt: skip
+    assert not result.complete and len(limits) == 2  # the robust search stopped: the paper's worlds searched too
+    assert sum(limits) <= LIMIT
+
+
+def test_the_robust_search_reads_its_budget_at_every_expansion(packing):
+    """It was read every 64 expansions, each over every world (with powerset completions, seconds apart)."""
+    from concretize.api import read_projected_problem
+    from concretize.learning.candidates import read_candidates
+    from concretize.robust.planner import search
+    from concretize.robust.worlds import build_worlds
+
+    cs = read_candidates(packing / "cand")
+    ws = build_worlds(cs, read_projected_problem(packing / "projected" / "demo.pddl", cs), "powerset")
+    assert search(ws, max_expansions=3).expanded == 3

@@ -130,8 +130,9 @@ def robust_plan(
     `caution` (default 0.5) is the share of each candidate's weight given to its safe
     completion (robust/worlds.py); 0 plans over the minimal candidates alone, as the paper.
     When a budget stops the search before it beats the default plan (or, with caution, the
-    robust plan over the paper's worlds, searched with the same budget), that plan is the
-    result (`fallback` names it). `progress` is called with `{"line": ...}` during the search.
+    robust plan over the paper's worlds, searched in what is left of the time limit: the first
+    search takes two thirds of it), that plan is the result (`fallback` names it). `progress` is
+    called with `{"line": ...}` during the search.
     """
     from concretize.planning.backends import make_planner
     from concretize.planning.outcome import Budget
@@ -160,8 +161,10 @@ def robust_plan(
         worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed, s.caution, deadline)
         if deadline is not None and deadline - time.perf_counter() < time_limit - 1.0:
             time_limit = max(0.01, deadline - time.perf_counter())  # the worlds took over a second: what is left
+        # With safe completions a search over the paper's worlds may follow: it keeps a third of the time.
+        first = time_limit if time_limit is None or not worlds.safe_models else time_limit * 2 / 3
         try:
-            result = plan_over_worlds(worlds, time_limit, s.max_expansions, progress=progress,
+            result = plan_over_worlds(worlds, first, s.max_expansions, progress=progress,
                                       memory_limit=s.memory_limit)  # fmt: skip
         except InputError as exc:  # e.g. no world can solve the problem: name its file
             raise (exc.located(problem.file) if problem.file else exc) from None
@@ -174,7 +177,8 @@ def robust_plan(
             # The paper's worlds are fewer: their plan, valued over these worlds, may beat what was found.
             paper_worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed,
                                         deadline=deadline)  # fmt: skip
-            paper = plan_over_worlds(paper_worlds, time_limit, s.max_expansions, memory_limit=s.memory_limit)
+            left = None if deadline is None else max(0.01, deadline - time.perf_counter())
+            paper = plan_over_worlds(paper_worlds, left, s.max_expansions, memory_limit=s.memory_limit)
             fall_back(result, valued(worlds, paper.plan, paper.cost), "paper")
         result.bets = find_bets(cs, worlds, result.plan)
         if targets:

@@ -46,7 +46,7 @@ from concretize.robust.bets import Bet
 from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate_all
 from concretize.strips.plans import Plan, Step, format_step, plan_to_text
 
-CHECK_EVERY = 64  # expansions between budget checks
+PROGRESS_EVERY = 64  # expansions between progress lines (the budget is read at every one)
 DEAD = -1  # the state of a safe completion's world that skipped a step its twin applied, or applied one it skipped
 SHARPEN = 16  # worlds per node that get the strong cost heuristic
 PROGRESS_AFTER = 2.0  # seconds of search before the progress line starts
@@ -412,16 +412,16 @@ def search(
                 break  # no open node can: the incumbent is optimal
             if bb.sharpen(u, f, g, state):
                 continue
-            if bb.expanded % CHECK_EVERY == 0:
-                if progress is not None and time.perf_counter() - t0 > PROGRESS_AFTER:
-                    progress({"line": f"robust search: expanded {bb.expanded:,}  open {len(bb.heap):,}  "
-                              f"best {float(bb.best_p):.4f} at cost {bb.best_c}  bound {float(u):.4f}  "
-                              f"{time.perf_counter() - t0:.1f} s"})  # fmt: skip
-                stop = budget.stop_reason()
-                if stop is None and max_expansions is not None and bb.expanded >= max_expansions:
-                    stop = f"expansion limit of {max_expansions}"
-                if stop:
-                    break
+            if bb.expanded % PROGRESS_EVERY == 0 and progress is not None and time.perf_counter() - t0 > PROGRESS_AFTER:
+                progress({"line": f"robust search: expanded {bb.expanded:,}  open {len(bb.heap):,}  "
+                          f"best {float(bb.best_p):.4f} at cost {bb.best_c}  bound {float(u):.4f}  "
+                          f"{time.perf_counter() - t0:.1f} s"})  # fmt: skip
+            # At every expansion: one evaluates the successors in every world (tens of ms with many worlds).
+            stop = budget.stop_reason()
+            if stop is None and max_expansions is not None and bb.expanded >= max_expansions:
+                stop = f"expansion limit of {max_expansions}"
+            if stop:
+                break
             bb.expand(state, g)
     except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP on the command line: the incumbent, partial
         stop, interrupted = getattr(exc, "reason", "interrupted"), True
