@@ -373,6 +373,30 @@ def test_link_contexts_are_written_and_read_back(tmp_path):
     }
 
 
+def test_a_link_copy_keeps_no_invariant():
+    """IPC Miconic without boarded, p01-p04 as traces (one passenger each): depart always took the fact
+    from the board of its passenger, a link copy nothing deletes. 'At most one at a time' held on it only
+    because no trace boarded twice; p06 has two passengers, and the safe plan boards both in M*."""
+    from concretize.strips.pddl_io import parse_domain, parse_problem
+
+    from conftest import ipc
+
+    complete = parse_domain(ipc("miconic"))
+    removed = frozenset({"boarded"})
+    problems = [(n, parse_problem(ipc("miconic", f"{n}.pddl"), complete)) for n in ("p01", "p02", "p03", "p04")]
+    planner = BuiltinPlanner()
+    incomplete, traces = teacher_traces(complete, removed, problems, planner)
+    cs = learn(incomplete, traces, LearnSettings())
+    linked = [c for c in cs.candidates if c.link_contexts]
+    assert linked and all(not {e.atom.predicate for e in c.link_contexts} & {i.predicate for i in c.invariants}
+                          for c in linked)  # fmt: skip
+    test = parse_problem(ipc("miconic", "p06.pddl"), complete)
+    result = robust_plan(cs, project_problem(test, removed))
+    assert result.probability == 1.0 and not result.bets
+    assert evaluate_plan(complete, test, result.plan, planner).success_ge
+    assert [op for op, _ in result.plan].count("board") == 2
+
+
 def test_m_tilde_explaining_every_trace_is_said_plainly():
     """A trace the missing predicate plays no part in: M~ itself is the candidate, learn and plan say so."""
     from pathlib import Path

@@ -60,7 +60,9 @@ The completion also keeps the *invariants* that no state of its runs broke: at m
 atom of a new predicate at a time (a robot holds one block), or at most one per value
 of one of its arguments (a gripper carries one ball). A run that breaks one reaches a
 state no demonstration ever showed; robust planning treats it as failing in the
-completion's worlds.
+completion's worlds. A link context's copy has none: nothing deletes it (it says the
+producer ran with that object, not that its atom still holds), so "one at a time" would only
+count how often the traces ran the producer.
 """
 
 from __future__ import annotations
@@ -233,7 +235,9 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
         if all(_justified(trial, r, {**new, pred.name: pred}) for r in runs):
             domain, new, linked = trial, {**new, pred.name: pred}, [*linked, *copy]
     states = [state for run in _trajectories(domain, runs, new, final=True) for _, _, state in run]
-    invariants = tuple(inv for inv in _candidate_invariants(new) if not any(inv.broken(s) for s in states))
+    copies = {a.predicate for _, _, a in linked}
+    kept = {name: pred for name, pred in new.items() if name not in copies}
+    invariants = tuple(inv for inv in _candidate_invariants(kept) if not any(inv.broken(s) for s in states))
     return Completion(domain, _as_edits(edits), invariants, _as_edits(contexts), _as_edits(linked))
 
 
