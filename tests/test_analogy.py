@@ -84,3 +84,19 @@ def test_truck_only_logistics_learns_what_airplanes_do():
     assert any(b.kind == UNDEMONSTRATED for b in paper.bets)
     assert safe.probability == 1.0 and safe.cost == 4
     assert evaluate_plan(config.complete, test, safe.plan, PLANNER).success_ge
+
+
+def test_an_action_no_trace_shows_is_never_done_at_the_safe_end():
+    """IPC grid from door traces: no trace used `pickup-and-loose`, which takes a key from a place as
+    `pickup` (the maker of the new fact) does, and has no analogue. The paper's plan swaps keys with it at
+    P = 1 and fails in M*; every safe completion never does it, so the safe plan does not. Logistics'
+    `fly-airplane` moves airplanes, which no shown loading changes: it stays."""
+    config, problems, result = learned_configuration("grid-hold-door")
+    never = "pre(pickup-and-loose): (not (= ?curpos ?curpos))"
+    assert all(never in [str(e) for e in c.contexts] for c in result.candidates)
+    test, paper, safe = paper_and_safe_plans(config, problems, result, "test03")
+    assert paper.probability == 1.0 and "pickup-and-loose" in [op for op, _ in paper.plan]
+    assert not evaluate_plan(config.complete, test, paper.plan, PLANNER).success_ge
+    assert "pickup-and-loose" not in [op for op, _ in safe.plan] and safe.probability < 1.0
+    _, _, trucks = learned_configuration("logistics-in-truck")
+    assert not any(e.operator == "fly-airplane" for c in trucks.candidates for e in c.contexts)

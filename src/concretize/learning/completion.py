@@ -38,6 +38,15 @@ every precondition that held whenever an action was observed):
    and `calibrated`: one invented predicate read both as "the satellite has power" and as
    "calibrated", and a plan calibrated an instrument on another's power; every trace
    calibrated the instrument it had switched on. The copy starts false in every start state.
+7. undemonstrated operators: an operator no run shows and no analogue covers, whose M~
+   effects change what a shown operator with new-predicate effects changes (a literal of
+   the same predicate and sign, argument types that can meet), is never done: the context
+   `(not (= ?x ?x))` on its first parameter. Every precondition on the new predicates holds
+   vacuously before each of its (no) occurrences, so the most constrained completion may
+   require anything of it. IPC grid's traces never used `pickup-and-loose`, which takes a
+   key from a place as `pickup` (which makes the new fact) does, and plans over the
+   candidates swapped keys with it at P = 1 where M* forbids; logistics' `fly-airplane`
+   moves airplanes, which no loading changes, and stays.
 
 Why the completion still passes C1-C3 on those runs: every step stays applicable (the
 preconditions of 1, 3 and 4 held where they are added, a delete of 2 is kept only if no
@@ -218,14 +227,17 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
     if not all(_justified(domain, r, new) for r in runs):
         domain, edits = _greedy(candidate.domain, edits, runs, new)
     # 5. Analogues: an operator no run shows takes the edits of a shown one with the same lists in M~.
+    analogous = set()
     for analogy in analogues(incomplete, occurring):
         mapped, widened = analogy.edits(domain, new)
         trial = _with(replace(domain, predicates=tuple(widened.get(p.name, p) for p in domain.predicates)), mapped)
         if mapped and _optimal(trial, runs):
             domain, edits = trial, [*edits, *mapped]
             new = {**new, **widened}
+            analogous.add(analogy.operator)
     # 4. Contexts: literals of M~'s own predicates that held (or were false) before every occurrence.
     contexts = _contexts(domain, runs, new, occurring) + _distinct(domain, runs, occurring)
+    contexts += _undemonstrated(domain, new, occurring | analogous)
     if contexts:
         domain, contexts = _with_contexts(domain, contexts, runs, new)
     # 6. Link contexts: a copy of the argument a consumer always shared with its one producer.
@@ -382,6 +394,36 @@ def _link_copies(domain: Domain, runs: list[_Run], new: dict):
             pred = PredicateDef(name, (TypedName("?a1", (domain.types.covering_type(set(types)),)),))
             found.append((pred, [(producer, Part.ADD, Atom(name, (p,))), (consumer, Part.PRE, Atom(name, (c,)))]))
     return found
+
+
+def _undemonstrated(domain: Domain, new: dict, shown: set[str]) -> list[tuple[str, Part, Atom]]:
+    """Step 7: `(not (= ?x ?x))` on each operator not in `shown` (with parameters) one of whose M~ effects is
+    alike one of a shown operator that adds or deletes a new predicate."""
+    makers = [op for op in domain.operators
+              if op.name in shown and any(a.predicate in new for a in (*op.add, *op.delete))]  # fmt: skip
+    changes = [(op, sign, a) for op in makers for sign, atoms in ((True, op.add), (False, op.delete))
+               for a in atoms if a.predicate not in new]  # fmt: skip
+    found = []
+    for op in domain.operators:
+        if op.name in shown or not op.parameters:
+            continue
+        effects = [(sign, a) for sign, atoms in ((True, op.add), (False, op.delete)) for a in atoms]
+        if any(sign == s and a.predicate == b.predicate and _types_meet(domain, op, a, other, b)
+               for sign, a in effects for other, s, b in changes):  # fmt: skip
+            found.append((op.name, Part.NEG, Atom(EQUALS, (op.parameters[0].name,) * 2)))
+    return found
+
+
+def _types_meet(domain: Domain, op: Operator, a: Atom, other: Operator, b: Atom) -> bool:
+    """Whether each argument of `a` (in `op`) and the one of `b` (in `other`) at its place can be one object."""
+
+    def types(o: Operator, term: str) -> tuple[str, ...]:
+        found = [p.types for p in (*o.parameters, *domain.constants) if p.name == term]
+        return found[0] if found else ()
+
+    return all(any(domain.types.fits((t,), types(other, y)) or domain.types.fits((u,), types(op, x))
+                   for t in types(op, x) for u in types(other, y))
+               for x, y in zip(a.args, b.args, strict=True))  # fmt: skip
 
 
 def _parameter(domain: Domain, operator: str, name: str) -> TypedName:
