@@ -185,7 +185,8 @@ def summary_lines(result) -> list[str]:
     if failing:
         w, r = max(failing, key=lambda wr: wr[0].probability)
         mass = float(sum(w.probability for w, _ in failing))
-        lines.append(f"the robust plan fails in {len(failing)} of {len(ws.worlds)} worlds (probability {mass:.4f})")
+        fails = f"fails in {len(failing)} of {len(ws.worlds)} worlds"
+        lines.append(f"the robust plan {fails}, of probability {mass:.4f} together")
         lines.append(f"  e.g. {ws.describe(w)}: {r.why()}")
     return lines
 
