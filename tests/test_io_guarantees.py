@@ -356,6 +356,29 @@ def test_a_second_signal_lets_the_partial_result_be_written_a_third_stops():
             signal.raise_signal(signal.SIGINT)
 
 
+def test_a_third_signal_while_the_outputs_are_released_waits_for_the_release_and_exits_130(tmp_path, monkeypatch,
+                                                                                            capsys):  # fmt: skip
+    """A third signal during release_all (the end of every command) escaped the entry point, a traceback
+    (hostile.py sig-three-run), and the outputs not released yet kept their temporary files."""
+    from concretize.cli import signals
+
+    release = outputs.release_all
+
+    def interrupted_release():
+        prepare_file(tmp_path / "x.plan").stage("new\n")  # an output the command left staged
+        signals._received[:] = [signal.SIGINT, signal.SIGINT]  # two signals came before
+        os.kill(os.getpid(), signal.SIGINT)
+        release()
+
+    monkeypatch.setattr(outputs, "release_all", interrupted_release)
+    try:
+        code = main(["learn", "--traces", str(TINY), "--out", str(tmp_path / "cand")])
+    except KeyboardInterrupt:
+        code = None
+    assert code == 130 and capsys.readouterr().err.endswith("concretize: interrupted\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cand"]
+
+
 @pytest.mark.slow
 def test_run_writes_its_candidates_plan_and_report_as_one_unit(tmp_path):
     """`run --candidates-out` killed at every step of its writes: after the next run prepares the plan, the

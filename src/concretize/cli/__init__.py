@@ -66,7 +66,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     from concretize.cli.streams import guarded, stdout_failure
 
     with guarded() as (out, _):
-        code = _main(argv)
+        try:
+            code = _main(argv)
+        except KeyboardInterrupt:  # a signal while the command's outputs were released: it stops at once
+            from concretize.cli.signals import interrupted_exit_code
+
+            print("concretize: interrupted", file=sys.stderr)
+            return interrupted_exit_code()
         failure = stdout_failure(out)
         if failure is not None:
             print(f"concretize: error: {failure}", file=sys.stderr)
@@ -75,7 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(argv: Sequence[str] | None) -> int:
-    from concretize.cli.signals import interrupted_exit_code, stop_on_signals
+    from concretize.cli.signals import held, interrupted_exit_code, stop_on_signals
     from concretize.outputs import release_all
 
     warnings.showwarning = _show_warning
@@ -101,4 +107,5 @@ def _main(argv: Sequence[str] | None) -> int:
         except BrokenPipeError:
             return EXIT_OK
         finally:
-            release_all()
+            with held():  # a signal now waits until every output is released (its locks, its temporary files)
+                release_all()

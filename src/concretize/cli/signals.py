@@ -18,6 +18,8 @@ from concretize.errors import Interrupted
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 _received: list[int] = []
+_held: list[bool] = []  # inside `held` blocks
+_deferred: list[int] = []  # signals that came inside one and stop the run when it ends
 
 
 STOP_AT = 3  # the signal that stops even the writing of the partial result
@@ -29,6 +31,9 @@ def _interrupt(signum: int, frame) -> None:
         with contextlib.suppress(OSError):  # os.write: no buffered stream is re-entered from a handler
             os.write(2, b"concretize: writing the partial result; a third signal stops at once\n")
         return
+    if _held:
+        _deferred.append(signum)
+        return
     raise Interrupted(signum)
 
 
@@ -37,6 +42,7 @@ def stop_on_signals() -> Iterator[None]:
     """Within the block, SIGINT, SIGTERM and SIGHUP raise `Interrupted` (a KeyboardInterrupt); ignored ones stay so."""
     previous = {}
     _received.clear()
+    _deferred.clear()
     try:
         for sig in SIGNALS:
             if signal.getsignal(sig) is not signal.SIG_IGN:  # e.g. SIGHUP under nohup
@@ -48,6 +54,20 @@ def stop_on_signals() -> Iterator[None]:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+@contextmanager
+def held() -> Iterator[None]:
+    """Within the block a signal that would stop the run waits: it stops it when the block ends."""
+    _held.append(True)
+    try:
+        yield
+    finally:
+        _held.pop()
+        if _deferred and not _held:
+            signum = _deferred[0]
+            _deferred.clear()
+            raise Interrupted(signum)
 
 
 def interrupted_exit_code() -> int:
