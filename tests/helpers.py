@@ -154,3 +154,16 @@ def fixture_records() -> list[dict]:
          "plan_success": 8, "default_success": 0, "tests": 8, "avg_cost_increase": 0.375, "per_test": tests,
          "candidates_by_traces": [6, 2, 2]},
     ]  # fmt: skip
+
+
+def packing_cli_dir(d: Path) -> Path:
+    """`d` with packing's traces without not_fragile (`t`), their candidates (`cand`) and the projected demo
+    problem (`projected/demo.pddl`), each made by its command."""
+    from concretize.cli import main
+
+    problems = [str(data_path("packing", f"{n}.pddl")) for n in ("paper", "train2")]
+    domain, demo = str(data_path("packing", "domain.pddl")), str(data_path("packing", "demo.pddl"))
+    assert main(["traces", "--domain", domain, "--remove", "not_fragile", *problems, "--out", str(d / "t")]) == 0
+    assert main(["learn", "--traces", str(d / "t"), "--init-facts", "1", "--out", str(d / "cand")]) == 0
+    assert main(["remove", "--predicates", "not_fragile", domain, demo, "--out", str(d / "projected")]) == 0
+    return d

@@ -16,16 +16,14 @@ from concretize.planning.outcome import BudgetStop
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.projection import project_domain, project_problem
 
+from helpers import packing_cli_dir
+
 
 @pytest.fixture(scope="module")
 def packing(tmp_path_factory) -> Path:
     """Packing traces without not_fragile, their candidates, the projected demo problem, and the plan optimal in M~."""
-    d = tmp_path_factory.mktemp("packing")
-    problems = [str(data_path("packing", f"{n}.pddl")) for n in ("paper", "train2")]
+    d = packing_cli_dir(tmp_path_factory.mktemp("packing"))
     domain, demo = str(data_path("packing", "domain.pddl")), str(data_path("packing", "demo.pddl"))
-    assert main(["traces", "--domain", domain, "--remove", "not_fragile", *problems, "--out", str(d / "t")]) == 0
-    assert main(["learn", "--traces", str(d / "t"), "--init-facts", "1", "--out", str(d / "cand")]) == 0
-    assert main(["remove", "--predicates", "not_fragile", domain, demo, "--out", str(d / "projected")]) == 0
     complete = parse_domain(domain)
     incomplete = project_domain(complete, frozenset({"not_fragile"}))
     projected = project_problem(parse_problem(demo, complete), frozenset({"not_fragile"}))

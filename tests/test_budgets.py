@@ -15,6 +15,8 @@ import pytest
 
 from concretize.cli import main
 
+from helpers import packing_cli_dir
+
 LIMIT = 0.5
 HANG = 30.0  # seconds of wall clock only a hang passes
 
@@ -22,15 +24,7 @@ HANG = 30.0  # seconds of wall clock only a hang passes
 @pytest.fixture(scope="module")
 def packing(tmp_path_factory) -> Path:
     """Packing traces without not_fragile (M~ fails them), their candidates and the projected demo problem."""
-    from concretize.data import data_path
-
-    d = tmp_path_factory.mktemp("packing")
-    problems = [str(data_path("packing", f"{n}.pddl")) for n in ("paper", "train2")]
-    domain, demo = str(data_path("packing", "domain.pddl")), str(data_path("packing", "demo.pddl"))
-    assert main(["traces", "--domain", domain, "--remove", "not_fragile", *problems, "--out", str(d / "t")]) == 0
-    assert main(["learn", "--traces", str(d / "t"), "--init-facts", "1", "--out", str(d / "cand")]) == 0
-    assert main(["remove", "--predicates", "not_fragile", domain, demo, "--out", str(d / "projected")]) == 0
-    return d
+    return packing_cli_dir(tmp_path_factory.mktemp("packing"))
 
 
 def _learn(tmp_path, packing, *options) -> tuple[int, dict, float]:
