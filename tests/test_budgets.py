@@ -408,18 +408,23 @@ def test_plan_searches_within_one_time_limit_in_all(packing, monkeypatch):
     from concretize.api import robust_plan
     from concretize.robust import planner
 
-    limits: list[float | None] = []
+    calls: list[tuple[float, float]] = []  # (when, time limit) of each search
     search = planner.search
 
     def recording(ws, time_limit=None, *args, **kwargs):
-        limits.append(time_limit)
+        calls.append((time.perf_counter(), time_limit))
         return search(ws, time_limit, *args, **kwargs)
 
     monkeypatch.setattr(planner, "search", recording)
     result = robust_plan(packing / "cand", packing / "projected" / "demo.pddl", time_limit=LIMIT, max_expansions=8,
                          init_completions="powerset")  # fmt: skip
-    assert not result.complete and len(limits) == 2  # the robust search stopped: the paper's worlds searched too
-    assert sum(limits) <= LIMIT
+    assert not result.complete and len(calls) == 2  # the robust search stopped: the paper's worlds searched too
+    (first_at, first), (second_at, second) = calls
+    assert first <= LIMIT * 2 / 3  # the robust search keeps a third for the paper's worlds
+    deadline = first_at + first * 3 / 2  # the one deadline, which the first search's share was cut from
+    # The second search gets what is left of it (or its floor of 0.01 s), whether the first used its share or
+    # stopped early at max_expansions; never the whole limit again.
+    assert second_at + second <= max(deadline, second_at + 0.01) + 0.005
 
 
 def test_the_robust_search_reads_its_budget_at_every_expansion(packing):

@@ -159,8 +159,8 @@ def robust_plan(
         # The time limit covers drawing the worlds too: a huge --samples stops drawing at it.
         deadline = None if time_limit is None else time.perf_counter() + time_limit
         worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed, s.caution, deadline)
-        if deadline is not None and deadline - time.perf_counter() < time_limit - 1.0:
-            time_limit = max(0.01, deadline - time.perf_counter())  # the worlds took over a second: what is left
+        if deadline is not None:
+            time_limit = max(0.01, deadline - time.perf_counter())  # what the worlds left
         # With safe completions a search over the paper's worlds may follow: it keeps a third of the time.
         first = time_limit if time_limit is None or not worlds.safe_models else time_limit * 2 / 3
         try:
