@@ -286,3 +286,33 @@ def test_a_slack_as_a_share_of_the_trace_cost(rovers, tmp_path, capsys):
         assert "--slack: must be" in capsys.readouterr().err
     with pytest.raises(SettingError, match="slack_ratio must be between 0 and 1"):
         LearnSettings(slack_ratio=1.5).check()
+
+
+def test_a_detour_the_candidates_explain_is_said_to_be_explained():
+    """Clean Rovers traces without `calibrated` return to an M~ state (calibrate .. take_image changes what M~
+    sees and back): a suspect, not proven; once candidates pass the traces whole, learn says they explain it."""
+    from concretize.cli.learn import explained_as_given
+
+    config = configuration("rovers-img")
+    planner = BuiltinPlanner()
+    incomplete, traces = teacher_traces(config.complete, frozenset(config.removed), instances(config, planner).traces,
+                                        planner)  # fmt: skip
+    result = learn(incomplete, traces, config.settings("ss"))
+    suspects = {f.trace for f in result.noise}
+    assert result.candidates and suspects and not any(f.proven for f in result.noise)
+    assert explained_as_given(result) == suspects
+    assert all(f.line(True).endswith("the candidates explain it as it stands (likely what M~ lacks, not a mistake)")
+               for f in result.noise)  # fmt: skip
+
+
+def test_a_trace_a_candidate_excuses_is_not_said_to_be_explained(rovers):
+    from concretize.cli.learn import explained_as_given
+
+    incomplete, traces, settings = rovers
+    t = traces[1]
+    steps = list(t.plan.steps)
+    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))  # test_a_detour_is_named_not_proven's detour
+    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    result = learn(incomplete, [traces[0], detour], replace(settings, unjustified=2))
+    assert result.candidates and [f.kind for f in result.noise] == ["detour"]
+    assert explained_as_given(result) == set()

@@ -284,11 +284,23 @@ def result_lines(result, show: int | None, out: Path) -> list[str]:
         )
     lines += summary_lines(result)
     lines += explains_lines(result)
-    lines += [f"noise: {f.line()}" for f in result.noise]
+    explained = explained_as_given(result)
+    lines += [f"noise: {f.line(f.trace in explained)}" for f in result.noise]
     if not result.candidates and any(f.kind == "detour" for f in result.noise) and not result.settings.cut_detours:
         lines.append("noise: --cut-detours tests the traces without the detours named above (the fewest cut steps)")
     lines.append(f"wrote {out / MANIFEST}")
     return lines
+
+
+def explained_as_given(result) -> set[str]:
+    """The traces every candidate passes whole: none set aside, cut, excused or judged by the state it reached."""
+
+    def whole(c, n: str) -> bool:
+        untouched = n not in c.set_aside and n not in c.as_reached and n not in c.failed_traces
+        return untouched and not any(c.excused.get(n, ()))
+
+    names = {f.trace for f in result.noise}
+    return {n for n in names if result.candidates and all(whole(c, n) for c in result.candidates)}
 
 
 def why_none(args: argparse.Namespace, result) -> list[str]:

@@ -42,9 +42,15 @@ class Finding:
     proven: bool  # no model within the bounds and the relaxation explains the trace
     why: str
 
-    def line(self) -> str:
+    def line(self, explained: bool = False) -> str:
+        """The finding in words; `explained`: every candidate learned passes its trace as it stands."""
         steps = f"step {self.steps[0]}" if len(self.steps) == 1 else f"steps {self.steps[0]}-{self.steps[-1]}"
-        verdict = "no model explains it" if self.proven else "a model must work to explain it"
+        if self.proven:
+            verdict = "no model explains it"
+        elif explained:
+            verdict = "the candidates explain it as it stands (likely what M~ lacks, not a mistake)"
+        else:
+            verdict = "a model must work to explain it"
         return f"trace '{self.trace}', {steps} ({self.kind}): {self.why}; {verdict}"
 
     def to_json(self) -> dict:
