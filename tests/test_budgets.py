@@ -427,6 +427,24 @@ def test_plan_searches_within_one_time_limit_in_all(packing, monkeypatch):
     assert second_at + second <= max(deadline, second_at + 0.01) + 0.005
 
 
+def test_plan_progress_names_the_default_plan_and_the_paper_worlds_search(packing, monkeypatch):
+    """After the robust search stopped, the progress line repeated its last counters while the default plan and
+    the search over the paper's worlds ran (elevators: 20 s of 'robust search: ... (the same 17 s later)')."""
+    from concretize.api import robust_plan
+    from concretize.robust import planner
+
+    monkeypatch.setattr(planner, "PROGRESS_AFTER", 0.0)
+    monkeypatch.setattr(planner, "PROGRESS_EVERY", 1)
+    lines: list[str] = []
+    result = robust_plan(packing / "cand", packing / "projected" / "demo.pddl", time_limit=5, max_expansions=8,
+                         init_completions="powerset", progress=lambda info: lines.append(info["line"]))  # fmt: skip
+    assert not result.complete
+    default = lines.index("default plan: the optimal plan in M~")
+    assert default > 0 and all(x.startswith("robust search: expanded ") for x in lines[:default])
+    paper = lines[default + 1 :]
+    assert paper and all(x.startswith("paper worlds: robust search: expanded ") for x in paper)
+
+
 def test_the_robust_search_reads_its_budget_at_every_expansion(packing):
     """It was read every 64 expansions, each over every world (with powerset completions, seconds apart)."""
     from concretize.api import read_projected_problem

@@ -171,6 +171,8 @@ def robust_plan(
         if s.planner is not None and not result.interrupted:
             # What is left of the time limit, at least half a second (the fallback needs the default plan).
             left = None if deadline is None else max(0.5, deadline - time.perf_counter())
+            if progress is not None:
+                progress({"line": "default plan: the optimal plan in M~"})
             result.default = default_plan(worlds, make_planner(s.planner), Budget.within(left, s.memory_limit))
             fall_back(result, result.default, "default")
         if not result.complete and not result.interrupted and worlds.safe_models:
@@ -178,7 +180,8 @@ def robust_plan(
             paper_worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed,
                                         deadline=deadline)  # fmt: skip
             left = None if deadline is None else max(0.01, deadline - time.perf_counter())
-            paper = plan_over_worlds(paper_worlds, left, s.max_expansions, memory_limit=s.memory_limit)
+            told = _labelled(progress, "paper worlds: ")
+            paper = plan_over_worlds(paper_worlds, left, s.max_expansions, progress=told, memory_limit=s.memory_limit)
             fall_back(result, valued(worlds, paper.plan, paper.cost), "paper")
         result.bets = find_bets(cs, worlds, result.plan)
         if targets:
@@ -187,6 +190,13 @@ def robust_plan(
         for t in targets:
             t.release()
     return result
+
+
+def _labelled(progress: Progress | None, label: str) -> Progress | None:
+    """`progress` with `label` before each line a search passes (the fallback's search, told apart)."""
+    if progress is None:
+        return None
+    return lambda info: progress({**info, "line": label + info["line"]} if "line" in info else info)
 
 
 def suggest(
