@@ -316,3 +316,30 @@ def test_a_trace_a_candidate_excuses_is_not_said_to_be_explained(rovers):
     result = learn(incomplete, [traces[0], detour], replace(settings, unjustified=2))
     assert result.candidates and [f.kind for f in result.noise] == ["detour"]
     assert explained_as_given(result) == set()
+
+
+def test_a_detour_is_named_before_the_search_starts(rovers):
+    """Suspects were printed only with the result: a detour the search needs minutes to settle was named then."""
+    import io
+
+    from concretize.cli.progress import ProgressLine
+
+    incomplete, traces, settings = rovers
+    t = traces[1]
+    steps = list(t.plan.steps)
+    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))  # test_a_detour_is_named_not_proven's detour
+    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    seen: list[dict] = []
+    learn(incomplete, [traces[0], detour], replace(settings, unjustified=2), progress=seen.append)
+    notes = [i for i, info in enumerate(seen) if "note" in info]
+    assert notes == [0] and len(seen) > 1  # the note first, then the search's counters
+    assert seen[0]["note"].startswith("noise (before the search): trace 't02', steps 3-4 (detour): ")
+    assert seen[0]["note"].endswith("; the search tells whether a model explains it")
+    # the CLI's progress line writes a note as a line of its own, the counters after it
+    stream = io.StringIO()
+    line = ProgressLine(stream, interval=0.0)
+    for info in seen[:2]:
+        line(info)
+    line.done()
+    assert stream.getvalue().splitlines()[0] == seen[0]["note"]
+    assert stream.getvalue().splitlines()[1].startswith("models ")

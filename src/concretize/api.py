@@ -81,6 +81,8 @@ def learn(
         if stop:  # no model within the bounds explains these traces: nothing to search
             candidates, stats = [], LearnStats(settings.method, settings.planner, len(traces), unexplained=stop)
         else:  # each trace with a proven finding, when excused steps lift it, excuses at least one step
+            for f in noise if progress is not None else ():  # named now, not only when the search ends
+                progress({"note": f"noise (before the search): {f.line(searching=True)}"})
             candidates, stats = search_models(domain, traces, settings, progress, must, detour_cuts(noise))
         deadline = None if settings.time_limit is None else started + settings.time_limit
         complete_candidates(domain, candidates, traces, stats, deadline)

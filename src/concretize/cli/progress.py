@@ -58,8 +58,14 @@ class ProgressLine(_Line):
         self._thread: threading.Thread | None = None
 
     def __call__(self, info: dict) -> None:
+        """Show the counters of `info`; its `note`, if any, as a line of its own that stays."""
         now = time.monotonic()
         with self._lock:
+            if "note" in info:
+                super().done()
+                self.stream.write(info["note"] + "\n")
+                self.stream.flush()
+                return
             self._info, self._at = info, now
             if self._thread is None:
                 self._thread = threading.Thread(target=self._run, name="concretize-progress", daemon=True)

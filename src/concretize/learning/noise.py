@@ -42,11 +42,14 @@ class Finding:
     proven: bool  # no model within the bounds and the relaxation explains the trace
     why: str
 
-    def line(self, explained: bool = False) -> str:
-        """The finding in words; `explained`: every candidate learned passes its trace as it stands."""
+    def line(self, explained: bool = False, searching: bool = False) -> str:
+        """The finding in words; `explained`: every candidate learned passes its trace as it stands;
+        `searching`: said before the search, which tells whether a model explains it."""
         steps = f"step {self.steps[0]}" if len(self.steps) == 1 else f"steps {self.steps[0]}-{self.steps[-1]}"
         if self.proven:
             verdict = "no model explains it"
+        elif searching:
+            verdict = "the search tells whether a model explains it"
         elif explained:
             verdict = "the candidates explain it as it stands (likely what M~ lacks, not a mistake)"
         else:
