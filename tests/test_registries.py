@@ -8,6 +8,7 @@ planner is tested by being registered.
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 from types import ModuleType
 
 import pytest
@@ -20,8 +21,9 @@ from concretize.learning.methods.base import SearchMethod
 from concretize.learning.methods.sample_based import sample_based
 from concretize.learning.settings import LearnSettings
 from concretize.planning import PLANNERS
+from concretize.planning.astar import astar
 from concretize.planning.backends import BuiltinPlanner, Instance, make_planner
-from concretize.planning.outcome import Status
+from concretize.planning.outcome import UNLIMITED, Budget, Outcome, PlanResult, Status
 from concretize.strips.pddl_io import parse_domain, parse_problem
 
 from conftest import ipc
@@ -114,3 +116,43 @@ def test_a_planner_is_made_from_its_registry_line(monkeypatch, rovers_p03):
     assert "halving" in action.choices and "a test's planner (halving)" in action.help
     with pytest.raises(InputError, match=r"unknown planner 'nope'.*halving"):
         make_planner("nope")
+
+
+class GroundBlind:
+    """A planner of a test's own that reads ground tasks and is no builtin A*: blind A* on `instance.search`."""
+
+    name = "ground-blind"
+    reads_ground_tasks = True
+
+    def __init__(self) -> None:
+        self.calls = self.expanded = 0
+
+    def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
+        self.calls += 1
+        result = astar(instance.search, bound=bound, heuristic="blind")
+        self.expanded += result.expanded
+        if result.plan is None:
+            return Outcome(Status.NONE, None, self.name, result.expanded)
+        steps = tuple((instance.task.actions[i].operator, instance.task.actions[i].args) for i in result.plan)
+        return Outcome(Status.PLAN, PlanResult(steps, result.cost or 0), self.name, result.expanded)
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_planner_that_reads_ground_tasks_answers_c3_by_its_solve(monkeypatch):
+    # C3 ran the builtin A* itself for any planner reading ground tasks and then asked it for the builtin's
+    # share and refuter: a registered planner of that kind stopped `learn` with an AttributeError.
+    from concretize.evaluation.configs import configuration, instances
+    from concretize.traces.teacher import teacher_traces
+
+    monkeypatch.setitem(PLANNERS, "ground-blind", (f"{__name__}:GroundBlind", "a test's planner (ground-blind)"))
+    config = configuration("rovers-img")  # C3 searches the model and M~ (the split bound) here
+    planner = BuiltinPlanner()
+    incomplete, traces = teacher_traces(config.complete, frozenset(config.removed),
+                                        instances(config, planner).traces, planner)  # fmt: skip
+    builtin = learn(incomplete, traces, config.settings("ss"))
+    blind = learn(incomplete, traces, replace(config.settings("ss"), planner="ground-blind"))
+    assert blind.complete and blind.candidates and keys(blind) == keys(builtin)
+    c3 = blind.stats.to_json(blind.settings)["c3"]
+    assert c3["searches"] > 0 and c3["m_tilde_searches"] > 0

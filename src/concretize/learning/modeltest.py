@@ -39,7 +39,7 @@ from concretize.learning.optimality import OptimalityTest
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import C3Stats
 from concretize.planning.astar import SearchLimit, astar
-from concretize.planning.backends import Instance, Planner, make_planner
+from concretize.planning.backends import BuiltinPlanner, Instance, Planner, make_planner
 from concretize.planning.execution import execute, plan_cost
 from concretize.planning.grounding import GroundAction
 from concretize.planning.outcome import UNLIMITED, Budget, PlanResult
@@ -580,11 +580,12 @@ class ModelTester:
     def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
         """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions
         the planner allows (auto: a few), then the planner's refuter (auto: SymK racing two Fast Downward
-        searches, for any plan cheaper than the trace); a stopped engine raises `PlannerLimit`."""
+        searches, for any plan cheaper than the trace); any other planner answers by its `solve` (on the
+        patched ground task if it reads ground tasks, else on PDDL); a stopped engine raises `PlannerLimit`."""
         stats = self.c3_stats
         planner = self.planner
-        if planner.reads_ground_tasks:
-            heuristic = getattr(planner, "bounded_heuristic", "lmcut")
+        if isinstance(planner, BuiltinPlanner):  # its A* here, with its share and its refuter (auto)
+            heuristic = planner.bounded_heuristic
             try:
                 limit = planner.expansions_for(instance.search)
                 result = astar(instance.search, ctx.bound, heuristic, limit, check=ctx.c3.progress)
@@ -619,7 +620,7 @@ class ModelTester:
         planner = self.planner
         instance = Instance(self.space.domain, ctx.trace.problem, ctx.task, ctx.base)
         before = 0
-        if planner.reads_ground_tasks:
+        if isinstance(planner, BuiltinPlanner):
             try:
                 result = astar(ctx.base, x, "lmcut", planner.expansions_for(ctx.base), check=ctx.c3.progress)
                 return result.cost, result.expanded

@@ -85,6 +85,7 @@ class Planner(Protocol):
     name: str
     calls: int
     expanded: int
+    reads_ground_tasks: bool  # True: `solve` searches `instance.search` (C3 writes no PDDL for it)
 
     def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome: ...
 
