@@ -13,7 +13,8 @@ every precondition that held whenever an action was observed):
 2. deletes: `p(b)` in the delete list of any operator (one that never occurs too), when
    every step of every run stays applicable with it, for a predicate that some action
    adds (a fact only start states hold could never be made true again: deleting it
-   would not be caution but a guess that the problem cannot be solved);
+   would not be caution but a guess that the problem cannot be solved) and that the
+   candidate never requires false (a negative precondition edit);
 3. negative preconditions `(not p(b))`, when the domain declares
    `:negative-preconditions`, on an atom the operator itself adds: it was false before
    every occurrence (after the deletes of 2), as a key is not held before it is picked up
@@ -52,10 +53,11 @@ Why the completion still passes C1-C3 on those runs: every step stays applicable
 preconditions of 1, 3 and 4 held where they are added, a delete of 2 is kept only if no
 precondition loses its atom, and such deletes can be combined: a needed atom is lost
 only if one of them removes it), so C1 holds and the trajectory of M~'s facts is the
-candidate's. The candidate has no negative precondition on a new predicate, so a
+candidate's. 2 adds no delete of a predicate the candidate requires false (a negative
+precondition edit of the model space), so the candidate's negatively required atoms are
+the same in both runs and the others' a subset in the completion's: a
 plan strictly executable in the completion is strictly executable in the candidate
-(its new atoms are a subset of the candidate's at every step; contexts only remove
-plans) and reaches the same
+(contexts only remove plans) and reaches the same
 state of M~'s facts: the completion's optimum is at least the candidate's, which is
 the trace's cost (C3). C2 (no step can be left out under generous execution) is
 checked by simulation; if the whole completion breaks it, the edits are added one by
@@ -198,12 +200,14 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
             if _always(states, op.name, atom, present=True):
                 edits.append((op.name, Part.PRE, atom))
     domain = _with(domain, edits)
-    # 2. Deletes that leave every step applicable, of predicates some action adds.
+    # 2. Deletes that leave every step applicable, of predicates some action adds and the candidate never
+    # requires false (a delete there could let a plan through that the candidate forbids, and break C3).
     added = {a.predicate for op in domain.operators for a in op.add if a.predicate in new}
+    forbidden = {a.predicate for op in candidate.domain.operators for a in op.pre_neg if a.predicate in new}
     deletes = []
     for op in domain.operators:
         for atom in _atoms(domain, op, new):
-            if atom.predicate not in added or atom in op.add or atom in op.delete:
+            if atom.predicate not in added or atom.predicate in forbidden or atom in op.add or atom in op.delete:
                 continue
             trial = _with(domain, [(op.name, Part.DEL, atom)])
             if all(_strict(trial, r, new) for r in runs):

@@ -13,7 +13,10 @@ fixed set is a union of the permutation's cycles on the edits, so those of each 
 are the coefficients of a product of (1 + x^len(cycle)). Genuine sets are counted by
 inclusion-exclusion over the *events* "columns c and d are equal in every edit" and
 "column c is constant k in every edit": the sets in which every event of a set T holds
-are the subsets of the edits satisfying T. A model is a multiset of canonical
+are the subsets of the edits satisfying T. A set holding both an edit and its *twin* (the
+same binding in the other precondition list: a contradiction, not a model, modelspace.py)
+is not counted: a permutation maps twins to twins, so the cycles come in twin pairs of one
+length and one event mask, of which a fixed set takes at most one, 1 + 2x^len. A model is a multiset of canonical
 predicates (its cost the sum of theirs), counted by the cycle index of the symmetric
 group (Newton's identity for complete homogeneous polynomials).
 """
@@ -23,6 +26,8 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable
 from math import comb, factorial
+
+from concretize.learning.modelspace import twin
 
 Poly = list[int]  # coefficients by degree, truncated at the largest cost asked for
 
@@ -36,11 +41,11 @@ def _mul(p: Poly, q: Poly) -> Poly:
     return out
 
 
-def _cycles_poly(size: int, count: int, top: int) -> Poly:
-    """(1 + x^size)^count, truncated at degree `top`."""
+def _cycles_poly(size: int, count: int, top: int, ways: int = 1) -> Poly:
+    """(1 + ways x^size)^count, truncated at degree `top` (ways 2: a pair of twin cycles, at most one taken)."""
     out = [0] * (top + 1)
     for i in range(min(count, top // size) + 1):
-        out[i * size] = comb(count, i)
+        out[i * size] = comb(count, i) * ways**i
     return out
 
 
@@ -64,11 +69,14 @@ def predicate_counts(
         return binding[c] == binding[d] if kind == "eq" else binding[c] == d
 
     masks = [sum(1 << i for i, ev in enumerate(events) if holds(b, ev)) for _, _, b in universe]
+    index = {e: i for i, e in enumerate(universe)}
+    twins = [index.get(twin(e), -1) for e in universe]
     total = [0] * (top + 1)
     for perm in [list(range(len(universe))), *perms]:
         check()
-        # The permutation's cycles on the edits, grouped by (events every member satisfies, length).
-        groups: Counter[tuple[int, int]] = Counter()
+        # The permutation's cycles on the edits, grouped by (events every member satisfies, length, 1 for a
+        # single cycle or 2 for a twin pair of cycles).
+        groups: Counter[tuple[int, int, int]] = Counter()
         seen = [False] * len(universe)
         for start in range(len(universe)):
             if seen[start]:
@@ -79,7 +87,13 @@ def predicate_counts(
                 mask &= masks[i]
                 length += 1
                 i = perm[i]
-            groups[(mask, length)] += 1
+            ways = 1
+            if twins[start] >= 0:  # its twin's cycle: the same length and events (twins share the binding)
+                ways, i = 2, twins[start]
+                while not seen[i]:
+                    seen[i] = True
+                    i = perm[i]
+            groups[(mask, length, ways)] += 1
         for k, v in enumerate(_signed_fixed_sets(list(groups.items()), len(events), top, check)):
             total[k] += v
     order = factorial(arity)
@@ -88,7 +102,7 @@ def predicate_counts(
 
 
 def _signed_fixed_sets(
-    groups: list[tuple[tuple[int, int], int]], n_events: int, top: int, check: Callable[[], None] = _nothing
+    groups: list[tuple[tuple[int, int, int], int]], n_events: int, top: int, check: Callable[[], None] = _nothing
 ) -> Poly:
     """Sum over event sets T of (-1)^|T| times the fixed sets inside the cycles satisfying T.
 
@@ -100,8 +114,8 @@ def _signed_fixed_sets(
     def visit(first: int, sign: int, live: list) -> None:
         check()
         poly = [1] + [0] * top
-        for (_, length), count in live:
-            poly = _mul(poly, _cycles_poly(length, count, top))
+        for (_, length, ways), count in live:
+            poly = _mul(poly, _cycles_poly(length, count, top, ways))
         for k in range(1, top + 1):
             out[k] += sign * poly[k]
         for e in range(first, n_events):

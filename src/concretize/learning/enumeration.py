@@ -28,6 +28,12 @@ C comes from exactly one (Q, X, R, e): R + e is the representative of C's larges
 predicate, R the representative minus its last edit, which is a raw form of its own
 canonical predicate X, and Q is C with X in place of that predicate.
 
+Contradictory models (an atom and its negation required by one operator, modelspace.py)
+are not models: an edit whose twin (the same binding in the other precondition list) is
+in the raw form is no child. Widening maps twins to twins and nothing else to them, so
+this is the same test on the canonical key, and a model's parent is never contradictory
+when the model is not: the walk still meets every model.
+
 This is every canonical model. The successors of BF before this module (one edit on a
 predicate widened by duplicating columns, `repairs.all_single_edits`) reach the same
 models when the domain has no constants (every sub-model is then such a widening);
@@ -40,7 +46,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from itertools import permutations, product
 
-from concretize.learning.modelspace import ModelKey, ModelSpace, PredicateKey, canonical_predicate
+from concretize.learning.modelspace import ModelKey, ModelSpace, PredicateKey, canonical_predicate, pair_bit, twin
 
 Raw = tuple[int, ...]  # sorted indices into the universe of one arity
 
@@ -53,9 +59,11 @@ class ModelEnumerator:
         self.max_arity = max_arity
         self.max_predicates = max_predicates
         ops = range(len(space.domain.operators))
-        self.universe = [sorted((op, part, b) for op in ops for part in range(3) for b in space.bindings(op, a))
+        self.universe = [sorted((op, part, b) for op in ops for part in space.parts for b in space.bindings(op, a))
                          for a in range(max_arity + 1)]  # fmt: skip
         self.index = [{e: i for i, e in enumerate(u)} for u in self.universe]
+        # Per arity and edit: the index of its twin (the contradicting precondition), or -1.
+        self.twins = [[idx.get(twin(e), -1) for e in u] for u, idx in zip(self.universe, self.index, strict=True)]
         # Per arity, every non-identity column permutation as an index map.
         self.perms = [
             [[self.index[a][(op, part, tuple(b[c] for c in p))] for op, part, b in self.universe[a]]
@@ -114,13 +122,13 @@ class ModelEnumerator:
 
     def extensions(self, model: ModelKey, predicates: int | None = None) -> Iterator[tuple[ModelKey, int]]:
         """The children of `model` (with `predicates` predicates if given), each with the
-        (operator, list) pair of the edit it adds as a one-bit mask (bit 3 * operator + list)."""
+        (operator, list) pair of the edit it adds as a one-bit mask (`modelspace.pair_bit`)."""
         extend = predicates is None or predicates == len(model)
         add = predicates is None or predicates == len(model) + 1
         u = self.universe
         for a, raw, rest in self._extensions(model, extend, add):
             op, part, _ = u[a][raw[-1]]
-            yield (*rest, self.key(a, raw)), 1 << (3 * op + part)
+            yield (*rest, self.key(a, raw)), pair_bit(op, part)
 
     def _extensions(
         self, model: ModelKey, extend: bool = True, add: bool = True
@@ -175,8 +183,10 @@ class ModelEnumerator:
             first = next((k for k in range(len(raw)) if t[k] != raw[k]), len(raw))
             tests.append((p, t, first))
         m = len(raw)
+        twins = self.twins[a]
+        present = set(raw)
         for e in range(raw[-1] + 1, len(u)):
-            if same & equal[e] or any(u[e][2][c] == v for c, v in constant):
+            if same & equal[e] or any(u[e][2][c] == v for c, v in constant) or twins[e] in present:
                 continue
             for p, t, i in tests:
                 x = p[e]

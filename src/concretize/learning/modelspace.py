@@ -1,10 +1,11 @@
 """The model space of the paper (III.E): M~ plus new predicates and edits, in canonical form.
 
 An edit puts a new predicate into the precondition, add or delete list of one
-operator, binding each of its arguments to a parameter of that operator (or a
-domain constant). A model is a multiset of new predicates, each given by the set
-of its edits; its cost is the number of edits. docs/spec.md §3's equivalences are built in,
-so that only canonical forms exist:
+operator (or, where M~ declares `:negative-preconditions`, its negative precondition),
+binding each of its arguments to a parameter of that operator (or a domain constant).
+A model is a multiset of new predicates, each given by the set of its edits; its cost
+is the number of edits. docs/spec.md §3's equivalences are built in, so that only
+canonical forms exist:
 
 (a) predicates carry no names here; they are numbered pred_1, pred_2, ... in
     canonical order only when a model is written out;
@@ -15,6 +16,10 @@ so that only canonical forms exist:
 (d) arguments that are bound to the same parameter in every edit are merged (and so
     are arguments bound to the same constant in every edit, which no action can
     tell apart from a lower-arity predicate either).
+
+A model that requires an atom and its negation in one operator (`(op, PRE, b)` and
+`(op, NEG, b)`) is not a model: the operator can never apply, and every such pair on an
+operator behaves alike (`contradictory`). None is generated, tested or counted.
 
 Bindings are tuples of ints: `i >= 0` is the operator's i-th parameter and
 `-1 - j` is the domain's j-th constant.
@@ -28,12 +33,33 @@ from functools import cached_property
 from itertools import combinations_with_replacement, permutations, product
 from operator import itemgetter
 
-from concretize.strips.model import OBJECT, Atom, Domain, Part, PredicateDef, TypedName
+from concretize.strips.model import OBJECT, Atom, Domain, Part, PredicateDef, TypedName, edited_parts
 
 Binding = tuple[int, ...]
 EditKey = tuple[int, Part, Binding]  # (operator index, list, binding)
 PredicateKey = tuple[int, tuple[EditKey, ...]]  # (arity, sorted edits)
 ModelKey = tuple[PredicateKey, ...]  # sorted predicates
+
+
+def pair_bit(op: int, part: int) -> int:
+    """The (operator, list) pair as a one-bit mask: bit len(Part) * operator + list."""
+    return 1 << (len(Part) * op + part)
+
+
+def twin(edit: EditKey) -> EditKey | None:
+    """The edit that contradicts `edit` (the same atom required and required false), if it is a precondition."""
+    op, part, b = edit
+    if part == Part.PRE:
+        return op, Part.NEG, b
+    if part == Part.NEG:
+        return op, Part.PRE, b
+    return None
+
+
+def contradictory(edits) -> bool:
+    """Whether some operator requires an atom of the predicate and its negation (the same binding)."""
+    pres = {(op, b) for op, part, b in edits if part == Part.PRE}
+    return any((op, b) in pres for op, part, b in edits if part == Part.NEG)
 
 
 def canonical_predicate(arity: int, edits, genuine: bool = False) -> PredicateKey:
@@ -122,6 +148,11 @@ class ModelSpace:
     @cached_property
     def constants(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.domain.constants)
+
+    @cached_property
+    def parts(self) -> tuple[Part, ...]:
+        """The lists an edit may go into: pre, add, del, and neg where M~ allows negative preconditions."""
+        return edited_parts(self.domain.requirements)
 
     @cached_property
     def term_types(self) -> list[dict[int, tuple[str, ...]]]:

@@ -5,8 +5,9 @@ a small patch of extra bits on that grounding (`ModelPatch`). For every trace th
 start-state completions mu are tried smallest first (docs/spec.md §3); the first failure
 under each mu is returned with what the sample-based search needs to repair it:
 
-* `skip`: the first step of the trace that is not applicable, and one missing atom
-  (this is how C1 fails, and how C2 fails when a skipped step is not needed);
+* `skip`: the first step of the trace that is not applicable, and one missing atom (or,
+  when none is missing, one true atom that a negative precondition edit forbids) (this is
+  how C1 fails, and how C2 fails when a skipped step is not needed);
 * `cheaper`: a plan cheaper than the trace that is strictly executable in the model,
   with the point where it leaves the trace (C2: the trace without an unneeded step;
   C3: a plan from the bounded optimal search or from the cache of cheaper plans).
@@ -79,6 +80,7 @@ class Failure:
     mu: int  # completion as a bitset over the trace task's facts
     step: int = -1  # skip: index of the first inapplicable step
     missing: int = -1  # skip: fact index of one missing new-predicate atom
+    blocking: int = -1  # skip, none missing: fact index of a true new-predicate atom the step requires false
     plan: tuple[StepRef, ...] = ()  # cheaper: the plan
     divergence: int = -1  # cheaper: first index where the plan differs from the trace
 
@@ -240,15 +242,18 @@ class ModelPatch:
             ctx = self.ctx
             a = ctx.action(ref)
             pre, add, dele = a.pre, a.add, a.delete
+            neg = a.pre_neg
             for name, part, binding in self.by_op.get(ref[0], ()):
                 bit = ctx.atom_bit(name, ctx.ground_args(binding, ref[1]))
                 if part == Part.PRE:
                     pre |= bit
                 elif part == Part.ADD:
                     add |= bit
-                else:
+                elif part == Part.DEL:
                     dele |= bit
-            m = (pre, a.pre_neg, add, dele, a.cost)
+                else:
+                    neg |= bit
+            m = (pre, neg, add, dele, a.cost)
             self._masks[ref] = m
         return m
 
@@ -263,20 +268,21 @@ class ModelPatch:
 
     def search_problem(self, mu: int) -> SearchProblem:
         base = self.ctx.base
-        pre, add, dele = list(base.pre), list(base.add), list(base.delete)
+        pre, add, dele, neg = list(base.pre), list(base.add), list(base.delete), list(base.neg)
         for name, op, part, binding in self.edits:
-            target = pre if part == Part.PRE else add if part == Part.ADD else dele
+            target = (pre, add, dele, neg)[part]
             for i, bit in zip(self.ctx.actions_by_op.get(op, ()), self.ctx.op_bits(name, op, binding), strict=True):
                 target[i] |= bit
         return SearchProblem(
-            len(self.ctx.task.facts), base.init | mu, base.goal, base.goal_neg, pre, base.neg, add, dele, base.cost
+            len(self.ctx.task.facts), base.init | mu, base.goal, base.goal_neg, pre, neg, add, dele, base.cost
         )
 
     def precondition_atoms(self) -> int:
-        """Every new-predicate atom some ground action of the trace task requires."""
+        """Every new-predicate atom some ground action of the trace task requires, true or false (only these
+        change an outcome in a completion)."""
         m = 0
         for name, op, part, binding in self.edits:
-            if part == Part.PRE:
+            if part in (Part.PRE, Part.NEG):
                 for bit in self.ctx.op_bits(name, op, binding):
                     m |= bit
         return m
@@ -495,8 +501,9 @@ class ModelTester:
         goal_ok = final & task.goal == task.goal and not final & task.goal_neg
         if skipped:
             i = skipped[0]
-            pre = patch.masks(ctx.steps[i])[0]
+            pre, neg = patch.masks(ctx.steps[i])[:2]
             missing = pre & ~states[i]
+            blocking = 0 if missing else neg & states[i] & ctx.new_bits
             return Failure(
                 FailureKind.SKIP,
                 Criterion.C1 if not goal_ok else Criterion.C2,
@@ -504,6 +511,7 @@ class ModelTester:
                 mu,
                 step=i,
                 missing=_lowest_bit_index(missing) if missing else -1,
+                blocking=_lowest_bit_index(blocking) if blocking else -1,
             )
         if not goal_ok:  # cannot happen when M~ runs the trace strictly; kept as a plain failure
             return Failure(FailureKind.SKIP, Criterion.C1, ctx.index, mu, step=len(ctx.steps), missing=-1)

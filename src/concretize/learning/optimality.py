@@ -9,7 +9,8 @@ answered by the first of these that decides it, cheapest first (docs/search.md,
 
 1. `ProvenTasks`: M's ground task allows no more than one already proved to have no
    plan cheaper than B (more preconditions, fewer adds, more deletes on new atoms,
-   a smaller completion): then M has none either.
+   a smaller completion): then M has none either. Not for tasks with a negative
+   precondition on a new atom, where fewer new atoms can allow more.
 2. `SplitBound`: a plan's cost splits into the actions M~ needs and those it never
    needs (not relevant to M~'s goal). The first part costs at least M~'s optimum, the
    second at least its optimum in a projection of M onto the new atoms and the facts
@@ -230,8 +231,8 @@ def counting_pattern(p: SearchProblem, new_facts: int, limit: int) -> int:
     the order they join.
     """
     used = 0
-    for pre, add, dele in zip(p.pre, p.add, p.delete, strict=True):
-        used |= (pre | add | dele) & new_facts
+    for pre, add, dele, neg in zip(p.pre, p.add, p.delete, p.neg, strict=True):
+        used |= (pre | add | dele | neg) & new_facts
     order = bit_indices(used)[:limit]
     pattern = sum(1 << f for f in order)
     achievers: dict[int, list[int]] = {}
@@ -286,13 +287,16 @@ class OptimalityTest:
     def _cheaper_plan(self, p: SearchProblem, new_facts: int, search: Callable[[SearchProblem], T | None], counts):
         stats = self.stats
         self.progress.enter("the proven tasks", counts=False)
-        delta = self.proven.delta(p)
-        if self.proven.covers(p.init, delta):
+        # A negative precondition on a new atom breaks the subset argument of the proven tasks (a state
+        # with fewer new atoms can apply more): such a task is neither covered nor stored.
+        delta = self.proven.delta(p) if p.neg == self.proven.base.neg else None
+        if delta is not None and self.proven.covers(p.init, delta):
             stats.proven_tasks += 1
             return None
         if self.split.proves(p, new_facts):
             stats.split_bound += 1
-            self.proven.add(p.init, delta)
+            if delta is not None:
+                self.proven.add(p.init, delta)
             return None
         self.progress.enter(f"the search in the model for a plan cheaper than {self.bound}", counts)
         start = time.perf_counter()
@@ -301,7 +305,7 @@ class OptimalityTest:
         stats.searches += 1
         stats.search_seconds += seconds
         stats.max_search_seconds = max(stats.max_search_seconds, seconds)
-        if plan is None:
+        if plan is None and delta is not None:
             self.proven.add(p.init, delta)
         else:
             stats.refuted += 1

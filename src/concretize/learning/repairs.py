@@ -12,12 +12,20 @@ least one edit of M* minus M, which is what makes SS complete (Theorem 4):
 * skip at step i with missing atom q: q must hold in M* before step i, and only an
   add edit on a step between the last step that deletes q and step i can make it
   so; the add edit must produce exactly q;
+* skip at step i with no atom missing but a true atom q that a negative precondition
+  forbids: q must be false in M* before step i, and only a delete edit on a step after
+  the last one that adds q (add wins over delete) and before step i can make it so;
 * cheaper plan pi (strict in M), leaving the trace at index d: pi must fail in M*,
   at some first step k >= d that M* cannot apply, because of a precondition that is
   false there. Either it is a new precondition of pi_k false in M's run (a pre edit
   on pi_k's operator whose atom is false before pi_k), or an atom that holds in M's
   run and that M* deletes at an earlier step (a delete edit on pi_j's operator, j < k,
-  of an atom true after pi_j in M's run and not re-added by pi_j).
+  of an atom true after pi_j in M's run and not re-added by pi_j). Where the model space
+  has negative preconditions, the step may also fail on one that is true there: a new
+  negative precondition of pi_k (a neg edit on pi_k's operator, any atom: an
+  over-approximation, since M*'s run, not M's, decides whether the atom is true), or
+  one of M's, false in M's run, whose atom M* adds at an earlier step (an add edit on a
+  step from the last that deletes it in M's run to k - 1, producing exactly it).
 """
 
 from __future__ import annotations
@@ -32,6 +40,8 @@ from concretize.learning.modelspace import (
     canonical_model,
     canonical_predicate,
     expansions,
+    pair_bit,
+    twin,
 )
 from concretize.learning.modeltest import Failure, FailureKind, ModelPatch, ModelTester, TraceContext, TraceOutcome
 from concretize.planning.search_problem import bit_indices
@@ -52,13 +62,14 @@ def disjoint_count(masks) -> int:
 
 
 def with_edit(key: ModelKey, pred: int | None, widen: tuple[int, ...], edit: EditKey) -> ModelKey | None:
-    """`key` plus one edit: on a new predicate (`pred` None) or on predicate `pred` widened by `widen`."""
+    """`key` plus one edit: on a new predicate (`pred` None) or on predicate `pred` widened by `widen`; None
+    if that is `key` itself or a contradiction."""
     if pred is None:
         return canonical_model((*key, canonical_predicate(len(edit[2]), [edit])))
     _, edits = key[pred]
     widened = [(op, part, tuple(b[c] for c in widen)) for op, part, b in edits]
-    if edit in widened:
-        return None
+    if edit in widened or twin(edit) in widened:
+        return None  # a copy, or a contradiction (no model: modelspace.py)
     preds = list(key)
     identity = widen == tuple(range(len(widen)))  # a canonical predicate's columns stay genuine
     preds[pred] = canonical_predicate(len(widen), [*widened, edit], genuine=identity)
@@ -74,6 +85,7 @@ class RepairGenerator:
         self.max_predicates = max_predicates
         self.max_changes = max_changes
         self.n_ops = len(space.domain.operators)
+        self.negative = Part.NEG in space.parts  # the model space has negative preconditions
         self._widen = {a: expansions(a, max_arity) for a in range(max_arity + 1)}
         self._fresh = {
             (op, w): list(combinations(range(len(o.parameters)), w))
@@ -138,20 +150,27 @@ class RepairGenerator:
         return max(disjoint_count([self.repair_lists(model, o, tester) for o in outcomes]), 1)
 
     def repair_lists(self, model: CandidateModel, outcome: TraceOutcome, tester: ModelTester) -> int:
-        """The (operator, list) pairs a trace's repairs can lie on, as a bit mask (bit 3 * operator +
-        list): add lists of the steps before a skip, the preconditions of a cheaper plan's steps
-        from its divergence, the delete lists of its steps."""
+        """The (operator, list) pairs a trace's repairs can lie on, as a bit mask (`pair_bit`): add
+        lists of the steps before a skip (delete lists, for an atom a negative precondition forbids),
+        the preconditions (and negative preconditions) of a cheaper plan's steps from its divergence,
+        the delete lists of its steps (and their add lists, when the model has negative preconditions)."""
         out = 0
+        neg_edits = any(part == Part.NEG for _, edits in model.key for _, part, _ in edits)
         for f in outcome.failures:
             steps = tester.contexts[f.trace].steps
             if f.kind is FailureKind.SKIP:
+                part = Part.ADD if f.blocking < 0 else Part.DEL
                 for op, _ in steps[: f.step]:
-                    out |= 1 << (3 * op + Part.ADD)
+                    out |= pair_bit(op, part)
             elif f.divergence < len(f.plan):
                 for op, _ in f.plan[f.divergence :]:
-                    out |= 1 << (3 * op + Part.PRE)
+                    out |= pair_bit(op, Part.PRE)
+                    if self.negative:
+                        out |= pair_bit(op, Part.NEG)
                 for op, _ in f.plan[:-1]:
-                    out |= 1 << (3 * op + Part.DEL)
+                    out |= pair_bit(op, Part.DEL)
+                    if neg_edits:
+                        out |= pair_bit(op, Part.ADD)
         return out
 
     def _estimate(self, model: CandidateModel, outcome: TraceOutcome) -> int:
@@ -162,7 +181,8 @@ class RepairGenerator:
             if f.kind is FailureKind.SKIP:
                 total += f.step + 1
             else:
-                total += sum(self._r1_size(model, op) for op, _ in f.plan[f.divergence :]) + len(f.plan)
+                r1 = sum(self._r1_size(model, op) for op, _ in f.plan[f.divergence :])
+                total += r1 * (1 + self.negative) + len(f.plan)
         return total
 
     def _r1_size(self, model: CandidateModel, op: int) -> int:
@@ -251,6 +271,8 @@ class RepairGenerator:
         self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor], lists=None
     ) -> None:
         if f.missing < 0:
+            if f.blocking >= 0:
+                self._repair_blocked(model, ctx, patch, f, out, lists)
             return
         found = self._pred_of(model, ctx, f.missing)
         if found is None:
@@ -265,6 +287,23 @@ class RepairGenerator:
                 break
         for j in range(first, f.step):
             self._add_producing(model, ctx, pred, args, ctx.steps[j], Part.ADD, out, lists)
+
+    def _repair_blocked(
+        self, model: CandidateModel, ctx: TraceContext, patch: ModelPatch, f: Failure, out: set[Successor], lists=None
+    ) -> None:
+        """A skip on a true atom q that a negative precondition forbids: delete edits producing exactly q on a
+        step after the last one that adds it (add wins over delete) and before the skipped one."""
+        found = self._pred_of(model, ctx, f.blocking)
+        if found is None:
+            return
+        bit = 1 << f.blocking
+        last = -1
+        for j in range(f.step - 1, -1, -1):
+            if patch.masks(ctx.steps[j])[2] & bit:
+                last = j
+                break
+        for j in range(last + 1, f.step):
+            self._add_producing(model, ctx, found[0], found[1], ctx.steps[j], Part.DEL, out, lists)
 
     def _repair_cheaper(
         self,
@@ -287,12 +326,15 @@ class RepairGenerator:
         # As the last edit (and without unknown start facts) it must also hold wherever the
         # trace applies the operator, since no other edit can make it true there.
         uses: dict[int, list[int]] = {}
+        trace_states = None
         if last:
             trace_states, _ = patch.run(ctx.steps, ctx.start(f.mu))
             for t, (op_t, _) in enumerate(ctx.steps):
                 uses.setdefault(op_t, []).append(t)
         for k in range(f.divergence, m):
             op, args = plan[k]
+            if self.negative:
+                self._repair_negative(model, ctx, patch, plan, states, k, out, lists, trace_states, uses.get(op, ()))
             if lists is not None and (op, Part.PRE) not in lists:
                 continue
             for p, (arity, _) in enumerate(key):
@@ -322,3 +364,57 @@ class RepairGenerator:
                 found = self._pred_of(model, ctx, low.bit_length() - 1)
                 if found is not None:
                     self._add_producing(model, ctx, found[0], found[1], plan[j], Part.DEL, out, lists)
+
+    def _repair_negative(
+        self,
+        model: CandidateModel,
+        ctx: TraceContext,
+        patch: ModelPatch,
+        plan,
+        states: list[int],
+        k: int,
+        out: set[Successor],
+        lists,
+        trace_states: list[int] | None,
+        uses,
+    ) -> None:
+        """The repairs of a cheaper plan whose step k fails in M* on a negative precondition: (R1n) a neg
+        edit on pi_k's operator, any atom (with `trace_states`, as the last edit: one true before pi_k and
+        false wherever the trace applies the operator; a new predicate's atoms are all false then), and
+        (R3) for each of M's negative preconditions of pi_k, an add edit producing exactly its atom on a
+        step from the last one before k that deletes it (add wins) to k - 1."""
+        op, args = plan[k]
+        key = model.key
+        if lists is None or (op, Part.NEG) in lists:
+            for p, (arity, _) in enumerate(key):
+                atoms_p = ctx.atoms_of_predicates([model.names[p]])
+                for widen in self._widen[arity]:
+                    bindings = self._bindings[(op, len(widen))]
+                    if trace_states is not None:
+                        true_atoms = [ctx.fact(i).args for i in bit_indices(states[k] & atoms_p)]
+                        holding = self._true_bindings(ctx, op, args, true_atoms, widen)
+                        bindings = [b for b in bindings if b in holding]
+                        for t in uses:
+                            met = [ctx.fact(i).args for i in bit_indices(trace_states[t] & atoms_p)]
+                            met_here = self._true_bindings(ctx, op, ctx.steps[t][1], met, widen)
+                            bindings = [b for b in bindings if b not in met_here]
+                    for b in bindings:
+                        out.add((p, widen, (op, Part.NEG, b)))
+            if len(key) < self.max_predicates and trace_states is None:
+                for w in range(self.max_arity + 1):
+                    for b in self._fresh[(op, w)]:
+                        out.add((None, (), (op, Part.NEG, b)))
+        forbidden = patch.new_mask(plan[k], Part.NEG)
+        for q in bit_indices(forbidden):
+            found = self._pred_of(model, ctx, q)
+            if found is None:
+                continue
+            bit = 1 << q
+            first = 0
+            for j in range(k - 1, -1, -1):
+                _, _, add, dele, _ = patch.masks(plan[j])
+                if dele & bit and not add & bit:
+                    first = j
+                    break
+            for j in range(first, k):
+                self._add_producing(model, ctx, found[0], found[1], plan[j], Part.ADD, out, lists)

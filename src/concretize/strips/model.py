@@ -21,8 +21,9 @@ class Part(IntEnum):
 
     As an int it is the list's place in model-space keys; `label` is its name in text
     (diffs, manifests): `pre`, `add`, `del`, `neg`. The model space of the search edits
-    the first three (`EDITED`); safe completions (learning/completion.py) also add
-    negative preconditions.
+    the first three (`EDITED`), and negative preconditions too where the domain declares
+    `:negative-preconditions` (`edited_parts`); safe completions (learning/completion.py)
+    add them as well.
     """
 
     PRE = 0
@@ -41,7 +42,18 @@ class Part(IntEnum):
         return f"{self.label}({operator}): {atom}"
 
 
-EDITED = (Part.PRE, Part.ADD, Part.DEL)  # the lists the model space edits
+EDITED = (Part.PRE, Part.ADD, Part.DEL)  # the lists the model space edits in every domain
+NEGATIVE = ":negative-preconditions"
+
+
+def allows_negative(requirements: frozenset[str]) -> bool:
+    """Whether a domain with these requirements may have negative preconditions (`:adl` implies them)."""
+    return NEGATIVE in requirements or ":adl" in requirements
+
+
+def edited_parts(requirements: frozenset[str]) -> tuple[Part, ...]:
+    """The lists the model space edits: `EDITED`, and `Part.NEG` where negative preconditions are allowed."""
+    return (*EDITED, Part.NEG) if allows_negative(requirements) else EDITED
 
 
 @dataclass(frozen=True, slots=True, order=True)

@@ -1,0 +1,5 @@
+(define (problem button-1) (:domain button)
+  (:objects b1 b2 - button l1 l2 - light r1 r2 - room)
+  (:init (at r1) (connected r1 r2) (connected r2 r1) (in b1 r1) (in b2 r2)
+         (wired b1 l1) (wired b1 l2) (wired b2 l2))
+  (:goal (and (lit l1) (lit l2))))
