@@ -12,7 +12,6 @@ from concretize.learning.repairs import with_edit
 from concretize.planning.backends import BuiltinPlanner, Instance
 from concretize.planning.execution import reaches_goal, unjustified_step
 from concretize.planning.grounding import ground
-from concretize.strips.model import EDITED
 from concretize.strips.pddl_io import domain_to_pddl, parse_domain, parse_domain_text, parse_problem
 from concretize.traces.teacher import Trace, demonstrated_traces, teacher_traces
 
@@ -69,13 +68,14 @@ def keys(result) -> set:
 
 def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicates: int) -> set[ModelKey]:
     """Every model with one more edit: a new predicate, or an edit on an existing one widened by
-    duplicating columns (the successors BF used before it enumerated models in order)."""
+    duplicating columns (the successors BF used before it enumerated models in order), on every
+    list the space edits (negative preconditions where M~ declares them; no contradiction)."""
     ops = space.domain.operators
     out: set[ModelKey] = set()
     for p, (arity, _) in enumerate(key):
         for widen in expansions(arity, max_arity):
             for op in range(len(ops)):
-                for part in EDITED:
+                for part in space.parts:
                     for b in space.bindings(op, len(widen)):
                         m = with_edit(key, p, widen, (op, part, b))
                         if m is not None:
@@ -84,7 +84,7 @@ def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicate
         for op, o in enumerate(ops):
             for w in range(max_arity + 1):
                 for b in combinations(range(len(o.parameters)), w):
-                    for part in EDITED:
+                    for part in space.parts:
                         out.add(with_edit(key, None, (), (op, part, b)))  # type: ignore[arg-type]
     return out
 

@@ -16,8 +16,10 @@ from concretize.traces.teacher import teacher_traces
 from helpers import single_edits
 
 
-def random_domain(rng: random.Random) -> tuple[str, list[str], list[tuple[str, list[str]]]]:
-    """A domain whose operators tend to chain: each needs something another adds."""
+def random_domain(rng: random.Random, negative: bool = False) -> tuple[str, list[str], list[tuple[str, list[str]]]]:
+    """A domain whose operators tend to chain: each needs something another adds; with `negative`, it
+    declares `:negative-preconditions` and its operators may require atoms false (often one they add,
+    a one-time action, the kind a negative precondition edit learns)."""
     types = ["t1", "t2"][: rng.randint(1, 2)]
     preds = [(f"p{i}", [rng.choice(types) for _ in range(rng.randint(0, 2))]) for i in range(rng.randint(3, 5))]
     n_ops = rng.randint(2, 4)
@@ -41,13 +43,19 @@ def random_domain(rng: random.Random) -> tuple[str, list[str], list[tuple[str, l
         pre = {a for a in map(atom, needs) if a}
         add = {a for a in map(atom, adds_of[j]) if a}
         delete = {a for a in (atom(rng.randrange(len(preds))) for _ in range(rng.randint(0, 1))) if a} - add
+        conditions = sorted(pre)
+        if negative:
+            neg = {rng.choice(sorted(add))} if add and rng.random() < 0.6 else set()
+            neg |= {a for a in (atom(rng.randrange(len(preds))) for _ in range(rng.randint(0, 1))) if a}
+            conditions += [f"(not {a})" for a in sorted(neg - pre)]
         ptext = " ".join(f"?x{k} - {t}" for k, t in enumerate(params))
         effect = " ".join(sorted(add)) + " " + " ".join(f"(not {a})" for a in sorted(delete))
         ops.append(
-            f"(:action a{j} :parameters ({ptext}) :precondition (and {' '.join(sorted(pre))}) :effect (and {effect}))"
+            f"(:action a{j} :parameters ({ptext}) :precondition (and {' '.join(conditions)}) :effect (and {effect}))"
         )
     decl = " ".join(f"({n} {' '.join(f'?v{k} - {t}' for k, t in enumerate(ts))})" for n, ts in preds)
-    header = f"(define (domain r) (:requirements :strips :typing) (:types {' '.join(types)})"
+    requirements = ":strips :typing :negative-preconditions" if negative else ":strips :typing"
+    header = f"(define (domain r) (:requirements {requirements}) (:types {' '.join(types)})"
     text = f"{header} (:predicates {decl}) {' '.join(ops)})"
     return text, types, preds
 
@@ -66,9 +74,10 @@ def random_problem(rng: random.Random, types: list[str], preds, i: int) -> str:
     return f"(define (problem q{i}) (:domain r) {body})"
 
 
-def draw_case(rng: random.Random):
-    """One draw: (M~, traces, settings), or None if no problem is solvable, nothing is removable or M~ passes."""
-    text, types, preds = random_domain(rng)
+def draw_case(rng: random.Random, negative: bool = False):
+    """One draw: (M~, traces, settings), or None if no problem is solvable, nothing is removable or M~ passes
+    (`negative`: a domain with negative preconditions, `random_domain`)."""
+    text, types, preds = random_domain(rng, negative)
     try:
         domain = parse_domain_text(text)
     except ConcretizeError:
@@ -125,11 +134,11 @@ def cheapest_cost(task: Task, init: int, below: int) -> int | None:
     return None
 
 
-def first_case(seed: int):
+def first_case(seed: int, negative: bool = False):
     """(M~, traces, settings) of the first draw of `draw_case` where M~ fails."""
     rng = random.Random(seed)
     for _ in range(100):
-        case = draw_case(rng)
+        case = draw_case(rng, negative)
         if case is not None:
             return case
     return None

@@ -20,8 +20,14 @@ CONSTANTS = """(define (domain k) (:requirements :strips :typing) (:types t)
   (:action a :parameters (?x - t) :precondition (p ?x) :effect (and))
   (:action b :parameters (?y ?z - t) :precondition (and) :effect (p ?y)))"""
 
+# With negative preconditions (a fourth list, and no contradictory pre/neg pair) and constants.
+NEGATIVE = CONSTANTS.replace(":strips :typing", ":strips :typing :negative-preconditions")
+
 SPACES = [
     # (domain, max_arity, max_predicates, deepest level compared)
+    (lambda: parse_domain(DOMAINS / "button.pddl").without_predicates(frozenset({"pressed"})), 2, 2, 3),
+    (lambda: parse_domain_text(NEGATIVE), 2, 2, 3),
+    pytest.param(lambda: parse_domain(data_path("ipc", "ferry", "domain.pddl")), 2, 2, 3, marks=pytest.mark.slow),
     (lambda: parse_domain(DOMAINS / "printer.pddl"), 3, 2, 3),
     (lambda: parse_domain(DOMAINS / "coffee.pddl"), 2, 3, 4),
     (lambda: parse_domain(DOMAINS / "keys.pddl"), 2, 2, 3),

@@ -70,6 +70,24 @@ def test_model_test_agrees_with_an_exhaustive_search_on_random_models(seed):
             assert ours == _independent_verdict(model, ctx.trace), (model.key, ctx.trace.name)
 
 
+@pytest.mark.parametrize("seed", [s if s < 3 else pytest.param(s, marks=pytest.mark.slow) for s in range(20)])
+def test_model_test_agrees_with_an_exhaustive_search_on_random_models_with_negative_preconditions(seed):
+    """The same on domains declaring `:negative-preconditions`, whose random models have neg edits."""
+    case = first_case(seed, negative=True)
+    if case is None:
+        pytest.skip("no draw in 100 where the removal makes M~ fail")
+    incomplete, traces, settings = case
+    space = ModelSpace(incomplete, settings["max_arity"])
+    tester = ModelTester(space, traces)
+    models = random_models(space, random.Random(seed), 30, 3)
+    assert any(part == Part.NEG for m in models for _, es in m.key for _, part, _ in es)
+    for model in models:
+        edits = tester.patch_edits(model)
+        for ctx in tester.contexts:
+            ours = tester.test_trace(model, edits, ctx).passed
+            assert ours == _independent_verdict(model, ctx.trace), (model.key, ctx.trace.name)
+
+
 @pytest.mark.slow
 def test_proven_tasks_and_searches_both_answer_questions_of_the_random_cases():
     """The agreement above is not vacuous: C3 questions are answered both ways, with proofs and plans."""

@@ -1,7 +1,8 @@
 """Theorem 4 on random tiny domains: SS returns exactly BF's weighted candidate set, and BF
 what whole levels of single-edit successors return (the independent check of enumeration.py).
 
-Each seed draws small typed STRIPS domains, one or two solvable problems each, removes
+Each seed draws small typed STRIPS domains (some with negative preconditions, whose model
+space has a fourth list of edits), one or two solvable problems each, removes
 one or two predicates that no goal mentions, and learns from the teacher's traces with
 random bounds (arity, predicates, unknown start facts). A seed's case is its first draw
 where M~ fails the traces and BF finds candidates within the bounds, so every case
@@ -21,12 +22,23 @@ from helpers import reference_bf
 from random_cases import MAX_DRAWS, draw_case
 
 
-# make test-fast runs the first 6 seeds.
-@pytest.mark.parametrize("seed", [s if s < 6 else pytest.param(s, marks=pytest.mark.slow) for s in range(60)])
+def _negative(seed: int) -> bool:
+    return seed >= 60
+
+
+# Seeds 60-101: domains declaring `:negative-preconditions`, whose model space has negative precondition
+# edits (seed - 60 is the generator's seed; its seeds 16 and 31 draw no case). make test-fast runs the first 6 of
+# each kind.
+NEGATIVE_SEEDS = [60 + s for s in range(42) if s not in (16, 31)]
+
+
+@pytest.mark.parametrize(
+    "seed", [s if s % 60 < 6 else pytest.param(s, marks=pytest.mark.slow) for s in [*range(60), *NEGATIVE_SEEDS]]
+)
 def test_ss_equals_bf_on_a_random_domain(seed):
-    rng = random.Random(seed)
+    rng = random.Random(seed - 60 if _negative(seed) else seed)
     for _ in range(MAX_DRAWS):
-        case = draw_case(rng)
+        case = draw_case(rng, _negative(seed))
         if case is None:
             continue
         incomplete, traces, settings = case
