@@ -6,13 +6,15 @@ import pytest
 
 from concretize.data import data_path
 from concretize.learning.enumeration import ModelEnumerator, parent
-from concretize.learning.modelspace import ModelSpace, canonical_model, canonical_predicate
+from concretize.learning.modelspace import ModelSpace, canonical_model, canonical_predicate, contradictory, pair_bit
+from concretize.strips.model import Part
 from concretize.strips.pddl_io import parse_domain, parse_domain_text
 
 from helpers import DOMAINS, single_edits
 
 SPACES = [
     # (domain file, max_arity, max_predicates, deepest level compared)
+    (DOMAINS / "button.pddl", 2, 2, 3),  # declares :negative-preconditions: a fourth list of edits
     pytest.param(DOMAINS / "keys.pddl", 2, 2, 3, marks=pytest.mark.slow),
     (DOMAINS / "printer.pddl", 3, 1, 2),
     (DOMAINS / "coffee.pddl", 2, 3, 3),
@@ -22,7 +24,10 @@ SPACES = [
 
 @pytest.mark.parametrize("path,max_arity,max_predicates,depth", SPACES)
 def test_levels_are_the_single_edit_closure(path, max_arity, max_predicates, depth):
-    space = ModelSpace(parse_domain(path), max_arity)
+    domain = parse_domain(path)
+    if path.name == "button.pddl":
+        domain = domain.without_predicates(frozenset({"pressed"}))
+    space = ModelSpace(domain, max_arity)
     enum = ModelEnumerator(space, max_arity, max_predicates)
     level = {()}
     for cost in range(1, depth + 1):
@@ -55,7 +60,7 @@ def test_extensions_are_the_children_with_the_list_of_their_new_edit():
         assert pair.bit_count() == 1
         added = set(e for _, es in child for e in es) - set(e for _, es in model for e in es)
         # the new edit's operator and list (widening may rewrite the old edits' bindings, never their lists)
-        assert {1 << (3 * op + part) for op, part, _ in added} >= {pair} or not added
+        assert {pair_bit(op, part) for op, part, _ in added} >= {pair} or not added
     two = [c for c in children if len(c) == 2]
     assert [c for c, _ in enum.extensions(model, 2)] == two
     assert [c for c, _ in enum.extensions(model, 1)] == [c for c in children if len(c) == 1]
@@ -81,3 +86,32 @@ def test_with_constants_every_canonical_model_once():
         assert level <= set(got)
     odd = canonical_model([canonical_predicate(2, [(0, 0, (0, -1)), (1, 1, (-1, 0))])])
     assert odd in got and odd not in level
+
+
+NEGATIVE = CONSTANTS.replace(":strips :typing", ":strips :typing :negative-preconditions")
+
+
+def test_negative_preconditions_every_canonical_model_once_and_none_contradictory():
+    """With a fourth list: the walk holds the single-edit closure, each model once and canonical, each one's
+    parent in the level below, none requiring an atom and its negation in one operator, neg edits in each."""
+    space = ModelSpace(parse_domain_text(NEGATIVE), 2)
+    assert space.parts == (Part.PRE, Part.ADD, Part.DEL, Part.NEG)
+    enum = ModelEnumerator(space, 2, 2)
+    level, previous = {()}, {()}
+    for cost in (1, 2, 3):
+        level = set().union(*(single_edits(space, k, 2, 2) for k in level))
+        got = list(enum.level(cost))
+        assert len(got) == len(set(got))
+        assert all(m == canonical_model(canonical_predicate(a, e) for a, e in m) for m in got)
+        assert not any(contradictory(edits) for m in got for _, edits in m)
+        assert level <= set(got)
+        assert all(parent(m) in previous for m in got)
+        assert any(part == Part.NEG for m in got for _, edits in m for _, part, _ in edits)
+        previous = set(got)
+        if cost == 2:
+            two = previous
+    # (p ?x) required and required false by a: no model; in a 2-ary one with the arguments swapped: a model.
+    contradiction = canonical_model([canonical_predicate(1, [(0, Part.PRE, (0,)), (0, Part.NEG, (0,))])])
+    assert contradiction not in two
+    mixed = canonical_model([canonical_predicate(2, [(1, Part.PRE, (0, -1)), (1, Part.NEG, (-1, 0))])])
+    assert mixed in two

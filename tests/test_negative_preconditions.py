@@ -21,7 +21,15 @@ from concretize.learning.candidates import read_candidates
 from concretize.learning.compare import compare_models
 from concretize.learning.counting import level_sizes
 from concretize.learning.enumeration import ModelEnumerator
-from concretize.learning.modelspace import ModelSpace, canonical_model, canonical_predicate, contradictory, model_key
+from concretize.learning.modelspace import (
+    CandidateModel,
+    ModelSpace,
+    canonical_model,
+    canonical_predicate,
+    contradictory,
+    model_key,
+)
+from concretize.learning.modeltest import FailureKind, ModelTester
 from concretize.learning.repairs import with_edit
 from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner
@@ -91,7 +99,8 @@ def test_the_safe_completion_keeps_the_negative_edit_once_and_no_delete_of_its_p
         assert not [e for e in c.unobserved if e.part == Part.NEG and e.atom.predicate == "pred_1"]
         assert not [e for e in c.unobserved if e.part == Part.DEL and e.atom.predicate == "pred_1"]
         press = c.safe.operator("press")
-        assert [a for a in press.pre_neg if a.predicate == "pred_1"] == [a for a in press.add if a.predicate == "pred_1"]
+        required_false = [a for a in press.pre_neg if a.predicate == "pred_1"]
+        assert required_false == [a for a in press.add if a.predicate == "pred_1"]
 
 
 def test_learn_prints_writes_and_reads_back_negative_edits(button, tmp_path, capsys):
@@ -114,3 +123,26 @@ def test_learn_prints_writes_and_reads_back_negative_edits(button, tmp_path, cap
     truth = parse_domain(DOMAINS / "button.pddl")
     verdicts = {compare_models(truth, incomplete, c.domain).verdict for c in back.candidates}
     assert "equal" in verdicts
+
+
+def test_c3_of_a_model_with_a_negative_edit_is_searched_each_time_and_no_proof_is_kept(button):
+    """A task with a negative precondition on a new atom is neither covered by a proven task nor stored as one
+    (fewer new atoms can allow more); its search finding no plan is not a refutation."""
+    incomplete, traces = button
+    space = ModelSpace(incomplete, 2)
+    tester = ModelTester(space, traces)
+    truth = CandidateModel(space, model_key(space, parse_domain(DOMAINS / "button.pddl"), ["pressed"]))
+    assert truth.key == ((1, ((0, Part.ADD, (0,)), (0, Part.NEG, (0,)))),)  # press: add and neg (pred_1 ?b)
+    for searches in (1, 2):
+        assert all(o.passed for o in tester.test(truth))
+        s = tester.c3_stats
+        assert (s.searches, s.refuted, s.proven_tasks, s.split_bound) == (searches, 0, 0, 0)
+        assert not any(ctx.c3.proven.tasks for ctx in tester.contexts)
+    # Without the neg edit: pressing b1 twice is cheaper (C3), found by the search and counted as a refutation.
+    add_only = CandidateModel(space, canonical_model([canonical_predicate(1, [(0, Part.ADD, (0,))])]))
+    (outcome,) = tester.test(add_only)
+    assert not outcome.passed
+    assert [(f.kind, [space.domain.operators[op].name for op, _ in f.plan]) for f in outcome.failures] == [
+        (FailureKind.CHEAPER, ["press", "press"])
+    ]
+    assert (tester.c3_stats.searches, tester.c3_stats.refuted) == (3, 1)

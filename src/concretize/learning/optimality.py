@@ -305,8 +305,8 @@ class OptimalityTest:
         stats.searches += 1
         stats.search_seconds += seconds
         stats.max_search_seconds = max(stats.max_search_seconds, seconds)
-        if plan is None and delta is not None:
-            self.proven.add(p.init, delta)
-        else:
+        if plan is not None:
             stats.refuted += 1
+        elif delta is not None:
+            self.proven.add(p.init, delta)
         return plan
