@@ -100,3 +100,35 @@ def test_an_action_no_trace_shows_is_never_done_at_the_safe_end():
     assert "pickup-and-loose" not in [op for op, _ in safe.plan] and safe.probability < 1.0
     _, _, trucks = learned_configuration("logistics-in-truck")
     assert not any(e.operator == "fly-airplane" for c in trucks.candidates for e in c.contexts)
+
+
+def test_the_analogues_c3_is_proved_by_the_learners_planner(monkeypatch):
+    """The safe completion asks the learner's C3 planner (here `auto`) for the analogues' C3: one planner
+    for the phase, made by its name and closed after it (before, the builtin A* whatever --planner said)."""
+    from dataclasses import replace
+
+    from concretize.api import learn
+    from concretize.evaluation.configs import configuration, instances
+    from concretize.planning import backends
+    from concretize.traces.teacher import teacher_traces
+
+    class Spy(BuiltinPlanner):
+        solved = 0
+        closed = False
+
+        def solve(self, *args, **kwargs):
+            Spy.solved += 1
+            return super().solve(*args, **kwargs)
+
+        def close(self) -> None:
+            Spy.closed = True
+
+    made: list[str] = []
+    monkeypatch.setattr(backends, "make_planner", lambda name: made.append(name) or Spy())
+    config = configuration("logistics-in-truck")
+    problems = instances(config, PLANNER)
+    incomplete, traces = teacher_traces(config.complete, frozenset(config.removed), problems.traces, PLANNER)
+    result = learn(incomplete, traces, replace(config.settings("ss", time_limit=60), planner="auto"))
+    assert made == ["auto"] and Spy.solved and Spy.closed
+    binary = next(c for c in result.candidates if c.new_predicates[0].arity == 2)
+    assert "add(load-airplane): (pred_1 ?pkg ?airplane)" in [str(e) for e in binary.unobserved]

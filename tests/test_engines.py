@@ -155,6 +155,21 @@ def test_the_portfolio_answers_in_process_within_its_expansions_and_hands_over_t
         tiny.close()
 
 
+def test_the_portfolio_hands_over_after_its_cpu_seconds_whatever_expansions_are_left(rovers_p03, monkeypatch):
+    from concretize.planning import backends
+
+    auto = AutoPlanner()
+    assert auto.expansions_for(rovers_p03.search) > 16 and auto.seconds_for(rovers_p03.search) == backends.AUTO_SECONDS
+    assert auto.solve(rovers_p03, bound=11).status is Status.NONE and auto.handed_over == 0  # in process
+    monkeypatch.setattr(backends, "AUTO_SECONDS", 0.0)  # past its CPU share at its first expansion
+    try:
+        outcome = auto.solve(rovers_p03, bound=11)
+        assert outcome.status is Status.NONE and outcome.planner == "SymK" and auto.handed_over == 1
+    finally:
+        auto.close()
+    assert AutoPlanner(expansions=100_000).seconds_for(rovers_p03.search) is None  # a count given: it alone decides
+
+
 # --- the race of C3's hand-overs: SymK against Fast Downward's bounded greedy search and A* ---------
 
 

@@ -85,7 +85,7 @@ def learn(
                 progress({"note": f"noise (before the search): {f.line(searching=True)}"})
             candidates, stats = search_models(domain, traces, settings, progress, must, detour_cuts(noise))
         deadline = None if settings.time_limit is None else started + settings.time_limit
-        complete_candidates(domain, candidates, traces, stats, deadline)
+        complete_candidates(domain, candidates, traces, stats, deadline, settings.planner)
         demonstrated = sorted({op for t in traces for op, _ in t.plan.steps})
         result = CandidateSet(domain, candidates, stats, settings, [t.name for t in traces], demonstrated, noise)
         if target is not None:

@@ -32,7 +32,8 @@ every precondition that held whenever an action was observed):
    as a shown one under a renaming of the parameters, takes the shown one's edits on the
    new predicates (argument types widened where they must; an operator that undoes a shown
    one needs and ends what it makes), kept only if C3 is proved
-   again for every run (the adds could open a cheaper plan). Computed before 4.
+   again for every run (the adds could open a cheaper plan), within ANALOGY_SECONDS each, by
+   the learner's C3 planner (`auto`: the builtin A*'s share, then SymK). Computed before 4.
 6. link contexts: where every run's occurrences of an operator took a new atom from one
    producer that always had one more argument in common with it, a copy of that argument: a
    new predicate the producer adds and the consumer requires. Satellite without `power_on`
@@ -82,6 +83,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from itertools import product
+from typing import TYPE_CHECKING
 
 from concretize.learning.analogy import analogues
 from concretize.learning.candidates import Candidate, Edit
@@ -90,6 +92,9 @@ from concretize.learning.modeltest import reached_trace
 from concretize.learning.stats import LearnStats
 from concretize.strips.model import EQUALS, Atom, Domain, Operator, Part, PredicateDef, Problem, TypedName
 from concretize.traces.teacher import Trace
+
+if TYPE_CHECKING:
+    from concretize.planning.backends import Planner
 
 NEGATIVE = ":negative-preconditions"
 EQUALITY = ":equality"
@@ -146,22 +151,33 @@ def complete_candidates(
     traces: list[Trace],
     stats: LearnStats,
     deadline: float | None = None,
+    planner: str = "builtin",
 ) -> None:
     """Give every candidate its safe completion (`safe`, `unobserved`), timed as the phase `completions`.
 
     Past `deadline` (a `time.perf_counter()` value: the learner's time limit) the remaining
     candidates keep none (`safe` None, counted in `stats.without_completion`); robust planning
-    then plans over them alone, as the paper does."""
+    then plans over them alone, as the paper does. `planner` (a name of the registry: the
+    learner's C3 planner) proves the analogues' C3."""
+    from concretize.planning.backends import make_planner
+
     start = time.perf_counter()
-    with stats.timing("completions"):
-        for k, c in enumerate(candidates):
-            if deadline is not None and time.perf_counter() > deadline:
-                stats.without_completion = len(candidates) - k
-                break
-            completion = safe_completion(incomplete, c, traces)
-            c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
-            c.contexts, c.link_contexts = completion.contexts, completion.link_contexts
-            c.links = demonstrated_links(c, traces)
+    prover = None
+    try:
+        with stats.timing("completions"):
+            for k, c in enumerate(candidates):
+                if deadline is not None and time.perf_counter() > deadline:
+                    stats.without_completion = len(candidates) - k
+                    break
+                if c.new_predicates and prover is None:
+                    prover = make_planner(planner)
+                completion = safe_completion(incomplete, c, traces, prover)
+                c.safe, c.unobserved, c.invariants = completion.domain, completion.unobserved, completion.invariants
+                c.contexts, c.link_contexts = completion.contexts, completion.link_contexts
+                c.links = demonstrated_links(c, traces)
+    finally:
+        if prover is not None:
+            prover.close()
     stats.seconds += time.perf_counter() - start
 
 
@@ -180,8 +196,11 @@ def demonstrated_links(candidate: Candidate, traces: Iterable[Trace]) -> tuple[L
     return tuple(sorted(links))
 
 
-def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[Trace]) -> Completion:
-    """The candidate's most constrained completion consistent with the traces it passes (module docstring)."""
+def safe_completion(
+    incomplete: Domain, candidate: Candidate, traces: Iterable[Trace], planner: Planner | None = None
+) -> Completion:
+    """The candidate's most constrained completion consistent with the traces it passes (module docstring);
+    `planner` proves the analogues' C3 (None: the builtin A*)."""
     new = {p.name: p for p in candidate.new_predicates}
     if not new:
         return Completion(candidate.domain, ())
@@ -235,7 +254,7 @@ def safe_completion(incomplete: Domain, candidate: Candidate, traces: Iterable[T
     for analogy in analogues(incomplete, occurring):
         mapped, widened = analogy.edits(domain, new)
         trial = _with(replace(domain, predicates=tuple(widened.get(p.name, p) for p in domain.predicates)), mapped)
-        if mapped and _optimal(trial, runs):
+        if mapped and _optimal(trial, runs, planner):
             domain, edits = trial, [*edits, *mapped]
             new = {**new, **widened}
             analogous.add(analogy.operator)
@@ -298,13 +317,13 @@ def _atoms(domain: Domain, op: Operator, new: dict, constants: bool = True) -> l
     return result
 
 
-def _optimal(domain: Domain, runs: list[_Run]) -> bool:
-    """C3 in `domain` for every run: no plan cheaper than the trace (proved within ANALOGY_SECONDS each;
-    strict, so it also holds under --slack)."""
+def _optimal(domain: Domain, runs: list[_Run], planner: Planner | None = None) -> bool:
+    """C3 in `domain` for every run: no plan cheaper than the trace (proved by `planner`, None: the builtin
+    A*, within ANALOGY_SECONDS each; strict, so it also holds under --slack)."""
     from concretize.planning.backends import BuiltinPlanner, Instance
     from concretize.planning.outcome import Budget, Status
 
-    planner = BuiltinPlanner()
+    planner = planner or BuiltinPlanner()
     for run in runs:
         problem = run.problem.with_init(run.problem.init | run.new_init)
         outcome = planner.solve(Instance(domain, problem), bound=run.cost, budget=Budget.within(ANALOGY_SECONDS))

@@ -586,17 +586,19 @@ class ModelTester:
         return plan
 
     def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
-        """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions
-        the planner allows (auto: a few), then the planner's refuter (auto: SymK racing two Fast Downward
-        searches, for any plan cheaper than the trace); any other planner answers by its `solve` (on the
-        patched ground task if it reads ground tasks, else on PDDL); a stopped engine raises `PlannerLimit`."""
+        """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions and
+        CPU seconds the planner allows (auto: a few, AUTO_SECONDS), then the planner's refuter (auto: SymK
+        racing two Fast Downward searches, for any plan cheaper than the trace); any other planner answers by
+        its `solve` (on the patched ground task if it reads ground tasks, else on PDDL); a stopped engine raises
+        `PlannerLimit`."""
         stats = self.c3_stats
         planner = self.planner
         if isinstance(planner, BuiltinPlanner):  # its A* here, with its share and its refuter (auto)
             heuristic = planner.bounded_heuristic
             try:
-                limit = planner.expansions_for(instance.search)
-                result = astar(instance.search, ctx.bound, heuristic, limit, check=ctx.c3.progress)
+                search = instance.search
+                limit, seconds = planner.expansions_for(search), planner.seconds_for(search)
+                result = astar(search, ctx.bound, heuristic, limit, ctx.c3.progress, seconds)
             except SearchLimit as exc:
                 stats.expanded += exc.expanded
                 stats.handed_over += 1
@@ -630,7 +632,8 @@ class ModelTester:
         before = 0
         if isinstance(planner, BuiltinPlanner):
             try:
-                result = astar(ctx.base, x, "lmcut", planner.expansions_for(ctx.base), check=ctx.c3.progress)
+                limit, seconds = planner.expansions_for(ctx.base), planner.seconds_for(ctx.base)
+                result = astar(ctx.base, x, "lmcut", limit, ctx.c3.progress, seconds)
                 return result.cost, result.expanded
             except SearchLimit as exc:
                 before = exc.expanded

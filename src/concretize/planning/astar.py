@@ -11,6 +11,7 @@ Without a bound it returns an optimal plan. Ties are broken deterministically.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from heapq import heappop, heappush
@@ -134,6 +135,7 @@ def astar(
     heuristic: str = "lmcut",
     max_expansions: int | None = None,
     check: Callable[[], None] | None = None,
+    max_seconds: float | None = None,
 ) -> SearchResult:
     """A* search; with `bound`, any plan of cost < bound is returned, else None (proved).
 
@@ -152,8 +154,11 @@ def astar(
     exact. A state reached again more cheaply is re-expanded.
 
     `check` is called every CHECK_INTERVAL expansions and may raise to stop the
-    search (the learner's time and memory budgets).
+    search (the learner's time and memory budgets). Past `max_expansions` expansions, or
+    `max_seconds` of this process's CPU time (read before each expansion), it raises
+    `SearchLimit` (a portfolio's hand-over).
     """
+    cpu_limit = None if max_seconds is None else time.process_time() + max_seconds
     n_actions = len(problem.pre)
     keep = relevant_actions(problem)
     if keep is None:
@@ -197,6 +202,8 @@ def astar(
                 continue
         expanded += 1
         if max_expansions is not None and expanded > max_expansions:
+            raise SearchLimit(expanded)
+        if cpu_limit is not None and time.process_time() > cpu_limit:
             raise SearchLimit(expanded)
         if check is not None and not expanded % CHECK_INTERVAL:
             check()

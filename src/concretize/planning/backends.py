@@ -13,11 +13,12 @@ stopped (planning/outcome.py). `make_planner` makes one by its name in the regis
 (`PLANNERS`, planning/__init__.py). `auto` is the portfolio: the builtin A* for a small
 number of expansions, then the compiled engine (`AUTO_ENGINE`) for what it left open.
 The number is AUTO_WORK over the task's ground actions (an LM-cut evaluation costs about
-30 µs per action in Python), at least AUTO_MIN_EXPANSIONS: about 0.5 s, more than the
-0.1-0.15 s of CPU that SymK's start costs with its CUDD tables sized (planning/cudd_tables.py),
-since a hand-over also translates the task and races two processes on a loaded machine
-(4,096 handed over more calls and was slower on gripper-1, satellite-7 and rovers-8,
-docs/benchmarks.md).
+30 µs per action in Python), at least AUTO_MIN_EXPANSIONS, and the builtin A* hands over
+sooner once it has used AUTO_SECONDS of CPU: an expansion's cost grows with the successors
+it evaluates as well, so the count alone gave Satellite 5's calls (497 actions, 33
+expansions) 0.8-1 s each where Gripper's took 0.2 s (docs/benchmarks.md). AUTO_SECONDS is
+more than the longest call the builtin A* answers in the scaling series' Gripper 1 (0.14 s,
+where a hand-over costs 0.25-0.35 s) and less than a hand-over to the race costs elsewhere.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ __all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 
 AUTO_WORK = 16_384  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
 AUTO_MIN_EXPANSIONS = 16
+AUTO_SECONDS = 0.25  # CPU seconds the builtin A* may spend on one call in `auto` before the engine takes over
 AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
 AUTO_RACE = True  # C3's hand-overs race SymK against Fast Downward's greedy search and A* (docs/benchmarks.md)
 
@@ -135,18 +137,24 @@ class BuiltinPlanner:
         """The expansions it may spend on `problem` before it hands the call over (None: no limit)."""
         return None
 
+    def seconds_for(self, problem: SearchProblem) -> float | None:
+        """The CPU seconds it may spend on `problem` before it hands the call over (None: no limit)."""
+        return None
+
     def search(
         self,
         instance: Instance,
         bound: int | None,
         check: Callable[[], None] | None = None,
         max_expansions: int | None = None,
+        max_seconds: float | None = None,
     ) -> SearchResult:
-        """The A* search itself (raises `SearchLimit` past `max_expansions`, and whatever `check` raises)."""
+        """The A* search itself (raises `SearchLimit` past `max_expansions` or `max_seconds` of CPU, and whatever
+        `check` raises)."""
         self.calls += 1
         h = self.heuristic if bound is None else self.bounded_heuristic
         try:
-            result = astar(instance.search, bound=bound, heuristic=h, check=check, max_expansions=max_expansions)
+            result = astar(instance.search, bound, h, max_expansions, check, max_seconds)
         except SearchLimit as exc:
             self.expanded += exc.expanded
             raise
@@ -228,8 +236,8 @@ class RacePlanner(EnginePlanner):
 
 
 class AutoPlanner(BuiltinPlanner):
-    """The portfolio: the builtin A* for a few expansions (`expansions`, else by the task's size),
-    then the engine for the rest of the call.
+    """The portfolio: the builtin A* for a few expansions (`expansions`, else by the task's size, and at
+    most AUTO_SECONDS of CPU), then the engine for the rest of the call.
 
     The engine is started only when a call first needs it. `refuter` is what C3 hands its
     bounded question to instead (learning/modeltest.py): any plan cheaper than the bound
@@ -251,6 +259,10 @@ class AutoPlanner(BuiltinPlanner):
             return self.expansions
         return max(AUTO_MIN_EXPANSIONS, AUTO_WORK // max(1, len(problem.pre)))
 
+    def seconds_for(self, problem: SearchProblem) -> float | None:
+        """AUTO_SECONDS, unless `expansions` was given (then the count alone decides: tests)."""
+        return AUTO_SECONDS if self.expansions is None else None
+
     @property
     def engine(self) -> EnginePlanner:
         if self._engine is None:
@@ -269,7 +281,9 @@ class AutoPlanner(BuiltinPlanner):
     def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
         start = time.perf_counter()
         try:
-            result = self.search(instance, bound, budget_check(budget), self.expansions_for(instance.search))
+            search = instance.search
+            result = self.search(instance, bound, budget_check(budget), self.expansions_for(search),
+                                 self.seconds_for(search))  # fmt: skip
         except _Stop as stop:
             return Outcome(stop.status, None, self.name, detail=stop.detail, seconds=time.perf_counter() - start)
         except SearchLimit:
