@@ -170,6 +170,49 @@ def test_the_portfolio_hands_over_after_its_cpu_seconds_whatever_expansions_are_
     assert AutoPlanner(expansions=100_000).seconds_for(rovers_p03.search) is None  # a count given: it alone decides
 
 
+
+def test_a_question_handed_over_gets_a_short_share_until_one_is_answered_in_process(rovers_p03, monkeypatch):
+    """`auto` gives a bounded question whose last call it handed over only AUTO_MIN_EXPANSIONS (and
+    AUTO_AGAIN_SECONDS), its full share again once a call is answered in process or every AUTO_PROBE-th
+    hand-over in a row; other questions, and calls without a key, keep theirs."""
+    from concretize.planning import backends
+
+    auto = AutoPlanner()
+    search = rovers_p03.search
+    full = auto.expansions_for(search, "q")
+    assert full > backends.AUTO_MIN_EXPANSIONS and auto.seconds_for(search, "q") == backends.AUTO_SECONDS
+    auto.handed("q", True)
+    assert auto.expansions_for(search, "q") == backends.AUTO_MIN_EXPANSIONS
+    assert auto.seconds_for(search, "q") == backends.AUTO_AGAIN_SECONDS
+    assert auto.expansions_for(search, "other") == auto.expansions_for(search) == full
+    for _ in range(backends.AUTO_PROBE - 1):
+        auto.handed("q", True)
+    assert auto.expansions_for(search, "q") == full  # the probe
+    auto.handed("q", True)
+    assert auto.expansions_for(search, "q") == backends.AUTO_MIN_EXPANSIONS
+    auto.handed("q", False)
+    assert auto.expansions_for(search, "q") == full
+    assert AutoPlanner(expansions=7).expansions_for(search, "q") == 7  # a count given: it alone decides
+
+    # through `solve`: the bounded question (the problem's name, the bound) handed over once; its proof takes
+    # the builtin A* 10 expansions
+    monkeypatch.setattr(backends, "AUTO_AGAIN_SECONDS", 10.0)  # the count alone decides below
+    monkeypatch.setattr(backends, "AUTO_SECONDS", 0.0)
+    try:
+        assert auto.solve(rovers_p03, bound=11).planner == "SymK" and auto.handed_over == 1
+        monkeypatch.setattr(backends, "AUTO_SECONDS", 10.0)
+        monkeypatch.setattr(backends, "AUTO_MIN_EXPANSIONS", 5)
+        before = auto.expanded
+        assert auto.solve(rovers_p03, bound=11).status is Status.NONE and auto.handed_over == 2  # 5, not 215
+        assert auto.expanded - before == 6
+        assert auto.solve(rovers_p03, bound=12).planner == "auto" and auto.handed_over == 2  # another question
+        monkeypatch.setattr(backends, "AUTO_MIN_EXPANSIONS", 16)
+        assert auto.solve(rovers_p03, bound=11).planner == "auto" and auto.handed_over == 2  # in process
+        monkeypatch.setattr(backends, "AUTO_MIN_EXPANSIONS", 5)
+        assert auto.solve(rovers_p03, bound=11).planner == "auto" and auto.handed_over == 2  # its full share again
+    finally:
+        auto.close()
+
 # --- the race of C3's hand-overs: SymK against Fast Downward's bounded greedy search and A* ---------
 
 

@@ -587,23 +587,26 @@ class ModelTester:
 
     def _search(self, ctx: TraceContext, instance: Instance) -> tuple[StepRef, ...] | None:
         """C3's bounded search: the builtin A* with the model's own LM-cut, for at most the expansions and
-        CPU seconds the planner allows (auto: a few, AUTO_SECONDS), then the planner's refuter (auto: SymK
-        racing two Fast Downward searches, for any plan cheaper than the trace); any other planner answers by
-        its `solve` (on the patched ground task if it reads ground tasks, else on PDDL); a stopped engine raises
-        `PlannerLimit`."""
+        CPU seconds the planner allows (auto: a few, AUTO_SECONDS; less once this trace's question was handed
+        over in an earlier model), then the planner's refuter (auto: SymK racing two Fast Downward searches,
+        for any plan cheaper than the trace); any other planner answers by its `solve` (on the patched ground
+        task if it reads ground tasks, else on PDDL); a stopped engine raises `PlannerLimit`."""
         stats = self.c3_stats
         planner = self.planner
         if isinstance(planner, BuiltinPlanner):  # its A* here, with its share and its refuter (auto)
             heuristic = planner.bounded_heuristic
+            key = ("c3", ctx.group, ctx.excused, ctx.reached, ctx.bound)  # the same question in every model
             try:
                 search = instance.search
-                limit, seconds = planner.expansions_for(search), planner.seconds_for(search)
+                limit, seconds = planner.expansions_for(search, key), planner.seconds_for(search, key)
                 result = astar(search, ctx.bound, heuristic, limit, ctx.c3.progress, seconds)
             except SearchLimit as exc:
+                planner.handed(key, True)
                 stats.expanded += exc.expanded
                 stats.handed_over += 1
                 found = self._engine_search(planner.refuter, instance, ctx.bound, exc.expanded)
                 return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
+            planner.handed(key, False)
             stats.expanded += result.expanded
             stats.max_expanded = max(stats.max_expanded, result.expanded)
             if result.initial_h is None:
@@ -631,11 +634,14 @@ class ModelTester:
         instance = Instance(self.space.domain, ctx.trace.problem, ctx.task, ctx.base)
         before = 0
         if isinstance(planner, BuiltinPlanner):
+            key = ("m~", ctx.group, ctx.excused, ctx.reached, x)
             try:
-                limit, seconds = planner.expansions_for(ctx.base), planner.seconds_for(ctx.base)
+                limit, seconds = planner.expansions_for(ctx.base, key), planner.seconds_for(ctx.base, key)
                 result = astar(ctx.base, x, "lmcut", limit, ctx.c3.progress, seconds)
+                planner.handed(key, False)
                 return result.cost, result.expanded
             except SearchLimit as exc:
+                planner.handed(key, True)
                 before = exc.expanded
                 planner = planner.refuter  # any plan cheaper than x narrows M~'s interval as well as an optimal one
                 self.c3_stats.handed_over += 1

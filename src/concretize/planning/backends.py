@@ -19,13 +19,20 @@ it evaluates as well, so the count alone gave Satellite 5's calls (497 actions, 
 expansions) 0.8-1 s each where Gripper's took 0.2 s (docs/benchmarks.md). AUTO_SECONDS is
 more than the longest call the builtin A* answers in the scaling series' Gripper 1 (0.14 s,
 where a hand-over costs 0.25-0.35 s) and less than a hand-over to the race costs elsewhere.
+A caller that asks the same bounded question again and again (C3 on one trace, in model after
+model) names it by a key: once a call of that key was handed over, the next ones get only
+AUTO_MIN_EXPANSIONS and AUTO_AGAIN_SECONDS (enough for the calls answered at the root), until
+one is answered in process; every AUTO_PROBE-th hand-over in a row the full share again, so a
+question that became easy gets it back (Gripper 2-3, Satellite 5-6: every call of a trace
+handed over, each after its full share; docs/benchmarks.md). The answers cannot change, only
+who gives them.
 """
 
 from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from functools import cached_property
 from importlib import import_module
 from typing import Protocol
@@ -43,6 +50,8 @@ __all__ = ["Budget", "Outcome", "PlanResult", "PlannerLimit", "Status"]
 AUTO_WORK = 16_384  # expansions x ground actions the builtin A* may spend in `auto` before the engine takes over
 AUTO_MIN_EXPANSIONS = 16
 AUTO_SECONDS = 0.25  # CPU seconds the builtin A* may spend on one call in `auto` before the engine takes over
+AUTO_AGAIN_SECONDS = 0.025  # ... on a call whose key's last call was handed over
+AUTO_PROBE = 4  # every AUTO_PROBE-th hand-over of a key in a row, its next call gets the full share again
 AUTO_ENGINE = "symk"  # the engine `auto` hands a call to (benchmarks/scaling.py, docs/benchmarks.md)
 AUTO_RACE = True  # C3's hand-overs race SymK against Fast Downward's greedy search and A* (docs/benchmarks.md)
 
@@ -133,13 +142,17 @@ class BuiltinPlanner:
         self.calls = 0
         self.expanded = 0
 
-    def expansions_for(self, problem: SearchProblem) -> int | None:
-        """The expansions it may spend on `problem` before it hands the call over (None: no limit)."""
+    def expansions_for(self, problem: SearchProblem, key: Hashable = None) -> int | None:
+        """The expansions it may spend on `problem` before it hands the call over (None: no limit); `key` names
+        the question for `handed` (None: none)."""
         return None
 
-    def seconds_for(self, problem: SearchProblem) -> float | None:
+    def seconds_for(self, problem: SearchProblem, key: Hashable = None) -> float | None:
         """The CPU seconds it may spend on `problem` before it hands the call over (None: no limit)."""
         return None
+
+    def handed(self, key: Hashable, over: bool) -> None:
+        """That a call of question `key` was handed over (`over`) or answered in process."""
 
     def search(
         self,
@@ -237,7 +250,8 @@ class RacePlanner(EnginePlanner):
 
 class AutoPlanner(BuiltinPlanner):
     """The portfolio: the builtin A* for a few expansions (`expansions`, else by the task's size, and at
-    most AUTO_SECONDS of CPU), then the engine for the rest of the call.
+    most AUTO_SECONDS of CPU; less for a question whose last call it handed over, module docstring),
+    then the engine for the rest of the call.
 
     The engine is started only when a call first needs it. `refuter` is what C3 hands its
     bounded question to instead (learning/modeltest.py): any plan cheaper than the bound
@@ -251,17 +265,32 @@ class AutoPlanner(BuiltinPlanner):
         self.engine_name = AUTO_ENGINE if engine is None else engine
         self.expansions = expansions
         self.handed_over = 0  # calls the engine answered
+        self._streaks: dict[Hashable, int] = {}  # per question key: its calls handed over in a row
         self._engine: EnginePlanner | None = None
         self._refuter: RacePlanner | None = None
 
-    def expansions_for(self, problem: SearchProblem) -> int:
+    def expansions_for(self, problem: SearchProblem, key: Hashable = None) -> int:
         if self.expansions is not None:
             return self.expansions
+        if self._again(key):
+            return AUTO_MIN_EXPANSIONS
         return max(AUTO_MIN_EXPANSIONS, AUTO_WORK // max(1, len(problem.pre)))
 
-    def seconds_for(self, problem: SearchProblem) -> float | None:
-        """AUTO_SECONDS, unless `expansions` was given (then the count alone decides: tests)."""
-        return AUTO_SECONDS if self.expansions is None else None
+    def seconds_for(self, problem: SearchProblem, key: Hashable = None) -> float | None:
+        """AUTO_SECONDS (AUTO_AGAIN_SECONDS when `key`'s last call was handed over), unless `expansions` was
+        given (then the count alone decides: tests)."""
+        if self.expansions is not None:
+            return None
+        return AUTO_AGAIN_SECONDS if self._again(key) else AUTO_SECONDS
+
+    def handed(self, key: Hashable, over: bool) -> None:
+        if key is not None:
+            self._streaks[key] = self._streaks.get(key, 0) + 1 if over else 0
+
+    def _again(self, key: Hashable) -> bool:
+        """Whether a call of `key` gets the short share: its last was handed over, not the AUTO_PROBE-th in a row."""
+        streak = self._streaks.get(key, 0) if key is not None else 0
+        return streak % AUTO_PROBE != 0
 
     @property
     def engine(self) -> EnginePlanner:
@@ -280,15 +309,19 @@ class AutoPlanner(BuiltinPlanner):
 
     def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
         start = time.perf_counter()
+        # a bounded question on a given problem, asked again in another model (the completion's C3): by name
+        key = None if bound is None or callable(instance._problem) else (instance.problem.name, bound)
         try:
             search = instance.search
-            result = self.search(instance, bound, budget_check(budget), self.expansions_for(search),
-                                 self.seconds_for(search))  # fmt: skip
+            result = self.search(instance, bound, budget_check(budget), self.expansions_for(search, key),
+                                 self.seconds_for(search, key))  # fmt: skip
         except _Stop as stop:
             return Outcome(stop.status, None, self.name, detail=stop.detail, seconds=time.perf_counter() - start)
         except SearchLimit:
             self.handed_over += 1
+            self.handed(key, True)
             return self.engine.solve(instance, bound, budget)
+        self.handed(key, False)
         return self.outcome(instance, result, time.perf_counter() - start)
 
     def close(self) -> None:

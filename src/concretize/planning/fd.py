@@ -126,7 +126,8 @@ ASTAR = Runner("astar", "Fast Downward's A*", "astar(lmcut(), bound={bound})", A
 RUNNERS = (GREEDY, ASTAR)  # what runs beside SymK in a race (docs/benchmarks.md)
 RUNNER_WALL_SECONDS = 5.0  # a runner's wall time at most (at nice 10 on a loaded machine, its CPU budget comes slowly)
 RUNNER_NICE = 10  # the runners' lower priority: on a loaded machine SymK's proof comes first
-POLL_SECONDS = 0.002  # how often a race looks at its searches
+POLL_SECONDS = 0.002  # how often a race looks at its searches (whether they ended)
+CPU_READ_SECONDS = 0.02  # ... and at most how often it reads their CPU seconds (/proc: most of a poll's cost)
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 TRANSLATED = 8  # translated tasks an engine keeps for reuse
 CUDD_NODES = 1_000_000  # SymK's CUDD tables at start (SymK's own: 16 million; docs/benchmarks.md)
@@ -331,7 +332,7 @@ class SymK(Engine):
 
     def _regrow(self, run: _Run, sas: Path, memory: int | None) -> _Run:
         """`run` if it may go on, else (past its CPU limit) the same search started again with SymK's own tables."""
-        if run.cpu_limit is None or run.proc.poll() is not None or run.cpu_seconds() <= run.cpu_limit:
+        if run.cpu_limit is None or run.proc.poll() is not None or run.cpu_seconds(CPU_READ_SECONDS) <= run.cpu_limit:
             return run
         run.stop()
         self.grown = True
@@ -402,7 +403,7 @@ class Race(SymK):
                 for helper in list(helpers):
                     run, runner, mib = helper
                     if run.proc.poll() is None:
-                        if run.cpu_seconds() > runner.cpu_seconds or time.perf_counter() > give_up:
+                        if run.cpu_seconds(CPU_READ_SECONDS) > runner.cpu_seconds or time.perf_counter() > give_up:
                             run.stop()  # what it has not found by now it is unlikely to find: the others alone
                             helpers.remove(helper)
                         continue
@@ -441,6 +442,7 @@ class _Run:
     plan_file: Path
     output: IO[bytes]
     cpu_limit: float | None = None  # CPU seconds after which the engine may start the search again otherwise
+    _cpu_read: tuple[float, float] = (float("-inf"), 0.0)  # when its CPU seconds were last read, and what they were
 
     @classmethod
     def start(
@@ -469,14 +471,21 @@ class _Run:
             )
         return cls(proc, search, plan_file, output, cpu_limit)
 
-    def cpu_seconds(self) -> float:
-        """The CPU seconds the running search has used (Linux's /proc; elsewhere 0: never past its limit)."""
+    def cpu_seconds(self, max_age: float = 0.0) -> float:
+        """The CPU seconds the running search has used (Linux's /proc; elsewhere 0: never past its limit), as read
+        at most `max_age` seconds ago (a race's polls read /proc every CPU_READ_SECONDS, not every POLL_SECONDS:
+        9% of a core against 3% for three searches, measured)."""
+        now = time.perf_counter()
+        if now - self._cpu_read[0] < max_age:
+            return self._cpu_read[1]
         try:
             with open(f"/proc/{self.proc.pid}/stat") as f:
                 fields = f.read().rsplit(")", 1)[1].split()
         except OSError:
             return 0.0
-        return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+        seconds = (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+        self._cpu_read = (now, seconds)
+        return seconds
 
     def stop(self) -> None:
         """Kill the search (if it still runs) and reap it."""
