@@ -66,7 +66,8 @@ class Scenario:
 
 
 def _error_lines(err: str) -> list[str]:
-    noise = ("models ", "concretize: warning:", "suggest: ", "running on ", "[", "concretize: writing the partial")
+    noise = ("models ", "concretize: warning:", "suggest: ", "running on ", "[", "concretize: writing the partial",
+             "default plan: ", "paper worlds: ", "noise (before the search): ")  # progress lines of plan and learn
     return [line for line in err.splitlines() if line.strip() and not line.lstrip("\r\x1b[K").startswith(noise)]
 
 

@@ -92,7 +92,7 @@ def single_edits(space: ModelSpace, key: ModelKey, max_arity: int, max_predicate
 def reference_bf(incomplete, traces: list[Trace], settings) -> tuple[set[ModelKey], int]:
     """BF by whole levels of single-edit successors, every model through the full model test:
     (the candidates' keys, the number of models searched)."""
-    space = ModelSpace(incomplete, settings.max_arity)
+    space = ModelSpace(incomplete, settings.max_arity, settings.negative_edits)
     tester = ModelTester(space, traces, settings.init_facts, BuiltinPlanner())
     verdicts: dict[ModelKey, bool] = {}
     for sigma in range(1, settings.max_predicates + 1):

@@ -103,6 +103,7 @@ def draw_case(rng: random.Random, negative: bool = False):
         "max_changes": 3,
         "max_predicates": rng.randint(1, 2),
         "init_facts": rng.randint(0, 1),
+        **({"negative_edits": True} if negative else {}),  # the fourth list searched
     }
     tester = ModelTester(ModelSpace(incomplete, settings["max_arity"]), traces)
     if all(o.passed for o in tester.test(CandidateModel(tester.space, ()))):

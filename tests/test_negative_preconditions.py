@@ -17,6 +17,7 @@ import pytest
 
 from concretize.api import learn
 from concretize.cli import main
+from concretize.errors import SettingError
 from concretize.learning.candidates import read_candidates
 from concretize.learning.compare import compare_models
 from concretize.learning.counting import level_sizes
@@ -38,7 +39,7 @@ from concretize.strips.pddl_io import parse_domain
 
 from helpers import DOMAINS, check_candidate, traces_for
 
-BOUNDS = {"max_changes": 3, "max_predicates": 1, "max_arity": 2, "init_facts": 0}
+BOUNDS = {"max_changes": 3, "max_predicates": 1, "max_arity": 2, "init_facts": 0, "negative_edits": True}
 # press(?b ?l ?r): the three minimal explanations, each "press requires false what it adds".
 EXPECTED = {
     ("+ predicate (pred_1 ?a1 - button)", "+ add(press): (pred_1 ?b)", "+ neg(press): (pred_1 ?b)"),
@@ -71,9 +72,31 @@ def test_without_the_requirement_the_space_has_no_negative_edit_and_no_candidate
     plain = replace(incomplete, requirements=incomplete.requirements - {NEGATIVE})
     assert ModelSpace(plain).parts == (Part.PRE, Part.ADD, Part.DEL)
     assert ModelSpace(incomplete).parts == (Part.PRE, Part.ADD, Part.DEL, Part.NEG)
+    three = {**BOUNDS, "negative_edits": False}
     for method in ("bf", "ss"):
-        result = learn(plain, traces, LearnSettings(method=method, **BOUNDS))
+        result = learn(plain, traces, LearnSettings(method=method, **three))
         assert result.complete and not result.candidates
+    with pytest.raises(SettingError, match="negative_edits needs M~ to declare :negative-preconditions"):
+        learn(plain, traces, LearnSettings(**BOUNDS))
+
+
+def test_negative_edits_are_off_unless_asked_and_the_diagnosis_says_so(button, tmp_path, capsys):
+    """The paper's three lists by default, where M~ declares the requirement too (the fourth multiplies the
+    space); when nothing is found, `learn` names --negative-edits."""
+    incomplete, traces = button
+    three = {**BOUNDS, "negative_edits": False}
+    assert ModelSpace(incomplete, 2, negative=False).parts == (Part.PRE, Part.ADD, Part.DEL)
+    result = learn(incomplete, traces, LearnSettings(method="ss", **three))
+    assert result.complete and not result.candidates
+    assert "negative_edits" not in LearnSettings(**three).to_json()  # earlier records keep their settings
+    assert LearnSettings.from_json(LearnSettings(**BOUNDS).to_json()).negative_edits
+    traces_dir, out = tmp_path / "traces", tmp_path / "cand"
+    domain, problem = str(DOMAINS / "button.pddl"), str(DOMAINS / "button-1.pddl")
+    assert main(["traces", "--domain", domain, "--remove", "pressed", problem, "--out", str(traces_dir)]) == 0
+    capsys.readouterr()
+    assert main(["learn", "--traces", str(traces_dir), "--max-arity", "2", "--out", str(out)]) == 1
+    assert ("why: M~ declares :negative-preconditions: --negative-edits lets a model also require a new fact false"
+            in capsys.readouterr().out)  # fmt: skip
 
 
 def test_an_atom_and_its_negation_in_one_operator_is_no_model(button):
@@ -107,7 +130,7 @@ def test_learn_prints_writes_and_reads_back_negative_edits(button, tmp_path, cap
     traces_dir, out = tmp_path / "traces", tmp_path / "cand"
     domain, problem = str(DOMAINS / "button.pddl"), str(DOMAINS / "button-1.pddl")
     assert main(["traces", "--domain", domain, "--remove", "pressed", problem, "--out", str(traces_dir)]) == 0
-    assert main(["learn", "--traces", str(traces_dir), "--max-arity", "2", "--out", str(out)]) == 0
+    assert main(["learn", "--traces", str(traces_dir), "--max-arity", "2", "--negative-edits", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "+ neg(press): (pred_1 ?b)" in printed
     manifest = json.loads((out / "manifest.json").read_text())

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from concretize.errors import InputError
+from concretize.errors import InputError, SettingError
 from concretize.learning.candidates import CandidateSet, read_candidates, write_candidates
 from concretize.learning.completion import complete_candidates
 from concretize.learning.noise import detour_cuts, find_noise, unexplained
@@ -24,7 +24,7 @@ from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
 from concretize.outputs import OutputDir, OutputFile, prepare_dir, prepare_file
 from concretize.planning.outcome import check_time_limit
-from concretize.strips.model import Domain, Problem
+from concretize.strips.model import Domain, Problem, allows_negative
 from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.teacher import Trace, load_trace_dir
 
@@ -71,6 +71,8 @@ def learn(
     target = None if out is None else prepare_dir(out, "learn", inputs, force)
     try:
         domain, traces = read_traces(domain, traces)
+        if settings.negative_edits and not allows_negative(domain.requirements):
+            raise SettingError("negative_edits", "needs M~ to declare :negative-preconditions in its :requirements")
         noise = find_noise(traces, settings)
         exact = replace(settings, unjustified=0, cut_detours=False, as_reached=0)
         must = frozenset(f.trace for f in find_noise(traces, exact) if f.proven)

@@ -68,6 +68,12 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         metavar="MIB",
         help="stop when the peak resident memory exceeds MIB mebibytes (partial result)",
     )
+    p.add_argument(
+        "--negative-edits",
+        action="store_true",
+        help="a new predicate may also go into an operator's negative precondition (M~ must declare "
+        ":negative-preconditions; a larger search)",
+    )
     p.add_argument("--recheck", action="store_true", help="OS: test every trace seen so far, not only the current one")
     p.add_argument(
         "--pure-os",
@@ -145,6 +151,7 @@ def settings_from(args: argparse.Namespace):
         drop_traces=args.drop_traces,
         cut_detours=args.cut_detours,
         as_reached=args.as_reached,
+        negative_edits=args.negative_edits,
     )
 
 

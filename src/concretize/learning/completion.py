@@ -90,7 +90,17 @@ from concretize.learning.candidates import Candidate, Edit
 from concretize.learning.invariants import AtMostOne, Link, links_in
 from concretize.learning.modeltest import reached_trace
 from concretize.learning.stats import LearnStats
-from concretize.strips.model import EQUALS, Atom, Domain, Operator, Part, PredicateDef, Problem, TypedName
+from concretize.strips.model import (
+    EQUALS,
+    Atom,
+    Domain,
+    Operator,
+    Part,
+    PredicateDef,
+    Problem,
+    TypedName,
+    allows_negative,
+)
 from concretize.traces.teacher import Trace
 
 if TYPE_CHECKING:
@@ -234,7 +244,7 @@ def safe_completion(
     edits += deletes
     domain = _with(domain, deletes)
     # 3. Negative preconditions that held (the atom false) before every occurrence.
-    if NEGATIVE in incomplete.requirements:
+    if allows_negative(incomplete.requirements):  # `:adl` implies negative preconditions
         states = _trajectories(domain, runs, new)
         negatives = []
         for op in domain.operators:

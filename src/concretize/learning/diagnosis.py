@@ -29,7 +29,7 @@ from concretize.learning.search import search_models
 from concretize.learning.settings import LearnSettings
 from concretize.learning.stats import LearnStats
 from concretize.planning.backends import make_planner
-from concretize.strips.model import Domain
+from concretize.strips.model import Domain, allows_negative
 from concretize.strips.plans import format_step
 from concretize.traces.dropped import DroppedFacts
 from concretize.traces.teacher import Trace
@@ -47,7 +47,7 @@ def why_no_candidate(
 ) -> list[str]:
     """Lines that say why the search over `traces` in `domain` (M~) found no candidate, and what to widen."""
     lines, need = _dropped_lines(traces, settings, dropped or {})
-    space = ModelSpace(domain, settings.max_arity)
+    space = ModelSpace(domain, settings.max_arity, settings.negative_edits)
     tester = ModelTester(space, traces, settings.init_facts, make_planner(settings.planner))
     root = CandidateModel(space, ())
     failing = []
@@ -95,6 +95,9 @@ def why_no_candidate(
         lines.append(f"to widen the search: --init-facts {need} (what M* needs), or {_widen(settings, init=False)}")
     else:
         lines.append(f"to widen the search: {_widen(settings)}")
+    if allows_negative(domain.requirements) and not settings.negative_edits:
+        lines.append("M~ declares :negative-preconditions: --negative-edits lets a model also require a new fact "
+                     "false (a larger search)")  # fmt: skip
     return lines
 
 

@@ -33,7 +33,7 @@ from functools import cached_property
 from itertools import combinations_with_replacement, permutations, product
 from operator import itemgetter
 
-from concretize.strips.model import OBJECT, Atom, Domain, Part, PredicateDef, TypedName, edited_parts
+from concretize.strips.model import EDITED, OBJECT, Atom, Domain, Part, PredicateDef, TypedName, edited_parts
 
 Binding = tuple[int, ...]
 EditKey = tuple[int, Part, Binding]  # (operator index, list, binding)
@@ -144,6 +144,7 @@ class ModelSpace:
 
     domain: Domain
     max_arity: int = 2
+    negative: bool = True  # negative preconditions are edits too, where M~ allows them (`learn --negative-edits`)
 
     @cached_property
     def constants(self) -> tuple[str, ...]:
@@ -151,8 +152,9 @@ class ModelSpace:
 
     @cached_property
     def parts(self) -> tuple[Part, ...]:
-        """The lists an edit may go into: pre, add, del, and neg where M~ allows negative preconditions."""
-        return edited_parts(self.domain.requirements)
+        """The lists an edit may go into: pre, add, del, and neg where M~ allows negative preconditions (and
+        `negative`)."""
+        return edited_parts(self.domain.requirements) if self.negative else EDITED
 
     @cached_property
     def term_types(self) -> list[dict[int, tuple[str, ...]]]:

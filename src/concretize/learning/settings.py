@@ -36,6 +36,9 @@ class LearnSettings:
     drop_traces: int = 0  # up to this many traces may be set aside
     cut_detours: bool = False  # the detours noise.py names may be cut out of their traces, fewest steps first
     as_reached: int = 0  # up to this many traces may be judged as demonstrations of the M~ state they end in
+    # Negative preconditions on new predicates as edits, where M~ declares :negative-preconditions (docs/search.md):
+    # off by default, the paper's three lists (the fourth multiplies the space: IPC child-snack's SS 2 s -> 120 s+).
+    negative_edits: bool = False
 
     @property
     def relaxed(self) -> bool:
@@ -81,10 +84,10 @@ class LearnSettings:
             raise SettingError("memory_limit", f"must be at least 1 MiB, got {self.memory_limit}")
 
     def to_json(self) -> dict:
-        """The settings as the manifest stores them (`slack_ratio`, `cut_detours`, `as_reached` only when set: the
-        records of earlier versions, which lack them, keep the settings they ran under)."""
+        """The settings as the manifest stores them (`slack_ratio`, `cut_detours`, `as_reached`, `negative_edits`
+        only when set: the records of earlier versions, which lack them, keep the settings they ran under)."""
         out = asdict(self)
-        for name in ("slack_ratio", "cut_detours", "as_reached"):
+        for name in ("slack_ratio", "cut_detours", "as_reached", "negative_edits"):
             if not out[name]:
                 del out[name]
         return out

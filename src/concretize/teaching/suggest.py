@@ -202,7 +202,7 @@ def suggest(
     stop: list[str] = []  # why the ranking stopped
     check = budget.check
 
-    space = ModelSpace(cs.incomplete, cs.settings.max_arity)
+    space = ModelSpace(cs.incomplete, cs.settings.max_arity, cs.settings.negative_edits)
     models = [
         c.model or CandidateModel(space, model_key(space, c.domain, [p.name for p in c.new_predicates]))
         for c in cs.candidates

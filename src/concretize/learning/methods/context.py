@@ -44,7 +44,7 @@ class SearchContext:
         self.settings = settings
         self.method = search_method(settings.method)
         self.stats = stats
-        self.space = ModelSpace(domain, settings.max_arity)
+        self.space = ModelSpace(domain, settings.max_arity, settings.negative_edits)
         self.planner = make_planner(settings.planner)
         self.start = time.perf_counter()
         self.deadline = None if settings.time_limit is None else self.start + settings.time_limit
