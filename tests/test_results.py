@@ -266,3 +266,19 @@ def test_a_record_with_the_pairs_own_settings_is_done_and_another_planners_is_no
     record = _record(QUICK, settings=pair_settings(configuration("rovers-soil"), "ss", QUICK).to_json())
     assert ran_under(record, QUICK)
     assert not ran_under(record, replace(QUICK, planner="fd"))
+
+
+def test_a_fifo_or_device_given_as_results_is_refused_as_what_it_is(tmp_path, capsys):
+    """`report` on a FIFO or /dev/zero said 'no such results file or directory' (hostile pass)."""
+    import os
+
+    from concretize.cli import main
+
+    fifo = tmp_path / "results.jsonl"
+    os.mkfifo(fifo)
+    why = r"neither a results file nor a directory \(a FIFO, a device or a socket\)"
+    for given in (fifo, "/dev/zero"):
+        with pytest.raises(InputError, match=why):
+            merge_results(given)
+    assert main(["report", str(fifo), "--out", str(tmp_path / "report")]) == 2
+    assert "neither a results file nor a directory" in capsys.readouterr().err

@@ -152,6 +152,8 @@ def results_files(paths: PathLike | Sequence[PathLike]) -> list[Path]:
             files += inside
         elif p.is_file():
             files.append(p)
+        elif p.exists():  # a FIFO, a device, a socket: refused for what it is, not as missing
+            raise InputError("neither a results file nor a directory (a FIFO, a device or a socket)", file=str(p))
         else:
             raise InputError("no such results file or directory", file=str(p))
     return files
