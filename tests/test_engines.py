@@ -316,6 +316,50 @@ def test_a_race_raises_on_an_unmapped_code_and_answers_bounded_calls_only(tmp_pa
         race.close()
 
 
+
+def test_a_race_expecting_a_proof_starts_its_runners_only_after_symks_first_cpu(tmp_path, rovers_p03):
+    """With `expect_proof`, SymK runs alone until it has used PROOF_RUNNERS_AFTER of CPU: a quick proof never
+    starts the runners; a SymK that does not answer gets them after that, and their plan wins."""
+    marker = tmp_path / "started"
+    race = _race(greedy=_script(tmp_path, "g", f"touch {marker}\nexit 12"),
+                 astar=_script(tmp_path, "a", f"touch {marker}\nexit 23"))  # fmt: skip
+    race.expect_proof = True
+    try:
+        assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE  # SymK's own proof
+        assert not marker.exists()
+    finally:
+        race.close()
+    busy = _script(tmp_path, "busy", "while :; do :; done")  # SymK's stand-in burns CPU and never answers
+    race = _race(symk=busy, astar=_script(tmp_path, "astar", SLOW))
+    race.expect_proof = True
+    try:
+        result = race.solve(rovers_p03.domain, rovers_p03.problem, 14, Budget.within(60))
+    finally:
+        race.close()
+    assert result.status is Status.PLAN and race.wins == {"greedy": 1}
+
+
+def test_the_portfolio_expects_a_proof_where_the_questions_last_hand_over_was_one(rovers_p03, monkeypatch):
+    auto = AutoPlanner()
+    seen: list[bool] = []
+    race = auto.refuter._engine
+    solve = race.solve
+
+    def spy(*args, **kwargs):
+        seen.append(race.expect_proof)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(race, "solve", spy)
+    try:
+        assert auto.hand_over(rovers_p03, 11, key="q").status is Status.NONE
+        assert auto.hand_over(rovers_p03, 11, key="q").status is Status.NONE
+        assert auto.hand_over(rovers_p03, 12, key="q").status is Status.PLAN  # the same key, now refuted
+        assert auto.hand_over(rovers_p03, 11, key="q").status is Status.NONE
+        assert auto.hand_over(rovers_p03, 11).status is Status.NONE  # no key: nothing expected
+    finally:
+        auto.close()
+    assert seen == [False, True, True, False, False] and not race.expect_proof
+
 def test_the_portfolio_races_only_c3s_bounded_question():
     auto = AutoPlanner()
     assert isinstance(auto.refuter._engine, engines.Race) and isinstance(auto.engine._engine, engines.SymK)

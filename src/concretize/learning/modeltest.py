@@ -30,7 +30,7 @@ passing model containing it passes one of them, so their repairs together hold i
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Hashable, Iterator
 from dataclasses import dataclass, field, replace
 from enum import Enum
 from itertools import combinations
@@ -604,7 +604,7 @@ class ModelTester:
                 planner.handed(key, True)
                 stats.expanded += exc.expanded
                 stats.handed_over += 1
-                found = self._engine_search(planner.refuter, instance, ctx.bound, exc.expanded)
+                found = self._engine_search(planner, instance, ctx.bound, exc.expanded, key)
                 return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
             planner.handed(key, False)
             stats.expanded += result.expanded
@@ -618,9 +618,14 @@ class ModelTester:
         found = self._engine_search(planner, instance, ctx.bound)
         return None if found is None else tuple((ctx.op_index[op], args) for op, args in found.steps)
 
-    def _engine_search(self, engine: Planner, instance: Instance, bound: int, before: int = 0) -> PlanResult | None:
-        """A bounded search by a planner that reads PDDL, within the learner's budget, its expansions counted."""
-        outcome = engine.solve(instance, bound, self.budget)
+    def _engine_search(
+        self, engine: Planner, instance: Instance, bound: int, before: int = 0, key: Hashable = None
+    ) -> PlanResult | None:
+        """A bounded search by a planner that reads PDDL, within the learner's budget, its expansions counted;
+        with `key` (a hand-over of question `key`) `engine` is the portfolio, which hands it to its refuter."""
+        outcome = engine.solve(instance, bound, self.budget) if key is None else engine.hand_over(
+            instance, bound, self.budget, key
+        )
         stats = self.c3_stats
         stats.engine_seconds += outcome.seconds
         stats.expanded += outcome.expanded
@@ -632,7 +637,7 @@ class ModelTester:
         states expanded)."""
         planner = self.planner
         instance = Instance(self.space.domain, ctx.trace.problem, ctx.task, ctx.base)
-        before = 0
+        before, outcome = 0, None
         if isinstance(planner, BuiltinPlanner):
             key = ("m~", ctx.group, ctx.excused, ctx.reached, x)
             try:
@@ -643,9 +648,11 @@ class ModelTester:
             except SearchLimit as exc:
                 planner.handed(key, True)
                 before = exc.expanded
-                planner = planner.refuter  # any plan cheaper than x narrows M~'s interval as well as an optimal one
                 self.c3_stats.handed_over += 1
-        outcome = planner.solve(instance, x, self.budget)
+                # any plan cheaper than x narrows M~'s interval as well as an optimal one: the refuter
+                outcome = planner.hand_over(instance, x, self.budget, key)
+        if outcome is None:
+            outcome = planner.solve(instance, x, self.budget)
         self.c3_stats.engine_seconds += outcome.seconds
         found = outcome.answer()
         return (None if found is None else found.cost), before + outcome.expanded

@@ -268,6 +268,7 @@ class AutoPlanner(BuiltinPlanner):
         self._streaks: dict[Hashable, int] = {}  # per question key: its calls handed over in a row
         self._engine: EnginePlanner | None = None
         self._refuter: RacePlanner | None = None
+        self._proved: set[Hashable] = set()  # the question keys whose last hand-over was answered by a proof
 
     def expansions_for(self, problem: SearchProblem, key: Hashable = None) -> int:
         if self.expansions is not None:
@@ -306,6 +307,26 @@ class AutoPlanner(BuiltinPlanner):
         if self._refuter is None:
             self._refuter = RacePlanner()
         return self._refuter
+
+    def hand_over(self, instance: Instance, bound: int, budget: Budget = UNLIMITED, key: Hashable = None) -> Outcome:
+        """C3's bounded question to the `refuter`; for a question (`key`) whose last hand-over was a proof, the
+        race runs SymK alone for its first PROOF_RUNNERS_AFTER of CPU (planning/fd.py). The answer is the same."""
+        refuter = self.refuter
+        race = getattr(refuter, "_engine", None)
+        expect = key is not None and key in self._proved and hasattr(race, "expect_proof")
+        if expect:
+            race.expect_proof = True
+        try:
+            outcome = refuter.solve(instance, bound, budget)
+        finally:
+            if expect:
+                race.expect_proof = False
+        if key is not None:
+            if outcome.status is Status.NONE:
+                self._proved.add(key)
+            else:
+                self._proved.discard(key)
+        return outcome
 
     def solve(self, instance: Instance, bound: int | None = None, budget: Budget = UNLIMITED) -> Outcome:
         start = time.perf_counter()

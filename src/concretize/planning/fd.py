@@ -126,6 +126,10 @@ ASTAR = Runner("astar", "Fast Downward's A*", "astar(lmcut(), bound={bound})", A
 RUNNERS = (GREEDY, ASTAR)  # what runs beside SymK in a race (docs/benchmarks.md)
 RUNNER_WALL_SECONDS = 5.0  # a runner's wall time at most (at nice 10 on a loaded machine, its CPU budget comes slowly)
 RUNNER_NICE = 10  # the runners' lower priority: on a loaded machine SymK's proof comes first
+# When a proof is expected (the question's last answer was one: `Race.expect_proof`), the runners start only
+# once SymK has used this much CPU: SymK's proofs of Gripper and Satellite 5-6 took 0.14-0.45 s of it, and ran
+# 15-45% longer in the race than alone (docs/benchmarks.md)
+PROOF_RUNNERS_AFTER = 0.3
 POLL_SECONDS = 0.002  # how often a race looks at its searches (whether they ended)
 CPU_READ_SECONDS = 0.02  # ... and at most how often it reads their CPU seconds (/proc: most of a poll's cost)
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
@@ -373,6 +377,7 @@ class Race(SymK):
         self.runners = runners
         self.binaries = {runner.name: downward_binary() for runner in runners}
         self.wins: Counter[str] = Counter()  # the calls each runner answered before SymK, by its name
+        self.expect_proof = False  # the next calls: SymK alone for PROOF_RUNNERS_AFTER of its CPU, then the runners
 
     def solve_text(
         self, domain_text: str, problem_text: str, bound: int | None = None, budget: Budget = UNLIMITED
@@ -390,16 +395,24 @@ class Race(SymK):
         memory = budget.memory_mib
         symk: _Run | None = self._start(sas, self.searches(bound)[0], memory)
         helpers: list[tuple[_Run, Runner, int]] = []
-        for runner in self.runners:
-            mib = runner.mib if memory is None else min(memory, runner.mib)
-            run = _Run.start(self.binaries[runner.name], sas, runner.search.format(bound=bound), self.dir,
-                             runner.name, mib, RUNNER_NICE)  # fmt: skip
-            helpers.append((run, runner, mib))
+        waiting = self.expect_proof  # the runners not started yet
+
+        def start_runners() -> float:
+            for runner in self.runners:
+                mib = runner.mib if memory is None else min(memory, runner.mib)
+                run = _Run.start(self.binaries[runner.name], sas, runner.search.format(bound=bound), self.dir,
+                                 runner.name, mib, RUNNER_NICE)  # fmt: skip
+                helpers.append((run, runner, mib))
+            return time.perf_counter() + RUNNER_WALL_SECONDS
+
+        give_up = 0.0 if waiting else start_runners()
         time_limit = budget.seconds_left()
-        give_up = time.perf_counter() + RUNNER_WALL_SECONDS
         stopped = None  # SymK's result when it stopped while a runner may still answer
         try:
             while True:
+                if waiting and (symk is None or symk.cpu_seconds(CPU_READ_SECONDS) > PROOF_RUNNERS_AFTER):
+                    waiting = False
+                    give_up = start_runners()
                 for helper in list(helpers):
                     run, runner, mib = helper
                     if run.proc.poll() is None:
@@ -420,7 +433,7 @@ class Race(SymK):
                         if result.status in (Status.PLAN, Status.NONE):
                             return result
                         stopped = result  # SymK stopped: a runner may still answer
-                if symk is None and not helpers:
+                if symk is None and not helpers and not waiting:
                     assert stopped is not None
                     return stopped
                 if budget.deadline is not None and time.perf_counter() > budget.deadline:
