@@ -364,7 +364,8 @@ class Race(SymK):
     """C3's bounded question on SymK and the `runners` (Fast Downward's bounded greedy search and A*) at once:
     the first answer wins (a plan from any, a proof from SymK or A*), the others are killed; a runner is killed
     after its CPU budget (or RUNNER_WALL_SECONDS) in any case, so that a long proof has both cores to itself
-    after that.
+    after that. With `expect_proof` (the portfolio sets it for a question whose last hand-over was a proof) the
+    runners start only once SymK has used PROOF_RUNNERS_AFTER of CPU: a short proof runs alone.
 
     Which plan refutes a model then depends on which search ends first (all are cheaper than the
     bound); the answer does not. Only for C3's "a plan cheaper than B?": its plans are not optimal.
