@@ -426,19 +426,20 @@ class ModelTester:
         """The failing outcome of a trace that fails C1 or C2 under every variant and completion, or None."""
         outcome = TraceOutcome()
         for patch in group:
-            for size in self._sizes(model, [patch]):
+            for size in range(self._max_size(model) + 1):
+                made = False
                 for mu in self.completions(patch, size):
+                    made = True
                     failure = self._validity(patch, mu)
                     if failure is None:
                         return None
                     outcome.failures.append(failure)
+                if not made:  # no completion of this size: none larger (a huge --init-facts loops no further)
+                    break
         return outcome
 
-    def _sizes(self, model: CandidateModel, patches: list[ModelPatch]) -> range:
-        """The completion sizes to try: up to `init_facts`, and no more than the atoms a completion of one of
-        `patches` can hold (a huge --init-facts adds no larger completion, only empty loops)."""
-        most = self.init_facts if model.n_predicates else 0
-        return range(min(most, max((p.precondition_atoms().bit_count() for p in patches), default=0)) + 1)
+    def _max_size(self, model: CandidateModel) -> int:
+        return self.init_facts if model.n_predicates else 0
 
     def completions(self, patch: ModelPatch, size: int) -> Iterator[int]:
         """Completions of `size` atoms, restricted to atoms some action requires (others change nothing);
@@ -476,9 +477,14 @@ class ModelTester:
         for patch in group:
             levels.setdefault(patch.ctx.level, []).append(patch)
         for level in levels.values():
-            for size in self._sizes(model, level):
+            # Sizes up to --init-facts, until one has no completion (then no larger one has). The completions'
+            # atoms are found only when a size needs them: finding them allocates their bits, whose order
+            # decides which missing atom a failure names (SS's order, Table 1's models searched).
+            for size in range(self._max_size(model) + 1):
+                made = False
                 for patch in level:
                     for mu in self.completions(patch, size):
+                        made = True
                         failure = self._validity(patch, mu) or self._optimality(model, patch, mu)
                         if failure is None:
                             outcome.passing.append(mu)
@@ -489,6 +495,8 @@ class ModelTester:
                 if outcome.passing:
                     outcome.below, outcome.failures = outcome.failures, []
                     return outcome
+                if not made:
+                    break
         return outcome
 
     def _validity(self, patch: ModelPatch, mu: int) -> Failure | None:
