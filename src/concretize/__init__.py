@@ -10,7 +10,18 @@ success over the candidate models.
 
 from concretize.version import __version__ as __version__
 
-__all__ = ["compile_pff", "evaluate", "learn", "robust_plan", "suggest"]
+__all__ = [
+    "check",
+    "compare",
+    "compile_pff",
+    "evaluate",
+    "learn",
+    "make_traces",
+    "remove",
+    "robust_plan",
+    "solve",
+    "suggest",
+]
 
 
 def __getattr__(name: str):

@@ -5,13 +5,18 @@ robust_plan:  read the candidates -> build the worlds -> search the robust plan 
 suggest:      read the candidates -> score each teaching problem by the candidates a demonstration would leave
 evaluate:     read M*, a problem and a plan -> execute it (GE, strict) -> the optimal cost beside it
 compile_pff:  read the candidates -> build the worlds -> compile them into one PFF problem -> write it
+solve:        read a domain and a problem -> an optimal plan (or one cheaper than a bound) -> write it
+check:        read a domain, a problem and a plan -> the plan executed (GE, strict)
+remove:       read M* and problems -> project them onto fewer predicates (M~) -> write them
+make_traces:  read M*, problems (and plans) -> optimal plans in M*, projected onto M~ -> write the trace directory
+compare:      read M* and the candidates -> each candidate compared with M*
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,6 +34,8 @@ from concretize.strips.pddl_io import parse_domain, parse_problem
 from concretize.traces.teacher import Trace, load_trace_dir
 
 if TYPE_CHECKING:
+    from concretize.learning.compare import Comparison
+    from concretize.planning.outcome import Outcome
     from concretize.planning.plan_evaluation import PlanEvaluation
     from concretize.robust.compile_pff import Compiled
     from concretize.robust.planner import RobustResult
@@ -361,3 +368,301 @@ def read_projected_problem(path: str | Path, cs: CandidateSet) -> Problem:
         if "undeclared predicate" in exc.message:
             exc.message += " (plan takes the problem projected onto the incomplete model M~)"
         raise
+
+
+@dataclass(frozen=True)
+class Solved:
+    """What `solve` found: the planner's `outcome` (`outcome.answer()` the plan and its cost), the plan in IPC
+    format (`text`, None without a plan) and the file it was written to (`file`, None without `out`)."""
+
+    outcome: Outcome
+    text: str | None = None
+    file: Path | None = None
+
+
+def solve(
+    domain: Domain | str | Path,
+    problem: Problem | str | Path,
+    *,
+    planner: str = "builtin",
+    bound: int | None = None,
+    time_limit: float | None = None,
+    memory_limit: int | None = None,
+    out: str | Path | OutputFile | None = None,
+) -> Solved:
+    """An optimal plan of a problem (with `bound`, a plan cheaper than it) found by `planner` (builtin, fd, symk,
+    auto). Past `time_limit` (seconds) or `memory_limit` (MiB) the search stops: the outcome's status says which
+    (TIME, MEMORY) and there is no plan. No plan cheaper than the bound (or none at all) is an outcome without a
+    plan, status NONE. A planner that cannot solve the task raises `PlannerError`. With `out` the plan is
+    written there as by `concretize solve` (the file is checked before the search)."""
+    from concretize.planning.backends import Instance, make_planner
+    from concretize.planning.outcome import Budget, Status
+    from concretize.strips.plans import plan_to_text
+
+    check_time_limit(time_limit)
+    inputs = [p for p in (domain, problem) if isinstance(p, str | Path)]
+    target = None if out is None else prepare_file(out, inputs)
+    try:
+        if not isinstance(domain, Domain):
+            domain = parse_domain(domain)
+        if not isinstance(problem, Problem):
+            problem = parse_problem(problem, domain)
+        budget = Budget.within(time_limit, memory_limit)
+        outcome = make_planner(planner).solve(Instance(domain, problem), bound=bound, budget=budget)
+        if outcome.status in (Status.TIME, Status.MEMORY):
+            return Solved(outcome)
+        found = outcome.answer()
+        if found is None:
+            return Solved(outcome)
+        text = plan_to_text(found.plan, found.cost, not (domain.has_action_costs and problem.metric))
+        return Solved(outcome, text, None if target is None else target.write(text))
+    finally:
+        if target is not None:
+            target.release()
+
+
+@dataclass(frozen=True)
+class Checked:
+    """What `check` read: the domain, the problem and the plan (None where not given), and the plan's
+    `evaluation` in the domain (generous and strict execution; None without a plan)."""
+
+    domain: Domain
+    problem: Problem | None = None
+    plan: Plan | None = None
+    evaluation: PlanEvaluation | None = None
+
+
+def check(
+    domain: Domain | str | Path,
+    problem: Problem | str | Path | None = None,
+    plan: str | Path | None = None,
+    *,
+    progress: Callable[[Checked], None] | None = None,
+) -> Checked:
+    """A domain, a problem and a plan read and validated (an error raises `InputError` naming the file), the plan
+    executed from the problem's initial state under generous and strict semantics. With action costs every reachable
+    action's cost must have a value in the problem. `progress` is called with what is checked so far after the domain
+    and after the problem (the command line prints each file's line as soon as it is read)."""
+    from concretize.planning.grounding import ground
+    from concretize.planning.plan_evaluation import evaluate_plan
+    from concretize.strips.plans import read_plan
+
+    if not isinstance(domain, Domain):
+        domain = parse_domain(domain)
+    checked = Checked(domain)
+    if progress is not None:
+        progress(checked)
+    if problem is None:
+        if plan is not None:
+            raise InputError("--plan needs --problem")
+        return checked
+    if not isinstance(problem, Problem):
+        problem = parse_problem(problem, domain)
+    if domain.has_action_costs and problem.metric:
+        ground(domain, problem)  # every reachable action's cost must have a value in the problem
+    checked = Checked(domain, problem)
+    if progress is not None:
+        progress(checked)
+    if plan is None:
+        return checked
+    steps = read_plan(plan, domain, problem)
+    return Checked(domain, problem, steps, evaluate_plan(domain, problem, steps))
+
+
+@dataclass(frozen=True)
+class Removed:
+    """What `remove` made: M~ (`domain`), the projected problems by file name, the predicates removed and the
+    directory written (None without `out`)."""
+
+    domain: Domain
+    problems: dict[str, Problem]
+    removed: frozenset[str]
+    directory: Path | None = None
+
+
+def remove(
+    domain: Domain | str | Path,
+    predicates: str | Iterable[str],
+    problems: Sequence[str | Path] = (),
+    *,
+    out: str | Path | OutputDir | None = None,
+    force: bool = False,
+) -> Removed:
+    """M~ from M*: the domain and the problems (PDDL paths) projected onto the predicates but `predicates` (a set
+    of names or "p,q"), docs/spec.md §1. A predicate that is not in the domain or occurs in a goal is refused.
+    With `out` the directory is written as by `concretize remove` (domain.pddl and each problem under its file
+    name), checked before anything is read (`force` replaces an earlier result) and written whole at the end."""
+    from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
+    from concretize.traces.projection import check_removable, parse_predicate_list, project_domain, project_problem
+
+    names = parse_predicate_list(predicates) if isinstance(predicates, str) else frozenset(
+        n.strip().lower() for n in predicates)  # fmt: skip
+    if not names:
+        raise InputError("--predicates/--remove needs at least one predicate name")
+    files = [str(p) for p in problems]
+    inputs = [p for p in (domain, *files) if isinstance(p, str | Path)]
+    target = None if out is None else prepare_dir(out, "remove", inputs, force)
+    try:
+        seen: dict[str, str] = {}
+        for file in files:
+            base = Path(file).name
+            if base == "domain.pddl":
+                raise InputError(
+                    "a problem file may not be called domain.pddl (the name of the projected domain)", file=file
+                )
+            if base.startswith("."):
+                raise InputError("a problem file's name may not start with '.' (hidden files are not read)", file=file)
+            if base in seen:
+                raise InputError(f"{seen[base]} has the same file name; both would be written to {base}", file=file)
+            seen[base] = file
+        domain_file = None if isinstance(domain, Domain) else str(domain)
+        if not isinstance(domain, Domain):
+            domain = parse_domain(domain)
+        read = [(file, parse_problem(file, domain)) for file in files]
+        check_removable(domain, names, read, domain_file=domain_file)
+        # Every input is checked: only now is anything written, all at once.
+        incomplete = project_domain(domain, names)
+        projected = {Path(file).name: project_problem(problem, names) for file, problem in read}
+        written = None
+        if target is not None:
+            texts = {"domain.pddl": domain_to_pddl(incomplete)}
+            texts.update({name: problem_to_pddl(p, incomplete) for name, p in projected.items()})
+            written = target.write(texts)
+    finally:
+        if target is not None:
+            target.release()
+    return Removed(incomplete, projected, names, written)
+
+
+@dataclass(frozen=True)
+class MadeTraces:
+    """What `make_traces` made: M~ (`incomplete`), the traces, the predicates removed, whether the plans were
+    given (`given`) or solved, the directory written (None without `out`, or when a budget stopped it before the
+    first trace); and when a budget stopped it, why (`stop_reason`), at which problem (`stopped_at`) and the
+    problems left without a trace (`not_made`)."""
+
+    incomplete: Domain
+    traces: list[Trace]
+    removed: frozenset[str]
+    given: bool
+    directory: Path | None = None
+    stop_reason: str | None = None
+    stopped_at: str | None = None
+    not_made: list[str] = field(default_factory=list)
+    problems: int = 0  # how many problems were asked for
+
+
+def make_traces(
+    domain: Domain | str | Path,
+    remove: str | Iterable[str],
+    problems: Sequence[str | Path],
+    *,
+    plans: str | Path | None = None,
+    out: str | Path | OutputDir | None = None,
+    force: bool = False,
+    planner: str = "builtin",
+    time_limit: float | None = None,
+    memory_limit: int | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> MadeTraces:
+    """Teacher traces: each problem (a PDDL path of M*; the trace is named by its file's stem) solved optimally in
+    the complete domain by `planner`, or with `plans` its plan DIR/NAME.plan checked to be executable and optimal
+    there, projected onto M~ without `remove` (a set of names or "p,q"). With `out` the trace directory is written
+    as by `concretize traces` (checked before anything is read). Past `time_limit` (seconds) or `memory_limit`
+    (MiB) the traces made so far are the result (`stop_reason`), written marked partial (nothing when none was
+    made). `progress` is called with each problem's name before it is solved or checked."""
+    from concretize.planning.backends import make_planner
+    from concretize.planning.outcome import Budget
+    from concretize.strips.plans import read_plan
+    from concretize.traces.projection import check_removable, parse_predicate_list
+    from concretize.traces.teacher import TracesStopped, demonstrated_traces, teacher_traces, write_trace_dir
+
+    names = parse_predicate_list(remove) if isinstance(remove, str) else frozenset(n.strip().lower() for n in remove)
+    if not names:
+        raise InputError("--predicates/--remove needs at least one predicate name")
+    check_time_limit(time_limit)
+    files = [str(p) for p in problems]
+    plans = None if plans is None else str(plans)
+    inputs = [p for p in (domain, *files, plans) if isinstance(p, str | Path)]
+    target = None if out is None else prepare_dir(out, "traces", inputs, force)
+    try:
+        domain_file = None if isinstance(domain, Domain) else str(domain)
+        if not isinstance(domain, Domain):
+            domain = parse_domain(domain)
+        stems = [Path(p).stem for p in files]
+        if len(set(stems)) != len(stems):
+            raise InputError("two problem files have the same name; trace names must be unique")
+        if "domain" in stems:
+            file = files[stems.index("domain")]
+            raise InputError(
+                "a problem file may not be called domain.pddl (the name of the projected domain)", file=file
+            )
+        for file, stem in zip(files, stems, strict=True):
+            if stem.startswith("."):
+                raise InputError("a problem file's name may not start with '.' (hidden files are not read)", file=file)
+        if plans is not None and not Path(plans).is_dir():
+            raise InputError("no such directory (--plans names the directory of the teacher's plans)", file=plans)
+        read = [(p, parse_problem(p, domain)) for p in files]
+        check_removable(domain, names, read, domain_file=domain_file)
+        named = [(Path(p).stem, problem) for p, problem in read]
+        solver = make_planner(planner)
+        budget = Budget.within(time_limit, memory_limit)
+        told = progress if progress is not None else (lambda name: None)
+        stopped = None
+        try:
+            if plans is None:
+                incomplete, traces = teacher_traces(domain, names, named, solver, told, budget)
+            else:
+                demos = []
+                for name, problem in named:
+                    plan_file = Path(plans) / f"{name}.plan"
+                    if not plan_file.exists():
+                        raise InputError(f"no teacher's plan for problem '{name}' (--plans {plans})",
+                                         file=str(plan_file))  # fmt: skip
+                    demos.append((name, problem, read_plan(plan_file, domain, problem)))
+                incomplete, traces = demonstrated_traces(domain, names, demos, solver, told, budget)
+        except TracesStopped as stop:
+            stopped, incomplete, traces = stop, stop.incomplete, stop.traces
+        left = [] if stopped is None else [n for n, _ in named[len(traces) :]]
+        result = MadeTraces(incomplete, traces, names, plans is not None, problems=len(named))
+        if stopped is not None:
+            result = replace(result, stop_reason=stopped.reason, stopped_at=stopped.name, not_made=left)
+        if target is not None and traces:
+            partial = None if stopped is None else {"stop_reason": stopped.reason, "not_made": left}
+            written = write_trace_dir(target, incomplete, traces, removed=names, partial=partial)
+            result = replace(result, directory=written[0].parent)
+    finally:
+        if target is not None:
+            target.release()
+    return result
+
+
+@dataclass(frozen=True)
+class Compared:
+    """What `compare` found: M* and the candidate set, one `Comparison` per candidate (in the set's order), the
+    predicates of M* that M~ lacks and how many candidates have each verdict."""
+
+    true_domain: Domain
+    candidates: CandidateSet
+    comparisons: list[Comparison]
+    missing: list[str]
+    counts: dict[str, int]
+
+
+def compare(true_domain: Domain | str | Path, candidates: CandidateSet | str | Path) -> Compared:
+    """Each candidate against the true model M* it was learned towards (learning/compare.py): which missing
+    predicate each invented one is, the edits matched, missing and extra, and a verdict (equal, sub-model,
+    super-model, other)."""
+    from concretize.learning.compare import VERDICTS, compare_candidates
+
+    true_file = None if isinstance(true_domain, Domain) else str(true_domain)
+    if true_file is not None:
+        true_domain = parse_domain(true_domain)
+    cs = candidates if isinstance(candidates, CandidateSet) else read_candidates(candidates)
+    try:
+        comparisons = compare_candidates(true_domain, cs)
+    except InputError as exc:  # a candidate directory reads only if its models are M~ plus predicates
+        raise (exc.located(true_file) if true_file else exc) from None
+    counts = {v: sum(1 for c in comparisons if c.verdict == v) for v in VERDICTS}
+    missing = sorted(p.name for p in true_domain.predicates if not cs.incomplete.has_predicate(p.name))
+    return Compared(true_domain, cs, comparisons, missing, counts)

@@ -4,41 +4,35 @@ from __future__ import annotations
 
 import argparse
 
-from concretize.errors import EXIT_NEGATIVE, EXIT_OK, InputError
+from concretize.errors import EXIT_NEGATIVE, EXIT_OK
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from concretize.planning.grounding import ground
-    from concretize.planning.plan_evaluation import evaluate_plan
-    from concretize.strips.pddl_io import parse_domain, parse_problem
-    from concretize.strips.plans import read_plan
+    from concretize.api import check
 
-    domain = parse_domain(args.domain)
-    print(
-        f"{args.domain}: domain '{domain.name}', {len(domain.operators)} actions, {len(domain.predicates)} predicates"
-    )
-    if args.problem:
-        problem = parse_problem(args.problem, domain)
-        if domain.has_action_costs and problem.metric:
-            ground(domain, problem)  # every reachable action's cost must have a value in the problem
-        print(f"{args.problem}: problem '{problem.name}', {len(problem.objects)} objects")
-        if args.plan:
-            plan = read_plan(args.plan, domain, problem)
-            ev = evaluate_plan(domain, problem, plan)
-            if ev.success_strict:
-                strict = "valid"
-            elif not len(plan):
-                strict = "no steps, goal not reached"
-            elif ev.failed_step is None:
-                strict = "every step applicable, goal not reached"
-            else:
-                strict = f"step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}"
-            ge = "valid" if ev.success_ge else "goal not reached"
-            print(f"{args.plan}: {len(plan)} steps, cost {ev.cost}; GE: {ge}; strict: {strict}")
-            return EXIT_OK if ev.success_ge else EXIT_NEGATIVE
-    elif args.plan:
-        raise InputError("--plan needs --problem")
-    return EXIT_OK
+    def read(checked) -> None:  # each file's line as soon as it is read, before the next one is
+        if checked.problem is None:
+            domain = checked.domain
+            print(f"{args.domain}: domain '{domain.name}', {len(domain.operators)} actions, "
+                  f"{len(domain.predicates)} predicates")  # fmt: skip
+        else:
+            print(f"{args.problem}: problem '{checked.problem.name}', {len(checked.problem.objects)} objects")
+
+    checked = check(args.domain, args.problem, args.plan, progress=read)
+    ev, plan = checked.evaluation, checked.plan
+    if ev is None:
+        return EXIT_OK
+    if ev.success_strict:
+        strict = "valid"
+    elif not len(plan):
+        strict = "no steps, goal not reached"
+    elif ev.failed_step is None:
+        strict = "every step applicable, goal not reached"
+    else:
+        strict = f"step {ev.failed_step} {ev.failed_action} fails, unmet {' '.join(ev.unmet)}"
+    ge = "valid" if ev.success_ge else "goal not reached"
+    print(f"{args.plan}: {len(plan)} steps, cost {ev.cost}; GE: {ge}; strict: {strict}")
+    return EXIT_OK if ev.success_ge else EXIT_NEGATIVE
 
 
 def register(sub) -> None:

@@ -28,24 +28,15 @@ def comparison_lines(number: int, candidate, comparison) -> list[str]:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from concretize.errors import InputError
-    from concretize.learning.candidates import read_candidates
-    from concretize.learning.compare import VERDICTS, compare_candidates
-    from concretize.strips.pddl_io import parse_domain
+    from concretize.api import compare
 
-    true_domain = parse_domain(args.true_domain)
-    cs = read_candidates(args.candidates)
-    try:
-        comparisons = compare_candidates(true_domain, cs)
-    except InputError as exc:  # a candidate directory reads only if its models are M~ plus predicates
-        raise exc.located(args.true_domain) from None
-    counts = {v: sum(1 for c in comparisons if c.verdict == v) for v in VERDICTS}
-    missing = sorted(p.name for p in true_domain.predicates if not cs.incomplete.has_predicate(p.name))
+    done = compare(args.true_domain, args.candidates)
+    cs, comparisons, counts = done.candidates, done.comparisons, done.counts
     if args.json:
         report = {
             "true_domain": args.true_domain,
             "candidates_dir": args.candidates,
-            "missing_predicates": missing,
+            "missing_predicates": done.missing,
             "counts": counts,
             "candidates": [
                 {"file": c.file, "weight": c.weight, **comp.to_json()}
@@ -54,7 +45,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         }
         print(json.dumps(report, indent=2))
     else:
-        print(f"M* has {len(missing)} predicate(s) M~ lacks: {', '.join(missing) or 'none'}")
+        print(f"M* has {len(done.missing)} predicate(s) M~ lacks: {', '.join(done.missing) or 'none'}")
         for number, (c, comp) in enumerate(zip(cs.candidates, comparisons, strict=True), start=1):
             for line in comparison_lines(number, c, comp):
                 print(line)

@@ -10,21 +10,15 @@ from concretize.errors import EXIT_NEGATIVE, EXIT_OK, EXIT_PARTIAL
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    from concretize.api import solve
     from concretize.cli.progress import Ticker
-    from concretize.outputs import prepare_file
-    from concretize.planning.backends import Instance, make_planner
-    from concretize.planning.outcome import Budget, Status
-    from concretize.strips.pddl_io import parse_domain, parse_problem
-    from concretize.strips.plans import plan_to_text
+    from concretize.planning.outcome import Status
 
-    out = prepare_file(args.out, [args.domain, args.problem]) if args.out else None
-    domain = parse_domain(args.domain)
-    problem = parse_problem(args.problem, domain)
-    planner = make_planner(args.planner)
     what = f"a plan cheaper than {args.bound}" if args.bound is not None else "an optimal plan"
-    budget = Budget.within(args.time_limit, args.memory_limit)
     with Ticker(lambda: f"solve: searching {what} ({args.planner})"):
-        outcome = planner.solve(Instance(domain, problem), bound=args.bound, budget=budget)
+        solved = solve(args.domain, args.problem, planner=args.planner, bound=args.bound, time_limit=args.time_limit,
+                       memory_limit=args.memory_limit, out=args.out)  # fmt: skip
+    outcome = solved.outcome
     if outcome.status in (Status.TIME, Status.MEMORY):
         limit = f"time limit of {args.time_limit:g} s" if outcome.status is Status.TIME else (
             f"memory limit of {args.memory_limit} MiB")  # fmt: skip
@@ -35,13 +29,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         what = f"no plan cheaper than {args.bound}" if args.bound is not None else "the problem is unsolvable"
         print(what)
         return EXIT_NEGATIVE
-    unit = not (domain.has_action_costs and problem.metric)
-    text = plan_to_text(result.plan, result.cost, unit)
-    if out is not None:
-        out.write(text)
+    if solved.file is not None:
         print(f"wrote {args.out} ({len(result.steps)} steps, cost {result.cost})")
     else:
-        sys.stdout.write(text)
+        sys.stdout.write(solved.text)
     return EXIT_OK
 
 

@@ -6,73 +6,34 @@ import argparse
 from pathlib import Path
 
 from concretize.cli.options import force_option, memory_option, planner_option, time_option
-from concretize.errors import EXIT_OK, EXIT_PARTIAL, InputError
+from concretize.errors import EXIT_OK, EXIT_PARTIAL
 
 
 def cmd_traces(args: argparse.Namespace) -> int:
+    from concretize.api import make_traces
     from concretize.cli.progress import Ticker
-    from concretize.outputs import MARKER, prepare_dir
-    from concretize.planning.backends import make_planner
-    from concretize.planning.outcome import Budget
-    from concretize.strips.pddl_io import parse_domain, parse_problem
-    from concretize.strips.plans import read_plan
+    from concretize.outputs import MARKER
     from concretize.traces.dropped import init_facts_needed
-    from concretize.traces.projection import check_removable, parse_predicate_list
-    from concretize.traces.teacher import TracesStopped, demonstrated_traces, teacher_traces, write_trace_dir
 
-    names = parse_predicate_list(args.remove)
-    out = prepare_dir(args.out, "traces", [args.domain, *args.problems, args.plans], args.force)
-    domain = parse_domain(args.domain)
-    stems = [Path(p).stem for p in args.problems]
-    if len(set(stems)) != len(stems):
-        raise InputError("two problem files have the same name; trace names must be unique")
-    if "domain" in stems:
-        file = args.problems[stems.index("domain")]
-        raise InputError("a problem file may not be called domain.pddl (the name of the projected domain)", file=file)
-    for file, stem in zip(args.problems, stems, strict=True):
-        if stem.startswith("."):
-            raise InputError("a problem file's name may not start with '.' (hidden files are not read)", file=file)
-    if args.plans is not None and not Path(args.plans).is_dir():
-        raise InputError("no such directory (--plans names the directory of the teacher's plans)", file=args.plans)
-    problems = [(p, parse_problem(p, domain)) for p in args.problems]
-    check_removable(domain, names, problems, domain_file=args.domain)
-    named = [(Path(p).stem, problem) for p, problem in problems]
-    planner = make_planner(args.planner)
     at = {"name": "", "k": 0}
 
     def working_on(name: str) -> None:
         at["name"], at["k"] = name, at["k"] + 1
 
-    budget = Budget.within(args.time_limit, args.memory_limit)
     verb = "solving" if args.plans is None else "checking that the plan is optimal:"
-    ticker = Ticker(lambda: f"traces: {verb} '{at['name']}' in M* ({at['k']} of {len(named)})")
-    stopped = None
-    try:
-        if args.plans is None:
-            origin = "solved in M*"
-            with ticker:
-                incomplete, traces = teacher_traces(domain, names, named, planner, working_on, budget)
-        else:
-            origin = "given, optimal in M*"
-            demos = []
-            for name, problem in named:
-                plan_file = Path(args.plans) / f"{name}.plan"
-                if not plan_file.exists():
-                    raise InputError(f"no teacher's plan for problem '{name}' (--plans {args.plans})",
-                                     file=str(plan_file))  # fmt: skip
-                demos.append((name, problem, read_plan(plan_file, domain, problem)))
-            with ticker:
-                incomplete, traces = demonstrated_traces(domain, names, demos, planner, working_on, budget)
-    except TracesStopped as stop:
-        stopped, incomplete, traces = stop, stop.incomplete, stop.traces
-        left = [n for n, _ in named[len(traces) :]]
-        print(f"partial: traces stopped at its {stop.reason} at problem '{stop.name}'; "
-              f"{len(traces)} of {len(named)} trace(s) made, not made: {' '.join(left)}")  # fmt: skip
+    of = len(args.problems)
+    with Ticker(lambda: f"traces: {verb} '{at['name']}' in M* ({at['k']} of {of})"):
+        made = make_traces(args.domain, args.remove, args.problems, plans=args.plans, out=args.out,
+                           force=args.force, planner=args.planner, time_limit=args.time_limit,
+                           memory_limit=args.memory_limit, progress=working_on)  # fmt: skip
+    traces, names = made.traces, made.removed
+    if made.stop_reason is not None:
+        print(f"partial: traces stopped at its {made.stop_reason} at problem '{made.stopped_at}'; "
+              f"{len(traces)} of {made.problems} trace(s) made, not made: {' '.join(made.not_made)}")  # fmt: skip
         if not traces:
             print(f"nothing written to {args.out}")
             return EXIT_PARTIAL
-    partial = None if stopped is None else {"stop_reason": stopped.reason, "not_made": left}
-    write_trace_dir(out, incomplete, traces, removed=names, partial=partial)
+    origin = "given, optimal in M*" if made.given else "solved in M*"
     for t in traces:
         print(f"{t.name}: {len(t.plan)} steps, cost {t.cost} ({origin})")
         if t.dropped.facts:
@@ -84,7 +45,7 @@ def cmd_traces(args: argparse.Namespace) -> int:
             f"start facts of removed predicates dropped: learning guesses them back, --init-facts N per trace; "
             f"--init-facts {needed} covers the ones the plans need (recorded in {Path(args.out) / MARKER})"
         )
-    return EXIT_OK if stopped is None else EXIT_PARTIAL
+    return EXIT_OK if made.stop_reason is None else EXIT_PARTIAL
 
 
 SHOWN_FACTS = 8  # dropped facts listed per trace; .concretize.json has them all
