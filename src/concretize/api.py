@@ -493,12 +493,9 @@ def remove(
     With `out` the directory is written as by `concretize remove` (domain.pddl and each problem under its file
     name), checked before anything is read (`force` replaces an earlier result) and written whole at the end."""
     from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
-    from concretize.traces.projection import check_removable, parse_predicate_list, project_domain, project_problem
+    from concretize.traces.projection import check_removable, project_domain, project_problem
 
-    names = parse_predicate_list(predicates) if isinstance(predicates, str) else frozenset(
-        n.strip().lower() for n in predicates)  # fmt: skip
-    if not names:
-        raise InputError("--predicates/--remove needs at least one predicate name")
+    names = _predicate_names(predicates)
     files = [str(p) for p in problems]
     inputs = [p for p in (domain, *files) if isinstance(p, str | Path)]
     target = None if out is None else prepare_dir(out, "remove", inputs, force)
@@ -532,6 +529,13 @@ def remove(
         if target is not None:
             target.release()
     return Removed(incomplete, projected, names, written)
+
+
+def _predicate_names(names: str | Iterable[str]) -> frozenset[str]:
+    """Predicate names given as "p,q" (as on the command line) or as names, lower-cased; at least one."""
+    from concretize.traces.projection import parse_predicate_list
+
+    return parse_predicate_list(",".join(names) if not isinstance(names, str) else names)
 
 
 @dataclass(frozen=True)
@@ -574,12 +578,10 @@ def make_traces(
     from concretize.planning.backends import make_planner
     from concretize.planning.outcome import Budget
     from concretize.strips.plans import read_plan
-    from concretize.traces.projection import check_removable, parse_predicate_list
+    from concretize.traces.projection import check_removable
     from concretize.traces.teacher import TracesStopped, demonstrated_traces, teacher_traces, write_trace_dir
 
-    names = parse_predicate_list(remove) if isinstance(remove, str) else frozenset(n.strip().lower() for n in remove)
-    if not names:
-        raise InputError("--predicates/--remove needs at least one predicate name")
+    names = _predicate_names(remove)
     check_time_limit(time_limit)
     files = [str(p) for p in problems]
     plans = None if plans is None else str(plans)
