@@ -42,6 +42,13 @@ def with_steps(trace, incomplete, steps):
     return make_trace(trace.name, incomplete, trace.problem, Plan(tuple(steps)))
 
 
+def with_detour(trace, incomplete):
+    """The trace with a detour after its step 3: to waypoint2 and back (steps 3-4 return to the state after 2)."""
+    steps = list(trace.plan.steps)
+    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))
+    return with_steps(trace, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+
+
 def repeated(trace, incomplete, k: int):
     """The trace with step k (from 0) done twice."""
     steps = list(trace.plan.steps)
@@ -110,11 +117,8 @@ def test_steps_after_the_goal_are_named(rovers):
 
 def test_a_detour_is_named_not_proven(rovers):
     incomplete, traces, settings = rovers
-    t = traces[1]
-    steps = list(t.plan.steps)
-    assert steps[2] == ("navigate", ("rover0", "waypoint2", "waypoint0"))
-    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))
-    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    assert traces[1].plan.steps[2] == ("navigate", ("rover0", "waypoint2", "waypoint0"))
+    detour = with_detour(traces[1], incomplete)
     findings = find_noise([detour], settings)
     # the first return: steps 3-4 (there and back) leave the same plan as the inserted 4-5 would
     assert [(f.kind, f.steps, f.proven) for f in findings] == [("detour", (3, 4), False)]
@@ -200,10 +204,7 @@ def test_two_traces_that_contradict_each_other_are_named(rovers):
 
 def test_a_detour_cut_gives_the_clean_candidates_in_one_search(rovers):
     incomplete, traces, settings = rovers
-    t = traces[1]
-    steps = list(t.plan.steps)
-    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))
-    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    detour = with_detour(traces[1], incomplete)
     clean = learn(incomplete, traces, settings)
     result = learn(incomplete, [traces[0], detour], replace(settings, cut_detours=True))
     assert keys(result) == keys(clean)
@@ -309,10 +310,7 @@ def test_a_trace_a_candidate_excuses_is_not_said_to_be_explained(rovers):
     from concretize.cli.learn import explained_as_given
 
     incomplete, traces, settings = rovers
-    t = traces[1]
-    steps = list(t.plan.steps)
-    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))  # test_a_detour_is_named_not_proven's detour
-    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    detour = with_detour(traces[1], incomplete)
     result = learn(incomplete, [traces[0], detour], replace(settings, unjustified=2))
     assert result.candidates and [f.kind for f in result.noise] == ["detour"]
     assert explained_as_given(result) == set()
@@ -325,10 +323,7 @@ def test_a_detour_is_named_before_the_search_starts(rovers):
     from concretize.cli.progress import ProgressLine
 
     incomplete, traces, settings = rovers
-    t = traces[1]
-    steps = list(t.plan.steps)
-    away = ("navigate", ("rover0", "waypoint0", "waypoint2"))  # test_a_detour_is_named_not_proven's detour
-    detour = with_steps(t, incomplete, [*steps[:3], away, steps[2], *steps[3:]])
+    detour = with_detour(traces[1], incomplete)
     seen: list[dict] = []
     learn(incomplete, [traces[0], detour], replace(settings, unjustified=2), progress=seen.append)
     notes = [i for i, info in enumerate(seen) if "note" in info]
