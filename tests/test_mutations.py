@@ -200,15 +200,9 @@ def learned(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def packing(tmp_path_factory) -> Path:
     """Five packing candidates: new predicates, edits and start-state completions in the manifest."""
-    from concretize.data import data_path
+    from helpers import packing_cli_dir
 
-    d = tmp_path_factory.mktemp("packing")
-    problems = [str(data_path("packing", f"{n}.pddl")) for n in ("paper", "train2")]
-    domain, demo = str(data_path("packing", "domain.pddl")), str(data_path("packing", "demo.pddl"))
-    assert main(["traces", "--domain", domain, "--remove", "not_fragile", *problems, "--out", str(d / "traces")]) == 0
-    assert main(["learn", "--traces", str(d / "traces"), "--init-facts", "1", "--out", str(d / "cand")]) == 0
-    assert main(["remove", "--predicates", "not_fragile", domain, demo, "--out", str(d / "projected")]) == 0
-    return d
+    return packing_cli_dir(tmp_path_factory.mktemp("packing"))
 
 
 @FUZZ
