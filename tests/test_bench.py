@@ -69,6 +69,8 @@ def test_a_configuration_end_to_end(records):
         assert r["plan_success"] == 2
         assert r["avg_cost_increase"] == 0
         assert [t["robust_success"] for t in r["per_test"]] == [True, True]
+        assert r["partial_plans"] == r["safe_partial_plans"] == 0  # neither search was stopped by its 20 s
+        assert [(t["plan_complete"], t["safe_plan_complete"]) for t in r["per_test"]] == [(True, True)] * 2
     assert ss["candidates_by_traces"] == [1, 1]
     assert os_["candidates_by_traces"] == [1, 1]
     assert "plan_success" not in bf  # BF records carry only the default plans

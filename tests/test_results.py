@@ -282,3 +282,25 @@ def test_a_fifo_or_device_given_as_results_is_refused_as_what_it_is(tmp_path, ca
             merge_results(given)
     assert main(["report", str(fifo), "--out", str(tmp_path / "report")]) == 2
     assert "neither a results file nor a directory" in capsys.readouterr().err
+
+
+def _safe_record(safe_partial: int) -> dict:
+    tests = [
+        {"test": "t1", "default_success": False, "safe_success": True, "safe_cost": 9, "optimal_cost": 8},
+        {"test": "t2", "default_success": False, "safe_success": False, "safe_cost": 5, "optimal_cost": 5},
+    ]
+    return _record(PAPER, tests=2, plan_success=1, safe_success=1, per_test=tests, certain_failures=0,
+                   unnamed_certain_failures=0, safe_certain_failures=0, safe_unnamed_certain_failures=0,
+                   partial_plans=0, safe_partial_plans=safe_partial)  # fmt: skip
+
+
+def test_the_safe_summary_says_how_many_safe_plans_the_plan_time_limit_stopped():
+    """A stopped safe search reports the best plan found by then (Foreign's driverlog-driving-in test03 under
+    load: P 0.67 with 7 bets instead of 0.89 with 2); the summary says so instead of leaving it to be guessed."""
+    from concretize.evaluation.report import safe_summary
+
+    [line] = safe_summary([_safe_record(1)])
+    assert "the safe ones on 1 (50%)" in line and "safe average cost increase +0.50" in line
+    assert line.endswith("Stopped by the plan time limit (the best plan found by then): paper 0, safe 1.")
+    [line] = safe_summary([_safe_record(0)])
+    assert "Stopped" not in line

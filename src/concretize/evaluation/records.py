@@ -78,6 +78,7 @@ PER_TEST = json_object(
     {
         "test": STR,
         **dict.fromkeys(("default_success", "robust_success", "robust_strict", "safe_success"), BOOL),
+        **dict.fromkeys(("plan_complete", "safe_plan_complete"), BOOL),  # False: the plan time limit stopped it
         **dict.fromkeys(("robust_cost", "optimal_cost", "safe_cost"), maybe(NUMBER)),
         "probability": maybe(NUMBER),
         "safe_probability": maybe(NUMBER),
@@ -157,6 +158,7 @@ PAIR_RECORD: tuple[Field, ...] = (
     Field("partial_plans", ANY, doc="robust plans a budget stopped"),
     Field("safe_success", COUNT, doc="safe robust plans (the default caution) that reach the goal in M*"),
     Field("safe_avg_cost_increase", maybe(NUMBER), doc="their mean cost above the optimum of M*"),
+    Field("safe_partial_plans", maybe(COUNT), doc="safe robust plans a budget stopped (the best plan found by then)"),
     Field("certain_failures", COUNT, doc="robust plans reported at probability 1 that fail in M*"),
     Field("unnamed_certain_failures", COUNT, doc="... of those, naming no bet"),
     Field("safe_certain_failures", COUNT, doc="the same for the safe plans"),

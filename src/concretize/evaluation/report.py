@@ -208,9 +208,17 @@ def safe_summary(records: list[dict]) -> list[str]:
             f"({100 * won_safe / total:.0f}%); safe average cost increase {sum(incs) / len(incs):+.2f}; plans "
             f"failing in M* at P = 1: paper {count('certain_failures')} ({count('unnamed_certain_failures')} "
             f"without a named bet), safe {count('safe_certain_failures')} "
-            f"({count('safe_unnamed_certain_failures')} without a named bet)."
+            f"({count('safe_unnamed_certain_failures')} without a named bet)." + _stopped(count)
         )
     return out
+
+
+def _stopped(count) -> str:
+    """The plans the plan time limit stopped (their probability is the best found by then), when any did."""
+    paper, safe = count("partial_plans"), count("safe_partial_plans")
+    if not paper and not safe:
+        return ""
+    return f" Stopped by the plan time limit (the best plan found by then): paper {paper}, safe {safe}."
 
 
 def _cells(row: dict, paper: bool) -> list[str]:

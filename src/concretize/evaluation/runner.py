@@ -128,7 +128,8 @@ def run_pair(config: Configuration | str, method: str, suite: Suite, version: st
         record.update(_plans(config, tests, None, suite, planner))
         if method != "bf":  # no candidate model (OS can dead-end): nothing to plan on, no test solved
             record.update(
-                plan_success=0, avg_cost_increase=None, partial_plans=0, safe_success=0, safe_avg_cost_increase=None
+                plan_success=0, avg_cost_increase=None, partial_plans=0, safe_success=0, safe_avg_cost_increase=None,
+                safe_partial_plans=0,
             )
     record["seconds"] = round(time.time() - started, 3)
     return record
@@ -159,7 +160,7 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
     robust_ok = default_ok = safe_ok = 0
     increases: list[int] = []
     safe_increases: list[int] = []
-    partial = 0
+    partial = safe_partial = 0
     per_test = []
     for name, problem in tests:
         projected = project_problem(problem, removed)
@@ -189,11 +190,13 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
             # The safe robust plan: the candidates and their safe completions (the default caution).
             sr, sev = judged(robust_plan(candidates, projected, time_limit=suite.plan_time_limit))
             safe_ok += sev.success_ge
+            safe_partial += sr.partial
             safe_increases.append(sr.cost - sev.optimal_cost)
             entry.update(
                 safe_success=sev.success_ge,
                 safe_cost=sr.cost,
                 safe_probability=sr.probability,
+                safe_plan_complete=sr.complete,
                 safe_bets=len(sr.bets),
                 safe_unnamed_certain_failure=_unnamed_certain_failure(sr, sev),
             )
@@ -210,6 +213,7 @@ def _plans(config, tests, candidates, suite: Suite, planner) -> dict:
             partial_plans=partial,
             safe_success=safe_ok,
             safe_avg_cost_increase=round(sum(safe_increases) / len(safe_increases), 3) if safe_increases else None,
+            safe_partial_plans=safe_partial,
             certain_failures=sum(e["robust_success"] is False and e["probability"] == 1.0 for e in per_test),
             unnamed_certain_failures=sum(e["unnamed_certain_failure"] for e in per_test),
             safe_certain_failures=sum(e["safe_success"] is False and e["safe_probability"] == 1.0 for e in per_test),
