@@ -338,3 +338,37 @@ def test_a_detour_is_named_before_the_search_starts(rovers):
     line.done()
     assert stream.getvalue().splitlines()[0] == seen[0]["note"]
     assert stream.getvalue().splitlines()[1].startswith("models ")
+
+
+@pytest.mark.parametrize(
+    ("contradicting", "unknown", "expected"),
+    [
+        ({"a", "b", "c"}, set(), ("a", "b", "c")),  # no pair contradicts: the first triple that does
+        ({"b", "d"}, set(), ("b", "d")),
+        ({"a", "b", "c", "d"}, set(), ("a", "b", "c", "d")),  # every smaller set has a model: the whole set
+        ({"a", "b", "c"}, {("a", "d")}, None),  # a pair the budget cut off: no triple can be called the smallest
+    ],
+)
+def test_the_smallest_contradicting_set_is_searched_by_size(monkeypatch, contradicting, unknown, expected):
+    """Issue 26: the smallest set of traces no model explains together, not only a pair (the searches of each
+    set are diagnosis._explained_alone's; here a stand-in that knows which sets have a model)."""
+    import time
+    from types import SimpleNamespace
+
+    from concretize.learning import diagnosis
+
+    asked = []
+
+    def explained(domain, subset, settings, seconds):
+        names = tuple(t.name for t in subset)
+        asked.append(names)
+        return None if names in unknown else not contradicting <= set(names)
+
+    monkeypatch.setattr(diagnosis, "_explained_alone", explained)
+    traces = [SimpleNamespace(name=n) for n in "abcd"]
+    found = diagnosis._smallest_contradicting_set(None, traces, None, time.monotonic() + 60)
+    assert found == expected
+    sizes = [len(names) for names in asked]
+    assert sizes == sorted(sizes)  # smaller sets first
+    if expected is not None and len(expected) < 4:
+        assert asked[-1] == expected  # and it stops at the first that contradicts

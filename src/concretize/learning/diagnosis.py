@@ -83,11 +83,15 @@ def why_no_candidate(
         if failing and alone_ok:
             names = ", ".join(f"'{ctx.trace.name}'" for ctx, _ in failing)
             lines.append(f"each trace alone has a model {bounds}, but none explains {names} together")
-            pair = _contradicting_pair(domain, traces, settings, deadline) if len(traces) > 2 else None
-            if pair is not None:
+            found = _smallest_contradicting_set(domain, traces, settings, deadline) if len(traces) > 2 else None
+            if found is not None:
+                names = [f"'{name}'" for name in found]
+                listed = f"{', '.join(names[:-1])} and {names[-1]}"
+                every = "all " if len(found) == len(traces) else ""
+                together = "both" if len(found) == 2 else f"them together, any {len(found) - 1} of them has one"
                 lines.append(
-                    f"the smallest set that contradicts itself: traces '{pair[0]}' and '{pair[1]}' (no model "
-                    "explains both; --drop-traces 1 sets one aside)"
+                    f"the smallest set that contradicts itself: {every}traces {listed} (no model explains "
+                    f"{together}; --drop-traces 1 sets one aside)"
                 )
         for ctx, failure in failing[:3]:
             lines.append(f"in M~, trace '{ctx.trace.name}': {_describe(ctx, failure)}")
@@ -122,18 +126,26 @@ def _dropped_lines(
     return lines, need
 
 
-def _contradicting_pair(
+def _smallest_contradicting_set(
     domain: Domain, traces: list[Trace], settings: LearnSettings, deadline: float
-) -> tuple[str, str] | None:
-    """Two traces that no model within the bounds explains together, each explained alone (None: no
-    such pair found before the deadline)."""
-    for a, b in combinations(traces, 2):
-        left = deadline - time.monotonic()
-        if left <= 0:
+) -> tuple[str, ...] | None:
+    """The names of a smallest set of traces that no model within the bounds explains together (the traces
+    are known to contradict as a whole, each alone to have a model): the sets of two first, then of three,
+    ...; the whole set when every smaller one has a model. None when the deadline came first, or a smaller
+    set's search ran out of it (that set is not known to have a model)."""
+    for size in range(2, len(traces)):
+        unknown = False
+        for subset in combinations(traces, size):
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            explained = _explained_alone(domain, list(subset), settings, left)
+            if explained is False:
+                return tuple(t.name for t in subset)
+            unknown |= explained is None
+        if unknown:
             return None
-        if _explained_alone(domain, [a, b], settings, left) is False:
-            return a.name, b.name
-    return None
+    return tuple(t.name for t in traces)
 
 
 def _explained_alone(domain: Domain, traces: list[Trace], settings: LearnSettings, seconds: float) -> bool | None:
