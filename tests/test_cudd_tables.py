@@ -1,6 +1,7 @@
 """SymK's binary with CUDD's start tables sized (planning/cudd_tables.py): the copy starts CUDD with the
-tables asked for, answers as the wheel's binary does in a fraction of its memory, and a binary that is not
-the code the patch knows gets no copy (the engine then runs the wheel's own)."""
+tables asked for, answers as the wheel's binary does in a fraction of its memory, runs the restarts of Gamer's
+variable ordering asked for (the best of its first runs: SymK's own order where those hold it), and a binary
+that is not the code the patch knows gets no copy (the engine then runs the wheel's own)."""
 
 from __future__ import annotations
 
@@ -52,6 +53,48 @@ def test_symk_runs_a_copy_that_starts_cudd_with_the_tables_asked_for(rovers_p03)
         assert "CUDD Init: nodes=16000000 cache=16000000 " in done.stdout and _peak_mib(done.stdout) > 400
     finally:
         own.close()
+
+
+def _order(log: str) -> list[int]:
+    """The variable order a search's log reports ("Sym variable order: ...")."""
+    return [int(v) for v in re.findall(r"Sym variable order: ([\d ]+)", log)[-1].split()]
+
+
+def test_the_copy_runs_the_orderings_restarts_asked_for_and_answers_the_same(tmp_path):
+    domain = parse_domain(ipc("rovers"))
+    instance = Instance(domain, parse_problem(ipc("rovers", "p04.pddl"), domain))  # 13 variables
+    own = engines.SymK(cudd_nodes=None)
+    try:
+        assert own.restarts == 20
+        orders = {"own": _order(_run(own, instance, "sym_bd(bound=9)").stdout)}
+        for restarts in (1, 10, 20):
+            engine = engines.SymK(cudd_nodes=engines.CUDD_NODES, restarts=restarts)
+            try:
+                assert engine.restarts == restarts and engine.binary.name.endswith(f"-{restarts}")
+                done = _run(engine, instance, "sym_bd(bound=9)")
+                assert done.returncode == engines.EXIT_SUCCESS  # its optimum is 8 (below: the same answers)
+                orders[restarts] = _order(done.stdout)
+                planner = EnginePlanner(engine)
+                assert planner.solve(instance, bound=8).status is Status.NONE
+                assert planner.solve(instance, bound=9).answer().cost == 8
+            finally:
+                engine.close()
+    finally:
+        own.close()
+    assert sorted(orders["own"]) == list(range(13))
+    # seeded alike, the copy's first runs are SymK's: 1 restart misses SymK's order here, 10 find it
+    assert orders[1] != orders["own"] and orders[10] == orders[20] == orders["own"]
+    default = engines.SymK()
+    try:
+        assert default.restarts == engines.GAMER_RESTARTS and default.cudd_nodes == engines.CUDD_NODES
+    finally:
+        default.close()
+
+
+@pytest.mark.parametrize("restarts", [0, -1, 21])
+def test_ordering_restarts_out_of_range_are_refused(tmp_path, restarts):
+    with pytest.raises(ValueError, match="Gamer's ordering runs 1 to 20 restarts"):
+        sized_binary(engines.symk_binary(), 1000, tmp_path, restarts)
 
 
 def _peak_mib(log: str) -> float:

@@ -42,7 +42,7 @@ from typing import IO, ClassVar
 
 from concretize.errors import PlannerError
 from concretize.outputs import remove_scratch, write_scratch
-from concretize.planning.cudd_tables import SYMK_NODES, sized_binary
+from concretize.planning.cudd_tables import SYMK_NODES, SYMK_RESTARTS, sized_binary
 from concretize.planning.outcome import UNLIMITED, Budget, PlannerLimit, PlanResult, Status
 from concretize.strips.model import Domain, Problem
 from concretize.strips.pddl_io import domain_to_pddl, problem_to_pddl
@@ -135,6 +135,7 @@ CPU_READ_SECONDS = 0.02  # ... and at most how often it reads their CPU seconds 
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 TRANSLATED = 8  # translated tasks an engine keeps for reuse
 CUDD_NODES = 1_000_000  # SymK's CUDD tables at start (SymK's own: 16 million; docs/benchmarks.md)
+GAMER_RESTARTS = 10  # ... and its variable ordering's restarts (SymK's own: 20; the same order where measured)
 SMALL_TABLES_SECONDS = 1.0  # CPU seconds a SymK search runs with those before it starts again with SymK's own
 
 
@@ -305,27 +306,32 @@ class SymK(Engine):
     """Optimal planning with SymK's symbolic bidirectional uniform-cost search `sym_bd`.
 
     SymK itself starts CUDD with tables of 16 million entries in every call (about 450 MB
-    touched and 0.2-0.4 s, whatever the task); the engine runs a copy of the binary that starts
-    them at `cudd_nodes` (planning/cudd_tables.py), or the wheel's own binary when the copy
-    cannot be made. CUDD grows small tables as a search needs, but its cache grows only while
-    it hits, so a long search is slower with them (2.7x on a Rovers 8 proof of 13 s): a search
-    still running after SMALL_TABLES_SECONDS of CPU starts again with SymK's own tables, and so
-    does every later search of the engine (`grown`). Either binary's answer is the same.
+    touched and 0.2-0.4 s, whatever the task) and runs Gamer's variable ordering with 20 restarts
+    (0.1-0.25 s on C3's tasks); the engine runs a copy of the binary that starts the tables at
+    `cudd_nodes` and runs `restarts` of the ordering's (planning/cudd_tables.py), or the wheel's
+    own binary when the copy cannot be made. CUDD grows small tables as a search needs, but its
+    cache grows only while it hits, so a long search is slower with them (2.7x on a Rovers 8 proof
+    of 13 s): a search still running after SMALL_TABLES_SECONDS of CPU starts again with SymK's own
+    binary (its tables and its full ordering), and so does every later search of the engine
+    (`grown`). Either binary's answer is the same.
     """
 
     name = "symk"
     title = "SymK"
     codes = SYMK_CODES
 
-    def __init__(self, workdir: str | None = None, cudd_nodes: int | None = CUDD_NODES) -> None:
+    def __init__(
+        self, workdir: str | None = None, cudd_nodes: int | None = CUDD_NODES, restarts: int = GAMER_RESTARTS
+    ) -> None:
         super().__init__(symk_binary(), workdir)
         self.own_binary = self.binary
         self.cudd_nodes = None
+        self.restarts = SYMK_RESTARTS  # the ordering's restarts of `binary`
         self.grown = False
-        if cudd_nodes is not None and cudd_nodes != SYMK_NODES:
-            sized = sized_binary(self.binary, cudd_nodes, self.dir)
+        if cudd_nodes is not None and (cudd_nodes, restarts) != (SYMK_NODES, SYMK_RESTARTS):
+            sized = sized_binary(self.binary, cudd_nodes, self.dir, restarts)
             if sized is not None:
-                self.binary, self.cudd_nodes = sized, cudd_nodes
+                self.binary, self.cudd_nodes, self.restarts = sized, cudd_nodes, restarts
 
     def _start(self, sas: Path, search: str, memory: int | None) -> _Run:
         """SymK's search: with the small tables (and their CPU limit) until one search outgrew them."""
