@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import stat
 import time
+from pathlib import Path
 
 import pytest
 
@@ -380,15 +381,29 @@ def test_an_engine_translates_each_task_once_across_bounds(rovers_p03):
         fd.close()
 
 
-def test_the_runners_run_below_symks_priority(tmp_path, rovers_p03):
+def test_the_runners_start_at_symks_priority_and_drop_below_it_after_their_first_cpu(tmp_path, rovers_p03):
     import os
 
-    seen = {name: tmp_path / f"{name}.nice" for name in ("greedy", "astar")}
-    race = _race(**{name: _script(tmp_path, name, f"cut -d' ' -f19 /proc/$$/stat > {path}\nexit 12")
-                    for name, path in seen.items()})  # fmt: skip
+    def nice(name: str, when: str) -> Path:
+        return tmp_path / f"{name}.{when}"
+
+    # each runner: its priority at start, then after 0.2 s of its own CPU (a shell busy loop reading its /proc stat)
+    runner = ("read -r s < /proc/$$/stat; set -- $s; echo ${{19}} > {start}\n"
+              "while :; do read -r s < /proc/$$/stat; set -- $s; [ $(( ${{14}} + ${{15}} )) -ge 20 ] && break; done\n"
+              "echo ${{19}} > {later}\nexit 12")  # fmt: skip
+    # SymK proves once both runners have written both (at most 20 s)
+    wait = " ".join(f"[ -e {nice(name, 'later')} ] &&" for name in ("greedy", "astar"))
+    symk = f"i=0; while [ $i -lt 2000 ]; do {wait} exit 12; sleep 0.01; i=$((i + 1)); done; exit 12"
+    race = _race(_script(tmp_path, "symk", symk), **{
+        name: _script(tmp_path, name, runner.format(start=nice(name, "start"), later=nice(name, "later")))
+        for name in ("greedy", "astar")})  # fmt: skip
     try:
         assert race.solve(rovers_p03.domain, rovers_p03.problem, 11).status is Status.NONE
     finally:
         race.close()
-    for path in seen.values():
-        assert int(path.read_text()) == min(19, os.nice(0) + engines.RUNNER_NICE)
+    assert engines.RUNNER_EAGER_SECONDS < 0.2 < min(r.cpu_seconds for r in engines.RUNNERS)
+    for name in ("greedy", "astar"):
+        assert int(nice(name, "start").read_text()) == os.nice(0)
+        assert int(nice(name, "later").read_text()) == min(19, os.nice(0) + engines.RUNNER_NICE)
+
+

@@ -125,7 +125,10 @@ GREEDY = Runner("greedy", "Fast Downward's greedy search", "eager_greedy([ff()],
 ASTAR = Runner("astar", "Fast Downward's A*", "astar(lmcut(), bound={bound})", ASTAR_CODES, 0.3, 512)
 RUNNERS = (GREEDY, ASTAR)  # what runs beside SymK in a race (docs/benchmarks.md)
 RUNNER_WALL_SECONDS = 5.0  # a runner's wall time at most (at nice 10 on a loaded machine, its CPU budget comes slowly)
-RUNNER_NICE = 10  # the runners' lower priority: on a loaded machine SymK's proof comes first
+RUNNER_NICE = 10  # the runners' lower priority: on a loaded machine SymK's proof comes first ...
+# ... once a runner has used this much CPU; until then it runs at SymK's priority: the runners' wins took 0.006-0.04 s
+# of their CPU, but at nice 10 beside SymK up to 0.45 s of wall time (satellite-5's A*, -6's and -7's greedy search)
+RUNNER_EAGER_SECONDS = 0.05
 # When a proof is expected (the question's last answer was one: `Race.expect_proof`), the runners start only
 # once SymK has used this much CPU: SymK's proofs of Gripper and Satellite 5-6 took 0.14-0.45 s of it, and ran
 # 15-45% longer in the race than alone (docs/benchmarks.md)
@@ -368,8 +371,9 @@ class SymK(Engine):
 
 class Race(SymK):
     """C3's bounded question on SymK and the `runners` (Fast Downward's bounded greedy search and A*) at once:
-    the first answer wins (a plan from any, a proof from SymK or A*), the others are killed; a runner is killed
-    after its CPU budget (or RUNNER_WALL_SECONDS) in any case, so that a long proof has both cores to itself
+    the first answer wins (a plan from any, a proof from SymK or A*), the others are killed; a runner runs at
+    SymK's priority for its first RUNNER_EAGER_SECONDS of CPU, then RUNNER_NICE below it, and is killed after
+    its CPU budget (or RUNNER_WALL_SECONDS) in any case, so that a long proof has both cores to itself
     after that. With `expect_proof` (the portfolio sets it for a question whose last hand-over was a proof) the
     runners start only once SymK has used PROOF_RUNNERS_AFTER of CPU: a short proof runs alone.
 
@@ -404,12 +408,15 @@ class Race(SymK):
         helpers: list[tuple[_Run, Runner, int]] = []
         waiting = self.expect_proof  # the runners not started yet
 
+        eager: set[int] = set()  # the runners (by pid) still at SymK's priority
+
         def start_runners() -> float:
             for runner in self.runners:
                 mib = runner.mib if memory is None else min(memory, runner.mib)
                 run = _Run.start(self.binaries[runner.name], sas, runner.search.format(bound=bound), self.dir,
-                                 runner.name, mib, RUNNER_NICE)  # fmt: skip
+                                 runner.name, mib)  # fmt: skip
                 helpers.append((run, runner, mib))
+                eager.add(run.proc.pid)
             return time.perf_counter() + RUNNER_WALL_SECONDS
 
         give_up = 0.0 if waiting else start_runners()
@@ -423,8 +430,7 @@ class Race(SymK):
                 for helper in list(helpers):
                     run, runner, mib = helper
                     if run.proc.poll() is None:
-                        if run.cpu_seconds(CPU_READ_SECONDS) > runner.cpu_seconds or time.perf_counter() > give_up:
-                            run.stop()  # what it has not found by now it is unlikely to find: the others alone
+                        if _tend(run, runner, give_up, eager):
                             helpers.remove(helper)
                         continue
                     helpers.remove(helper)
@@ -452,6 +458,19 @@ class Race(SymK):
                 run.stop()
 
 
+def _tend(run: _Run, runner: Runner, give_up: float, eager: set[int]) -> bool:
+    """A runner still running: killed (True) past its CPU budget or the wall time `give_up`, else lowered to
+    RUNNER_NICE below SymK once past RUNNER_EAGER_SECONDS of CPU (its pid then leaves `eager`)."""
+    used = run.cpu_seconds(CPU_READ_SECONDS)
+    if used > runner.cpu_seconds or time.perf_counter() > give_up:
+        run.stop()  # what it has not found by now it is unlikely to find: the others alone
+        return True
+    if run.proc.pid in eager and used > RUNNER_EAGER_SECONDS:
+        eager.discard(run.proc.pid)
+        run.lower_priority(RUNNER_NICE)
+    return False
+
+
 @dataclass
 class _Run:
     """One search process of an engine: its binary reading the translated task, its plan file, and its
@@ -473,7 +492,6 @@ class _Run:
         workdir: Path,
         tag: str,
         memory: int | None,
-        nice: int = 0,
         cpu_limit: float | None = None,
     ) -> _Run:
         plan_file = workdir / f"{tag}.plan"
@@ -487,7 +505,7 @@ class _Run:
                 stderr=subprocess.STDOUT,
                 cwd=workdir,
                 env={**os.environ, "LC_ALL": "C"},
-                preexec_fn=_limits(memory, nice),
+                preexec_fn=_limits(memory),
             )
         return cls(proc, search, plan_file, output, cpu_limit)
 
@@ -506,6 +524,12 @@ class _Run:
         seconds = (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
         self._cpu_read = (now, seconds)
         return seconds
+
+    def lower_priority(self, nice: int) -> None:
+        """Lower the running search's priority by `nice` (at most to 19; nothing if it has ended)."""
+        with contextlib.suppress(OSError):  # ended (and not yet reaped) meanwhile
+            now = os.getpriority(os.PRIO_PROCESS, self.proc.pid)
+            os.setpriority(os.PRIO_PROCESS, self.proc.pid, min(19, now + nice))
 
     def stop(self) -> None:
         """Kill the search (if it still runs) and reap it."""
@@ -540,17 +564,13 @@ class _Run:
         return EngineResult(status, None, None, self.search, expanded, detail)
 
 
-def _limits(mib: int | None, nice: int = 0):
-    """A `preexec_fn` capping the child's address space at `mib` MiB (None: no limit) and lowering its priority
-    by `nice`."""
-    if mib is None and not nice:
+def _limits(mib: int | None):
+    """A `preexec_fn` capping the child's address space at `mib` MiB (None: no limit)."""
+    if mib is None:
         return None
 
     def apply() -> None:
-        if mib is not None:
-            resource.setrlimit(resource.RLIMIT_AS, (mib * 1024 * 1024, mib * 1024 * 1024))
-        if nice:
-            os.nice(nice)
+        resource.setrlimit(resource.RLIMIT_AS, (mib * 1024 * 1024, mib * 1024 * 1024))
 
     return apply
 
