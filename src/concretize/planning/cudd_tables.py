@@ -1,4 +1,4 @@
-"""SymK's search binary with CUDD's start tables sized for C3's tasks.
+"""SymK's search binary with CUDD's start tables sized for C3's tasks (and fewer variable-ordering restarts).
 
 SymK hard-codes its BDD manager's start: `SymVariables` (src/search/symbolic/sym_variables.cc)
 gives CUDD a unique table of 16,000,000 nodes and a computed-table cache of 16,000,000 entries,

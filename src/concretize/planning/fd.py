@@ -407,7 +407,6 @@ class Race(SymK):
         symk: _Run | None = self._start(sas, self.searches(bound)[0], memory)
         helpers: list[tuple[_Run, Runner, int]] = []
         waiting = self.expect_proof  # the runners not started yet
-
         eager: set[int] = set()  # the runners (by pid) still at SymK's priority
 
         def start_runners() -> float:
