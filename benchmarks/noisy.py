@@ -17,8 +17,8 @@ once (SS, the configuration's bounds); then, one kind at a time, one trace is ma
 Per case: what `learn` reports on the noisy traces with the exact test (the noise findings,
 the exit it takes, its time; when the search ends empty, the `why:` lines of the diagnosis),
 whether it names the noisy trace and one of the noisy steps; then the relaxation that fits
-the kind (`--unjustified 1` for a repeat, `--cut-detours` for a detour, `--drop-traces 1` for a
-swap, `--as-reached 1` for a wrong trace): whether it finds the clean run's candidates
+the kind (`--unjustified 1` for a repeat, `--cut-detours` for a detour, `--reorder 1` for a swap,
+`--as-reached 1` for a wrong trace): whether it finds the clean run's candidates
 (or a superset), its time, and the robust plans' success in M* on the configuration's first
 test problems (the paper's plan: caution 0), against the clean candidates' plans.
 
@@ -173,7 +173,7 @@ def relaxation(kind: str) -> dict:
         return {"cut_detours": True}
     if kind == "wrong":
         return {"as_reached": 1}
-    return {"drop_traces": 1}
+    return {"reorder": 1}
 
 
 def plan_success(cs, ctx, tests, limit: float) -> tuple[int, int]:
@@ -250,6 +250,7 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out, ki
                 "candidates" if exact.candidates else ("empty" if exact.complete else "stopped")),
             exact_candidates=len(exact.candidates),
             exact_same=({c.model.key for c in exact.candidates} == clean_keys),
+            exact_verdict=_verdict({c.model.key for c in exact.candidates}, clean_keys),
             findings=[f.line() for f in exact.noise],
             why=why,
             named_trace=name_trace,
@@ -271,11 +272,17 @@ def run_config(name: str, limit: float, n_tests: int, plan_limit: float, out, ki
             relaxed_candidates=len(relaxed.candidates),
             relaxed_verdict=verdict,
             relaxed_vs_without=_verdict(keys, alone) if len(traces) > 1 else None,
-            relaxed_needs=sorted({json.dumps([c.excused, c.set_aside, c.as_reached]) for c in relaxed.candidates}),
+            relaxed_needs=sorted({json.dumps(_needs(c)) for c in relaxed.candidates}),
             relaxed_plan_success=ok[0],
         )
         rows.append(_emit(row, out))
     return rows
+
+
+def _needs(c) -> list:
+    """What a relaxed candidate needed: excused steps, traces set aside, traces judged by their end (and the
+    reorderings, when it has any)."""
+    return [c.excused, c.set_aside, c.as_reached, *([c.reordered] if c.reordered else [])]
 
 
 def _verdict(keys: set, reference: set) -> str:

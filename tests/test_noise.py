@@ -1,6 +1,6 @@
 """Imperfect teachers (docs/search.md, "Imperfect teachers"): what noise.py names before any search,
-and the relaxed model test (--slack, --unjustified, --drop-traces, --cut-detours, --as-reached) on
-hand-made cases."""
+and the relaxed model test (--slack, --unjustified, --drop-traces, --cut-detours, --as-reached,
+--reorder) on hand-made cases."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from concretize.errors import SettingError
 from concretize.evaluation.configs import configuration, instances
 from concretize.learning.candidates import read_candidates, write_candidates
 from concretize.learning.diagnosis import why_no_candidate
-from concretize.learning.modeltest import variants
+from concretize.learning.modeltest import reordered_trace, reorderings, variants
 from concretize.learning.noise import find_noise
 from concretize.learning.settings import LearnSettings
 from concretize.planning.backends import BuiltinPlanner
@@ -372,3 +372,98 @@ def test_the_smallest_contradicting_set_is_searched_by_size(monkeypatch, contrad
     assert sizes == sorted(sizes)  # smaller sets first
     if expected is not None and len(expected) < 4:
         assert asked[-1] == expected  # and it stops at the first that contradicts
+
+
+def swapped(trace, incomplete, exchanges):
+    """The trace with the steps at positions k and j (from 0) exchanged, for each (k, j) in turn."""
+    return make_trace(trace.name, incomplete, trace.problem, reordered_trace(trace, exchanges).plan)
+
+
+def test_the_orders_m_tilde_cannot_tell_from_a_trace(rovers):
+    _, traces, _ = rovers
+    # t01: calibrate, take_image, communicate, calibrate, take_image, communicate (M~ has no `calibrated`)
+    assert reorderings(traces[0], 1) == [((0, 1),), ((2, 3),), ((2, 4),), ((3, 4),)]
+    two = reorderings(traces[0], 2)
+    orders = [reordered_trace(traces[0], r).plan.steps for r in two]
+    assert two[:4] == reorderings(traces[0], 1) and len(set(orders)) == len(orders) == 19  # each order once
+    assert ((0, 1), (3, 4)) in two  # both take_images before their calibrate
+    assert reorderings(traces[0], 0) == []
+
+
+def test_a_take_image_swapped_before_its_calibrate_reordered_gives_the_clean_candidates(rovers, tmp_path):
+    # M~ cannot tell take_image before calibrate (it lacks `calibrated`); M* can: no model explains the trace
+    # as shown, and `--drop-traces 1` loses what it showed. Judged in the order with the two exchanged back,
+    # exactly the clean candidates, each saying so.
+    incomplete, traces, settings = rovers
+    clean = learn(incomplete, traces, settings)
+    noisy = [swapped(traces[0], incomplete, ((0, 1),)), traces[1]]
+    exact = learn(incomplete, noisy, settings)
+    assert exact.complete and exact.candidates == [] and exact.noise == []
+    result = learn(incomplete, noisy, replace(settings, reorder=1))
+    assert result.complete and keys(result) == keys(clean)
+    assert [c.weight for c in result.candidates] == [c.weight for c in clean.candidates]
+    assert all(c.reordered == {"t01": [((1, 2),)]} and c.set_aside == [] for c in result.candidates)
+    # the safe completion is built from the order the candidate explained: the clean one's
+    assert [c.unobserved for c in result.candidates] == [c.unobserved for c in clean.candidates]
+    assert [c.links for c in result.candidates] == [c.links for c in clean.candidates]
+    write_candidates(tmp_path / "c", result)
+    back = read_candidates(tmp_path / "c")
+    assert [c.reordered for c in back.candidates] == [{"t01": [((1, 2),)]}] * 2
+    assert back.settings.reorder == 1
+
+
+def test_a_swap_another_model_explains_reordered_gives_the_clean_candidate():
+    # Packing without `holding`: t01 grasps i1 before placing i2 (grasp i1 and grasp i2 exchanged). A 0-ary
+    # `holding` with 5 edits explains that order; the clean 3-edit candidate explains the order exchanged back.
+    config = configuration("packing-hold")
+    planner = BuiltinPlanner()
+    incomplete, traces = teacher_traces(
+        config.complete, frozenset(config.removed), instances(config, planner).traces, planner
+    )
+    settings = config.settings("ss")
+    clean = learn(incomplete, traces, settings)
+    noisy = [swapped(traces[0], incomplete, ((1, 3),)), *traces[1:]]
+    exact = learn(incomplete, noisy, settings)
+    assert [c.cost for c in exact.candidates] == [5] and keys(exact) != keys(clean)
+    result = learn(incomplete, noisy, replace(settings, reorder=1))
+    assert keys(result) == keys(clean)
+    assert [c.reordered for c in result.candidates] == [{"t01": [((2, 4),)]}]
+    # the fewest edits first, a reordering or not: the exact test's 5-edit model is not a candidate at 3
+    assert keys(learn(incomplete, noisy, replace(settings, drop_traces=1))) != keys(clean)
+
+
+def test_reorder_lifts_a_proof_only_as_far_as_it_reaches(rovers):
+    incomplete, traces, settings = rovers
+    noisy = [repeated(traces[0], incomplete, 1), repeated(traces[1], incomplete, 1)]
+    assert learn(incomplete, noisy, settings).stats.unexplained == ["t01", "t02"]
+    # in another order the copies are apart, so the proofs are lifted; but both traces need a reordering
+    result = learn(incomplete, noisy, replace(settings, reorder=1))
+    assert [f.proven for f in result.noise] == [False, False]
+    assert result.stats.unexplained == ["t01", "t02"] and result.stats.models_searched == 0
+
+
+def test_learn_reorder_on_the_command_line(rovers, tmp_path, capsys):
+    incomplete, traces, _ = rovers
+    write_trace_dir(tmp_path / "t", incomplete, [swapped(traces[0], incomplete, ((0, 1),)), traces[1]])
+    args = ["learn", "--traces", str(tmp_path / "t"), "--out", str(tmp_path / "c"), "--max-changes", "3"]
+    assert main([*args, "--reorder", "1"]) == 0
+    assert "    reorders trace 't01': exchanges step(s) 1<->2\n" in capsys.readouterr().out
+    manifest = json.loads((tmp_path / "c" / "manifest.json").read_text())
+    assert manifest["settings"]["reorder"] == 1
+    assert [c["reordered"] for c in manifest["candidates"]] == [{"t01": [[[1, 2]]]}] * 2
+    args.append("--force")
+    assert main([*args, "--reorder", "1", "--drop-traces", "1"]) == 2
+    assert "--drop-traces and reorder cannot be combined (one at a time)" in capsys.readouterr().err
+    assert main([*args, "--reorder", "4"]) == 2
+    assert "--reorder must be at most 3, got 4" in capsys.readouterr().err
+    assert main([*args, "--reorder", "1", "--method", "os"]) == 2
+    assert "--reorder works with bf and ss (OS tests one trace at a time)" in capsys.readouterr().err
+
+
+def test_reorder_settings_are_checked_and_left_out_of_old_settings():
+    with pytest.raises(SettingError, match="reorder must be at least 0"):
+        LearnSettings(reorder=-1).check()
+    with pytest.raises(SettingError, match="as_reached and reorder cannot be combined"):
+        LearnSettings(as_reached=1, reorder=1).check()
+    assert "reorder" not in LearnSettings().to_json()
+    assert LearnSettings.from_json(LearnSettings(reorder=2).to_json()).reorder == 2

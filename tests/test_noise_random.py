@@ -3,9 +3,11 @@ exactly BF's weighted candidate set under the same relaxation, and both what an 
 reference returns: every model within the bounds judged from its PDDL by simulation and a
 bounded optimal search, the fewest excused steps first (with --cut-detours and --as-reached,
 the first total of cut steps or of traces judged by their end, from one, that lets a model
-pass), then the fewest new predicates and edits. Most cases have one trace made imperfect: a
-step done twice, a detour of two steps through M~, or a trace shown as the demonstration of a
-fact an early step makes true (the diagnosis's proofs are checked against the reference too).
+pass; with --reorder, every model that passes with at most that many exchanges), then the
+fewest new predicates and edits. Most cases have one trace made imperfect: a step done twice,
+a detour of two steps through M~, a trace shown as the demonstration of a fact an early step
+makes true, or two steps M~ cannot tell apart swapped (the diagnosis's proofs are checked
+against the reference too).
 """
 
 from __future__ import annotations
@@ -46,6 +48,19 @@ def _loop(task, state: int):
     return None
 
 
+def _swaps(task, steps) -> list[tuple]:
+    """Every order of `steps` with two different steps at most 3 apart exchanged that M~ (`task`) cannot tell
+    from it: every step applicable, the same end state."""
+    final = execute(task, [task.action(*s) for s in steps]).final
+    out = []
+    for k, j in combinations(range(len(steps)), 2):
+        swapped = (*steps[:k], steps[j], *steps[k + 1 : j], steps[k], *steps[j + 1 :])
+        run = execute(task, [task.action(*s) for s in swapped])
+        if j - k <= 3 and steps[k] != steps[j] and run.strictly_valid and run.final == final:
+            out.append(swapped)
+    return out
+
+
 def _noise(rng: random.Random, incomplete, t, kind: str):
     """The trace `t` made imperfect: a step done twice, a detour of two steps through M~, or shown as a
     demonstration of a fact an early step makes true for good (it goes on after that goal holds)."""
@@ -56,6 +71,8 @@ def _noise(rng: random.Random, incomplete, t, kind: str):
         steps = (*steps[: k + 1], *steps[k:])
     elif kind == "detour" and (loop := _loop(t.task, states[k])):
         steps = (*steps[:k], *loop, *steps[k:])
+    elif kind == "swap" and (swaps := _swaps(t.task, steps)):
+        steps = rng.choice(swaps)
     elif kind == "after":  # shown as a demonstration of a fact that an early step makes true for good
         made = [x & ~states[0] & states[-1] for x in states[1:-1]]
         first = next((m for m in made if m), 0)
@@ -66,11 +83,13 @@ def _noise(rng: random.Random, incomplete, t, kind: str):
 
 
 FITS = {"detour": ("detour", {"cut_detours": True}), "after": ("after-goal", {"as_reached": 1})}
+FITS["swap"] = ("", {"reorder": 1})
 
 
 def _noisy_case(rng: random.Random, fitted: str = ""):
-    """(M~, traces, settings) with a relaxation, or None. `fitted` ("detour" or "after"): that noise, relaxed by
-    --cut-detours or --as-reached, and named by the diagnosis (else None)."""
+    """(M~, traces, settings) with a relaxation, or None. `fitted` ("detour", "after" or "swap"): that noise,
+    relaxed by --cut-detours, --as-reached or --reorder 1, and named by the diagnosis (else None; a swap has
+    no finding: it needs a swap M~ cannot tell)."""
     case = draw_case(rng)
     if case is None:
         return None
@@ -78,12 +97,15 @@ def _noisy_case(rng: random.Random, fitted: str = ""):
     settings.update(BOUNDS)
     i = rng.randrange(len(traces))
     t = traces[i]
-    kind = rng.choice(["repeat", "detour", "after"]) if not fitted else "detour" if fitted == "detour" else "after"
+    kind = fitted or rng.choice(["repeat", "detour", "after"])
     if (fitted or rng.random() < 0.7) and t.plan.steps:
         traces = [*traces[:i], _noise(rng, incomplete, t, kind), *traces[i + 1 :]]
     if fitted:
         finding, relaxation = FITS[kind]
-        if not any(f.kind == finding and f.trace == t.name for f in find_noise(traces, LearnSettings(**settings))):
+        if kind == "swap":
+            if traces[i].plan.steps == t.plan.steps:
+                return None
+        elif not any(f.kind == finding and f.trace == t.name for f in find_noise(traces, LearnSettings(**settings))):
             return None
         settings.update(relaxation)
         return incomplete, traces, settings
@@ -101,22 +123,25 @@ def _reached(incomplete, trace):
     return replace(trace.problem, goal=(*trace.problem.goal, *task.atoms_of(final)))
 
 
-def _trace_level(domain, trace, settings: LearnSettings, cut: tuple[int, ...], reached) -> int | None:
-    """The fewest excused steps (or 1: judged by its end state) with which `domain` explains `trace` (None: it
-    does not): the trace without them runs strictly to the goal and no plan is cheaper than its cost minus the
-    slack. `cut`: the steps of its detour finding (--cut-detours); `reached`: its problem with the end state as
-    its goal (--as-reached)."""
+def _trace_level(domain, trace, settings: LearnSettings, cut: tuple[int, ...], reached, swaps) -> int | None:
+    """The fewest excused steps (or 1: judged by its end state, or in another order) with which `domain` explains
+    `trace` (None: it does not): the trace without them runs strictly to the goal and no plan is cheaper than its
+    cost minus the slack. `cut`: the steps of its detour finding (--cut-detours); `reached`: its problem with the
+    end state as its goal (--as-reached); `swaps`: its orders with one exchange M~ cannot tell (--reorder 1)."""
     planner = BuiltinPlanner()
+    steps = trace.plan.steps
     task = ground(domain, trace.problem)
-    positive = [i for i, s in enumerate(trace.plan.steps) if task.action(*s).cost > 0]
-    tries = [(k, e, trace.problem) for k in range(settings.unjustified + 1) for e in combinations(positive, k)]
+    positive = [i for i, s in enumerate(steps) if task.action(*s).cost > 0]
+    tries = [(k, steps, e, trace.problem) for k in range(settings.unjustified + 1) for e in combinations(positive, k)]
     if settings.cut_detours and cut:
-        tries.append((len(cut), cut, trace.problem))
+        tries.append((len(cut), steps, cut, trace.problem))
     if settings.as_reached:
-        tries.append((1, (), reached))
-    for level, excused, problem in sorted(tries, key=lambda x: x[0]):
+        tries.append((1, steps, (), reached))
+    if settings.reorder:
+        tries += [(1, swapped, (), trace.problem) for swapped in swaps]
+    for level, order, excused, problem in sorted(tries, key=lambda x: x[0]):
         task = ground(domain, problem)
-        kept = [task.action(*s) for i, s in enumerate(trace.plan.steps) if i not in excused]
+        kept = [task.action(*s) for i, s in enumerate(order) if i not in excused]
         if not execute(task, kept).strictly_valid:
             continue
         bound = plan_cost(kept) - settings.slack_for(plan_cost(kept))
@@ -134,13 +159,15 @@ def _reference(incomplete, traces, settings: LearnSettings) -> set:
         models |= level
     cuts = detour_cuts(find_noise(traces, settings))
     reached = {t.name: _reached(incomplete, t) for t in traces}
+    swaps = {t.name: _swaps(ground(incomplete, t.problem), t.plan.steps) for t in traces}
+    most = settings.as_reached or settings.reorder  # traces judged by their end, or exchanges, in all
     judged = {}
     for key in models:
         domain = parse_domain_text(domain_to_pddl(CandidateModel(space, key).domain))
-        levels = [_trace_level(domain, t, settings, cuts.get(t.name, ()), reached[t.name]) for t in traces]
+        levels = [_trace_level(domain, t, settings, cuts.get(t.name, ()), reached[t.name], swaps[t.name])
+                  for t in traces]  # fmt: skip
         total = sum(v for v in levels if v is not None)
-        if sum(v is None for v in levels) <= settings.drop_traces and (not settings.as_reached or
-                                                                      total <= settings.as_reached):
+        if sum(v is None for v in levels) <= settings.drop_traces and (not most or total <= most):
             judged[key] = total
     if not judged:
         return set()
@@ -152,6 +179,8 @@ def _reference(incomplete, traces, settings: LearnSettings) -> set:
         tiers = sorted(x for x in sums if x > 0)
     elif settings.as_reached:  # at most 1, 2, ... traces judged by their end
         tiers = range(1, settings.as_reached + 1)
+    elif settings.reorder:  # one search: every model that passes with at most that many exchanges
+        tiers = [settings.reorder]
     if tiers is not None:  # the first total with a model that passes with at most that much
         most = min((x for x in tiers if any(v <= x for v in judged.values())), default=None)
         pool = {k for k, v in judged.items() if most is not None and v <= most}
@@ -175,6 +204,11 @@ def test_relaxed_ss_equals_bf_and_the_reference(seed):
 @pytest.mark.parametrize("seed", [s if s in (0, 1) else pytest.param(s, marks=pytest.mark.slow) for s in range(20)])
 def test_a_cut_detour_or_a_trace_judged_by_its_end_ss_equals_bf_and_the_reference(seed):
     _check(random.Random(2000 + seed), "detour" if seed % 2 else "after")
+
+
+@pytest.mark.parametrize("seed", [s if s in (0, 1) else pytest.param(s, marks=pytest.mark.slow) for s in range(20)])
+def test_two_steps_swapped_under_reorder_ss_equals_bf_and_the_reference(seed):
+    _check(random.Random(3000 + seed), "swap")
 
 
 def _check(rng: random.Random, fitted: str = "") -> None:
@@ -201,5 +235,5 @@ def _check(rng: random.Random, fitted: str = "") -> None:
     assert {c.model.key: pytest.approx(c.weight) for c in ss.candidates} == {
         c.model.key: c.weight for c in bf.candidates
     }
-    needed = {c.model.key: (c.excused, c.set_aside, c.as_reached) for c in bf.candidates}
-    assert {c.model.key: (c.excused, c.set_aside, c.as_reached) for c in ss.candidates} == needed
+    needed = {c.model.key: (c.excused, c.set_aside, c.as_reached, c.reordered) for c in bf.candidates}
+    assert {c.model.key: (c.excused, c.set_aside, c.as_reached, c.reordered) for c in ss.candidates} == needed

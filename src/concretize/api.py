@@ -59,8 +59,8 @@ def learn(
     `domain` is M~ (a `Domain` or a PDDL path; None takes the trace directory's
     domain.pddl); `traces` is a trace directory or a list of `Trace`. The search is
     `settings`, or the `LearnSettings` made of `options` (`method="os"`, `init_facts=1`,
-    ...; `slack`, `unjustified`, `drop_traces`, `cut_detours`, `as_reached` relax the model test for imperfect
-    teachers).
+    ...; `slack`, `unjustified`, `drop_traces`, `cut_detours`, `as_reached`, `reorder` relax the model test for
+    imperfect teachers).
     Before searching, the traces are checked for what no model explains (learning/noise.py,
     the result's `noise`); if more traces than `drop_traces` have such a finding, nothing is
     searched (no candidates; `stats.unexplained` names them). With `out`, the weighted
@@ -81,12 +81,14 @@ def learn(
         if settings.negative_edits and not allows_negative(domain.requirements):
             raise SettingError("negative_edits", "needs M~ to declare :negative-preconditions in its :requirements")
         noise = find_noise(traces, settings)
-        exact = replace(settings, unjustified=0, cut_detours=False, as_reached=0)
+        exact = replace(settings, unjustified=0, cut_detours=False, as_reached=0, reorder=0)
         must = frozenset(f.trace for f in find_noise(traces, exact) if f.proven)
         stop = unexplained(noise, settings)
-        reached = sorted(must - {f.trace for f in noise if f.proven})
-        if settings.as_reached and len(reached) > settings.as_reached:
-            stop = reached  # more traces go on after their goal than --as-reached may judge by what they reached
+        lifted = sorted(must - {f.trace for f in noise if f.proven})  # tested only as the relaxation changes them
+        if settings.as_reached and len(lifted) > settings.as_reached:
+            stop = lifted  # more traces go on after their goal than --as-reached may judge by what they reached
+        if settings.reorder and len(lifted) > settings.reorder:
+            stop = lifted  # more traces no model explains in their order than --reorder may reorder
         if stop:  # no model within the bounds explains these traces: nothing to search
             candidates, stats = [], LearnStats(settings.method, settings.planner, len(traces), unexplained=stop)
         else:  # each trace with a proven finding, when excused steps lift it, excuses at least one step

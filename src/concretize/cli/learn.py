@@ -106,6 +106,13 @@ def add_learn_options(p: argparse.ArgumentParser) -> None:
         help="up to N traces may be judged as demonstrations of the state they end in, not of their goal (bf, ss)",
     )
     noisy.add_argument(
+        "--reorder",
+        type=int,
+        default=0,
+        metavar="N",
+        help="up to N exchanges of two steps at most 3 apart that M~ cannot tell from the trace (bf, ss; at most 3)",
+    )
+    noisy.add_argument(
         "--cut-detours",
         action="store_true",
         help="the detours the noise lines name may be cut out of their traces: the fewest cut steps, at least one",
@@ -151,6 +158,7 @@ def settings_from(args: argparse.Namespace):
         drop_traces=args.drop_traces,
         cut_detours=args.cut_detours,
         as_reached=args.as_reached,
+        reorder=args.reorder,
         negative_edits=args.negative_edits,
     )
 
@@ -269,6 +277,9 @@ def candidate_lines(number: int, c) -> list[str]:
     for trace, alternatives in c.excused.items():
         shown = " or ".join(", ".join(map(str, e)) or "none" for e in alternatives)
         lines.append(f"    excuses trace '{trace}' step(s) {shown}")
+    for trace, alternatives in c.reordered.items():
+        shown = " or ".join(", ".join(f"{k}<->{j}" for k, j in r) or "none" for r in alternatives)
+        lines.append(f"    reorders trace '{trace}': exchanges step(s) {shown}")
     lines += [f"    {line}" for line in unobserved_lines(c)]
     return lines
 
@@ -300,11 +311,12 @@ def result_lines(result, show: int | None, out: Path) -> list[str]:
 
 
 def explained_as_given(result) -> set[str]:
-    """The traces every candidate passes whole: none set aside, cut, excused or judged by the state it reached."""
+    """The traces every candidate passes whole: none set aside, cut, excused, reordered or judged by the state it
+    reached."""
 
     def whole(c, n: str) -> bool:
         untouched = n not in c.set_aside and n not in c.as_reached and n not in c.failed_traces
-        return untouched and not any(c.excused.get(n, ()))
+        return untouched and not any(c.excused.get(n, ())) and not any(c.reordered.get(n, ()))
 
     names = {f.trace for f in result.noise}
     return {n for n in names if result.candidates and all(whole(c, n) for c in result.candidates)}

@@ -93,6 +93,8 @@ class Candidate:
     excused: dict[str, list[tuple[int, ...]]] = field(default_factory=dict)  # trace -> steps left out (from 1),
     # aligned with init_facts[trace] (--unjustified)
     as_reached: list[str] = field(default_factory=list)  # traces judged by the M~ state they end in (--as-reached)
+    reordered: dict[str, list[tuple[tuple[int, int], ...]]] = field(default_factory=dict)  # trace -> the step
+    # numbers (from 1) exchanged in turn, aligned with init_facts[trace] (--reorder)
 
     @property
     def safe_file(self) -> str:
@@ -115,6 +117,7 @@ class Candidate:
         set_aside: list[str] | None = None,
         excused: dict[str, list[tuple[int, ...]]] | None = None,
         as_reached: list[str] | None = None,
+        reordered: dict[str, list[tuple[tuple[int, int], ...]]] | None = None,
     ) -> Candidate:
         """A candidate found by the search."""
         edits = tuple(Edit(op, part, atom) for op, part, atom in model.edit_atoms())
@@ -132,6 +135,7 @@ class Candidate:
             set_aside=set_aside or [],
             excused=excused or {},
             as_reached=as_reached or [],
+            reordered=reordered or {},
         )
 
 
@@ -190,6 +194,7 @@ def write_candidates(
                 "set_aside": c.set_aside,
                 "excused": {t: [list(e) for e in es] for t, es in c.excused.items()},
                 **({"as_reached": c.as_reached} if c.as_reached else {}),
+                **({"reordered": _reordered_json(c.reordered)} if c.reordered else {}),
                 "safe": None
                 if c.safe is None
                 else {
@@ -441,6 +446,7 @@ def _candidate(entry, i: int, m: _Manifest, digests: dict, incomplete: Domain) -
         set_aside=m.strings(entry, "set_aside", where),
         excused=_excused(m.get(entry, "excused", dict, where, {}), where, m),
         as_reached=m.strings(entry, "as_reached", where),
+        reordered=_reordered(m.get(entry, "reordered", dict, where, {}), where, m),
         file=file,
         support=support,
         safe=safe,
@@ -514,3 +520,25 @@ def _excused(entries: dict, where: str, m: _Manifest) -> dict[str, list[tuple[in
             raise m.error(f"{where}: 'excused' of trace {trace} must be a list of lists of step numbers")
         out[trace] = [tuple(e) for e in lists]
     return out
+
+
+def _reordered_json(reordered: dict[str, list[tuple[tuple[int, int], ...]]]) -> dict[str, list[list[list[int]]]]:
+    return {t: [[list(x) for x in r] for r in rs] for t, rs in reordered.items()}
+
+
+def _reordered(entries: dict, where: str, m: _Manifest) -> dict[str, list[tuple[tuple[int, int], ...]]]:
+    """A candidate's reorderings: trace -> lists of exchanges [k, j] of step numbers (from 1, k < j)."""
+    out = {}
+    for trace, lists in entries.items():
+        if not isinstance(lists, list) or not all(
+            isinstance(r, list) and all(_exchange(x) for x in r) for r in lists
+        ):
+            raise m.error(f"{where}: 'reordered' of trace {trace} must be a list of lists of exchanges [k, j] (k < j)")
+        out[trace] = [tuple((x[0], x[1]) for x in r) for r in lists]
+    return out
+
+
+def _exchange(x) -> bool:
+    """Whether `x` is an exchange of two step numbers [k, j], 1 <= k < j."""
+    ints = isinstance(x, list) and len(x) == 2 and all(isinstance(i, int) and not isinstance(i, bool) for i in x)
+    return ints and 1 <= x[0] < x[1]

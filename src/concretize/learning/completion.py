@@ -88,7 +88,7 @@ from typing import TYPE_CHECKING
 from concretize.learning.analogy import analogues
 from concretize.learning.candidates import Candidate, Edit
 from concretize.learning.invariants import AtMostOne, Link, links_in
-from concretize.learning.modeltest import reached_trace
+from concretize.learning.modeltest import Exchanges, reached_trace, reordered_trace
 from concretize.learning.stats import LearnStats
 from concretize.strips.model import (
     EQUALS,
@@ -198,12 +198,20 @@ def demonstrated_links(candidate: Candidate, traces: Iterable[Trace]) -> tuple[L
     for trace in traces:
         if trace.name in candidate.failed_traces or trace.name in candidate.set_aside:
             continue
-        mus = candidate.init_facts.get(trace.name, [()])
-        for mu, left_out in zip(mus, candidate.excused.get(trace.name, [()] * len(mus)), strict=True):
+        for mu, left_out, exchanges in _passing(candidate, trace):
             init = trace.problem.init | frozenset(mu)
-            steps = [s for i, s in enumerate(trace.plan.steps, start=1) if i not in left_out]
+            order = reordered_trace(trace, exchanges).plan.steps
+            steps = [s for i, s in enumerate(order, start=1) if i not in left_out]
             links.update(link for _, link in links_in(candidate.domain, new, init, steps))
     return tuple(sorted(links))
+
+
+def _passing(candidate: Candidate, trace: Trace) -> list[tuple[tuple[Atom, ...], tuple[int, ...], Exchanges]]:
+    """The (completion, steps excused, exchanges from 1 made) with which the candidate passes the trace."""
+    mus = candidate.init_facts.get(trace.name, [()])
+    excused = candidate.excused.get(trace.name, [()] * len(mus))
+    reordered = candidate.reordered.get(trace.name, [()] * len(mus))
+    return [(mu, e, tuple((k - 1, j - 1) for k, j in r)) for mu, e, r in zip(mus, excused, reordered, strict=True)]
 
 
 def safe_completion(
@@ -297,20 +305,19 @@ def _runs(candidate: Candidate, traces: Iterable[Trace]) -> list[_Run]:
     for trace in traces:
         if trace.name in candidate.failed_traces or trace.name in candidate.set_aside:
             continue
+        passing = _passing(candidate, trace)
         if trace.name in candidate.as_reached:
             trace = reached_trace(trace)
         task = trace.task
-        steps = []
-        m = task.init
-        for op_name, args in trace.plan.steps:
-            a = task.action(op_name, args)
-            op = candidate.domain.operator(op_name)
-            steps.append(_Step(op_name, dict(zip(op.parameter_names, args, strict=True)), a.pre, a.pre_neg,
-                               a.add, a.delete, a.cost, m))  # fmt: skip
-            m = (m & ~a.delete) | a.add
-        mus = candidate.init_facts.get(trace.name, [()])
-        excused = candidate.excused.get(trace.name, [()] * len(mus))
-        for mu, left_out in zip(mus, excused, strict=True):
+        for mu, left_out, exchanges in passing:
+            steps = []
+            m = task.init
+            for op_name, args in reordered_trace(trace, exchanges).plan.steps:
+                a = task.action(op_name, args)
+                op = candidate.domain.operator(op_name)
+                steps.append(_Step(op_name, dict(zip(op.parameter_names, args, strict=True)), a.pre, a.pre_neg,
+                                   a.add, a.delete, a.cost, m))  # fmt: skip
+                m = (m & ~a.delete) | a.add
             kept = [s for i, s in enumerate(steps, start=1) if i not in left_out]
             runs.append(_Run(kept, task.init, frozenset(mu), task.goal, task.goal_neg, task.fact_index, trace.problem,
                              trace.cost, task.static_predicates, task.static_true))  # fmt: skip

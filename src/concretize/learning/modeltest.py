@@ -23,7 +23,9 @@ each set of up to N of its steps (a *variant*, one more context on the same grou
 kept only if M~ runs it strictly to the goal), and it passes if some variant passes,
 fewest excused steps first, like the completions (with `cuts`, the one variant of a trace
 with a detour finding is the trace without the detour; with `as_reached`, the trace judged by the
-M~ state it ends in, its goal that state); with `drop_traces` N a model passes if
+M~ state it ends in, its goal that state; with `reorder` N, the trace with up to N exchanges of two steps that M~
+cannot tell from it, C3 answered by the trace's own test: the order changes neither cost, start nor goal); with
+`drop_traces` N a model passes if
 it fails at most N traces, and a failing model's outcome merges N + 1 failing traces (a
 passing model containing it passes one of them, so their repairs together hold its edit).
 """
@@ -37,7 +39,7 @@ from itertools import combinations
 
 from concretize.learning.modelspace import CandidateModel, ModelSpace
 from concretize.learning.optimality import OptimalityTest
-from concretize.learning.settings import LearnSettings
+from concretize.learning.settings import REORDER_SPAN, LearnSettings
 from concretize.learning.stats import C3Stats
 from concretize.planning.astar import SearchLimit, astar
 from concretize.planning.backends import BuiltinPlanner, Instance, Planner, make_planner
@@ -51,6 +53,8 @@ from concretize.traces.teacher import Trace
 
 StepRef = tuple[int, tuple[str, ...]]  # (operator index, arguments)
 PatchEdit = tuple[str, int, int, tuple[int, ...]]  # (predicate name, operator, list, binding)
+Exchanges = tuple[tuple[int, int], ...]  # a reordering: positions (0-based) exchanged, in turn
+Answer = tuple[StepRef, ...] | None  # C3's: a cheaper plan, or None
 
 MAX_CACHED_PLANS = 64
 
@@ -94,13 +98,15 @@ class TraceOutcome:
 
     excused: list[tuple[int, ...]] = field(default_factory=list)  # aligned with passing: the variant's steps left out
     reached: list[bool] = field(default_factory=list)  # aligned with passing: the variant judged by its end state
+    reordered: list[Exchanges] = field(default_factory=list)  # aligned with passing: the variant's exchanges
     below: list[Failure] = field(default_factory=list)  # passed: the failures of the variants with fewer excused
     set_aside: bool = False  # a failing trace that --drop-traces sets aside in a passing model
 
     @property
     def level(self) -> int:
-        """How many steps the passing variants excuse (or 1: they are judged by the state they reached)."""
-        return len(self.excused[0]) + self.reached[0] if self.excused else 0
+        """How many steps the passing variants excuse (or 1: they are judged by the state they reached; or how
+        many exchanges they make)."""
+        return len(self.excused[0]) + self.reached[0] + len(self.reordered[0]) if self.excused else 0
 
     @property
     def passed(self) -> bool:
@@ -126,14 +132,18 @@ class TraceContext:
         variant_of: TraceContext | None = None,
         excused: tuple[int, ...] = (),
         reached: bool = False,
+        reordered: Exchanges = (),
     ) -> None:
         self.index = index
         self.trace = trace
         self.space = space
         self.excused = excused  # the steps of the trace this variant leaves out (0-based)
         self.reached = reached  # this variant's goal is the M~ state the trace ends in (--as-reached)
-        self.level = len(excused) + reached
+        self.reordered = reordered  # the exchanges of this variant's steps (--reorder)
+        self.level = len(excused) + reached + len(reordered)
         self.group = index if variant_of is None else variant_of.group  # the trace, of the tester's traces
+        # Whose C3 this context's is: a reordering's is its trace's (the same cost, start and goal).
+        self.optimality: TraceContext = variant_of if reordered and variant_of is not None else self
         # A private copy: the new-predicate atoms of this search get their fact indices
         # here, and must not leak into the trace's task (another search may reuse it).
         # A variant shares its trace's copy, so that a completion means the same in both
@@ -325,6 +335,7 @@ class ModelTester:
         cuts: dict[int, tuple[int, ...]] | None = None,
         as_reached: bool = False,
         slack_ratio: float = 0.0,
+        reorder: int = 0,
     ) -> None:
         self.space = space
         self.c3_stats = C3Stats()
@@ -346,6 +357,14 @@ class ModelTester:
             else:  # --cut-detours: the one variant of a trace with a detour is the trace without it
                 high = None if spare is None else low + spare
                 choices = [c for c in [cuts.get(ctx.index)] if c is not None and (high is None or len(c) <= high)]
+            if reorder:
+                most = reorder if spare is None else min(reorder, low + spare)
+                for exchanges in reorderings(ctx.trace, most):
+                    if len(exchanges) >= low:
+                        self.groups[ctx.index].append(len(self.contexts))
+                        self.contexts.append(TraceContext(len(self.contexts), reordered_trace(ctx.trace, exchanges),
+                                                          space, check, self.c3_stats, slack_for(ctx.cost), ctx,
+                                                          reordered=exchanges))  # fmt: skip
             if as_reached and (spare is None or low + spare >= 1):
                 self.groups[ctx.index].append(len(self.contexts))
                 self.contexts.append(TraceContext(len(self.contexts), reached_trace(ctx.trace), space, check,
@@ -473,6 +492,7 @@ class ModelTester:
         """C1, C2, C3 under each variant and completion: fewest excused steps first, then smallest completions;
         the passing pairs of the first (excused, size) that has any."""
         outcome = TraceOutcome()
+        answers: dict[tuple[int, int], Answer] = {}  # C3's, by (its context, mu)
         levels: dict[int, list[ModelPatch]] = {}
         for patch in group:
             levels.setdefault(patch.ctx.level, []).append(patch)
@@ -485,11 +505,12 @@ class ModelTester:
                 for patch in level:
                     for mu in self.completions(patch, size):
                         made = True
-                        failure = self._validity(patch, mu) or self._optimality(model, patch, mu)
+                        failure = self._validity(patch, mu) or self._optimality(model, patch, mu, answers)
                         if failure is None:
                             outcome.passing.append(mu)
                             outcome.excused.append(patch.ctx.excused)
                             outcome.reached.append(patch.ctx.reached)
+                            outcome.reordered.append(patch.ctx.reordered)
                         else:
                             outcome.failures.append(failure)
                 if outcome.passing:
@@ -532,18 +553,26 @@ class ModelTester:
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
             if ctx.bound < ctx.cost and sum(patch.masks(ref)[4] for ref in plan) >= ctx.bound:
                 continue
-            ctx.remember_cheaper(plan)
+            ctx.optimality.remember_cheaper(plan)  # a cheaper plan of the trace's C3 too
             return Failure(
                 FailureKind.CHEAPER, Criterion.C2, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
             )
         return None
 
-    def _optimality(self, model: CandidateModel, patch: ModelPatch, mu: int) -> Failure | None:
-        """The failure of C3 (a cheaper plan exists) under completion `mu`, or None."""
-        plan = self._cheaper_plan(model, patch, patch.ctx, mu)
+    def _optimality(
+        self, model: CandidateModel, patch: ModelPatch, mu: int, answers: dict[tuple[int, int], Answer]
+    ) -> Failure | None:
+        """The failure of C3 (a cheaper plan exists) under completion `mu`, or None; `answers` holds the plans
+        found for this model so far, by (context, mu): a reordering asks its trace's context, once."""
+        ctx = patch.ctx
+        own = ctx.optimality
+        key = (own.index, mu)
+        if key not in answers:
+            asked = patch if own is ctx else ModelPatch(own, patch.edits)
+            answers[key] = self._cheaper_plan(model, asked, own, mu)
+        plan = answers[key]
         if plan is None:
             return None
-        ctx = patch.ctx
         return Failure(
             FailureKind.CHEAPER, Criterion.C3, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
         )
@@ -678,6 +707,44 @@ def variants(trace: Trace, n: int) -> list[tuple[int, ...]]:
             if execute(trace.task, rest).strictly_valid:
                 out.append(excused)
     return out
+
+
+def reorderings(trace: Trace, n: int) -> list[Exchanges]:
+    """The orders of the trace's steps M~ cannot tell from it, reached by 1..n exchanges of two different steps
+    at most REORDER_SPAN apart, each leaving every step applicable in M~ and the same end state (so the orders
+    between are ones M~ cannot tell either); each order once, by its fewest exchanges, fewest first."""
+    steps = trace.ground_plan
+    final = execute(trace.task, steps).final
+    seen = {tuple(range(len(steps)))}
+    level: list[tuple[tuple[int, ...], Exchanges]] = [(tuple(range(len(steps))), ())]
+    out: list[Exchanges] = []
+    for _ in range(n):
+        following = []
+        for order, exchanges in level:
+            for k in range(len(order) - 1):
+                for j in range(k + 1, min(k + REORDER_SPAN, len(order) - 1) + 1):
+                    if trace.plan.steps[order[k]] == trace.plan.steps[order[j]]:
+                        continue
+                    new = (*order[:k], order[j], *order[k + 1 : j], order[k], *order[j + 1 :])
+                    if new in seen:
+                        continue
+                    seen.add(new)
+                    run = execute(trace.task, [steps[i] for i in new])
+                    if run.strictly_valid and run.final == final:
+                        following.append((new, (*exchanges, (k, j))))
+        out += [exchanges for _, exchanges in following]
+        level = following
+    return out
+
+
+def reordered_trace(trace: Trace, exchanges: Exchanges) -> Trace:
+    """The trace with the steps at positions k and j exchanged, for each (k, j) of `exchanges` in turn."""
+    order = list(range(len(trace.plan.steps)))
+    for k, j in exchanges:
+        order[k], order[j] = order[j], order[k]
+    plan = Plan(tuple(trace.plan.steps[i] for i in order), tuple(trace.plan.line_of(i) or 0 for i in order),
+                trace.plan.file)  # fmt: skip
+    return replace(trace, plan=plan)
 
 
 def excused_trace(trace: Trace, excused: tuple[int, ...]) -> Trace:

@@ -17,7 +17,7 @@ People repeat a step, take a detour, go on after the goal is reached. For each t
 
 A finding is *proven* when no model within the bounds and the relaxation explains the
 trace (a slack of at least the cost saved, or any excused step, lifts the proof; `--cut-detours`
-lifts a detour's, `--as-reached` an after-goal one); when
+lifts a detour's, `--as-reached` an after-goal one, `--reorder` every one on a trace with a reordering); when
 more traces have proven findings than `--drop-traces` sets aside, `learn` stops before
 searching (exit code 5).
 """
@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from concretize.learning.modeltest import reorderings
 from concretize.learning.settings import LearnSettings
 from concretize.planning.execution import execute
 from concretize.strips.plans import format_step
@@ -110,6 +111,9 @@ def _trace_noise(trace: Trace, settings: LearnSettings) -> list[Finding]:
     detours = _detours(trace, steps, states, names, settings)
     if detours and settings.cut_detours:  # the trace may be tested cut: what is proven of it whole may not hold
         out = [replace(f, proven=False) for f in out]
+    if settings.reorder and any(f.proven for f in out + detours) and reorderings(trace, 1):
+        # tested in another order, it is another sequence of steps: what is proven of this one may not hold
+        return [replace(f, proven=False) for f in out + detours]
     return out + detours
 
 

@@ -15,6 +15,7 @@ every trace so far (our extension; `pure_os` is the paper's OS, which ends empty
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
 
@@ -28,6 +29,8 @@ from concretize.strips.model import Domain
 from concretize.traces.teacher import Trace
 
 __all__ = ["Progress", "search_models"]
+
+_TIERS = bool(os.environ.get("CONCRETIZE_REORDER_TIERS"))  # MEASUREMENT ONLY, removed before landing
 
 
 def search_models(
@@ -56,6 +59,8 @@ def search_models(
     cuts = None
     if settings.unjustified:
         totals = range(sum(least), settings.unjustified * len(traces) + 1)
+    elif settings.reorder:
+        totals = range(sum(least), settings.reorder + 1) if _TIERS else [settings.reorder]
     elif settings.as_reached:  # judged by the end is weaker than whole: total 0's models pass at 1 too
         totals = range(max(sum(least), 1), min(settings.as_reached, len(traces)) + 1)
     elif settings.cut_detours and detours:

@@ -12,6 +12,9 @@ from concretize.learning.methods import METHODS, search_method, search_methods
 from concretize.planning.outcome import check_time_limit
 
 MAX_UNJUSTIFIED = 4  # excused steps per trace: the variants of a trace grow as its length to this power
+REORDER_SPAN = 3  # --reorder exchanges two steps at most this far apart
+MAX_REORDER = 3  # exchanges in all: a trace's reorderings grow as (REORDER_SPAN x its length) to this power
+TRACE_RELAXATIONS = ("unjustified", "drop_traces", "cut_detours", "as_reached", "reorder")  # one at a time
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,7 @@ class LearnSettings:
     drop_traces: int = 0  # up to this many traces may be set aside
     cut_detours: bool = False  # the detours noise.py names may be cut out of their traces, fewest steps first
     as_reached: int = 0  # up to this many traces may be judged as demonstrations of the M~ state they end in
+    reorder: int = 0  # up to this many exchanges of two steps M~ cannot tell apart, over all traces
     # Negative preconditions on new predicates as edits, where M~ declares :negative-preconditions (docs/search.md):
     # off by default, the paper's three lists (the fourth multiplies the space: IPC child-snack's SS 2 s -> 120 s+).
     negative_edits: bool = False
@@ -44,7 +48,7 @@ class LearnSettings:
     def relaxed(self) -> bool:
         """Whether the model test is relaxed for imperfect teachers."""
         relaxations = (self.slack, self.slack_ratio, self.unjustified, self.drop_traces, self.cut_detours)
-        return any(relaxations) or bool(self.as_reached)
+        return any(relaxations) or bool(self.as_reached or self.reorder)
 
     def slack_for(self, cost: int) -> int:
         """The slack of a trace of `cost`: `slack`, or the whole part of `slack_ratio` times the cost if larger
@@ -59,7 +63,7 @@ class LearnSettings:
             value = getattr(self, name)
             if value < low:
                 raise SettingError(name, f"must be at least {low}, got {value}")
-        for name in ("slack", "unjustified", "drop_traces", "as_reached"):
+        for name in ("slack", "unjustified", "drop_traces", "as_reached", "reorder"):
             value = getattr(self, name)
             if value < 0:
                 raise SettingError(name, f"must be at least 0, got {value}")
@@ -67,12 +71,14 @@ class LearnSettings:
             raise SettingError("slack_ratio", f"must be between 0 and 1, got {self.slack_ratio:g}")
         if self.unjustified > MAX_UNJUSTIFIED:
             raise SettingError("unjustified", f"must be at most {MAX_UNJUSTIFIED}, got {self.unjustified}")
+        if self.reorder > MAX_REORDER:
+            raise SettingError("reorder", f"must be at most {MAX_REORDER}, got {self.reorder}")
         method = search_method(self.method)
-        for name in ("unjustified", "drop_traces", "cut_detours", "as_reached"):
+        for name in TRACE_RELAXATIONS:
             if getattr(self, name) and method.online:
                 offline = " and ".join(m.name for m in search_methods() if not m.online)
                 raise SettingError(name, f"works with {offline} ({method.display} tests one trace at a time)")
-        chosen = [name for name in ("unjustified", "drop_traces", "cut_detours", "as_reached") if getattr(self, name)]
+        chosen = [name for name in TRACE_RELAXATIONS if getattr(self, name)]
         if len(chosen) > 1:
             raise SettingError(chosen[0], f"and {chosen[1]} cannot be combined (one at a time)")
         if self.max_arity > 4:
@@ -84,10 +90,10 @@ class LearnSettings:
             raise SettingError("memory_limit", f"must be at least 1 MiB, got {self.memory_limit}")
 
     def to_json(self) -> dict:
-        """The settings as the manifest stores them (`slack_ratio`, `cut_detours`, `as_reached`, `negative_edits`
-        only when set: the records of earlier versions, which lack them, keep the settings they ran under)."""
+        """The settings as the manifest stores them (`slack_ratio`, `cut_detours`, `as_reached`, `reorder`,
+        `negative_edits` only when set: the records of earlier versions, which lack them, keep their settings)."""
         out = asdict(self)
-        for name in ("slack_ratio", "cut_detours", "as_reached", "negative_edits"):
+        for name in ("slack_ratio", "cut_detours", "as_reached", "reorder", "negative_edits"):
             if not out[name]:
                 del out[name]
         return out

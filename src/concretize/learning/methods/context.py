@@ -65,6 +65,7 @@ class SearchContext:
                 cuts,
                 bool(settings.as_reached),
                 settings.slack_ratio,
+                settings.reorder,
             )
         self.traces = traces
         self.progress = progress
@@ -180,6 +181,7 @@ class SearchContext:
             edits = tester.patch_edits(model)
             init_facts: dict[str, list[tuple[Atom, ...]]] = {}
             excused: dict[str, list[tuple[int, ...]]] = {}
+            reordered: dict[str, list[tuple[tuple[int, int], ...]]] = {}
             failed: list[str] = []
             reached: list[str] = []
             count = 0
@@ -197,19 +199,21 @@ class SearchContext:
                         excused[name] = [tuple(i + 1 for i in e) for e in outcome.excused]
                     if any(outcome.reached):
                         reached.append(name)
+                    if any(outcome.reordered):
+                        reordered[name] = [tuple((k + 1, j + 1) for k, j in r) for r in outcome.reordered]
                     count += len(set(outcome.passing))  # a completion counts once, whichever variants pass with it
                 else:
                     failed.append(name)
-            raw.append((model, count, init_facts, failed, excused, reached))
+            raw.append((model, count, init_facts, failed, excused, reached, reordered))
         total = sum(r[1] for r in raw)
         out = []
-        for model, count, init_facts, failed, excused, reached in raw:
+        for model, count, init_facts, failed, excused, reached, reordered in raw:
             weight = (count / total) if total else 1.0 / max(len(raw), 1)
             if self.method.online:
                 out.append(Candidate.learned(model, weight, init_facts, failed, count))
             else:  # a failed trace is one --drop-traces set aside
                 out.append(Candidate.learned(model, weight, init_facts, [], count, set_aside=failed, excused=excused,
-                                             as_reached=reached))  # fmt: skip
+                                             as_reached=reached, reordered=reordered))  # fmt: skip
         return out
 
     def finish(self) -> None:
