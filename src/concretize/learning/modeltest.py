@@ -23,10 +23,10 @@ each set of up to N of its steps (a *variant*, one more context on the same grou
 kept only if M~ runs it strictly to the goal), and it passes if some variant passes,
 fewest excused steps first, like the completions (with `cuts`, the one variant of a trace
 with a detour finding is the trace without the detour; with `as_reached`, the trace judged by the
-M~ state it ends in, its goal that state; with `reorder` N, the trace with up to N exchanges of two steps that M~
-cannot tell from it, C3 answered by the trace's own test: the order changes neither cost, start nor goal); with
-`drop_traces` N a model passes if
-it fails at most N traces, and a failing model's outcome merges N + 1 failing traces (a
+M~ state it ends in, its goal that state; with `reorder` N, the trace with up to N exchanges of
+two steps M~ cannot tell apart, its C3 the trace's own: the order changes neither cost, start
+nor goal); with `drop_traces` N a model passes if it fails at most N traces, and a failing
+model's outcome merges N + 1 failing traces (a
 passing model containing it passes one of them, so their repairs together hold its edit).
 """
 
@@ -156,11 +156,12 @@ class TraceContext:
         self.steps: list[StepRef] = [(op_index[op], args) for op, args in trace.plan.steps]
         self.cost = trace.cost
         self.bound = trace.cost - slack  # a cheaper plan refutes C2 or C3 if it costs less than this
-        self.base = SearchProblem.from_task(self.task)
+        own = self.optimality
+        self.base = SearchProblem.from_task(self.task) if own is self else own.base
         self.actions_by_op: dict[int, list[int]] = {}
         for i, a in enumerate(self.task.actions):
             self.actions_by_op.setdefault(op_index[a.operator], []).append(i)
-        self.cheaper_plans: list[tuple[StepRef, ...]] = []
+        self.cheaper_plans: list[tuple[StepRef, ...]] = [] if own is self else own.cheaper_plans
         self._atom_bits: dict[tuple[str, tuple[str, ...]], int] = {}
         self._op_bits: dict[tuple[str, int, tuple[int, ...]], list[int]] = {}
         self._actions: dict[StepRef, GroundAction] = {}
@@ -168,7 +169,10 @@ class TraceContext:
         self.new_bits = 0  # every new-predicate atom seen so far
         self.check = check  # called during long searches; may raise to stop (a budget)
         self.c3_stats = c3_stats if c3_stats is not None else C3Stats()
-        self.c3 = OptimalityTest(self.base, self.bound, self.c3_stats, check, known=self.cost)
+        if own is self:
+            self.c3 = OptimalityTest(self.base, self.bound, self.c3_stats, check, known=self.cost)
+        else:  # a reordering asks its trace's question: the same cache, proofs and bounds
+            self.c3 = own.c3
 
     def start(self, mu: int) -> int:
         """The trace's start state completed by the new-predicate atoms `mu`."""
@@ -553,7 +557,7 @@ class ModelTester:
             plan = tuple(ref for k, ref in enumerate(reduced) if k not in skipped_set)
             if ctx.bound < ctx.cost and sum(patch.masks(ref)[4] for ref in plan) >= ctx.bound:
                 continue
-            ctx.optimality.remember_cheaper(plan)  # a cheaper plan of the trace's C3 too
+            ctx.remember_cheaper(plan)
             return Failure(
                 FailureKind.CHEAPER, Criterion.C2, ctx.index, mu, plan=plan, divergence=_divergence(plan, ctx.steps)
             )

@@ -15,7 +15,6 @@ every trace so far (our extension; `pure_os` is the paper's OS, which ends empty
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import replace
 
@@ -29,8 +28,6 @@ from concretize.strips.model import Domain
 from concretize.traces.teacher import Trace
 
 __all__ = ["Progress", "search_models"]
-
-_TIERS = bool(os.environ.get("CONCRETIZE_REORDER_TIERS"))  # MEASUREMENT ONLY, removed before landing
 
 
 def search_models(
@@ -47,7 +44,9 @@ def search_models(
     total, from one per trace of `must_excuse` (traces no model within the bounds explains whole,
     noise.py) up, until one has candidates; with `settings.as_reached`, the same over the traces judged by the
     state they reached, from one. With `settings.cut_detours`, the same over the cuts of
-    `detours` (trace -> the steps of its detour finding), from the smallest total that cuts one.
+    `detours` (trace -> the steps of its detour finding), from the smallest total that cuts one. With
+    `settings.reorder`, one search at that total of exchanges (docs/search.md: the fewest edits, not the
+    fewest exchanges, first).
     """
     settings.check()
     if not traces:
@@ -59,8 +58,8 @@ def search_models(
     cuts = None
     if settings.unjustified:
         totals = range(sum(least), settings.unjustified * len(traces) + 1)
-    elif settings.reorder:
-        totals = range(sum(least), settings.reorder + 1) if _TIERS else [settings.reorder]
+    elif settings.reorder:  # one search: the fewest edits over every model that passes with <= N exchanges
+        totals = [settings.reorder]
     elif settings.as_reached:  # judged by the end is weaker than whole: total 0's models pass at 1 too
         totals = range(max(sum(least), 1), min(settings.as_reached, len(traces)) + 1)
     elif settings.cut_detours and detours:
