@@ -207,7 +207,8 @@ def demonstrated_links(candidate: Candidate, traces: Iterable[Trace]) -> tuple[L
 
 
 def _passing(candidate: Candidate, trace: Trace) -> list[tuple[tuple[Atom, ...], tuple[int, ...], Exchanges]]:
-    """The (completion, steps excused, exchanges from 1 made) with which the candidate passes the trace."""
+    """The (completion, steps excused (from 1), exchanges (positions from 0)) with which the candidate passes the
+    trace."""
     mus = candidate.init_facts.get(trace.name, [()])
     excused = candidate.excused.get(trace.name, [()] * len(mus))
     reordered = candidate.reordered.get(trace.name, [()] * len(mus))
