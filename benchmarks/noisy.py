@@ -189,11 +189,14 @@ def plan_success(cs, ctx, tests, limit: float) -> tuple[int, int]:
 
 
 def named(findings, why, trace_name: str, noisy: tuple[int, ...]) -> tuple[bool, bool]:
-    """(the noisy trace is named, one of its noisy steps too), by the noise findings or the why: lines."""
+    """(the noisy trace is named, one of its noisy steps too), by the noise findings or the why: lines that
+    single traces out (no model explains it even alone; the smallest set that contradicts itself): not by the
+    lines that list every failing trace, M~'s failing steps or the traces a relaxation could reorder."""
     for f in findings:
         if f.trace == trace_name and set(f.steps) & set(noisy):
             return True, True
-    trace = any(f.trace == trace_name for f in findings) or any(f"'{trace_name}'" in line for line in why)
+    singled = [line for line in why if "even alone" in line or line.startswith("the smallest set")]
+    trace = any(f.trace == trace_name for f in findings) or any(f"'{trace_name}'" in line for line in singled)
     return trace, False
 
 

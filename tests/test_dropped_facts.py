@@ -86,6 +86,8 @@ def test_learn_names_the_trace_and_step_no_model_within_the_bounds_explains(tmp_
         "why: no model within the bounds (at most 1 edits, 2 new predicate(s) of arity <= 2, 0 unknown start "
         "fact(s) per trace) explains trace 'coffee-1' even alone: in M~ step 1, (wash c1), is not needed to reach "
         "the goal (C2, well-justification): a model must make some later step need it",
+        "why: if a teacher did steps out of order: --reorder 1 judges a trace in an order of its steps M~ cannot "
+        "tell from it (such orders, one exchange away: trace 'coffee-1' 1)",
         "why: to widen the search: --max-changes 3, --max-arity 3, --max-predicates 3 or --init-facts 1",
     ]
 

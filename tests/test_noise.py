@@ -399,6 +399,13 @@ def test_a_take_image_swapped_before_its_calibrate_reordered_gives_the_clean_can
     noisy = [swapped(traces[0], incomplete, ((0, 1),)), traces[1]]
     exact = learn(incomplete, noisy, settings)
     assert exact.complete and exact.candidates == [] and exact.noise == []
+    # the why: lines name the relaxation, with how many orders M~ cannot tell from each trace
+    why = why_no_candidate(incomplete, noisy, settings, exact.stats)
+    assert why[-2] == (
+        "if a teacher did steps out of order: --reorder 1 judges a trace in an order of its steps M~ cannot tell "
+        "from it (such orders, one exchange away: trace 't01' 6, trace 't02' 2)"
+    )
+    assert [len(reorderings(t, 1)) for t in noisy] == [6, 2]
     result = learn(incomplete, noisy, replace(settings, reorder=1))
     assert result.complete and keys(result) == keys(clean)
     assert [c.weight for c in result.candidates] == [c.weight for c in clean.candidates]

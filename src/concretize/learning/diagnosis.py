@@ -23,10 +23,11 @@ import time
 from dataclasses import replace
 from itertools import combinations
 
+from concretize.learning.methods import search_method
 from concretize.learning.modelspace import CandidateModel, ModelSpace
-from concretize.learning.modeltest import Criterion, Failure, FailureKind, ModelTester, TraceContext
+from concretize.learning.modeltest import Criterion, Failure, FailureKind, ModelTester, TraceContext, reorderings
 from concretize.learning.search import search_models
-from concretize.learning.settings import LearnSettings
+from concretize.learning.settings import TRACE_RELAXATIONS, LearnSettings
 from concretize.learning.stats import LearnStats
 from concretize.planning.backends import make_planner
 from concretize.strips.model import Domain, allows_negative
@@ -65,6 +66,7 @@ def why_no_candidate(
     bounds = _bounds(settings)
     deadline = time.monotonic() + ALONE_SECONDS
     alone_ok, unexplained = True, None
+    singled = traces  # the traces the lines single out (a reordering of one of them may be what explains it)
     for ctx, failure in failing:
         left = deadline - time.monotonic()
         if left <= 0:
@@ -78,6 +80,7 @@ def why_no_candidate(
             alone_ok = False
     if unexplained is not None:
         ctx, failure = unexplained
+        singled = [ctx.trace]
         lines.append(f"no model {bounds} explains trace '{ctx.trace.name}' even alone: in M~ {_describe(ctx, failure)}")
     else:
         if failing and alone_ok:
@@ -85,6 +88,7 @@ def why_no_candidate(
             lines.append(f"each trace alone has a model {bounds}, but none explains {names} together")
             found = _smallest_contradicting_set(domain, traces, settings, deadline) if len(traces) > 2 else None
             if found is not None:
+                singled = [t for t in traces if t.name in found]
                 names = [f"'{name}'" for name in found]
                 listed = f"{', '.join(names[:-1])} and {names[-1]}"
                 every = "all " if len(found) == len(traces) else ""
@@ -95,6 +99,12 @@ def why_no_candidate(
                 )
         for ctx, failure in failing[:3]:
             lines.append(f"in M~, trace '{ctx.trace.name}': {_describe(ctx, failure)}")
+    reorderable = _reorderable(singled, settings)
+    if reorderable:
+        lines.append(
+            "if a teacher did steps out of order: --reorder 1 judges a trace in an order of its steps M~ cannot "
+            f"tell from it (such orders, one exchange away: {reorderable})"
+        )
     if need:
         lines.append(f"to widen the search: --init-facts {need} (what M* needs), or {_widen(settings, init=False)}")
     else:
@@ -146,6 +156,15 @@ def _smallest_contradicting_set(
         if unknown:
             return None
     return tuple(t.name for t in traces)
+
+
+def _reorderable(traces: list[Trace], settings: LearnSettings) -> str:
+    """The traces that have an order of their steps M~ cannot tell from theirs, with how many ('' when none
+    has, or a trace relaxation is set: they are one at a time)."""
+    if any(getattr(settings, name) for name in TRACE_RELAXATIONS) or search_method(settings.method).online:
+        return ""
+    counts = [(t.name, len(reorderings(t, 1))) for t in traces]
+    return ", ".join(f"trace '{name}' {n}" for name, n in counts if n)
 
 
 def _explained_alone(domain: Domain, traces: list[Trace], settings: LearnSettings, seconds: float) -> bool | None:
@@ -200,4 +219,3 @@ def _widen(settings: LearnSettings, init: bool = True) -> str:
     if init:
         options.append(f"--init-facts {settings.init_facts + 1}")
     return ", ".join(options[:-1]) + f" or {options[-1]}"
-
