@@ -441,7 +441,8 @@ def test_plan_progress_names_the_default_plan_and_the_paper_worlds_search(packin
     assert not result.complete
     default = lines.index("default plan: the optimal plan in M~")
     assert default > 0 and all(x.startswith("robust search: expanded ") for x in lines[:default])
-    paper = lines[default + 1 :]
+    assert lines[default + 1] == "candidate plans: each candidate's optimal plan, valued over the worlds"
+    paper = lines[default + 2 :]
     assert paper and all(x.startswith("paper worlds: robust search: expanded ") for x in paper)
 
 

@@ -512,8 +512,9 @@ def test_robust_planning(session):
     )
     claims(
         "writes the plan (IPC format) and a JSON report (`--report`, default `PLAN.json`): `plan`, `cost`, "
-        "`probability`, `upper_bound`, `complete`, `stop_reason`, `estimate`",
-        "`default` (plan, cost, probability), `worlds` (count,",
+        "`probability`, `upper_bound`, `complete`, `stop_reason`, `fallback`, `estimate`",
+        "`default` (plan, cost, probability), `bets` (what the plan relies on that no demonstration tested), "
+        "`worlds` (count,",
         "`failing_worlds` (per world its model, mu, probability, `why`,",
         "and `search` (expansions, time)",
     )

@@ -303,3 +303,31 @@ def test_bad_inputs_are_clear_errors(trip, packing_candidates):
     other = parse_domain_text(TRIP.replace("(not (at ?a))", ""))
     with pytest.raises(InputError, match="not the incomplete model's action plus atoms of new predicates"):
         build_worlds(candidate_set(incomplete, [(other, 1.0)]), problem)
+
+
+def test_a_stopped_search_falls_back_on_the_best_of_the_candidates_own_plans():
+    """IPC Rovers without `calibrated`, learned from p01 and p02: on p03 the robust search over 56 worlds (28
+    candidates and their safe completions) had reached the goal in no world after 40 s and wrote the empty plan
+    at P 0. The candidates' own optimal plans, valued over the worlds, include one at P 23/56 that succeeds in
+    M*: a stopped search falls back on the best of them (the default plan, optimal in M~, fails in every world)."""
+    from concretize.api import learn, make_traces, robust_plan
+    from concretize.learning.settings import LearnSettings
+    from concretize.planning.backends import BuiltinPlanner, Instance
+    from concretize.robust.planner import valued
+
+    rovers = data_path("ipc", "rovers")
+    made = make_traces(rovers / "domain.pddl", "calibrated", [rovers / "p01.pddl", rovers / "p02.pddl"])
+    cs = learn(made.incomplete, made.traces, LearnSettings(method="ss"))
+    assert len(cs.candidates) == 28
+    complete = parse_domain_text((rovers / "domain.pddl").read_text())
+    problem = project_problem(parse_problem(rovers / "p03.pddl", complete), made.removed)
+    result = robust_plan(cs, problem, max_expansions=64, planner="builtin")
+    assert not result.complete and result.fallback == "candidates"
+    assert result.default is not None and result.default.probability == 0
+    planner = BuiltinPlanner()
+    own = [planner.solve(Instance(d, problem)).answer() for c in cs.candidates for d in (c.domain, c.safe) if d]
+    values = [valued(result.worlds, p.plan, p.cost) for p in own if p is not None]
+    best = max(v.probability for v in values)
+    assert result.probability == best == 23 / 56 and result.cost == min(v.cost for v in values if v.probability == best)
+    judged = evaluate_plan(complete, parse_problem(rovers / "p03.pddl", complete), result.plan, planner)
+    assert judged.success_strict

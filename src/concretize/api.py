@@ -150,7 +150,14 @@ def robust_plan(
     from concretize.planning.backends import make_planner
     from concretize.planning.outcome import Budget
     from concretize.robust.bets import find_bets
-    from concretize.robust.planner import default_plan, fall_back, plan_over_worlds, report_file, valued
+    from concretize.robust.planner import (
+        best_candidate_plan,
+        default_plan,
+        fall_back,
+        plan_over_worlds,
+        report_file,
+        valued,
+    )
     from concretize.robust.settings import RobustSettings
     from concretize.robust.worlds import build_worlds
 
@@ -186,8 +193,14 @@ def robust_plan(
             left = None if deadline is None else max(0.5, deadline - time.perf_counter())
             if progress is not None:
                 progress({"line": "default plan: the optimal plan in M~"})
-            result.default = default_plan(worlds, make_planner(s.planner), Budget.within(left, s.memory_limit))
+            planner = make_planner(s.planner)
+            result.default = default_plan(worlds, planner, Budget.within(left, s.memory_limit))
             fall_back(result, result.default, "default")
+            if not result.complete:  # each candidate's own plan, most likely first, in what is left
+                if progress is not None:
+                    progress({"line": "candidate plans: each candidate's optimal plan, valued over the worlds"})
+                domains = [d for c in sorted(cs.candidates, key=lambda c: -c.weight) for d in (c.domain, c.safe) if d]
+                fall_back(result, best_candidate_plan(worlds, domains, planner, deadline, s.memory_limit), "candidates")
         if not result.complete and not result.interrupted and worlds.safe_models:
             # The paper's worlds are fewer: their plan, valued over these worlds, may beat what was found.
             paper_worlds = build_worlds(cs, problem, s.init_completions, s.max_worlds, s.samples, s.seed,

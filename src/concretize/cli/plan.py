@@ -158,7 +158,10 @@ def summary_lines(result) -> list[str]:
         f"success probability {result.probability:.4f} over the worlds ({status})"
     )
     if result.fallback:
-        which = "the default plan" if result.fallback == "default" else "the robust plan over the minimal candidates"
+        which = {
+            "default": "the default plan",
+            "candidates": "the best of the candidates' own optimal plans",
+        }.get(result.fallback, "the robust plan over the minimal candidates")
         lines.append(f"  the search stopped before it found a plan better than {which}: that is the plan")
     if not result.complete:
         lines.append(f"  no plan has a success probability above {result.upper_bound:.4f} (the proven bound)")

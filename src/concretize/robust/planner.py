@@ -44,6 +44,7 @@ from concretize.planning.outcome import UNLIMITED, Budget, Status, check_time_li
 from concretize.planning.search_problem import SearchProblem, path_to
 from concretize.robust.bets import Bet
 from concretize.robust.worlds import Estimate, WorldRun, WorldSet, simulate_all
+from concretize.strips.model import Domain
 from concretize.strips.plans import Plan, Step, format_step, plan_to_text
 
 PROGRESS_EVERY = 64  # expansions between progress lines (the budget is read at every one)
@@ -99,7 +100,8 @@ class RobustResult:
     default: PlanValue | None = field(default=None)  # the optimal plan in M~, for comparison
     interrupted: bool = False  # a signal (Ctrl-C, SIGTERM) stopped the search
     bets: list[Bet] = field(default_factory=list)  # what the plan relies on that no trace showed
-    fallback: str | None = None  # a budget stopped the search before it beat this plan ("default", "paper")
+    fallback: str | None = None  # a budget stopped the search before it beat this plan ("default", "candidates",
+    # "paper")
 
     @property
     def partial(self) -> bool:
@@ -514,6 +516,30 @@ def default_plan(ws: WorldSet, planner: Planner, budget: Budget = UNLIMITED) -> 
         return None
     probability, _ = evaluate_steps(ws, list(found.steps))
     return PlanValue(found.plan, found.cost, float(probability))
+
+
+def best_candidate_plan(
+    ws: WorldSet, domains: list[Domain], planner: Planner, deadline: float | None, memory_limit: int | None = None
+) -> PlanValue | None:
+    """The best over the worlds (most likely, then cheapest) of the optimal plans in `domains` (the candidates,
+    most likely first, and their safe completions) on the worlds' problem, while `deadline` allows (the first
+    plan at least half a second); None when none was found. A stopped robust search on many worlds may not
+    have reached a goal in any world yet where one candidate's own plan already does in most."""
+    best = None
+    for k, domain in enumerate(domains):
+        left = None if deadline is None else deadline - time.perf_counter()
+        if left is not None:
+            if left <= 0 and k:
+                break
+            left = max(left, 0.5 if not k else 0.01)
+        outcome = planner.solve(Instance(domain, ws.task.problem), budget=Budget.within(left, memory_limit))
+        found = outcome.answer() if outcome.status not in (Status.TIME, Status.MEMORY) else None
+        if found is None:
+            continue
+        value = valued(ws, found.plan, found.cost)
+        if best is None or _better(Fraction(value.probability), value.cost, Fraction(best.probability), best.cost):
+            best = value
+    return best
 
 
 def _succeeds(ws: WorldSet, model: int, mu: int, actions: list[int]) -> bool:
